@@ -329,10 +329,16 @@ class TemplateCache:
                 rows,
             )
 
-    def prune(self, converter: str) -> int:
-        """Delete the rows of every converter version but ``converter``; return how many."""
+    def prune(self, converter: str | Iterable[str]) -> int:
+        """Delete the rows of every converter version not in ``converter``; return how many.
+
+        ``converter`` is one version string or a collection of them (the
+        converter version of each skeleton model in use).
+        """
+        keep = [converter] if isinstance(converter, str) else sorted(set(converter))
+        marks = ", ".join("?" for _ in keep) or "NULL"
         with self._errors(), self.db.atomic():
-            cursor = self.db.execute("DELETE FROM conversions WHERE converter != ?", [converter])
+            cursor = self.db.execute(f"DELETE FROM conversions WHERE converter NOT IN ({marks})", keep)
             return cursor.rowcount
 
     # -- lifetime --------------------------------------------------------------

@@ -1,0 +1,146 @@
+"""Outline → morphable glyph model (paper §5.1), for every variant of a character.
+
+``convert_polygons`` runs the whole pipeline on cleaned, oriented polygons in
+cap-height units: resample, triangulate, chordal axis, then per variant of the
+character's skeleton model: prune, fit, label, validate, resample into the
+fixed layout.  Every variant yields a :class:`GlyphModel` that says whether it
+is compatible and, if not, why; nothing in here raises for a glyph whose
+topology does not fit.
+"""
+
+from __future__ import annotations
+
+import io
+import json
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..errors import GlyphError
+from .chordal_axis import ChordalAxis
+from .correspondence import label_triangles, layout, match_faces, resample_skin, segment_labels
+from .fitting import Fit, FitError, Frame, fit
+from .outline import resample
+from .skeleton_model import SkeletonModel
+from .triangulation import Triangulation, triangulate
+
+#: Bump when a change to conversion changes its results: cached conversions
+#: of other versions are ignored (and pruned).
+CONVERTER_VERSION = "1"
+
+
+@dataclass(frozen=True)
+class GlyphModel:
+    """A glyph as skin + skeleton in the fixed layout of its (char, variant).
+
+    Coordinates are cap-height units, baseline y = 0, as drawn in the font
+    (not recentred).  ``skin`` follows :func:`correspondence.layout`;
+    ``skeleton`` holds the model's vertex positions in model order.
+    """
+
+    char: str
+    variant: str
+    compatible: bool
+    reason: str = ""
+    skin: np.ndarray | None = None
+    skeleton: np.ndarray | None = None
+    cost: float = float("inf")
+    advance: float = 0.0
+    lsb: float = 0.0
+
+    def to_bytes(self) -> bytes:
+        buf = io.BytesIO()
+        arrays = {}
+        if self.skin is not None:
+            arrays["skin"] = self.skin.astype(np.float64)
+            arrays["skeleton"] = self.skeleton.astype(np.float64)
+        meta = dict(char=self.char, variant=self.variant, compatible=self.compatible,
+                    reason=self.reason, cost=self.cost, advance=self.advance, lsb=self.lsb)
+        np.savez(buf, meta=np.frombuffer(json.dumps(meta).encode(), dtype=np.uint8), **arrays)
+        return buf.getvalue()
+
+    @classmethod
+    def from_bytes(cls, data: bytes) -> "GlyphModel":
+        with np.load(io.BytesIO(data)) as z:
+            meta = json.loads(bytes(z["meta"]).decode())
+            skin = z["skin"] if "skin" in z else None
+            skel = z["skeleton"] if "skeleton" in z else None
+        return cls(skin=skin, skeleton=skel, **meta)
+
+
+@dataclass
+class Conversion:
+    """Everything a conversion computed, for drawing and debugging."""
+
+    model: GlyphModel
+    skeleton_model: SkeletonModel
+    tri: Triangulation | None = None
+    axis: ChordalAxis | None = None
+    fit: Fit | None = None
+    triangle_labels: np.ndarray | None = None
+    segment_labels: np.ndarray | None = None
+    extras: dict = field(default_factory=dict)
+
+
+def sample_spacing(polys: list[np.ndarray]) -> float:
+    """Boundary spacing: a fraction of the typical stroke width (2·area / perimeter)."""
+    area = abs(sum(_signed_area(p) for p in polys))
+    perim = sum(float(np.linalg.norm(np.diff(np.vstack([p, p[:1]]), axis=0), axis=1).sum()) for p in polys)
+    width = 2.0 * area / max(perim, 1e-9)
+    return float(np.clip(0.35 * width, 0.006, 0.03))
+
+
+def _signed_area(p: np.ndarray) -> float:
+    x, y = p[:, 0], p[:, 1]
+    return 0.5 * float(np.dot(x, np.roll(y, -1)) - np.dot(np.roll(x, -1), y))
+
+
+def prepare(polys: list[np.ndarray]) -> Triangulation:
+    spacing = sample_spacing(polys)
+    dense = [resample(p, spacing) for p in polys]
+    return triangulate(dense)
+
+
+def convert_polygons(
+    polys: list[np.ndarray],
+    char: str,
+    variants: tuple[SkeletonModel, ...],
+    *,
+    advance: float = 0.0,
+    lsb: float = 0.0,
+) -> list[Conversion]:
+    """Convert one glyph into every variant's model; never raises for misfits."""
+    try:
+        tri = prepare(polys)
+    except GlyphError as exc:
+        return [Conversion(GlyphModel(char, m.variant, False, str(exc)), m) for m in variants]
+    base = ChordalAxis(tri)
+    frame = Frame(tri.points)
+    out = []
+    for m in variants:
+        conv = Conversion(GlyphModel(char, m.variant, False, ""), m, tri=tri)
+        axis = base.snapshot()
+        conv.axis = axis
+        try:
+            f = fit(m, axis, frame)
+            conv.fit = f
+            labels = label_triangles(tri, axis.full_adj, f)
+            conv.triangle_labels = labels
+            seg = segment_labels(tri, labels)
+            conv.segment_labels = seg
+            stretches = match_faces(tri, seg, m)
+            skin = resample_skin(tri, m, stretches)
+            conv.model = GlyphModel(char, m.variant, True, "", skin, f.positions.copy(),
+                                    float(f.cost), advance, lsb)
+        except FitError as exc:
+            conv.model = GlyphModel(char, m.variant, False, str(exc), advance=advance, lsb=lsb)
+        out.append(conv)
+    return out
+
+
+def best(models: list[GlyphModel]) -> GlyphModel:
+    """The compatible variant of lowest cost, else the first failure."""
+    ok = [m for m in models if m.compatible]
+    if ok:
+        return min(ok, key=lambda m: m.cost)
+    return models[0]

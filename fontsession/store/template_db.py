@@ -1,0 +1,139 @@
+"""The template database: every template glyph converted once, then cached.
+
+This is where the engine's pure conversion (:mod:`fontsession.engine.templates`)
+meets the SQLite cache.  Missing conversions are computed in worker processes
+(one per core), written to the cache in one transaction, and never computed
+again until the converter or that character's skeleton model changes.
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+import time
+from collections.abc import Callable
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from dataclasses import dataclass
+from pathlib import Path
+
+from ..engine.catalog import TemplateFont, load_catalog
+from ..engine.convert import GlyphModel
+from ..engine.outline import open_font
+from ..engine.templates import CHARSET, convert_font, model_version, models
+from .cache import CacheKey, TemplateCache
+
+Progress = Callable[[int, int], None]
+
+
+@dataclass
+class TemplateGlyphs:
+    """All conversions of the database: (template id, char) -> one model per variant."""
+
+    fonts: list[TemplateFont]
+    glyphs: dict[tuple[str, str], list[GlyphModel]]
+    computed: int          # conversions computed in this call (not from the cache)
+    seconds: float
+
+
+def _workers() -> int:
+    return max(1, min(os.cpu_count() or 1, 8))
+
+
+def load_template_glyphs(
+    templates: Path | None = None,
+    cache: TemplateCache | None = None,
+    chars: str = CHARSET,
+    progress: Progress | None = None,
+    jobs: int | None = None,
+) -> TemplateGlyphs:
+    """Load (converting what the cache lacks) every template × char × variant."""
+    t0 = time.perf_counter()
+    fonts = load_catalog(templates)
+    table = models()
+    shas = {f.id: open_font(f.path).sha256 for f in fonts}
+    keys: dict[tuple[str, str, str], CacheKey] = {}
+    for f in fonts:
+        for ch in chars:
+            for m in table.get(ch, ()):
+                keys[(f.id, ch, m.variant)] = CacheKey(shas[f.id], ch, m.variant, model_version(m))
+    own_cache = cache is None
+    if own_cache:
+        cache = TemplateCache()
+    try:
+        hits = cache.get_many(keys.values())
+        glyphs: dict[tuple[str, str], list[GlyphModel]] = {}
+        missing: dict[str, str] = {}
+        for (fid, ch, var), key in keys.items():
+            got = hits.get(key)
+            if got is None:
+                if ch not in missing.get(fid, ""):
+                    missing[fid] = missing.get(fid, "") + ch
+                continue
+            glyphs.setdefault((fid, ch), []).append(GlyphModel.from_bytes(got[0]))
+        # Redo every variant of a char with any variant missing: simple, and rare.
+        for fid, chs in missing.items():
+            for ch in chs:
+                glyphs.pop((fid, ch), None)
+        computed = 0
+        if missing:
+            by_id = {f.id: f for f in fonts}
+            # Chunks of a few chars keep both cores busy to the end.
+            jobs_list = []
+            for fid, chs in missing.items():
+                for i in range(0, len(chs), 8):
+                    jobs_list.append((fid, chs[i:i + 8]))
+            total = sum(len(c) for _, c in jobs_list)
+            done = 0
+            n_workers = jobs or _workers()
+            results = []
+            if n_workers == 1:
+                for fid, chs in jobs_list:
+                    results.append((fid, convert_font(str(by_id[fid].path), chs)))
+                    done += len(chs)
+                    if progress:
+                        progress(done, total)
+            else:
+                with ProcessPoolExecutor(n_workers) as pool:
+                    futs = {pool.submit(convert_font, str(by_id[fid].path), chs): (fid, chs)
+                            for fid, chs in jobs_list}
+                    for fut in as_completed(futs):
+                        fid, chs = futs[fut]
+                        results.append((fid, fut.result()))
+                        done += len(chs)
+                        if progress:
+                            progress(done, total)
+            items = []
+            for fid, per_char in results:
+                for ch, gms in per_char:
+                    glyphs[(fid, ch)] = gms
+                    for gm in gms:
+                        key = keys[(fid, ch, gm.variant)]
+                        items.append((key, gm.to_bytes(), {"compatible": gm.compatible}))
+                        computed += 1
+            cache.put_many(items)
+            cache.prune({k.converter for k in keys.values()})
+    finally:
+        if own_cache:
+            cache.close()
+    return TemplateGlyphs(fonts, glyphs, computed, time.perf_counter() - t0)
+
+
+def stderr_progress(label: str = "converting templates") -> Progress:
+    """A one-line progress display on stderr (only when it is a terminal)."""
+    tty = sys.stderr.isatty()
+    last = [0.0]
+
+    def report(done: int, total: int) -> None:
+        now = time.perf_counter()
+        if done < total and now - last[0] < 0.2:
+            return
+        last[0] = now
+        if tty:
+            sys.stderr.write(f"\r{label}: {done}/{total} glyphs")
+            if done >= total:
+                sys.stderr.write("\n")
+            sys.stderr.flush()
+        elif done >= total or done == 0:
+            sys.stderr.write(f"{label}: {done}/{total} glyphs\n")
+
+    return report
