@@ -1,0 +1,198 @@
+"""The headless command line (DESIGN.md §5).
+
+Every user mistake surfaces as a :class:`FontsessionError` and becomes one
+line on stderr with exit status 1 — never a traceback.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from pathlib import Path
+
+from .errors import FontsessionError, SpecError
+
+
+def _add_templates(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--templates", metavar="DIR", help="template font directory (default: the bundled one)")
+    p.add_argument("--cache", metavar="FILE",
+                   help="template cache file (default: $FONTSESSION_CACHE or ~/.cache/fontsession/templates.sqlite)")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="fontsession",
+        description="Generate a whole font from a few key characters.",
+    )
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+
+    t = sub.add_parser("templates", help="the template font database")
+    tsub = t.add_subparsers(dest="templates_command", metavar="SUBCOMMAND")
+    check = tsub.add_parser("check", help="convert every template glyph and report compatibility")
+    _add_templates(check)
+    check.add_argument("--json", action="store_true", help="print one JSON object")
+    check.add_argument("--jobs", type=int, default=None, help="worker processes (default: all cores)")
+    lst = tsub.add_parser("list", help="print the catalog")
+    _add_templates(lst)
+    lst.add_argument("--json", action="store_true", help="print one JSON object")
+
+    ins = sub.add_parser("inspect", help="draw a glyph's skin, chordal axis, skeleton and correspondence")
+    ins.add_argument("spec", metavar="SPEC", help="FONTFILE:CHARS")
+    ins.add_argument("-o", "--output", required=True, metavar="OUT", help="OUT.png or OUT.svg")
+    ins.add_argument("--variant", help="draw this variant only (default: the best one)")
+    ins.add_argument("--all-variants", action="store_true", help="draw every variant of each char")
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        if args.command == "templates":
+            if args.templates_command == "check":
+                return cmd_templates_check(args)
+            if args.templates_command == "list":
+                return cmd_templates_list(args)
+            parser.parse_args(["templates", "--help"])
+        elif args.command == "inspect":
+            return cmd_inspect(args)
+        parser.print_help()
+        return 2
+    except FontsessionError as exc:
+        print(f"fontsession: {exc}", file=sys.stderr)
+        return 1
+    except KeyboardInterrupt:
+        print("fontsession: interrupted", file=sys.stderr)
+        return 130
+
+
+# -- templates ------------------------------------------------------------------------
+
+
+def _open_cache(args):
+    from .store.cache import TemplateCache
+
+    return TemplateCache(args.cache) if getattr(args, "cache", None) else TemplateCache()
+
+
+def cmd_templates_list(args) -> int:
+    from .engine.catalog import load_catalog
+
+    fonts = load_catalog(Path(args.templates) if args.templates else None)
+    if args.json:
+        print(json.dumps({"templates": [
+            {"id": f.id, "family": f.family, "weight": f.weight, "style": f.style, "tags": list(f.tags),
+             "file": str(f.path), "package": f.package, "version": f.version, "license": f.license}
+            for f in fonts]}))
+        return 0
+    width = max(len(f.id) for f in fonts) if fonts else 2
+    for f in fonts:
+        print(f"{f.id:<{width}}  {f.family} {f.weight} {f.style}  [{', '.join(f.tags)}]  "
+              f"{f.package or ''} {f.version or ''}  {f.license or ''}".rstrip())
+    print(f"{len(fonts)} templates")
+    return 0
+
+
+def cmd_templates_check(args) -> int:
+    from .engine.convert import best
+    from .store.template_db import load_template_glyphs, stderr_progress
+
+    t0 = time.perf_counter()
+    with _open_cache(args) as cache:
+        db = load_template_glyphs(
+            Path(args.templates) if args.templates else None, cache,
+            progress=stderr_progress(), jobs=args.jobs,
+        )
+    failures = []
+    compatible = 0
+    letters_ok = letters = 0
+    per_template: dict[str, int] = {}
+    for (fid, ch), gms in sorted(db.glyphs.items()):
+        g = best(gms)
+        if ch.isalpha():
+            letters += 1
+        if g.compatible:
+            compatible += 1
+            per_template[fid] = per_template.get(fid, 0) + 1
+            if ch.isalpha():
+                letters_ok += 1
+        else:
+            reasons = "; ".join(f"{m.variant}: {m.reason}" for m in gms) if len(gms) > 1 else g.reason
+            failures.append({"template": fid, "char": ch, "reason": reasons})
+    total = len(db.glyphs)
+    seconds = time.perf_counter() - t0
+    report = {
+        "templates": len(db.fonts),
+        "glyphs": total,
+        "compatible": compatible,
+        "rate": compatible / total if total else 0.0,
+        "letters": letters,
+        "letters_compatible": letters_ok,
+        "letters_rate": letters_ok / letters if letters else 0.0,
+        "computed": db.computed,
+        "failures": failures,
+        "seconds": round(seconds, 3),
+    }
+    if args.json:
+        print(json.dumps(report))
+    else:
+        for f in failures:
+            print(f"FAIL {f['template']} {f['char']}: {f['reason']}")
+        print(f"{len(db.fonts)} templates, {total} glyphs: {compatible} compatible ({100 * report['rate']:.1f}%), "
+              f"letters {letters_ok}/{letters} ({100 * report['letters_rate']:.1f}%); "
+              f"{db.computed} converted, {seconds:.1f} s")
+    return 0
+
+
+# -- inspect ------------------------------------------------------------------------------
+
+
+def parse_font_spec(spec: str) -> tuple[Path, str]:
+    """``FONTFILE:CHARS`` → (path, chars); the last colon separates them."""
+    if ":" not in spec:
+        raise SpecError(f"{spec!r} is not FONTFILE:CHARS")
+    path, chars = spec.rsplit(":", 1)
+    if not path or not chars:
+        raise SpecError(f"{spec!r} is not FONTFILE:CHARS")
+    return Path(path), chars
+
+
+def cmd_inspect(args) -> int:
+    from .engine.convert import best
+    from .engine.drawing import contact_sheet
+    from .engine.outline import open_font
+    from .engine.templates import convert_char, models
+
+    out = Path(args.output)
+    if out.suffix.lower() not in (".png", ".svg"):
+        raise SpecError(f"{out}: the output must end in .png or .svg")
+    path, chars = parse_font_spec(args.spec)
+    font = open_font(path)
+    table = models()
+    convs = []
+    for ch in chars:
+        variants = table.get(ch)
+        if not variants:
+            raise SpecError(f"no skeleton model for {ch!r}")
+        for c in chars:
+            pass
+        if not font.has(ch):
+            raise FontsessionError(f"{path.name} has no glyph for {ch!r}")
+        cs = convert_char(font, ch, variants)
+        if args.all_variants:
+            convs.extend(cs)
+        elif args.variant:
+            convs.extend(c for c in cs if c.model.variant == args.variant)
+        else:
+            pick = best([c.model for c in cs])
+            convs.append(next(c for c in cs if c.model is pick))
+    contact_sheet(convs, out, title=f"{path.name}")
+    ok = sum(c.model.compatible for c in convs)
+    print(f"{out}: {len(convs)} glyphs, {ok} compatible")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
