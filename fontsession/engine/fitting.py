@@ -406,8 +406,7 @@ def _fit_component(model, comp, axis, g: AxisGraph, frame, positions, vertex_tri
         if node.kind == "terminal":
             ch = next(c for c in g.chains if c.a == ni or c.b == ni)
             run = ch.triangles if ch.a == ni else ch.triangles[::-1]
-            i0, _ = caps[ni]
-            vertex_tris[v] = list(run[: i0 + 1])
+            vertex_tris[v] = [run[0]]   # the tip: the cap grows from it up to its chord
         else:
             vertex_tris[v] = list(node.triangles)
 
@@ -555,4 +554,14 @@ def _set_depths(model, e, run: EdgeRun, axis, positions, g, assign, caps):
         if ka_new + kb_new > n - 2:
             raise FitError(f"the stroke {name} is too short")
         ka, kb = ka_new, kb_new
+    # Both sides of the edge need some outline: the two bounding chords must
+    # not share an endpoint (a fan of chords around one outline point).
+    def ends(j):
+        return set(axis.chord(tris[j], tris[j + 1]))
+
+    while ends(ka) & ends(n - kb - 1) and (ka > 1 or kb > 1):
+        if ka >= kb:
+            ka -= 1
+        else:
+            kb -= 1
     run.k_start, run.k_end = ka, kb
