@@ -98,7 +98,8 @@ class ChordalAxis:
                         stack.append(u)
             self.n_components += 1
         self.pruned: dict[int, list[float]] = {c: [] for c in range(self.n_components)}
-        self.former: set[int] = set()  # triangles a branch was pruned into
+        # Triangles a branch was pruned into -> the largest significance pruned there.
+        self.former: dict[int, float] = {}
         self._branches: dict[int, Branch] = {}
 
     # -- geometry -----------------------------------------------------------
@@ -169,7 +170,7 @@ class ChordalAxis:
         for t in branch.path:
             self.adj[t] = set()
         self.pruned[int(self.component[end])].append(branch.significance)
-        self.former.add(end)
+        self.former[end] = max(self.former.get(end, 0.0), branch.significance)
         # Branches that ended at `end` now run through it: walk them again.
         for tip in [k for k, b in self._branches.items() if b.end == end or b.tip in branch.path]:
             del self._branches[tip]
@@ -199,7 +200,7 @@ class ChordalAxis:
         other.active = self.active.copy()
         other.hang = [list(h) for h in self.hang]
         other.pruned = {c: list(v) for c, v in self.pruned.items()}
-        other.former = set(self.former)
+        other.former = dict(self.former)
         other._branches = dict(self._branches)
         return other
 

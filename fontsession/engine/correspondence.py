@@ -265,49 +265,59 @@ def match_faces(tri: Triangulation, seg: np.ndarray, model: SkeletonModel) -> di
         used_faces.add(fi)
         for pos, (s, e) in stretches.items():
             out[(fi, pos)] = Stretch(c, s, e)
+    sides: dict[int, int] = {}
+    for (fi, pos), st in out.items():
+        el = lay.faces[fi][pos]
+        if el.kind == "side":
+            sides[el.edge] = sides.get(el.edge, 0) + (st.start != st.end)
+    for e, n in sides.items():
+        if n == 0:
+            raise FitError(f"the stroke {_owner_name(model, V + e)} has no outline on either side")
     return out
 
 
 def _align(runs, face, V) -> dict[int, tuple[int, int]] | None:
-    """Align a contour's runs with a face's elements, corners may be empty."""
+    """Align a contour's runs with a face's elements.
+
+    Every run must match the next element of the face, in order.  An element
+    with no run is *empty* — a sharp crotch at a junction, or the inner side
+    of a stroke so short that its two ends meet — and sits at one point.
+    Terminal caps are never empty.  Of all alignments, the one with the
+    fewest empty elements wins.
+    """
     labs = [el.edge + V if el.kind == "side" else el.vertex for el in face]
     if len(face) == 1 and face[0].kind == "dot":
         if len(runs) == 1 and runs[0][0] == labs[0]:
             return {0: (runs[0][1], runs[0][2])}
         return None
-    # rotate runs to start with an edge run
     k0 = next((i for i, r in enumerate(runs) if r[0] >= V), None)
     if k0 is None:
         return None
     runs = runs[k0:] + runs[:k0]
     nf = len(face)
+    best = None
     for p in range(nf):
         if labs[p] != runs[0][0]:
             continue
         i = 0
         got: dict[int, tuple[int, int]] = {}
-        ok = True
+        empties = 0
         for q in range(nf):
             fpos = (p + q) % nf
             el = face[fpos]
             if i < len(runs) and runs[i][0] == labs[fpos]:
                 got[fpos] = (runs[i][1], runs[i][2])
                 i += 1
-            elif el.kind == "corner" and el.vertex is not None and model_degree_ok(el):
-                # empty corner: at the point where the next run starts
+            elif el.count != N_CAP:
                 at = runs[i][1] if i < len(runs) else runs[0][1]
                 got[fpos] = (at, at)
+                empties += 1
             else:
-                ok = False
                 break
-        if ok and i == len(runs):
-            return got
-    return None
-
-
-def model_degree_ok(el: Element) -> bool:
-    """Corners may be empty (a sharp crotch); terminal caps may not."""
-    return el.count != N_CAP
+        else:
+            if i == len(runs) and (best is None or empties < best[0]):
+                best = (empties, got)
+    return None if best is None else best[1]
 
 
 # -- resampling into the layout ----------------------------------------------------------
@@ -351,12 +361,6 @@ def resample_skin(tri: Triangulation, model: SkeletonModel, stretches) -> np.nda
             if el.kind == "dot":
                 lo, hi = tri.contour_start[st.contour], tri.contour_start[st.contour + 1]
                 out.append(_resample_closed(tri.points[lo:hi], el.count))
-            elif st.start == st.end and el.kind == "side":
-                raise FitError("an edge side is empty")
             else:
-                if st.start == st.end and el.kind == "corner":
-                    poly = tri.points[[st.start]]
-                else:
-                    poly = _stretch_polyline(tri, st)
-                out.append(_resample_open(poly, el.count))
+                out.append(_resample_open(_stretch_polyline(tri, st), el.count))
     return np.concatenate(out)

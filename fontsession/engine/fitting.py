@@ -34,6 +34,8 @@ TEDDY_SLACK = 1.35
 #: spur was pruned) when what lies beyond that junction reaches out of its
 #: disc by less than this many radii.
 RETRACT_SIGNIFICANCE = 2.6
+#: ... and by less than this many times the significance of the branch pruned there.
+RETRACT_RATIO = 1.8
 #: Region radius of junctions and corners, in local half stroke widths.
 REGION_RADIUS = 1.0
 
@@ -181,7 +183,7 @@ def _place_corners(scores: np.ndarray, lo: int, hi: int) -> tuple[float, list[in
 # -- terminal caps -------------------------------------------------------------
 
 
-def _retract_and_cap(axis: ChordalAxis, run: list[int], former: set[int]) -> tuple[int, int]:
+def _retract_and_cap(axis: ChordalAxis, run: list[int], former: dict[int, float]) -> tuple[int, int]:
     """For a run starting at a terminal triangle, find the cap.
 
     Returns ``(i0, k)``: the run is retracted to start at ``run[i0]`` (a former
@@ -199,7 +201,10 @@ def _retract_and_cap(axis: ChordalAxis, run: list[int], former: set[int]) -> tup
         if t in former:
             r = axis.radius(t)
             extent = float(np.max(np.linalg.norm(pts - axis.centroids[t], axis=1)))
-            if extent / max(r, 1e-9) - 1.0 < RETRACT_SIGNIFICANCE:
+            sig = extent / max(r, 1e-9) - 1.0
+            # A serif's other half, or the other corner of a flat stroke end,
+            # is about as significant as the branch pruned there; a stroke is not.
+            if sig < RETRACT_SIGNIFICANCE and sig < max(0.5, RETRACT_RATIO * former[t]):
                 i0 = i
     # Teddy walk from the (retracted) tip.
     pts = axis.hanging_points(run[: i0 + 1])
