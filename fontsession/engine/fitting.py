@@ -438,7 +438,9 @@ def _fit_component(model, comp, axis, g: AxisGraph, frame, positions, vertex_tri
                 got = None
                 for tris in options:
                     try:
-                        sc, idx = _corner_plan(model, s, axis, tris, frame)
+                        lo = _end_depth(axis, tris, ch, caps, g, forward=True)
+                        hi = len(tris) - 1 - _end_depth(axis, tris, ch, caps, g, forward=False)
+                        sc, idx = _corner_plan(model, s, axis, tris, frame, lo, hi)
                     except FitError:
                         continue
                     if got is None or sc > got[0]:
@@ -472,7 +474,19 @@ def _corner_score(vertex, pos: np.ndarray) -> np.ndarray:
     return pos @ toward - CORNER_PRIOR_WEIGHT * np.sum((pos - np.asarray(vertex.prior)) ** 2, axis=1)
 
 
-def _corner_plan(model, s: SuperEdge, axis, tris, frame):
+def _end_depth(axis, tris, ch: Chain, caps, g: AxisGraph, forward: bool) -> int:
+    """Triangles at one end of a chain that its node's region will claim."""
+    seq = tris if forward else tris[::-1]
+    start_tri = seq[0]
+    node = ch.a if ch.triangles[0] == start_tri else ch.b
+    if g.nodes[node].kind == "terminal":
+        i0, k = caps[node]
+        return i0 + k
+    centre = _node_position(axis, g.nodes[node])
+    return _region_depth(axis, seq, centre, REGION_RADIUS * axis.radius(seq[0]))
+
+
+def _corner_plan(model, s: SuperEdge, axis, tris, frame, lo: int = 2, hi: int | None = None):
     corners = s.vertices[1:-1]
     n = len(tris)
     if not corners:
@@ -481,7 +495,12 @@ def _corner_plan(model, s: SuperEdge, axis, tris, frame):
         return 0.0, []
     pos = frame.norm(axis.centroids[tris])
     scores = np.array([_corner_score(model.vertices[c], pos) for c in corners])
-    return _place_corners(scores, 2, n - 3)
+    hi = n - 3 if hi is None else hi
+    lo, hi = max(lo + 1, 2), min(hi - 1, n - 3)
+    if hi - lo < 2 * (len(corners) - 1):
+        # Too little room between the end regions: fall back to the whole run.
+        lo, hi = 2, n - 3
+    return _place_corners(scores, lo, hi)
 
 
 def _realise(model, s: SuperEdge, axis, tris, idx, positions, vertex_tris, runs):
