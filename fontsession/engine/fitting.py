@@ -266,6 +266,24 @@ def _match_components(model, comps, axis, frame) -> list[int]:
     return list(best[1])
 
 
+#: Branches reaching further than this many junction radii out of their
+#: junction's disc look like strokes; shorter ones look like serifs and spurs.
+STROKE_SIGNIFICANCE = 1.6
+STRUCTURE_WEIGHT = 0.2
+
+
+def structure_cost(pruned: list[float], kept: list[float]) -> float:
+    """What choosing a variant costs: strokes pruned away, serifs kept as strokes.
+
+    Lora's ``l`` fits both the plain stem and the stem-with-foot-bar model;
+    its foot serifs are short, so keeping them as bars costs more than
+    pruning them.  Courier's long foot bar costs more to prune.
+    """
+    over = sum(max(0.0, s - STROKE_SIGNIFICANCE) for s in pruned)
+    under = sum(max(0.0, STROKE_SIGNIFICANCE - s) for s in kept)
+    return STRUCTURE_WEIGHT * (over + under)
+
+
 def fit(model: SkeletonModel, axis: ChordalAxis, frame: Frame) -> Fit:
     """Fit ``model`` to a (fresh or snapshot) chordal axis; raises FitError."""
     comps = model.components()
@@ -312,7 +330,8 @@ def fit(model: SkeletonModel, axis: ChordalAxis, frame: Frame) -> Fit:
             )
         graphs.append(g)
         cost += _fit_component(model, comp, axis, g, frame, positions, vertex_tris, runs)
-        cost += 0.05 * (max(g.pruned) if g.pruned else 0.0)
+        kept = [b.significance for b in axis.branches(ac) if np.isfinite(b.significance)]
+        cost += structure_cost(g.pruned, kept)
     return Fit(model, positions, vertex_tris, runs, cost, comp_map, graphs, axis, dots)
 
 
