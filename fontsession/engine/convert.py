@@ -10,7 +10,6 @@ topology does not fit.
 
 from __future__ import annotations
 
-import io
 import json
 from dataclasses import dataclass, field
 
@@ -26,7 +25,7 @@ from .triangulation import Triangulation, triangulate
 
 #: Bump when a change to conversion changes its results: cached conversions
 #: of other versions are ignored (and pruned).
-CONVERTER_VERSION = "1"
+CONVERTER_VERSION = "2"
 
 
 @dataclass(frozen=True)
@@ -49,22 +48,31 @@ class GlyphModel:
     lsb: float = 0.0
 
     def to_bytes(self) -> bytes:
-        buf = io.BytesIO()
-        arrays = {}
-        if self.skin is not None:
-            arrays["skin"] = self.skin.astype(np.float64)
-            arrays["skeleton"] = self.skeleton.astype(np.float64)
+        """A compact encoding: a JSON header line, then the float64 arrays."""
         meta = dict(char=self.char, variant=self.variant, compatible=self.compatible,
                     reason=self.reason, cost=self.cost, advance=self.advance, lsb=self.lsb)
-        np.savez(buf, meta=np.frombuffer(json.dumps(meta).encode(), dtype=np.uint8), **arrays)
-        return buf.getvalue()
+        arrays = []
+        if self.skin is not None:
+            arrays = [np.ascontiguousarray(self.skin, dtype="<f8"),
+                      np.ascontiguousarray(self.skeleton, dtype="<f8")]
+            meta["shapes"] = [list(a.shape) for a in arrays]
+        head = json.dumps(meta).encode()
+        return b"".join([len(head).to_bytes(4, "little"), head, *(a.tobytes() for a in arrays)])
 
     @classmethod
     def from_bytes(cls, data: bytes) -> "GlyphModel":
-        with np.load(io.BytesIO(data)) as z:
-            meta = json.loads(bytes(z["meta"]).decode())
-            skin = z["skin"] if "skin" in z else None
-            skel = z["skeleton"] if "skeleton" in z else None
+        n = int.from_bytes(data[:4], "little")
+        meta = json.loads(data[4:4 + n])
+        shapes = meta.pop("shapes", None)
+        skin = skel = None
+        if shapes:
+            off = 4 + n
+            out = []
+            for shape in shapes:
+                count = int(np.prod(shape))
+                out.append(np.frombuffer(data, dtype="<f8", count=count, offset=off).reshape(shape))
+                off += 8 * count
+            skin, skel = out
         return cls(skin=skin, skeleton=skel, **meta)
 
 

@@ -265,6 +265,11 @@ def _glyph_ymax(backend, char: str) -> float | None:
     return float(pen.bounds[3])
 
 
+def file_sha256(path: str | Path) -> str:
+    """The content hash the template cache is keyed by, without parsing the font."""
+    return _sha256_path(Path(path))[0]
+
+
 def _sha256_path(path: Path) -> tuple[str, bytes | None]:
     """(hex digest, file bytes); a directory (UFO) hashes names + contents."""
     h = hashlib.sha256()

@@ -18,7 +18,7 @@ from pathlib import Path
 
 from ..engine.catalog import TemplateFont, load_catalog
 from ..engine.convert import GlyphModel
-from ..engine.outline import open_font
+from ..engine.outline import file_sha256
 from ..engine.templates import CHARSET, convert_font, model_version, models
 from .cache import CacheKey, TemplateCache
 
@@ -50,7 +50,7 @@ def load_template_glyphs(
     t0 = time.perf_counter()
     fonts = load_catalog(templates)
     table = models()
-    shas = {f.id: open_font(f.path).sha256 for f in fonts}
+    shas = {f.id: file_sha256(f.path) for f in fonts}
     keys: dict[tuple[str, str, str], CacheKey] = {}
     for f in fonts:
         for ch in chars:
