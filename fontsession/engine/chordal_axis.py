@@ -7,8 +7,9 @@ and *junction* triangles; the axis runs through the midpoints of the chords
 
 Pruning works on that dual graph directly.  A *branch* runs from a terminal
 triangle to the first junction triangle; its *significance* is how far the
-branch reaches out of the junction's disc, in units of the junction radius
-(Teddy's criterion, in its simplest form).  The least significant branch is
+branch reaches out of the junction's disc, in units of the glyph's typical
+half stroke width (area / perimeter) — not of the junction's own radius, or
+the serifs of a fat face's hairlines would outrank its stems.  The least significant branch is
 pruned first, until each connected component has as many stroke ends as the
 skeleton model asks for.  Pruned triangles are not thrown away: they *hang* on
 the triangle they were pruned into, so that the skin they carry (a serif, the
@@ -83,6 +84,14 @@ class ChordalAxis:
         self.active = np.ones(m, dtype=bool)
         # Triangles hanging on each active triangle (its own id included).
         self.hang: list[list[int]] = [[t] for t in range(m)]
+        # Typical half stroke width of the glyph: area / perimeter.
+        p = tri.points[tri.triangles]
+        area = 0.5 * np.abs(np.cross(p[:, 1] - p[:, 0], p[:, 2] - p[:, 0])).sum()
+        ring = np.roll(np.arange(len(tri.points)), -1)
+        for c in range(tri.n_contours):
+            ring[tri.contour_start[c + 1] - 1] = tri.contour_start[c]
+        perimeter = np.linalg.norm(tri.points[ring] - tri.points, axis=1).sum()
+        self.stroke_radius = float(max(area / max(perimeter, 1e-9), 1e-6))
         self.component = np.full(m, -1, dtype=np.int64)
         self.n_components = 0
         for t in range(m):
@@ -145,7 +154,7 @@ class ChordalAxis:
         end = cur
         centre = self.centroids[end]
         extent = float(np.max(np.linalg.norm(self.hanging_points(path) - centre, axis=1)))
-        sig = extent / max(self.radius(end), 1e-9) - 1.0
+        sig = (extent - self.radius(end)) / self.stroke_radius
         if len(self.adj[end]) == 1:  # a bare path: both ends are terminals
             sig = np.inf
         return Branch(tip, path, end, sig)
@@ -194,6 +203,7 @@ class ChordalAxis:
         other.tri = self.tri
         other.centroids = self.centroids
         other.full_adj = self.full_adj
+        other.stroke_radius = self.stroke_radius
         other.component = self.component
         other.n_components = self.n_components
         other.adj = [set(s) for s in self.adj]

@@ -34,8 +34,10 @@ TEDDY_SLACK = 1.35
 #: spur was pruned) when what lies beyond that junction reaches out of its
 #: disc by less than this many radii.
 RETRACT_SIGNIFICANCE = 2.6
-#: ... and by less than this many times the significance of the branch pruned there.
-RETRACT_RATIO = 1.8
+#: A retracted terminal (serif halves hanging on its cap) is preferred to
+#: the serif's tip unless the model's prior says otherwise by this much
+#: (squared normalised distance).
+RETRACT_BONUS = 0.08
 #: Region radius of junctions and corners, in local half stroke widths.
 REGION_RADIUS = 1.0
 
@@ -183,30 +185,31 @@ def _place_corners(scores: np.ndarray, lo: int, hi: int) -> tuple[float, list[in
 # -- terminal caps -------------------------------------------------------------
 
 
-def _retract_and_cap(axis: ChordalAxis, run: list[int], former: dict[int, float]) -> tuple[int, int]:
-    """For a run starting at a terminal triangle, find the cap.
+def _cap_options(axis: ChordalAxis, run: list[int], former: dict[int, float]) -> list[tuple[int, int]]:
+    """Where the cap of a terminal could end, for a run starting at its tip.
 
-    Returns ``(i0, k)``: the run is retracted to start at ``run[i0]`` (a former
-    junction where a serif or spur was pruned, with everything before it
-    hanging on the cap), and the cap owns chords ``i0 .. i0 + k - 1``.
+    Returns ``(i0, k)`` pairs: the terminal sits at ``run[i0]`` — the tip, or a
+    former junction where a serif half or a corner spur was pruned and what
+    lies beyond reaches out of its disc by less than RETRACT_SIGNIFICANCE
+    radii — and its cap owns chords ``0 .. i0 + k - 1``, ``k`` from a Teddy
+    walk inward from there.
     """
     n = len(run) - 1
-    i0 = 0
-    tip_pts = axis.hanging_points(run[:1])
-    pts = tip_pts
-    limit = max(n // 2 - 1, 0)
-    for i in range(1, limit + 1):
+    starts = [0]
+    pts = axis.hanging_points(run[:1])
+    for i in range(1, max(n // 2 - 1, 0) + 1):
         t = run[i]
         pts = np.concatenate([pts, axis.hanging_points([t])])
         if t in former:
-            r = axis.radius(t)
             extent = float(np.max(np.linalg.norm(pts - axis.centroids[t], axis=1)))
-            sig = extent / max(r, 1e-9) - 1.0
-            # A serif's other half, or the other corner of a flat stroke end,
-            # is about as significant as the branch pruned there; a stroke is not.
-            if sig < RETRACT_SIGNIFICANCE and sig < max(0.5, RETRACT_RATIO * former[t]):
-                i0 = i
-    # Teddy walk from the (retracted) tip.
+            if (extent - axis.radius(t)) / axis.stroke_radius < RETRACT_SIGNIFICANCE:
+                starts.append(i)
+    return [(i0, _teddy_depth(axis, run, i0)) for i0 in starts]
+
+
+def _teddy_depth(axis: ChordalAxis, run: list[int], i0: int) -> int:
+    """Chords past ``run[i0]`` whose circle (scaled by TEDDY_SLACK) holds all ink beyond."""
+    n = len(run) - 1
     pts = axis.hanging_points(run[: i0 + 1])
     k = 0
     for j in range(i0, min(n - 1, i0 + max(n // 2, 1))):
@@ -217,7 +220,7 @@ def _retract_and_cap(axis: ChordalAxis, run: list[int], former: dict[int, float]
             pts = np.concatenate([pts, axis.hanging_points([run[j + 1]])])
         else:
             break
-    return i0, max(k, 1)
+    return max(k, 1)
 
 
 def _region_depth(axis: ChordalAxis, run: list[int], centre: np.ndarray, radius: float) -> int:
@@ -351,20 +354,30 @@ def _fit_component(model, comp, axis, g: AxisGraph, frame, positions, vertex_tri
             raise FitError("the glyph's stroke is not a single loop")
         return _fit_pure_loop(model, sedges[0], axis, g.chains[0], frame, positions, vertex_tris, runs)
 
-    # Node positions (terminals after retraction + cap).
-    caps: dict[int, tuple[int, int]] = {}   # node -> (i0, k) along its only chain
-    npos = []
+    # Where each node could sit: junctions at their centre; terminals at the
+    # end of their cap, possibly retracted to a former junction (which one,
+    # the model's prior decides).
+    options: list[list[tuple[tuple[int, int], np.ndarray]]] = []
     for ni, node in enumerate(g.nodes):
         if node.kind == "terminal":
             ch = next(c for c in g.chains if c.a == ni or c.b == ni)
             run = ch.triangles if ch.a == ni else ch.triangles[::-1]
-            i0, k = _retract_and_cap(axis, run, former)
-            caps[ni] = (i0, k)
-            npos.append(axis.chord_midpoint(run[i0 + k - 1], run[i0 + k]))
+            options.append([
+                ((i0, k), axis.chord_midpoint(run[i0 + k - 1], run[i0 + k]))
+                for i0, k in _cap_options(axis, run, former)
+            ])
         else:
-            npos.append(_node_position(axis, node))
-    npos = np.array(npos)
-    nnorm = frame.norm(npos)
+            options.append([((0, 0), _node_position(axis, node))])
+
+    def node_cost(v: int, ni: int) -> tuple[float, int]:
+        pv = np.asarray(model.vertices[v].prior)
+        costs = [float(np.sum((frame.norm(p) - pv) ** 2)) - (RETRACT_BONUS if i0 else 0.0)
+                 for (i0, _), p in options[ni]]
+        j = int(np.argmin(costs))
+        return costs[j], j
+
+    caps: dict[int, tuple[int, int]] = {}   # terminal node -> (i0, k) along its chain
+    npos = np.zeros((len(g.nodes), 2))
 
     # Match model nodes to axis nodes: degree classes, edge multiplicities, priors.
     def mult(pairs):
@@ -383,7 +396,7 @@ def _fit_component(model, comp, axis, g: AxisGraph, frame, positions, vertex_tri
         d = model.degree(v)
         pv = np.array(model.vertices[v].prior)
         cs = [ni for ni in range(len(g.nodes)) if gdeg[ni] == d]
-        cs.sort(key=lambda ni: float(np.sum((nnorm[ni] - pv) ** 2)))
+        cs.sort(key=lambda ni: node_cost(v, ni)[0])
         cand[v] = cs
     order = sorted(mnodes, key=lambda v: len(cand[v]))
     best: list = [np.inf, None]
@@ -406,14 +419,13 @@ def _fit_component(model, comp, axis, g: AxisGraph, frame, positions, vertex_tri
             best[0], best[1] = c, dict(assign)
             return
         v = order[i]
-        pv = np.array(model.vertices[v].prior)
         for ni in cand[v]:
             if ni in used:
                 continue
             assign[v] = ni
             if consistent(assign):
                 used.add(ni)
-                search(i + 1, assign, used, c + float(np.sum((nnorm[ni] - pv) ** 2)))
+                search(i + 1, assign, used, c + node_cost(v, ni)[0])
                 used.discard(ni)
             del assign[v]
 
@@ -425,6 +437,9 @@ def _fit_component(model, comp, axis, g: AxisGraph, frame, positions, vertex_tri
 
     # Vertex positions and seeds of nodes.
     for v, ni in assign.items():
+        (i0, k), npos[ni] = options[ni][node_cost(v, ni)[1]]
+        if g.nodes[ni].kind == "terminal":
+            caps[ni] = (i0, k)
         positions[v] = npos[ni]
         node = g.nodes[ni]
         if node.kind == "terminal":

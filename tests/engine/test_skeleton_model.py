@@ -28,7 +28,10 @@ HOLES = {
     "a": 1, "b": 1, "d": 1, "e": 1, "g": 1, "o": 1, "p": 1, "q": 1,
     "0": 1, "4": 1, "6": 1, "8": 2, "9": 1,
 }
-HOLES_BY_VARIANT = {"g/double": 2, "4/open": 0}
+HOLES_BY_VARIANT = {
+    "g/double": 2, "g/double_open": 1, "4/open": 0, "4/open_flush": 0, "P/open": 0,
+    "6/open": 0, "9/open": 0, "0/slashed": 2, "Q/looped": 2, "k/looped": 1,
+}
 
 
 @pytest.fixture(scope="module")
@@ -102,8 +105,9 @@ def test_kinds_and_degrees(models):
 
 
 def test_crossings_are_degree_four(models):
-    for key in ("X/default", "x/default", "K/default", "k/default", "8/default", "t/cross",
-                "f/default", "4/closed", "4/open", "Q/crossing", "W/crossed"):
+    for key in ("X/default", "x/default", "K/default", "k/plain", "k/looped", "8/default", "t/default",
+                "f/default", "4/closed", "4/open", "Q/crossing", "Q/looped", "W/crossed", "w/crossed",
+                "R/leg_at_stem"):
         char, variant = key.split("/")
         m = next(x for x in models[char] if x.variant == variant)
         assert 4 in [m.degree(v) for v in range(len(m.vertices))], key
