@@ -24,7 +24,10 @@ point of its path most extreme in that direction), ``junction`` ≥ 3 and
 ``dot`` 0.  The priors must draw the graph in the plane with straight,
 non-crossing edges, and no two edges may leave a vertex within
 :data:`MIN_ANGLE_DEG` of each other, so that :func:`rotation` (the cyclic
-order of edges around a vertex) is well defined.
+order of edges around a vertex) is well defined.  A corner's prior must be
+more extreme toward its direction than both its neighbours' priors, or the
+fitter would find it at one of them.  ``tools/draw_skeleton_models.py``
+draws every model for review.
 """
 
 from __future__ import annotations
@@ -326,12 +329,28 @@ def validate(model: SkeletonModel) -> list[str]:
 
 
 def default_path() -> Path:
-    """``skeletons.toml`` in the template directory."""
+    """``skeletons.toml`` of the template directory, else the bundled one.
+
+    A ``--templates`` directory of the user's own fonts has no models of its
+    own; the standard skeletons are the same for every template set.
+    """
+    candidates: list[Path] = []
     try:
         from fontsession.engine.catalog import templates_dir
     except ImportError:
-        return Path(__file__).resolve().parents[2] / "templates" / FILE_NAME
-    return templates_dir() / FILE_NAME
+        pass
+    else:
+        candidates.append(templates_dir() / FILE_NAME)
+    candidates.append(Path(__file__).resolve().parents[2] / "templates" / FILE_NAME)
+    try:
+        from importlib import resources
+
+        bundled = resources.files("fontsession.templates").joinpath(FILE_NAME)
+        if isinstance(bundled, Path):
+            candidates.append(bundled)
+    except (ModuleNotFoundError, TypeError, ValueError):
+        pass
+    return next((c for c in candidates if c.is_file()), candidates[0])
 
 
 def _pair(value, what: str, where: str) -> tuple[float, float]:

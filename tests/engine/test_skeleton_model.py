@@ -329,3 +329,26 @@ def test_parse_models_names_the_model_by_number(tmp_path):
     bad = GOOD + GOOD.replace('char = "L"', 'char = "V"').replace('["corner", "end"]', '["corner", "x"]')
     with pytest.raises(TemplateError, match=r"model #2 \(V/default\)"):
         parse_models(bad)
+
+
+def test_rotation_starts_at_the_smallest_angle():
+    # Edges to the east (0°), north (90°), west (180°) and just south of east (350°).
+    m = _model([("c", "junction", (0.0, 0.0), None), ("s", "terminal", (1.0, -0.18), None),
+                ("w", "terminal", (-1.0, 0.0), None), ("n", "terminal", (0.0, 1.0), None),
+                ("e", "terminal", (1.0, 0.0), None)],
+               [(0, 1), (2, 0), (0, 3), (4, 0)], holes=0)
+    assert [m.vertices[m.other(e, 0)].name for e in rotation(m, 0)] == ["e", "n", "w", "s"]
+    assert rotation(m, 1) == (0,)
+
+
+def test_default_path_falls_back_to_the_bundled_models(tmp_path, monkeypatch):
+    (tmp_path / "fonts").mkdir()
+    monkeypatch.setenv("FONTSESSION_TEMPLATES", str(tmp_path))
+    got = load_models()
+    assert sorted(got) == sorted(CHARS)
+
+
+def test_default_path_prefers_the_template_directory(tmp_path, monkeypatch):
+    _write(tmp_path, GOOD)
+    monkeypatch.setenv("FONTSESSION_TEMPLATES", str(tmp_path))
+    assert list(load_models()) == ["L"]
