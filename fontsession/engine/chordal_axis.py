@@ -86,7 +86,8 @@ class ChordalAxis:
         self.hang: list[list[int]] = [[t] for t in range(m)]
         # Typical half stroke width of the glyph: area / perimeter.
         p = tri.points[tri.triangles]
-        area = 0.5 * np.abs(np.cross(p[:, 1] - p[:, 0], p[:, 2] - p[:, 0])).sum()
+        a, b = p[:, 1] - p[:, 0], p[:, 2] - p[:, 0]
+        area = 0.5 * np.abs(a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]).sum()
         ring = np.roll(np.arange(len(tri.points)), -1)
         for c in range(tri.n_contours):
             ring[tri.contour_start[c + 1] - 1] = tri.contour_start[c]

@@ -77,12 +77,15 @@ class Layout:
         return out
 
 
-_LAYOUTS: dict[str, Layout] = {}
+# Keyed by the model's whole definition, not its name: two models called
+# "A/default" with different graphs have different layouts.
+_LAYOUTS: dict[tuple, Layout] = {}
 
 
 def layout(model: SkeletonModel) -> Layout:
     """Faces of the model's embedding (rotation from its priors), as elements."""
-    cached = _LAYOUTS.get(model.key)
+    key = (model.char, model.variant, model.vertices, model.edges)
+    cached = _LAYOUTS.get(key)
     if cached is not None:
         return cached
     rot = {v: rotation(model, v) for v in range(len(model.vertices))}
@@ -113,7 +116,7 @@ def layout(model: SkeletonModel) -> Layout:
             cur = (w, nxt)
         faces.append(tuple(face))
     out = Layout(tuple(faces))
-    _LAYOUTS[model.key] = out
+    _LAYOUTS[key] = out
     return out
 
 

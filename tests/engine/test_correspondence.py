@@ -167,10 +167,6 @@ def test_every_edge_twice_and_every_vertex_degree_times(model):
         assert s1.stop == s2.start
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "layout() caches by model.key (char/variant) only: a second model with the same key "
-    "but another definition (an edited skeletons.toml, models(path) of another file) "
-    "gets the first model's stale layout"))
 def test_layout_is_not_shared_by_different_models_with_one_key():
     m1 = SkeletonModel("¤", "default", (ModelVertex("a", "terminal", (0.5, 0.9)),
                                          ModelVertex("b", "terminal", (0.5, 0.1))), ((0, 1),), holes=0)
