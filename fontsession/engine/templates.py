@@ -39,17 +39,27 @@ def model_version(model: SkeletonModel) -> str:
     return f"{CONVERTER_VERSION}-{hashlib.sha1(text.encode()).hexdigest()[:10]}"
 
 
+def convert_outline(outline, char: str, variants: tuple[SkeletonModel, ...], lsb: float = 0.0) -> list:
+    """Conversions (with debug data) of one outline into every variant."""
+    from .convert import Conversion
+
+    try:
+        polys = polygons(outline)
+    except FontsessionError as exc:
+        return [Conversion(GlyphModel(char, m.variant, False, str(exc)), m) for m in variants]
+    return convert_polygons(polys, char, variants, advance=outline.advance, lsb=lsb)
+
+
 def convert_char(font, char: str, variants: tuple[SkeletonModel, ...]) -> list:
     """Conversions (with debug data) of one character of an open font."""
     from .convert import Conversion
 
     try:
         outline = font.outline(char)
-        advance, lsb = font.glyph_metrics(char)
-        polys = polygons(outline)
+        _, lsb = font.glyph_metrics(char)
     except FontsessionError as exc:
         return [Conversion(GlyphModel(char, m.variant, False, str(exc)), m) for m in variants]
-    return convert_polygons(polys, char, variants, advance=advance, lsb=lsb)
+    return convert_outline(outline, char, variants, lsb)
 
 
 def convert_font(path: str, chars: str) -> list[tuple[str, list[GlyphModel]]]:

@@ -13,12 +13,14 @@ import sys
 import time
 from collections.abc import Callable
 from concurrent.futures import ProcessPoolExecutor, as_completed
-from dataclasses import dataclass
+import json
+from dataclasses import dataclass, field
 from pathlib import Path
 
 from ..engine.catalog import TemplateFont, load_catalog
 from ..engine.convert import GlyphModel
-from ..engine.outline import file_sha256
+from ..engine.convert import CONVERTER_VERSION
+from ..engine.outline import file_sha256, open_font
 from ..engine.templates import CHARSET, convert_font, model_version, models
 from .cache import CacheKey, TemplateCache
 
@@ -33,6 +35,8 @@ class TemplateGlyphs:
     glyphs: dict[tuple[str, str], list[GlyphModel]]
     computed: int          # conversions computed in this call (not from the cache)
     seconds: float
+    metrics: dict[str, tuple[float, float, float, float]] = field(default_factory=dict)
+    """template id -> (ascender, descender, x-height, cap height), in cap-height units."""
 
 
 def _workers() -> int:
@@ -111,11 +115,36 @@ def load_template_glyphs(
                         items.append((key, gm.to_bytes(), {"compatible": gm.compatible}))
                         computed += 1
             cache.put_many(items)
-            cache.prune({k.converter for k in keys.values()})
+        metrics = _font_metrics(fonts, shas, cache)
+        if missing:
+            cache.prune({k.converter for k in keys.values()} | {_METRICS_VERSION})
     finally:
         if own_cache:
             cache.close()
-    return TemplateGlyphs(fonts, glyphs, computed, time.perf_counter() - t0)
+    return TemplateGlyphs(fonts, glyphs, computed, time.perf_counter() - t0, metrics)
+
+
+_METRICS_VERSION = f"metrics-{CONVERTER_VERSION}"
+
+
+def _font_metrics(fonts, shas, cache) -> dict[str, tuple[float, float, float, float]]:
+    """Vertical metrics of every template in cap units, cached beside the glyphs."""
+    keys = {f.id: CacheKey(shas[f.id], "", "font-metrics", _METRICS_VERSION) for f in fonts}
+    hits = cache.get_many(keys.values())
+    out, new = {}, []
+    for f in fonts:
+        got = hits.get(keys[f.id])
+        if got is not None:
+            out[f.id] = tuple(json.loads(got[0]))
+            continue
+        src = open_font(f.path)
+        cap = src.cap_height
+        m = (src.ascender / cap, src.descender / cap, src.x_height / cap, 1.0)
+        out[f.id] = m
+        new.append((keys[f.id], json.dumps(m).encode(), {}))
+    if new:
+        cache.put_many(new)
+    return out
 
 
 def stderr_progress(label: str = "converting templates") -> Progress:

@@ -1,0 +1,208 @@
+"""From examples to a font: the one pipeline the CLI, the sessions and the TUI share.
+
+    examples (font chars, SVG drawings)  → convert (engine)
+    template database (store, cached)    → TemplateSet (engine.morph)
+    estimate weights (engine.estimate)   → synthesize (engine.synthesis)
+    → export (engine.export)
+
+The engine stays pure; this module is where it meets the template cache.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from .engine.catalog import TemplateFont
+from .engine.convert import GlyphModel, best
+from .engine.estimate import Estimate, EstimateError, Problem, estimate, example_rows
+from .engine.morph import TemplateSet, build_template_set
+from .engine.outline import Outline, open_font, polygons
+from .engine.synthesis import SynthGlyph, synthesize
+from .engine.templates import CHARSET, convert_outline, models
+from .errors import FontsessionError, GlyphError, SpecError
+
+
+@dataclass
+class Templates:
+    """The loaded template database."""
+
+    fonts: list[TemplateFont]
+    set: TemplateSet
+    seconds: float
+    computed: int
+
+
+def load_templates(templates: Path | None = None, cache=None, progress=None) -> Templates:
+    from .store.template_db import load_template_glyphs
+
+    db = load_template_glyphs(templates, cache, progress=progress)
+    ids = [f.id for f in db.fonts]
+    ts = build_template_set(ids, db.glyphs, db.metrics, {f.id: f.tags for f in db.fonts})
+    return Templates(db.fonts, ts, db.seconds, db.computed)
+
+
+# -- examples -------------------------------------------------------------------------------
+
+
+@dataclass
+class ExampleGlyph:
+    """One key character as the user gave it, in cap-height units."""
+
+    char: str
+    outline: Outline
+    source: str                       # where it came from (for messages)
+    units_per_em: float = 1000.0
+    cap_height: float = 700.0         # font units of its source
+    ascender: float | None = None
+    descender: float | None = None
+    family: str | None = None
+    model: GlyphModel | None = None   # its conversion (best compatible variant)
+
+
+def parse_spec(spec: str) -> list[ExampleGlyph]:
+    """``FONTFILE:CHARS`` or ``CHAR=FILE.svg`` (DESIGN.md §5)."""
+    if "=" in spec and len(spec.split("=", 1)[0]) == 1:
+        char, file = spec.split("=", 1)
+        from .engine.svg_import import load_svg
+
+        outline = load_svg(file)
+        return [ExampleGlyph(char, outline, f"{file} ({char})")]
+    if ":" in spec:
+        path, chars = spec.rsplit(":", 1)
+        if path and chars:
+            font = open_font(path)
+            out = []
+            for ch in chars:
+                outline = font.outline(ch)
+                out.append(ExampleGlyph(
+                    ch, outline, f"{Path(path).name}:{ch}", font.units_per_em, font.cap_height,
+                    font.ascender, font.descender, font.family,
+                ))
+            return out
+    raise SpecError(f"{spec!r} is neither FONTFILE:CHARS nor CHAR=FILE.svg")
+
+
+def convert_example(ex: ExampleGlyph, ts: TemplateSet) -> GlyphModel:
+    """The example's model in the variant the template database can blend."""
+    table = models()
+    variants = table.get(ex.char)
+    if not variants:
+        raise GlyphError(f"{ex.source}: there is no skeleton model for {ex.char!r}")
+    convs = convert_outline(ex.outline, ex.char, variants)
+    usable = [c.model for c in convs if c.model.compatible and ts.stack(ex.char, c.model.variant) is not None]
+    if not usable:
+        reasons = "; ".join(f"{c.model.variant}: {c.model.reason}" for c in convs if not c.model.compatible)
+        if not reasons:
+            reasons = "no template has this kind of " + repr(ex.char)
+        raise GlyphError(f"{ex.source}: {ex.char!r} does not fit its skeleton model ({reasons})")
+    return best(usable)
+
+
+# -- generation ------------------------------------------------------------------------------
+
+
+@dataclass
+class Generated:
+    glyphs: dict[str, SynthGlyph]
+    failed: list[str]
+    estimate: Estimate
+    examples: list[ExampleGlyph]
+    templates: Templates
+    seconds: dict[str, float] = field(default_factory=dict)
+    units_per_em: float = 1000.0
+    cap_height: float = 700.0
+    ascender: float = 0.0
+    descender: float = 0.0
+    x_height: float = 0.0
+    family: str = "Fontsession"
+
+    def top_templates(self, k: int = 3) -> list[tuple[str, float]]:
+        w = self.estimate.skin_weights
+        order = np.argsort(-w)[:k]
+        return [(self.templates.set.ids[i], float(w[i])) for i in order if w[i] > 0]
+
+
+def generate(examples: list[ExampleGlyph], templates: Templates, solver: str = "fast",
+             chars: str = CHARSET) -> Generated:
+    if not examples:
+        raise SpecError("give at least one example")
+    seen = {}
+    for ex in examples:
+        seen[ex.char] = ex      # a later example of the same char replaces an earlier one
+    examples = list(seen.values())
+    ts = templates.set
+    table = models()
+    t0 = time.perf_counter()
+    rows = []
+    for ex in examples:
+        ex.model = convert_example(ex, ts)
+        try:
+            rows.append(example_rows(ts, next(m for m in table[ex.char] if m.variant == ex.model.variant), ex.model))
+        except EstimateError as exc:
+            raise GlyphError(f"{ex.source}: {exc}") from None
+    t1 = time.perf_counter()
+    est = estimate(Problem.from_rows(rows), solver)
+    t2 = time.perf_counter()
+    glyphs, failed = synthesize(ts, table, chars, est)
+    for ex in examples:
+        polys = polygons(ex.outline)
+        glyphs[ex.char] = SynthGlyph(ex.char, ex.model.variant, tuple(polys), ex.outline.advance, True)
+        if ex.char in failed:
+            failed.remove(ex.char)
+    t3 = time.perf_counter()
+    first = examples[0]
+    w = est.skin_weights
+    asc, desc, xh, _ = (w @ ts.metrics) if ts.n else (0.9, -0.25, 0.7, 1.0)
+    seconds = {"convert": t1 - t0, **est.seconds, "generate": t3 - t2}
+    return Generated(
+        glyphs, failed, est, examples, templates, seconds,
+        units_per_em=first.units_per_em, cap_height=first.cap_height,
+        ascender=float(asc) * first.cap_height, descender=float(desc) * first.cap_height,
+        x_height=float(xh) * first.cap_height,
+        family=_family_name(first),
+    )
+
+
+def _family_name(ex: ExampleGlyph) -> str:
+    base = ex.family or Path(ex.source.split(":")[0].split(" ")[0]).stem
+    base = "".join(c for c in base if c.isalnum() or c == " ").strip() or "Example"
+    return f"Fontsession {base}"[:60]
+
+
+def font_spec(gen: Generated):
+    from .engine.export import FontSpec, GlyphShape
+
+    scale = gen.cap_height
+    shapes = []
+    for ch in sorted(gen.glyphs, key=lambda c: CHARSET.find(c) if c in CHARSET else 999):
+        g = gen.glyphs[ch]
+        shapes.append(GlyphShape(ch, tuple(np.asarray(c) * scale for c in g.contours), float(g.advance * scale)))
+    return FontSpec(
+        family=gen.family, units_per_em=int(round(gen.units_per_em)),
+        ascender=int(round(gen.ascender)), descender=int(round(gen.descender)),
+        cap_height=int(round(gen.cap_height)), x_height=int(round(gen.x_height)),
+        glyphs=tuple(shapes),
+    )
+
+
+def write_output(gen: Generated, out: str | Path) -> Path:
+    """Write by extension: a font (.otf .ttf .ufo) or a specimen (.png .svg)."""
+    out = Path(out)
+    ext = out.suffix.lower()
+    from .engine.export import write_font
+
+    if ext in (".otf", ".ttf", ".ufo"):
+        return write_font(font_spec(gen), out)
+    if ext in (".png", ".svg"):
+        import tempfile
+
+        from .engine.specimen import render_specimen
+
+        with tempfile.TemporaryDirectory() as tmp:
+            font = write_font(font_spec(gen), Path(tmp) / "specimen.otf")
+            return render_specimen(font, out, title=gen.family)
+    raise FontsessionError(f"{out}: unknown output format {ext or '(none)'} (use .otf, .ttf, .ufo, .png or .svg)")
