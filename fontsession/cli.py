@@ -28,6 +28,14 @@ def build_parser() -> argparse.ArgumentParser:
     )
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
 
+    gen = sub.add_parser("generate", help="generate a whole font from example characters")
+    gen.add_argument("-o", "--output", required=True, metavar="OUT", help="OUT.otf, .ttf, .ufo, .png or .svg")
+    gen.add_argument("--example", "-e", action="append", required=True, metavar="SPEC",
+                     help="FONTFILE:CHARS or CHAR=FILE.svg (repeatable)")
+    _add_templates(gen)
+    gen.add_argument("--solver", choices=("fast", "paper"), default="fast", help="weight estimation (default: fast)")
+    gen.add_argument("--json", action="store_true", help="print one JSON object")
+
     t = sub.add_parser("templates", help="the template font database")
     tsub = t.add_subparsers(dest="templates_command", metavar="SUBCOMMAND")
     check = tsub.add_parser("check", help="convert every template glyph and report compatibility")
@@ -50,6 +58,8 @@ def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     try:
+        if args.command == "generate":
+            return cmd_generate(args)
         if args.command == "templates":
             if args.templates_command == "check":
                 return cmd_templates_check(args)
@@ -144,6 +154,62 @@ def cmd_templates_check(args) -> int:
               f"letters {letters_ok}/{letters} ({100 * report['letters_rate']:.1f}%); "
               f"{db.computed} converted, {seconds:.1f} s")
     return 0
+
+
+# -- generate ------------------------------------------------------------------------------
+
+
+def cmd_generate(args) -> int:
+    from . import pipeline
+    from .store.template_db import stderr_progress
+
+    t0 = time.perf_counter()
+    out = Path(args.output)
+    if out.suffix.lower() not in (".otf", ".ttf", ".ufo", ".png", ".svg"):
+        raise SpecError(f"{out}: unknown output format (use .otf, .ttf, .ufo, .png or .svg)")
+    examples = [ex for spec in args.example for ex in pipeline.parse_spec(spec)]
+    with _open_cache(args) as cache:
+        templates = pipeline.load_templates(Path(args.templates) if args.templates else None, cache,
+                                            progress=stderr_progress())
+    t1 = time.perf_counter()
+    gen = pipeline.generate(examples, templates, args.solver)
+    t2 = time.perf_counter()
+    pipeline.write_output(gen, out)
+    t3 = time.perf_counter()
+    ids = templates.set.ids
+    seconds = {"load": round(t1 - t0, 4)}
+    seconds.update({k: round(v, 4) for k, v in gen.seconds.items()})
+    seconds["write"] = round(t3 - t2, 4)
+    seconds["total"] = round(t3 - t0, 4)
+    report = {
+        "output": str(out),
+        "solver": args.solver,
+        "examples": [ex.source for ex in gen.examples],
+        "skin_weights": {ids[i]: round(float(w), 6) for i, w in enumerate(gen.estimate.skin_weights) if w > 1e-6},
+        "skeleton_weights": {ids[i]: round(float(w), 6) for i, w in enumerate(gen.estimate.skeleton_weights) if w > 1e-6},
+        "top_templates": [t for t, _ in gen.top_templates(3)],
+        "penalty": gen.estimate.penalty,
+        "skeleton_penalty": gen.estimate.skeleton_penalty,
+        "seconds": seconds,
+        "generated": "".join(sorted(gen.glyphs, key=_charset_order)),
+        "failed": "".join(gen.failed),
+    }
+    if args.json:
+        print(json.dumps(report))
+    else:
+        top = ", ".join(f"{t} {w:.2f}" for t, w in gen.top_templates(3))
+        print(f"{out}: {len(gen.glyphs)} glyphs from {', '.join(report['examples'])}")
+        print(f"  style: {top}; penalty J = {gen.estimate.penalty:.3f} ({args.solver})")
+        if gen.failed:
+            print(f"  not generated: {report['failed']}")
+        print("  seconds: " + ", ".join(f"{k} {v:.2f}" for k, v in seconds.items()))
+    return 0
+
+
+def _charset_order(c: str) -> int:
+    from .engine.templates import CHARSET
+
+    return CHARSET.find(c) if c in CHARSET else len(CHARSET) + ord(c)
 
 
 # -- inspect ------------------------------------------------------------------------------
