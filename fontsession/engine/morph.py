@@ -6,11 +6,11 @@ variant) of the template database so that a blend is one tensor contraction:
     S = Σi ωSi · Skin(fi)        T = Σi ωTi · Skeleton(fi)
 
 Weights are over *all* templates (non-negative, summing to one).  A template
-that has no compatible model of the variant being blended contributes the
-mean of those that do — a neutral filler that keeps every blend linear in the
-weights (so estimation stays a least-squares problem) and that disappears
-when the weights are renormalised over the templates that have the variant,
-which is what synthesis does.
+that has no compatible model of the variant being blended lends its weight to
+the template most like it that has one (nearest by the mean distance of their
+common glyphs): a blend of Roboto Thin and Roboto Black stays regular even for
+a letter Black draws differently.  Estimation and synthesis use the same
+substitution, so every blend stays linear in the weights.
 """
 
 from __future__ import annotations
@@ -33,14 +33,26 @@ class VariantStack:
     skeletons: np.ndarray      # (k, V, 2)
     advances: np.ndarray       # (k,)
     n_templates: int
+    substitute: np.ndarray | None = None   # (n_templates,) index into members
 
     def full(self, what: str) -> np.ndarray:
-        """(n_templates, ...) array with the filler mean for templates lacking it."""
+        """(n_templates, ...) array: a template lacking this variant gets its substitute's."""
         arr = getattr(self, what)
-        out = np.empty((self.n_templates,) + arr.shape[1:])
-        out[:] = arr.mean(axis=0)
-        out[self.members] = arr
-        return out
+        return arr[self.substitutes()]
+
+    def substitutes(self) -> np.ndarray:
+        if self.substitute is None:
+            sub = np.zeros(self.n_templates, dtype=np.int64)
+            sub[self.members] = np.arange(len(self.members))
+            return sub
+        return self.substitute
+
+    def member_weights(self, weights: np.ndarray) -> np.ndarray:
+        """Weights over the members, the others' weight lent to their substitutes."""
+        w = np.zeros(len(self.members))
+        np.add.at(w, self.substitutes(), np.asarray(weights, dtype=np.float64))
+        total = w.sum()
+        return w / total if total > 1e-12 else np.full(len(w), 1.0 / len(w))
 
 
 @dataclass
@@ -51,6 +63,7 @@ class TemplateSet:
     stacks: dict[tuple[str, str], VariantStack]
     metrics: np.ndarray                      # (n, 4): ascender, descender, x-height, cap height (cap units)
     tags: list[tuple[str, ...]] = field(default_factory=list)
+    distances: np.ndarray | None = None      # (n, n) mean squared distance of common glyphs
 
     @property
     def n(self) -> int:
@@ -81,10 +94,12 @@ class TemplateSet:
             stacks[key] = VariantStack(s.char, s.variant, remap[s.members[sel]], s.skins[sel],
                                        s.skeletons[sel], s.advances[sel], len(keep))
         tags = [self.tags[i] for i in keep] if self.tags else []
-        return TemplateSet([self.ids[i] for i in keep], stacks, self.metrics[keep], tags)
+        out = TemplateSet([self.ids[i] for i in keep], stacks, self.metrics[keep], tags)
+        assign_substitutes(out, self.distances[np.ix_(keep, keep)] if self.distances is not None else None)
+        return out
 
     def pick_variant(self, char: str, weights: np.ndarray) -> VariantStack | None:
-        """The variant carrying the most weight among the templates that have it."""
+        """The variant carrying the most weight among the templates that have it (own weight only)."""
         best, best_w = None, -1.0
         for s in self.variants(char):
             w = float(weights[s.members].sum())
@@ -127,27 +142,57 @@ def build_template_set(
             len(ids),
         )
     m = np.array([metrics[t] for t in ids], dtype=np.float64).reshape(len(ids), 4)
-    return TemplateSet(list(ids), stacks, m, [tuple((tags or {}).get(t, ())) for t in ids])
+    ts = TemplateSet(list(ids), stacks, m, [tuple((tags or {}).get(t, ())) for t in ids])
+    assign_substitutes(ts, template_distances(ts))
+    return ts
 
 
-def renormalised(weights: np.ndarray, members: np.ndarray) -> np.ndarray:
-    """Weights restricted to ``members`` and summing to one (uniform if all zero)."""
-    w = np.asarray(weights, dtype=np.float64)[members]
-    total = w.sum()
-    if total <= 1e-12:
-        return np.full(len(members), 1.0 / len(members))
-    return w / total
+def template_distances(ts: TemplateSet) -> np.ndarray:
+    """Mean squared point distance between every two templates over the glyphs both have.
+
+    Skins are compared centred on their centroids, per (char, variant);
+    templates with no glyph in common are infinitely far apart.
+    """
+    n = ts.n
+    total = np.zeros((n, n))
+    count = np.zeros((n, n))
+    for s in ts.stacks.values():
+        x = s.skins - s.skins.mean(axis=1, keepdims=True)
+        x = x.reshape(len(s.members), -1)
+        sq = (x * x).sum(axis=1)
+        d = (sq[:, None] + sq[None, :] - 2.0 * x @ x.T) / (x.shape[1] / 2)
+        idx = np.ix_(s.members, s.members)
+        total[idx] += np.maximum(d, 0.0)
+        count[idx] += 1
+    with np.errstate(invalid="ignore", divide="ignore"):
+        out = np.where(count > 0, total / np.maximum(count, 1), np.inf)
+    np.fill_diagonal(out, 0.0)
+    return out
+
+
+def assign_substitutes(ts: TemplateSet, distances: np.ndarray | None) -> None:
+    """For every stack, the member that stands in for each template lacking the variant."""
+    ts.distances = distances
+    for s in ts.stacks.values():
+        sub = np.zeros(ts.n, dtype=np.int64)
+        if distances is None:
+            nearest = np.zeros(ts.n, dtype=np.int64)
+        else:
+            nearest = np.argmin(distances[:, s.members], axis=1)
+        sub[:] = nearest
+        sub[s.members] = np.arange(len(s.members))
+        s.substitute = sub
 
 
 def blend_skin(stack: VariantStack, weights: np.ndarray) -> np.ndarray:
-    """Eq. 1 over the templates that have this variant (weights renormalised)."""
-    return np.tensordot(renormalised(weights, stack.members), stack.skins, axes=1)
+    """Eq. 1 over the templates that have this variant."""
+    return np.tensordot(stack.member_weights(weights), stack.skins, axes=1)
 
 
 def blend_skeleton(stack: VariantStack, weights: np.ndarray) -> np.ndarray:
-    """Eq. 2 over the templates that have this variant (weights renormalised)."""
-    return np.tensordot(renormalised(weights, stack.members), stack.skeletons, axes=1)
+    """Eq. 2 over the templates that have this variant."""
+    return np.tensordot(stack.member_weights(weights), stack.skeletons, axes=1)
 
 
 def blend_advance(stack: VariantStack, weights: np.ndarray) -> float:
-    return float(renormalised(weights, stack.members) @ stack.advances)
+    return float(stack.member_weights(weights) @ stack.advances)

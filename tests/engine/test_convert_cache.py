@@ -118,7 +118,7 @@ def test_second_load_comes_from_the_cache(template_dir, tmp_path):
         for c in CHARS:
             assert [m.variant for m in r1.glyphs[(fid, c)]] == [m.variant for m in models()[c]]
         assert any(m.compatible for ms in r1.glyphs.values() for m in ms)
-        assert cache.stats()["rows"] == r1.computed
+        assert glyph_rows(cache) == r1.computed
 
         r2 = load(template_dir, cache)
         assert r2.computed == 0
@@ -130,10 +130,19 @@ def test_second_load_comes_from_the_cache(template_dir, tmp_path):
         assert_same_glyphs(r1, r3)
 
 
+def glyph_versions(cache):
+    """Converter versions of glyph rows (the cache also keeps one font-metrics row per font)."""
+    return {v for v in cache.stats()["converters"] if not v.startswith("metrics-")}
+
+
+def glyph_rows(cache):
+    return sum(n for v, n in cache.stats()["converters"].items() if not v.startswith("metrics-"))
+
+
 def test_a_new_converter_version_recomputes_everything(template_dir, tmp_path, monkeypatch):
     with TemplateCache(tmp_path / "c.sqlite") as cache:
         r1 = load(template_dir, cache)
-        old_versions = set(cache.stats()["converters"])
+        old_versions = glyph_versions(cache)
         m = models()["A"][0]
         before = model_version(m)
         # model_version reads the name templates imported from convert: bump both.
@@ -143,9 +152,9 @@ def test_a_new_converter_version_recomputes_everything(template_dir, tmp_path, m
         r2 = load(template_dir, cache)
         assert r2.computed == r1.computed == n_conversions(models())
         assert_same_glyphs(r1, r2)            # same code, same results
-        versions = set(cache.stats()["converters"])
+        versions = glyph_versions(cache)
         assert versions.isdisjoint(old_versions)   # the old rows were pruned
-        assert cache.stats()["rows"] == r1.computed
+        assert glyph_rows(cache) == r1.computed
         r3 = load(template_dir, cache)
         assert r3.computed == 0
 
@@ -173,6 +182,6 @@ def test_editing_one_model_invalidates_only_that_character(template_dir, tmp_pat
         assert_same_glyphs(r1, r2, skip="x")
         fid = r1.fonts[0].id
         assert [m.variant for m in r2.glyphs[(fid, "x")]] == ["default"]
-        assert cache.stats()["rows"] == r1.computed       # the stale 'x' row was pruned
+        assert glyph_rows(cache) == r1.computed       # the stale 'x' row was pruned
         r3 = load(template_dir, cache)
         assert r3.computed == 0
