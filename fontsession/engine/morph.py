@@ -165,9 +165,37 @@ def template_distances(ts: TemplateSet) -> np.ndarray:
         total[idx] += np.maximum(d, 0.0)
         count[idx] += 1
     with np.errstate(invalid="ignore", divide="ignore"):
-        out = np.where(count > 0, total / np.maximum(count, 1), np.inf)
-    np.fill_diagonal(out, 0.0)
-    return out
+        shape = np.where(count > 0, total / np.maximum(count, 1), np.inf)
+    np.fill_diagonal(shape, 0.0)
+    # Stroke weight matters more to a reader than proportions: a thin
+    # template is better stood in for by another thin one.
+    weight = stroke_weights(ts)
+    finite = shape[np.isfinite(shape) & (shape > 0)]
+    scale = float(np.median(finite)) if len(finite) else 1.0
+    ref = float(np.median(weight)) if len(weight) else 1.0
+    dw = (weight[:, None] - weight[None, :]) / max(ref, 1e-9)
+    return shape / max(scale, 1e-12) + WEIGHT_DISTANCE * dw ** 2
+
+
+#: How much a difference in stroke weight (relative to the median) counts
+#: against a difference in shape (relative to the median) when choosing a
+#: stand-in template.
+WEIGHT_DISTANCE = 4.0
+
+
+def stroke_weights(ts: TemplateSet) -> np.ndarray:
+    """Mean half stroke width (area / perimeter of the skin) of every template."""
+    total = np.zeros(ts.n)
+    count = np.zeros(ts.n)
+    for s in ts.stacks.values():
+        x, y = s.skins[..., 0], s.skins[..., 1]
+        # one polygon per face would be exact; over the whole layout the
+        # shoelace sum still adds outer and hole areas with their signs
+        area = 0.5 * np.abs(np.sum(x * np.roll(y, -1, axis=1) - np.roll(x, -1, axis=1) * y, axis=1))
+        perim = np.linalg.norm(np.diff(s.skins, axis=1), axis=2).sum(axis=1)
+        total[s.members] += area / np.maximum(perim, 1e-9)
+        count[s.members] += 1
+    return total / np.maximum(count, 1)
 
 
 def assign_substitutes(ts: TemplateSet, distances: np.ndarray | None) -> None:
