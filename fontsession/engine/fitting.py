@@ -33,11 +33,11 @@ TEDDY_SLACK = 1.35
 #: A terminal is retracted to a former junction (where a serif or a corner
 #: spur was pruned) when what lies beyond that junction reaches out of its
 #: disc by less than this many radii.
-RETRACT_SIGNIFICANCE = 2.6
-#: A retracted terminal (serif halves hanging on its cap) is preferred to
-#: the serif's tip unless the model's prior says otherwise by this much
-#: (squared normalised distance).
-RETRACT_BONUS = 0.08
+RETRACT_SIGNIFICANCE = 5.0
+#: Each level of retraction of a terminal (past one more former junction,
+#: serif halves hanging on its cap) is preferred unless the model's prior
+#: says otherwise by this much (squared normalised distance).
+RETRACT_BONUS = 0.06
 #: Region radius of junctions and corners, in local half stroke widths.
 REGION_RADIUS = 1.0
 
@@ -371,8 +371,10 @@ def _fit_component(model, comp, axis, g: AxisGraph, frame, positions, vertex_tri
 
     def node_cost(v: int, ni: int) -> tuple[float, int]:
         pv = np.asarray(model.vertices[v].prior)
-        costs = [float(np.sum((frame.norm(p) - pv) ** 2)) - (RETRACT_BONUS if i0 else 0.0)
-                 for (i0, _), p in options[ni]]
+        # Options run from the tip inward; each level of retraction earns a
+        # bonus, so serif halves hang on the cap unless the prior objects.
+        costs = [float(np.sum((frame.norm(p) - pv) ** 2)) - RETRACT_BONUS * level
+                 for level, (_, p) in enumerate(options[ni])]
         j = int(np.argmin(costs))
         return costs[j], j
 
