@@ -51,6 +51,10 @@ def build_parser() -> argparse.ArgumentParser:
     ins.add_argument("-o", "--output", required=True, metavar="OUT", help="OUT.png or OUT.svg")
     ins.add_argument("--variant", help="draw this variant only (default: the best one)")
     ins.add_argument("--all-variants", action="store_true", help="draw every variant of each char")
+
+    from .bench import add_arguments as _bench_arguments
+
+    _bench_arguments(sub.add_parser("bench", help="measure quality, consistency and speed (DESIGN.md §6)"))
     return parser
 
 
@@ -68,6 +72,10 @@ def main(argv: list[str] | None = None) -> int:
             parser.parse_args(["templates", "--help"])
         elif args.command == "inspect":
             return cmd_inspect(args)
+        elif args.command == "bench":
+            from .bench import run as bench_run
+
+            return bench_run(args)
         parser.print_help()
         return 2
     except FontsessionError as exc:
@@ -242,8 +250,6 @@ def cmd_inspect(args) -> int:
         variants = table.get(ch)
         if not variants:
             raise SpecError(f"no skeleton model for {ch!r}")
-        for c in chars:
-            pass
         if not font.has(ch):
             raise FontsessionError(f"{path.name} has no glyph for {ch!r}")
         cs = convert_char(font, ch, variants)
