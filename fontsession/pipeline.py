@@ -41,7 +41,8 @@ def load_templates(templates: Path | None = None, cache=None, progress=None) -> 
 
     db = load_template_glyphs(templates, cache, progress=progress)
     ids = [f.id for f in db.fonts]
-    ts = build_template_set(ids, db.glyphs, db.metrics, {f.id: f.tags for f in db.fonts})
+    ts = build_template_set(ids, db.glyphs, db.metrics, {f.id: f.tags for f in db.fonts},
+                            {f.id: f.style.lower() == "italic" for f in db.fonts})
     return Templates(db.fonts, ts, db.seconds, db.computed)
 
 
@@ -60,6 +61,7 @@ class ExampleGlyph:
     ascender: float | None = None
     descender: float | None = None
     family: str | None = None
+    italic: bool | None = None        # known from its font; None for a drawing
     model: GlyphModel | None = None   # its conversion (best compatible variant)
 
 
@@ -80,7 +82,7 @@ def parse_spec(spec: str) -> list[ExampleGlyph]:
                 outline = font.outline(ch)
                 out.append(ExampleGlyph(
                     ch, outline, f"{Path(path).name}:{ch}", font.units_per_em, font.cap_height,
-                    font.ascender, font.descender, font.family,
+                    font.ascender, font.descender, font.family, font.italic,
                 ))
             return out
     raise SpecError(f"{spec!r} is neither FONTFILE:CHARS nor CHAR=FILE.svg")
@@ -145,7 +147,7 @@ def generate(examples: list[ExampleGlyph], templates: Templates, solver: str = "
         except EstimateError as exc:
             raise GlyphError(f"{ex.source}: {exc}") from None
     t1 = time.perf_counter()
-    est = estimate(Problem.from_rows(rows), solver)
+    est = estimate(Problem.from_rows(rows, posture_mask(examples, ts)), solver)
     t2 = time.perf_counter()
     glyphs, failed = synthesize(ts, table, chars, est)
     for ex in examples:
@@ -165,6 +167,20 @@ def generate(examples: list[ExampleGlyph], templates: Templates, solver: str = "
         x_height=float(xh) * first.cap_height,
         family=_family_name(first),
     )
+
+
+def posture_mask(examples: list[ExampleGlyph], ts: TemplateSet) -> np.ndarray | None:
+    """Templates of the examples' posture: romans and italics are not blended.
+
+    One upright ``A`` matches Lora Italic's ``A`` closely, and every lowercase
+    letter then comes out italic.  The posture of an example from a font is
+    known (italic angle, OS/2 bit); a drawing's is not, and allows all.
+    """
+    known = {ex.italic for ex in examples if ex.italic is not None}
+    if len(known) != 1 or ts.italic is None:
+        return None
+    mask = ts.italic == known.pop()
+    return mask if mask.any() else None
 
 
 def _family_name(ex: ExampleGlyph) -> str:

@@ -41,6 +41,9 @@ from .skeleton_model import SkeletonModel
 ALPHA = 1.0 / 0.01 ** 2
 #: ... and A so that a mean angle of 0.2 rad costs 1.
 BETA = 1.0 / 0.2 ** 2
+#: μ: how strongly the skeleton weights are pulled towards the style weights
+#: (per skeleton coordinate, in squared cap units per unit of weight²).
+SKELETON_PRIOR = 1
 
 
 class EstimateError(ValueError):
@@ -109,10 +112,14 @@ class Problem:
     tangents: np.ndarray        # (n, P, 2)
     target: np.ndarray          # (P, 2)
     mask: np.ndarray            # (P,) points whose example tangent is defined
+    allowed: np.ndarray | None = None   # (n,) templates the blend may use (None: all)
     evaluations: int = 0
 
+    def allowed_index(self) -> np.ndarray:
+        return np.arange(self.n) if self.allowed is None else np.flatnonzero(self.allowed)
+
     @classmethod
-    def from_rows(cls, rows: list[ExampleRows]) -> "Problem":
+    def from_rows(cls, rows: list[ExampleRows], allowed: np.ndarray | None = None) -> "Problem":
         if not rows:
             raise EstimateError("no examples")
         n = rows[0].skel_A.shape[1]
@@ -124,6 +131,7 @@ class Problem:
             np.concatenate([r.skel_A for r in rows]), np.concatenate([r.skel_b for r in rows]),
             np.concatenate([r.skin_A for r in rows]), np.concatenate([r.skin_b for r in rows]),
             np.concatenate([r.tangents for r in rows], axis=1), target, norm > 1e-3 * scale,
+            None if allowed is None or not np.any(allowed) else np.asarray(allowed, dtype=bool),
         )
 
     # -- penalties ------------------------------------------------------------------
@@ -132,6 +140,11 @@ class Problem:
         self.evaluations += 1
         r = self.skel_A @ w - self.skel_b
         return float(r @ r) / (len(r) / 2)
+
+    def I_near(self, w: np.ndarray, style: np.ndarray) -> float:
+        """The skeleton objective: I plus the pull towards the style weights."""
+        d = w - style
+        return self.I(w) + SKELETON_PRIOR * float(d @ d) / (len(self.skel_b) / 2)
 
     def D(self, w: np.ndarray) -> float:
         r = self.skin_A @ w - self.skin_b
@@ -172,30 +185,38 @@ class Problem:
 # -- solvers ---------------------------------------------------------------------------
 
 
-def simplex_lsq(A: np.ndarray, b: np.ndarray) -> np.ndarray:
+def simplex_lsq(A: np.ndarray, b: np.ndarray, allowed: np.ndarray | None = None) -> np.ndarray:
     """argmin ||A w − b||² subject to w ≥ 0, Σ w = 1 (exact, via NNLS).
 
     A is first reduced to its n×n triangular factor, so the cost does not
     grow with the number of rows; the sum constraint is a heavily weighted
-    extra row.
+    extra row.  Columns outside ``allowed`` get weight zero.
     """
     n = A.shape[1]
-    q, r = np.linalg.qr(A, mode="reduced")
+    cols = np.arange(n) if allowed is None else np.asarray(allowed)
+    q, r = np.linalg.qr(A[:, cols], mode="reduced")
     qb = q.T @ b
     lam = 1e3 * max(float(np.abs(r).max()), 1.0)
-    R = np.vstack([r, lam * np.ones((1, n))])
+    R = np.vstack([r, lam * np.ones((1, len(cols)))])
     y = np.concatenate([qb, [lam]])
-    w, _ = nnls(R, y, maxiter=50 * n)
+    sub, _ = nnls(R, y, maxiter=50 * len(cols))
+    w = np.zeros(n)
+    w[cols] = sub
     s = w.sum()
-    return w / s if s > 0 else np.full(n, 1.0 / n)
+    if s <= 0:
+        w[cols] = 1.0 / len(cols)
+        return w
+    return w / s
 
 
 def refine(problem: Problem, w0: np.ndarray) -> np.ndarray:
     """Local minimum of J on the simplex near ``w0`` (SLSQP, analytic gradient)."""
     n = problem.n
+    ok = np.zeros(n, dtype=bool)
+    ok[problem.allowed_index()] = True
     res = minimize(
         problem.J_grad, w0, jac=True, method="SLSQP",
-        bounds=[(0.0, 1.0)] * n,
+        bounds=[(0.0, 1.0) if ok[i] else (0.0, 0.0) for i in range(n)],
         constraints=[{"type": "eq", "fun": lambda w: w.sum() - 1.0, "jac": lambda w: np.ones(n)}],
         options={"maxiter": 100, "ftol": 1e-10},
     )
@@ -206,7 +227,7 @@ def refine(problem: Problem, w0: np.ndarray) -> np.ndarray:
 
 def paper_search(
     f, n: int, *, starts: int = 5, rho: float = 0.05, threshold: float = 1e-4,
-    time_limit: float = 10.0,
+    time_limit: float = 10.0, allowed: np.ndarray | None = None,
 ) -> tuple[np.ndarray, int]:
     """The paper's search: best-first expansion by ±ρ on one template at a time.
 
@@ -214,7 +235,8 @@ def paper_search(
     """
     t0 = time.perf_counter()
     eye = np.eye(n)
-    pure = [(f(eye[i]), i) for i in range(n)]
+    cols = list(range(n)) if allowed is None else [int(i) for i in allowed]
+    pure = [(f(eye[i]), i) for i in cols]
     pure.sort()
     queue: list[tuple[float, int, np.ndarray]] = []
     seen: set[bytes] = set()
@@ -229,7 +251,7 @@ def paper_search(
     while queue and time.perf_counter() - t0 < time_limit:
         p, _, w = heapq.heappop(queue)
         expansions += 1
-        for i in range(n):
+        for i in cols:
             for step in (rho, -rho):
                 w2 = w.copy()
                 w2[i] = max(0.0, w2[i] + step)
@@ -263,21 +285,31 @@ class Estimate:
 
 def estimate(problem: Problem, solver: str = "fast", *, warm: Estimate | None = None,
              paper_time_limit: float = 10.0) -> Estimate:
-    """Skeleton weights minimising I, then style weights minimising J."""
+    """Style weights minimising J, then skeleton weights minimising I near them.
+
+    The skeleton of one letter has a handful of vertices and says little about
+    the structure of the others (a geometric sans can match a serif's ``A``);
+    so the skeleton weights minimise ``I(ΩT) + μ·|ΩT − ΩS|²``: they leave the
+    style weights only where the examples' skeletons ask for it.
+    """
+    cols = problem.allowed_index()
     t0 = time.perf_counter()
     if solver == "fast":
-        wt = simplex_lsq(problem.skel_A, problem.skel_b)
-        t1 = time.perf_counter()
-        w0 = simplex_lsq(problem.skin_A, problem.skin_b)
+        w0 = simplex_lsq(problem.skin_A, problem.skin_b, cols)
         ws = refine(problem, w0)
         if warm is not None and problem.J(warm.skin_weights) < problem.J(ws):
             ws = refine(problem, warm.skin_weights)
-    elif solver == "paper":
-        wt, _ = paper_search(problem.I, problem.n, time_limit=paper_time_limit * 0.2)
         t1 = time.perf_counter()
-        ws, _ = paper_search(problem.J, problem.n, time_limit=paper_time_limit)
+        root = np.sqrt(SKELETON_PRIOR)
+        wt = simplex_lsq(np.vstack([problem.skel_A, root * np.eye(problem.n)]),
+                         np.concatenate([problem.skel_b, root * ws]), cols)
+    elif solver == "paper":
+        ws, _ = paper_search(problem.J, problem.n, time_limit=paper_time_limit, allowed=cols)
+        t1 = time.perf_counter()
+        wt, _ = paper_search(lambda w: problem.I_near(w, ws), problem.n,
+                             time_limit=paper_time_limit * 0.2, allowed=cols)
     else:
         raise EstimateError(f"unknown solver {solver!r} (use 'fast' or 'paper')")
     t2 = time.perf_counter()
-    return Estimate(ws, wt, problem.J(ws), problem.I(wt),
-                    {"skeleton_match": t1 - t0, "style_match": t2 - t1}, solver, problem.evaluations)
+    return Estimate(ws, wt, problem.J(ws), problem.I_near(wt, ws),
+                    {"style_match": t1 - t0, "skeleton_match": t2 - t1}, solver, problem.evaluations)

@@ -64,6 +64,7 @@ class TemplateSet:
     metrics: np.ndarray                      # (n, 4): ascender, descender, x-height, cap height (cap units)
     tags: list[tuple[str, ...]] = field(default_factory=list)
     distances: np.ndarray | None = None      # (n, n) mean squared distance of common glyphs
+    italic: np.ndarray | None = None         # (n,) bool: italic templates
 
     @property
     def n(self) -> int:
@@ -94,7 +95,8 @@ class TemplateSet:
             stacks[key] = VariantStack(s.char, s.variant, remap[s.members[sel]], s.skins[sel],
                                        s.skeletons[sel], s.advances[sel], len(keep))
         tags = [self.tags[i] for i in keep] if self.tags else []
-        out = TemplateSet([self.ids[i] for i in keep], stacks, self.metrics[keep], tags)
+        out = TemplateSet([self.ids[i] for i in keep], stacks, self.metrics[keep], tags,
+                          italic=None if self.italic is None else self.italic[keep])
         assign_substitutes(out, self.distances[np.ix_(keep, keep)] if self.distances is not None else None)
         return out
 
@@ -113,6 +115,7 @@ def build_template_set(
     glyphs: dict[tuple[str, str], list[GlyphModel]],
     metrics: dict[str, tuple[float, float, float, float]],
     tags: dict[str, tuple[str, ...]] | None = None,
+    italic: dict[str, bool] | None = None,
 ) -> TemplateSet:
     """Stack every compatible variant model; each template keeps its best variant only.
 
@@ -142,7 +145,8 @@ def build_template_set(
             len(ids),
         )
     m = np.array([metrics[t] for t in ids], dtype=np.float64).reshape(len(ids), 4)
-    ts = TemplateSet(list(ids), stacks, m, [tuple((tags or {}).get(t, ())) for t in ids])
+    ts = TemplateSet(list(ids), stacks, m, [tuple((tags or {}).get(t, ())) for t in ids],
+                     italic=np.array([bool((italic or {}).get(t, False)) for t in ids], dtype=bool))
     assign_substitutes(ts, template_distances(ts))
     return ts
 

@@ -201,6 +201,8 @@ class _SfntBackend:
         else:
             self.ascender, self.descender = 0.8 * self.units_per_em, -0.2 * self.units_per_em
         self.family = self._family() or path.stem
+        post = self.font["post"] if "post" in self.font else None
+        self.italic = bool((post is not None and post.italicAngle) or (os2 is not None and os2.fsSelection & 1))
 
     def _family(self) -> str | None:
         if "name" not in self.font:
@@ -242,6 +244,7 @@ class _UfoBackend:
             info.openTypeHheaDescender or info.descender or -0.2 * self.units_per_em
         )
         self.family = info.familyName or path.stem
+        self.italic = bool(info.italicAngle) or (info.styleName or "").lower().find("italic") >= 0
 
     def hmtx(self, glyph_name: str) -> tuple[float, float]:
         glyph = self.font[glyph_name]
@@ -335,6 +338,7 @@ class FontSource:
     ascender: float
     descender: float
     family: str
+    italic: bool = False  # post.italicAngle or the OS/2 italic bit (UFO: italicAngle, style name)
     _cache: dict = field(default_factory=dict, init=False, repr=False, compare=False)
 
     # -- pickling: drop the parsed font ------------------------------------
@@ -471,6 +475,7 @@ def open_font(path) -> FontSource:
         ascender=float(backend.ascender),
         descender=float(backend.descender),
         family=str(backend.family),
+        italic=bool(getattr(backend, "italic", False)),
     )
     src._cache["backend"] = backend
     return src
