@@ -17,8 +17,8 @@ from pathlib import Path
 import numpy as np
 
 from .engine.catalog import TemplateFont
-from .engine.convert import GlyphModel, best
-from .engine.estimate import Estimate, EstimateError, Problem, estimate, example_rows
+from .engine.convert import GlyphModel
+from .engine.estimate import Estimate, EstimateError, Problem, estimate, example_rows, simplex_lsq
 from .engine.morph import TemplateSet, build_template_set
 from .engine.outline import Outline, open_font, polygons
 from .engine.synthesis import SynthGlyph, synthesize
@@ -101,7 +101,17 @@ def convert_example(ex: ExampleGlyph, ts: TemplateSet) -> GlyphModel:
         if not reasons:
             reasons = "no template has this kind of " + repr(ex.char)
         raise GlyphError(f"{ex.source}: {ex.char!r} does not fit its skeleton model ({reasons})")
-    return best(usable)
+    if len(usable) == 1:
+        return usable[0]
+    # Several variants fit (a double-storey g may pass as an open one): keep
+    # the one the templates can reproduce best, not the one that converted
+    # most neatly.
+    def fit_penalty(gm: GlyphModel) -> float:
+        model = next(m for m in variants if m.variant == gm.variant)
+        problem = Problem.from_rows([example_rows(ts, model, gm)])
+        return problem.J(simplex_lsq(problem.skin_A, problem.skin_b))
+
+    return min(usable, key=fit_penalty)
 
 
 # -- generation ------------------------------------------------------------------------------
@@ -180,7 +190,13 @@ def posture_mask(examples: list[ExampleGlyph], ts: TemplateSet) -> np.ndarray | 
     if len(known) != 1 or ts.italic is None:
         return None
     mask = ts.italic == known.pop()
-    return mask if mask.any() else None
+    # With fewer than three templates of that posture there is nothing to
+    # blend; better the other posture's shapes than one font's.
+    return mask if mask.sum() >= MIN_POSTURE_TEMPLATES else None
+
+
+#: Fewest templates of the examples' posture for the posture rule to apply.
+MIN_POSTURE_TEMPLATES = 3
 
 
 def _family_name(ex: ExampleGlyph) -> str:
