@@ -34,10 +34,10 @@ from .skeleton_model import SkeletonModel, rotation
 from .triangulation import Triangulation
 
 #: Points per element of the layout.
-N_CAP = 16       # corner of a terminal: the stroke end with its serif
-N_CORNER = 8     # corner of a junction or a corner vertex
-N_SIDE = 24      # one side of an edge
-N_DOT = 32       # an isolated dot
+N_CAP = 24       # corner of a terminal: the stroke end with its serif
+N_CORNER = 12     # corner of a junction or a corner vertex
+N_SIDE = 40      # one side of an edge
+N_DOT = 48       # an isolated dot
 
 
 @dataclass(frozen=True)
