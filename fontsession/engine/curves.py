@@ -1,0 +1,678 @@
+"""Dense closed polygons back to smooth curves (DESIGN.md §2.6, §7).
+
+The synthesizer produces every glyph as dense closed polygons (100–400 points
+per contour in font units).  :func:`fit_contour` turns one of them into a few
+lines and cubic Béziers, every input point within ``tolerance`` of the result:
+
+1. **Corners.**  Points marked in ``corners`` stay sharp on-curve points.  More
+   are detected where the polygon turns by more than :data:`CORNER_ANGLE`
+   between neighbouring chords: at the vertex itself (window 1, always a
+   corner) or over a window of two points (a corner blurred over a few
+   samples, kept where it is the strict local maximum).
+2. **Straight runs.**  Between corners the polygon is simplified with
+   Douglas–Peucker at ``tolerance / 2``; an edge that covers at least three
+   points and is straight well beyond what any plausible curve would give —
+   its apparent radius ``L² / (8·sagitta)`` at least :data:`LINE_RADIUS` ×
+   ``tolerance`` — becomes a line.  A whole piece between two corners that is
+   straight within ``tolerance`` is a line too.
+3. **Curves.**  What is left is fitted with Schneider's algorithm (*An
+   algorithm for automatically fitting digitized curves*, Graphics Gems,
+   1990): chord-length parameters, a least-squares cubic with fixed end
+   tangents, Newton reparameterisation, and a split at the point of maximum
+   error with the tangent there shared by both halves.  A curve meets a line
+   with the line's direction, so the join is smooth unless it is a corner.
+   A contour with neither corners nor lines is split at its 2–4 extreme
+   points, and every curve piece at its local x/y extrema, where the tangent
+   is snapped to the axis when it is within :data:`EXTREME_SNAP` of it:
+   extrema become on-curve points with horizontal/vertical handles, as type
+   designers draw them, and each part turns by at most about 90°, so it
+   usually takes one cubic (this also halves the fitting time).
+
+The error of a cubic is measured, as Schneider does, between each input point
+and the curve *at that point's parameter* — an upper bound of the distance to
+the curve, so the tolerance guarantee is strict.
+
+The result is a list of fontTools pen calls in the input orientation, the last
+segment ending exactly on the start point::
+
+    [("moveTo", (p,)), ("lineTo", (p,)), ("curveTo", (c1, c2, p)), ..., ("closePath", ())]
+
+:func:`draw_contours` replays such lists into any fontTools pen.
+
+The module does pure computation (numpy only) and imports neither the store
+nor the TUI.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Iterable
+
+import numpy as np
+
+__all__ = [
+    "CORNER_ANGLE",
+    "fit_contour",
+    "draw_contours",
+    "detect_corners",
+]
+
+#: Turning angle (degrees) between neighbouring chords above which a point is
+#: a corner.
+CORNER_ANGLE = 35.0
+
+#: A Douglas–Peucker edge is a straight run when ``L² / (8·sagitta)`` — the
+#: radius of the circle through its ends and its farthest point — is at least
+#: this many tolerances (5 em at 1000 upm with a tolerance of 1 unit).  The
+#: sagitta is floored at ``0.05 · tolerance``, so an exactly straight run
+#: needs ``L ≥ 45 · tolerance``; a circle of radius below 5000·tolerance
+#: never yields a line.
+LINE_RADIUS = 5000.0
+
+#: A curve meeting a line at a non-corner point takes the line's direction,
+#: unless its own tangent there differs by more than this (degrees): then the
+#: join is a kink and the curve keeps its own tangent.
+KINK_ANGLE = 20.0
+
+#: Tangents at extreme split points within this (degrees) of the axis are
+#: snapped onto it.
+EXTREME_SNAP = 10.0
+
+#: Newton reparameterisation is tried when the first fit misses by less than
+#: this many tolerances, for at most :data:`_MAX_NEWTON` rounds.
+_NEWTON_RANGE = 4.0
+_MAX_NEWTON = 6
+
+_CORNER, _LINE_END, _SMOOTH = 0, 1, 2
+
+
+# --------------------------------------------------------------------------
+# small geometry helpers
+# --------------------------------------------------------------------------
+
+
+def _unit(v: np.ndarray) -> np.ndarray:
+    n = math.hypot(float(v[0]), float(v[1]))
+    if n < 1e-12:
+        return np.zeros(2)
+    return v / n
+
+
+def _segment_distance(pts: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Distance of each of ``pts`` to the segment ``a``–``b``."""
+    ab = b - a
+    den = float(ab @ ab)
+    rel = pts - a
+    if den < 1e-24:
+        return np.hypot(rel[:, 0], rel[:, 1])
+    t = np.clip((rel @ ab) / den, 0.0, 1.0)
+    d = rel - t[:, None] * ab
+    return np.hypot(d[:, 0], d[:, 1])
+
+
+def _step_lengths(d: np.ndarray) -> np.ndarray:
+    """Lengths of the edges ``d[i] → d[i+1]`` of an open polyline."""
+    dx = d[1:, 0] - d[:-1, 0]
+    dy = d[1:, 1] - d[:-1, 1]
+    return np.sqrt(dx * dx + dy * dy)
+
+
+def _turn_angles(p: np.ndarray, w: int) -> np.ndarray:
+    """Absolute turning angle (radians) at every vertex between the chords
+    ``p[i-w] → p[i]`` and ``p[i] → p[i+w]`` (cyclic)."""
+    a = p - np.roll(p, w, axis=0)
+    b = np.roll(p, -w, axis=0) - p
+    cross = a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]
+    dot = a[:, 0] * b[:, 0] + a[:, 1] * b[:, 1]
+    return np.abs(np.arctan2(cross, dot))
+
+
+def _clean(points: np.ndarray, corners: np.ndarray | None, eps: float):
+    """Drop the closing duplicate and consecutive points closer than ``eps``
+    (a dropped point passes its corner flag on to the one kept)."""
+    p = np.asarray(points, dtype=np.float64)
+    if p.ndim != 2 or p.shape[1] != 2:
+        raise ValueError(f"points must have shape (N, 2), not {p.shape}")
+    if not np.all(np.isfinite(p)):
+        raise ValueError("points contain NaN or infinite coordinates")
+    c = np.zeros(len(p), dtype=bool) if corners is None else np.asarray(corners, dtype=bool).copy()
+    if c.shape != (len(p),):
+        raise ValueError(f"corners must have shape ({len(p)},), not {c.shape}")
+    if len(p) < 2:
+        return p, c
+    step = np.hypot(*(np.roll(p, -1, axis=0) - p).T)  # i -> i+1 (cyclic)
+    keep = step >= eps
+    if not keep.any():
+        return p[:1], c[:1]
+    # a dropped point i coincides with i+1: hand its corner flag forward
+    if not keep.all():
+        idx = np.flatnonzero(keep)
+        # every dropped point maps to the next kept point (cyclically)
+        nxt = np.searchsorted(idx, np.arange(len(p)), side="left")
+        nxt[nxt == len(idx)] = 0
+        merged = np.zeros(len(idx), dtype=bool)
+        np.logical_or.at(merged, nxt, c)
+        return p[idx], merged
+    return p, c
+
+
+def detect_corners(points: np.ndarray, angle: float = CORNER_ANGLE) -> np.ndarray:
+    """Bool mask of the corners of closed polygon ``points`` (see module doc)."""
+    p = np.asarray(points, dtype=np.float64)
+    n = len(p)
+    if n < 3:
+        return np.ones(n, dtype=bool)
+    thr = math.radians(angle)
+    a1 = _turn_angles(p, 1)
+    hard = a1 > thr
+    if n < 7:
+        return hard
+    a2 = _turn_angles(p, 2)
+    # blurred corners: strict local maximum of the window-2 angle within ±2
+    # points, and no vertex corner nearby
+    soft = a2 > thr
+    for k in (1, 2):
+        soft &= a2 > np.roll(a2, k)
+        soft &= a2 >= np.roll(a2, -k)
+    near_hard = hard.copy()
+    for k in (1, 2):
+        near_hard |= np.roll(hard, k) | np.roll(hard, -k)
+    return hard | (soft & ~near_hard)
+
+
+# --------------------------------------------------------------------------
+# Douglas–Peucker and straight runs
+# --------------------------------------------------------------------------
+
+
+def _douglas_peucker(
+    d: np.ndarray, tol: float, fixed: np.ndarray, min_arc: float = 0.0
+) -> tuple[np.ndarray, np.ndarray]:
+    """Douglas–Peucker on the open polyline ``d``, all ranges of one recursion
+    level at once (the decisions of the ranges are independent, so this keeps
+    exactly the vertices the recursive version keeps).
+
+    ``fixed`` are indices kept from the start (both ends among them).  Ranges
+    shorter than ``min_arc`` (arc length) are not split further — the caller
+    has no use for edges that short.  Returns the kept indices and, per edge
+    between consecutive kept indices, the largest deviation of its points.
+    """
+    m = len(d)
+    seg = _step_lengths(d)
+    arc = np.concatenate(([0.0], np.cumsum(seg)))
+    keep = np.zeros(m, dtype=bool)
+    keep[fixed] = True
+    keep[0] = keep[m - 1] = True
+    idx = np.arange(m)
+    dev = np.zeros(m)
+    active = np.ones(m, dtype=bool)  # points whose range may still split
+    while True:
+        k = np.flatnonzero(keep)
+        rid = np.searchsorted(k, idx, side="right") - 1  # range of each point
+        rid[-1] = len(k) - 2
+        pts = np.flatnonzero(active)
+        r = rid[pts]
+        a = d[k[r]]
+        ab = d[k[r + 1]] - a
+        rel = d[pts] - a
+        den = ab[:, 0] ** 2 + ab[:, 1] ** 2
+        t = np.divide(
+            rel[:, 0] * ab[:, 0] + rel[:, 1] * ab[:, 1],
+            den,
+            out=np.zeros(len(pts)),
+            where=den > 1e-24,
+        )
+        np.clip(t, 0.0, 1.0, out=t)
+        dev[pts] = np.hypot(rel[:, 0] - t * ab[:, 0], rel[:, 1] - t * ab[:, 1])
+        dev[k] = 0.0
+        rmax = np.maximum.reduceat(dev, k[:-1])
+        split = (rmax > tol) & (arc[k[1:]] - arc[k[:-1]] >= min_arc)
+        if not split.any():
+            return k, rmax
+        cand = np.flatnonzero((dev == rmax[rid]) & split[rid])
+        _, first = np.unique(rid[cand], return_index=True)
+        keep[cand[first]] = True
+        active = split[rid]
+
+
+def _straight_runs(p2: np.ndarray, n: int, anchors: list[int], corner: np.ndarray, tol: float):
+    """Straight runs ``(s, e)`` in cyclic indices (``0 ≤ s < n``, ``s < e ≤ s + n``):
+    Douglas–Peucker edges between ``anchors`` that pass the line test of the
+    module doc, merged where they meet at a non-corner point."""
+    line_tol = 0.5 * tol
+    a0 = anchors[0]
+    d = p2[a0 : a0 + n + 1]
+    fixed = np.array([a - a0 for a in anchors] + [n])
+    # no edge shorter than this can pass the line test below
+    min_len = math.sqrt(8.0 * LINE_RADIUS * 0.05) * tol
+    k, sag = _douglas_peucker(d, line_tol, fixed, min_arc=min_len)
+    chord = d[k[1:]] - d[k[:-1]]
+    length2 = chord[:, 0] ** 2 + chord[:, 1] ** 2
+    straight = (np.diff(k) >= 2) & (
+        length2 >= 8.0 * LINE_RADIUS * tol * np.maximum(sag, 0.05 * tol)
+    )
+    runs = [(int(k[j]) + a0, int(k[j + 1]) + a0) for j in np.flatnonzero(straight)]
+    if not runs:
+        return runs
+    merged = [runs[0]]
+    for s, e in runs[1:]:
+        ps, pe = merged[-1]
+        if pe == s and not corner[s % n] and _run_fits(p2, ps, e, line_tol):
+            merged[-1] = (ps, e)
+        else:
+            merged.append((s, e))
+    if len(merged) > 1:
+        ls, le = merged[-1]
+        fs, fe = merged[0]
+        if le == fs + n and not corner[fs % n] and _run_fits(p2, ls, fe + n, line_tol):
+            merged[0] = (ls, fe + n)
+            merged.pop()
+    out = []
+    for s, e in merged:
+        s, e = _trim_run(p2[np.arange(s, e + 1) % n], s, e, corner[s % n], corner[e % n], tol)
+        out.append((s % n, s % n + (e - s)))
+    return out
+
+
+def _trim_run(d: np.ndarray, s: int, e: int, keep_s: bool, keep_e: bool, tol: float):
+    """Move the non-corner ends of the straight run ``d`` (points ``s..e``)
+    inwards onto the line itself.
+
+    Douglas–Peucker lets a run reach a little into the curves beside it; the
+    line is then slightly tilted.  The total-least-squares line of the run's
+    central 70 % decides: end points farther from it than
+    ``max(0.05 · tolerance, 3 · rms)`` are left to the neighbouring curves.
+    """
+    m = len(d)
+    if m < 5 or (keep_s and keep_e):
+        return s, e
+    cut = max(1, int(0.15 * m))
+    core = d[cut : m - cut]
+    centre = core.mean(axis=0)
+    _, _, vt = np.linalg.svd(core - centre, full_matrices=False)
+    normal = vt[-1]
+    res = np.abs((d - centre) @ normal)
+    rms = math.sqrt(float(np.mean(res[cut : m - cut] ** 2)))
+    thr = max(0.05 * tol, 3.0 * rms)
+    i, j = 0, m - 1
+    if not keep_s:
+        while i < cut and res[i] > thr:
+            i += 1
+    if not keep_e:
+        while j > m - 1 - cut and res[j] > thr:
+            j -= 1
+    return s + i, s + j
+
+
+def _run_fits(p2: np.ndarray, s: int, e: int, tol: float) -> bool:
+    n = len(p2) // 2
+    if e - s >= n:
+        return False
+    d = p2[np.arange(s, e + 1) % n]
+    return bool(_segment_distance(d[1:-1], d[0], d[-1]).max(initial=0.0) <= tol)
+
+
+# --------------------------------------------------------------------------
+# tangents
+# --------------------------------------------------------------------------
+
+
+def _central_tangent(prev: np.ndarray, here: np.ndarray, nxt: np.ndarray) -> np.ndarray:
+    """Unit tangent at ``here`` from its neighbours: the derivative of the
+    chord-length quadratic through the three points (second-order accurate on
+    uneven spacing)."""
+    a = here - prev
+    b = nxt - here
+    h1 = math.hypot(a[0], a[1])
+    h2 = math.hypot(b[0], b[1])
+    if h1 < 1e-12 or h2 < 1e-12:
+        return _unit(nxt - prev)
+    t = _unit(b * (h1 / h2) + a * (h2 / h1))
+    if not t.any():
+        t = _unit(nxt - prev)
+    return t
+
+
+def _end_tangent(d: np.ndarray) -> np.ndarray:
+    """Unit tangent at ``d[0]`` pointing into the polyline, one-sided: the
+    derivative of the chord-length quadratic through ``d[0..2]``."""
+    t1 = _unit(d[1] - d[0])
+    if len(d) < 3:
+        return t1
+    a = d[1] - d[0]
+    b = d[2] - d[1]
+    h1 = math.hypot(a[0], a[1])
+    h2 = math.hypot(b[0], b[1])
+    if h1 < 1e-12 or h2 < 1e-12:
+        return t1
+    # f'(0) of the quadratic through (0, d0), (h1, d1), (h1+h2, d2)
+    t = a * ((h1 + h2) / (h1 * h2) - h1 / (h2 * (h1 + h2))) - b * (h1 / (h2 * (h1 + h2)))
+    t = _unit(t)
+    if float(t @ t1) < math.cos(math.radians(45.0)):
+        return t1
+    return t
+
+
+def _angle_between(u: np.ndarray, v: np.ndarray) -> float:
+    return abs(math.degrees(math.atan2(u[0] * v[1] - u[1] * v[0], u[0] * v[0] + u[1] * v[1])))
+
+
+def _snap_axis(t: np.ndarray, axis: int) -> np.ndarray:
+    """Snap unit tangent ``t`` onto axis ``axis`` (0 = x, 1 = y) when close."""
+    if abs(t[axis]) >= math.cos(math.radians(EXTREME_SNAP)):
+        s = np.zeros(2)
+        s[axis] = 1.0 if t[axis] > 0 else -1.0
+        return s
+    return t
+
+
+# --------------------------------------------------------------------------
+# Schneider's fitter
+# --------------------------------------------------------------------------
+
+
+def _chord_params(d: np.ndarray) -> np.ndarray:
+    seg = _step_lengths(d)
+    u = np.concatenate(([0.0], np.cumsum(seg)))
+    total = u[-1]
+    if total <= 0:
+        return np.linspace(0.0, 1.0, len(d))
+    return u / total
+
+
+def _basis(u: np.ndarray) -> np.ndarray:
+    v = 1.0 - u
+    b = np.empty((len(u), 4))
+    uv = u * v
+    b[:, 0] = v * v * v
+    b[:, 1] = 3.0 * uv * v
+    b[:, 2] = 3.0 * uv * u
+    b[:, 3] = u * u * u
+    return b
+
+
+def _generate(d: np.ndarray, b: np.ndarray, t1: np.ndarray, t2: np.ndarray) -> np.ndarray:
+    """Least-squares cubic through ``d[0]`` and ``d[-1]`` with the end
+    tangents fixed; ``b`` is the Bernstein basis at the samples' parameters."""
+    p0, p3 = d[0], d[-1]
+    b1, b2 = b[:, 1], b[:, 2]
+    # A1 = b1·t1, A2 = b2·t2 per sample; C = [[A1·A1, A1·A2], [A1·A2, A2·A2]]
+    c00 = float(b1 @ b1) * float(t1 @ t1)
+    c01 = float(b1 @ b2) * float(t1 @ t2)
+    c11 = float(b2 @ b2) * float(t2 @ t2)
+    rest = d - (b[:, 0] + b1)[:, None] * p0 - (b2 + b[:, 3])[:, None] * p3
+    x0 = float(b1 @ (rest @ t1))
+    x1 = float(b2 @ (rest @ t2))
+    det = c00 * c11 - c01 * c01
+    chord = math.hypot(p3[0] - p0[0], p3[1] - p0[1])
+    eps = 1e-6 * chord
+    if abs(det) > 1e-12 * max(c00 * c11, 1e-300):
+        al = (x0 * c11 - x1 * c01) / det
+        ar = (c00 * x1 - c01 * x0) / det
+    else:
+        al = ar = 0.0
+    if al < eps or ar < eps or not (math.isfinite(al) and math.isfinite(ar)):
+        al = ar = chord / 3.0  # Schneider's fallback
+    return np.array((p0, p0 + al * t1, p3 + ar * t2, p3))
+
+
+def _reparameterize(d: np.ndarray, bez: np.ndarray, u: np.ndarray, q: np.ndarray) -> np.ndarray:
+    """One Newton step towards the closest curve point for every sample
+    (``q`` is the curve at ``u``)."""
+    v = 1.0 - u
+    d1 = 3.0 * (bez[1:] - bez[:-1])  # derivative control points (3, 2)
+    d2 = 2.0 * (d1[1:] - d1[:-1])  # (2, 2)
+    q1 = (v * v)[:, None] * d1[0] + (2.0 * u * v)[:, None] * d1[1] + (u * u)[:, None] * d1[2]
+    q2 = v[:, None] * d2[0] + u[:, None] * d2[1]
+    diff = q - d
+    num = diff[:, 0] * q1[:, 0] + diff[:, 1] * q1[:, 1]
+    den = q1[:, 0] ** 2 + q1[:, 1] ** 2 + diff[:, 0] * q2[:, 0] + diff[:, 1] * q2[:, 1]
+    step = np.divide(num, den, out=np.zeros_like(num), where=np.abs(den) > 1e-12)
+    out = np.clip(u - step, 0.0, 1.0)
+    out[0], out[-1] = 0.0, 1.0
+    return out
+
+
+def _fit_once(d: np.ndarray, u: np.ndarray, t1: np.ndarray, t2: np.ndarray):
+    """Cubic for parameters ``u``, its points there, max error and its index."""
+    b = _basis(u)
+    bez = _generate(d, b, t1, t2)
+    q = b @ bez
+    diff = q - d
+    err2 = diff[:, 0] ** 2 + diff[:, 1] ** 2
+    i = int(np.argmax(err2))
+    return bez, q, math.sqrt(float(err2[i])), i
+
+
+def _fit_cubic(d: np.ndarray, t1: np.ndarray, t2: np.ndarray, tol: float, out: list) -> None:
+    """Append cubics ``(p0, c1, c2, p3)`` fitting the open polyline ``d``;
+    ``t1`` points into it at the start, ``t2`` into it at the end."""
+    n = len(d)
+    if n == 2:
+        dist = math.hypot(*(d[1] - d[0])) / 3.0
+        out.append(np.array((d[0], d[0] + dist * t1, d[1] + dist * t2, d[1])))
+        return
+    u = _chord_params(d)
+    bez, q, err, split = _fit_once(d, u, t1, t2)
+    if err <= tol:
+        out.append(bez)
+        return
+    if err <= _NEWTON_RANGE * tol:
+        for _ in range(_MAX_NEWTON):
+            u = _reparameterize(d, bez, u, q)
+            bez2, q2, err2, split2 = _fit_once(d, u, t1, t2)
+            if err2 <= tol:
+                out.append(bez2)
+                return
+            if err2 >= err * 0.98:
+                break
+            bez, q, err, split = bez2, q2, err2, split2
+    split = min(max(split, 1), n - 2)
+    tc = _central_tangent(d[split - 1], d[split], d[split + 1])
+    _fit_cubic(d[: split + 1], t1, -tc, tol, out)
+    _fit_cubic(d[split:], tc, t2, tol, out)
+
+
+def _local_extrema(d: np.ndarray, tol: float) -> list[tuple[int, int]]:
+    """Interior points of the open polyline ``d`` where x (axis 0) or y
+    (axis 1) has a local extremum: ``[(index, axis_of_tangent), ...]``.
+
+    A sign change of the central difference marks one; changes of the same
+    coordinate closer than ``10 · tolerance`` of arc length come in wiggles
+    and cancel pairwise.  Extrema keep at least 2 points and ``2 · tolerance``
+    of arc length from the ends and from each other.
+    """
+    m = len(d)
+    if m < 7:
+        return []
+    seg = _step_lengths(d)
+    arc = np.concatenate(([0.0], np.cumsum(seg)))
+    c = d[2:] - d[:-2]  # central differences at 1 .. m-2
+    found: list[tuple[int, int]] = []
+    for coord in (0, 1):
+        comp = c[:, coord]
+        nz = np.flatnonzero(comp)
+        if len(nz) < 2:
+            continue
+        sg = np.sign(comp[nz])
+        ch = np.flatnonzero(sg[1:] != sg[:-1])
+        if len(ch) == 0:
+            continue
+        # the extremum: the smaller |difference| of the two around the change
+        lo, hi = nz[ch], nz[ch + 1]
+        pick = np.where(np.abs(comp[lo]) <= np.abs(comp[hi]), lo, hi) + 1
+        # wiggles: runs of changes closer than 10 tol cancel pairwise
+        groups: list[list[int]] = [[int(pick[0])]]
+        for i in pick[1:]:
+            if arc[i] - arc[groups[-1][-1]] < 10.0 * tol:
+                groups[-1].append(int(i))
+            else:
+                groups.append([int(i)])
+        for g in groups:
+            if len(g) % 2:
+                found.append((g[len(g) // 2], 1 - coord))  # x extremum: vertical tangent
+    found.sort()
+    out: list[tuple[int, int]] = []
+    last = 0
+    for i, axis in found:
+        if i - last < 2 or arc[i] - arc[last] < 2.0 * tol:
+            continue
+        if m - 1 - i < 2 or arc[-1] - arc[i] < 2.0 * tol:
+            continue
+        out.append((i, axis))
+        last = i
+    return out
+
+
+def _fit_piece(d: np.ndarray, t1: np.ndarray, t2: np.ndarray, tol: float, out: list) -> None:
+    """Fit a curve piece: split at its local extrema (smooth joins with the
+    tangent snapped to the axis), then Schneider on each part."""
+    start = 0
+    for i, axis in _local_extrema(d, tol):
+        t = _snap_axis(_central_tangent(d[i - 1], d[i], d[i + 1]), axis)
+        _fit_cubic(d[start : i + 1], t1, -t, tol, out)
+        start, t1 = i, t
+    _fit_cubic(d[start:], t1, t2, tol, out)
+
+
+# --------------------------------------------------------------------------
+# public API
+# --------------------------------------------------------------------------
+
+
+def _extreme_splits(p: np.ndarray) -> tuple[list[int], dict[int, np.ndarray]]:
+    """2–4 split points at the extremes of a smooth closed contour, with
+    their (axis-snapped) tangents."""
+    n = len(p)
+    cand = [
+        (int(np.argmin(p[:, 0])), 1),
+        (int(np.argmin(p[:, 1])), 0),
+        (int(np.argmax(p[:, 0])), 1),
+        (int(np.argmax(p[:, 1])), 0),
+    ]
+    gap = max(2, n // 16)
+    chosen: list[tuple[int, int]] = []
+    for i, axis in cand:
+        if all(min((i - j) % n, (j - i) % n) >= gap for j, _ in chosen):
+            chosen.append((i, axis))
+    if len(chosen) < 2:
+        i0 = chosen[0][0] if chosen else 0
+        chosen = [(i0, -1), ((i0 + n // 2) % n, -1)]
+    tangents = {}
+    for i, axis in chosen:
+        t = _central_tangent(p[i - 1], p[i], p[(i + 1) % n])
+        tangents[i] = _snap_axis(t, axis) if axis >= 0 else t
+    return sorted(i for i, _ in chosen), tangents
+
+
+def fit_contour(
+    points: np.ndarray, corners: np.ndarray | None = None, tolerance: float = 1.0
+) -> list[tuple]:
+    """Fit lines and cubics to the closed polygon ``points``.
+
+    ``points`` is ``(N, 2)`` without a repeated closing point; ``corners`` an
+    optional bool mask of points that must stay sharp on-curve points (more
+    are detected, see the module doc).  Every input point ends up within
+    ``tolerance`` of the result.  Returns fontTools pen calls in the input
+    orientation, starting at a corner or line end when there is one, the last
+    segment ending on the start point; ``[]`` for fewer than 3 distinct
+    points.
+    """
+    tol = float(tolerance)
+    if not tol > 0:
+        raise ValueError(f"tolerance must be positive, not {tolerance!r}")
+    p, given = _clean(points, corners, eps=tol * 1e-3)
+    n = len(p)
+    if n < 3:
+        return []
+    corner = given | detect_corners(p)
+    p2 = np.concatenate((p, p))
+
+    kinds: dict[int, int] = {}  # break index -> _CORNER / _LINE_END / _SMOOTH
+    tangents: dict[int, np.ndarray] = {}  # for _SMOOTH breaks
+    for i in np.flatnonzero(corner):
+        kinds[int(i)] = _CORNER
+
+    anchors = sorted(kinds)
+    if not anchors:
+        a = int(np.argmin(p[:, 0]))
+        far = int(np.argmax(np.hypot(*(p - p[a]).T)))
+        anchors = sorted({a, far}) if far != a else [a]
+    runs = _straight_runs(p2, n, anchors, corner, tol)
+    line_at: dict[int, np.ndarray] = {}  # non-corner line end -> line direction
+    run_end: dict[int, int] = {}
+    for s, e in runs:
+        direction = _unit(p2[e] - p2[s])
+        run_end[s] = e
+        for i in (s, e % n):
+            if kinds.get(i) != _CORNER:
+                kinds[i] = _LINE_END
+                line_at[i] = direction
+
+    if not kinds:
+        splits, tangents = _extreme_splits(p)
+        for i in splits:
+            kinds[i] = _SMOOTH
+
+    breaks = sorted(kinds)
+    start = breaks[0]
+    segments: list[tuple] = [("moveTo", (tuple(map(float, p[start])),))]
+    for j, s in enumerate(breaks):
+        e = breaks[j + 1] if j + 1 < len(breaks) else breaks[0] + n
+        end_pt = tuple(map(float, p2[e]))  # p2[start + n] is the start point
+        d = p2[s : e + 1]
+        if run_end.get(s) == e or len(d) == 2:
+            segments.append(("lineTo", (end_pt,)))
+            continue
+        if kinds[s] != _SMOOTH and kinds[e % n] != _SMOOTH:
+            if _segment_distance(d[1:-1], d[0], d[-1]).max() <= tol:
+                segments.append(("lineTo", (end_pt,)))
+                continue
+        t1 = _piece_tangent(d, kinds[s], line_at.get(s), tangents.get(s), forward=True)
+        t2 = _piece_tangent(
+            d[::-1], kinds[e % n], line_at.get(e % n), tangents.get(e % n), forward=False
+        )
+        cubics: list[np.ndarray] = []
+        _fit_piece(d, t1, t2, tol, cubics)
+        for k, bez in enumerate(cubics):
+            last = k + 1 == len(cubics)
+            pt = end_pt if last else tuple(map(float, bez[3]))
+            c1, c2 = tuple(map(float, bez[1])), tuple(map(float, bez[2]))
+            segments.append(("curveTo", (c1, c2, pt)))
+    segments.append(("closePath", ()))
+    return segments
+
+
+def _piece_tangent(
+    d: np.ndarray,
+    kind: int,
+    line_dir: np.ndarray | None,
+    smooth_t: np.ndarray | None,
+    forward: bool,
+) -> np.ndarray:
+    """Tangent at ``d[0]`` pointing into polyline ``d`` (``d`` is reversed for
+    the end of a piece, then ``forward`` is False)."""
+    own = _end_tangent(d)
+    sign = 1.0 if forward else -1.0
+    if kind == _SMOOTH and smooth_t is not None:
+        return sign * smooth_t
+    if kind == _LINE_END and line_dir is not None:
+        t = sign * line_dir
+        if _angle_between(t, own) <= KINK_ANGLE:
+            return t
+    return own
+
+
+def draw_contours(contours_segments: Iterable, pen) -> None:
+    """Replay pen calls into ``pen``.
+
+    Takes either a list of contours, each a list of ``(op, points)`` as
+    returned by :func:`fit_contour`, or one flat list of such calls (a
+    ``RecordingPen.value``).
+    """
+    items = list(contours_segments)
+    if items and isinstance(items[0], tuple) and isinstance(items[0][0], str):
+        items = [items]
+    for contour in items:
+        for op, pts in contour:
+            getattr(pen, op)(*pts)
