@@ -97,9 +97,13 @@ def convert_example(ex: ExampleGlyph, ts: TemplateSet) -> GlyphModel:
     convs = convert_outline(ex.outline, ex.char, variants)
     usable = [c.model for c in convs if c.model.compatible and ts.stack(ex.char, c.model.variant) is not None]
     if not usable:
-        reasons = "; ".join(f"{c.model.variant}: {c.model.reason}" for c in convs if not c.model.compatible)
-        if not reasons:
-            reasons = "no template has this kind of " + repr(ex.char)
+        orphans = [c.model.variant for c in convs if c.model.compatible]
+        if orphans:
+            raise GlyphError(
+                f"{ex.source}: {ex.char!r} fits as {' or '.join(map(repr, orphans))}, "
+                f"but no template has that kind of {ex.char!r}"
+            )
+        reasons = "; ".join(f"{c.model.variant}: {c.model.reason}" for c in convs)
         raise GlyphError(f"{ex.source}: {ex.char!r} does not fit its skeleton model ({reasons})")
     if len(usable) == 1:
         return usable[0]

@@ -189,11 +189,6 @@ def test_a_fitting_glyph_no_template_has_raises_glyph_error(tmp_path):
     assert "'o'" in msg and "no template" in msg
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "convert_example: when the example fits a variant no template has, but other "
-    "variants fail, the message lists only the other variants' failures "
-    "(\"'g' does not fit its skeleton model (double: ...; double_open: ...)\") and "
-    "never says the glyph did fit as 'single' but no template has that kind"))
 def test_message_says_when_the_fitting_variant_has_no_template():
     lora_only = template_set(["lora-latin-400-normal"], "g")   # double-storey g only
     assert [s.variant for s in lora_only.variants("g")] == ["double"]

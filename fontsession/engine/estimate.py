@@ -185,6 +185,14 @@ class Problem:
 # -- solvers ---------------------------------------------------------------------------
 
 
+def _columns(n: int, allowed: np.ndarray | None) -> np.ndarray:
+    """Template indices from ``allowed``: None (all), a boolean mask, or indices."""
+    if allowed is None:
+        return np.arange(n)
+    allowed = np.asarray(allowed)
+    return np.flatnonzero(allowed) if allowed.dtype == bool else allowed.astype(np.int64)
+
+
 def simplex_lsq(A: np.ndarray, b: np.ndarray, allowed: np.ndarray | None = None) -> np.ndarray:
     """argmin ||A w − b||² subject to w ≥ 0, Σ w = 1 (exact, via NNLS).
 
@@ -193,7 +201,7 @@ def simplex_lsq(A: np.ndarray, b: np.ndarray, allowed: np.ndarray | None = None)
     extra row.  Columns outside ``allowed`` get weight zero.
     """
     n = A.shape[1]
-    cols = np.arange(n) if allowed is None else np.asarray(allowed)
+    cols = _columns(n, allowed)
     q, r = np.linalg.qr(A[:, cols], mode="reduced")
     qb = q.T @ b
     lam = 1e3 * max(float(np.abs(r).max()), 1.0)
@@ -235,7 +243,7 @@ def paper_search(
     """
     t0 = time.perf_counter()
     eye = np.eye(n)
-    cols = list(range(n)) if allowed is None else [int(i) for i in allowed]
+    cols = [int(i) for i in _columns(n, allowed)]
     pure = [(f(eye[i]), i) for i in cols]
     pure.sort()
     queue: list[tuple[float, int, np.ndarray]] = []

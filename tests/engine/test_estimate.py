@@ -138,9 +138,6 @@ def test_simplex_lsq_respects_allowed():
     assert np.array_equal(simplex_lsq(A, A @ w_true, np.array([3])), np.eye(6)[3])
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "simplex_lsq(allowed=) only takes column indices: a boolean mask (the form "
-    "Problem.allowed uses) makes len(cols) == n and np.vstack raises ValueError"))
 def test_simplex_lsq_accepts_a_boolean_mask_like_problem_allowed():
     rng = np.random.default_rng(5)
     A = rng.normal(size=(200, 6))
@@ -149,9 +146,6 @@ def test_simplex_lsq_accepts_a_boolean_mask_like_problem_allowed():
     assert np.allclose(simplex_lsq(A, b, mask), simplex_lsq(A, b, np.flatnonzero(mask)), atol=1e-12)
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "paper_search(allowed=) only takes indices: a boolean mask is read as the "
-    "indices 0 and 1 (int(True) == 1), silently searching the wrong templates"))
 def test_paper_search_accepts_a_boolean_mask_like_problem_allowed():
     f = lambda w: float((w - np.eye(4)[3]) @ (w - np.eye(4)[3]))   # noqa: E731
     w, _ = paper_search(f, 4, allowed=np.array([False, False, True, True]), time_limit=0.2)
