@@ -139,7 +139,7 @@ class Generated:
     def top_templates(self, k: int = 3) -> list[tuple[str, float]]:
         w = self.estimate.skin_weights
         order = np.argsort(-w)[:k]
-        return [(self.templates.set.ids[i], float(w[i])) for i in order if w[i] > 0]
+        return [(self.templates.set.ids[i], float(w[i])) for i in order if w[i] > 1e-4]
 
 
 def generate(examples: list[ExampleGlyph], templates: Templates, solver: str = "fast",
