@@ -123,6 +123,11 @@ class Problem:
         if not rows:
             raise EstimateError("no examples")
         n = rows[0].skel_A.shape[1]
+        # Every example counts once, however many points its layout has.
+        sizes = np.array([len(r.skin_b) for r in rows], dtype=np.float64)
+        f = np.sqrt(sizes.mean() / sizes)
+        rows = [ExampleRows(r.char, r.variant, r.skel_A, r.skel_b, r.skin_A * fk, r.skin_b * fk,
+                            r.tangents, r.target_tangents) for r, fk in zip(rows, f)]
         target = np.concatenate([r.target_tangents for r in rows])
         norm = np.linalg.norm(target, axis=1)
         scale = np.median(norm[norm > 0]) if np.any(norm > 0) else 1.0
