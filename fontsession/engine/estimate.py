@@ -39,8 +39,8 @@ from .skeleton_model import SkeletonModel
 
 #: D is scaled so that a mean distance of 1% of the cap height costs 1 ...
 ALPHA = 1.0 / 0.01 ** 2
-#: ... and A so that a mean angle of 0.2 rad costs 1.
-BETA = 1.0 / 0.2 ** 2
+#: ... and A so that a mean angle of 0.1 rad costs 1.
+BETA = 1.0 / 0.1 ** 2
 #: μ: how strongly the skeleton weights are pulled towards the style weights
 #: (per skeleton coordinate, in squared cap units per unit of weight²).
 SKELETON_PRIOR = 1
