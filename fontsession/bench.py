@@ -50,7 +50,6 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
-import inspect
 import json
 import math
 import shutil
@@ -267,32 +266,8 @@ class Bench:
 
 @contextmanager
 def _paper_time(solver: str, seconds: float | None):
-    """Pass the paper search's time limit through ``pipeline.generate``.
-
-    If ``generate`` takes ``paper_time_limit`` it is passed; otherwise the
-    ``estimate`` it calls is wrapped for the duration of the call.
-    """
-    from . import pipeline
-
-    if solver != "paper" or seconds is None:
-        yield {}
-        return
-    params = inspect.signature(pipeline.generate).parameters
-    for name in ("paper_time_limit", "paper_time"):
-        if name in params:
-            yield {name: seconds}
-            return
-    original = pipeline.estimate
-
-    def limited(problem, solver="fast", **kw):
-        kw.setdefault("paper_time_limit", seconds)
-        return original(problem, solver, **kw)
-
-    pipeline.estimate = limited
-    try:
-        yield {}
-    finally:
-        pipeline.estimate = original
+    """Keyword arguments that pass the paper search's time limit to ``generate``."""
+    yield {} if solver != "paper" or seconds is None else {"paper_time_limit": seconds}
 
 
 def _solvers(arg: str | None, default: str) -> list[str]:

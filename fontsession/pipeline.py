@@ -143,7 +143,7 @@ class Generated:
 
 
 def generate(examples: list[ExampleGlyph], templates: Templates, solver: str = "fast",
-             chars: str = CHARSET) -> Generated:
+             chars: str = CHARSET, paper_time_limit: float = 10.0) -> Generated:
     if not examples:
         raise SpecError("give at least one example")
     seen = {}
@@ -161,7 +161,8 @@ def generate(examples: list[ExampleGlyph], templates: Templates, solver: str = "
         except EstimateError as exc:
             raise GlyphError(f"{ex.source}: {exc}") from None
     t1 = time.perf_counter()
-    est = estimate(Problem.from_rows(rows, posture_mask(examples, ts)), solver)
+    est = estimate(Problem.from_rows(rows, posture_mask(examples, ts)), solver,
+                   paper_time_limit=paper_time_limit)
     t2 = time.perf_counter()
     glyphs, failed = synthesize(ts, table, chars, est)
     for ex in examples:
