@@ -211,13 +211,24 @@ def _family_name(ex: ExampleGlyph) -> str:
 
 
 def font_spec(gen: Generated):
+    """The generated glyphs in the first example's frame; examples as drawn."""
+    from fontTools.pens.recordingPen import RecordingPen
+    from fontTools.pens.transformPen import TransformPen
+
     from .engine.export import FontSpec, GlyphShape
 
     scale = gen.cap_height
+    given = {ex.char: ex.outline for ex in gen.examples}
     shapes = []
     for ch in sorted(gen.glyphs, key=lambda c: CHARSET.find(c) if c in CHARSET else 999):
         g = gen.glyphs[ch]
-        shapes.append(GlyphShape(ch, tuple(np.asarray(c) * scale for c in g.contours), float(g.advance * scale)))
+        outline = None
+        if g.example and ch in given:
+            pen = TransformPen(rec := RecordingPen(), (scale, 0, 0, scale, 0, 0))
+            given[ch].draw(pen)
+            outline = tuple(rec.value)
+        shapes.append(GlyphShape(ch, tuple(np.asarray(c) * scale for c in g.contours),
+                                 float(g.advance * scale), outline=outline))
     return FontSpec(
         family=gen.family, units_per_em=int(round(gen.units_per_em)),
         ascender=int(round(gen.ascender)), descender=int(round(gen.descender)),

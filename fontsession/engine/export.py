@@ -111,6 +111,10 @@ class GlyphShape:
     advance: float
     #: Optional bool mask per contour: points that must stay sharp corners.
     corners: tuple[np.ndarray, ...] | None = None
+    #: Optional outline to use as it is instead of fitting ``contours``:
+    #: pen calls (RecordingPen value) in font units — an example character,
+    #: which the font keeps exactly as the user gave it.
+    outline: tuple | None = None
 
 
 @dataclass(frozen=True)
@@ -274,8 +278,11 @@ def _tidy(commands: list) -> list:
 def _outline(shape: GlyphShape, tolerance: float) -> list:
     path = pathops.Path()
     pen = path.getPen()
-    for poly, mask in _oriented(shape):
-        draw_contours(fit_contour(poly, mask, tolerance), pen)
+    if shape.outline is not None:
+        draw_contours(list(shape.outline), pen)
+    else:
+        for poly, mask in _oriented(shape):
+            draw_contours(fit_contour(poly, mask, tolerance), pen)
     path.simplify(fix_winding=True, keep_starting_points=True, clockwise=False)
     rec = RecordingPen()
     path.draw(rec)
