@@ -140,11 +140,12 @@ def _signed_area_commands(commands) -> float:
     return float(pen.value)
 
 
-def _remove_overlaps(commands) -> list:
-    """Union of all contours under the nonzero rule; outer contours CCW (y up)."""
+def _remove_overlaps(commands, even_odd: bool = False) -> list:
+    """Union of all contours under the nonzero (or even-odd) rule; outer contours CCW (y up)."""
     import pathops
 
-    path = pathops.Path()  # fill type WINDING (nonzero)
+    fill = pathops.FillType.EVEN_ODD if even_odd else pathops.FillType.WINDING
+    path = pathops.Path(fillType=fill)
     pen = path.getPen()
     for op, pts in commands:
         getattr(pen, op)(*pts)

@@ -458,17 +458,7 @@ def _same_point(a, b, eps: float = 1e-6) -> bool:
 
 def _simplify(commands: list, even_odd: bool) -> list:
     """Overlap-free commands of one element under its fill rule."""
-    import pathops
-
-    fill = pathops.FillType.EVEN_ODD if even_odd else pathops.FillType.WINDING
-    path = pathops.Path(fillType=fill)
-    pen = path.getPen()
-    for op, pts in commands:
-        getattr(pen, op)(*pts)
-    path.simplify(fix_winding=True, keep_starting_points=True, clockwise=False)
-    rec = RecordingPen()
-    path.draw(rec)
-    return rec.value
+    return _remove_overlaps(commands, even_odd)
 
 
 def _viewport(root) -> tuple[float, float, float]:
