@@ -512,85 +512,26 @@ def print_consistency(rep: dict) -> None:
 STAGES = ("convert", "skeleton_match", "style_match", "generate")
 
 
-def _cli_has_generate() -> bool:
-    try:
-        from .cli import build_parser
-
-        parser = build_parser()
-        for action in parser._subparsers._group_actions:          # noqa: SLF001 - argparse has no API
-            if "generate" in getattr(action, "choices", {}) or {}:
-                return True
-    except Exception:
-        return False
-    return False
-
-
-def _export_available() -> bool:
-    try:
-        import importlib
-
-        importlib.import_module("fontsession.engine.export")
-        return True
-    except ImportError:
-        return False
-
-
 def end_to_end(bench: Bench, tid: str, chars: str, solvers, paper_time) -> dict:
-    """One whole run: the ``fontsession generate`` command if there is one, else the pipeline in-process."""
-    from . import pipeline
-
-    out: dict = {"template": tid, "examples": chars}
+    """``fontsession generate`` as a user runs it: a subprocess, warm cache, the template not held out."""
+    out: dict = {"template": tid, "examples": chars,
+                 "how": "fontsession generate (subprocess, warm cache, template NOT held out)"}
     spec = f"{bench.fonts[tid].path}:{chars}"
+    exe = Path(sys.executable).with_name("fontsession")
+    cmd = [str(exe)] if exe.exists() else [sys.executable, "-m", "fontsession.cli"]
     tmp = Path(tempfile.mkdtemp(prefix="fontsession-bench-"))
     try:
-        if _cli_has_generate() and _export_available():
-            exe = Path(sys.executable).with_name("fontsession")
-            cmd = [str(exe)] if exe.exists() else [sys.executable, "-c",
-                                                   "import sys; from fontsession.cli import main; sys.exit(main())"]
-            out["how"] = "fontsession generate (subprocess, warm cache, template NOT held out)"
-            for s in solvers:
-                args = [*cmd, "generate", "-o", str(tmp / f"{s}.otf"), "--example", spec, "--solver", s]
-                if bench.templates_dir:
-                    args += ["--templates", bench.templates_dir]
-                if bench.cache_path:
-                    args += ["--cache", bench.cache_path]
-                t0 = time.perf_counter()
-                proc = subprocess.run(args, capture_output=True, text=True)
-                out[s] = {"seconds": _r(time.perf_counter() - t0, 2), "returncode": proc.returncode}
-                if proc.returncode:
-                    out[s]["stderr"] = proc.stderr.strip()[-500:]
-            return out
-        export = _export_available()
-        out["how"] = ("in-process load_templates + generate + write_output(.otf), held out "
-                      "(no fontsession generate command yet)"
-                      if export else
-                      "in-process load_templates + generate only, held out: no engine.export yet, "
-                      "so fontsession generate cannot write a font")
         for s in solvers:
-            t0 = time.perf_counter()
-            cache = None
+            args = [*cmd, "generate", "-o", str(tmp / f"{s}.otf"), "--example", spec, "--solver", s]
+            if bench.templates_dir:
+                args += ["--templates", bench.templates_dir]
             if bench.cache_path:
-                from .store.cache import TemplateCache
-
-                cache = TemplateCache(bench.cache_path)
-            try:
-                templates = pipeline.load_templates(Path(bench.templates_dir) if bench.templates_dir else None,
-                                                    cache)
-            finally:
-                if cache is not None:
-                    cache.close()
-            t1 = time.perf_counter()
-            held = dataclasses.replace(templates, fonts=[f for f in templates.fonts if f.id != tid],
-                                       set=templates.set.without(tid))
-            ex = pipeline.parse_spec(spec)
-            with _paper_time(s, paper_time) as kw:
-                gen = pipeline.generate(ex, held, s, **kw)
-            t2 = time.perf_counter()
-            if export:
-                pipeline.write_output(gen, tmp / f"{s}.otf")
-            t3 = time.perf_counter()
-            out[s] = {"seconds": _r(t3 - t0, 2), "load_templates": _r(t1 - t0, 2),
-                      "generate": _r(t2 - t1, 2), "write": _r(t3 - t2, 2) if export else None}
+                args += ["--cache", bench.cache_path]
+            t0 = time.perf_counter()
+            proc = subprocess.run(args, capture_output=True, text=True)
+            out[s] = {"seconds": _r(time.perf_counter() - t0, 2), "returncode": proc.returncode}
+            if proc.returncode:
+                out[s]["stderr"] = proc.stderr.strip()[-500:]
         return out
     finally:
         shutil.rmtree(tmp, ignore_errors=True)

@@ -17,7 +17,7 @@ import numpy as np
 
 from ..errors import GlyphError
 from .chordal_axis import ChordalAxis
-from .correspondence import label_triangles, layout, match_faces, resample_skin, segment_labels
+from .correspondence import label_triangles, match_faces, resample_skin, segment_labels
 from .fitting import Fit, FitError, Frame, fit
 from .outline import resample
 from .skeleton_model import SkeletonModel

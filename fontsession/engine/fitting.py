@@ -246,7 +246,6 @@ def _component_targets(model: SkeletonModel, comp: tuple[int, ...]) -> tuple[int
 
 def _match_components(model, comps, axis, frame) -> list[int]:
     """Assign axis components to model components (by holes and priors)."""
-    tri = axis.tri
     n_axis = axis.n_components
     if n_axis != len(comps):
         raise FitError(
@@ -396,7 +395,6 @@ def _fit_component(model, comp, axis, g: AxisGraph, frame, positions, vertex_tri
     cand = {}
     for v in mnodes:
         d = model.degree(v)
-        pv = np.array(model.vertices[v].prior)
         cs = [ni for ni in range(len(g.nodes)) if gdeg[ni] == d]
         cs.sort(key=lambda ni: node_cost(v, ni)[0])
         cand[v] = cs
