@@ -8,47 +8,22 @@ says why.
 
 from __future__ import annotations
 
-import functools
-from pathlib import Path
-
 import numpy as np
 import pytest
 
-from fontsession.engine.morph import TemplateSet, build_template_set
+from fontsession.engine.morph import TemplateSet
 from fontsession.engine.outline import open_font
-from fontsession.engine.templates import convert_char, models
 from fontsession.errors import FontFileError, FontsessionError, GlyphError, SpecError
 from fontsession.pipeline import ExampleGlyph, convert_example, parse_spec
 
-ROOT = Path(__file__).resolve().parents[1]
-FONTS = ROOT / "templates" / "fonts"
+from helpers import FONTS, svg, template_set
+
 ROBOTO = FONTS / "roboto-latin-400-normal.woff2"
 ROBOTO_ITALIC = FONTS / "roboto-latin-400-italic.woff2"
 LORA = FONTS / "lora-latin-400-normal.woff2"
 IDS = ["roboto-latin-400-normal", "lora-latin-400-normal", "roboto-latin-900-normal"]
-NS = 'xmlns="http://www.w3.org/2000/svg"'
 RING = '<path fill-rule="evenodd" d="M10 10H90V90H10Z M30 30H70V70H30Z"/>'
 SQUARE = '<path d="M10 10H90V90H10Z"/>'
-
-
-def svg(tmp_path: Path, body: str, name: str = "glyph.svg") -> Path:
-    p = tmp_path / name
-    p.write_text(f'<?xml version="1.0"?>\n<svg {NS} viewBox="0 0 100 100">{body}</svg>\n',
-                 encoding="utf-8")
-    return p
-
-
-@functools.lru_cache(maxsize=None)
-def conversions(tid: str, chars: str) -> dict:
-    font = open_font(FONTS / f"{tid}.woff2")
-    return {(tid, ch): [c.model for c in convert_char(font, ch, models()[ch])] for ch in chars}
-
-
-def template_set(ids, chars) -> TemplateSet:
-    glyphs = {}
-    for t in ids:
-        glyphs.update(conversions(t, chars))
-    return build_template_set(list(ids), glyphs, {t: (0.9, -0.25, 0.7, 1.0) for t in ids})
 
 
 @pytest.fixture(scope="module")

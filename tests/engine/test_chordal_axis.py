@@ -9,65 +9,39 @@ an active one, and the reduced graph has the junctions the shape has.
 from __future__ import annotations
 
 import functools
-from pathlib import Path
 
 import numpy as np
 import pytest
 
 from fontsession.engine.chordal_axis import ChordalAxis, merge_junctions
 from fontsession.engine.convert import prepare
-from fontsession.engine.outline import open_font, polygons, resample
+from fontsession.engine.outline import polygons
 from fontsession.engine.triangulation import triangulate
 
-ROOT = Path(__file__).resolve().parents[2]
-FONTS = ROOT / "templates" / "fonts"
+import helpers
+from helpers import dense, even_odd_inside, template_font, tri_polys
 
-# -- independent geometry and shapes ----------------------------------------------
-
-
-def even_odd_inside(polys, pts) -> np.ndarray:
-    pts = np.atleast_2d(np.asarray(pts, dtype=np.float64))
-    crossings = np.zeros(len(pts), dtype=np.int64)
-    px, py = pts[:, 0][:, None], pts[:, 1][:, None]
-    for poly in polys:
-        ax, ay = poly[:, 0][None], poly[:, 1][None]
-        bx, by = np.roll(poly[:, 0], -1)[None], np.roll(poly[:, 1], -1)[None]
-        straddle = (ay > py) != (by > py)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            x_at = ax + (py - ay) * (bx - ax) / (by - ay)
-        crossings += (straddle & (px < x_at)).sum(axis=1)
-    return crossings % 2 == 1
-
-
-def rect(x0, y0, x1, y1):
-    return np.array([[x0, y0], [x1, y0], [x1, y1], [x0, y1]], dtype=np.float64)
-
-
-def dense(polys, spacing=0.02):
-    return [resample(p, spacing) for p in polys]
+# -- shapes (tests/helpers.py), densely resampled -------------------------------------
 
 
 def bar():
-    return dense([rect(0.4, 0.0, 0.55, 1.0)])
+    return dense(helpers.bar())
 
 
 def ell():
-    return dense([np.array([[0.1, 0], [0.9, 0], [0.9, 0.14], [0.24, 0.14], [0.24, 1], [0.1, 1]], float)])
+    return dense(helpers.ell())
 
 
 def tee():
-    return dense([np.array([[0.43, 0], [0.57, 0], [0.57, 0.86], [1, 0.86], [1, 1], [0, 1],
-                            [0, 0.86], [0.43, 0.86]], float)])
+    return dense(helpers.tee())
 
 
 def plus():
-    a, b = 0.43, 0.57
-    return dense([np.array([[a, 0], [b, 0], [b, a], [1, a], [1, b], [b, b], [b, 1], [a, 1],
-                            [a, b], [0, b], [0, a], [a, a]], float)])
+    return dense(helpers.plus())
 
 
 def square_ring():
-    return dense([rect(0, 0, 1, 1), rect(0.15, 0.15, 0.85, 0.85)[::-1].copy()])
+    return dense(helpers.ring())
 
 
 def round_ring(n=120):
@@ -79,12 +53,7 @@ def round_ring(n=120):
 
 @functools.lru_cache(maxsize=None)
 def _glyph_tri(font: str, char: str):
-    return prepare(polygons(open_font(FONTS / f"{font}.woff2").outline(char)))
-
-
-def tri_polys(tri):
-    cs = tri.contour_start
-    return [tri.points[cs[i]:cs[i + 1]] for i in range(len(cs) - 1)]
+    return prepare(polygons(template_font(font).outline(char)))
 
 
 def axis_points(axis: ChordalAxis) -> np.ndarray:

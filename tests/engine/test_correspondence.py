@@ -10,10 +10,8 @@ models must fail with a reason and never raise.
 
 from __future__ import annotations
 
-import functools
 import itertools
 from collections import Counter
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -21,55 +19,12 @@ import pytest
 from fontsession.engine import correspondence as corr
 from fontsession.engine.convert import convert_polygons
 from fontsession.engine.fitting import FitError
-from fontsession.engine.outline import open_font
 from fontsession.engine.skeleton_model import ModelVertex, SkeletonModel, rotation
 from fontsession.engine.templates import convert_char, models
 
-ROOT = Path(__file__).resolve().parents[2]
-FONTS = ROOT / "templates" / "fonts"
+from helpers import PLUS_MODEL, bar, ell, plus, ring, tee, template_font, tri_polys
 
-# -- shapes and a hand-built model ------------------------------------------------------------
-
-
-def rect(x0, y0, x1, y1):
-    return np.array([[x0, y0], [x1, y0], [x1, y1], [x0, y1]], dtype=np.float64)
-
-
-def bar():
-    return [rect(0.4, 0.0, 0.55, 1.0)]
-
-
-def ell():
-    return [np.array([[0.1, 0], [0.9, 0], [0.9, 0.14], [0.24, 0.14], [0.24, 1], [0.1, 1]], float)]
-
-
-def tee():
-    return [np.array([[0.43, 0], [0.57, 0], [0.57, 0.86], [1, 0.86], [1, 1], [0, 1],
-                      [0, 0.86], [0.43, 0.86]], float)]
-
-
-def ring():
-    return [rect(0, 0, 1, 1), rect(0.15, 0.15, 0.85, 0.85)[::-1].copy()]
-
-
-def plus():
-    a, b = 0.43, 0.57
-    return [np.array([[a, 0], [b, 0], [b, a], [1, a], [1, b], [b, b], [b, 1], [a, 1],
-                      [a, b], [0, b], [0, a], [a, a]], float)]
-
-
-PLUS_MODEL = SkeletonModel(
-    "+", "default",
-    (
-        ModelVertex("top", "terminal", (0.5, 0.98)),
-        ModelVertex("right", "terminal", (0.98, 0.5)),
-        ModelVertex("bottom", "terminal", (0.5, 0.02)),
-        ModelVertex("left", "terminal", (0.02, 0.5)),
-        ModelVertex("cross", "junction", (0.5, 0.5)),
-    ),
-    ((0, 4), (1, 4), (2, 4), (3, 4)),
-    holes=0,
-)
+# -- models (shapes and the hand-built plus model are in tests/helpers.py) ---------------------
 
 
 def variant(char, name=None):
@@ -183,11 +138,6 @@ def test_layout_is_not_shared_by_different_models_with_one_key():
 # -- compatible conversions --------------------------------------------------------------------
 
 
-def contours(tri):
-    cs = tri.contour_start
-    return [tri.points[cs[i]:cs[i + 1]] for i in range(len(cs) - 1)]
-
-
 def project(poly: np.ndarray, pts: np.ndarray):
     """Distance of points to a closed polygon and their arc-length position on it."""
     a, b = poly, np.roll(poly, -1, axis=0)
@@ -243,7 +193,7 @@ def check_compatible(conv) -> None:
     V = len(model.vertices)
     assert gm.skin.shape == (lay.size, 2)
     assert gm.skeleton.shape == (V, 2)
-    polys = contours(tri)
+    polys = tri_polys(tri)
     seg = conv.segment_labels
     assert seg.shape == (len(tri.points),)
     assert seg.min() >= 0 and seg.max() < V + len(model.edges)
@@ -311,11 +261,6 @@ def test_synthetic_conversion_is_compatible_and_faithful(name):
     check_compatible(conv)
 
 
-@functools.lru_cache(maxsize=None)
-def _font(name):
-    return open_font(FONTS / f"{name}.woff2")
-
-
 CORR_FONTS = ["lora-latin-400-normal", "roboto-latin-400-normal",
               "courier-prime-latin-400-normal", "playfair-display-latin-900-normal"]
 CORR_CHARS = "ABHKOReagix"
@@ -325,7 +270,7 @@ CORR_CHARS = "ABHKOReagix"
 @pytest.mark.parametrize("font", CORR_FONTS)
 @pytest.mark.parametrize("char", CORR_CHARS)
 def test_real_glyph_conversion_is_faithful(font, char):
-    convs = convert_char(_font(font), char, models()[char])
+    convs = convert_char(template_font(font), char, models()[char])
     ok = [c for c in convs if c.model.compatible]
     assert ok, [c.model.reason for c in convs]
     for c in ok:
@@ -385,7 +330,7 @@ def test_wrong_model_on_a_shape_is_incompatible(shape, char):
     ],
 )
 def test_wrong_model_on_a_real_glyph_is_incompatible(font, glyph, model_char):
-    convs = convert_char(_font(font), glyph, models()[model_char])
+    convs = convert_char(template_font(font), glyph, models()[model_char])
     assert len(convs) == len(models()[model_char])
     for c in convs:
         assert c.model.compatible is False, (glyph, c.skeleton_model.key)

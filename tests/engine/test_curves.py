@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import math
 import time
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -16,8 +15,8 @@ from fontTools.pens.recordingPen import RecordingPen
 
 from fontsession.engine.curves import detect_corners, draw_contours, fit_contour
 
-ROOT = Path(__file__).resolve().parents[2]
-FONTS = ROOT / "templates" / "fonts"
+from helpers import FONTS, shoelace
+
 
 # -- independent geometry ------------------------------------------------------------
 
@@ -57,11 +56,6 @@ def distance_to_polyline(pts: np.ndarray, poly: np.ndarray) -> np.ndarray:
 
 def max_error(points, segments) -> float:
     return float(distance_to_polyline(np.asarray(points, float), evaluate(segments)).max())
-
-
-def signed_area(poly: np.ndarray) -> float:
-    x, y = poly[:, 0], poly[:, 1]
-    return 0.5 * float(np.sum(x * np.roll(y, -1) - np.roll(x, -1) * y))
 
 
 def on_curve(segments) -> list[tuple[float, float]]:
@@ -153,7 +147,7 @@ def test_circle_fits_with_few_smooth_curves(reverse):
     assert max_error(pts, segs) <= 1.0
     # closed exactly, orientation kept
     assert segs[-2][1][-1] == segs[0][1][0]
-    assert np.sign(signed_area(evaluate(segs))) == np.sign(signed_area(pts))
+    assert np.sign(shoelace(evaluate(segs))) == np.sign(shoelace(pts))
     # no corner anywhere: every join is tangent-continuous
     for inc, out, _ in joins(segs):
         assert angle(inc, out) < 0.5

@@ -11,9 +11,6 @@
 
 from __future__ import annotations
 
-import functools
-from pathlib import Path
-
 import numpy as np
 import pytest
 from scipy.optimize import minimize
@@ -28,40 +25,32 @@ from fontsession.engine.estimate import (
     paper_search,
     simplex_lsq,
 )
-from fontsession.engine.morph import TemplateSet, build_template_set
-from fontsession.engine.outline import open_font
-from fontsession.engine.templates import convert_char, models
+from fontsession.engine.morph import TemplateSet
+from fontsession.engine.templates import models
 
-ROOT = Path(__file__).resolve().parents[2]
-FONTS = ROOT / "templates" / "fonts"
-IDS = [
-    "roboto-latin-400-normal",
-    "lora-latin-400-normal",
-    "roboto-latin-900-normal",
-    "abril-fatface-latin-400-normal",
-    "comic-neue-latin-400-normal",
-]
-CHARS = "AKMgHo"
+from helpers import (
+    SMALL_SET_CHARS,
+    SMALL_SET_IDS,
+    cheapest_compatible,
+    template_glyph,
+    template_set,
+)
+
+IDS = list(SMALL_SET_IDS)
+CHARS = SMALL_SET_CHARS
 HELD_OUT = ["oswald-latin-400-normal", "playfair-display-latin-400-normal",
             "roboto-slab-latin-400-normal"]
 
 
-@functools.lru_cache(maxsize=None)
-def conversions(tid: str) -> dict:
-    font = open_font(FONTS / f"{tid}.woff2")
-    return {ch: [c.model for c in convert_char(font, ch, models()[ch])] for ch in CHARS}
-
-
 def best(tid: str, ch: str):
-    ok = [g for g in conversions(tid)[ch] if g.compatible]
-    assert ok, (tid, ch)
-    return min(ok, key=lambda g: g.cost)
+    g = cheapest_compatible(template_glyph(tid, ch))
+    assert g is not None, (tid, ch)
+    return g
 
 
 @pytest.fixture(scope="module")
 def ts() -> TemplateSet:
-    glyphs = {(t, ch): gms for t in IDS for ch, gms in conversions(t).items()}
-    return build_template_set(IDS, glyphs, {t: (0.9, -0.25, 0.7, 1.0) for t in IDS})
+    return template_set(IDS, CHARS)
 
 
 def rows_for(ts: TemplateSet, tid: str, chars: str) -> list[ExampleRows]:
@@ -319,8 +308,7 @@ def test_errors(ts):
     p = Problem.from_rows(rows_for(ts, IDS[0], "A"))
     with pytest.raises(EstimateError, match="solver"):
         estimate(p, solver="magic")
-    lone = build_template_set(IDS[:1], {(IDS[0], "g"): conversions(IDS[0])["g"]},
-                              {IDS[0]: (0.9, -0.25, 0.7, 1.0)})
+    lone = template_set(IDS[:1], "g")
     lora_g = best("lora-latin-400-normal", "g")
     assert lone.stack("g", lora_g.variant) is None
     model = next(m for m in models()["g"] if m.variant == lora_g.variant)

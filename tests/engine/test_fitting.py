@@ -1,16 +1,16 @@
 """Model-guided skeleton fitting (fontsession.engine.fitting).
 
-The real skeleton models of templates/skeletons.toml (and one built here, a
-plus) are fitted to synthetic shapes whose skeleton is known and to real
-template glyphs.  A fit must place one position per model vertex, inside the
-ink; its pruned axis must have the model's terminals and junctions; and the
-named vertices must sit where their names say.
+The real skeleton models of templates/skeletons.toml (and a hand-built one
+for a plus, from tests/helpers.py) are fitted to synthetic shapes whose
+skeleton is known and to real template glyphs.  A fit must place one
+position per model vertex, inside the ink; its pruned axis must have the
+model's terminals and junctions; and the named vertices must sit where their
+names say.
 """
 
 from __future__ import annotations
 
 import functools
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -18,28 +18,12 @@ import pytest
 from fontsession.engine.chordal_axis import ChordalAxis
 from fontsession.engine.convert import prepare
 from fontsession.engine.fitting import Fit, FitError, Frame, fit
-from fontsession.engine.outline import open_font
-from fontsession.engine.skeleton_model import ModelVertex, SkeletonModel, validate
+from fontsession.engine.skeleton_model import SkeletonModel, validate
 from fontsession.engine.templates import convert_char, models
 
-ROOT = Path(__file__).resolve().parents[2]
-FONTS = ROOT / "templates" / "fonts"
+from helpers import PLUS_MODEL, bar, ell, even_odd_inside, plus, ring, tee, template_font, tri_polys
 
-# -- independent geometry and shapes --------------------------------------------------
-
-
-def even_odd_inside(polys, pts) -> np.ndarray:
-    pts = np.atleast_2d(np.asarray(pts, dtype=np.float64))
-    crossings = np.zeros(len(pts), dtype=np.int64)
-    px, py = pts[:, 0][:, None], pts[:, 1][:, None]
-    for poly in polys:
-        ax, ay = poly[:, 0][None], poly[:, 1][None]
-        bx, by = np.roll(poly[:, 0], -1)[None], np.roll(poly[:, 1], -1)[None]
-        straddle = (ay > py) != (by > py)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            x_at = ax + (py - ay) * (bx - ax) / (by - ay)
-        crossings += (straddle & (px < x_at)).sum(axis=1)
-    return crossings % 2 == 1
+# -- independent geometry (ray casting in tests/helpers.py) -----------------------------
 
 
 def boundary_distance(polys, pts) -> np.ndarray:
@@ -61,58 +45,12 @@ def assert_inside(polys, pts, tol=1e-6):
     assert ok.all(), f"vertex positions outside the ink: {pts[~ok].tolist()}"
 
 
-def rect(x0, y0, x1, y1):
-    return np.array([[x0, y0], [x1, y0], [x1, y1], [x0, y1]], dtype=np.float64)
-
-
-def bar():
-    return [rect(0.4, 0.0, 0.55, 1.0)]
-
-
-def ell():
-    return [np.array([[0.1, 0], [0.9, 0], [0.9, 0.14], [0.24, 0.14], [0.24, 1], [0.1, 1]], float)]
-
-
-def tee():
-    return [np.array([[0.43, 0], [0.57, 0], [0.57, 0.86], [1, 0.86], [1, 1], [0, 1],
-                      [0, 0.86], [0.43, 0.86]], float)]
-
-
-def ring():
-    return [rect(0, 0, 1, 1), rect(0.15, 0.15, 0.85, 0.85)[::-1].copy()]
-
-
-def plus():
-    a, b = 0.43, 0.57
-    return [np.array([[a, 0], [b, 0], [b, a], [1, a], [1, b], [b, b], [b, 1], [a, 1],
-                      [a, b], [0, b], [0, a], [a, a]], float)]
-
-
-PLUS_MODEL = SkeletonModel(
-    "+", "default",
-    (
-        ModelVertex("top", "terminal", (0.5, 0.98)),
-        ModelVertex("right", "terminal", (0.98, 0.5)),
-        ModelVertex("bottom", "terminal", (0.5, 0.02)),
-        ModelVertex("left", "terminal", (0.02, 0.5)),
-        ModelVertex("cross", "junction", (0.5, 0.5)),
-    ),
-    ((0, 4), (1, 4), (2, 4), (3, 4)),
-    holes=0,
-)
-
-
 def variant(char: str, name: str | None = None) -> SkeletonModel:
     vs = models()[char]
     if name is None:
         assert len(vs) == 1
         return vs[0]
     return next(m for m in vs if m.variant == name)
-
-
-def tri_polys(tri):
-    cs = tri.contour_start
-    return [tri.points[cs[i]:cs[i + 1]] for i in range(len(cs) - 1)]
 
 
 def do_fit(model, polys) -> tuple[Fit, list[np.ndarray]]:
@@ -232,13 +170,8 @@ FIT_CHARS = "AHKxOegi"
 
 
 @functools.lru_cache(maxsize=None)
-def _font(name):
-    return open_font(FONTS / f"{name}.woff2")
-
-
-@functools.lru_cache(maxsize=None)
 def conversions(font: str, char: str):
-    return tuple(convert_char(_font(font), char, models()[char]))
+    return tuple(convert_char(template_font(font), char, models()[char]))
 
 
 @pytest.mark.slow

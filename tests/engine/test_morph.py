@@ -9,9 +9,6 @@ members; ``M`` converts compatibly as two variants in every font.
 
 from __future__ import annotations
 
-import functools
-from pathlib import Path
-
 import numpy as np
 import pytest
 
@@ -23,11 +20,9 @@ from fontsession.engine.morph import (
     build_template_set,
     template_distances,
 )
-from fontsession.engine.outline import open_font
-from fontsession.engine.templates import convert_char, models
 
-ROOT = Path(__file__).resolve().parents[2]
-FONTS = ROOT / "templates" / "fonts"
+from helpers import TEMPLATE_METRICS, cheapest_compatible, template_glyph, template_glyphs, template_set
+
 IDS = [
     "roboto-latin-400-normal",
     "lora-latin-400-normal",
@@ -35,28 +30,20 @@ IDS = [
     "abril-fatface-latin-400-normal",
 ]
 CHARS = "AMgo"
-METRICS = {t: (0.9, -0.25, 0.7, 1.0) for t in IDS}
+METRICS = {t: TEMPLATE_METRICS for t in IDS}
 
 
-@functools.lru_cache(maxsize=None)
 def glyphs() -> dict:
-    out = {}
-    for tid in IDS:
-        font = open_font(FONTS / f"{tid}.woff2")
-        for ch in CHARS:
-            out[(tid, ch)] = [c.model for c in convert_char(font, ch, models()[ch])]
-    return out
+    return template_glyphs(IDS, CHARS)
 
 
 @pytest.fixture(scope="module")
 def ts() -> TemplateSet:
-    return build_template_set(IDS, glyphs(), METRICS, tags={IDS[1]: ("serif",)},
-                              italic={IDS[0]: False})
+    return template_set(IDS, CHARS, tags={IDS[1]: ("serif",)}, italic={IDS[0]: False})
 
 
 def best_compatible(tid: str, ch: str):
-    ok = [g for g in glyphs()[(tid, ch)] if g.compatible]
-    return min(ok, key=lambda g: g.cost) if ok else None
+    return cheapest_compatible(template_glyph(tid, ch))
 
 
 def onehot(n: int, i: int) -> np.ndarray:

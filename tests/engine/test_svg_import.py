@@ -19,13 +19,7 @@ from fontsession.engine.outline import Outline, polygons, signed_area  # noqa: E
 from fontsession.engine.svg_import import load_svg  # noqa: E402
 from fontsession.errors import FontFileError, FontsessionError, GlyphError  # noqa: E402
 
-NS = 'xmlns="http://www.w3.org/2000/svg"'
-
-
-def svg(tmp_path: Path, body: str, *, attrs: str = 'viewBox="0 0 100 100"', name="a.svg") -> Path:
-    p = tmp_path / name
-    p.write_text(f'<?xml version="1.0"?>\n<svg {NS} {attrs}>{body}</svg>\n', encoding="utf-8")
-    return p
+from helpers import svg  # noqa: E402
 
 
 def approx_bounds(o: Outline, expected, tol=1e-6):
@@ -251,31 +245,24 @@ def test_path_without_z_but_returning_to_start_is_closed(tmp_path):
     assert o.area() == pytest.approx(1.0)
 
 
-def test_empty_svg_raises(tmp_path):
-    p = svg(tmp_path, "", name="empty.svg")
+@pytest.mark.parametrize("body,name", [
+    ("", "empty.svg"),
+    ('<path d="M0 0 L10 10" fill="none" stroke="black"/>', "s.svg"),
+], ids=["empty", "only-strokes"])
+def test_svg_without_filled_path_raises(tmp_path, body, name):
+    p = svg(tmp_path, body, name=name)
     with pytest.raises(GlyphError) as info:
         load_svg(p)
     assert "no filled path" in one_line(info.value, p)
 
 
-def test_only_strokes_raises(tmp_path):
-    p = svg(tmp_path, '<path d="M0 0 L10 10" fill="none" stroke="black"/>', name="s.svg")
-    with pytest.raises(GlyphError) as info:
-        load_svg(p)
-    assert "no filled path" in one_line(info.value, p)
-
-
-def test_text_file_raises(tmp_path):
-    p = tmp_path / "notes.svg"
-    p.write_text("this is not a drawing\n", encoding="utf-8")
-    with pytest.raises(FontFileError) as info:
-        load_svg(p)
-    assert "not an SVG" in one_line(info.value, p)
-
-
-def test_xml_but_not_svg_raises(tmp_path):
-    p = tmp_path / "page.svg"
-    p.write_text("<html><body/></html>", encoding="utf-8")
+@pytest.mark.parametrize("text,name", [
+    ("this is not a drawing\n", "notes.svg"),
+    ("<html><body/></html>", "page.svg"),
+], ids=["text-file", "xml-but-not-svg"])
+def test_file_that_is_not_svg_raises(tmp_path, text, name):
+    p = tmp_path / name
+    p.write_text(text, encoding="utf-8")
     with pytest.raises(FontFileError) as info:
         load_svg(p)
     assert "not an SVG" in one_line(info.value, p)

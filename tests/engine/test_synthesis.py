@@ -8,53 +8,38 @@ clockwise.
 
 from __future__ import annotations
 
-import functools
-from pathlib import Path
-
 import numpy as np
 import pytest
 
 from fontsession.engine.estimate import Estimate
 from fontsession.engine.morph import TemplateSet, blend_skeleton, build_template_set
-from fontsession.engine.outline import open_font, polygons, signed_area
+from fontsession.engine.outline import polygons, signed_area
 from fontsession.engine.synthesis import contours_of, synthesize
-from fontsession.engine.templates import convert_char, models
+from fontsession.engine.templates import models
 
-ROOT = Path(__file__).resolve().parents[2]
-FONTS = ROOT / "templates" / "fonts"
-IDS = [
-    "roboto-latin-400-normal",
-    "lora-latin-400-normal",
-    "roboto-latin-900-normal",
-    "abril-fatface-latin-400-normal",
-    "comic-neue-latin-400-normal",
-]
-CHARS = "AKMgHo"
-METRICS = {t: (0.9, -0.25, 0.7, 1.0) for t in IDS}
+from helpers import (
+    SMALL_SET_CHARS,
+    SMALL_SET_IDS,
+    TEMPLATE_METRICS,
+    cheapest_compatible,
+    template_font,
+    template_glyph,
+    template_glyphs,
+    template_set,
+)
 
-
-@functools.lru_cache(maxsize=None)
-def font(tid: str):
-    return open_font(FONTS / f"{tid}.woff2")
-
-
-@functools.lru_cache(maxsize=None)
-def conversions(tid: str) -> dict:
-    return {ch: [c.model for c in convert_char(font(tid), ch, models()[ch])] for ch in CHARS}
-
-
-def all_glyphs() -> dict:
-    return {(t, ch): gms for t in IDS for ch, gms in conversions(t).items()}
+IDS = list(SMALL_SET_IDS)
+CHARS = SMALL_SET_CHARS
+METRICS = {t: TEMPLATE_METRICS for t in IDS}
 
 
 def best(tid: str, ch: str):
-    ok = [g for g in conversions(tid)[ch] if g.compatible]
-    return min(ok, key=lambda g: g.cost) if ok else None
+    return cheapest_compatible(template_glyph(tid, ch))
 
 
 @pytest.fixture(scope="module")
 def ts() -> TemplateSet:
-    return build_template_set(IDS, all_glyphs(), METRICS)
+    return template_set(IDS, CHARS)
 
 
 def onehot_estimate(n: int, skin: int, skeleton: int | None = None) -> Estimate:
@@ -92,7 +77,7 @@ def test_one_hot_weights_reproduce_the_templates_glyphs(ts, tid):
         assert ch in glyphs, ch
         g = glyphs[ch]
         own = best(tid, ch)
-        outline = font(tid).outline(ch)
+        outline = template_font(tid).outline(ch)
         assert g.char == ch and g.variant == own.variant and not g.example
         assert g.advance == pytest.approx(own.advance, abs=1e-12)
         assert np.allclose(g.skeleton, own.skeleton, atol=1e-12)
@@ -140,7 +125,7 @@ def test_chars_without_models_or_templates_fail(ts):
 
 def test_a_template_lacking_a_char_gets_its_stand_ins(ts):
     lora = IDS.index("lora-latin-400-normal")
-    glyphs = {k: v for k, v in all_glyphs().items() if k != (IDS[lora], "K")}
+    glyphs = {k: v for k, v in template_glyphs(IDS, CHARS).items() if k != (IDS[lora], "K")}
     small = build_template_set(IDS, glyphs, METRICS)
     stack = small.stack("K", "default")
     assert lora not in stack.members

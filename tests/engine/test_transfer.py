@@ -17,34 +17,28 @@ Real skeleton models and real converted template glyphs (Roboto and Lora):
 from __future__ import annotations
 
 import functools
-from pathlib import Path
 
 import numpy as np
 import pytest
 
 from fontsession.engine import transfer as tr
 from fontsession.engine.correspondence import layout
-from fontsession.engine.outline import open_font
 from fontsession.engine.templates import convert_char, models
 
-ROOT = Path(__file__).resolve().parents[2]
-FONTS = ROOT / "templates" / "fonts"
-FONT_FILES = {
-    "roboto": "roboto-latin-400-normal.woff2",
-    "lora": "lora-latin-400-normal.woff2",
+from helpers import template_font
+
+FONT_IDS = {
+    "roboto": "roboto-latin-400-normal",
+    "lora": "lora-latin-400-normal",
 }
-CASES = [(f, ch) for f in FONT_FILES for ch in "HAoK"]
-
-
-@functools.lru_cache(maxsize=None)
-def _font(name: str):
-    return open_font(FONTS / FONT_FILES[name])
+CASES = [(f, ch) for f in FONT_IDS for ch in "HAoK"]
 
 
 @functools.lru_cache(maxsize=None)
 def converted(name: str, ch: str):
     """(GlyphModel, SkeletonModel) of the best compatible variant."""
-    convs = [c for c in convert_char(_font(name), ch, models()[ch]) if c.model.compatible]
+    convs = [c for c in convert_char(template_font(FONT_IDS[name]), ch, models()[ch])
+             if c.model.compatible]
     assert convs, f"{name} {ch!r} did not convert"
     conv = min(convs, key=lambda c: c.model.cost)
     return conv.model, conv.skeleton_model
@@ -52,6 +46,16 @@ def converted(name: str, ch: str):
 
 def vertex_index(model, name: str) -> int:
     return [v.name for v in model.vertices].index(name)
+
+
+CENTRE = np.array([0.3, 0.4])     # the skeleton is scaled about this point
+
+
+def scaled_transfer(font: str, ch: str, s: float):
+    """(GlyphModel, SkeletonModel, scaled skeleton, transferred skin)."""
+    g, m = converted(font, ch)
+    target = CENTRE + s * (g.skeleton - CENTRE)
+    return g, m, target, tr.transfer(m, g.skin, g.skeleton, target)
 
 
 # -- identity and translation --------------------------------------------------------------
@@ -83,10 +87,7 @@ def test_translated_skeleton_translates_every_point_exactly(font, ch):
 @pytest.mark.parametrize("s", [1.25, 0.8])
 @pytest.mark.parametrize("font,ch", CASES)
 def test_scaled_skeleton_moves_sides_by_the_similarity(font, ch, s):
-    g, m = converted(font, ch)
-    c = np.array([0.3, 0.4])
-    target = c + s * (g.skeleton - c)
-    out = tr.transfer(m, g.skin, g.skeleton, target)
+    g, m, _, out = scaled_transfer(font, ch, s)
     assert out.shape == g.skin.shape and np.isfinite(out).all()
     sides = 0
     for el, sl in layout(m).element_slices():
@@ -94,11 +95,11 @@ def test_scaled_skeleton_moves_sides_by_the_similarity(font, ch, s):
             continue
         # the middle third of every side: away from the seams with the corners
         mid = np.arange(sl.start, sl.stop)[el.count // 3: el.count - el.count // 3]
-        want = c + s * (g.skin[mid] - c)
+        want = CENTRE + s * (g.skin[mid] - CENTRE)
         err = np.linalg.norm(out[mid] - want, axis=1).max()
         # the stitching bends the sides a little near the corners (< 2e-3 at
         # these scales); a translation-only transfer would be off by
-        # |s - 1| * distance from c, i.e. several hundredths
+        # |s - 1| * distance from CENTRE, i.e. several hundredths
         assert err < 0.012 * abs(s - 1) + 5e-4, (el, err)
         sides += 1
     assert sides == 2 * len(m.edges)
@@ -107,10 +108,7 @@ def test_scaled_skeleton_moves_sides_by_the_similarity(font, ch, s):
 @pytest.mark.parametrize("s", [1.25, 0.8])
 @pytest.mark.parametrize("font,ch", CASES)
 def test_scaled_skeleton_moves_main_features_with_their_vertex(font, ch, s):
-    g, m = converted(font, ch)
-    c = np.array([0.3, 0.4])
-    target = c + s * (g.skeleton - c)
-    out = tr.transfer(m, g.skin, g.skeleton, target)
+    g, m, target, out = scaled_transfer(font, ch, s)
     corners = 0
     for el, sl in layout(m).element_slices():
         if el.kind == "side":
@@ -132,10 +130,7 @@ def test_scaled_skeleton_keeps_the_shape_of_terminal_caps(font, ch, s):
     sides reaches a little into the cap); scaling the cap with the skeleton
     would change them by |s - 1| times the cap's size, ten times more.
     """
-    g, m = converted(font, ch)
-    c = np.array([0.3, 0.4])
-    target = c + s * (g.skeleton - c)
-    out = tr.transfer(m, g.skin, g.skeleton, target)
+    g, m, target, out = scaled_transfer(font, ch, s)
     caps, total_err, total_scaled = 0, 0.0, 0.0
     for el, sl in layout(m).element_slices():
         if el.kind != "corner" or m.degree(el.vertex) != 1:
@@ -156,7 +151,7 @@ def test_scaled_skeleton_keeps_the_shape_of_terminal_caps(font, ch, s):
 # -- moving one vertex ---------------------------------------------------------------------------
 
 
-@pytest.mark.parametrize("font", list(FONT_FILES))
+@pytest.mark.parametrize("font", list(FONT_IDS))
 def test_moving_the_apex_moves_its_corners_and_leaves_the_feet(font):
     g, m = converted(font, "A")
     apex = vertex_index(m, "apex")

@@ -4,8 +4,8 @@ The triangulation must cover exactly the ink of the glyph: its triangles tile
 the polygons with holes, every vertex is an outline sample, every outline
 segment is the edge of exactly one inside triangle, and the dual graph has as
 many independent cycles as the glyph has counters.  Everything is checked
-against independent computations written here (shoelace areas, even-odd ray
-casting), not against the module's own helpers.
+against independent computations (shoelace areas, even-odd ray casting, in
+tests/helpers.py), not against the module's own helpers.
 """
 
 from __future__ import annotations
@@ -16,78 +16,22 @@ import subprocess
 import sys
 import textwrap
 from collections import Counter
-from pathlib import Path
 
 import numpy as np
 import pytest
 
 from fontsession.engine.convert import sample_spacing
-from fontsession.engine.outline import open_font, polygons, resample
+from fontsession.engine.outline import polygons, resample
 from fontsession.engine.triangulation import Triangulation, triangulate
 
-ROOT = Path(__file__).resolve().parents[2]
-FONTS = ROOT / "templates" / "fonts"
+from helpers import bar, dense, ell, even_odd_inside, plus, ring, shoelace, template_font
 
-# -- independent geometry -------------------------------------------------------
-
-
-def shoelace(poly: np.ndarray) -> float:
-    x, y = poly[:, 0], poly[:, 1]
-    return 0.5 * float(np.sum(x * np.roll(y, -1) - np.roll(x, -1) * y))
-
-
-def even_odd_inside(polys: list[np.ndarray], pts: np.ndarray) -> np.ndarray:
-    """Even-odd ray casting (a ray towards +x) against all contours together."""
-    pts = np.asarray(pts, dtype=np.float64)
-    crossings = np.zeros(len(pts), dtype=np.int64)
-    px, py = pts[:, 0][:, None], pts[:, 1][:, None]
-    for poly in polys:
-        ax, ay = poly[:, 0][None], poly[:, 1][None]
-        bx, by = np.roll(poly[:, 0], -1)[None], np.roll(poly[:, 1], -1)[None]
-        straddle = (ay > py) != (by > py)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            x_at = ax + (py - ay) * (bx - ax) / (by - ay)
-        crossings += (straddle & (px < x_at)).sum(axis=1)
-    return crossings % 2 == 1
-
-
-# -- shapes -----------------------------------------------------------------------
-
-
-def rect(x0, y0, x1, y1) -> np.ndarray:
-    return np.array([[x0, y0], [x1, y0], [x1, y1], [x0, y1]], dtype=np.float64)
-
-
-def bar():
-    return [rect(0.4, 0.0, 0.55, 1.0)]
-
-
-def ell():
-    return [np.array([[0.1, 0], [0.9, 0], [0.9, 0.14], [0.24, 0.14], [0.24, 1], [0.1, 1]], float)]
-
-
-def ring():
-    return [rect(0, 0, 1, 1), rect(0.15, 0.15, 0.85, 0.85)[::-1].copy()]
-
-
-def plus():
-    a, b = 0.43, 0.57
-    return [np.array([[a, 0], [b, 0], [b, a], [1, a], [1, b], [b, b], [b, 1], [a, 1],
-                      [a, b], [0, b], [0, a], [a, a]], float)]
-
-
-def dense(polys, spacing=0.02):
-    return [resample(p, spacing) for p in polys]
-
-
-@functools.lru_cache(maxsize=None)
-def _font(name: str):
-    return open_font(FONTS / f"{name}.woff2")
+# -- real glyphs ------------------------------------------------------------------
 
 
 @functools.lru_cache(maxsize=None)
 def _glyph_polys(font: str, char: str, resampled: bool) -> tuple[np.ndarray, ...]:
-    polys = polygons(_font(font).outline(char))
+    polys = polygons(template_font(font).outline(char))
     if resampled:
         spacing = sample_spacing(polys)
         polys = [resample(p, spacing) for p in polys]

@@ -1,0 +1,162 @@
+"""Helpers shared by the test modules: ``from helpers import ...``.
+
+``tests/conftest.py`` puts this folder on ``sys.path``, so the import works
+from any test folder and whichever directory pytest is started in.
+
+* independent geometry (not the package's own helpers): a shoelace area and
+  even-odd ray casting;
+* synthetic shapes whose skeleton is known (bar, L, T, plus, ring), in unit
+  coordinates, and a hand-built skeleton model for the plus;
+* the real template fonts, their conversions and a small ``TemplateSet``
+  built from a few of them.
+"""
+
+from __future__ import annotations
+
+import functools
+from pathlib import Path
+
+import numpy as np
+
+from fontsession.engine.morph import TemplateSet, build_template_set
+from fontsession.engine.outline import open_font, resample
+from fontsession.engine.skeleton_model import ModelVertex, SkeletonModel
+from fontsession.engine.templates import convert_char, models
+
+ROOT = Path(__file__).resolve().parents[1]
+FONTS = ROOT / "templates" / "fonts"
+NS = 'xmlns="http://www.w3.org/2000/svg"'
+
+# -- independent geometry -------------------------------------------------------------
+
+
+def shoelace(poly: np.ndarray) -> float:
+    """Signed area of a closed polygon (counter-clockwise positive)."""
+    x, y = poly[:, 0], poly[:, 1]
+    return 0.5 * float(np.sum(x * np.roll(y, -1) - np.roll(x, -1) * y))
+
+
+def even_odd_inside(polys, pts) -> np.ndarray:
+    """Even-odd ray casting (a ray towards +x) against all contours together."""
+    pts = np.atleast_2d(np.asarray(pts, dtype=np.float64))
+    crossings = np.zeros(len(pts), dtype=np.int64)
+    px, py = pts[:, 0][:, None], pts[:, 1][:, None]
+    for poly in polys:
+        ax, ay = poly[:, 0][None], poly[:, 1][None]
+        bx, by = np.roll(poly[:, 0], -1)[None], np.roll(poly[:, 1], -1)[None]
+        straddle = (ay > py) != (by > py)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            x_at = ax + (py - ay) * (bx - ax) / (by - ay)
+        crossings += (straddle & (px < x_at)).sum(axis=1)
+    return crossings % 2 == 1
+
+
+def tri_polys(tri) -> list[np.ndarray]:
+    """The contours of a triangulation, as the polygons it was built from."""
+    cs = tri.contour_start
+    return [tri.points[cs[i]:cs[i + 1]] for i in range(len(cs) - 1)]
+
+
+# -- synthetic shapes (unit square, ink counter-clockwise, holes clockwise) ---------------
+
+
+def rect(x0, y0, x1, y1) -> np.ndarray:
+    return np.array([[x0, y0], [x1, y0], [x1, y1], [x0, y1]], dtype=np.float64)
+
+
+def bar():
+    return [rect(0.4, 0.0, 0.55, 1.0)]
+
+
+def ell():
+    return [np.array([[0.1, 0], [0.9, 0], [0.9, 0.14], [0.24, 0.14], [0.24, 1], [0.1, 1]], float)]
+
+
+def tee():
+    return [np.array([[0.43, 0], [0.57, 0], [0.57, 0.86], [1, 0.86], [1, 1], [0, 1],
+                      [0, 0.86], [0.43, 0.86]], float)]
+
+
+def ring():
+    return [rect(0, 0, 1, 1), rect(0.15, 0.15, 0.85, 0.85)[::-1].copy()]
+
+
+def plus():
+    a, b = 0.43, 0.57
+    return [np.array([[a, 0], [b, 0], [b, a], [1, a], [1, b], [b, b], [b, 1], [a, 1],
+                      [a, b], [0, b], [0, a], [a, a]], float)]
+
+
+def dense(polys, spacing=0.02):
+    """The polygons resampled at ``spacing``."""
+    return [resample(p, spacing) for p in polys]
+
+
+PLUS_MODEL = SkeletonModel(
+    "+", "default",
+    (
+        ModelVertex("top", "terminal", (0.5, 0.98)),
+        ModelVertex("right", "terminal", (0.98, 0.5)),
+        ModelVertex("bottom", "terminal", (0.5, 0.02)),
+        ModelVertex("left", "terminal", (0.02, 0.5)),
+        ModelVertex("cross", "junction", (0.5, 0.5)),
+    ),
+    ((0, 4), (1, 4), (2, 4), (3, 4)),
+    holes=0,
+)
+
+
+# -- SVG drawings -------------------------------------------------------------------------
+
+
+def svg(tmp_path: Path, body: str, *, attrs: str = 'viewBox="0 0 100 100"',
+        name: str = "glyph.svg") -> Path:
+    """An SVG file ``name`` in ``tmp_path`` holding ``body``."""
+    p = tmp_path / name
+    p.write_text(f'<?xml version="1.0"?>\n<svg {NS} {attrs}>{body}</svg>\n', encoding="utf-8")
+    return p
+
+
+# -- template fonts and a small template set ----------------------------------------------
+
+# ascender, descender, x-height, cap height of every template in a test set
+TEMPLATE_METRICS = (0.9, -0.25, 0.7, 1.0)
+
+# a small real database: five quite different templates and the chars they are tried on
+SMALL_SET_IDS = (
+    "roboto-latin-400-normal",
+    "lora-latin-400-normal",
+    "roboto-latin-900-normal",
+    "abril-fatface-latin-400-normal",
+    "comic-neue-latin-400-normal",
+)
+SMALL_SET_CHARS = "AKMgHo"
+
+
+@functools.lru_cache(maxsize=None)
+def template_font(tid: str):
+    """The open template font ``templates/fonts/<tid>.woff2``."""
+    return open_font(FONTS / f"{tid}.woff2")
+
+
+@functools.lru_cache(maxsize=None)
+def template_glyph(tid: str, ch: str) -> list:
+    """The GlyphModel of every variant of ``ch`` in template ``tid``."""
+    return [c.model for c in convert_char(template_font(tid), ch, models()[ch])]
+
+
+def template_glyphs(ids, chars: str) -> dict:
+    """``{(tid, ch): [GlyphModel of every variant]}`` for the templates ``ids``."""
+    return {(t, ch): template_glyph(t, ch) for t in ids for ch in chars}
+
+
+def template_set(ids, chars: str, **kwargs) -> TemplateSet:
+    """The TemplateSet of ``ids`` × ``chars``; ``kwargs`` go to build_template_set."""
+    return build_template_set(list(ids), template_glyphs(ids, chars),
+                              {t: TEMPLATE_METRICS for t in ids}, **kwargs)
+
+
+def cheapest_compatible(gms):
+    """The compatible GlyphModel of least cost, or None."""
+    ok = [g for g in gms if g.compatible]
+    return min(ok, key=lambda g: g.cost) if ok else None
