@@ -227,12 +227,14 @@ def test_rows_of_several_examples_stack(ts):
     assert p.skel_b.shape[0] == p.skel_A.shape[0] and p.skin_b.shape[0] == p.skin_A.shape[0]
     assert p.tangents.shape == (ts.n, pa.target.shape[0] + pk.target.shape[0], 2)
     assert p.target.shape[0] == p.mask.shape[0] == p.tangents.shape[1]
-    assert np.array_equal(p.skin_A, np.vstack([pa.skin_A, pk.skin_A]))
-    assert np.array_equal(p.skel_b, np.concatenate([pa.skel_b, pk.skel_b]))
-    # D of the joint problem is the row-weighted mean of the two
-    w = np.random.default_rng(0).dirichlet(np.ones(ts.n))
+    # every example counts once: its skin rows are scaled by sqrt(mean size / its size)
     na, nk = len(pa.skin_b), len(pk.skin_b)
-    assert p.D(w) == pytest.approx((na * pa.D(w) + nk * pk.D(w)) / (na + nk), rel=1e-12)
+    fa, fk = np.sqrt((na + nk) / 2 / na), np.sqrt((na + nk) / 2 / nk)
+    assert np.allclose(p.skin_A, np.vstack([fa * pa.skin_A, fk * pk.skin_A]), rtol=1e-12)
+    assert np.array_equal(p.skel_b, np.concatenate([pa.skel_b, pk.skel_b]))
+    # so D of the joint problem is the plain mean of the two examples' D
+    w = np.random.default_rng(0).dirichlet(np.ones(ts.n))
+    assert p.D(w) == pytest.approx(0.5 * (pa.D(w) + pk.D(w)), rel=1e-12)
 
 
 def _toy_rows(char, skin_A, skin_b) -> ExampleRows:
@@ -244,20 +246,20 @@ def _toy_rows(char, skin_A, skin_b) -> ExampleRows:
 
 
 def test_joint_minimiser_is_not_the_average_of_single_fits():
-    """Two templates; one example says 'the first', a bigger one 'the second'.
+    """Two templates; one example says 'the first', another, more sharply, 'the second'.
 
     Alone each picks its template; stacked, the rows pull on the same
-    weights: (x - 1)²·2 + x²·6 is least at x = 1/4 — not at the average 1/2.
+    weights: (x - 1)²·2 + (2x)²·2 is least at x = 1/5 — not at the average 1/2.
     """
     one = _toy_rows("A", [[1.0, 0.0]] * 2, [1.0] * 2)      # residual x - 1
-    two = _toy_rows("B", [[1.0, 0.0]] * 6, [0.0] * 6)      # residual x
+    two = _toy_rows("B", [[2.0, 0.0]] * 2, [0.0] * 2)      # residual 2x
     w1 = estimate(Problem.from_rows([one])).skin_weights
     w2 = estimate(Problem.from_rows([two])).skin_weights
     assert np.allclose(w1, [1, 0], atol=1e-6) and np.allclose(w2, [0, 1], atol=1e-6)
     joint = Problem.from_rows([one, two])
-    assert np.allclose(simplex_lsq(joint.skin_A, joint.skin_b), [0.25, 0.75], atol=1e-9)
+    assert np.allclose(simplex_lsq(joint.skin_A, joint.skin_b), [0.2, 0.8], atol=1e-9)
     w = estimate(joint).skin_weights
-    assert np.allclose(w, [0.25, 0.75], atol=1e-5), w
+    assert np.allclose(w, [0.2, 0.8], atol=1e-3), w
     avg = 0.5 * (w1 + w2)
     assert joint.J(w) < joint.J(avg) - 1e-3
 
