@@ -493,7 +493,7 @@ def _fit_component(model, comp, axis, g: AxisGraph, frame, positions, vertex_tri
             _realise(model, s, axis, tris, idx, positions, vertex_tris, runs)
     # Region depths along every run.
     for e, run in runs.items():
-        _set_depths(model, e, run, axis, positions, g, assign, caps)
+        _set_depths(model, e, run, axis, positions, assign, caps)
     return cost
 
 
@@ -585,11 +585,11 @@ def _fit_pure_loop(model, s: SuperEdge, axis, chain: Chain, frame, positions, ve
         runs[e] = EdgeRun(list(part))
     for e, run in runs.items():
         if e in s.edges:
-            _set_depths(model, e, run, axis, positions, None, {}, {})
+            _set_depths(model, e, run, axis, positions, {}, {})
     return 0.0
 
 
-def _set_depths(model, e, run: EdgeRun, axis, positions, g, assign, caps):
+def _set_depths(model, e, run: EdgeRun, axis, positions, assign, caps):
     """How many chords of an edge's run belong to each of its two vertices."""
     a, b = model.edges[e]
     tris = run.triangles
