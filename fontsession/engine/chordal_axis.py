@@ -185,10 +185,12 @@ class ChordalAxis:
         for tip in [k for k, b in self._branches.items() if b.end == end or b.tip in branch.path]:
             del self._branches[tip]
 
-    def prune_to(self, component: int, n_terminals: int) -> bool:
+    def prune_to(self, component: int, n_terminals: int, keep=None) -> bool:
         """Prune least-significant branches until ``n_terminals`` remain.
 
-        Returns False when the component has fewer stroke ends than asked.
+        ``keep(branch) -> float`` optionally adds to a branch's significance
+        (a model's guess of where its stroke ends are).  Returns False when
+        the component has fewer stroke ends than asked.
         """
         while True:
             bs = self.branches(component)
@@ -197,7 +199,8 @@ class ChordalAxis:
             candidates = [b for b in bs if np.isfinite(b.significance)]
             if not candidates:
                 return False
-            self.prune(min(candidates, key=lambda b: b.significance))
+            bonus = keep or (lambda b: 0.0)
+            self.prune(min(candidates, key=lambda b: b.significance + bonus(b)))
 
     def snapshot(self) -> "ChordalAxis":
         other = object.__new__(ChordalAxis)

@@ -18,14 +18,14 @@ import numpy as np
 from ..errors import GlyphError
 from .chordal_axis import ChordalAxis
 from .correspondence import label_triangles, match_faces, resample_skin, segment_labels
-from .fitting import Fit, FitError, Frame, fit
+from .fitting import GUIDED_RETRY_COST, Fit, FitError, Frame, fit
 from .outline import resample
 from .skeleton_model import SkeletonModel
 from .triangulation import Triangulation, triangulate
 
 #: Bump when a change to conversion changes its results: cached conversions
 #: of other versions are ignored (and pruned).
-CONVERTER_VERSION = "5"
+CONVERTER_VERSION = "6"
 
 
 @dataclass(frozen=True)
@@ -126,24 +126,34 @@ def convert_polygons(
     frame = Frame(tri.points)
     out = []
     for m in variants:
-        conv = Conversion(GlyphModel(char, m.variant, False, ""), m, tri=tri)
-        axis = base.snapshot()
-        conv.axis = axis
-        try:
-            f = fit(m, axis, frame)
-            conv.fit = f
-            labels = label_triangles(tri, axis.full_adj, f)
-            conv.triangle_labels = labels
-            seg = segment_labels(tri, labels)
-            conv.segment_labels = seg
-            stretches = match_faces(tri, seg, m)
-            skin = resample_skin(tri, m, stretches)
-            conv.model = GlyphModel(char, m.variant, True, "", skin, f.positions.copy(),
-                                    float(f.cost), advance, lsb)
-        except FitError as exc:
-            conv.model = GlyphModel(char, m.variant, False, str(exc), advance=advance, lsb=lsb)
+        conv = _convert_variant(tri, base, frame, m, char, advance, lsb, guided=False)
+        if conv.model.compatible and conv.model.cost > GUIDED_RETRY_COST:
+            again = _convert_variant(tri, base, frame, m, char, advance, lsb, guided=True)
+            if again.model.compatible and again.model.cost < conv.model.cost:
+                conv = again
         out.append(conv)
     return out
+
+
+def _convert_variant(tri, base: ChordalAxis, frame: Frame, m: SkeletonModel, char: str,
+                     advance: float, lsb: float, guided: bool) -> Conversion:
+    conv = Conversion(GlyphModel(char, m.variant, False, ""), m, tri=tri)
+    axis = base.snapshot()
+    conv.axis = axis
+    try:
+        f = fit(m, axis, frame, guided=guided)
+        conv.fit = f
+        labels = label_triangles(tri, axis.full_adj, f)
+        conv.triangle_labels = labels
+        seg = segment_labels(tri, labels)
+        conv.segment_labels = seg
+        stretches = match_faces(tri, seg, m)
+        skin = resample_skin(tri, m, stretches)
+        conv.model = GlyphModel(char, m.variant, True, "", skin, f.positions.copy(),
+                                float(f.cost), advance, lsb)
+    except FitError as exc:
+        conv.model = GlyphModel(char, m.variant, False, str(exc), advance=advance, lsb=lsb)
+    return conv
 
 
 def best(models: list[GlyphModel]) -> GlyphModel:

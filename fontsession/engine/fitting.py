@@ -286,8 +286,23 @@ def structure_cost(pruned: list[float], kept: list[float]) -> float:
     return STRUCTURE_WEIGHT * (over + under)
 
 
-def fit(model: SkeletonModel, axis: ChordalAxis, frame: Frame) -> Fit:
-    """Fit ``model`` to a (fresh or snapshot) chordal axis; raises FitError."""
+#: A fit whose vertices sit this far from their priors (summed squared
+#: normalised distance) is tried again with guided pruning.
+GUIDED_RETRY_COST = 0.1
+#: Guided pruning: a branch whose tip lies near a model terminal's prior
+#: counts this much more significant (Gaussian of width GUIDE_WIDTH).
+GUIDE_BONUS = 3.0
+GUIDE_WIDTH = 0.15
+
+
+def fit(model: SkeletonModel, axis: ChordalAxis, frame: Frame, guided: bool = False) -> Fit:
+    """Fit ``model`` to a (fresh or snapshot) chordal axis; raises FitError.
+
+    Pruning follows significance alone unless ``guided``: then branches whose
+    tips lie near the model's terminal priors are kept longer — a serif
+    font's ``f`` has a foot serif more significant than the left arm of its
+    crossbar, and plain pruning keeps the serif as the arm.
+    """
     comps = model.components()
     comp_map = _match_components(model, comps, axis, frame)
     V = len(model.vertices)
@@ -315,7 +330,8 @@ def fit(model: SkeletonModel, axis: ChordalAxis, frame: Frame) -> Fit:
         axis_holes = n_chords - n_tri + 1
         if axis_holes != holes:
             raise FitError(f"the glyph has {axis_holes} counters, the model {holes}")
-        if not axis.prune_to(ac, n_term):
+        keep = _guide(model, comp, axis, frame) if guided else None
+        if not axis.prune_to(ac, n_term, keep):
             have = len(axis.terminals(ac))
             raise FitError(f"the glyph has {have} stroke ends, the model {n_term}")
         g = axis.graph(ac)
@@ -335,6 +351,19 @@ def fit(model: SkeletonModel, axis: ChordalAxis, frame: Frame) -> Fit:
         kept = [b.significance for b in axis.branches(ac) if np.isfinite(b.significance)]
         cost += structure_cost(g.pruned, kept)
     return Fit(model, positions, vertex_tris, runs, cost, comp_map, graphs, axis, dots)
+
+
+def _guide(model: SkeletonModel, comp, axis: ChordalAxis, frame: Frame):
+    priors = np.array([model.vertices[v].prior for v in comp if model.vertices[v].kind == "terminal"])
+    if len(priors) == 0:
+        return None
+
+    def keep(branch) -> float:
+        tip = frame.norm(axis.centroids[branch.tip])
+        d2 = np.sum((priors - tip) ** 2, axis=1).min()
+        return GUIDE_BONUS * float(np.exp(-d2 / (2 * GUIDE_WIDTH ** 2)))
+
+    return keep
 
 
 def _node_position(axis: ChordalAxis, node) -> np.ndarray:
