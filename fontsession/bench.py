@@ -742,10 +742,6 @@ def add_arguments(p: argparse.ArgumentParser) -> argparse.ArgumentParser:
     return p
 
 
-def build_parser() -> argparse.ArgumentParser:
-    return add_arguments(argparse.ArgumentParser(prog="fontsession bench", description=__doc__.split("\n\n")[0]))
-
-
 def run(args) -> int:
     """Run one measure from parsed arguments (raises FontsessionError for a user's mistake)."""
     from .errors import SpecError
@@ -780,17 +776,10 @@ def run(args) -> int:
 
 
 def main(argv: list[str] | None = None) -> int:
-    from .errors import FontsessionError
+    """``python -m fontsession.bench ...`` is ``fontsession bench ...``."""
+    from .cli import main as cli_main
 
-    args = build_parser().parse_args(argv)
-    try:
-        return run(args)
-    except FontsessionError as exc:
-        print(f"fontsession: {exc}", file=sys.stderr)
-        return 1
-    except KeyboardInterrupt:
-        print("fontsession: interrupted", file=sys.stderr)
-        return 130
+    return cli_main(["bench", *(sys.argv[1:] if argv is None else argv)])
 
 
 if __name__ == "__main__":

@@ -152,29 +152,23 @@ def label_triangles(tri: Triangulation, adjacency, fit: Fit) -> np.ndarray:
         for t in tris[jb:]:
             seeds.append((t, b))
     queue: deque[int] = deque()
-    for t, lab in seeds:
+
+    def claim(t: int, lab: int) -> None:
         if labels[t] == -1:
             labels[t] = lab
             queue.append(t)
         elif labels[t] != lab:
             raise FitError(
-                f"the regions of {_owner_name(model, labels[t])} and "
-                f"{_owner_name(model, lab)} overlap"
+                f"the regions of {_owner_name(model, labels[t])} and {_owner_name(model, lab)} overlap"
             )
+
+    for t, lab in seeds:
+        claim(t, lab)
     while queue:
         t = queue.popleft()
-        lab = labels[t]
         for u in adjacency[t]:
-            if (t, u) in blocked:
-                continue
-            if labels[u] == -1:
-                labels[u] = lab
-                queue.append(u)
-            elif labels[u] != lab:
-                raise FitError(
-                    f"the regions of {_owner_name(model, labels[u])} and "
-                    f"{_owner_name(model, lab)} touch"
-                )
+            if (t, u) not in blocked:
+                claim(u, labels[t])
     if np.any(labels < 0):
         raise FitError("part of the glyph belongs to no skeleton element")
     return labels
