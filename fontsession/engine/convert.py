@@ -25,7 +25,7 @@ from .triangulation import Triangulation, triangulate
 
 #: Bump when a change to conversion changes its results: cached conversions
 #: of other versions are ignored (and pruned).
-CONVERTER_VERSION = "6"
+CONVERTER_VERSION = "8"
 
 
 @dataclass(frozen=True)
@@ -128,10 +128,19 @@ def convert_polygons(
     for m in variants:
         conv = _convert_variant(tri, base, frame, m, char, advance, lsb, guided=False)
         if conv.model.compatible and conv.model.cost > GUIDED_RETRY_COST:
+            # A fit far from the priors: try again with pruning guided by them.
             again = _convert_variant(tri, base, frame, m, char, advance, lsb, guided=True)
             if again.model.compatible and again.model.cost < conv.model.cost:
                 conv = again
         out.append(conv)
+    if not any(c.model.compatible for c in out):
+        # Nothing fits: guided pruning may still rescue the glyph (a closed 4
+        # whose sharp apex spur outranks its short right bar).  Only then, so
+        # that it never adds a variant to a glyph that already has one.
+        for i, m in enumerate(variants):
+            again = _convert_variant(tri, base, frame, m, char, advance, lsb, guided=True)
+            if again.model.compatible:
+                out[i] = again
     return out
 
 
