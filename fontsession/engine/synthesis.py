@@ -30,6 +30,14 @@ class SynthGlyph:
     example: bool = False
     skeleton: np.ndarray | None = None
 
+    def draw(self, pen) -> None:
+        """Replay the contours into any fontTools pen (cap-height units)."""
+        for c in self.contours:
+            pen.moveTo(tuple(map(float, c[0])))
+            for p in c[1:]:
+                pen.lineTo(tuple(map(float, p)))
+            pen.closePath()
+
 
 def _dedupe(loop: np.ndarray, eps: float = 1e-6) -> np.ndarray:
     """Drop consecutive repeats (empty corners resample to one point)."""

@@ -157,3 +157,21 @@ def test_skeleton_weights_place_the_outline_and_the_advance(ts):
                                     best(IDS[lora], ch).skin))
         assert pts.shape == own.shape
         assert np.abs(pts - own).max() > 0.02
+
+
+def test_synth_glyph_draws_into_a_pen():
+    from fontTools.pens.areaPen import AreaPen
+    from fontTools.pens.recordingPen import RecordingPen
+
+    from fontsession.engine.synthesis import SynthGlyph
+
+    outer = np.array([[0, 0], [1, 0], [1, 1], [0, 1]], float)
+    hole = np.array([[0.25, 0.25], [0.25, 0.75], [0.75, 0.75], [0.75, 0.25]], float)
+    g = SynthGlyph("o", "default", (outer, hole), 1.2)
+    rec = RecordingPen()
+    g.draw(rec)
+    assert [op for op, _ in rec.value].count("moveTo") == 2
+    assert [op for op, _ in rec.value].count("closePath") == 2
+    area = AreaPen()
+    g.draw(area)
+    assert abs(area.value) == pytest.approx(1.0 - 0.25)
