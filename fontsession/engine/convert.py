@@ -25,7 +25,7 @@ from .triangulation import Triangulation, triangulate
 
 #: Bump when a change to conversion changes its results: cached conversions
 #: of other versions are ignored (and pruned).
-CONVERTER_VERSION = "8"
+CONVERTER_VERSION = "10"
 
 
 @dataclass(frozen=True)
