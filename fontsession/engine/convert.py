@@ -11,7 +11,7 @@ topology does not fit.
 from __future__ import annotations
 
 import json
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -87,7 +87,6 @@ class Conversion:
     fit: Fit | None = None
     triangle_labels: np.ndarray | None = None
     segment_labels: np.ndarray | None = None
-    extras: dict = field(default_factory=dict)
 
 
 def sample_spacing(polys: list[np.ndarray]) -> float:

@@ -50,10 +50,6 @@ class Element:
     forward: bool    # dart runs along the edge's direction
     count: int       # resampled points
 
-    @property
-    def owner(self) -> tuple[str, int]:
-        return ("e", self.edge) if self.kind == "side" else ("v", self.vertex)
-
 
 @dataclass(frozen=True)
 class Layout:

@@ -65,7 +65,6 @@ class Fit:
     components: list[int] = field(default_factory=list)  # model component -> axis component
     axis_graphs: list[AxisGraph] = field(default_factory=list)
     axis: ChordalAxis | None = None
-    dots: dict[int, int] = field(default_factory=dict)    # dot vertex -> axis component
 
 
 # -- model side ---------------------------------------------------------------
@@ -77,7 +76,6 @@ class SuperEdge:
 
     vertices: list[int]       # a, c1, ..., ck, b  (a == b for loops; pure loops: corners only, closed)
     edges: list[int]          # len(vertices) - 1 edges
-    pure_loop: bool = False
 
 
 def super_edges(model: SkeletonModel, comp: tuple[int, ...]) -> list[SuperEdge]:
@@ -122,7 +120,7 @@ def super_edges(model: SkeletonModel, comp: tuple[int, ...]) -> list[SuperEdge]:
             verts.append(cur)
             if cur == start:
                 break
-        out.append(SuperEdge(verts, edges, pure_loop=True))
+        out.append(SuperEdge(verts, edges))
     return out
 
 
@@ -139,10 +137,6 @@ class Frame:
     def norm(self, p: np.ndarray) -> np.ndarray:
         p = np.asarray(p, dtype=np.float64)
         return np.stack([(p[..., 0] - self.xmin) / self.width, p[..., 1]], axis=-1)
-
-
-def _chain_positions(axis: ChordalAxis, tris: list[int]) -> np.ndarray:
-    return axis.centroids[tris]
 
 
 def _place_corners(scores: np.ndarray, lo: int, hi: int) -> tuple[float, list[int]]:
@@ -311,7 +305,6 @@ def fit(model: SkeletonModel, axis: ChordalAxis, frame: Frame, guided: bool = Fa
     runs: dict[int, EdgeRun] = {}
     cost = 0.0
     graphs = []
-    dots: dict[int, int] = {}
     for mi, comp in enumerate(comps):
         ac = comp_map[mi]
         if len(comp) == 1 and model.vertices[comp[0]].kind == "dot":
@@ -319,7 +312,6 @@ def fit(model: SkeletonModel, axis: ChordalAxis, frame: Frame, guided: bool = Fa
             members = np.flatnonzero(axis.component == ac)
             positions[v] = axis.centroids[members].mean(axis=0)
             vertex_tris[v] = [int(t) for t in members]
-            dots[v] = ac
             cost += float(np.sum((frame.norm(positions[v]) - model.vertices[v].prior) ** 2))
             continue
         n_term, jdegs = _component_targets(model, comp)
@@ -350,7 +342,7 @@ def fit(model: SkeletonModel, axis: ChordalAxis, frame: Frame, guided: bool = Fa
         cost += _fit_component(model, comp, axis, g, frame, positions, vertex_tris, runs)
         kept = [b.significance for b in axis.branches(ac) if np.isfinite(b.significance)]
         cost += structure_cost(g.pruned, kept)
-    return Fit(model, positions, vertex_tris, runs, cost, comp_map, graphs, axis, dots)
+    return Fit(model, positions, vertex_tris, runs, cost, comp_map, graphs, axis)
 
 
 def _guide(model: SkeletonModel, comp, axis: ChordalAxis, frame: Frame):

@@ -76,12 +76,6 @@ class TemplateSet:
     def stack(self, char: str, variant: str) -> VariantStack | None:
         return self.stacks.get((char, variant))
 
-    def chars(self) -> list[str]:
-        seen: dict[str, None] = {}
-        for c, _ in self.stacks:
-            seen.setdefault(c, None)
-        return list(seen)
-
     def without(self, template_id: str) -> "TemplateSet":
         """The same database with one template left out (leave-one-out benchmarks)."""
         keep = [i for i, t in enumerate(self.ids) if t != template_id]

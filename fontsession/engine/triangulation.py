@@ -43,9 +43,6 @@ class Triangulation:
     def n_contours(self) -> int:
         return len(self.contour_start) - 1
 
-    def contour_of(self, point: int) -> int:
-        return int(np.searchsorted(self.contour_start, point, side="right") - 1)
-
     def degree(self) -> np.ndarray:
         """Number of inside neighbours of every triangle (0–3)."""
         return (self.neighbors >= 0).sum(axis=1)
