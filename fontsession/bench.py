@@ -188,7 +188,7 @@ class Bench:
     # real glyphs
 
     def source(self, tid: str):
-        from .engine.outline import open_font
+        from .engine.glyphs.outline import open_font
 
         if tid not in self._sources:
             self._sources[tid] = open_font(self.fonts[tid].path)
@@ -196,7 +196,7 @@ class Bench:
 
     def real_contours(self, tid: str, ch: str):
         """The template's own glyph as polygons in cap units, or None if it lacks it."""
-        from .engine.outline import polygons
+        from .engine.glyphs.outline import polygons
         from .errors import FontsessionError
 
         key = (tid, ch)

@@ -96,7 +96,7 @@ def _open_cache(args):
 
 
 def cmd_templates_list(args) -> int:
-    from .engine.catalog import load_catalog
+    from .engine.glyphs.catalog import load_catalog
 
     fonts = load_catalog(Path(args.templates) if args.templates else None)
     if args.json:
@@ -114,7 +114,7 @@ def cmd_templates_list(args) -> int:
 
 
 def cmd_templates_check(args) -> int:
-    from .engine.convert import best
+    from .engine.conversion.convert import best
     from .store.template_db import load_template_glyphs, stderr_progress
 
     t0 = time.perf_counter()
@@ -215,7 +215,7 @@ def cmd_generate(args) -> int:
 
 
 def _charset_order(c: str) -> int:
-    from .engine.templates import CHARSET
+    from .engine.conversion.templates import CHARSET
 
     return CHARSET.find(c) if c in CHARSET else len(CHARSET) + ord(c)
 
@@ -234,10 +234,10 @@ def parse_font_spec(spec: str) -> tuple[Path, str]:
 
 
 def cmd_inspect(args) -> int:
-    from .engine.convert import best
-    from .engine.drawing import contact_sheet
-    from .engine.outline import open_font
-    from .engine.templates import convert_char, models
+    from .engine.conversion.convert import best
+    from .engine.output.drawing import contact_sheet
+    from .engine.glyphs.outline import open_font
+    from .engine.conversion.templates import convert_char, models
 
     out = Path(args.output)
     if out.suffix.lower() not in (".png", ".svg"):

@@ -16,13 +16,13 @@ from pathlib import Path
 
 import numpy as np
 
-from .engine.catalog import TemplateFont
-from .engine.convert import GlyphModel
-from .engine.estimate import Estimate, EstimateError, Problem, estimate, example_rows, simplex_lsq
-from .engine.morph import TemplateSet, build_template_set
-from .engine.outline import Outline, open_font, polygons
-from .engine.synthesis import SynthGlyph, synthesize
-from .engine.templates import CHARSET, convert_outline, models
+from .engine.glyphs.catalog import TemplateFont
+from .engine.conversion.convert import GlyphModel
+from .engine.blending.estimate import Estimate, EstimateError, Problem, estimate, example_rows, simplex_lsq
+from .engine.blending.morph import TemplateSet, build_template_set
+from .engine.glyphs.outline import Outline, open_font, polygons
+from .engine.blending.synthesis import SynthGlyph, synthesize
+from .engine.conversion.templates import CHARSET, convert_outline, models
 from .errors import FontsessionError, GlyphError, SpecError
 
 
@@ -69,7 +69,7 @@ def parse_spec(spec: str) -> list[ExampleGlyph]:
     """``FONTFILE:CHARS`` or ``CHAR=FILE.svg`` (DESIGN.md §5)."""
     if "=" in spec and len(spec.split("=", 1)[0]) == 1:
         char, file = spec.split("=", 1)
-        from .engine.svg_import import load_svg
+        from .engine.glyphs.svg_import import load_svg
 
         outline = load_svg(file)
         return [ExampleGlyph(char, outline, f"{file} ({char})")]
@@ -215,7 +215,7 @@ def font_spec(gen: Generated):
     from fontTools.pens.recordingPen import RecordingPen
     from fontTools.pens.transformPen import TransformPen
 
-    from .engine.export import FontSpec, GlyphShape
+    from .engine.output.export import FontSpec, GlyphShape
 
     scale = gen.cap_height
     given = {ex.char: ex.outline for ex in gen.examples}
@@ -241,14 +241,14 @@ def write_output(gen: Generated, out: str | Path) -> Path:
     """Write by extension: a font (.otf .ttf .ufo) or a specimen (.png .svg)."""
     out = Path(out)
     ext = out.suffix.lower()
-    from .engine.export import write_font
+    from .engine.output.export import write_font
 
     if ext in (".otf", ".ttf", ".ufo"):
         return write_font(font_spec(gen), out)
     if ext in (".png", ".svg"):
         import tempfile
 
-        from .engine.specimen import render_specimen
+        from .engine.output.specimen import render_specimen
 
         with tempfile.TemporaryDirectory() as tmp:
             font = write_font(font_spec(gen), Path(tmp) / "specimen.otf")

@@ -18,10 +18,10 @@ from pathlib import Path
 
 import numpy as np
 
-from fontsession.engine.morph import TemplateSet, build_template_set
-from fontsession.engine.outline import open_font, resample
-from fontsession.engine.skeleton_model import ModelVertex, SkeletonModel
-from fontsession.engine.templates import convert_char, models
+from fontsession.engine.blending.morph import TemplateSet, build_template_set
+from fontsession.engine.glyphs.outline import open_font, resample
+from fontsession.engine.conversion.skeleton_model import ModelVertex, SkeletonModel
+from fontsession.engine.conversion.templates import convert_char, models
 
 ROOT = Path(__file__).resolve().parents[1]
 FONTS = ROOT / "templates" / "fonts"

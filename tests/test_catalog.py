@@ -9,7 +9,7 @@ from pathlib import Path
 import pytest
 from fontTools.ttLib import TTFont
 
-from fontsession.engine.catalog import TAGS, TemplateFont, load_catalog, templates_dir
+from fontsession.engine.glyphs.catalog import TAGS, TemplateFont, load_catalog, templates_dir
 from fontsession.errors import TemplateError
 
 CHECKOUT_TEMPLATES = Path(__file__).resolve().parents[1] / "templates"
@@ -113,7 +113,7 @@ def test_no_textual_or_rich_import():
     import sys
 
     code = (
-        "import sys; import fontsession.engine.catalog as c; c.load_catalog(); "
+        "import sys; import fontsession.engine.glyphs.catalog as c; c.load_catalog(); "
         "print(sorted(m for m in sys.modules if m.split('.')[0] in ('textual', 'rich')))"
     )
     result = subprocess.run(

@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from fontsession.engine.catalog import templates_dir
+from fontsession.engine.glyphs.catalog import templates_dir
 
 LORA = templates_dir() / "fonts" / "lora-latin-400-normal.woff2"
 

@@ -14,8 +14,8 @@ from fontTools.pens.boundsPen import BoundsPen
 from fontTools.pens.recordingPen import DecomposingRecordingPen
 from fontTools.ttLib import TTFont
 
-from fontsession.engine.catalog import templates_dir
-from fontsession.engine.outline import open_font
+from fontsession.engine.glyphs.catalog import templates_dir
+from fontsession.engine.glyphs.outline import open_font
 
 FONTS = templates_dir() / "fonts"
 # A small database keeps the cold conversion in CI to a few seconds; Lora and

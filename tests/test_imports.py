@@ -6,10 +6,10 @@ import sys
 import pytest
 
 CORE = [
-    "fontsession.engine.outline", "fontsession.engine.convert", "fontsession.engine.fitting",
-    "fontsession.engine.correspondence", "fontsession.engine.estimate", "fontsession.engine.morph",
-    "fontsession.engine.synthesis", "fontsession.engine.transfer", "fontsession.engine.templates",
-    "fontsession.engine.drawing", "fontsession.engine.svg_import", "fontsession.engine.specimen",
+    "fontsession.engine.glyphs.outline", "fontsession.engine.conversion.convert", "fontsession.engine.conversion.fitting",
+    "fontsession.engine.conversion.correspondence", "fontsession.engine.blending.estimate", "fontsession.engine.blending.morph",
+    "fontsession.engine.blending.synthesis", "fontsession.engine.blending.transfer", "fontsession.engine.conversion.templates",
+    "fontsession.engine.output.drawing", "fontsession.engine.glyphs.svg_import", "fontsession.engine.output.specimen",
     "fontsession.store.cache", "fontsession.store.template_db", "fontsession.pipeline", "fontsession.cli",
 ]
 
@@ -30,8 +30,8 @@ def test_engine_sources_never_mention_the_tui_or_store():
 
     import fontsession.engine as engine
 
-    for path in Path(engine.__file__).parent.glob("*.py"):
+    for path in Path(engine.__file__).parent.rglob("*.py"):
         text = path.read_text()
-        for forbidden in ("import textual", "from textual", "fontsession.tui", "from ..tui", "from ..store",
+        for forbidden in ("import textual", "from textual", "fontsession.tui", "from ..tui", "from ..store", "from ...tui", "from ...store",
                           "fontsession.store"):
             assert forbidden not in text, f"{path.name} mentions {forbidden!r}"

@@ -11,8 +11,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from fontsession.engine.morph import TemplateSet
-from fontsession.engine.outline import open_font
+from fontsession.engine.blending.morph import TemplateSet
+from fontsession.engine.glyphs.outline import open_font
 from fontsession.errors import FontFileError, FontsessionError, GlyphError, SpecError
 from fontsession.pipeline import ExampleGlyph, convert_example, parse_spec
 

@@ -23,7 +23,7 @@ from PIL import Image, ImageChops, ImageDraw, ImageFont
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from fontsession.engine.skeleton_model import SkeletonModel, load_models  # noqa: E402
+from fontsession.engine.conversion.skeleton_model import SkeletonModel, load_models  # noqa: E402
 
 WIDTH = 0.7          # cap units the ink box is drawn across
 SCALE = 210          # pixels per cap unit

@@ -1,6 +1,6 @@
 """The template database: every template glyph converted once, then cached.
 
-This is where the engine's pure conversion (:mod:`fontsession.engine.templates`)
+This is where the engine's pure conversion (:mod:`fontsession.engine.conversion.templates`)
 meets the SQLite cache.  Missing conversions are computed in worker processes
 (one per core), written to the cache in one transaction, and never computed
 again until the converter or that character's skeleton model changes.
@@ -17,11 +17,11 @@ import json
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from ..engine.catalog import TemplateFont, load_catalog
-from ..engine.convert import GlyphModel
-from ..engine.convert import CONVERTER_VERSION
-from ..engine.outline import file_sha256, open_font
-from ..engine.templates import CHARSET, convert_font, model_version, models
+from ..engine.glyphs.catalog import TemplateFont, load_catalog
+from ..engine.conversion.convert import GlyphModel
+from ..engine.conversion.convert import CONVERTER_VERSION
+from ..engine.glyphs.outline import file_sha256, open_font
+from ..engine.conversion.templates import CHARSET, convert_font, model_version, models
 from .cache import CacheKey, TemplateCache
 
 Progress = Callable[[int, int], None]

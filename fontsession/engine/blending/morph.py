@@ -1,0 +1,224 @@
+"""The morphable font model (paper §4.3, eq. 1 and 2).
+
+A :class:`TemplateSet` stacks the compatible models of every (character,
+variant) of the template database so that a blend is one tensor contraction:
+
+    S = Σi ωSi · Skin(fi)        T = Σi ωTi · Skeleton(fi)
+
+Weights are over *all* templates (non-negative, summing to one).  A template
+that has no compatible model of the variant being blended lends its weight to
+the template most like it that has one (nearest by the mean distance of their
+common glyphs): a blend of Roboto Thin and Roboto Black stays regular even for
+a letter Black draws differently.  Estimation and synthesis use the same
+substitution, so every blend stays linear in the weights.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from fontsession.engine.conversion.convert import GlyphModel
+
+
+@dataclass
+class VariantStack:
+    """All compatible template models of one (char, variant)."""
+
+    char: str
+    variant: str
+    members: np.ndarray        # (k,) template indices that have this variant
+    skins: np.ndarray          # (k, N, 2)
+    skeletons: np.ndarray      # (k, V, 2)
+    advances: np.ndarray       # (k,)
+    n_templates: int
+    substitute: np.ndarray | None = None   # (n_templates,) index into members
+
+    def full(self, what: str) -> np.ndarray:
+        """(n_templates, ...) array: a template lacking this variant gets its substitute's."""
+        arr = getattr(self, what)
+        return arr[self.substitutes()]
+
+    def substitutes(self) -> np.ndarray:
+        if self.substitute is None:
+            sub = np.zeros(self.n_templates, dtype=np.int64)
+            sub[self.members] = np.arange(len(self.members))
+            return sub
+        return self.substitute
+
+    def member_weights(self, weights: np.ndarray) -> np.ndarray:
+        """Weights over the members, the others' weight lent to their substitutes."""
+        w = np.zeros(len(self.members))
+        np.add.at(w, self.substitutes(), np.asarray(weights, dtype=np.float64))
+        total = w.sum()
+        return w / total if total > 1e-12 else np.full(len(w), 1.0 / len(w))
+
+
+@dataclass
+class TemplateSet:
+    """The template database as arrays, ready for blending."""
+
+    ids: list[str]
+    stacks: dict[tuple[str, str], VariantStack]
+    metrics: np.ndarray                      # (n, 4): ascender, descender, x-height, cap height (cap units)
+    tags: list[tuple[str, ...]] = field(default_factory=list)
+    distances: np.ndarray | None = None      # (n, n) mean squared distance of common glyphs
+    italic: np.ndarray | None = None         # (n,) bool: italic templates
+
+    @property
+    def n(self) -> int:
+        return len(self.ids)
+
+    def variants(self, char: str) -> list[VariantStack]:
+        return [s for (c, _), s in self.stacks.items() if c == char]
+
+    def stack(self, char: str, variant: str) -> VariantStack | None:
+        return self.stacks.get((char, variant))
+
+    def without(self, template_id: str) -> "TemplateSet":
+        """The same database with one template left out (leave-one-out benchmarks)."""
+        keep = [i for i, t in enumerate(self.ids) if t != template_id]
+        remap = -np.ones(self.n, dtype=np.int64)
+        remap[keep] = np.arange(len(keep))
+        stacks = {}
+        for key, s in self.stacks.items():
+            sel = np.flatnonzero(remap[s.members] >= 0)
+            if len(sel) == 0:
+                continue
+            stacks[key] = VariantStack(s.char, s.variant, remap[s.members[sel]], s.skins[sel],
+                                       s.skeletons[sel], s.advances[sel], len(keep))
+        tags = [self.tags[i] for i in keep] if self.tags else []
+        out = TemplateSet([self.ids[i] for i in keep], stacks, self.metrics[keep], tags,
+                          italic=None if self.italic is None else self.italic[keep])
+        assign_substitutes(out, self.distances[np.ix_(keep, keep)] if self.distances is not None else None)
+        return out
+
+    def pick_variant(self, char: str, weights: np.ndarray) -> VariantStack | None:
+        """The variant carrying the most weight among the templates that have it (own weight only)."""
+        best, best_w = None, -1.0
+        for s in self.variants(char):
+            w = float(weights[s.members].sum())
+            if w > best_w + 1e-12:
+                best, best_w = s, w
+        return best
+
+
+def build_template_set(
+    ids: list[str],
+    glyphs: dict[tuple[str, str], list[GlyphModel]],
+    metrics: dict[str, tuple[float, float, float, float]],
+    tags: dict[str, tuple[str, ...]] | None = None,
+    italic: dict[str, bool] | None = None,
+) -> TemplateSet:
+    """Stack every compatible variant model; each template keeps its best variant only.
+
+    A template glyph can fit several variants (a double-storey ``a`` may also
+    pass as single-storey with a spur); it is blended only as the variant
+    the converter judged best, so that templates are never counted twice.
+    """
+    index = {t: i for i, t in enumerate(ids)}
+    buckets: dict[tuple[str, str], list[tuple[int, GlyphModel]]] = {}
+    for (tid, ch), gms in glyphs.items():
+        if tid not in index:
+            continue
+        ok = [g for g in gms if g.compatible]
+        if not ok:
+            continue
+        g = min(ok, key=lambda m: m.cost)
+        buckets.setdefault((ch, g.variant), []).append((index[tid], g))
+    stacks = {}
+    for key in sorted(buckets):
+        items = sorted(buckets[key], key=lambda x: x[0])
+        stacks[key] = VariantStack(
+            key[0], key[1],
+            np.array([i for i, _ in items], dtype=np.int64),
+            np.stack([g.skin for _, g in items]),
+            np.stack([g.skeleton for _, g in items]),
+            np.array([g.advance for _, g in items]),
+            len(ids),
+        )
+    m = np.array([metrics[t] for t in ids], dtype=np.float64).reshape(len(ids), 4)
+    ts = TemplateSet(list(ids), stacks, m, [tuple((tags or {}).get(t, ())) for t in ids],
+                     italic=np.array([bool((italic or {}).get(t, False)) for t in ids], dtype=bool))
+    assign_substitutes(ts, template_distances(ts))
+    return ts
+
+
+def template_distances(ts: TemplateSet) -> np.ndarray:
+    """Mean squared point distance between every two templates over the glyphs both have.
+
+    Skins are compared centred on their centroids, per (char, variant);
+    templates with no glyph in common are infinitely far apart.
+    """
+    n = ts.n
+    total = np.zeros((n, n))
+    count = np.zeros((n, n))
+    for s in ts.stacks.values():
+        x = s.skins - s.skins.mean(axis=1, keepdims=True)
+        x = x.reshape(len(s.members), -1)
+        sq = (x * x).sum(axis=1)
+        d = (sq[:, None] + sq[None, :] - 2.0 * x @ x.T) / (x.shape[1] / 2)
+        idx = np.ix_(s.members, s.members)
+        total[idx] += np.maximum(d, 0.0)
+        count[idx] += 1
+    with np.errstate(invalid="ignore", divide="ignore"):
+        shape = np.where(count > 0, total / np.maximum(count, 1), np.inf)
+    np.fill_diagonal(shape, 0.0)
+    # Stroke weight matters more to a reader than proportions: a thin
+    # template is better stood in for by another thin one.
+    weight = stroke_weights(ts)
+    finite = shape[np.isfinite(shape) & (shape > 0)]
+    scale = float(np.median(finite)) if len(finite) else 1.0
+    ref = float(np.median(weight)) if len(weight) else 1.0
+    dw = (weight[:, None] - weight[None, :]) / max(ref, 1e-9)
+    return shape / max(scale, 1e-12) + WEIGHT_DISTANCE * dw ** 2
+
+
+#: How much a difference in stroke weight (relative to the median) counts
+#: against a difference in shape (relative to the median) when choosing a
+#: stand-in template.
+WEIGHT_DISTANCE = 4.0
+
+
+def stroke_weights(ts: TemplateSet) -> np.ndarray:
+    """Mean half stroke width (area / perimeter of the skin) of every template."""
+    total = np.zeros(ts.n)
+    count = np.zeros(ts.n)
+    for s in ts.stacks.values():
+        x, y = s.skins[..., 0], s.skins[..., 1]
+        # one polygon per face would be exact; over the whole layout the
+        # shoelace sum still adds outer and hole areas with their signs
+        area = 0.5 * np.abs(np.sum(x * np.roll(y, -1, axis=1) - np.roll(x, -1, axis=1) * y, axis=1))
+        perim = np.linalg.norm(np.diff(s.skins, axis=1), axis=2).sum(axis=1)
+        total[s.members] += area / np.maximum(perim, 1e-9)
+        count[s.members] += 1
+    return total / np.maximum(count, 1)
+
+
+def assign_substitutes(ts: TemplateSet, distances: np.ndarray | None) -> None:
+    """For every stack, the member that stands in for each template lacking the variant."""
+    ts.distances = distances
+    for s in ts.stacks.values():
+        sub = np.zeros(ts.n, dtype=np.int64)
+        if distances is None:
+            nearest = np.zeros(ts.n, dtype=np.int64)
+        else:
+            nearest = np.argmin(distances[:, s.members], axis=1)
+        sub[:] = nearest
+        sub[s.members] = np.arange(len(s.members))
+        s.substitute = sub
+
+
+def blend_skin(stack: VariantStack, weights: np.ndarray) -> np.ndarray:
+    """Eq. 1 over the templates that have this variant."""
+    return np.tensordot(stack.member_weights(weights), stack.skins, axes=1)
+
+
+def blend_skeleton(stack: VariantStack, weights: np.ndarray) -> np.ndarray:
+    """Eq. 2 over the templates that have this variant."""
+    return np.tensordot(stack.member_weights(weights), stack.skeletons, axes=1)
+
+
+def blend_advance(stack: VariantStack, weights: np.ndarray) -> float:
+    return float(stack.member_weights(weights) @ stack.advances)

@@ -1,0 +1,172 @@
+"""Outline → morphable glyph model (paper §5.1), for every variant of a character.
+
+``convert_polygons`` runs the whole pipeline on cleaned, oriented polygons in
+cap-height units: resample, triangulate, chordal axis, then per variant of the
+character's skeleton model: prune, fit, label, validate, resample into the
+fixed layout.  Every variant yields a :class:`GlyphModel` that says whether it
+is compatible and, if not, why; nothing in here raises for a glyph whose
+topology does not fit.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass
+
+import numpy as np
+
+from fontsession.errors import GlyphError
+from fontsession.engine.conversion.chordal_axis import ChordalAxis
+from fontsession.engine.conversion.correspondence import label_triangles, match_faces, resample_skin, segment_labels
+from fontsession.engine.conversion.fitting import GUIDED_RETRY_COST, Fit, FitError, Frame, fit
+from fontsession.engine.glyphs.outline import resample
+from fontsession.engine.conversion.skeleton_model import SkeletonModel
+from fontsession.engine.conversion.triangulation import Triangulation, triangulate
+
+#: Bump when a change to conversion changes its results: cached conversions
+#: of other versions are ignored (and pruned).
+CONVERTER_VERSION = "10"
+
+
+@dataclass(frozen=True)
+class GlyphModel:
+    """A glyph as skin + skeleton in the fixed layout of its (char, variant).
+
+    Coordinates are cap-height units, baseline y = 0, as drawn in the font
+    (not recentred).  ``skin`` follows :func:`correspondence.layout`;
+    ``skeleton`` holds the model's vertex positions in model order.
+    """
+
+    char: str
+    variant: str
+    compatible: bool
+    reason: str = ""
+    skin: np.ndarray | None = None
+    skeleton: np.ndarray | None = None
+    cost: float = float("inf")
+    advance: float = 0.0
+    lsb: float = 0.0
+
+    def to_bytes(self) -> bytes:
+        """A compact encoding: a JSON header line, then the float64 arrays."""
+        meta = dict(char=self.char, variant=self.variant, compatible=self.compatible,
+                    reason=self.reason, cost=self.cost, advance=self.advance, lsb=self.lsb)
+        arrays = []
+        if self.skin is not None:
+            arrays = [np.ascontiguousarray(self.skin, dtype="<f8"),
+                      np.ascontiguousarray(self.skeleton, dtype="<f8")]
+            meta["shapes"] = [list(a.shape) for a in arrays]
+        head = json.dumps(meta).encode()
+        return b"".join([len(head).to_bytes(4, "little"), head, *(a.tobytes() for a in arrays)])
+
+    @classmethod
+    def from_bytes(cls, data: bytes) -> "GlyphModel":
+        n = int.from_bytes(data[:4], "little")
+        meta = json.loads(data[4:4 + n])
+        shapes = meta.pop("shapes", None)
+        skin = skel = None
+        if shapes:
+            off = 4 + n
+            out = []
+            for shape in shapes:
+                count = int(np.prod(shape))
+                out.append(np.frombuffer(data, dtype="<f8", count=count, offset=off).reshape(shape))
+                off += 8 * count
+            skin, skel = out
+        return cls(skin=skin, skeleton=skel, **meta)
+
+
+@dataclass
+class Conversion:
+    """Everything a conversion computed, for drawing and debugging."""
+
+    model: GlyphModel
+    skeleton_model: SkeletonModel
+    tri: Triangulation | None = None
+    axis: ChordalAxis | None = None
+    fit: Fit | None = None
+    triangle_labels: np.ndarray | None = None
+    segment_labels: np.ndarray | None = None
+
+
+def sample_spacing(polys: list[np.ndarray]) -> float:
+    """Boundary spacing: a fraction of the typical stroke width (2·area / perimeter)."""
+    area = abs(sum(_signed_area(p) for p in polys))
+    perim = sum(float(np.linalg.norm(np.diff(np.vstack([p, p[:1]]), axis=0), axis=1).sum()) for p in polys)
+    width = 2.0 * area / max(perim, 1e-9)
+    return float(np.clip(0.35 * width, 0.006, 0.03))
+
+
+def _signed_area(p: np.ndarray) -> float:
+    x, y = p[:, 0], p[:, 1]
+    return 0.5 * float(np.dot(x, np.roll(y, -1)) - np.dot(np.roll(x, -1), y))
+
+
+def prepare(polys: list[np.ndarray]) -> Triangulation:
+    spacing = sample_spacing(polys)
+    dense = [resample(p, spacing) for p in polys]
+    return triangulate(dense)
+
+
+def convert_polygons(
+    polys: list[np.ndarray],
+    char: str,
+    variants: tuple[SkeletonModel, ...],
+    *,
+    advance: float = 0.0,
+    lsb: float = 0.0,
+) -> list[Conversion]:
+    """Convert one glyph into every variant's model; never raises for misfits."""
+    try:
+        tri = prepare(polys)
+    except GlyphError as exc:
+        return [Conversion(GlyphModel(char, m.variant, False, str(exc)), m) for m in variants]
+    base = ChordalAxis(tri)
+    frame = Frame(tri.points)
+    out = []
+    for m in variants:
+        conv = _convert_variant(tri, base, frame, m, char, advance, lsb, guided=False)
+        if conv.model.compatible and conv.model.cost > GUIDED_RETRY_COST:
+            # A fit far from the priors: try again with pruning guided by them.
+            again = _convert_variant(tri, base, frame, m, char, advance, lsb, guided=True)
+            if again.model.compatible and again.model.cost < conv.model.cost:
+                conv = again
+        out.append(conv)
+    if not any(c.model.compatible for c in out):
+        # Nothing fits: guided pruning may still rescue the glyph (a closed 4
+        # whose sharp apex spur outranks its short right bar).  Only then, so
+        # that it never adds a variant to a glyph that already has one.
+        for i, m in enumerate(variants):
+            again = _convert_variant(tri, base, frame, m, char, advance, lsb, guided=True)
+            if again.model.compatible:
+                out[i] = again
+    return out
+
+
+def _convert_variant(tri, base: ChordalAxis, frame: Frame, m: SkeletonModel, char: str,
+                     advance: float, lsb: float, guided: bool) -> Conversion:
+    conv = Conversion(GlyphModel(char, m.variant, False, ""), m, tri=tri)
+    axis = base.snapshot()
+    conv.axis = axis
+    try:
+        f = fit(m, axis, frame, guided=guided)
+        conv.fit = f
+        labels = label_triangles(tri, axis.full_adj, f)
+        conv.triangle_labels = labels
+        seg = segment_labels(tri, labels)
+        conv.segment_labels = seg
+        stretches = match_faces(tri, seg, m)
+        skin = resample_skin(tri, m, stretches)
+        conv.model = GlyphModel(char, m.variant, True, "", skin, f.positions.copy(),
+                                float(f.cost), advance, lsb)
+    except FitError as exc:
+        conv.model = GlyphModel(char, m.variant, False, str(exc), advance=advance, lsb=lsb)
+    return conv
+
+
+def best(models: list[GlyphModel]) -> GlyphModel:
+    """The compatible variant of lowest cost, else the first failure."""
+    ok = [m for m in models if m.compatible]
+    if ok:
+        return min(ok, key=lambda m: m.cost)
+    return models[0]

@@ -1,0 +1,75 @@
+"""Converting template fonts: the unit of work behind the template database.
+
+Pure computation (no cache, no terminal): given a font file and characters,
+return one :class:`GlyphModel` per skeleton-model variant of each character.
+The store's template database calls :func:`convert_font` in worker
+processes and caches what comes back.
+"""
+
+from __future__ import annotations
+
+import hashlib
+from pathlib import Path
+
+from fontsession.errors import FontsessionError
+from fontsession.engine.conversion.convert import CONVERTER_VERSION, GlyphModel, convert_polygons
+from fontsession.engine.glyphs.outline import open_font, polygons
+from fontsession.engine.conversion.skeleton_model import SkeletonModel, load_models
+
+#: The characters that have standard skeleton models.
+CHARSET = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789"
+
+_MODELS: dict[str | None, dict[str, tuple[SkeletonModel, ...]]] = {}
+
+
+def models(path: str | Path | None = None) -> dict[str, tuple[SkeletonModel, ...]]:
+    key = None if path is None else str(path)
+    if key not in _MODELS:
+        _MODELS[key] = load_models(None if path is None else Path(path))
+    return _MODELS[key]
+
+
+def model_version(model: SkeletonModel) -> str:
+    """Converter version + a hash of the model's definition.
+
+    Editing one character's skeleton model invalidates that character's
+    cached conversions and no others.
+    """
+    text = repr((model.char, model.variant, model.vertices, model.edges))
+    return f"{CONVERTER_VERSION}-{hashlib.sha1(text.encode()).hexdigest()[:10]}"
+
+
+def convert_outline(outline, char: str, variants: tuple[SkeletonModel, ...], lsb: float = 0.0) -> list:
+    """Conversions (with debug data) of one outline into every variant."""
+    from fontsession.engine.conversion.convert import Conversion
+
+    try:
+        polys = polygons(outline)
+    except FontsessionError as exc:
+        return [Conversion(GlyphModel(char, m.variant, False, str(exc)), m) for m in variants]
+    return convert_polygons(polys, char, variants, advance=outline.advance, lsb=lsb)
+
+
+def convert_char(font, char: str, variants: tuple[SkeletonModel, ...]) -> list:
+    """Conversions (with debug data) of one character of an open font."""
+    from fontsession.engine.conversion.convert import Conversion
+
+    try:
+        outline = font.outline(char)
+        _, lsb = font.glyph_metrics(char)
+    except FontsessionError as exc:
+        return [Conversion(GlyphModel(char, m.variant, False, str(exc)), m) for m in variants]
+    return convert_outline(outline, char, variants, lsb)
+
+
+def convert_font(path: str, chars: str) -> list[tuple[str, list[GlyphModel]]]:
+    """Worker entry point: every variant of every char of one font file."""
+    font = open_font(path)
+    table = models()
+    out = []
+    for ch in chars:
+        variants = table.get(ch, ())
+        if not variants:
+            continue
+        out.append((ch, [c.model for c in convert_char(font, ch, variants)]))
+    return out

@@ -1,0 +1,217 @@
+"""Feature-preserving skin transfer (fontsession.engine.blending.transfer; DESIGN §2.4).
+
+Real skeleton models and real converted template glyphs (Roboto and Lora):
+
+* the same skeleton gives back the same skin; a translated skeleton
+  translates every skin point by exactly the same offset (the Laplacian of
+  a constant offset is zero, so the stitching solve must reproduce it);
+* a skeleton scaled about a point moves the sides of the strokes by that
+  similarity, while main features (vertex corners: serifs, terminals,
+  joints) move with their vertex and keep their shape — only the seams
+  where the least-squares stitching meets the scaled sides give a little;
+* moving one vertex moves its own corners by that offset and leaves far
+  away corners where they were;
+* the factorised solve is cached per layout.
+"""
+
+from __future__ import annotations
+
+import functools
+
+import numpy as np
+import pytest
+
+from fontsession.engine.blending import transfer as tr
+from fontsession.engine.conversion.correspondence import layout
+from fontsession.engine.conversion.templates import convert_char, models
+
+from helpers import template_font
+
+FONT_IDS = {
+    "roboto": "roboto-latin-400-normal",
+    "lora": "lora-latin-400-normal",
+}
+CASES = [(f, ch) for f in FONT_IDS for ch in "HAoK"]
+
+
+@functools.lru_cache(maxsize=None)
+def converted(name: str, ch: str):
+    """(GlyphModel, SkeletonModel) of the best compatible variant."""
+    convs = [c for c in convert_char(template_font(FONT_IDS[name]), ch, models()[ch])
+             if c.model.compatible]
+    assert convs, f"{name} {ch!r} did not convert"
+    conv = min(convs, key=lambda c: c.model.cost)
+    return conv.model, conv.skeleton_model
+
+
+def vertex_index(model, name: str) -> int:
+    return [v.name for v in model.vertices].index(name)
+
+
+CENTRE = np.array([0.3, 0.4])     # the skeleton is scaled about this point
+
+
+def scaled_transfer(font: str, ch: str, s: float):
+    """(GlyphModel, SkeletonModel, scaled skeleton, transferred skin)."""
+    g, m = converted(font, ch)
+    target = CENTRE + s * (g.skeleton - CENTRE)
+    return g, m, target, tr.transfer(m, g.skin, g.skeleton, target)
+
+
+# -- identity and translation --------------------------------------------------------------
+
+
+@pytest.mark.parametrize("font,ch", CASES)
+def test_same_skeleton_gives_the_skin_back(font, ch):
+    g, m = converted(font, ch)
+    out = tr.transfer(m, g.skin, g.skeleton, g.skeleton.copy())
+    assert out.shape == g.skin.shape
+    assert np.allclose(out, g.skin, rtol=0, atol=1e-12)
+    # a copy, not the caller's array: the caller may edit the result
+    assert not np.shares_memory(out, g.skin)
+
+
+@pytest.mark.parametrize("font,ch", CASES)
+def test_translated_skeleton_translates_every_point_exactly(font, ch):
+    g, m = converted(font, ch)
+    d = np.array([0.137, -0.051])
+    out = tr.transfer(m, g.skin, g.skeleton, g.skeleton + d)
+    assert out.shape == g.skin.shape
+    err = np.abs(out - (g.skin + d)).max()
+    assert err < 1e-9, err
+
+
+# -- scaling: sides follow the similarity, main features keep their shape -------------------------
+
+
+@pytest.mark.parametrize("s", [1.25, 0.8])
+@pytest.mark.parametrize("font,ch", CASES)
+def test_scaled_skeleton_moves_sides_by_the_similarity(font, ch, s):
+    g, m, _, out = scaled_transfer(font, ch, s)
+    assert out.shape == g.skin.shape and np.isfinite(out).all()
+    sides = 0
+    for el, sl in layout(m).element_slices():
+        if el.kind != "side":
+            continue
+        # the middle third of every side: away from the seams with the corners
+        mid = np.arange(sl.start, sl.stop)[el.count // 3: el.count - el.count // 3]
+        want = CENTRE + s * (g.skin[mid] - CENTRE)
+        err = np.linalg.norm(out[mid] - want, axis=1).max()
+        # the stitching bends the sides a little near the corners (< 2e-3 at
+        # these scales); a translation-only transfer would be off by
+        # |s - 1| * distance from CENTRE, i.e. several hundredths
+        assert err < 0.012 * abs(s - 1) + 5e-4, (el, err)
+        sides += 1
+    assert sides == 2 * len(m.edges)
+
+
+@pytest.mark.parametrize("s", [1.25, 0.8])
+@pytest.mark.parametrize("font,ch", CASES)
+def test_scaled_skeleton_moves_main_features_with_their_vertex(font, ch, s):
+    g, m, target, out = scaled_transfer(font, ch, s)
+    corners = 0
+    for el, sl in layout(m).element_slices():
+        if el.kind == "side":
+            continue
+        moved = (out[sl] - g.skin[sl]).mean(axis=0)
+        want = target[el.vertex] - g.skeleton[el.vertex]
+        assert np.linalg.norm(moved - want) < 0.01, (el, moved, want)
+        corners += 1
+    assert corners > 0
+
+
+@pytest.mark.parametrize("s", [1.25, 0.8])
+@pytest.mark.parametrize("font,ch", [c for c in CASES if c[1] != "o"])
+def test_scaled_skeleton_keeps_the_shape_of_terminal_caps(font, ch, s):
+    """Serifs and stroke ends are translated, not scaled (DESIGN §2.4).
+
+    The vectors between the points of the middle half of every terminal cap
+    stay what they were up to about 1e-3 cap (the stitching with the scaled
+    sides reaches a little into the cap); scaling the cap with the skeleton
+    would change them by |s - 1| times the cap's size, ten times more.
+    """
+    g, m, target, out = scaled_transfer(font, ch, s)
+    caps, total_err, total_scaled = 0, 0.0, 0.0
+    for el, sl in layout(m).element_slices():
+        if el.kind != "corner" or m.degree(el.vertex) != 1:
+            continue
+        idx = np.arange(sl.start, sl.stop)[el.count // 4: el.count - el.count // 4]
+        before = g.skin[idx] - g.skin[idx[0]]
+        after = out[idx] - out[idx[0]]
+        err = np.linalg.norm(after - before, axis=1).max()
+        scaled = abs(s - 1) * np.linalg.norm(before, axis=1).max()
+        assert err < 0.016 * abs(s - 1), (m.vertices[el.vertex].name, err)
+        total_err += err
+        total_scaled += scaled
+        caps += 1
+    assert caps >= 2
+    assert total_err < 0.2 * total_scaled, (total_err, total_scaled)
+
+
+# -- moving one vertex ---------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("font", list(FONT_IDS))
+def test_moving_the_apex_moves_its_corners_and_leaves_the_feet(font):
+    g, m = converted(font, "A")
+    apex = vertex_index(m, "apex")
+    feet = {vertex_index(m, "foot_l"), vertex_index(m, "foot_r")}
+    target = g.skeleton.copy()
+    target[apex, 1] += 0.1
+    out = tr.transfer(m, g.skin, g.skeleton, target)
+    assert out.shape == g.skin.shape and np.isfinite(out).all()
+    seen_apex = seen_feet = 0
+    for el, sl in layout(m).element_slices():
+        if el.kind == "side":
+            continue
+        d = out[sl] - g.skin[sl]
+        if el.vertex == apex:
+            assert np.linalg.norm(d.mean(axis=0) - [0.0, 0.1]) < 0.01, d.mean(axis=0)
+            # translated as a whole, not stretched
+            assert np.linalg.norm(d - d.mean(axis=0), axis=1).max() < 0.015
+            seen_apex += 1
+        elif el.vertex in feet:
+            assert np.linalg.norm(d, axis=1).max() < 1e-3
+            seen_feet += 1
+    assert seen_apex == 2          # outside of the apex, and the top of the counter
+    assert seen_feet == 2
+    # the sides of the two diagonals go up with the apex, about half way on average
+    for el, sl in layout(m).element_slices():
+        if el.kind == "side" and apex in m.edges[el.edge]:
+            dy = (out[sl] - g.skin[sl])[:, 1].mean()
+            assert 0.03 < dy < 0.07, (el, dy)
+
+
+@pytest.mark.parametrize("font,ch", CASES)
+def test_random_skeletons_keep_the_point_count_and_stay_finite(font, ch):
+    g, m = converted(font, ch)
+    rng = np.random.default_rng(7)
+    for _ in range(3):
+        target = g.skeleton + rng.normal(scale=0.05, size=g.skeleton.shape)
+        out = tr.transfer(m, g.skin, g.skeleton, target)
+        assert out.shape == g.skin.shape
+        assert np.isfinite(out).all()
+
+
+# -- the factorisation is cached ---------------------------------------------------------------
+
+
+def test_factorisation_is_built_once_per_layout():
+    g, m = converted("lora", "K")
+    target = g.skeleton + [0.01, 0.0]
+    target[0] += [0.0, 0.02]
+    tr.transfer(m, g.skin, g.skeleton, target)           # built (or already cached)
+    before = tr._solver.cache_info()
+    out1 = tr.transfer(m, g.skin, g.skeleton, target)
+    after = tr._solver.cache_info()
+    assert after.hits == before.hits + 1
+    assert after.misses == before.misses
+    # another glyph with the same (char, variant) shares the factorisation
+    g2, m2 = converted("roboto", "K")
+    assert layout(m2) == layout(m)
+    tr.transfer(m2, g2.skin, g2.skeleton, g2.skeleton * 1.01)
+    again = tr._solver.cache_info()
+    assert again.hits == after.hits + 1 and again.misses == after.misses
+    # and reusing it changes nothing
+    out2 = tr.transfer(m, g.skin, g.skeleton, target)
+    assert np.array_equal(out1, out2)

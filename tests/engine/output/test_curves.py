@@ -1,0 +1,317 @@
+"""Dense polygons back to curves (fontsession.engine.output.curves).
+
+Every fit is checked against an independent oracle: the Béziers are evaluated
+densely and the distance of every input point to that polyline is measured.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+
+import numpy as np
+import pytest
+from fontTools.pens.recordingPen import RecordingPen
+
+from fontsession.engine.output.curves import detect_corners, draw_contours, fit_contour
+
+from helpers import FONTS, shoelace
+
+
+# -- independent geometry ------------------------------------------------------------
+
+
+def evaluate(segments, samples: int = 200) -> np.ndarray:
+    """Dense polyline through the fitted contour (lines and cubics)."""
+    t = np.linspace(0.0, 1.0, samples)[:, None]
+    out, cur = [], None
+    for op, pts in segments:
+        if op == "moveTo":
+            cur = np.array(pts[0])
+        elif op == "lineTo":
+            q = np.array(pts[0])
+            out.append(cur + (q - cur) * t)
+            cur = q
+        elif op == "curveTo":
+            c1, c2, q = (np.array(p) for p in pts)
+            out.append(
+                (1 - t) ** 3 * cur + 3 * t * (1 - t) ** 2 * c1 + 3 * t * t * (1 - t) * c2 + t**3 * q
+            )
+            cur = q
+    return np.vstack(out)
+
+
+def distance_to_polyline(pts: np.ndarray, poly: np.ndarray) -> np.ndarray:
+    a, b = poly[:-1], poly[1:]
+    ab = b - a
+    best = np.empty(len(pts))
+    for i in range(0, len(pts), 64):
+        q = pts[i : i + 64]
+        t = np.einsum("pij,ij->pi", q[:, None] - a[None], ab) / np.maximum((ab * ab).sum(1), 1e-300)
+        t = np.clip(t, 0.0, 1.0)
+        d = np.linalg.norm(q[:, None] - (a[None] + t[..., None] * ab[None]), axis=2)
+        best[i : i + 64] = d.min(axis=1)
+    return best
+
+
+def max_error(points, segments) -> float:
+    return float(distance_to_polyline(np.asarray(points, float), evaluate(segments)).max())
+
+
+def on_curve(segments) -> list[tuple[float, float]]:
+    return [tuple(pts[-1]) for op, pts in segments if op in ("moveTo", "lineTo", "curveTo")]
+
+
+def ops(segments) -> list[str]:
+    return [op for op, _ in segments]
+
+
+def unit(v) -> np.ndarray:
+    v = np.asarray(v, float)
+    return v / np.linalg.norm(v)
+
+
+def joins(segments):
+    """(incoming direction, outgoing direction, point) at every on-curve point
+    of the closed contour, from the control polygon."""
+    body = [(op, [np.array(p) for p in pts]) for op, pts in segments if op in ("lineTo", "curveTo")]
+    start = np.array(segments[0][1][0])
+    out = []
+    for k, (op, pts) in enumerate(body):
+        prev_end = start if k == 0 else body[k - 1][1][-1]
+        nxt_op, nxt = body[(k + 1) % len(body)]
+        end = pts[-1]
+        incoming = end - (pts[-2] if op == "curveTo" else prev_end)
+        outgoing = (nxt[0] if nxt_op == "curveTo" else nxt[-1]) - end
+        out.append((unit(incoming), unit(outgoing), end))
+    return out
+
+
+def angle(u, v) -> float:
+    return abs(math.degrees(math.atan2(u[0] * v[1] - u[1] * v[0], u @ v)))
+
+
+# -- shapes -----------------------------------------------------------------------------
+
+
+def circle(r=300.0, n=200, centre=(0.0, 0.0)) -> np.ndarray:
+    t = np.linspace(0.0, 2 * np.pi, n, endpoint=False)
+    return np.c_[centre[0] + r * np.cos(t), centre[1] + r * np.sin(t)]
+
+
+def densify(corners, step=5.0) -> np.ndarray:
+    corners = np.asarray(corners, float)
+    out = []
+    for a, b in zip(corners, np.roll(corners, -1, axis=0)):
+        k = max(1, int(math.ceil(np.linalg.norm(b - a) / step)))
+        out.append(a + (b - a) * (np.arange(k)[:, None] / k))
+    return np.vstack(out)
+
+
+def rounded_rect(w=400.0, h=300.0, r=60.0, step=5.0) -> np.ndarray:
+    """Counter-clockwise, starting at the right end of the top side's arc."""
+    cx = [w / 2 - r, -w / 2 + r, -w / 2 + r, w / 2 - r]
+    cy = [h / 2 - r, h / 2 - r, -h / 2 + r, -h / 2 + r]
+    pts = []
+    for k in range(4):
+        a0 = k * np.pi / 2
+        m = int(math.ceil(r * np.pi / 2 / step))
+        th = a0 + np.arange(m) / m * np.pi / 2
+        pts.append(np.c_[cx[k] + r * np.cos(th), cy[k] + r * np.sin(th)])
+        nk, th1 = (k + 1) % 4, a0 + np.pi / 2
+        a = np.array([cx[k] + r * np.cos(th1), cy[k] + r * np.sin(th1)])
+        b = np.array([cx[nk] + r * np.cos(th1), cy[nk] + r * np.sin(th1)])
+        q = int(math.ceil(np.linalg.norm(b - a) / step))
+        pts.append(a + (b - a) * (np.arange(q)[:, None] / q))
+    return np.vstack(pts)
+
+
+SQUARE = np.array([[0.0, 0.0], [500.0, 0.0], [500.0, 500.0], [0.0, 500.0]])
+ELL = np.array(
+    [[0.0, 0.0], [400.0, 0.0], [400.0, 100.0], [100.0, 100.0], [100.0, 700.0], [0.0, 700.0]]
+)
+
+
+# -- tests ------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("reverse", [False, True])
+def test_circle_fits_with_few_smooth_curves(reverse):
+    pts = circle()
+    if reverse:
+        pts = pts[::-1].copy()
+    segs = fit_contour(pts, None, 1.0)
+    assert ops(segs)[0] == "moveTo" and ops(segs)[-1] == "closePath"
+    assert ops(segs).count("lineTo") == 0
+    assert 2 <= ops(segs).count("curveTo") <= 8
+    assert max_error(pts, segs) <= 1.0
+    # closed exactly, orientation kept
+    assert segs[-2][1][-1] == segs[0][1][0]
+    assert np.sign(shoelace(evaluate(segs))) == np.sign(shoelace(pts))
+    # no corner anywhere: every join is tangent-continuous
+    for inc, out, _ in joins(segs):
+        assert angle(inc, out) < 0.5
+
+
+def test_circle_is_split_at_extremes_with_axis_tangents():
+    segs = fit_contour(circle(), None, 1.0)
+    pts = np.array(on_curve(segs))
+    # every on-curve point is one of the four extremes
+    assert len(pts) == len({tuple(p) for p in pts}) + 1  # start repeated at the end
+    for p in pts:
+        assert min(abs(p[0]), abs(p[1])) < 1e-6 and abs(np.hypot(*p) - 300) < 1e-6
+    for inc, out, p in joins(segs):
+        axis = 1 if abs(p[0]) > abs(p[1]) else 0  # x extreme -> vertical tangent
+        assert abs(inc[axis]) == pytest.approx(1.0)
+
+
+@pytest.mark.parametrize("dense", [False, True])
+def test_square_keeps_its_four_corners_as_lines(dense):
+    pts = densify(SQUARE) if dense else SQUARE
+    segs = fit_contour(pts, None, 1.0)
+    assert ops(segs) == ["moveTo"] + ["lineTo"] * 4 + ["closePath"]
+    assert set(on_curve(segs)) == {tuple(p) for p in SQUARE}
+    assert max_error(pts, segs) <= 1e-9
+
+
+def test_l_shape_keeps_six_corners():
+    pts = densify(ELL, step=4.0)
+    segs = fit_contour(pts, None, 1.0)
+    assert ops(segs) == ["moveTo"] + ["lineTo"] * 6 + ["closePath"]
+    assert set(on_curve(segs)) == {tuple(p) for p in ELL}
+
+
+def test_rounded_rectangle_keeps_straight_sides_as_lines():
+    pts = rounded_rect()
+    segs = fit_contour(pts, None, 1.0)
+    assert ops(segs).count("lineTo") == 4
+    assert 4 <= ops(segs).count("curveTo") <= 8
+    assert max_error(pts, segs) <= 1.0
+    body = [(op, pts_) for op, pts_ in segs if op in ("lineTo", "curveTo")]
+    start = segs[0][1][0]
+    prev = start
+    sides = []
+    for op, p in body:
+        if op == "lineTo":
+            a, b = np.array(prev), np.array(p[0])
+            sides.append((a, b))
+        prev = p[-1]
+    for a, b in sides:
+        # exactly horizontal or vertical, and (nearly) the whole straight part
+        assert min(abs(a[0] - b[0]), abs(a[1] - b[1])) < 1e-6
+        length = np.linalg.norm(b - a)
+        assert length == pytest.approx(280.0, abs=6) or length == pytest.approx(180.0, abs=6)
+    # the arcs leave the sides tangentially: no kink anywhere
+    for inc, out, _ in joins(segs):
+        assert angle(inc, out) < 0.5
+
+
+def test_given_corner_mask_is_kept():
+    pts = circle(n=120)
+    mask = np.zeros(len(pts), bool)
+    mask[[10, 70]] = True
+    segs = fit_contour(pts, mask, 1.0)
+    on = set(on_curve(segs))
+    assert tuple(pts[10]) in on and tuple(pts[70]) in on
+    assert max_error(pts, segs) <= 1.0
+    # a marked point in the middle of a straight side stays on-curve too
+    sq = densify(SQUARE, step=10.0)
+    mask = np.zeros(len(sq), bool)
+    mid = 25  # (250, 0)
+    assert tuple(sq[mid]) == (250.0, 0.0)
+    mask[mid] = True
+    segs = fit_contour(sq, mask, 1.0)
+    assert (250.0, 0.0) in set(on_curve(segs))
+    assert ops(segs).count("lineTo") == 5
+
+
+def blurred_square(side=500.0, arm=3.0, step=10.0) -> np.ndarray:
+    """A square whose corners turn in three steps of 30° with 3-unit arms:
+    no single vertex turns by more than 35°."""
+    pts, p, d = [], np.zeros(2), np.array([1.0, 0.0])
+    c, s = math.cos(math.radians(30)), math.sin(math.radians(30))
+    for _ in range(4):
+        n = int(side / step)
+        pts.extend(p + d * k * step for k in range(n))
+        p = p + d * n * step
+        for t in range(3):
+            d = np.array([c * d[0] - s * d[1], s * d[0] + c * d[1]])
+            if t < 2:
+                pts.append(p)
+                p = p + d * arm
+    return np.array(pts)
+
+
+def test_blurred_corner_is_detected():
+    pts = blurred_square()
+    found = np.flatnonzero(detect_corners(pts))
+    assert len(found) == 4
+    assert len(np.flatnonzero(detect_corners(circle()))) == 0
+    segs = fit_contour(pts, None, 1.0)
+    assert ops(segs).count("curveTo") == 0
+    assert max_error(pts, segs) <= 1e-9
+
+
+def test_noisy_and_closing_duplicate_input():
+    rng = np.random.default_rng(3)
+    pts = circle(n=300) + rng.normal(0.0, 0.15, (300, 2))
+    pts = np.vstack([pts, pts[:1]])  # repeated closing point
+    segs = fit_contour(pts, None, 1.0)
+    assert max_error(pts, segs) <= 1.0
+    assert ops(segs).count("curveTo") <= 16
+
+
+def test_degenerate_and_invalid_input():
+    assert fit_contour(np.array([[0.0, 0.0], [1.0, 1.0]]), None, 1.0) == []
+    tri = np.array([[0.0, 0.0], [100.0, 0.0], [50.0, 80.0]])
+    assert ops(fit_contour(tri, None, 1.0)) == ["moveTo"] + ["lineTo"] * 3 + ["closePath"]
+    with pytest.raises(ValueError):
+        fit_contour(np.array([[0.0, 0.0], [np.nan, 1.0], [2.0, 0.0]]), None, 1.0)
+    with pytest.raises(ValueError):
+        fit_contour(np.zeros((5, 3)), None, 1.0)
+    with pytest.raises(ValueError):
+        fit_contour(tri, None, 0.0)
+
+
+def test_draw_contours_replays_into_any_pen():
+    a = fit_contour(circle(), None, 1.0)
+    b = fit_contour(densify(SQUARE), None, 1.0)
+    pen = RecordingPen()
+    draw_contours([a, b], pen)
+    assert pen.value == a + b
+    flat = RecordingPen()
+    draw_contours(a + b, flat)  # a flat RecordingPen.value works as well
+    assert flat.value == a + b
+
+
+def _template_contours():
+    from fontsession.engine.glyphs.outline import open_font, polygons, resample
+
+    fonts = sorted(FONTS.glob("*"))[:3]
+    if not fonts:
+        pytest.skip("no template fonts")
+    out = []
+    for path in fonts:
+        src = open_font(path)
+        for ch in "aegOS&":
+            try:
+                outline = src.outline(ch)
+            except Exception:
+                continue
+            for poly in polygons(outline, 0.0005):
+                out.append(resample(poly * 700.0, 5.0))  # cap height 700 units
+    return out
+
+
+def test_real_glyph_contours_within_tolerance_and_fast():
+    contours = _template_contours()
+    assert len(contours) >= 20
+    start = time.perf_counter()
+    fits = [fit_contour(c, None, 1.0) for c in contours]
+    per_contour = (time.perf_counter() - start) / len(contours)
+    for c, segs in zip(contours, fits):
+        assert max_error(c, segs) <= 1.0
+        # far fewer segments than points
+        assert len(segs) < len(c) / 8
+    # measured ~3.5 ms on a loaded 2-core machine; the bound is generous
+    assert per_contour < 0.030

@@ -1,0 +1,302 @@
+"""Font files from generated glyphs (fontsession.engine.output.export).
+
+A small spec — a ring ``O`` of two circles of opposite orientation, an ``L``,
+an ``I`` and an ``X`` of two overlapping bars — is written as OTF, TTF and
+UFO, reopened with fontTools / ufoLib2 and checked against the input geometry.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import ots
+import pytest
+import ufoLib2
+from fontTools.pens.areaPen import AreaPen
+from fontTools.pens.boundsPen import BoundsPen
+from fontTools.pens.recordingPen import RecordingPen
+from fontTools.ttLib import TTFont
+
+from fontsession.engine.output.export import FontSpec, GlyphShape, build_outlines, glyph_name, write_font
+from fontsession.errors import FontsessionError, GlyphError
+
+# -- shapes -------------------------------------------------------------------------------
+
+
+def circle(r, centre, n=200) -> np.ndarray:
+    t = np.linspace(0.0, 2 * np.pi, n, endpoint=False)
+    return np.c_[centre[0] + r * np.cos(t), centre[1] + r * np.sin(t)]
+
+
+def rect(x0, y0, x1, y1, step=10.0) -> np.ndarray:
+    """Densely sampled counter-clockwise rectangle."""
+    corners = np.array([[x0, y0], [x1, y0], [x1, y1], [x0, y1]], float)
+    out = []
+    for a, b in zip(corners, np.roll(corners, -1, axis=0)):
+        k = max(1, int(math.ceil(np.linalg.norm(b - a) / step)))
+        out.append(a + (b - a) * (np.arange(k)[:, None] / k))
+    return np.vstack(out)
+
+
+RING_OUTER, RING_INNER, RING_CENTRE = 350.0, 250.0, (400.0, 350.0)
+RING = GlyphShape(
+    "O",
+    (circle(RING_OUTER, RING_CENTRE), circle(RING_INNER, RING_CENTRE)[::-1].copy()),
+    800,
+)
+ELL = GlyphShape(
+    "L",
+    (np.array([[80, 0], [500, 0], [500, 100], [180, 100], [180, 700], [80, 700]], float),),
+    560,
+)
+EYE = GlyphShape("I", (rect(80, 0, 180, 700),), 260)
+# two bars crossing: union = 600·100 + 100·700 − 100·100
+EX = GlyphShape("X", (rect(50, 300, 650, 400), rect(300, 0, 400, 700)), 700)
+EX_UNION = 600 * 100 + 100 * 700 - 100 * 100
+GLYPHS = (RING, ELL, EYE, EX)
+SPEC = FontSpec("Fontsession Test", glyphs=GLYPHS, version="1.250")
+
+
+def input_bounds(shape: GlyphShape):
+    pts = np.vstack(shape.contours)
+    return (*pts.min(axis=0), *pts.max(axis=0))
+
+
+# -- reading fonts back ------------------------------------------------------------------
+
+
+def split_contours(value):
+    out, cur = [], []
+    for op, pts in value:
+        cur.append((op, pts))
+        if op in ("closePath", "endPath"):
+            out.append(cur)
+            cur = []
+    return out
+
+
+def area(value) -> float:
+    pen = AreaPen()
+    for op, pts in value:
+        getattr(pen, op)(*pts)
+    return pen.value
+
+
+CCW_SIGN = math.copysign(
+    1.0,
+    area(
+        [
+            ("moveTo", ((0, 0),)),
+            ("lineTo", ((10, 0),)),
+            ("lineTo", ((10, 10),)),
+            ("lineTo", ((0, 10),)),
+            ("closePath", ()),
+        ]
+    ),
+)
+
+
+def is_ccw(contour) -> bool:
+    return area(contour) * CCW_SIGN > 0
+
+
+class Reader:
+    """The same questions asked of a binary font and of a UFO."""
+
+    def __init__(self, path):
+        self.path = path
+        if path.suffix == ".ufo":
+            self.ufo = ufoLib2.Font.open(path)
+            self.cmap = {u: g.name for g in self.ufo for u in g.unicodes}
+        else:
+            self.tt = TTFont(path)
+            self.glyph_set = self.tt.getGlyphSet()
+            self.cmap = self.tt.getBestCmap()
+
+    def record(self, name) -> list:
+        pen = RecordingPen()
+        if hasattr(self, "ufo"):
+            self.ufo[name].draw(pen)
+        else:
+            self.glyph_set[name].draw(pen)
+        return pen.value
+
+    def bounds(self, name):
+        pen = BoundsPen(None)
+        for op, pts in self.record(name):
+            getattr(pen, op)(*pts)
+        return pen.bounds
+
+    def advance(self, name) -> int:
+        if hasattr(self, "ufo"):
+            return self.ufo[name].width
+        return self.tt["hmtx"][name][0]
+
+    def family(self) -> str:
+        if hasattr(self, "ufo"):
+            return self.ufo.info.familyName
+        return self.tt["name"].getDebugName(1)
+
+
+@pytest.fixture(scope="module")
+def written(tmp_path_factory):
+    out = tmp_path_factory.mktemp("fonts")
+    return {ext: write_font(SPEC, out / f"test{ext}") for ext in (".otf", ".ttf", ".ufo")}
+
+
+# -- tests -------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("ext", [".otf", ".ttf", ".ufo"])
+def test_every_char_is_mapped_with_its_advance(written, ext):
+    font = Reader(written[ext])
+    assert font.cmap[0x20] == "space"
+    for g in GLYPHS:
+        assert font.cmap[ord(g.char)] == glyph_name(g.char)
+        assert font.advance(glyph_name(g.char)) == g.advance
+    # space: 0.4 × the mean advance of the glyphs
+    assert font.advance("space") == round(0.4 * np.mean([g.advance for g in GLYPHS]))
+    assert font.record("space") == []
+    assert font.family() == SPEC.family
+
+
+@pytest.mark.parametrize("ext", [".otf", ".ttf", ".ufo"])
+def test_bounds_match_the_input(written, ext):
+    font = Reader(written[ext])
+    for g in GLYPHS:
+        got = font.bounds(glyph_name(g.char))
+        assert got is not None
+        np.testing.assert_allclose(got, input_bounds(g), atol=2.0)
+
+
+@pytest.mark.parametrize("ext, outer_ccw", [(".otf", True), (".ufo", True), (".ttf", False)])
+def test_ring_has_two_contours_of_opposite_direction(written, ext, outer_ccw):
+    font = Reader(written[ext])
+    contours = split_contours(font.record("O"))
+    assert len(contours) == 2
+    outer, inner = sorted(contours, key=lambda c: -abs(area(c)))
+    assert is_ccw(outer) == outer_ccw
+    assert is_ccw(inner) != outer_ccw
+    ring = math.pi * (RING_OUTER**2 - RING_INNER**2)
+    assert abs(area(font.record("O"))) == pytest.approx(ring, rel=0.01)
+    # every other glyph is outer-only and turns the same way
+    for name in ("L", "I", "X"):
+        for c in split_contours(font.record(name)):
+            assert is_ccw(c) == outer_ccw
+
+
+@pytest.mark.parametrize("ext", [".otf", ".ttf", ".ufo"])
+def test_overlaps_are_removed(written, ext):
+    font = Reader(written[ext])
+    x = font.record("X")
+    assert len(split_contours(x)) == 1
+    assert abs(area(x)) == pytest.approx(EX_UNION, rel=0.01)
+    # the bars alone add up to more: the crossing counts once
+    assert sum(abs(area(c)) for c in split_contours(x)) < 600 * 100 + 100 * 700 - 5000
+
+
+@pytest.mark.parametrize("ext", [".otf", ".ttf"])
+def test_binary_fonts_pass_ots(written, ext):
+    result = ots.sanitize(str(written[ext]), capture_output=True)
+    assert result.returncode == 0, result.stderr or result.stdout
+
+
+@pytest.mark.parametrize("ext", [".otf", ".ttf"])
+def test_binary_tables(written, ext):
+    tt = TTFont(written[ext])
+    assert ("CFF " in tt) == (ext == ".otf") and ("glyf" in tt) == (ext == ".ttf")
+    assert tt.getGlyphOrder()[:2] == [".notdef", "space"]
+    assert tt["head"].fontRevision == pytest.approx(1.25)
+    assert tt["head"].unitsPerEm == 1000
+    name = tt["name"]
+    assert name.getDebugName(1) == "Fontsession Test"
+    assert name.getDebugName(2) == "Regular"
+    assert name.getDebugName(4) == "Fontsession Test Regular"
+    assert name.getDebugName(5).startswith("Version 1.250")
+    assert name.getDebugName(6) == "FontsessionTest-Regular"
+    os2 = tt["OS/2"]
+    assert (os2.sTypoAscender, os2.sTypoDescender) == (800, -200)
+    assert (os2.sxHeight, os2.sCapHeight) == (500, 700)
+    assert os2.fsType == 0 and os2.achVendID == "NONE"
+    assert os2.usWinAscent >= 800 and os2.usWinDescent >= 200
+    # the same 1.2 em line everywhere
+    assert os2.sTypoAscender - os2.sTypoDescender + os2.sTypoLineGap == 1200
+    hhea = tt["hhea"]
+    assert hhea.ascent - hhea.descent + hhea.lineGap == 1200
+    # lsb is the glyph's left edge
+    for g in GLYPHS:
+        assert tt["hmtx"][glyph_name(g.char)][1] == pytest.approx(input_bounds(g)[0], abs=2)
+
+
+def test_ufo_info(written):
+    ufo = ufoLib2.Font.open(written[".ufo"])
+    info = ufo.info
+    assert (info.familyName, info.styleName) == ("Fontsession Test", "Regular")
+    assert (info.unitsPerEm, info.ascender, info.descender) == (1000, 800, -200)
+    assert (info.capHeight, info.xHeight) == (700, 500)
+    assert (info.versionMajor, info.versionMinor) == (1, 250)
+    assert list(ufo.glyphOrder[:2]) == [".notdef", "space"]
+    assert ufo["O"].unicodes == [ord("O")]
+
+
+def test_win_metrics_cover_the_glyphs(tmp_path):
+    descender = GlyphShape("g", (rect(100, -260, 200, 500),), 400)
+    tall = GlyphShape("d", (rect(100, 0, 200, 880),), 400)
+    path = write_font(FontSpec("Deep", glyphs=(descender, tall)), tmp_path / "deep.otf")
+    os2 = TTFont(path)["OS/2"]
+    assert os2.usWinDescent >= 260 and os2.usWinAscent >= 880
+    assert ots.sanitize(str(path), capture_output=True).returncode == 0
+
+
+def test_build_outlines_is_integer_cubic_and_closed():
+    out = build_outlines(SPEC)
+    assert set(out) == {g.char for g in GLYPHS}
+    for value in out.values():
+        assert value[0][0] == "moveTo" and value[-1][0] == "closePath"
+        for op, pts in value:
+            assert op in ("moveTo", "lineTo", "curveTo", "closePath")
+            for p in pts:
+                assert all(isinstance(v, int) for v in p)
+    assert [op for op, _ in out["I"]] == ["moveTo", "lineTo", "lineTo", "lineTo", "closePath"]
+
+
+def test_hole_orientation_does_not_depend_on_the_input():
+    # both circles counter-clockwise: nesting, not orientation, makes the hole
+    same = GlyphShape("O", (circle(RING_OUTER, RING_CENTRE), circle(RING_INNER, RING_CENTRE)), 800)
+    value = build_outlines(FontSpec("T", glyphs=(same,)))["O"]
+    contours = split_contours(value)
+    assert len(contours) == 2
+    assert sorted(is_ccw(c) for c in contours) == [False, True]
+    assert abs(area(value)) == pytest.approx(math.pi * (RING_OUTER**2 - RING_INNER**2), rel=0.01)
+
+
+def test_style_outside_ribbi_uses_typographic_names(tmp_path):
+    spec = FontSpec("Fontsession Test", style="Light", glyphs=(EYE,))
+    path = write_font(spec, tmp_path / "l.ttf")
+    name = TTFont(path)["name"]
+    assert name.getDebugName(1) == "Fontsession Test Light"
+    assert name.getDebugName(2) == "Regular"
+    assert name.getDebugName(16) == "Fontsession Test"
+    assert name.getDebugName(17) == "Light"
+    assert name.getBestFamilyName() == "Fontsession Test"
+    assert TTFont(path)["OS/2"].usWeightClass == 300
+
+
+def test_unknown_extension_is_one_readable_line(tmp_path):
+    with pytest.raises(FontsessionError) as info:
+        write_font(SPEC, tmp_path / "font.woff3")
+    message = str(info.value)
+    assert "\n" not in message and ".woff3" in message and ".otf" in message
+    assert not (tmp_path / "font.woff3").exists()
+
+
+def test_bad_glyphs_raise_glyph_errors(tmp_path):
+    twice = FontSpec("T", glyphs=(EYE, EYE))
+    with pytest.raises(GlyphError):
+        write_font(twice, tmp_path / "t.otf")
+    nan = GlyphShape("N", (np.array([[0.0, 0.0], [np.nan, 1.0], [1.0, 0.0]]),), 500)
+    with pytest.raises(GlyphError):
+        write_font(FontSpec("T", glyphs=(nan,)), tmp_path / "t.otf")
+    with pytest.raises(FontsessionError):
+        write_font(FontSpec("T", glyphs=(EYE,), version="one"), tmp_path / "t.otf")
