@@ -57,7 +57,7 @@ import pathops
 from fontTools.agl import UV2AGL
 from fontTools.misc.roundTools import otRound
 from fontTools.pens.areaPen import AreaPen
-from fontTools.pens.basePen import decomposeQuadraticSegment
+from fontTools.pens.basePen import BasePen
 from fontTools.pens.boundsPen import BoundsPen
 from fontTools.pens.recordingPen import RecordingPen
 
@@ -212,26 +212,56 @@ def _oriented(shape: GlyphShape) -> list[tuple[np.ndarray, np.ndarray | None]]:
     return out
 
 
-def _elevate(p0, q, p1):
-    """The cubic equal to the quadratic ``p0, q, p1``."""
-    c1 = (p0[0] + 2.0 * (q[0] - p0[0]) / 3.0, p0[1] + 2.0 * (q[1] - p0[1]) / 3.0)
-    c2 = (p1[0] + 2.0 * (q[0] - p1[0]) / 3.0, p1[1] + 2.0 * (q[1] - p1[1]) / 3.0)
-    return c1, c2, p1
+class _TidyPen(BasePen):
+    """Records rounded, cubic-only closed contours without degenerate segments.
 
+    Every form a pen can receive goes through fontTools' :class:`BasePen`,
+    which turns quadratic runs into single cubics — implied on-curve points
+    and contours with no on-curve point at all (``qCurveTo(..., None)``, as
+    TrueType circles often are) included — so nothing here has to know them.
+    Open contours (``endPath``) are closed: a glyph outline is a filled area.
+    """
 
-def _tidy(commands: list) -> list:
-    """Rounded, cubic-only contours without degenerate segments."""
-    out: list = []
-    contour: list = []
-    cur = start = None
+    def __init__(self):
+        super().__init__(glyphSet=None)
+        self.value: list = []
+        self._contour: list = []
+        self._start = self._cur = None
 
-    def rnd(pt):
+    @staticmethod
+    def _rnd(pt):
         return (otRound(pt[0]), otRound(pt[1]))
 
-    def flush():
+    def _moveTo(self, pt):
+        self._flush()
+        self._start = self._cur = self._rnd(pt)
+
+    def _lineTo(self, pt):
+        p = self._rnd(pt)
+        if p != self._cur:
+            self._contour.append(("lineTo", (p,)))
+            self._cur = p
+
+    def _curveToOne(self, pt1, pt2, pt3):
+        c1, c2, p = (self._rnd(q) for q in (pt1, pt2, pt3))
+        if c1 == c2 == p == self._cur:
+            return
+        if c1 == self._cur and c2 == p:
+            self._lineTo(p)
+            return
+        self._contour.append(("curveTo", (c1, c2, p)))
+        self._cur = p
+
+    def _closePath(self):
+        self._flush()
+
+    _endPath = _closePath
+
+    def _flush(self):
+        start, body = self._start, self._contour
+        self._contour, self._start, self._cur = [], None, None
         if start is None:
             return
-        body = list(contour)
         while body and body[-1][0] == "lineTo" and body[-1][1][0] == start:
             body.pop()  # closePath draws the closing line
         if not body:
@@ -240,39 +270,15 @@ def _tidy(commands: list) -> list:
         pen = AreaPen()
         draw_contours(rec, pen)
         if abs(pen.value) >= MIN_CONTOUR_AREA:
-            out.extend(rec)
+            self.value.extend(rec)
 
-    for op, pts in commands:
-        if op == "moveTo":
-            flush()
-            contour, cur = [], None
-            start = cur = rnd(pts[0])
-        elif op == "lineTo":
-            p = rnd(pts[0])
-            if p != cur:
-                contour.append(("lineTo", (p,)))
-                cur = p
-        elif op == "curveTo":
-            c1, c2, p = (rnd(q) for q in pts)
-            if not (c1 == c2 == p == cur):
-                if c1 == cur and c2 == p:
-                    if p != cur:
-                        contour.append(("lineTo", (p,)))
-                else:
-                    contour.append(("curveTo", (c1, c2, p)))
-                cur = p
-        elif op == "qCurveTo":
-            prev = cur
-            for q, p in decomposeQuadraticSegment(pts):
-                c1, c2, p = (rnd(v) for v in _elevate(prev, q, p))
-                contour.append(("curveTo", (c1, c2, p)))
-                prev = p
-            cur = prev
-        elif op in ("closePath", "endPath"):
-            flush()
-            contour, cur, start = [], None, None
-    flush()
-    return out
+
+def _tidy(commands: list) -> list:
+    """Rounded, cubic-only contours without degenerate segments."""
+    pen = _TidyPen()
+    draw_contours(commands, pen)
+    pen._flush()  # a last contour the recording left unclosed
+    return pen.value
 
 
 def _outline(shape: GlyphShape, tolerance: float) -> list:
