@@ -10,6 +10,8 @@ import argparse
 import json
 import sys
 import time
+from collections.abc import Callable
+from dataclasses import dataclass
 from pathlib import Path
 
 from .errors import FontsessionError, SpecError
@@ -21,14 +23,30 @@ def _add_templates(p: argparse.ArgumentParser) -> None:
                    help="template cache file (default: $FONTSESSION_CACHE or ~/.cache/fontsession/templates.sqlite)")
 
 
-def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(
-        prog="fontsession",
-        description="Generate a whole font from a few key characters.",
-    )
-    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+@dataclass(frozen=True)
+class Command:
+    """One command: its name, help, how to declare its arguments, what it runs."""
 
-    gen = sub.add_parser("generate", help="generate a whole font from example characters")
+    name: str
+    help: str
+    arguments: Callable[[argparse.ArgumentParser], None]
+    run: Callable[[argparse.Namespace], int] | None = None
+
+
+def _templates_arguments(p: argparse.ArgumentParser) -> None:
+    tsub = p.add_subparsers(dest="templates_command", metavar="SUBCOMMAND")
+    check = tsub.add_parser("check", help="convert every template glyph and report compatibility")
+    _add_templates(check)
+    check.add_argument("--json", action="store_true", help="print one JSON object")
+    check.add_argument("--jobs", type=int, default=None, help="worker processes (default: all cores)")
+    check.set_defaults(run=cmd_templates_check)
+    lst = tsub.add_parser("list", help="print the catalog")
+    _add_templates(lst)
+    lst.add_argument("--json", action="store_true", help="print one JSON object")
+    lst.set_defaults(run=cmd_templates_list)
+
+
+def _generate_arguments(gen: argparse.ArgumentParser) -> None:
     gen.add_argument("-o", "--output", required=True, metavar="OUT", help="OUT.otf, .ttf, .ufo, .png or .svg")
     gen.add_argument("--example", "-e", action="append", required=True, metavar="SPEC",
                      help="FONTFILE:CHARS or CHAR=FILE.svg (repeatable)")
@@ -36,54 +54,81 @@ def build_parser() -> argparse.ArgumentParser:
     gen.add_argument("--solver", choices=("fast", "paper"), default="fast", help="weight estimation (default: fast)")
     gen.add_argument("--json", action="store_true", help="print one JSON object")
 
-    t = sub.add_parser("templates", help="the template font database")
-    tsub = t.add_subparsers(dest="templates_command", metavar="SUBCOMMAND")
-    check = tsub.add_parser("check", help="convert every template glyph and report compatibility")
-    _add_templates(check)
-    check.add_argument("--json", action="store_true", help="print one JSON object")
-    check.add_argument("--jobs", type=int, default=None, help="worker processes (default: all cores)")
-    lst = tsub.add_parser("list", help="print the catalog")
-    _add_templates(lst)
-    lst.add_argument("--json", action="store_true", help="print one JSON object")
 
-    ins = sub.add_parser("inspect", help="draw a glyph's skin, chordal axis, skeleton and correspondence")
+def _inspect_arguments(ins: argparse.ArgumentParser) -> None:
     ins.add_argument("spec", metavar="SPEC", help="FONTFILE:CHARS")
     ins.add_argument("-o", "--output", required=True, metavar="OUT", help="OUT.png or OUT.svg")
     ins.add_argument("--variant", help="draw this variant only (default: the best one)")
     ins.add_argument("--all-variants", action="store_true", help="draw every variant of each char")
 
-    from .bench import add_arguments as _bench_arguments
 
-    _bench_arguments(sub.add_parser("bench", help="measure quality, consistency and speed (DESIGN.md §6)"))
+def _bench_arguments(p: argparse.ArgumentParser) -> None:
+    from .bench import add_arguments
+
+    add_arguments(p)
+
+
+def cmd_bench(args) -> int:
+    from .bench import run
+
+    return run(args)
+
+
+def _session_commands() -> list[Command]:
+    from . import cli_session
+
+    return cli_session.COMMANDS
+
+
+def commands() -> list[Command]:
+    """The command table: ``fontsession COMMAND ...``."""
+    return [
+        Command("generate", "generate a whole font from example characters", _generate_arguments, cmd_generate),
+        *_session_commands(),
+        Command("templates", "the template font database", _templates_arguments),
+        Command("inspect", "draw a glyph's skin, chordal axis, skeleton and correspondence",
+                _inspect_arguments, cmd_inspect),
+        Command("bench", "measure quality, consistency, speed and sessions (DESIGN.md §6)",
+                _bench_arguments, cmd_bench),
+    ]
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="fontsession",
+        description="Generate a whole font from a few key characters.",
+    )
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+    for cmd in commands():
+        p = sub.add_parser(cmd.name, help=cmd.help)
+        cmd.arguments(p)
+        if cmd.run is not None:
+            p.set_defaults(run=cmd.run)
+        else:
+            p.set_defaults(run=None, help_for=p)
     return parser
 
 
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
+    run = getattr(args, "run", None)
     try:
-        if args.command == "generate":
-            return cmd_generate(args)
-        if args.command == "templates":
-            if args.templates_command == "check":
-                return cmd_templates_check(args)
-            if args.templates_command == "list":
-                return cmd_templates_list(args)
-            parser.parse_args(["templates", "--help"])
-        elif args.command == "inspect":
-            return cmd_inspect(args)
-        elif args.command == "bench":
-            from .bench import run as bench_run
-
-            return bench_run(args)
-        parser.print_help()
-        return 2
+        if run is None:
+            (getattr(args, "help_for", None) or parser).print_help()
+            return 2
+        return run(args)
     except FontsessionError as exc:
         print(f"fontsession: {exc}", file=sys.stderr)
         return 1
     except KeyboardInterrupt:
         print("fontsession: interrupted", file=sys.stderr)
         return 130
+    except BrokenPipeError:  # `fontsession log | head`: the reader left; that is not an error
+        import os
+
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 0
 
 
 # -- templates ------------------------------------------------------------------------

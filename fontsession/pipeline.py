@@ -88,14 +88,23 @@ def parse_spec(spec: str) -> list[ExampleGlyph]:
     raise SpecError(f"{spec!r} is neither FONTFILE:CHARS nor CHAR=FILE.svg")
 
 
+def variants_of(char: str, where: str = ""):
+    """The skeleton-model variants of ``char``; GlyphError if it has none."""
+    variants = models().get(char)
+    if not variants:
+        raise GlyphError(f"{where + ': ' if where else ''}there is no skeleton model for {char!r}")
+    return variants
+
+
 def convert_example(ex: ExampleGlyph, ts: TemplateSet) -> GlyphModel:
     """The example's model in the variant the template database can blend."""
-    table = models()
-    variants = table.get(ex.char)
-    if not variants:
-        raise GlyphError(f"{ex.source}: there is no skeleton model for {ex.char!r}")
-    convs = convert_outline(ex.outline, ex.char, variants)
-    usable = [c.model for c in convs if c.model.compatible and ts.stack(ex.char, c.model.variant) is not None]
+    convs = convert_outline(ex.outline, ex.char, variants_of(ex.char, ex.source))
+    return pick_conversion(ex, ts, convs).model
+
+
+def pick_conversion(ex: ExampleGlyph, ts: TemplateSet, convs: list):
+    """Of an example's conversions (one per variant), the one to blend; GlyphError if none fits."""
+    usable = [c for c in convs if c.model.compatible and ts.stack(ex.char, c.model.variant) is not None]
     if not usable:
         orphans = [c.model.variant for c in convs if c.model.compatible]
         if orphans:
@@ -110,12 +119,20 @@ def convert_example(ex: ExampleGlyph, ts: TemplateSet) -> GlyphModel:
     # Several variants fit (a double-storey g may pass as an open one): keep
     # the one the templates can reproduce best, not the one that converted
     # most neatly.
-    def fit_penalty(gm: GlyphModel) -> float:
-        model = next(m for m in variants if m.variant == gm.variant)
-        problem = Problem.from_rows([example_rows(ts, model, gm)])
+    def fit_penalty(conv) -> float:
+        problem = Problem.from_rows([example_rows(ts, conv.skeleton_model, conv.model)])
         return problem.J(simplex_lsq(problem.skin_A, problem.skin_b))
 
     return min(usable, key=fit_penalty)
+
+
+def rows_of(ex: ExampleGlyph, ts: TemplateSet):
+    """The least-squares rows of one converted example (cache them: they depend on nothing else)."""
+    model = next(m for m in models()[ex.char] if m.variant == ex.model.variant)
+    try:
+        return example_rows(ts, model, ex.model)
+    except EstimateError as exc:
+        raise GlyphError(f"{ex.source}: {exc}") from None
 
 
 # -- generation ------------------------------------------------------------------------------
@@ -151,17 +168,26 @@ def generate(examples: list[ExampleGlyph], templates: Templates, solver: str = "
         seen[ex.char] = ex      # a later example of the same char replaces an earlier one
     examples = list(seen.values())
     ts = templates.set
-    table = models()
     t0 = time.perf_counter()
     rows = []
     for ex in examples:
         ex.model = convert_example(ex, ts)
-        try:
-            rows.append(example_rows(ts, next(m for m in table[ex.char] if m.variant == ex.model.variant), ex.model))
-        except EstimateError as exc:
-            raise GlyphError(f"{ex.source}: {exc}") from None
-    t1 = time.perf_counter()
-    est = estimate(Problem.from_rows(rows, posture_mask(examples, ts)), solver,
+        rows.append(rows_of(ex, ts))
+    return assemble(examples, rows, templates, solver, chars, paper_time_limit,
+                    seconds={"convert": time.perf_counter() - t0})
+
+
+def assemble(examples: list[ExampleGlyph], rows: list, templates: Templates, solver: str = "fast",
+             chars: str = CHARSET, paper_time_limit: float = 10.0, *, start: np.ndarray | None = None,
+             seconds: dict | None = None) -> Generated:
+    """Converted examples and their rows → weights → every glyph.
+
+    ``start`` warm-starts the estimate (the previous revision's weights): the
+    result is the same as without it.
+    """
+    ts = templates.set
+    table = models()
+    est = estimate(Problem.from_rows(rows, posture_mask(examples, ts)), solver, start=start,
                    paper_time_limit=paper_time_limit)
     t2 = time.perf_counter()
     glyphs, failed = synthesize(ts, table, chars, est)
@@ -174,7 +200,7 @@ def generate(examples: list[ExampleGlyph], templates: Templates, solver: str = "
     first = examples[0]
     w = est.skin_weights
     asc, desc, xh, _ = (w @ ts.metrics) if ts.n else (0.9, -0.25, 0.7, 1.0)
-    seconds = {"convert": t1 - t0, **est.seconds, "generate": t3 - t2}
+    seconds = {**(seconds or {}), **est.seconds, "generate": t3 - t2}
     return Generated(
         glyphs, failed, est, examples, templates, seconds,
         units_per_em=first.units_per_em, cap_height=first.cap_height,

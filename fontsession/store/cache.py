@@ -29,6 +29,7 @@ from pathlib import Path
 from sqlite_utils import Database, Migrations
 
 from fontsession.errors import StoreError
+from fontsession.store.sqlite import check_identity, migrate
 
 __all__ = ["APPLICATION", "CacheKey", "TemplateCache", "default_cache_path"]
 
@@ -169,71 +170,11 @@ class TemplateCache:
         return db
 
     def _check_identity(self, db: Database) -> None:
-        tables = set(db.table_names())  # raises DatabaseError if not SQLite
-        if "meta" in tables:
-            try:
-                row = db.execute("SELECT value FROM meta WHERE key = 'application'").fetchone()
-            except sqlite3.DatabaseError:
-                row = None
-            if row is not None and row[0] == APPLICATION:
-                applied = {m.name for m in MIGRATIONS.applied(db)}
-                unknown = applied - {m.name for m in MIGRATIONS._migrations}
-                if unknown:
-                    raise StoreError(
-                        "template cache was written by a newer fontsession "
-                        f"(unknown migration {sorted(unknown)[0]}); "
-                        "delete it or set FONTSESSION_CACHE elsewhere",
-                        where=self._where,
-                    )
-                return
-            if row is not None:
-                raise StoreError(
-                    f"not a fontsession template cache (it belongs to {row[0]!r})",
-                    where=self._where,
-                )
-        # A new, empty file — or one whose very first migration never got past
-        # creating sqlite-utils' bookkeeping table — is ours to initialise.
-        bookkeeping = Migrations.migrations_table
-        if not tables:
-            return
-        if tables == {bookkeeping}:
-            if db.execute(f"SELECT 1 FROM [{bookkeeping}] LIMIT 1").fetchone() is None:
-                return
-        raise StoreError(
-            "not a fontsession template cache (an SQLite database of another application)",
-            where=self._where,
-        )
+        check_identity(db, APPLICATION, MIGRATIONS, "fontsession template cache", self._where,
+                       "; delete it or set FONTSESSION_CACHE elsewhere")
 
     def _migrate(self, db: Database) -> None:
-        # Each pending migration runs in its own BEGIN IMMEDIATE transaction
-        # with its bookkeeping row, and "pending" is re-read under that write
-        # lock, so two processes opening a new file at once cannot both apply
-        # the same migration.  (Inside the open transaction, sqlite-utils'
-        # atomic() becomes a savepoint.)
-        if not MIGRATIONS.pending(db):
-            return
-        while True:
-            with self._immediate(db):
-                pending = MIGRATIONS.pending(db)
-                if not pending:
-                    return
-                MIGRATIONS.apply(db, stop_before=[m.name for m in pending[1:]])
-
-    @staticmethod
-    @contextmanager
-    def _immediate(db: Database) -> Iterator[Database]:
-        db.execute("BEGIN IMMEDIATE")
-        try:
-            yield db
-        except BaseException:
-            db.rollback()
-            raise
-        else:
-            try:
-                db.execute("COMMIT")
-            except BaseException:
-                db.rollback()
-                raise
+        migrate(db, MIGRATIONS)
 
     # -- plumbing --------------------------------------------------------------
 

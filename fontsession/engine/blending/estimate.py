@@ -198,12 +198,19 @@ def _columns(n: int, allowed: np.ndarray | None) -> np.ndarray:
     return np.flatnonzero(allowed) if allowed.dtype == bool else allowed.astype(np.int64)
 
 
-def simplex_lsq(A: np.ndarray, b: np.ndarray, allowed: np.ndarray | None = None) -> np.ndarray:
+def simplex_lsq(A: np.ndarray, b: np.ndarray, allowed: np.ndarray | None = None,
+                start: np.ndarray | None = None) -> np.ndarray:
     """argmin ||A w − b||² subject to w ≥ 0, Σ w = 1 (exact, via NNLS).
 
     A is first reduced to its n×n triangular factor, so the cost does not
     grow with the number of rows; the sum constraint is a heavily weighted
     extra row.  Columns outside ``allowed`` get weight zero.
+
+    ``start`` (weights of a similar problem, e.g. the previous revision's)
+    warm-starts the active set: if the least-squares solution on its support
+    satisfies the optimality (KKT) conditions, it is the unique minimum and
+    NNLS is skipped; otherwise NNLS runs as without it.  Either way the
+    answer is the same.
     """
     n = A.shape[1]
     cols = _columns(n, allowed)
@@ -212,7 +219,9 @@ def simplex_lsq(A: np.ndarray, b: np.ndarray, allowed: np.ndarray | None = None)
     lam = 1e3 * max(float(np.abs(r).max()), 1.0)
     R = np.vstack([r, lam * np.ones((1, len(cols)))])
     y = np.concatenate([qb, [lam]])
-    sub, _ = nnls(R, y, maxiter=50 * len(cols))
+    sub = _active_set_guess(R, y, None if start is None else np.asarray(start)[cols])
+    if sub is None:
+        sub, _ = nnls(R, y, maxiter=50 * len(cols))
     w = np.zeros(n)
     w[cols] = sub
     s = w.sum()
@@ -220,6 +229,25 @@ def simplex_lsq(A: np.ndarray, b: np.ndarray, allowed: np.ndarray | None = None)
         w[cols] = 1.0 / len(cols)
         return w
     return w / s
+
+
+def _active_set_guess(R: np.ndarray, y: np.ndarray, start: np.ndarray | None) -> np.ndarray | None:
+    """The NNLS solution on the support of ``start``, if it is optimal (KKT), else None."""
+    if start is None:
+        return None
+    support = np.flatnonzero(start > 1e-9)
+    if len(support) == 0:
+        return None
+    sol, *_ = np.linalg.lstsq(R[:, support], y, rcond=None)
+    if np.any(sol <= 0):
+        return None
+    w = np.zeros(R.shape[1])
+    w[support] = sol
+    grad = R.T @ (R @ w - y)
+    tol = 1e-9 * max(float(np.abs(R.T @ y).max()), 1.0)
+    if np.any(grad < -tol):
+        return None
+    return w
 
 
 def refine(problem: Problem, w0: np.ndarray) -> np.ndarray:
@@ -297,18 +325,22 @@ class Estimate:
 
 
 def estimate(problem: Problem, solver: str = "fast", *, warm: Estimate | None = None,
-             paper_time_limit: float = 10.0) -> Estimate:
+             start: np.ndarray | None = None, paper_time_limit: float = 10.0) -> Estimate:
     """Style weights minimising J, then skeleton weights minimising I near them.
 
     The skeleton of one letter has a handful of vertices and says little about
     the structure of the others (a geometric sans can match a serif's ``A``);
     so the skeleton weights minimise ``I(ΩT) + μ·|ΩT − ΩS|²``: they leave the
     style weights only where the examples' skeletons ask for it.
+
+    ``start`` warm-starts the least-squares step (:func:`simplex_lsq`)
+    without changing its result; ``warm`` adds a second refinement from a
+    previous estimate and keeps it when it ends lower.
     """
     cols = problem.allowed_index()
     t0 = time.perf_counter()
     if solver == "fast":
-        w0 = simplex_lsq(problem.skin_A, problem.skin_b, cols)
+        w0 = simplex_lsq(problem.skin_A, problem.skin_b, cols, start)
         ws = refine(problem, w0)
         if warm is not None and problem.J(warm.skin_weights) < problem.J(ws):
             ws = refine(problem, warm.skin_weights)
