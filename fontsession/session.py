@@ -27,6 +27,7 @@ from __future__ import annotations
 import json
 import math
 import os
+import shutil
 import tempfile
 import time
 from concurrent.futures import ThreadPoolExecutor
@@ -501,8 +502,8 @@ class Session:
         gen = pipeline.assemble([v.example() for v in usable], rows, self.templates, self.solver,
                                 start=start, seconds={"rows": t1 - t0})
         t2 = time.perf_counter()
-        spec = pipeline.font_spec(gen)
-        blob = snapshots.encode(spec)
+        blob = snapshots.encode(pipeline.font_spec(gen))
+        spec = snapshots.decode(blob)     # what is stored is what every export writes
         seconds = dict(gen.seconds, snapshot=time.perf_counter() - t2)
         ids = ts.ids
         est = gen.estimate
@@ -738,8 +739,10 @@ class Session:
         def work():
             try:
                 folder.mkdir(parents=True, exist_ok=True)
-                _write_atomically(spec, folder / f"rev-{rid:04d}.otf")
-                _write_atomically(spec, folder / "latest.otf")
+                rev = _write_atomically(spec, folder / f"rev-{rid:04d}.otf")
+                tmp = folder / f".latest.otf.{os.getpid()}"
+                shutil.copyfile(rev, tmp)
+                os.replace(tmp, folder / "latest.otf")   # a reader sees the old font or the new one
             except (FontsessionError, OSError) as exc:
                 self.warnings.append(f"could not write the snapshot font of revision {rid}: {exc}")
 
@@ -827,15 +830,11 @@ def _write_atomically(spec, out: Path) -> Path:
             font = write_font(spec, tmp / "specimen.otf")
             render_specimen(font, part, title=spec.family)
         if ext == ".ufo" and out.is_dir():
-            import shutil
-
             shutil.rmtree(out)
         os.replace(part, out)
     except OSError as exc:
         raise FontsessionError(f"cannot write: {exc.strerror or exc}", where=str(out)) from None
     finally:
-        import shutil
-
         shutil.rmtree(tmp, ignore_errors=True)
     return out
 

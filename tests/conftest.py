@@ -11,3 +11,22 @@ from pathlib import Path
 _HERE = str(Path(__file__).resolve().parent)
 if _HERE not in sys.path:
     sys.path.insert(0, _HERE)
+
+
+import pytest  # noqa: E402
+
+
+@pytest.fixture(scope="session")
+def small_templates(tmp_path_factory):
+    """(template folder, warm template cache) shared by the session tests: converted once."""
+    from helpers import small_template_dir
+
+    from fontsession import pipeline
+    from fontsession.store.cache import TemplateCache
+
+    root = tmp_path_factory.mktemp("session-templates")
+    folder = small_template_dir(root / "templates")
+    cache = root / "templates.sqlite"
+    with TemplateCache(cache) as c:
+        pipeline.load_templates(folder, c)
+    return folder, cache

@@ -160,3 +160,19 @@ def cheapest_compatible(gms):
     """The compatible GlyphModel of least cost, or None."""
     ok = [g for g in gms if g.compatible]
     return min(ok, key=lambda g: g.cost) if ok else None
+
+
+# -- sessions: a small template database ---------------------------------------------------
+
+#: Three quite different bundled fonts: a template folder that converts in seconds.
+SESSION_TEMPLATE_IDS = ("roboto-latin-400-normal", "lora-latin-400-normal", "roboto-slab-latin-400-normal")
+
+
+def small_template_dir(folder: Path, ids=SESSION_TEMPLATE_IDS) -> Path:
+    """A template folder (no catalog: just font files) holding copies of ``ids``."""
+    import shutil
+
+    folder.mkdir(parents=True, exist_ok=True)
+    for tid in ids:
+        shutil.copy(FONTS / f"{tid}.woff2", folder / f"{tid}.woff2")
+    return folder
