@@ -115,8 +115,13 @@ def convert_polygons(
     *,
     advance: float = 0.0,
     lsb: float = 0.0,
+    guides: Guides | None = None,
 ) -> list[Conversion]:
-    """Convert one glyph into every variant's model; never raises for misfits."""
+    """Convert one glyph into every variant's model; never raises for misfits.
+
+    ``guides`` carries a user's corrections (pinned vertices, painted
+    stretches of outline); see :mod:`.corrections`.
+    """
     try:
         tri = prepare(polys)
     except GlyphError as exc:
@@ -125,11 +130,13 @@ def convert_polygons(
     frame = Frame(tri.points)
     out = []
     for m in variants:
-        conv = _convert_variant(tri, base, frame, m, char, advance, lsb, guided=False)
-        if conv.model.compatible and conv.model.cost > GUIDED_RETRY_COST:
-            # A fit far from the priors: try again with pruning guided by them.
-            again = _convert_variant(tri, base, frame, m, char, advance, lsb, guided=True)
-            if again.model.compatible and again.model.cost < conv.model.cost:
+        g = guides.for_model(m) if guides else None
+        conv = _convert_variant(tri, base, frame, m, char, advance, lsb, guided=False, guides=g)
+        if g or (conv.model.compatible and conv.model.cost > GUIDED_RETRY_COST):
+            # A fit far from the priors (or one the user guided): try again
+            # with pruning guided by the priors.
+            again = _convert_variant(tri, base, frame, m, char, advance, lsb, guided=True, guides=g)
+            if again.model.compatible and (not conv.model.compatible or again.model.cost < conv.model.cost):
                 conv = again
         out.append(conv)
     if not any(c.model.compatible for c in out):
@@ -137,23 +144,111 @@ def convert_polygons(
         # whose sharp apex spur outranks its short right bar).  Only then, so
         # that it never adds a variant to a glyph that already has one.
         for i, m in enumerate(variants):
-            again = _convert_variant(tri, base, frame, m, char, advance, lsb, guided=True)
+            g = guides.for_model(m) if guides else None
+            again = _convert_variant(tri, base, frame, m, char, advance, lsb, guided=True, guides=g)
             if again.model.compatible:
                 out[i] = again
     return out
 
 
+@dataclass(frozen=True)
+class Guides:
+    """A user's corrections as geometry in cap-height units, for one variant.
+
+    ``pins``: vertex index → where the user put it; the fit takes it as the
+    vertex's prior and the vertex stays there.  ``painted``: (polyline,
+    owner label) — outline segments along the polyline belong to that owner
+    (the paper's correspondence painting).
+    """
+
+    pins: tuple[tuple[int, float, float], ...] = ()
+    painted: tuple[tuple[np.ndarray, int], ...] = ()
+    by_variant: dict | None = None      # variant -> Guides (set on the top-level object)
+
+    def for_model(self, m: SkeletonModel) -> "Guides | None":
+        if self.by_variant is None:
+            return self
+        return self.by_variant.get(m.variant)
+
+    def __bool__(self) -> bool:
+        return bool(self.pins or self.painted or self.by_variant)
+
+
+def _pinned_model(m: SkeletonModel, frame: Frame, pins) -> SkeletonModel:
+    from dataclasses import replace
+
+    verts = list(m.vertices)
+    for v, x, y in pins:
+        u, yy = frame.norm(np.array([x, y]))
+        verts[v] = replace(verts[v], prior=(float(u), float(yy)))
+    return replace(m, vertices=tuple(verts))
+
+
+def _paint(tri: Triangulation, seg: np.ndarray, painted) -> np.ndarray:
+    """Give the outline segments along each painted polyline its owner.
+
+    The stretch runs, on the triangulated contour nearest to it, from the
+    sample nearest its first point to the sample nearest its last, in the
+    direction that follows the polyline (contours may have been reversed).
+    """
+    seg = seg.copy()
+    starts = tri.contour_start
+    pts = tri.points
+    for poly, lab in painted:
+        poly = np.asarray(poly, dtype=np.float64)
+        d0 = np.linalg.norm(pts - poly[0], axis=1)
+        d1 = np.linalg.norm(pts - poly[-1], axis=1)
+        c = int(np.searchsorted(starts, int(np.argmin(d0 + d1)), side="right") - 1)
+        lo, hi = int(starts[c]), int(starts[c + 1])
+        n = hi - lo
+        i0 = int(np.argmin(d0[lo:hi]))
+        i1 = int(np.argmin(d1[lo:hi]))
+        if i0 == i1 and len(poly) > 2 and np.linalg.norm(poly[0] - poly[-1]) < 1e-9:
+            seg[lo:hi] = lab                     # the whole contour
+            continue
+        fwd = [(i0 + k) % n for k in range((i1 - i0) % n)]        # segments i -> i+1
+        bwd = [(i1 + k) % n for k in range((i0 - i1) % n)]
+        mid = 0.5 * (pts[lo:hi] + np.roll(pts[lo:hi], -1, axis=0))
+
+        def off(run):
+            return float(_near_polyline(mid[run], poly).mean()) if run else float("inf")
+
+        run = fwd if off(fwd) <= off(bwd) else bwd
+        seg[lo + np.asarray(run, dtype=np.int64)] = lab
+    return seg
+
+
+def _near_polyline(p: np.ndarray, poly: np.ndarray) -> np.ndarray:
+    """Distance of every point of ``p`` to the open polyline ``poly``."""
+    if len(poly) == 1:
+        return np.linalg.norm(p - poly[0], axis=1)
+    a, b = poly[:-1], poly[1:]
+    ab = b - a
+    L2 = np.maximum((ab ** 2).sum(axis=1), 1e-18)
+    t = np.clip(((p[:, None, :] - a[None]) * ab[None]).sum(axis=2) / L2[None], 0.0, 1.0)
+    proj = a[None] + t[..., None] * ab[None]
+    return np.linalg.norm(p[:, None, :] - proj, axis=2).min(axis=1)
+
+
 def _convert_variant(tri, base: ChordalAxis, frame: Frame, m: SkeletonModel, char: str,
-                     advance: float, lsb: float, guided: bool) -> Conversion:
+                     advance: float, lsb: float, guided: bool, guides: Guides | None = None) -> Conversion:
     conv = Conversion(GlyphModel(char, m.variant, False, ""), m, tri=tri)
     axis = base.snapshot()
     conv.axis = axis
     try:
-        f = fit(m, axis, frame, guided=guided)
+        # The fit sees pinned vertices as priors; correspondence and layout
+        # keep the model's own embedding, which the templates share.
+        m_fit = _pinned_model(m, frame, guides.pins) if guides and guides.pins else m
+        f = fit(m_fit, axis, frame, guided=guided)
+        if guides:
+            for v, x, y in guides.pins:
+                f.positions[v] = (x, y)
         conv.fit = f
         labels = label_triangles(tri, axis.full_adj, f)
         conv.triangle_labels = labels
         seg = segment_labels(tri, labels)
+        if guides and guides.painted:
+            seg = _paint(tri, seg, guides.painted)
         conv.segment_labels = seg
         stretches = match_faces(tri, seg, m)
         skin = resample_skin(tri, m, stretches)

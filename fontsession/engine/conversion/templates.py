@@ -39,15 +39,19 @@ def model_version(model: SkeletonModel) -> str:
     return f"{CONVERTER_VERSION}-{hashlib.sha1(text.encode()).hexdigest()[:10]}"
 
 
-def convert_outline(outline, char: str, variants: tuple[SkeletonModel, ...], lsb: float = 0.0) -> list:
-    """Conversions (with debug data) of one outline into every variant."""
+def convert_outline(outline, char: str, variants: tuple[SkeletonModel, ...], lsb: float = 0.0,
+                    guides=None) -> list:
+    """Conversions (with debug data) of one outline into every variant.
+
+    ``guides``: a user's corrections as geometry (:mod:`.corrections` builds
+    them; use :func:`.corrections.convert_corrected`)."""
     from fontsession.engine.conversion.convert import Conversion
 
     try:
         polys = polygons(outline)
     except FontsessionError as exc:
         return [Conversion(GlyphModel(char, m.variant, False, str(exc)), m) for m in variants]
-    return convert_polygons(polys, char, variants, advance=outline.advance, lsb=lsb)
+    return convert_polygons(polys, char, variants, advance=outline.advance, lsb=lsb, guides=guides)
 
 
 def convert_char(font, char: str, variants: tuple[SkeletonModel, ...]) -> list:
