@@ -47,10 +47,8 @@ from .errors import FontsessionError, GlyphError, SpecError, StoreError
 from .store import snapshot as snapshots
 from .store.session_file import SessionBusy, SessionFile, pack, unpack
 
-try:
-    from .engine.conversion.corrections import Corrections, convert_corrected, outline_points, point_owners
-except ImportError:  # until the corrections module lands on main
-    from ._corrections_fallback import Corrections, convert_corrected, outline_points, point_owners
+from .engine.conversion.corrections import Corrections, convert_corrected, element_names, point_owners
+from .engine.glyphs.points import outline_points
 
 __all__ = ["Session", "KeyChar", "Revision", "SessionBusy", "EXPORT_FORMATS"]
 
@@ -364,7 +362,7 @@ class Session:
         edges: list[tuple[str, str, str]] = []
         if model is not None:
             names = [mv.name for mv in model.vertices]
-            edges = [(f"{names[a]}–{names[b]}", names[a], names[b]) for a, b in model.edges]
+            edges = [(f"{names[a]}-{names[b]}", names[a], names[b]) for a, b in model.edges]
             if v.model is not None and v.model.skeleton is not None:
                 for name, p in zip(names, v.model.skeleton):
                     vertices[name] = (float(p[0]) * v.cap_height, float(p[1]) * v.cap_height)
@@ -606,9 +604,7 @@ class Session:
             else:
                 x, y = _prior_position(char, old, name)
             cap = old.cap_height
-            pins = [p for p in old.corrections.vertices if p[0] != name]
-            pins.append((name, (x + dx) / cap, (y + dy) / cap))
-            corr = Corrections(vertices=tuple(pins), assignments=old.corrections.assignments)
+            corr = old.corrections.pin(name, (x + dx) / cap, (y + dy) / cap)
             return old.outline, corr, ["move-vertex", name, dx, dy]
 
         return self._edit(char, f"edit {char}: move vertex {name} by ({dx:g}, {dy:g})", make)
@@ -625,7 +621,7 @@ class Session:
 
     def assign(self, char: str, contour: int, start: int, end: int, element: str) -> Revision:
         kc = self.key_char(char)
-        element = (element or "").strip().replace("-", "–")
+        element = (element or "").strip().replace("–", "-")
         contour, start, end = int(contour), int(start), int(end)
 
         def make(old: _Version):
@@ -789,11 +785,7 @@ def _vertex_names(char: str, variant: str | None) -> list[str]:
 
 
 def _element_names(char: str, variant: str | None) -> list[str]:
-    out = []
-    for m in _variant_models(char, variant):
-        names = [v.name for v in m.vertices]
-        out += names + [f"{names[a]}–{names[b]}" for a, b in m.edges]
-    return list(dict.fromkeys(out))
+    return list(dict.fromkeys(n for m in _variant_models(char, variant) for n in element_names(m)))
 
 
 def _prior_position(char: str, v: _Version, name: str) -> tuple[float, float]:

@@ -271,7 +271,7 @@ def test_assign_and_transform(make):
     s.add([f"{PT}:R"])
     kc = s.key_char("R")
     element = kc.edges[0][0]
-    rev = s.assign("R", 0, 1, 4, element.replace("–", "-"))
+    rev = s.assign("R", 0, 1, 4, element)
     assert "assign 0/1–4" in rev.message
     row = s.file.key_char(rev.key_chars["R"])
     assert [0, 1, 4, element] in json.loads(row["corrections"])["assignments"]

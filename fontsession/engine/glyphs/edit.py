@@ -2,10 +2,9 @@
 
 An outline here is an :class:`~fontsession.engine.glyphs.outline.Outline` in
 any units (the session keeps key characters in their own font units, so the
-distances are font units).  Points are counted as the corrections module
-counts them (:func:`contour_points`): contour by contour, every point of
-every pen command in order — on-curve and off-curve — the ``moveTo`` point
-first, implied points never.
+distances are font units).  Points are counted as
+:func:`~fontsession.engine.glyphs.points.outline_points` counts them (the
+indices ``show --json`` lists and ``assign`` paints).
 
 * :func:`move_point` — one point moved by (dx, dy);
 * :func:`transform` — scale (about the origin: the baseline at x = 0),
@@ -28,65 +27,24 @@ from fontTools.pens.recordingPen import RecordingPen
 from fontTools.pens.transformPen import TransformPen
 
 from fontsession.engine.glyphs.outline import Outline
+from fontsession.engine.glyphs.points import outline_points, with_points
 from fontsession.errors import GlyphError
 
-__all__ = ["contour_points", "move_point", "transform"]
-
-
-def _contours(outline: Outline) -> list[list[int]]:
-    """Command indices of each contour (moveTo … closePath/endPath)."""
-    out, cur = [], None
-    for i, (op, _) in enumerate(outline.commands):
-        if op == "moveTo":
-            cur = [i]
-            out.append(cur)
-        elif cur is not None:
-            cur.append(i)
-            if op in ("closePath", "endPath"):
-                cur = None
-        elif op == "qCurveTo":  # a contour of off-curve points only (no moveTo)
-            cur = [i]
-            out.append(cur)
-    return out
-
-
-def contour_points(outline: Outline) -> list[tuple[np.ndarray, np.ndarray]]:
-    """Per contour: the points (N, 2) and an on-curve mask (N,), in command order."""
-    result = []
-    for cmds in _contours(outline):
-        pts, on = [], []
-        for i in cmds:
-            op, args = outline.commands[i]
-            real = [p for p in args if p is not None]
-            for k, p in enumerate(real):
-                pts.append(p)
-                last = k == len(real) - 1
-                on.append(op in ("moveTo", "lineTo") or (last and args[-1] is not None))
-        result.append((np.asarray(pts, dtype=np.float64).reshape(-1, 2), np.asarray(on, dtype=bool)))
-    return result
+__all__ = ["move_point", "transform"]
 
 
 def move_point(outline: Outline, contour: int, index: int, dx: float, dy: float) -> Outline:
     """The outline with point ``index`` of contour ``contour`` moved by (dx, dy)."""
-    contours = _contours(outline)
+    contours = [p for p, _ in outline_points(outline)]
     if not 0 <= contour < len(contours):
         raise GlyphError(f"there is no contour {contour} (the outline has {len(contours)}: 0–{len(contours) - 1})")
+    n = len(contours[contour])
+    if not 0 <= index < n:
+        raise GlyphError(f"contour {contour} has no point {index} (it has {n}: 0–{n - 1})")
     if not (math.isfinite(dx) and math.isfinite(dy)):
         raise GlyphError("the move is not a finite distance")
-    commands = [list(c) for c in outline.commands]
-    seen = 0
-    for i in contours[contour]:
-        op, args = commands[i]
-        args = list(args)
-        for k, p in enumerate(args):
-            if p is None:
-                continue
-            if seen == index:
-                args[k] = (p[0] + dx, p[1] + dy)
-                commands[i] = [op, tuple(args)]
-                return _checked(Outline(tuple((op, pts) for op, pts in commands), outline.advance))
-            seen += 1
-    raise GlyphError(f"contour {contour} has no point {index} (it has {seen}: 0–{seen - 1})")
+    contours[contour][index] += (dx, dy)
+    return _checked(with_points(outline, contours))
 
 
 def transform(outline: Outline, scale: tuple[float, float] = (1.0, 1.0), slant: float = 0.0,

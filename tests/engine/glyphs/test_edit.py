@@ -10,8 +10,9 @@ from fontTools.pens.areaPen import AreaPen
 from fontTools.pens.boundsPen import BoundsPen
 from fontTools.pens.recordingPen import RecordingPen
 
-from fontsession.engine.glyphs.edit import contour_points, move_point, transform
+from fontsession.engine.glyphs.edit import move_point, transform
 from fontsession.engine.glyphs.outline import Outline
+from fontsession.engine.glyphs.points import outline_points
 from fontsession.errors import GlyphError
 
 
@@ -39,19 +40,10 @@ def bounds(outline):
     return pen.bounds
 
 
-def test_contour_points_count_every_point_in_order():
-    curve = Outline((("moveTo", ((0, 0),)), ("curveTo", ((10, 0), (20, 10), (20, 20))),
-                     ("qCurveTo", ((20, 30), (10, 40), (0, 40))), ("closePath", ())), 30.0)
-    (pts, on), = contour_points(curve)
-    assert pts.tolist() == [[0, 0], [10, 0], [20, 10], [20, 20], [20, 30], [10, 40], [0, 40]]
-    assert on.tolist() == [True, False, False, True, False, False, True]
-    assert [len(p) for p, _ in contour_points(ring_outline())] == [4, 4]
-
-
 def test_move_point_moves_that_point_only():
     o = ring_outline()
     moved = move_point(o, 1, 2, 5.0, -3.0)
-    before, after = contour_points(o), contour_points(moved)
+    before, after = outline_points(o), outline_points(moved)
     assert after[1][0][2].tolist() == [85.0, 77.0]
     changed = [(c, i) for c in range(2) for i in range(4)
                if not np.array_equal(before[c][0][i], after[c][0][i])]
