@@ -4,6 +4,7 @@
     fontsession bench consistency  [--limit N] [--solver ...] [--json]
     fontsession bench speed        [--limit N] [--solver ...] [--paper-time S] [--json]
     fontsession bench sheet -o OUT.png
+    fontsession bench session      [--json]   (fontsession/bench_session.py)
 
 All take ``--templates DIR`` and ``--cache FILE`` like the rest of the CLI and
 use the same template cache (the first run on a fresh cache converts the
@@ -728,7 +729,7 @@ def run_sheet(bench: Bench, out: Path, *, limit=None, solver="fast", paper_time=
 
 def add_arguments(p: argparse.ArgumentParser) -> argparse.ArgumentParser:
     """The options of ``fontsession bench`` (shared by :func:`main` and the CLI)."""
-    p.add_argument("which", choices=("quality", "consistency", "speed", "sheet"), help="what to measure")
+    p.add_argument("which", choices=("quality", "consistency", "speed", "sheet", "session"), help="what to measure")
     p.add_argument("--templates", metavar="DIR", help="template font directory (default: the bundled one)")
     p.add_argument("--cache", metavar="FILE",
                    help="template cache file (default: $FONTSESSION_CACHE or ~/.cache/fontsession/templates.sqlite)")
@@ -750,6 +751,12 @@ def run(args) -> int:
         raise SpecError("bench sheet needs -o OUT.png")
     if args.limit is not None and args.limit < 1:
         raise SpecError("--limit must be at least 1")
+    if args.which == "session":   # sessions: fontsession/bench_session.py
+        from . import bench_session
+
+        rep = bench_session.run(args.cache)
+        print(json.dumps(rep)) if args.json else bench_session.print_report(rep)
+        return 0
     bench = Bench(args.templates, args.cache)
     if args.which == "quality":
         rep = run_quality(bench, limit=args.limit, solvers=_solvers(args.solver, "fast"), paper_time=args.paper_time)

@@ -280,6 +280,19 @@ class Session:
                 self._templates = pipeline.load_templates(self.templates_dir, self._cache, progress)
         return self._templates
 
+    def prepare(self) -> None:
+        """Load the templates and derive the rows of the current key characters now.
+
+        Opening reads only the file; the first change needs both.  The
+        terminal app calls this in a worker right after opening, so that the
+        first edit is as quick as every later one.
+        """
+        _ = self.templates
+        for vid in self._key_versions().values():
+            v = self._version(vid)
+            if v.state == OK:
+                self._rows_of(v)
+
     def set_snapshots(self, folder) -> None:
         value = str(Path(folder).resolve()) if folder else ""
         with self.file.write():
