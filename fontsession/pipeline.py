@@ -18,7 +18,7 @@ import numpy as np
 
 from .engine.glyphs.catalog import TemplateFont
 from .engine.conversion.convert import GlyphModel
-from .engine.blending.estimate import Estimate, EstimateError, Problem, estimate, example_rows, simplex_lsq
+from .engine.blending.estimate import Estimate, EstimateError, Problem, estimate, example_rows, simplex_lsq_gram
 from .engine.blending.morph import TemplateSet, build_template_set
 from .engine.glyphs.outline import Outline, open_font, polygons
 from .engine.blending.synthesis import SynthGlyph, synthesize
@@ -121,7 +121,7 @@ def pick_conversion(ex: ExampleGlyph, ts: TemplateSet, convs: list):
     # most neatly.
     def fit_penalty(conv) -> float:
         problem = Problem.from_rows([example_rows(ts, conv.skeleton_model, conv.model)])
-        return problem.J(simplex_lsq(problem.skin_A, problem.skin_b))
+        return problem.J(simplex_lsq_gram(problem.skin_gram))
 
     return min(usable, key=fit_penalty)
 

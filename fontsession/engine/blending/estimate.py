@@ -62,6 +62,45 @@ class ExampleRows:
     skin_b: np.ndarray
     tangents: np.ndarray   # (n, P, 2) template tangents
     target_tangents: np.ndarray  # (P, 2)
+    skin_gram: "Gram | None" = None   # normal equations of the skin rows (computed once)
+
+    def __post_init__(self) -> None:
+        if self.skin_gram is None:
+            self.skin_gram = Gram.of(self.skin_A, self.skin_b)
+
+
+@dataclass(frozen=True)
+class Gram:
+    """Normal equations of ``||A w − b||²``: ``G = AᵀA``, ``h = Aᵀb``, ``c = bᵀb``, ``m`` rows.
+
+    Everything the least-squares terms need, in n×n, however many rows the
+    examples have: stacking examples adds their Grams, so adding or editing
+    one example costs one small product, and every evaluation of ``D`` or a
+    solve on the simplex is independent of the number of skin points.
+    """
+
+    G: np.ndarray
+    h: np.ndarray
+    c: float
+    m: int
+
+    @classmethod
+    def of(cls, A: np.ndarray, b: np.ndarray) -> "Gram":
+        return cls(A.T @ A, A.T @ b, float(b @ b), len(b))
+
+    def scaled(self, f: float) -> "Gram":
+        """The Gram of the rows multiplied by ``f``."""
+        f2 = f * f
+        return Gram(self.G * f2, self.h * f2, self.c * f2, self.m)
+
+    @staticmethod
+    def total(grams: list["Gram"]) -> "Gram":
+        return Gram(sum(g.G for g in grams), sum(g.h for g in grams), sum(g.c for g in grams),
+                    sum(g.m for g in grams))
+
+    def sq(self, w: np.ndarray) -> float:
+        """``||A w − b||²`` (never negative)."""
+        return max(float(w @ self.G @ w - 2.0 * self.h @ w + self.c), 0.0)
 
 
 def _tangents(model: SkeletonModel, skin: np.ndarray) -> np.ndarray:
@@ -114,6 +153,11 @@ class Problem:
     mask: np.ndarray            # (P,) points whose example tangent is defined
     allowed: np.ndarray | None = None   # (n,) templates the blend may use (None: all)
     evaluations: int = 0
+    skin_gram: Gram | None = None       # normal equations of skin_A, skin_b
+
+    def __post_init__(self) -> None:
+        if self.skin_gram is None:
+            self.skin_gram = Gram.of(self.skin_A, self.skin_b)
 
     def allowed_index(self) -> np.ndarray:
         return np.arange(self.n) if self.allowed is None else np.flatnonzero(self.allowed)
@@ -126,8 +170,9 @@ class Problem:
         # Every example counts once, however many points its layout has.
         sizes = np.array([len(r.skin_b) for r in rows], dtype=np.float64)
         f = np.sqrt(sizes.mean() / sizes)
+        skin_gram = Gram.total([r.skin_gram.scaled(fk) for r, fk in zip(rows, f)])
         rows = [ExampleRows(r.char, r.variant, r.skel_A, r.skel_b, r.skin_A * fk, r.skin_b * fk,
-                            r.tangents, r.target_tangents) for r, fk in zip(rows, f)]
+                            r.tangents, r.target_tangents, r.skin_gram) for r, fk in zip(rows, f)]
         target = np.concatenate([r.target_tangents for r in rows])
         norm = np.linalg.norm(target, axis=1)
         scale = np.median(norm[norm > 0]) if np.any(norm > 0) else 1.0
@@ -137,6 +182,7 @@ class Problem:
             np.concatenate([r.skin_A for r in rows]), np.concatenate([r.skin_b for r in rows]),
             np.concatenate([r.tangents for r in rows], axis=1), target, norm > 1e-3 * scale,
             None if allowed is None or not np.any(allowed) else np.asarray(allowed, dtype=bool),
+            skin_gram=skin_gram,
         )
 
     # -- penalties ------------------------------------------------------------------
@@ -152,8 +198,8 @@ class Problem:
         return self.I(w) + SKELETON_PRIOR * float(d @ d) / (len(self.skel_b) / 2)
 
     def D(self, w: np.ndarray) -> float:
-        r = self.skin_A @ w - self.skin_b
-        return float(r @ r) / (len(r) / 2)
+        g = self.skin_gram
+        return g.sq(w) / (g.m / 2)
 
     def _angles(self, w: np.ndarray):
         t = np.tensordot(w, self.tangents, axes=1)            # (P, 2)
@@ -173,10 +219,10 @@ class Problem:
 
     def J_grad(self, w: np.ndarray) -> tuple[float, np.ndarray]:
         self.evaluations += 1
-        r = self.skin_A @ w - self.skin_b
-        m = len(r) / 2
-        d = float(r @ r) / m
-        gd = 2.0 * (self.skin_A.T @ r) / m
+        g = self.skin_gram
+        m = g.m / 2
+        d = g.sq(w) / m
+        gd = 2.0 * (g.G @ w - g.h) / m
         t, theta = self._angles(w)
         k = max(self.mask.sum(), 1)
         a = float(np.sum(theta ** 2) / k)
@@ -212,10 +258,19 @@ def simplex_lsq(A: np.ndarray, b: np.ndarray, allowed: np.ndarray | None = None,
     NNLS is skipped; otherwise NNLS runs as without it.  Either way the
     answer is the same.
     """
-    n = A.shape[1]
+    return simplex_lsq_gram(Gram.of(A, b), allowed, start)
+
+
+def simplex_lsq_gram(gram: Gram, allowed: np.ndarray | None = None,
+                     start: np.ndarray | None = None) -> np.ndarray:
+    """:func:`simplex_lsq` from the normal equations (``||A w − b||²`` = ``||R w − R⁻ᵀh||²`` + const
+    with ``RᵀR = G``); a tiny ridge keeps R defined when templates coincide."""
+    n = len(gram.h)
     cols = _columns(n, allowed)
-    q, r = np.linalg.qr(A[:, cols], mode="reduced")
-    qb = q.T @ b
+    G = gram.G[np.ix_(cols, cols)]
+    ridge = 1e-12 * max(float(np.trace(G)) / max(len(cols), 1), 1e-300)
+    r = np.linalg.cholesky(G + ridge * np.eye(len(cols))).T
+    qb = np.linalg.solve(r.T, gram.h[cols])
     lam = 1e3 * max(float(np.abs(r).max()), 1.0)
     R = np.vstack([r, lam * np.ones((1, len(cols)))])
     y = np.concatenate([qb, [lam]])
@@ -340,7 +395,7 @@ def estimate(problem: Problem, solver: str = "fast", *, warm: Estimate | None = 
     cols = problem.allowed_index()
     t0 = time.perf_counter()
     if solver == "fast":
-        w0 = simplex_lsq(problem.skin_A, problem.skin_b, cols, start)
+        w0 = simplex_lsq_gram(problem.skin_gram, cols, start)
         ws = refine(problem, w0)
         if warm is not None and problem.J(warm.skin_weights) < problem.J(ws):
             ws = refine(problem, warm.skin_weights)
