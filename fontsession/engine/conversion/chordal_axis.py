@@ -25,6 +25,11 @@ import numpy as np
 from fontsession.engine.conversion.triangulation import Triangulation
 
 
+#: Branches shorter than this (significance) that share a junction are the
+#: corners of one square stroke end (see :meth:`ChordalAxis.prune_to`).
+FORK_SIGNIFICANCE = 1.6
+
+
 @dataclass
 class Branch:
     tip: int                 # terminal triangle
@@ -185,12 +190,16 @@ class ChordalAxis:
         for tip in [k for k, b in self._branches.items() if b.end == end or b.tip in branch.path]:
             del self._branches[tip]
 
-    def prune_to(self, component: int, n_terminals: int, keep=None) -> bool:
+    def prune_to(self, component: int, n_terminals: int, keep=None, forks_first: bool = False) -> bool:
         """Prune least-significant branches until ``n_terminals`` remain.
 
         ``keep(branch) -> float`` optionally adds to a branch's significance
-        (a model's guess of where its stroke ends are).  Returns False when
-        the component has fewer stroke ends than asked.
+        (a model's guess of where its stroke ends are).  With ``forks_first``
+        the two corners of one square stroke end (a *fork*: two short
+        branches into one junction) are pruned to one before any lone
+        branch, however short: a lone stub is a stroke end of its own (the
+        top of an ``n`` stem that runs straight into its arch).  Returns
+        False when the component has fewer stroke ends than asked.
         """
         while True:
             bs = self.branches(component)
@@ -200,7 +209,20 @@ class ChordalAxis:
             if not candidates:
                 return False
             bonus = keep or (lambda b: 0.0)
+            if forks_first:
+                forks = self.fork_branches(candidates)
+                if forks:
+                    candidates = forks
             self.prune(min(candidates, key=lambda b: b.significance + bonus(b)))
+
+    def fork_branches(self, branches: list[Branch]) -> list[Branch]:
+        """Branches sharing their junction with another short branch (the corners of a square end)."""
+        by_end: dict[int, list[Branch]] = {}
+        for b in branches:
+            if b.significance < FORK_SIGNIFICANCE:
+                by_end.setdefault(b.end, []).append(b)
+        return [b for end, group in by_end.items()
+                if len(group) >= 2 and len(self.adj[end]) == 3 for b in group]
 
     def snapshot(self) -> "ChordalAxis":
         other = object.__new__(ChordalAxis)

@@ -20,12 +20,17 @@ from fontsession.engine.conversion.chordal_axis import ChordalAxis
 from fontsession.engine.conversion.correspondence import label_triangles, match_faces, resample_skin, segment_labels
 from fontsession.engine.conversion.fitting import GUIDED_RETRY_COST, Fit, FitError, Frame, fit
 from fontsession.engine.glyphs.outline import resample
+from fontsession.engine.conversion.repair import Repaired, repair
 from fontsession.engine.conversion.skeleton_model import SkeletonModel
 from fontsession.engine.conversion.triangulation import Triangulation, triangulate
 
 #: Bump when a change to conversion changes its results: cached conversions
 #: of other versions are ignored (and pruned).
-CONVERTER_VERSION = "10"
+CONVERTER_VERSION = "11"
+
+#: What a repaired conversion (see :func:`_rescue`) costs on top of its fit,
+#: per repair: a glyph that fits as drawn is always preferred.
+REPAIR_COST = 0.05
 
 
 @dataclass(frozen=True)
@@ -87,6 +92,12 @@ class Conversion:
     fit: Fit | None = None
     triangle_labels: np.ndarray | None = None
     segment_labels: np.ndarray | None = None
+    #: How the glyph was made to fit when it fitted no variant as drawn
+    #: (empty: as drawn), what was set aside as decoration and the bridges
+    #: that joined pieces; ``tri`` is then of the repaired outline.
+    repairs: list[str] | None = None
+    set_aside: list[np.ndarray] | None = None
+    bridges: list[np.ndarray] | None = None
 
 
 def sample_spacing(polys: list[np.ndarray]) -> float:
@@ -140,22 +151,78 @@ def convert_polygons(
             again = _convert_variant(tri, base, frame, m, char, advance, lsb, guided=True)
             if again.model.compatible:
                 out[i] = again
+    if not any(c.model.compatible for c in out):
+        out = _rescue(polys, tri, base, frame, char, variants, out, advance, lsb)
     return out
 
 
+def _rescue(polys, tri, base, frame, char, variants, out, advance, lsb) -> list[Conversion]:
+    """The last resort for a glyph that fits no variant as drawn.
+
+    Every variant is tried on the glyph repaired to its model's number of
+    pieces (marks in counters set aside, nearly touching pieces bridged:
+    :mod:`.repair`) and with lenient fitting (square stroke ends pruned to
+    one corner before lone stubs, stubs from terminals allowed).  The
+    outline an example writes is never the repaired one.  A variant that
+    still fails reports why it fails this last way.
+    """
+    prepared: dict[int, tuple[Repaired, object, object, object] | str] = {}
+    result = list(out)
+    for i, m in enumerate(variants):
+        want = len(m.components())
+        if want not in prepared:
+            rep = repair(polys, want)
+            if isinstance(rep, str):
+                prepared[want] = rep
+            elif rep.notes:
+                try:
+                    t = prepare(rep.polys)
+                    prepared[want] = (rep, t, ChordalAxis(t), Frame(t.points))
+                except GlyphError as exc:
+                    prepared[want] = f"{'; '.join(rep.notes)}, but then {exc}"
+            else:
+                prepared[want] = (rep, tri, base, frame)
+        got = prepared[want]
+        if isinstance(got, str):
+            result[i] = Conversion(GlyphModel(char, m.variant, False, got, advance=advance, lsb=lsb), m, tri=tri)
+            continue
+        rep, t, ax, fr = got
+        best_conv = None
+        for guided in (False, True):
+            conv = _convert_variant(t, ax, fr, m, char, advance, lsb, guided=guided, lenient=True)
+            if best_conv is None or (conv.model.compatible and
+                                     (not best_conv.model.compatible or conv.model.cost < best_conv.model.cost)):
+                best_conv = conv
+        conv = best_conv
+        notes = list(rep.notes)
+        if conv.model.compatible:
+            if not notes:
+                notes.append("fitted leniently (stroke ends without strokes of their own)")
+            gm = conv.model
+            conv.model = GlyphModel(gm.char, gm.variant, True, "", gm.skin, gm.skeleton,
+                                    gm.cost + REPAIR_COST * len(notes), gm.advance, gm.lsb)
+        elif rep.notes:
+            gm = conv.model
+            conv.model = GlyphModel(gm.char, gm.variant, False, f"{'; '.join(rep.notes)}, but then {gm.reason}",
+                                    advance=advance, lsb=lsb)
+        conv.repairs, conv.set_aside, conv.bridges = notes, rep.set_aside, rep.bridges
+        result[i] = conv
+    return result
+
+
 def _convert_variant(tri, base: ChordalAxis, frame: Frame, m: SkeletonModel, char: str,
-                     advance: float, lsb: float, guided: bool) -> Conversion:
+                     advance: float, lsb: float, guided: bool, lenient: bool = False) -> Conversion:
     conv = Conversion(GlyphModel(char, m.variant, False, ""), m, tri=tri)
     axis = base.snapshot()
     conv.axis = axis
     try:
-        f = fit(m, axis, frame, guided=guided)
+        f = fit(m, axis, frame, guided=guided, lenient=lenient)
         conv.fit = f
         labels = label_triangles(tri, axis.full_adj, f)
         conv.triangle_labels = labels
         seg = segment_labels(tri, labels)
         conv.segment_labels = seg
-        stretches = match_faces(tri, seg, m)
+        stretches = match_faces(tri, seg, m, lenient=lenient)
         skin = resample_skin(tri, m, stretches)
         conv.model = GlyphModel(char, m.variant, True, "", skin, f.positions.copy(),
                                 float(f.cost), advance, lsb)

@@ -228,10 +228,13 @@ def _runs(seg: np.ndarray, lo: int, hi: int) -> list[tuple[int, int, int]]:
     return runs
 
 
-def match_faces(tri: Triangulation, seg: np.ndarray, model: SkeletonModel) -> dict[tuple[int, int], Stretch]:
+def match_faces(tri: Triangulation, seg: np.ndarray, model: SkeletonModel,
+                lenient: bool = False) -> dict[tuple[int, int], Stretch]:
     """Map every layout element (face, position) to its stretch of outline.
 
     Raises FitError naming the first contour whose owners are out of order.
+    ``lenient`` lets a stroke from a terminal have no outline on either side
+    (a stub: the terminal sits on its junction).
     """
     lay = layout(model)
     V = len(model.vertices)
@@ -264,7 +267,8 @@ def match_faces(tri: Triangulation, seg: np.ndarray, model: SkeletonModel) -> di
         if el.kind == "side":
             sides[el.edge] = sides.get(el.edge, 0) + (st.start != st.end)
     for e, n in sides.items():
-        if n == 0:
+        if n == 0 and not (lenient and "terminal" in (model.vertices[model.edges[e][0]].kind,
+                                                       model.vertices[model.edges[e][1]].kind)):
             raise FitError(f"the stroke {_owner_name(model, V + e)} has no outline on either side")
     return out
 

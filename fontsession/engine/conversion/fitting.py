@@ -289,13 +289,19 @@ GUIDE_BONUS = 3.0
 GUIDE_WIDTH = 0.15
 
 
-def fit(model: SkeletonModel, axis: ChordalAxis, frame: Frame, guided: bool = False) -> Fit:
+def fit(model: SkeletonModel, axis: ChordalAxis, frame: Frame, guided: bool = False,
+        lenient: bool = False) -> Fit:
     """Fit ``model`` to a (fresh or snapshot) chordal axis; raises FitError.
 
     Pruning follows significance alone unless ``guided``: then branches whose
     tips lie near the model's terminal priors are kept longer — a serif
     font's ``f`` has a foot serif more significant than the left arm of its
     crossbar, and plain pruning keeps the serif as the arm.
+
+    ``lenient`` is the last resort for a glyph that fits no variant: the
+    corners of square stroke ends are pruned before lone stubs, and a stroke
+    from a terminal may be as short as one chord (the stem of an ``n`` that
+    runs straight into its arch has a stroke end but next to no spur).
     """
     comps = model.components()
     comp_map = _match_components(model, comps, axis, frame)
@@ -323,9 +329,19 @@ def fit(model: SkeletonModel, axis: ChordalAxis, frame: Frame, guided: bool = Fa
         if axis_holes != holes:
             raise FitError(f"the glyph has {axis_holes} counters, the model {holes}")
         keep = _guide(model, comp, axis, frame) if guided else None
-        if not axis.prune_to(ac, n_term, keep):
+        if not axis.prune_to(ac, n_term, keep, forks_first=lenient):
             have = len(axis.terminals(ac))
-            raise FitError(f"the glyph has {have} stroke ends, the model {n_term}")
+            raise FitError(f"the glyph has {have} stroke ends, the model {n_term}"
+                           + _missing_ends(model, comp, axis, ac, frame, have, n_term))
+        if lenient:
+            forks = axis.fork_branches(axis.branches(ac))
+            extra = len(forks) - len({b.end for b in forks})
+            if extra:
+                # Ends left as the two corners of one square end: the glyph
+                # has fewer strokes than the model (an f with no left bar).
+                have = n_term - extra
+                raise FitError(f"the glyph has {have} stroke ends, the model {n_term}"
+                               + _missing_ends(model, comp, axis, ac, frame, have, n_term))
         g = axis.graph(ac)
         n4 = sum(1 for d in jdegs if d == 4)
         if any(d > 4 for d in jdegs):
@@ -339,7 +355,7 @@ def fit(model: SkeletonModel, axis: ChordalAxis, frame: Frame, guided: bool = Fa
                 f"the model's in {jdegs or 'none'}"
             )
         graphs.append(g)
-        cost += _fit_component(model, comp, axis, g, frame, positions, vertex_tris, runs)
+        cost += _fit_component(model, comp, axis, g, frame, positions, vertex_tris, runs, lenient)
         kept = [b.significance for b in axis.branches(ac) if np.isfinite(b.significance)]
         cost += structure_cost(g.pruned, kept)
     return Fit(model, positions, vertex_tris, runs, cost, comp_map, graphs, axis)
@@ -363,7 +379,8 @@ def _node_position(axis: ChordalAxis, node) -> np.ndarray:
     return axis.centroids[tris[len(tris) // 2]]
 
 
-def _fit_component(model, comp, axis, g: AxisGraph, frame, positions, vertex_tris, runs) -> float:
+def _fit_component(model, comp, axis, g: AxisGraph, frame, positions, vertex_tris, runs,
+                   lenient: bool = False) -> float:
     sedges = super_edges(model, comp)
     mnodes = [v for v in comp if model.vertices[v].kind in ("terminal", "junction")]
     former = axis.former
@@ -495,7 +512,7 @@ def _fit_component(model, comp, axis, g: AxisGraph, frame, positions, vertex_tri
                     try:
                         lo = _end_depth(axis, tris, ch, caps, g, forward=True)
                         hi = len(tris) - 1 - _end_depth(axis, tris, ch, caps, g, forward=False)
-                        sc, idx = _corner_plan(model, s, axis, tris, frame, lo, hi)
+                        sc, idx = _corner_plan(model, s, axis, tris, frame, lo, hi, lenient)
                     except FitError:
                         continue
                     if got is None or sc > got[0]:
@@ -514,7 +531,20 @@ def _fit_component(model, comp, axis, g: AxisGraph, frame, positions, vertex_tri
             _realise(model, s, axis, tris, idx, positions, vertex_tris, runs)
     # Region depths along every run.
     for e, run in runs.items():
-        _set_depths(model, e, run, axis, positions, assign, caps)
+        _set_depths(model, e, run, axis, positions, assign, caps, lenient)
+    if lenient:
+        # Two stubs into one junction are the corners of one square stroke
+        # end, not two strokes (an r's flat foot is no foot bar).
+        stubs: dict[int, list[int]] = {}
+        for e, run in runs.items():
+            a, b = model.edges[e]
+            if run.k_start == run.k_end == 0 and _has_terminal(model, a, b):
+                j = b if model.vertices[a].kind == "terminal" else a
+                stubs.setdefault(j, []).append(e)
+        for j, es in stubs.items():
+            if len(es) > 1:
+                names = " and ".join(model.vertices[model.other(e, j)].name for e in es)
+                raise FitError(f"{names} would be the two corners of one square stroke end")
     return cost
 
 
@@ -541,11 +571,13 @@ def _end_depth(axis, tris, ch: Chain, caps, g: AxisGraph, forward: bool) -> int:
     return _region_depth(axis, seq, centre, REGION_RADIUS * axis.radius(seq[0]))
 
 
-def _corner_plan(model, s: SuperEdge, axis, tris, frame, lo: int = 2, hi: int | None = None):
+def _corner_plan(model, s: SuperEdge, axis, tris, frame, lo: int = 2, hi: int | None = None,
+                 lenient: bool = False):
     corners = s.vertices[1:-1]
     n = len(tris)
     if not corners:
-        if n < 3:
+        stub = lenient and _has_terminal(model, s.vertices[0], s.vertices[-1])
+        if n < (2 if stub else 3):
             raise FitError("a stroke is too short")
         return 0.0, []
     pos = frame.norm(axis.centroids[tris])
@@ -610,11 +642,36 @@ def _fit_pure_loop(model, s: SuperEdge, axis, chain: Chain, frame, positions, ve
     return 0.0
 
 
-def _set_depths(model, e, run: EdgeRun, axis, positions, assign, caps):
-    """How many chords of an edge's run belong to each of its two vertices."""
+def _has_terminal(model, a: int, b: int) -> bool:
+    return "terminal" in (model.vertices[a].kind, model.vertices[b].kind)
+
+
+def _missing_ends(model, comp, axis: ChordalAxis, ac: int, frame: Frame, have: int, want: int) -> str:
+    """Which model stroke ends the glyph lacks: those farthest from every tip."""
+    if have >= want:
+        return ""
+    terms = [v for v in comp if model.vertices[v].kind == "terminal"]
+    tips = np.array([frame.norm(axis.centroids[t]) for t in axis.terminals(ac)]).reshape(-1, 2)
+    if not len(tips):
+        return ""
+    far = sorted(terms, key=lambda v: -float(np.min(np.sum((tips - model.vertices[v].prior) ** 2, axis=1))))
+    names = ", ".join(model.vertices[v].name for v in far[: want - have])
+    return f": no stroke toward {names}"
+
+
+def _set_depths(model, e, run: EdgeRun, axis, positions, assign, caps, lenient: bool = False):
+    """How many chords of an edge's run belong to each of its two vertices.
+
+    ``lenient``: a stroke from a terminal may keep as little as nothing of
+    its own (its end regions shrink to the terminal's tip triangle and the
+    junction's own triangles).
+    """
     a, b = model.edges[e]
     tris = run.triangles
     n = len(tris) - 1   # chords
+    if lenient and _has_terminal(model, a, b) and n < 4:
+        run.k_start = run.k_end = 0
+        return
 
     def depth(v, seq):
         if model.vertices[v].kind == "terminal":

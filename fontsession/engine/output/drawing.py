@@ -22,6 +22,7 @@ INK = (30, 30, 30)
 AXIS = (170, 170, 170)
 SKELETON = (20, 60, 200)
 FAIL = (200, 30, 30)
+REPAIR = (200, 110, 0)
 
 
 def owner_color(label: int, n_vertices: int) -> tuple[int, int, int]:
@@ -118,12 +119,21 @@ def draw_conversion(canvas, conv: Conversion, origin: tuple[float, float], scale
                 INK if gm.compatible else FAIL, big=True)
     if not gm.compatible and gm.reason:
         canvas.text((ox, oy - 1.3 * scale + 18), gm.reason[:70], FAIL)
+        if len(gm.reason) > 70:
+            canvas.text((ox, oy - 1.3 * scale + 30), gm.reason[70:140], FAIL)
+    elif conv.repairs:
+        canvas.text((ox, oy - 1.3 * scale + 18), "; ".join(conv.repairs)[:70], REPAIR)
     tri = conv.tri
     if tri is None:
         return
     # light fill of the ink
     for t in tri.triangles:
         canvas.polygon(tx(tri.points[t]), (236, 236, 236))
+    # repairs: bridges that joined pieces (orange), marks set aside as decoration (grey outline)
+    for hull in conv.bridges or ():
+        canvas.polygon(tx(hull), (255, 200, 140))
+    for poly in conv.set_aside or ():
+        canvas.polyline(tx(poly), AXIS, width=2, closed=True)
     V = len(conv.skeleton_model.vertices)
     starts = tri.contour_start
     nxt = np.arange(1, len(tri.points) + 1)

@@ -1,0 +1,199 @@
+"""Geometry repairs for glyphs drawn in more pieces than their skeleton model has.
+
+Used only when a glyph fits none of its character's variants as drawn
+(:func:`.convert.convert_polygons` tries them last), and only to find the
+glyph's *skeleton*: the outline an example writes into a font is never the
+repaired one.
+
+* A **mark inside a counter** (the dot or detached slash of a monospaced
+  ``0``) is decoration of that counter: it is set aside, and the glyph is
+  fitted without it.
+* **Pieces that touch or nearly touch** (a ``K`` whose arm stands detached
+  beside the stem, closer than :data:`BRIDGE_GAP` stroke widths) are joined by
+  a *bridge*: the convex hull of both outlines within a small disc around
+  their nearest points, united with them (skia-pathops).  Outside that disc
+  the outline — and so the skin's correspondence — is what was drawn.
+
+A *piece* is an outer contour with the holes directly inside it.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy.spatial import ConvexHull, cKDTree
+
+from fontsession.engine.glyphs.outline import polygons, resample, signed_area
+
+#: Pieces closer than this many stroke widths (2·area / perimeter) are bridged.
+BRIDGE_GAP = 0.5
+#: The bridge welds the outlines within this many stroke widths of the
+#: midpoint of the gap (plus half the gap).
+BRIDGE_RADIUS = 0.5
+#: Boundary sampling used to measure gaps, in stroke widths.
+_PROBE = 0.05
+
+
+@dataclass
+class Repaired:
+    """Polygons to fit, and what was done to get them from the drawn outline."""
+
+    polys: list[np.ndarray]
+    notes: list[str] = field(default_factory=list)
+    set_aside: list[np.ndarray] = field(default_factory=list)   # decorations, not fitted
+    bridges: list[np.ndarray] = field(default_factory=list)     # the hulls that were united
+
+
+def stroke_width(polys: list[np.ndarray]) -> float:
+    """Typical stroke width of the ink: 2·area / perimeter."""
+    area = abs(sum(signed_area(p) for p in polys))
+    perim = sum(float(np.linalg.norm(np.diff(np.vstack([p, p[:1]]), axis=0), axis=1).sum()) for p in polys)
+    return 2.0 * area / max(perim, 1e-9)
+
+
+def _inside(pt: np.ndarray, poly: np.ndarray) -> bool:
+    x, y = pt
+    ax, ay = poly[:, 0], poly[:, 1]
+    bx, by = np.roll(ax, -1), np.roll(ay, -1)
+    cond = (ay > y) != (by > y)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        xint = ax + (y - ay) * (bx - ax) / (by - ay)
+    return bool(np.sum(cond & (x < xint)) % 2)
+
+
+def pieces(polys: list[np.ndarray]) -> list[list[int]]:
+    """Contour indices of every piece: ``[outer, hole, hole, ...]``.
+
+    ``polys`` are oriented by nesting depth (outer contours counter-clockwise,
+    holes clockwise, as :func:`..glyphs.outline.polygons` returns them); a
+    hole belongs to the smallest outer contour around it.
+    """
+    areas = [signed_area(p) for p in polys]
+    outers = [i for i, a in enumerate(areas) if a > 0]
+    out = {i: [i] for i in outers}
+    for h, a in enumerate(areas):
+        if a > 0:
+            continue
+        around = [o for o in outers if abs(areas[o]) > abs(a) and _inside(polys[h][0], polys[o])]
+        if around:
+            out[min(around, key=lambda o: areas[o])].append(h)
+    return [out[i] for i in outers]
+
+
+def count_pieces(polys: list[np.ndarray]) -> int:
+    return sum(1 for p in polys if signed_area(p) > 0)
+
+
+def _counter_marks(polys: list[np.ndarray], groups: list[list[int]]) -> list[int]:
+    """Pieces (indices into ``groups``) lying inside a counter of another piece."""
+    holes = [h for g in groups for h in g[1:]]
+    out = []
+    for k, g in enumerate(groups):
+        outer = polys[g[0]]
+        if any(signed_area(polys[h]) < 0 and abs(signed_area(polys[h])) > signed_area(outer)
+               and _inside(outer[0], polys[h]) for h in holes if h not in g):
+            out.append(k)
+    return out
+
+
+def _dense(poly: np.ndarray, spacing: float) -> np.ndarray:
+    return resample(poly, spacing, corner_angle=180.0)
+
+
+def piece_gap(polys, a: list[int], b: list[int], spacing: float):
+    """Smallest boundary distance between two pieces, and the nearest points."""
+    pa = np.concatenate([_dense(polys[i], spacing) for i in a])
+    pb = np.concatenate([_dense(polys[i], spacing) for i in b])
+    d, j = cKDTree(pb).query(pa)
+    i = int(np.argmin(d))
+    return float(d[i]), pa[i], pb[int(j[i])]
+
+
+def _union(polys: list[np.ndarray]) -> list[np.ndarray]:
+    """Union (nonzero rule) of oriented polygons, as oriented polygons again."""
+    import pathops
+    from fontTools.pens.recordingPen import RecordingPen
+
+    path = pathops.Path(fillType=pathops.FillType.WINDING)
+    pen = path.getPen()
+    for p in polys:
+        pen.moveTo(tuple(map(float, p[0])))
+        for q in p[1:]:
+            pen.lineTo(tuple(map(float, q)))
+        pen.closePath()
+    path.simplify(fix_winding=True, keep_starting_points=True, clockwise=False)
+    rec = RecordingPen()
+    path.draw(rec)
+    return polygons(rec.value)
+
+
+def bridge(polys: list[np.ndarray], a: list[int], b: list[int], width: float):
+    """Join pieces ``a`` and ``b`` (contour index lists); None if they are too far apart.
+
+    Returns ``(new_polys, hull, gap)``: the contours of the joined piece
+    replace those of ``a`` and ``b``, every other contour is kept as it is.
+    """
+    spacing = max(_PROBE * width, 1e-4)
+    gap, pa, pb = piece_gap(polys, a, b, spacing)
+    if gap >= BRIDGE_GAP * width:
+        return None
+    mid = 0.5 * (pa + pb)
+    r = BRIDGE_RADIUS * width + 0.5 * gap
+    near = []
+    for i in a + b:
+        pts = _dense(polys[i], spacing)
+        near.append(pts[np.linalg.norm(pts - mid, axis=1) <= r])
+    near = np.concatenate(near)
+    if len(near) < 3:
+        return None
+    try:
+        hull = near[ConvexHull(near).vertices]
+    except Exception:   # degenerate (collinear) neighbourhood
+        return None
+    joined = _union([polys[i] for i in a + b] + [hull])
+    rest = [p for i, p in enumerate(polys) if i not in a and i not in b]
+    return rest + joined, hull, gap
+
+
+def repair(polys: list[np.ndarray], n_pieces: int) -> Repaired | str:
+    """Polygons with ``n_pieces`` pieces for fitting, or the reason there are none.
+
+    First marks inside counters are set aside (smallest first), then the
+    nearest pieces are bridged, as long as the glyph has more pieces than
+    ``n_pieces``.
+    """
+    out = Repaired(list(polys))
+    have = count_pieces(polys)
+    if have <= n_pieces:
+        return out if have == n_pieces else f"the glyph has {have} separate pieces, the model {n_pieces}"
+    width = stroke_width(polys)
+    while count_pieces(out.polys) > n_pieces:
+        groups = pieces(out.polys)
+        marks = _counter_marks(out.polys, groups)
+        if not marks:
+            break
+        k = min(marks, key=lambda k: signed_area(out.polys[groups[k][0]]))
+        drop = set(groups[k])
+        out.set_aside.extend(out.polys[i] for i in sorted(drop))
+        out.polys = [p for i, p in enumerate(out.polys) if i not in drop]
+        out.notes.append("a mark inside the counter is decoration")
+    while count_pieces(out.polys) > n_pieces:
+        groups = pieces(out.polys)
+        spacing = max(_PROBE * width, 1e-4)
+        best = None
+        for x in range(len(groups)):
+            for y in range(x + 1, len(groups)):
+                gap = piece_gap(out.polys, groups[x], groups[y], spacing)[0]
+                if best is None or gap < best[0]:
+                    best = (gap, x, y)
+        gap, x, y = best
+        got = bridge(out.polys, groups[x], groups[y], width)
+        if got is None:
+            return (f"the glyph has {count_pieces(out.polys)} separate pieces, the model {n_pieces} "
+                    f"(the nearest two are {gap / width:.1f} stroke widths apart; "
+                    f"pieces closer than {BRIDGE_GAP} are joined)")
+        out.polys, hull, gap = got
+        out.bridges.append(hull)
+        out.notes.append(f"two pieces {gap / width:.2f} stroke widths apart are bridged")
+    return out
