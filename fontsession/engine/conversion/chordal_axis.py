@@ -27,7 +27,10 @@ from fontsession.engine.conversion.triangulation import Triangulation
 
 #: Branches shorter than this (significance) that share a junction are the
 #: corners of one square stroke end (see :meth:`ChordalAxis.prune_to`).
-FORK_SIGNIFICANCE = 1.6
+FORK_SIGNIFICANCE = 3.0
+#: With guided fork-first pruning, a lone stub whose guide bonus is below
+#: this (no model stroke end expected near its tip) is pruned with the forks.
+STUB_GUIDE = 1.0
 
 
 @dataclass
@@ -198,7 +201,8 @@ class ChordalAxis:
         the two corners of one square stroke end (a *fork*: two short
         branches into one junction) are pruned to one before any lone
         branch, however short: a lone stub is a stroke end of its own (the
-        top of an ``n`` stem that runs straight into its arch).  Returns
+        top of an ``n`` stem that runs straight into its arch) — unless
+        ``keep`` says no stroke end is expected near it (:data:`STUB_GUIDE`).  Returns
         False when the component has fewer stroke ends than asked.
         """
         while True:
@@ -210,9 +214,14 @@ class ChordalAxis:
                 return False
             bonus = keep or (lambda b: 0.0)
             if forks_first:
-                forks = self.fork_branches(candidates)
-                if forks:
-                    candidates = forks
+                first = self.fork_branches(candidates)
+                if keep is not None:
+                    # Lone stubs no model stroke end is expected near (the
+                    # outer corner of a square turn) go with the forks.
+                    first += [b for b in candidates if b not in first
+                              and b.significance < FORK_SIGNIFICANCE and keep(b) < STUB_GUIDE]
+                if first:
+                    candidates = first
             self.prune(min(candidates, key=lambda b: b.significance + bonus(b)))
 
     def fork_branches(self, branches: list[Branch]) -> list[Branch]:

@@ -187,17 +187,19 @@ def _rescue(polys, tri, base, frame, char, variants, out, advance, lsb) -> list[
             result[i] = Conversion(GlyphModel(char, m.variant, False, got, advance=advance, lsb=lsb), m, tri=tri)
             continue
         rep, t, ax, fr = got
+        # Unguided, then guided (whose reason is kept when both fail: it
+        # knows where the model expects every stroke end).
         best_conv = None
         for guided in (False, True):
             conv = _convert_variant(t, ax, fr, m, char, advance, lsb, guided=guided, lenient=True)
-            if best_conv is None or (conv.model.compatible and
-                                     (not best_conv.model.compatible or conv.model.cost < best_conv.model.cost)):
+            if (best_conv is None or not best_conv.model.compatible
+                    or (conv.model.compatible and conv.model.cost < best_conv.model.cost)):
                 best_conv = conv
         conv = best_conv
         notes = list(rep.notes)
         if conv.model.compatible:
             if not notes:
-                notes.append("fitted leniently (stroke ends without strokes of their own)")
+                notes.append("fitted leniently (serif and corner pairs pruned first, stub strokes allowed)")
             gm = conv.model
             conv.model = GlyphModel(gm.char, gm.variant, True, "", gm.skin, gm.skeleton,
                                     gm.cost + REPAIR_COST * len(notes), gm.advance, gm.lsb)

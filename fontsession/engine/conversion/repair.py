@@ -102,12 +102,18 @@ def _dense(poly: np.ndarray, spacing: float) -> np.ndarray:
 
 
 def piece_gap(polys, a: list[int], b: list[int], spacing: float):
-    """Smallest boundary distance between two pieces, and the nearest points."""
+    """Smallest boundary distance between two pieces, and where they are that close.
+
+    Returns ``(gap, pa, pb)``: ``pa`` and ``pb`` are the points of either
+    boundary within ``gap`` + 2 spacings of the other (a stretch where the
+    pieces run side by side, or a single point where they touch).
+    """
     pa = np.concatenate([_dense(polys[i], spacing) for i in a])
     pb = np.concatenate([_dense(polys[i], spacing) for i in b])
-    d, j = cKDTree(pb).query(pa)
-    i = int(np.argmin(d))
-    return float(d[i]), pa[i], pb[int(j[i])]
+    da, ja = cKDTree(pb).query(pa)
+    gap = float(da.min())
+    near = da <= gap + 2 * spacing
+    return gap, pa[near], pb[ja[near]]
 
 
 def _union(polys: list[np.ndarray]) -> list[np.ndarray]:
@@ -138,8 +144,9 @@ def bridge(polys: list[np.ndarray], a: list[int], b: list[int], width: float):
     gap, pa, pb = piece_gap(polys, a, b, spacing)
     if gap >= BRIDGE_GAP * width:
         return None
-    mid = 0.5 * (pa + pb)
-    r = BRIDGE_RADIUS * width + 0.5 * gap
+    contact = np.concatenate([pa, pb])
+    mid = contact.mean(axis=0)
+    r = BRIDGE_RADIUS * width + 0.5 * gap + float(np.linalg.norm(contact - mid, axis=1).max())
     near = []
     for i in a + b:
         pts = _dense(polys[i], spacing)
