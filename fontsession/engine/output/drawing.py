@@ -117,12 +117,13 @@ def draw_conversion(canvas, conv: Conversion, origin: tuple[float, float], scale
     status = "ok" if gm.compatible else "FAIL"
     canvas.text((ox, oy - 1.3 * scale), f"{title}{gm.char} / {gm.variant}  {status}",
                 INK if gm.compatible else FAIL, big=True)
-    if not gm.compatible and gm.reason:
-        canvas.text((ox, oy - 1.3 * scale + 18), gm.reason[:70], FAIL)
-        if len(gm.reason) > 70:
-            canvas.text((ox, oy - 1.3 * scale + 30), gm.reason[70:140], FAIL)
-    elif conv.repairs:
-        canvas.text((ox, oy - 1.3 * scale + 18), "; ".join(conv.repairs)[:70], REPAIR)
+    note, color = (gm.reason, FAIL) if not gm.compatible else ("; ".join(conv.repairs or ()), REPAIR)
+    if note:
+        import textwrap
+
+        per_line = max(24, int(1.7 * scale / 5.2))     # what fits in a cell of the small font
+        for k, line in enumerate(textwrap.wrap(note, per_line)[:3]):
+            canvas.text((ox, oy - 1.3 * scale + 18 + 12 * k), line, color)
     tri = conv.tri
     if tri is None:
         return
