@@ -25,6 +25,14 @@ import numpy as np
 from fontsession.engine.conversion.triangulation import Triangulation
 
 
+#: Branches shorter than this (significance) that share a junction are the
+#: corners of one square stroke end (see :meth:`ChordalAxis.prune_to`).
+FORK_SIGNIFICANCE = 3.0
+#: With guided fork-first pruning, a lone stub whose guide bonus is below
+#: this (no model stroke end expected near its tip) is pruned with the forks.
+STUB_GUIDE = 1.0
+
+
 @dataclass
 class Branch:
     tip: int                 # terminal triangle
@@ -185,12 +193,17 @@ class ChordalAxis:
         for tip in [k for k, b in self._branches.items() if b.end == end or b.tip in branch.path]:
             del self._branches[tip]
 
-    def prune_to(self, component: int, n_terminals: int, keep=None) -> bool:
+    def prune_to(self, component: int, n_terminals: int, keep=None, forks_first: bool = False) -> bool:
         """Prune least-significant branches until ``n_terminals`` remain.
 
         ``keep(branch) -> float`` optionally adds to a branch's significance
-        (a model's guess of where its stroke ends are).  Returns False when
-        the component has fewer stroke ends than asked.
+        (a model's guess of where its stroke ends are).  With ``forks_first``
+        the two corners of one square stroke end (a *fork*: two short
+        branches into one junction) are pruned to one before any lone
+        branch, however short: a lone stub is a stroke end of its own (the
+        top of an ``n`` stem that runs straight into its arch) — unless
+        ``keep`` says no stroke end is expected near it (:data:`STUB_GUIDE`).  Returns
+        False when the component has fewer stroke ends than asked.
         """
         while True:
             bs = self.branches(component)
@@ -200,7 +213,25 @@ class ChordalAxis:
             if not candidates:
                 return False
             bonus = keep or (lambda b: 0.0)
+            if forks_first:
+                first = self.fork_branches(candidates)
+                if keep is not None:
+                    # Lone stubs no model stroke end is expected near (the
+                    # outer corner of a square turn) go with the forks.
+                    first += [b for b in candidates if b not in first
+                              and b.significance < FORK_SIGNIFICANCE and keep(b) < STUB_GUIDE]
+                if first:
+                    candidates = first
             self.prune(min(candidates, key=lambda b: b.significance + bonus(b)))
+
+    def fork_branches(self, branches: list[Branch]) -> list[Branch]:
+        """Branches sharing their junction with another short branch (the corners of a square end)."""
+        by_end: dict[int, list[Branch]] = {}
+        for b in branches:
+            if b.significance < FORK_SIGNIFICANCE:
+                by_end.setdefault(b.end, []).append(b)
+        return [b for end, group in by_end.items()
+                if len(group) >= 2 and len(self.adj[end]) == 3 for b in group]
 
     def snapshot(self) -> "ChordalAxis":
         other = object.__new__(ChordalAxis)
