@@ -55,11 +55,11 @@ def load_template_glyphs(
     fonts = load_catalog(templates)
     table = models()
     shas = {f.id: file_sha256(f.path) for f in fonts}
+    versions = {(ch, m.variant): model_version(m) for ch in chars for m in table.get(ch, ())}
     keys: dict[tuple[str, str, str], CacheKey] = {}
     for f in fonts:
-        for ch in chars:
-            for m in table.get(ch, ()):
-                keys[(f.id, ch, m.variant)] = CacheKey(shas[f.id], ch, m.variant, model_version(m))
+        for (ch, variant), version in versions.items():
+            keys[(f.id, ch, variant)] = CacheKey(shas[f.id], ch, variant, version)
     own_cache = cache is None
     if own_cache:
         cache = TemplateCache()
