@@ -1,0 +1,141 @@
+"""``fontsession tui [SESSION]``: the app shell — screens, the session worker, notifications.
+
+With a path the session opens (or is created); without, the start screen
+lists recent sessions.  Everything the app shows comes from the session
+(through :class:`SessionRunner`); everything it changes, it changes through
+the Session API — so quitting at any moment loses nothing.
+"""
+
+from __future__ import annotations
+
+import inspect
+from pathlib import Path
+
+from textual.app import App
+from textual.binding import Binding
+
+from fontsession.tui import recent
+from fontsession.tui.commands import FontsessionCommands
+from fontsession.tui.dialogs.help import HelpScreen
+from fontsession.tui.runner import SessionRunner
+from fontsession.tui.screens.loading import LoadingScreen
+from fontsession.tui.screens.main import MainScreen
+from fontsession.tui.screens.start import StartScreen
+
+
+class FontsessionApp(App):
+    CSS_PATH = "app.tcss"
+    TITLE = "fontsession"
+    COMMANDS = App.COMMANDS | {FontsessionCommands}
+    BINDINGS = [
+        Binding("question_mark", "help", "Help", id="app.help"),
+        Binding("q", "quit", "Quit", id="app.quit"),
+    ]
+
+    def __init__(self, path: str | Path | None = None, *, templates: str | Path | None = None,
+                 cache: str | Path | None = None):
+        super().__init__()
+        self.path = Path(path) if path is not None else None
+        self.templates = templates
+        self.cache = cache
+        self.runner = SessionRunner(self)
+        self.main: MainScreen | None = None
+
+    def on_mount(self) -> None:
+        self.runner.start()
+        if self.path is not None:
+            self.open_session(self.path, first=True)
+        else:
+            self.push_screen(StartScreen())
+
+    # -- opening ------------------------------------------------------------------------
+
+    def open_session(self, path: Path, first: bool = False) -> None:
+        path = Path(path)
+        self.path = path
+        loading = LoadingScreen(str(path))
+        if first:
+            self.push_screen(loading)
+        else:
+            self.switch_screen(loading)
+        runner, templates, cache = self.runner, self.templates, self.cache
+
+        def opener(_s):
+            from fontsession.session import Session
+
+            if runner.session is not None:
+                runner.session.close()
+                runner.session = None
+            if path.exists():
+                runner.session = Session.open(path, cache=cache, progress=runner.progress)
+            else:
+                runner.session = Session.create(path, templates=templates, cache=cache, progress=runner.progress)
+            return str(path)
+
+        async def opened(_result):
+            recent.remember(path)
+            self.main = MainScreen()
+            await self.switch_screen(self.main)
+
+        self.runner.submit(f"open {path.name}", opener, then=opened)
+
+    def on_start_screen_chosen(self, message: StartScreen.Chosen) -> None:
+        self.open_session(message.path)
+
+    # -- the worker's messages ------------------------------------------------------------
+
+    def on_session_runner_busy(self, message: SessionRunner.Busy) -> None:
+        if self.main is not None and self.screen is self.main:
+            self.main.busy(message.label)
+
+    def on_session_runner_progress(self, message: SessionRunner.Progress) -> None:
+        if isinstance(self.screen, LoadingScreen):
+            self.screen.progress(message.done, message.total, message.message)
+
+    async def on_session_runner_done(self, message: SessionRunner.Done) -> None:
+        try:
+            if message.then is not None:
+                out = message.then(message.result)
+                if inspect.isawaitable(out):
+                    await out
+            if message.view is not None and self.main is not None and self.main.is_attached:
+                self.main.apply(message.view)
+        finally:
+            self.runner.finished()
+
+    def on_session_runner_failed(self, message: SessionRunner.Failed) -> None:
+        try:
+            self.notify(message.error, title=f"could not {message.label}", severity="error", timeout=10)
+            if isinstance(self.screen, LoadingScreen):  # the session did not open
+                self.main = None
+                self.switch_screen(StartScreen())
+            elif message.view is not None and self.main is not None and self.main.is_attached:
+                self.main.apply(message.view)
+            elif self.main is not None and self.main.is_attached:
+                self.main.busy(None)
+        finally:
+            self.runner.finished()
+
+    # -- app actions --------------------------------------------------------------------
+
+    def action_help(self) -> None:
+        if not isinstance(self.screen, HelpScreen):
+            self.push_screen(HelpScreen())
+
+    async def action_quit(self) -> None:
+        """Let the queued Session calls finish (each is one saved revision), close, exit."""
+        if self.runner.busy:
+            self.notify("finishing the running change before quitting…")
+        self.runner.stop()
+        worker = self.runner.worker
+        if worker is not None:
+            try:
+                await worker.wait()
+            except Exception:  # a failed worker has nothing left to finish
+                pass
+        self.exit()
+
+
+def run(path: str | None = None, templates: str | None = None, cache: str | None = None) -> int:
+    FontsessionApp(path, templates=templates, cache=cache).run()
+    return 0

@@ -1,0 +1,60 @@
+"""The help screen (``?``): the screen, the keys, the mouse."""
+
+from __future__ import annotations
+
+from textual.app import ComposeResult
+from textual.binding import Binding
+from textual.containers import VerticalScroll
+from textual.screen import ModalScreen
+from textual.widgets import Markdown
+
+HELP = """\
+# fontsession
+
+Import a key character, see the font it implies, correct it, add another.
+Every change is one revision, saved in the session file at once.
+
+| key | does |
+|---|---|
+| `a` | import key characters (`FONTFILE:CHARS`, `CHAR=FILE.svg`) |
+| `e` | export a revision (OTF, TTF, UFO, PNG, SVG) or every revision |
+| `ctrl+z` / `ctrl+y` | undo / redo |
+| `t` | transform the key character (scale, slant, weight) |
+| `delete` | remove the key character |
+| `z` | the preview full screen (again: back) |
+| `ctrl+p` | every command |
+| `?` | this help |
+| `q` | quit (nothing is lost: the session is saved) |
+
+**On the canvas** (click it, or `tab` to it):
+
+| | |
+|---|---|
+| click | select the nearest outline point, skeleton vertex or edge |
+| drag | move it (one revision when the mouse is released) |
+| arrows | nudge the selection (1% of the em; with `shift` ×10) |
+| `tab` / `shift+tab` | next / previous skeleton vertex |
+| `w` | next skeleton edge |
+| click, then shift-click (or ctrl-click) | select a stretch of outline |
+| `s` | assign the stretch to the chosen vertex or edge |
+| `escape` | clear the selection |
+
+Colours: the outline is coloured by correspondence, as `fontsession inspect`
+draws it — blue–green where it belongs to a skeleton vertex (serifs,
+terminals, joints), red–orange where it belongs to an edge (stroke sides),
+grey where it is unknown. The skeleton is drawn in blue, the selection in
+yellow.
+
+**History**: select a revision to preview it, `enter` to check it out.
+"""
+
+
+class HelpScreen(ModalScreen[None]):
+    BINDINGS = [Binding("escape,q,question_mark", "dismiss", "Close")]
+
+    def compose(self) -> ComposeResult:
+        with VerticalScroll(id="dialog"):
+            yield Markdown(HELP)
+
+    def action_dismiss(self) -> None:
+        self.dismiss(None)

@@ -1,0 +1,269 @@
+"""Sub-cell drawing for the terminal: dots on a grid, composed into cells.
+
+A terminal cell holds 2×4 braille dots, 2×2 quadrants or 1×2 half blocks
+(the tables of ``textual_hires_canvas.hires``).  :class:`Dots` is a grid of
+such sub-cell pixels where every pixel remembers the layer that drew it
+last; :meth:`Dots.cells` turns it into one character and one style per cell
+(the character from every pixel set in the cell, the style of the topmost
+layer in it), so an outline coloured by correspondence, a skeleton on top
+and a selection on top of that compose as they would on paper.
+
+:func:`text_layout` and :func:`text_mask` set lines of text in generated
+glyph polygons (font units) and fill them with FreeType (nonzero rule)
+through ``fontTools.pens.freetypePen``; :func:`text_image` does the same at
+pixel resolution for a real image.  Nothing here imports Textual widgets.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from textual_hires_canvas.hires import HiResMode, hires_sizes, pixels
+
+__all__ = ["Dots", "View", "HiResMode", "text_layout", "text_mask", "text_image", "PREVIEW_LINES"]
+
+
+def _lookup(mode: HiResMode) -> tuple[np.ndarray, int, int]:
+    """(chars by bit code, dots across, dots down) for a hires mode."""
+    size = hires_sizes[mode]
+    table = np.full(1 << (size.width * size.height), " ", dtype=object)
+    for key, ch in pixels[mode].items():
+        code = sum(int(v) << k for k, v in enumerate(key))
+        table[code] = ch or " "
+    return table, size.width, size.height
+
+
+_TABLES = {m: _lookup(m) for m in HiResMode}
+
+
+@dataclass(frozen=True)
+class View:
+    """Font units ↔ dots: the box ``(x0, y0, x1, y1)`` fitted into ``width`` × ``height`` cells."""
+
+    x0: float
+    y0: float
+    x1: float
+    y1: float
+    width: int
+    height: int
+    mode: HiResMode = HiResMode.BRAILLE
+    margin: float = 0.06
+
+    @property
+    def dot_size(self) -> tuple[int, int]:
+        _, sx, sy = _TABLES[self.mode]
+        return sx, sy
+
+    @property
+    def scale(self) -> float:
+        """Dots per font unit (the same both ways: braille dots are about square)."""
+        sx, sy = self.dot_size
+        w = max(self.x1 - self.x0, 1e-9)
+        h = max(self.y1 - self.y0, 1e-9)
+        avail_w = self.width * sx * (1 - 2 * self.margin)
+        avail_h = self.height * sy * (1 - 2 * self.margin)
+        return max(min(avail_w / w, avail_h / h), 1e-9)
+
+    def _offset(self) -> tuple[float, float]:
+        sx, sy = self.dot_size
+        s = self.scale
+        ox = (self.width * sx - (self.x1 - self.x0) * s) / 2
+        oy = (self.height * sy - (self.y1 - self.y0) * s) / 2
+        return ox, oy
+
+    def to_dots(self, pts) -> np.ndarray:
+        """Font units (…, 2) → dot coordinates (x right, y down)."""
+        p = np.asarray(pts, dtype=np.float64)
+        s = self.scale
+        ox, oy = self._offset()
+        return np.stack([ox + (p[..., 0] - self.x0) * s, oy + (self.y1 - p[..., 1]) * s], axis=-1)
+
+    def from_cell(self, x: float, y: float) -> np.ndarray:
+        """The font-unit position under cell coordinates (x, y) (the cell's centre for integers)."""
+        sx, sy = self.dot_size
+        s = self.scale
+        ox, oy = self._offset()
+        dx, dy = (x + 0.5) * sx, (y + 0.5) * sy
+        return np.array([self.x0 + (dx - ox) / s, self.y1 - (dy - oy) / s])
+
+    def units_per_cell(self) -> float:
+        """Font units spanned by one cell across."""
+        return self.dot_size[0] / self.scale
+
+
+class Dots:
+    """A grid of sub-cell pixels, each labelled with the layer that drew it last."""
+
+    def __init__(self, width: int, height: int, mode: HiResMode = HiResMode.BRAILLE):
+        self.width, self.height, self.mode = max(width, 0), max(height, 0), mode
+        _, self.sx, self.sy = _TABLES[mode]
+        self.labels = np.full((self.height * self.sy, self.width * self.sx), -1, dtype=np.int32)
+        self.styles: list[str] = []
+        self.text: list[tuple[int, int, str, str]] = []
+
+    def _layer(self, style: str) -> int:
+        self.styles.append(style)
+        return len(self.styles) - 1
+
+    def plot(self, pts, style: str) -> None:
+        """Set the dots at (…, 2) dot coordinates (x, y)."""
+        p = np.asarray(pts, dtype=np.float64).reshape(-1, 2)
+        if not len(p):
+            return
+        ix = np.floor(p[:, 0]).astype(np.int64)
+        iy = np.floor(p[:, 1]).astype(np.int64)
+        ok = (ix >= 0) & (iy >= 0) & (ix < self.labels.shape[1]) & (iy < self.labels.shape[0])
+        self.labels[iy[ok], ix[ok]] = self._layer(style)
+
+    def segments(self, a, b, style: str) -> None:
+        """Lines from each point of ``a`` to the matching point of ``b`` (dot coordinates)."""
+        a = np.asarray(a, dtype=np.float64).reshape(-1, 2)
+        b = np.asarray(b, dtype=np.float64).reshape(-1, 2)
+        if not len(a):
+            return
+        n = np.ceil(np.abs(b - a).max(axis=1) * 1.5).astype(np.int64) + 1
+        seg = np.repeat(np.arange(len(a)), n)
+        start = np.cumsum(n) - n
+        t = (np.arange(int(n.sum())) - start[seg]) / np.maximum(n[seg] - 1, 1)
+        self.plot(a[seg] + (b - a)[seg] * t[:, None], style)
+
+    def polyline(self, pts, style: str, closed: bool = False) -> None:
+        p = np.asarray(pts, dtype=np.float64).reshape(-1, 2)
+        if len(p) < 2:
+            self.plot(p, style)
+            return
+        b = np.roll(p, -1, axis=0) if closed else p[1:]
+        self.segments(p if closed else p[:-1], b, style)
+
+    def fill(self, mask: np.ndarray, style: str, at: tuple[int, int] = (0, 0)) -> None:
+        """Set every dot where ``mask`` (rows, cols of dots) is true, its top-left at ``at``."""
+        ys, xs = np.nonzero(mask)
+        self.plot(np.stack([xs + at[0] + 0.5, ys + at[1] + 0.5], axis=1), style)
+
+    def write(self, cx: int, cy: int, text: str, style: str) -> None:
+        """Whole-cell text over the dots (labels, markers)."""
+        self.text.append((cx, cy, text, style))
+
+    def cells(self) -> tuple[list[list[str]], list[list[str]]]:
+        """One character and one style per cell (rows of columns)."""
+        H, W, sx, sy = self.height, self.width, self.sx, self.sy
+        table = _TABLES[self.mode][0]
+        if not H or not W:
+            return [], []
+        on = self.labels >= 0
+        blocks = on.reshape(H, sy, W, sx).transpose(0, 2, 1, 3).reshape(H, W, sy * sx)
+        weights = (1 << np.arange(sy * sx)).astype(np.int64)
+        codes = (blocks.astype(np.int64) * weights).sum(axis=2)
+        top = self.labels.reshape(H, sy, W, sx).max(axis=(1, 3))
+        chars = table[codes].tolist()
+        palette = np.array(self.styles + [""], dtype=object)
+        styles = palette[np.where(top >= 0, top, len(self.styles))].tolist()
+        for cx, cy, text, style in self.text:
+            if not 0 <= cy < H:
+                continue
+            for k, ch in enumerate(text):
+                x = cx + k
+                if 0 <= x < W:
+                    chars[cy][x] = ch
+                    styles[cy][x] = style
+        return chars, styles
+
+
+# -- text set in generated glyphs --------------------------------------------------------
+
+#: line arrangements the preview tries, fewest lines first; it keeps the one
+#: that sets the glyphs largest in the room it has
+PREVIEW_LINES = (
+    ("ABCDEFGHIJKLMNOPQRSTUVWXYZ", "abcdefghijklmnopqrstuvwxyz", "0123456789  The quick brown fox"),
+    ("ABCDEFGHIJKLM", "NOPQRSTUVWXYZ", "abcdefghijklm", "nopqrstuvwxyz", "0123456789"),
+    ("ABCDEFGHIJKLMNOPQRSTUVWXYZ", "abcdefghijklmnopqrstuvwxyz", "0123456789",
+     "The quick brown fox jumps over the lazy dog"),
+)
+
+
+@dataclass(frozen=True)
+class Layout:
+    """Glyph placements in font units: (char, x, baseline) and the box they need."""
+
+    placed: tuple[tuple[str, float, float], ...]
+    width: float
+    height: float  # from the top of the first line to the bottom of the last
+
+
+def text_layout(lines, metrics: dict) -> Layout:
+    """Set ``lines`` with the advances of ``metrics`` (missing chars: half an em)."""
+    upm = float(metrics.get("units_per_em") or 1000.0)
+    asc = float(metrics.get("ascender") or 0.8 * upm)
+    desc = float(metrics.get("descender") or -0.2 * upm)
+    adv = metrics.get("advances") or {}
+    line_h = (asc - desc) * 1.05
+    placed, width = [], 0.0
+    for i, line in enumerate(lines):
+        x = 0.0
+        base = -(asc + i * line_h)
+        for ch in line:
+            placed.append((ch, x, base))
+            x += float(adv.get(ch, upm * (0.3 if ch == " " else 0.5)))
+        width = max(width, x)
+    return Layout(tuple(placed), width, line_h * len(lines))
+
+
+def _pen_for(glyphs: dict, layout: Layout, s: float, dx: float, dy_top: float, height_px: int):
+    from fontTools.pens.freetypePen import FreeTypePen
+
+    pen = FreeTypePen(None)
+    for ch, x, base in layout.placed:
+        for poly in glyphs.get(ch, ()):
+            p = np.asarray(poly, dtype=np.float64)
+            if len(p) < 3:
+                continue
+            # font units → pixels, y up from the bitmap's bottom edge
+            px = (p[:, 0] + x) * s + dx
+            py = height_px - (dy_top - (p[:, 1] + base) * s)
+            pen.moveTo((float(px[0]), float(py[0])))
+            for u, v in zip(px[1:], py[1:]):
+                pen.lineTo((float(u), float(v)))
+            pen.closePath()
+    return pen
+
+
+def best_lines(glyphs: dict, metrics: dict, width_px: float, height_px: float, choices=PREVIEW_LINES):
+    """(lines, layout, scale) of the arrangement that sets the glyphs largest."""
+    best = None
+    for lines in choices:
+        lay = text_layout(lines, metrics)
+        s = min(width_px / max(lay.width, 1e-9), height_px / max(lay.height, 1e-9))
+        if best is None or s > best[2] * 1.001:
+            best = (lines, lay, s)
+    return best
+
+
+def text_mask(glyphs: dict, metrics: dict, width_px: int, height_px: int, choices=PREVIEW_LINES,
+              threshold: float = 0.3) -> np.ndarray:
+    """A boolean (height_px, width_px) picture of the preview lines, nonzero fill."""
+    if width_px <= 0 or height_px <= 0:
+        return np.zeros((max(height_px, 0), max(width_px, 0)), dtype=bool)
+    _, lay, s = best_lines(glyphs, metrics, width_px, height_px, choices)
+    dx = (width_px - lay.width * s) / 2
+    dy = (height_px - lay.height * s) / 2
+    pen = _pen_for(glyphs, lay, s, dx, dy, height_px)
+    if not pen.contours:
+        return np.zeros((height_px, width_px), dtype=bool)
+    return pen.array(width=width_px, height=height_px) >= threshold
+
+
+def text_image(glyphs: dict, metrics: dict, width_px: int, height_px: int, ink=(20, 20, 20),
+               paper=(250, 250, 247), choices=PREVIEW_LINES):
+    """The preview lines as an anti-aliased Pillow image (for terminals that show pictures)."""
+    from PIL import Image
+
+    width_px, height_px = max(int(width_px), 1), max(int(height_px), 1)
+    _, lay, s = best_lines(glyphs, metrics, width_px, height_px, choices)
+    dx = (width_px - lay.width * s) / 2
+    dy = (height_px - lay.height * s) / 2
+    pen = _pen_for(glyphs, lay, s, dx, dy, height_px)
+    cov = pen.array(width=width_px, height=height_px) if pen.contours else np.zeros((height_px, width_px))
+    cov = np.clip(cov, 0, 1)[..., None]
+    rgb = np.asarray(paper, float) * (1 - cov) + np.asarray(ink, float) * cov
+    return Image.fromarray(rgb.astype(np.uint8), "RGB")
