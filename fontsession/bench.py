@@ -728,7 +728,7 @@ def run_sheet(bench: Bench, out: Path, *, limit=None, solver="fast", paper_time=
 
 def add_arguments(p: argparse.ArgumentParser) -> argparse.ArgumentParser:
     """The options of ``fontsession bench`` (shared by :func:`main` and the CLI)."""
-    p.add_argument("which", choices=("quality", "consistency", "speed", "sheet"), help="what to measure")
+    p.add_argument("which", choices=("quality", "consistency", "speed", "sheet", "tui"), help="what to measure")
     p.add_argument("--templates", metavar="DIR", help="template font directory (default: the bundled one)")
     p.add_argument("--cache", metavar="FILE",
                    help="template cache file (default: $FONTSESSION_CACHE or ~/.cache/fontsession/templates.sqlite)")
@@ -750,6 +750,12 @@ def run(args) -> int:
         raise SpecError("bench sheet needs -o OUT.png")
     if args.limit is not None and args.limit < 1:
         raise SpecError("--limit must be at least 1")
+    if args.which == "tui":  # the terminal app, driven headless (fontsession/tui/bench.py)
+        from .tui.bench import print_bench, run_bench
+
+        rep = run_bench(args.templates, args.cache)
+        print(json.dumps(rep)) if args.json else print_bench(rep)
+        return 0
     bench = Bench(args.templates, args.cache)
     if args.which == "quality":
         rep = run_quality(bench, limit=args.limit, solvers=_solvers(args.solver, "fast"), paper_time=args.paper_time)

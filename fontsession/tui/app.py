@@ -9,6 +9,7 @@ the Session API — so quitting at any moment loses nothing.
 from __future__ import annotations
 
 import inspect
+import traceback
 from pathlib import Path
 
 from textual.app import App
@@ -17,7 +18,7 @@ from textual.binding import Binding
 from fontsession.tui import recent
 from fontsession.tui.commands import FontsessionCommands
 from fontsession.tui.dialogs.help import HelpScreen
-from fontsession.tui.runner import SessionRunner
+from fontsession.tui.runner import SessionRunner, describe_error
 from fontsession.tui.screens.loading import LoadingScreen
 from fontsession.tui.screens.main import MainScreen
 from fontsession.tui.screens.start import StartScreen
@@ -94,14 +95,26 @@ class FontsessionApp(App):
 
     async def on_session_runner_done(self, message: SessionRunner.Done) -> None:
         try:
+            # the screen shows the new state first; then the job's own follow-up runs
+            # (which may be what brings the main screen up: then the state follows it)
+            applied = self._apply(message.view)
             if message.then is not None:
                 out = message.then(message.result)
                 if inspect.isawaitable(out):
                     await out
-            if message.view is not None and self.main is not None and self.main.is_attached:
-                self.main.apply(message.view)
+            if not applied:
+                self._apply(message.view)
+        except Exception as exc:  # a drawing problem is a notification, not a crash
+            self.log.error(traceback.format_exc())
+            self.notify(describe_error(exc), title=f"could not show {message.label}", severity="error")
         finally:
             self.runner.finished()
+
+    def _apply(self, view) -> bool:
+        if view is not None and self.main is not None and self.main.is_attached:
+            self.main.apply(view)
+            return True
+        return False
 
     def on_session_runner_failed(self, message: SessionRunner.Failed) -> None:
         try:

@@ -21,7 +21,10 @@ import numpy as np
 from textual import events
 from textual.binding import Binding
 from textual.message import Message
+from fontTools.pens.recordingPen import RecordingPen
 from textual_hires_canvas import Canvas, HiResMode
+
+from fontsession.engine.glyphs.outline import flatten_commands
 
 from fontsession.engine.output.drawing import owner_color
 from fontsession.tui.raster import Dots, View
@@ -72,10 +75,10 @@ class GlyphCanvas(Canvas):
         Binding("shift+right", "nudge(10, 0)", "Nudge ×10", show=False),
         Binding("shift+up", "nudge(0, 10)", "Nudge ×10", show=False),
         Binding("shift+down", "nudge(0, -10)", "Nudge ×10", show=False),
-        Binding("tab", "cycle(1)", "Next vertex", id="canvas.next_vertex"),
+        Binding("tab", "cycle(1)", "Vertex", id="canvas.next_vertex"),
         Binding("shift+tab", "cycle(-1)", "Prev vertex", show=False),
-        Binding("w", "cycle_edge", "Next edge", id="canvas.next_edge"),
-        Binding("s", "assign", "Assign stretch", id="canvas.assign"),
+        Binding("w", "cycle_edge", "Edge", id="canvas.next_edge"),
+        Binding("s", "assign", "Assign", id="canvas.assign"),
         Binding("escape", "clear", "Clear", show=False),
     ]
 
@@ -114,6 +117,7 @@ class GlyphCanvas(Canvas):
         self._drag_from: np.ndarray | None = None
         self._drag_by = np.zeros(2)
         self._view: View | None = None
+        self._curve_cache = None
 
     # -- data in ------------------------------------------------------------------------
 
@@ -200,32 +204,67 @@ class GlyphCanvas(Canvas):
                     if ch != " ":
                         self.set_pixel(x, y, ch, st or "white")
 
+    def _curves(self) -> list[tuple[np.ndarray, np.ndarray]]:
+        """Per contour: the outline flattened (font units) and, per sample, the stored point it belongs to.
+
+        The outline is drawn through the key char's own pen (its curves, not
+        the control polygon); each sample takes the nearest stored point of
+        its contour, so it takes that point's owner.  Plain data without a
+        ``draw`` is drawn through its points.
+        """
+        kc = self.key_char
+        key = (kc.char, getattr(kc, "version", None), id(kc))
+        if self._curve_cache is not None and self._curve_cache[0] == key:
+            return self._curve_cache[1]
+        stored = [np.asarray(c, float).reshape(-1, 2) for c in kc.contours]
+        flat = None
+        if callable(getattr(kc, "draw", None)):
+            try:
+                rec = RecordingPen()
+                kc.draw(rec)
+                upm = float(getattr(kc, "units_per_em", 1000.0) or 1000.0)
+                flat = flatten_commands(rec.value, tolerance=0.002 * upm)
+            except Exception:
+                flat = None
+        out = []
+        if flat is not None and len(flat) == len(stored):
+            for poly, pts in zip(flat, stored):
+                if len(pts) == 0:
+                    out.append((pts, np.zeros(0, int)))
+                    continue
+                d = ((poly[:, None, :] - pts[None, :, :]) ** 2).sum(axis=2)
+                out.append((poly, np.argmin(d, axis=1)))
+        else:
+            out = [(pts, np.arange(len(pts))) for pts in stored]
+        self._curve_cache = (key, out)
+        return out
+
     def _draw_outline(self, dots: Dots, view: View) -> None:
         kc = self.key_char
         index, nv = self._labels()
-        colors = {}
-        for c in range(len(kc.contours)):
-            pts = view.to_dots(self._contour(c))
-            if len(pts) < 2:
+        colors: dict[str, str] = {}
+        for c, (poly, near) in enumerate(self._curves()):
+            if len(poly) < 2:
                 continue
-            owners = kc.owners[c] if c < len(kc.owners) else [""] * len(pts)
+            pts = view.to_dots(poly)
             nxt = np.roll(pts, -1, axis=0)
-            # one layer per owner, so each stretch keeps its colour
-            runs: dict[str, list[int]] = {}
-            for i, o in enumerate(owners[:len(pts)]):
-                runs.setdefault(o, []).append(i)
-            for o, idx in runs.items():
+            owners = kc.owners[c] if c < len(kc.owners) else []
+            labels = np.array([owners[i] if i < len(owners) else "" for i in near], dtype=object)
+            # one layer per owner, so each stretch of outline keeps its colour
+            for o in dict.fromkeys(labels.tolist()):
                 if o not in colors:
                     colors[o] = _rgb(owner_color(index[o], nv)) if o in index else UNKNOWN
-                idx = np.asarray(idx)
+                idx = np.flatnonzero(labels == o)
                 dots.segments(pts[idx], nxt[idx], colors[o])
             if self.stretch is not None and self.stretch[0] == c:
-                idx = self._stretch_indices(len(pts))
+                inside = np.isin(near, self._stretch_indices(len(kc.contours[c])))
+                idx = np.flatnonzero(inside)
                 dots.segments(pts[idx], nxt[idx], STRETCH)
 
     def _stretch_indices(self, n: int) -> np.ndarray:
+        """The stored points of the stretch, from its start to its end (both included)."""
         _c, a, b = self.stretch
-        count = (b - a) % n
+        count = (b - a) % n + 1
         return (a + np.arange(count)) % n
 
     def _draw_skeleton(self, dots: Dots, view: View) -> None:

@@ -89,22 +89,41 @@ class WeightsPanel(Static):
             self.show(rev)
 
 
+def _short_message(msg: str) -> str:
+    """``add A from lora-latin-400-normal.woff2`` → ``add A from lora-latin-400-normal``."""
+    for ext in (".woff2", ".woff", ".otf", ".ttf", ".ufo"):
+        msg = msg.replace(ext, "")
+    return msg.replace("-latin-", "-")
+
+
 class HistoryList(OptionList):
     """Every revision, newest first: its message and top template; ● marks the current one."""
 
+    _shown = None
+
     def show(self, revisions, current: int | None) -> None:
+        self._shown = (revisions, current)
         keep = self.highlighted_option.id if self.highlighted_option is not None else None
         self.clear_options()
         ids = []
+        width = max((self.size.width or 30) - 2, 16)
         for rev in sorted(revisions, key=lambda r: -r.id):
             top = short_template(rev.top_templates[0]) if rev.top_templates else "—"
-            mark = ("● ", "bold green") if rev.id == current else ("  ", "")
-            prompt = Text.assemble(mark, (f"{rev.id:>3} ", "bold"), rev.message or "", "\n      ", (top, "dim"))
+            mark = ("●", "bold green") if rev.id == current else (" ", "")
+            head = f"{rev.id:>3} "
+            room = width - 1 - len(head) - len(top) - 1
+            msg = _short_message(rev.message or "")
+            msg = msg if len(msg) <= room else msg[: max(room - 1, 0)] + "…"
+            prompt = Text.assemble(mark, (head, "bold"), msg.ljust(max(room, 0)), " ", (top, "dim"))
             self.add_option(Option(prompt, id=f"rev-{rev.id}"))
             ids.append(f"rev-{rev.id}")
         target = f"rev-{current}" if current is not None else keep
         if target in ids:
             self.highlighted = ids.index(target)
+
+    def on_resize(self, event) -> None:
+        if self._shown is not None:
+            self.show(*self._shown)
 
     @staticmethod
     def revision_of(option_id: str | None) -> int | None:

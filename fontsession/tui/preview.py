@@ -9,6 +9,8 @@ anti-aliased picture (:func:`raster.text_image`).
 
 from __future__ import annotations
 
+import time
+
 from textual.app import ComposeResult
 from textual.containers import Vertical
 from textual.widgets import Static
@@ -80,6 +82,7 @@ class FontPreview(Vertical):
         self.revision: int | None = None
         self.glyphs: dict = {}
         self.metrics: dict = {}
+        self.shown_at = 0.0
 
     def on_mount(self) -> None:
         self.set_class(GRAPHICS and _ImageWidget is not None, "graphics")
@@ -100,6 +103,7 @@ class FontPreview(Vertical):
         self.query_one("#preview-title", Static).update(title)
         self.query_one(GlyphLines).show(self.glyphs, self.metrics)
         self._picture()
+        self.shown_at = time.perf_counter()  # when these glyphs were drawn (the benchmark reads it)
 
     def _picture(self) -> None:
         if not (GRAPHICS and _ImageWidget is not None):

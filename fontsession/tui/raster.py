@@ -209,15 +209,31 @@ def text_layout(lines, metrics: dict) -> Layout:
     return Layout(tuple(placed), width, line_h * len(lines))
 
 
-def _pen_for(glyphs: dict, layout: Layout, s: float, dx: float, dy_top: float, height_px: int):
+#: FreeType keeps an outline's point count in a short: set long lines in several outlines
+_MAX_POINTS = 20000
+
+
+def _coverage(glyphs: dict, layout: Layout, s: float, dx: float, dy_top: float,
+              width_px: int, height_px: int) -> np.ndarray:
+    """FreeType coverage (0..1, nonzero rule) of the laid-out glyphs on a (height_px, width_px) bitmap."""
     from fontTools.pens.freetypePen import FreeTypePen
 
-    pen = FreeTypePen(None)
+    cov = np.zeros((height_px, width_px))
+    pen, points = FreeTypePen(None), 0
+
+    def flush():
+        nonlocal pen, points, cov
+        if pen.contours:
+            cov = np.maximum(cov, pen.array(width=width_px, height=height_px))
+        pen, points = FreeTypePen(None), 0
+
     for ch, x, base in layout.placed:
         for poly in glyphs.get(ch, ()):
             p = np.asarray(poly, dtype=np.float64)
-            if len(p) < 3:
+            if len(p) < 3 or not np.isfinite(p).all():
                 continue
+            if points + len(p) > _MAX_POINTS:
+                flush()
             # font units → pixels, y up from the bitmap's bottom edge
             px = (p[:, 0] + x) * s + dx
             py = height_px - (dy_top - (p[:, 1] + base) * s)
@@ -225,7 +241,9 @@ def _pen_for(glyphs: dict, layout: Layout, s: float, dx: float, dy_top: float, h
             for u, v in zip(px[1:], py[1:]):
                 pen.lineTo((float(u), float(v)))
             pen.closePath()
-    return pen
+            points += len(p)
+    flush()
+    return np.clip(cov, 0.0, 1.0)
 
 
 def best_lines(glyphs: dict, metrics: dict, width_px: float, height_px: float, choices=PREVIEW_LINES):
@@ -247,10 +265,7 @@ def text_mask(glyphs: dict, metrics: dict, width_px: int, height_px: int, choice
     _, lay, s = best_lines(glyphs, metrics, width_px, height_px, choices)
     dx = (width_px - lay.width * s) / 2
     dy = (height_px - lay.height * s) / 2
-    pen = _pen_for(glyphs, lay, s, dx, dy, height_px)
-    if not pen.contours:
-        return np.zeros((height_px, width_px), dtype=bool)
-    return pen.array(width=width_px, height=height_px) >= threshold
+    return _coverage(glyphs, lay, s, dx, dy, width_px, height_px) >= threshold
 
 
 def text_image(glyphs: dict, metrics: dict, width_px: int, height_px: int, ink=(20, 20, 20),
@@ -262,8 +277,6 @@ def text_image(glyphs: dict, metrics: dict, width_px: int, height_px: int, ink=(
     _, lay, s = best_lines(glyphs, metrics, width_px, height_px, choices)
     dx = (width_px - lay.width * s) / 2
     dy = (height_px - lay.height * s) / 2
-    pen = _pen_for(glyphs, lay, s, dx, dy, height_px)
-    cov = pen.array(width=width_px, height=height_px) if pen.contours else np.zeros((height_px, width_px))
-    cov = np.clip(cov, 0, 1)[..., None]
+    cov = _coverage(glyphs, lay, s, dx, dy, width_px, height_px)[..., None]
     rgb = np.asarray(paper, float) * (1 - cov) + np.asarray(ink, float) * cov
     return Image.fromarray(rgb.astype(np.uint8), "RGB")

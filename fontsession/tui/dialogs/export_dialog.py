@@ -48,18 +48,18 @@ class ExportDialog(ModalScreen[ExportRequest | None]):
             yield Label("Export", classes="dialog-title")
             with Horizontal(classes="row"):
                 yield Label("format", classes="field")
-                yield Select(FORMATS, value="otf", allow_blank=False, id="format")
+                yield Select(FORMATS, value="otf", allow_blank=False, id="format", compact=True)
             with Horizontal(classes="row"):
                 yield Label("revision", classes="field")
-                yield Input(str(self.revision or ""), id="revision", type="integer")
+                yield Input(str(self.revision or ""), id="revision", type="integer", compact=True)
             with Horizontal(classes="row"):
                 yield Label("path", classes="field")
-                yield Input(self._auto_path, id="path", suggester=SpecSuggester())
-            yield Checkbox("every revision, into a folder (rev-0001.otf, …)", id="every")
+                yield Input(self._auto_path, id="path", suggester=SpecSuggester(), compact=True)
+            yield Checkbox("every revision, into a folder (rev-0001.otf, …)", id="every", compact=True)
             yield Static("", id="error")
             with Horizontal(classes="buttons"):
-                yield Button("Export", variant="primary", id="ok")
-                yield Button("Cancel", id="cancel")
+                yield Button("Export", variant="primary", id="ok", compact=True)
+                yield Button("Cancel", id="cancel", compact=True)
 
     def on_mount(self) -> None:
         self.query_one("#path", Input).focus()

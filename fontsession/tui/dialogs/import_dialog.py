@@ -55,16 +55,16 @@ class ImportDialog(ModalScreen[list[str] | None]):
         with Vertical(id="dialog"):
             yield Label("Import key characters", classes="dialog-title")
             yield Label("SPEC: FONTFILE:CHARS or CHAR=FILE.svg  (→ completes the file name)", classes="hint")
-            yield Input(placeholder="fonts/MyFont.otf:Rg   or   R=drawing.svg", id="spec", suggester=SpecSuggester())
+            yield Input(placeholder="fonts/MyFont.otf:Rg   or   R=drawing.svg", id="spec", suggester=SpecSuggester(), compact=True)
             yield Label("or pick a file and say which characters to take", classes="hint")
             with Horizontal(classes="row"):
-                yield Button("Browse…", id="browse")
-                yield Input(placeholder="characters, e.g. Rag", id="chars")
+                yield Button("Browse…", id="browse", compact=True)
+                yield Input(placeholder="characters, e.g. Rag", id="chars", compact=True)
             yield Static("", id="picked")
             yield Static("", id="error")
             with Horizontal(classes="buttons"):
-                yield Button("Import", variant="primary", id="ok")
-                yield Button("Cancel", id="cancel")
+                yield Button("Import", variant="primary", id="ok", compact=True)
+                yield Button("Cancel", id="cancel", compact=True)
 
     def on_mount(self) -> None:
         self.query_one("#spec", Input).focus()

@@ -37,12 +37,12 @@ class TransformDialog(ModalScreen[TransformRequest | None]):
             ):
                 with Horizontal(classes="row"):
                     yield Label(label, classes="field")
-                    yield Input(value, id=wid, type="number")
+                    yield Input(value, id=wid, type="number", compact=True)
                     yield Label(hint, classes="hint")
             yield Static("", id="error")
             with Horizontal(classes="buttons"):
-                yield Button("Apply", variant="primary", id="ok")
-                yield Button("Cancel", id="cancel")
+                yield Button("Apply", variant="primary", id="ok", compact=True)
+                yield Button("Cancel", id="cancel", compact=True)
 
     def on_mount(self) -> None:
         self.query_one("#sx", Input).focus()

@@ -39,9 +39,9 @@ class MainScreen(Screen):
         Binding("e", "export", "Export", id="main.export"),
         Binding("ctrl+z", "undo", "Undo", id="main.undo"),
         Binding("ctrl+y", "redo", "Redo", id="main.redo"),
-        Binding("t", "transform", "Transform", id="main.transform"),
+        Binding("t", "transform", "Transform", id="main.transform", show=False),
         Binding("delete", "remove", "Remove char", id="main.remove", show=False),
-        Binding("z", "zoom_preview", "Preview", id="main.zoom"),
+        Binding("z", "zoom_preview", "Preview", id="main.zoom", show=False),
         Binding("question_mark", "app.help", "Help", id="main.help"),
         Binding("q", "app.quit", "Quit", id="main.quit"),
     ]
@@ -55,7 +55,7 @@ class MainScreen(Screen):
         yield Header()
         with Horizontal(id="body"):
             with Vertical(id="left"):
-                yield Static("key characters", classes="panel-title")
+                yield Static("key chars", classes="panel-title")
                 yield KeyCharList(id="keychars")
             with Vertical(id="middle"):
                 yield Static("", id="canvas-title")
@@ -68,6 +68,9 @@ class MainScreen(Screen):
                 yield HistoryList(id="history")
         yield FontPreview(id="preview")
         yield Footer()
+
+    def on_resize(self, event) -> None:
+        self.set_class(self.size.width >= 120, "-wide")
 
     @property
     def runner(self):

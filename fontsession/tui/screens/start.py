@@ -31,8 +31,8 @@ class StartScreen(Screen):
             yield OptionList(id="recent")
             yield Label("New session (a file that does not exist yet) or any session file:", classes="hint")
             with Horizontal(classes="row"):
-                yield Input(str(Path.cwd() / "untitled.fontsession"), id="new-path")
-                yield Button("Open / create", variant="primary", id="create")
+                yield Input(str(Path.cwd() / "untitled.fontsession"), id="new-path", compact=True)
+                yield Button("Open / create", variant="primary", id="create", compact=True)
         yield Footer()
 
     def on_mount(self) -> None:
