@@ -90,7 +90,19 @@ def commands() -> list[Command]:
                 _inspect_arguments, cmd_inspect),
         Command("bench", "measure quality, consistency, speed and sessions (DESIGN.md §6)",
                 _bench_arguments, cmd_bench),
+        Command("tui", "the terminal app: import, see, correct and refine key characters", _tui_arguments, cmd_tui),
     ]
+
+
+def _tui_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("session", nargs="?", metavar="SESSION", help="open this session (made if it does not exist)")
+    _add_templates(p)
+
+
+def cmd_tui(args) -> int:
+    from .tui.app import run  # textual is imported only here
+
+    return run(args.session, templates=args.templates, cache=args.cache)
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -11,6 +11,7 @@ CORE = [
     "fontsession.engine.blending.synthesis", "fontsession.engine.blending.transfer", "fontsession.engine.conversion.templates",
     "fontsession.engine.output.drawing", "fontsession.engine.glyphs.svg_import", "fontsession.engine.output.specimen",
     "fontsession.store.cache", "fontsession.store.template_db", "fontsession.pipeline", "fontsession.cli",
+    "fontsession.session", "fontsession.store.session_file",
 ]
 
 

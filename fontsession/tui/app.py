@@ -71,6 +71,9 @@ class FontsessionApp(App):
                 runner.session = Session.open(path, cache=cache, progress=runner.progress)
             else:
                 runner.session = Session.create(path, templates=templates, cache=cache, progress=runner.progress)
+            # the template database now, while the loading screen shows its progress
+            # (the first run builds the cache), so the first edit is quick
+            getattr(runner.session, "templates", None)
             return str(path)
 
         async def opened(_result):

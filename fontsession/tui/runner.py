@@ -156,9 +156,17 @@ class SessionRunner:
             self.app.post_message(self.Progress(int(done), int(total), str(message)))
 
     def _loop(self) -> None:
+        from textual.worker import get_current_worker
+
+        worker = get_current_worker()
         stale = False  # a job changed the session and nobody has read it back yet
         while True:
-            job = self._queue.get()
+            try:
+                job = self._queue.get(timeout=0.1)
+            except queue.Empty:
+                if worker.is_cancelled:  # the app is shutting down
+                    break
+                continue
             if job is None:
                 break
             self.app.post_message(self.Busy(job.label))
