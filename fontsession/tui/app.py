@@ -19,7 +19,6 @@ from fontsession.tui import recent
 from fontsession.tui.commands import FontsessionCommands
 from fontsession.tui.dialogs.help import HelpScreen
 from fontsession.tui.runner import SessionRunner, describe_error
-from fontsession.tui.screens.loading import LoadingScreen
 from fontsession.tui.screens.main import MainScreen
 from fontsession.tui.screens.start import StartScreen
 
@@ -54,11 +53,12 @@ class FontsessionApp(App):
     def open_session(self, path: Path, first: bool = False) -> None:
         path = Path(path)
         self.path = path
-        loading = LoadingScreen(str(path))
+        # the main screen at once (it says "opening…"); the session's state follows
+        self.main = MainScreen(opening=str(path))
         if first:
-            self.push_screen(loading)
+            self.push_screen(self.main)
         else:
-            self.switch_screen(loading)
+            self.switch_screen(self.main)
         runner, templates, cache = self.runner, self.templates, self.cache
 
         def opener(_s):
@@ -71,17 +71,18 @@ class FontsessionApp(App):
                 runner.session = Session.open(path, cache=cache, progress=runner.progress)
             else:
                 runner.session = Session.create(path, templates=templates, cache=cache, progress=runner.progress)
-            # the template database now, while the loading screen shows its progress
-            # (the first run builds the cache), so the first edit is quick
-            getattr(runner.session, "templates", None)
             return str(path)
 
-        async def opened(_result):
+        def load_templates(_s):
+            # right after the first screen, not before it: reading a session needs no
+            # templates, an edit does; the first run builds the cache (a progress bar)
+            getattr(runner.session, "templates", None)
+
+        def opened(_result):
             recent.remember(path)
-            self.main = MainScreen()
-            await self.switch_screen(self.main)
 
         self.runner.submit(f"open {path.name}", opener, then=opened)
+        self.runner.submit("load the template database", load_templates, view=False)
 
     def on_start_screen_chosen(self, message: StartScreen.Chosen) -> None:
         self.open_session(message.path)
@@ -93,7 +94,7 @@ class FontsessionApp(App):
             self.main.busy(message.label)
 
     def on_session_runner_progress(self, message: SessionRunner.Progress) -> None:
-        if isinstance(self.screen, LoadingScreen):
+        if isinstance(self.screen, MainScreen):
             self.screen.progress(message.done, message.total, message.message)
 
     async def on_session_runner_done(self, message: SessionRunner.Done) -> None:
@@ -122,8 +123,8 @@ class FontsessionApp(App):
     def on_session_runner_failed(self, message: SessionRunner.Failed) -> None:
         try:
             self.notify(message.error, title=f"could not {message.label}", severity="error", timeout=10)
-            if isinstance(self.screen, LoadingScreen):  # the session did not open
-                self.main = None
+            if self.main is not None and self.main.view is None and message.label.startswith("open "):
+                self.main = None  # the session did not open: back to the start screen
                 self.switch_screen(StartScreen())
             elif message.view is not None and self.main is not None and self.main.is_attached:
                 self.main.apply(message.view)

@@ -209,6 +209,9 @@ def text_layout(lines, metrics: dict) -> Layout:
     return Layout(tuple(placed), width, line_h * len(lines))
 
 
+SUPERSAMPLE = 3
+COVERAGE = 0.3  # the share of a pixel's samples inside the glyph that lights it
+
 #: FreeType keeps an outline's point count in a short: set long lines in several outlines
 _MAX_POINTS = 20000
 
@@ -246,6 +249,70 @@ def _coverage(glyphs: dict, layout: Layout, s: float, dx: float, dy_top: float,
     return np.clip(cov, 0.0, 1.0)
 
 
+def _edges(glyphs: dict, layout: Layout, s: float, dx: float, dy_top: float) -> np.ndarray:
+    """Every polygon edge of the laid-out glyphs as (x0, y0, x1, y1) in pixels, y down."""
+    parts = []
+    for ch, x, base in layout.placed:
+        for poly in glyphs.get(ch, ()):
+            p = np.asarray(poly, dtype=np.float64)
+            if len(p) < 3 or not np.isfinite(p).all():
+                continue
+            px = (p[:, 0] + x) * s + dx
+            py = dy_top - (p[:, 1] + base) * s
+            q = np.stack([px, py], axis=1)
+            parts.append(np.hstack([q, np.roll(q, -1, axis=0)]))
+    return np.vstack(parts) if parts else np.zeros((0, 4))
+
+
+def fill_nonzero(edges: np.ndarray, width: int, height: int) -> np.ndarray:
+    """Scanline fill (nonzero winding, pixel centres) of closed polygons given as edges.
+
+    Vectorised over every (edge, row) crossing at once: a whole preview of
+    62 glyphs fills in a few milliseconds, where feeding FreeType point by
+    point through a pen costs a hundred times more.
+    """
+    mask = np.zeros((height, width), dtype=bool)
+    if not len(edges) or width <= 0 or height <= 0:
+        return mask
+    x0, y0, x1, y1 = edges.T
+    keep = y0 != y1
+    x0, y0, x1, y1 = x0[keep], y0[keep], x1[keep], y1[keep]
+    wind = np.where(y1 > y0, 1, -1)
+    lo, hi = np.minimum(y0, y1), np.maximum(y0, y1)
+    # rows whose centre r + 0.5 lies in [lo, hi)
+    r0 = np.clip(np.ceil(lo - 0.5), 0, height).astype(np.int64)
+    r1 = np.clip(np.ceil(hi - 0.5), 0, height).astype(np.int64)
+    n = r1 - r0
+    ok = n > 0
+    if not ok.any():
+        return mask
+    x0, y0, x1, y1, wind, r0, n = x0[ok], y0[ok], x1[ok], y1[ok], wind[ok], r0[ok], n[ok]
+    e = np.repeat(np.arange(len(n)), n)
+    row = r0[e] + (np.arange(int(n.sum())) - np.repeat(np.cumsum(n) - n, n))
+    yc = row + 0.5
+    t = (yc - y0[e]) / (y1[e] - y0[e])
+    xc = x0[e] + t * (x1[e] - x0[e])
+    w = wind[e]
+    order = np.lexsort((xc, row))
+    row, xc, w = row[order], xc[order], w[order]
+    # running winding within each row
+    csum = np.cumsum(w)
+    starts = np.r_[0, np.flatnonzero(np.diff(row)) + 1]
+    base = np.repeat(csum[starts] - w[starts], np.diff(np.r_[starts, len(row)]))
+    inside = (csum - base) != 0
+    # a filled span from each crossing where the winding turns non-zero to the next crossing
+    nxt = np.r_[xc[1:], xc[-1]]
+    same_row = np.r_[row[1:] == row[:-1], False]
+    span = inside & same_row
+    a = np.clip(np.ceil(xc[span] - 0.5), 0, width).astype(np.int64)
+    b = np.clip(np.ceil(nxt[span] - 0.5), 0, width).astype(np.int64)
+    rr = row[span]
+    diff = np.zeros((height, width + 1), dtype=np.int64)
+    np.add.at(diff, (rr, a), 1)
+    np.add.at(diff, (rr, b), -1)
+    return np.cumsum(diff, axis=1)[:, :width] > 0
+
+
 def best_lines(glyphs: dict, metrics: dict, width_px: float, height_px: float, choices=PREVIEW_LINES):
     """(lines, layout, scale) of the arrangement that sets the glyphs largest."""
     best = None
@@ -257,15 +324,17 @@ def best_lines(glyphs: dict, metrics: dict, width_px: float, height_px: float, c
     return best
 
 
-def text_mask(glyphs: dict, metrics: dict, width_px: int, height_px: int, choices=PREVIEW_LINES,
-              threshold: float = 0.3) -> np.ndarray:
-    """A boolean (height_px, width_px) picture of the preview lines, nonzero fill."""
+def text_mask(glyphs: dict, metrics: dict, width_px: int, height_px: int, choices=PREVIEW_LINES) -> np.ndarray:
+    """A boolean (height_px, width_px) picture of the preview lines: pixels whose centre is inside (nonzero)."""
     if width_px <= 0 or height_px <= 0:
         return np.zeros((max(height_px, 0), max(width_px, 0)), dtype=bool)
     _, lay, s = best_lines(glyphs, metrics, width_px, height_px, choices)
     dx = (width_px - lay.width * s) / 2
     dy = (height_px - lay.height * s) / 2
-    return _coverage(glyphs, lay, s, dx, dy, width_px, height_px) >= threshold
+    # 3×3 samples per pixel; lit from a third of them on (thin strokes at small sizes survive)
+    k = SUPERSAMPLE
+    fine = fill_nonzero(_edges(glyphs, lay, s * k, dx * k, dy * k), width_px * k, height_px * k)
+    return fine.reshape(height_px, k, width_px, k).sum(axis=(1, 3)) >= COVERAGE * k * k
 
 
 def text_image(glyphs: dict, metrics: dict, width_px: int, height_px: int, ink=(20, 20, 20),

@@ -332,3 +332,17 @@ async def test_start_screen_lists_recent_sessions(session_path, tui_env):
         await pilot.press("enter")
         await settle(pilot)
         assert app.main is not None and app.main.view.current == 1
+
+
+async def test_a_file_that_is_not_a_session_is_a_notification_and_the_start_screen(tmp_path, tui_env):
+    from fontsession.tui.screens.start import StartScreen
+
+    bad = tmp_path / "notes.fontsession"
+    bad.write_text("these are my notes, not a session")
+    app = open_app(bad, tui_env)
+    async with app.run_test(size=SIZE) as pilot:
+        await settle(pilot)
+        assert isinstance(app.screen, StartScreen)
+        assert any("notes.fontsession" in n.message or "session" in n.message for n in app._notifications)
+        assert app.is_running
+    assert bad.read_text() == "these are my notes, not a session"  # untouched

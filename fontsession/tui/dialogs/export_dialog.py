@@ -12,7 +12,6 @@ from textual.containers import Horizontal, Vertical
 from textual.screen import ModalScreen
 from textual.widgets import Button, Checkbox, Input, Label, Select, Static
 
-from fontsession.tui.dialogs.paths import SpecSuggester
 
 FORMATS = (("OpenType (CFF) .otf", "otf"), ("TrueType .ttf", "ttf"), ("UFO source .ufo", "ufo"),
            ("PNG specimen .png", "png"), ("SVG specimen .svg", "svg"))
@@ -54,7 +53,7 @@ class ExportDialog(ModalScreen[ExportRequest | None]):
                 yield Input(str(self.revision or ""), id="revision", type="integer", compact=True)
             with Horizontal(classes="row"):
                 yield Label("path", classes="field")
-                yield Input(self._auto_path, id="path", suggester=SpecSuggester(), compact=True)
+                yield Input(self._auto_path, id="path", compact=True)
             yield Checkbox("every revision, into a folder (rev-0001.otf, …)", id="every", compact=True)
             yield Static("", id="error")
             with Horizontal(classes="buttons"):

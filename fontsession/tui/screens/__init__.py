@@ -1,1 +1,1 @@
-"""Screens: the start screen, the loading screen, the main screen."""
+"""Screens: the start screen and the main screen."""

@@ -15,7 +15,7 @@ from textual.app import ComposeResult
 from textual.binding import Binding
 from textual.containers import Horizontal, Vertical
 from textual.screen import Screen
-from textual.widgets import Footer, Header, OptionList, Static
+from textual.widgets import Footer, Header, OptionList, ProgressBar, Static
 
 from fontsession.tui.canvas import GlyphCanvas, Selection
 from fontsession.tui.dialogs.export_dialog import ExportDialog, ExportRequest
@@ -46,8 +46,9 @@ class MainScreen(Screen):
         Binding("q", "app.quit", "Quit", id="main.quit"),
     ]
 
-    def __init__(self):
+    def __init__(self, opening: str = ""):
         super().__init__()
+        self.opening = opening
         self.view: SessionView | None = None
         self.char: str | None = None  # the key character on the canvas
 
@@ -66,8 +67,21 @@ class MainScreen(Screen):
                 yield WeightsPanel(id="weights")
                 yield Static("history", classes="panel-title")
                 yield HistoryList(id="history")
+        yield ProgressBar(total=None, show_eta=False, id="progress")
         yield FontPreview(id="preview")
         yield Footer()
+
+    def progress(self, done: int, total: int, message: str) -> None:
+        """The first run's template conversion (or any long job that reports progress)."""
+        bar = self.query_one("#progress", ProgressBar)
+        bar.update(total=max(total, 1), progress=done)
+        bar.display = done < total
+        self.sub_title = f"{message or 'working'} {done}/{total}" if done < total else self.sub_title
+
+    def on_mount(self) -> None:
+        if self.view is None and self.opening:
+            self.title = f"fontsession — {Path(self.opening).name}"
+            self.sub_title = "opening…"
 
     def on_resize(self, event) -> None:
         self.set_class(self.size.width >= 120, "-wide")
