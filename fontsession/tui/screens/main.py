@@ -196,7 +196,7 @@ class MainScreen(Screen):
 
     @on(GlyphCanvas.SelectionChanged)
     def _selection(self, event: GlyphCanvas.SelectionChanged) -> None:
-        hint = "click: select · drag: move · arrows: nudge · tab: vertex · shift-click: stretch · s: assign"
+        hint = "click select · drag move · arrows nudge · tab vertex · shift-click stretch · s assign"
         self.query_one("#selection", Static).update(event.text or hint)
 
     # -- actions ------------------------------------------------------------------------
