@@ -81,7 +81,7 @@ class FontsessionApp(App):
         def opened(_result):
             recent.remember(path)
 
-        self.runner.submit(f"open {path.name}", opener, then=opened)
+        self.runner.submit(f"open {path.name}", opener, view="now", then=opened)
         self.runner.submit("load the template database", load_templates, view=False)
 
     def on_start_screen_chosen(self, message: StartScreen.Chosen) -> None:

@@ -68,7 +68,7 @@ def describe_error(exc: BaseException) -> str:
 class _Job:
     label: str
     fn: Callable[[Any], Any]
-    view: bool
+    view: bool | str
     then: Callable[[Any], None] | None
 
 
@@ -116,9 +116,13 @@ class SessionRunner:
         self._worker = self.app.run_worker(self._loop, name="session", group="session", thread=True,
                                            exclusive=True, exit_on_error=False)
 
-    def submit(self, label: str, fn: Callable[[Any], Any], *, view: bool = True,
+    def submit(self, label: str, fn: Callable[[Any], Any], *, view: bool | str = True,
                then: Callable[[Any], None] | None = None) -> None:
-        """Run ``fn(session)`` after every job already queued; ``then(result)`` on the UI thread."""
+        """Run ``fn(session)`` after every job already queued; ``then(result)`` on the UI thread.
+
+        ``view``: read the session back for the screen once no other job waits
+        (True), right after this job whatever waits (``"now"``), or not (False).
+        """
         self.pending += 1
         if self._idle is not None:
             self._idle.clear()
@@ -177,8 +181,8 @@ class SessionRunner:
             except Exception as exc:  # every failure becomes a notification
                 self.app.log.error(traceback.format_exc())
                 error = describe_error(exc)
-            stale = stale or job.view
-            if stale and self._queue.empty() and self.session is not None:
+            stale = stale or bool(job.view)
+            if stale and (self._queue.empty() or job.view == "now") and self.session is not None:
                 try:
                     view, stale = read_view(self.session), False
                 except Exception as exc:

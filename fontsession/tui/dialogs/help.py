@@ -17,8 +17,9 @@ Every change is one revision, saved in the session file at once.
 | key | does |
 |---|---|
 | `a` | import key characters (`FONTFILE:CHARS`, `CHAR=FILE.svg`) |
-| `e` | export a revision (OTF, TTF, UFO, PNG, SVG) or every revision |
-| `ctrl+z` / `ctrl+y` | undo / redo |
+| `e` | export a revision (OTF, TTF, UFO, PNG, SVG), or all |
+| `ctrl+z` | undo |
+| `ctrl+y` | redo |
 | `t` | transform the key character (scale, slant, weight) |
 | `delete` | remove the key character |
 | `z` | the preview full screen (again: back) |
@@ -33,7 +34,7 @@ Every change is one revision, saved in the session file at once.
 | click | select the nearest outline point, skeleton vertex or edge |
 | drag | move it (one revision when the mouse is released) |
 | arrows | nudge the selection (1% of the em; with `shift` ×10) |
-| `tab` / `shift+tab` | next / previous skeleton vertex |
+| `tab` | next skeleton vertex (`shift+tab`: previous) |
 | `w` | next skeleton edge |
 | click, then shift-click (or ctrl-click) | select a stretch of outline |
 | `s` | assign the stretch to the chosen vertex or edge |
