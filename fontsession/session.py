@@ -27,6 +27,7 @@ from __future__ import annotations
 import json
 import math
 import os
+import shutil
 import tempfile
 import time
 from concurrent.futures import ThreadPoolExecutor
@@ -46,10 +47,8 @@ from .errors import FontsessionError, GlyphError, SpecError, StoreError
 from .store import snapshot as snapshots
 from .store.session_file import SessionBusy, SessionFile, pack, unpack
 
-try:
-    from .engine.conversion.corrections import Corrections, convert_corrected, outline_points, point_owners
-except ImportError:  # until the corrections module lands on main
-    from ._corrections_fallback import Corrections, convert_corrected, outline_points, point_owners
+from .engine.conversion.corrections import Corrections, convert_corrected, element_names, point_owners
+from .engine.glyphs.points import outline_points
 
 __all__ = ["Session", "KeyChar", "Revision", "SessionBusy", "EXPORT_FORMATS"]
 
@@ -281,6 +280,19 @@ class Session:
                 self._templates = pipeline.load_templates(self.templates_dir, self._cache, progress)
         return self._templates
 
+    def prepare(self) -> None:
+        """Load the templates and derive the rows of the current key characters now.
+
+        Opening reads only the file; the first change needs both.  The
+        terminal app calls this in a worker right after opening, so that the
+        first edit is as quick as every later one.
+        """
+        _ = self.templates
+        for vid in self._key_versions().values():
+            v = self._version(vid)
+            if v.state == OK:
+                self._rows_of(v)
+
     def set_snapshots(self, folder) -> None:
         value = str(Path(folder).resolve()) if folder else ""
         with self.file.write():
@@ -363,7 +375,7 @@ class Session:
         edges: list[tuple[str, str, str]] = []
         if model is not None:
             names = [mv.name for mv in model.vertices]
-            edges = [(f"{names[a]}–{names[b]}", names[a], names[b]) for a, b in model.edges]
+            edges = [(f"{names[a]}-{names[b]}", names[a], names[b]) for a, b in model.edges]
             if v.model is not None and v.model.skeleton is not None:
                 for name, p in zip(names, v.model.skeleton):
                     vertices[name] = (float(p[0]) * v.cap_height, float(p[1]) * v.cap_height)
@@ -501,8 +513,8 @@ class Session:
         gen = pipeline.assemble([v.example() for v in usable], rows, self.templates, self.solver,
                                 start=start, seconds={"rows": t1 - t0})
         t2 = time.perf_counter()
-        spec = pipeline.font_spec(gen)
-        blob = snapshots.encode(spec)
+        blob = snapshots.encode(pipeline.font_spec(gen))
+        spec = snapshots.decode(blob)     # what is stored is what every export writes
         seconds = dict(gen.seconds, snapshot=time.perf_counter() - t2)
         ids = ts.ids
         est = gen.estimate
@@ -605,9 +617,7 @@ class Session:
             else:
                 x, y = _prior_position(char, old, name)
             cap = old.cap_height
-            pins = [p for p in old.corrections.vertices if p[0] != name]
-            pins.append((name, (x + dx) / cap, (y + dy) / cap))
-            corr = Corrections(vertices=tuple(pins), assignments=old.corrections.assignments)
+            corr = old.corrections.pin(name, (x + dx) / cap, (y + dy) / cap)
             return old.outline, corr, ["move-vertex", name, dx, dy]
 
         return self._edit(char, f"edit {char}: move vertex {name} by ({dx:g}, {dy:g})", make)
@@ -624,7 +634,7 @@ class Session:
 
     def assign(self, char: str, contour: int, start: int, end: int, element: str) -> Revision:
         kc = self.key_char(char)
-        element = (element or "").strip().replace("-", "–")
+        element = (element or "").strip().replace("–", "-")
         contour, start, end = int(contour), int(start), int(end)
 
         def make(old: _Version):
@@ -738,8 +748,10 @@ class Session:
         def work():
             try:
                 folder.mkdir(parents=True, exist_ok=True)
-                _write_atomically(spec, folder / f"rev-{rid:04d}.otf")
-                _write_atomically(spec, folder / "latest.otf")
+                rev = _write_atomically(spec, folder / f"rev-{rid:04d}.otf")
+                tmp = folder / f".latest.otf.{os.getpid()}"
+                shutil.copyfile(rev, tmp)
+                os.replace(tmp, folder / "latest.otf")   # a reader sees the old font or the new one
             except (FontsessionError, OSError) as exc:
                 self.warnings.append(f"could not write the snapshot font of revision {rid}: {exc}")
 
@@ -786,11 +798,7 @@ def _vertex_names(char: str, variant: str | None) -> list[str]:
 
 
 def _element_names(char: str, variant: str | None) -> list[str]:
-    out = []
-    for m in _variant_models(char, variant):
-        names = [v.name for v in m.vertices]
-        out += names + [f"{names[a]}–{names[b]}" for a, b in m.edges]
-    return list(dict.fromkeys(out))
+    return list(dict.fromkeys(n for m in _variant_models(char, variant) for n in element_names(m)))
 
 
 def _prior_position(char: str, v: _Version, name: str) -> tuple[float, float]:
@@ -827,15 +835,11 @@ def _write_atomically(spec, out: Path) -> Path:
             font = write_font(spec, tmp / "specimen.otf")
             render_specimen(font, part, title=spec.family)
         if ext == ".ufo" and out.is_dir():
-            import shutil
-
             shutil.rmtree(out)
         os.replace(part, out)
     except OSError as exc:
         raise FontsessionError(f"cannot write: {exc.strerror or exc}", where=str(out)) from None
     finally:
-        import shutil
-
         shutil.rmtree(tmp, ignore_errors=True)
     return out
 
