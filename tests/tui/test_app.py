@@ -153,20 +153,31 @@ async def test_assign_a_stretch_of_outline(session_path, tui_env):
         await settle(pilot)
         canvas = app.main.query_one(GlyphCanvas)
         kc = canvas.key_char
-        c = int(np.argmax([len(p) for p in kc.contours]))
-        a, b = 1, 3
+
+        def clickable(c, i):  # a click on the point's cell selects that very point
+            return canvas.hit(*_cell(canvas, kc.contours[c][i]), points_only=True) == \
+                Selection("point", contour=c, index=i)
+
+        # grow the apex's main feature by the few points after it (a plausible correction)
+        c = next(c for c, owners in enumerate(kc.owners) if "apex" in owners)
+        owners = kc.owners[c]
+        n = len(owners)
+        last = max(i for i in range(n) if owners[i] == "apex" and owners[(i + 1) % n] != "apex")
+        a = next(j % n for j in range(last, last - n, -1) if owners[j % n] == "apex" and clickable(c, j % n))
+        b = next(j % n for j in range(last + 1, last + 4) if clickable(c, j % n))
         await pilot.click(canvas, offset=_cell(canvas, kc.contours[c][a]))
-        # the click lands on the nearest point of that cell: use what was selected
-        sel = canvas.selection
-        assert sel.kind == "point" and sel.contour == c
-        await pilot.click(canvas, offset=_cell(canvas, kc.contours[c][b + 4]), control=True)
-        assert canvas.stretch is not None
-        _, start, end = canvas.stretch
-        canvas.element = "apex"
+        assert canvas.selection == Selection("point", contour=c, index=a)
+        await pilot.click(canvas, offset=_cell(canvas, kc.contours[c][b]), control=True)
+        assert canvas.stretch == (c, a, b)
+        await pilot.press("tab")  # choose the skeleton element: tab to the apex
+        while canvas.element != "apex":
+            await pilot.press("tab")
+        assert canvas.stretch == (c, a, b)  # choosing the element keeps the stretch
         await pilot.press("s")
         await settle(pilot)
-        assert app.main.view.current == 2
-        assert f"assign {c}/{start}–{end} to apex" in app.main.view.revision.message
+        assert app.main.view.current == 2, [n.message for n in app._notifications]
+        assert f"assign {c}/{a}–{b} to apex" in app.main.view.revision.message
+        assert app.main.key_char().version != kc.version  # a new version of A, with the stretch painted
 
 
 async def test_undo_and_redo(session_path, tui_env):
