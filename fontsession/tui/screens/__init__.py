@@ -1,0 +1,1 @@
+"""Screens: the start screen and the main screen."""
