@@ -23,7 +23,7 @@ from fontsession.tui.dialogs.import_dialog import ImportDialog
 from fontsession.tui.panels import HistoryList, KeyCharList, WeightsPanel
 from fontsession.tui.preview import FontPreview, GlyphLines
 from helpers import svg
-from tui_fixtures import ARVO, LORA, ROBOTO, open_app, settle
+from tui_fixtures import LORA, ROBOTO, open_app, settle
 
 SIZE = (100, 32)
 
@@ -214,13 +214,18 @@ async def test_a_second_key_char_changes_the_weights(session_path, tui_env):
         assert app.main.key_char().char == "R"  # the canvas shows what was just imported
 
 
-async def test_correct_a_key_char_until_it_is_used(session_path, tui_env):
-    # Arvo's K: arms and stem are two separate pieces (the model wants one)
+#: A K drawn as a stem and, 0.9 stroke widths to its right, the arms:
+#: too far apart to be joined automatically (the model wants one piece).
+DETACHED_K = '<path d="M10 0 H25 V100 H10 Z M37 60 L85 100 L103 100 L53 53 L103 0 L85 0 L37 46 Z"/>'
+
+
+async def test_correct_a_key_char_until_it_is_used(session_path, tui_env, tmp_path):
     await _session_with(session_path, tui_env, f"{LORA}:A")
+    drawing = svg(tmp_path, DETACHED_K, name="k.svg")
     app = open_app(session_path, tui_env)
     async with app.run_test(size=SIZE) as pilot:
         await settle(pilot)
-        await _import(pilot, f"{ARVO}:K")
+        await _import(pilot, f"K={drawing}")
         kc = app.main.key_char()
         assert kc.char == "K" and kc.state == "needs correction"  # opened on the canvas
         title = str(app.main.query_one("#canvas-title").render())
@@ -230,7 +235,7 @@ async def test_correct_a_key_char_until_it_is_used(session_path, tui_env):
         await pilot.press("t")
         await pilot.pause()
         dialog = app.screen
-        dialog.query_one("#weight").value = "10"
+        dialog.query_one("#weight").value = "40"
         await pilot.press("enter")
         await settle(pilot)
         kc = app.main.key_char()

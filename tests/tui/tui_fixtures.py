@@ -6,7 +6,6 @@ from fontsession.tui.app import FontsessionApp
 
 LORA = FONTS / "lora-latin-400-normal.woff2"
 ROBOTO = FONTS / "roboto-latin-400-normal.woff2"
-ARVO = FONTS / "arvo-latin-400-normal.woff2"  # its K is two pieces: it needs correction
 
 
 def open_app(path, env) -> FontsessionApp:
