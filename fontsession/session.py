@@ -381,6 +381,11 @@ class Session:
                     vertices[name] = (float(p[0]) * v.cap_height, float(p[1]) * v.cap_height)
             for name, x, y in v.corrections.vertices:
                 vertices[name] = (float(x) * v.cap_height, float(y) * v.cap_height)
+            if v.model is None or v.model.skeleton is None:
+                # Not fitted: the model's priors in the glyph's box, so that
+                # the user has a skeleton to drag into place (each drag pins).
+                for name in names:
+                    vertices.setdefault(name, _prior_position(v.char, v, name))
         owners = v.owners if v.owners else [[""] * len(p) for p, _ in pts]
         return KeyChar(v.char, v.id, self._source_text(v), v.state, v.reason, v.variant,
                        v.units_per_em, v.cap_height, [p for p, _ in pts], [m for _, m in pts],
@@ -438,6 +443,15 @@ class Session:
             conv = pipeline.pick_conversion(ex, self.templates.set, convs)
         except GlyphError as exc:
             v.reason = str(exc).removeprefix(f"{ex.source}: ")
+            # Where the failed conversion got as far as owners, show them:
+            # they are what the user corrects.
+            labelled = [c for c in convs if c.segment_labels is not None]
+            if labelled:
+                v.variant = labelled[0].model.variant
+                try:
+                    v.owners = point_owners(labelled[0], cap_outline)
+                except Exception:
+                    v.owners = []
             return v
         v.state, v.variant, v.model = OK, conv.model.variant, conv.model
         try:

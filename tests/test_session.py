@@ -166,6 +166,27 @@ def test_a_char_that_does_not_convert_is_kept_and_left_out(make, tmp_path):
         assert rev.skin_weights[k] == pytest.approx(w, abs=1e-9)
 
 
+def test_a_char_that_needs_correction_has_a_skeleton_to_drag_and_its_owners(make):
+    # Old Standard's E fits the skeleton but visits its parts out of order
+    s = make()
+    s.add([f"{FONTS / 'old-standard-tt-latin-400-normal.woff2'}:E"])
+    kc = s.key_char("E")
+    assert kc.state == "needs correction" and "not in the order" in kc.reason
+    xs = np.concatenate([c[:, 0] for c in kc.contours])
+    ys = np.concatenate([c[:, 1] for c in kc.contours])
+    # every model vertex is placed (at its prior), inside the glyph's box
+    assert set(kc.vertices) == {"top_l", "top_end", "mid", "mid_end", "bot_l", "bot_end"}
+    for x, y in kc.vertices.values():
+        assert xs.min() - 1 <= x <= xs.max() + 1 and ys.min() - 60 <= y <= ys.max() + 60
+    assert kc.vertices["top_l"][1] > kc.vertices["mid"][1] > kc.vertices["bot_l"][1]
+    # the failed conversion's owners show where it goes wrong
+    assert {o for c in kc.owners for o in c} >= {"top_end", "mid_end", "bot_end"}
+    # dragging a vertex of it pins the vertex where it was dropped
+    x, y = kc.vertices["mid_end"]
+    s.move_vertex("E", "mid_end", -30, 5)
+    assert s.key_char("E").vertices["mid_end"] == pytest.approx((x - 30, y + 5))
+
+
 def test_refused_chars_leave_the_session_unchanged(make, tmp_path):
     s = make()
     s.add([f"{PT}:R"])
