@@ -22,7 +22,7 @@ from .engine.blending.estimate import Estimate, EstimateError, Problem, estimate
 from .engine.blending.morph import TemplateSet, build_template_set
 from .engine.glyphs.outline import Outline, open_font, polygons
 from .engine.blending.synthesis import SynthGlyph, synthesize
-from .engine.conversion.templates import CHARSET, convert_outline, models
+from .engine.conversion.templates import CHARSET, OUTPUT_CHARSET, convert_outline, models
 from .errors import FontsessionError, GlyphError, SpecError
 
 
@@ -34,6 +34,7 @@ class Templates:
     set: TemplateSet
     seconds: float
     computed: int
+    facts: dict[str, dict] = field(default_factory=dict)   # template id -> font_facts
 
 
 def load_templates(templates: Path | None = None, cache=None, progress=None) -> Templates:
@@ -43,7 +44,7 @@ def load_templates(templates: Path | None = None, cache=None, progress=None) -> 
     ids = [f.id for f in db.fonts]
     ts = build_template_set(ids, db.glyphs, db.metrics, {f.id: f.tags for f in db.fonts},
                             {f.id: f.style.lower() == "italic" for f in db.fonts})
-    return Templates(db.fonts, ts, db.seconds, db.computed)
+    return Templates(db.fonts, ts, db.seconds, db.computed, db.facts)
 
 
 # -- examples -------------------------------------------------------------------------------
@@ -143,7 +144,7 @@ class Generated:
 
 
 def generate(examples: list[ExampleGlyph], templates: Templates, solver: str = "fast",
-             chars: str = CHARSET, paper_time_limit: float = 10.0) -> Generated:
+             chars: str | None = None, paper_time_limit: float = 10.0) -> Generated:
     if not examples:
         raise SpecError("give at least one example")
     seen = {}
@@ -152,6 +153,8 @@ def generate(examples: list[ExampleGlyph], templates: Templates, solver: str = "
     examples = list(seen.values())
     ts = templates.set
     table = models()
+    if chars is None:   # every character of the output set that has a skeleton model
+        chars = "".join(c for c in OUTPUT_CHARSET if c in table)
     t0 = time.perf_counter()
     rows = []
     for ex in examples:
@@ -210,8 +213,9 @@ def _family_name(ex: ExampleGlyph) -> str:
     return f"Fontsession {base}"[:60]
 
 
-def font_spec(gen: Generated):
-    """The generated glyphs in the first example's frame; examples as drawn."""
+def font_spec(gen: Generated, revision: int | None = None):
+    """The generated glyphs in the first example's frame; examples as drawn;
+    the rest of the output set completed (:func:`complete_font`)."""
     from fontTools.pens.recordingPen import RecordingPen
     from fontTools.pens.transformPen import TransformPen
 
@@ -229,28 +233,115 @@ def font_spec(gen: Generated):
             outline = tuple(rec.value)
         shapes.append(GlyphShape(ch, tuple(np.asarray(c) * scale for c in g.contours),
                                  float(g.advance * scale), outline=outline))
-    return FontSpec(
+    return complete_font(gen, FontSpec(
         family=gen.family, units_per_em=int(round(gen.units_per_em)),
         ascender=int(round(gen.ascender)), descender=int(round(gen.descender)),
         cap_height=int(round(gen.cap_height)), x_height=int(round(gen.x_height)),
-        glyphs=tuple(shapes),
-    )
+        glyphs=tuple(shapes), revision=revision,
+    ))
 
 
-def write_output(gen: Generated, out: str | Path) -> Path:
+def complete_font(gen: Generated, spec):
+    """Everything a font needs beyond the generated glyphs, from the
+    templates' facts blended with the skin weights (engine.output.typesetting):
+    ``ı``, accented letters as components, kerning, weight/width class and
+    italic angle, a style name; and, for characters neither modelled nor
+    composed, the outline of the weightiest template that has them."""
+    from dataclasses import replace
+
+    from .engine.output import typesetting as ts_
+    from .engine.output.export import GlyphShape
+
+    w = gen.estimate.skin_weights
+    ids = gen.templates.set.ids
+    facts = [gen.templates.facts.get(t) for t in ids]
+    cap = gen.cap_height
+    shapes = {g.char: g for g in spec.glyphs}
+    if "\u0131" not in shapes and "i" in shapes:
+        d = ts_.dotless(shapes["i"])
+        if d is not None:
+            shapes[d.char] = d
+    wanted = [c for c in OUTPUT_CHARSET if c not in shapes and c not in " \u00a0"]
+    by_id = {f.id: f for f in gen.templates.fonts}
+    order = [ids[i] for i in np.argsort(-w) if w[i] > 1e-4] + list(ids)
+    opened: dict[str, object] = {}
+
+    def borrow(chars):
+        for ch in chars:
+            has = [t for t in order if ch in (gen.templates.facts.get(t) or {}).get("chars", ch)]
+            shape = _template_glyph(ch, has, by_id, opened, cap)
+            if shape is not None:
+                shapes[ch] = shape
+
+    borrow([c for c in wanted if ts_.decompose(c) is None])     # marks and unmodelled symbols
+    shapes.update(ts_.composites(shapes, ts_.blend_marks(facts, w), "".join(wanted), cap))
+    borrow([c for c in wanted if c not in shapes])              # letters that could not be composed
+    kerning = tuple((a, b, v * cap) for (a, b), v in ts_.blend_kerning(facts, w).items()
+                    if a in shapes and b in shapes)
+    weight, width, angle = ts_.blend_style(facts, w)
+    italic = any(ex.italic for ex in gen.examples) if any(ex.italic is not None for ex in gen.examples) \
+        else angle < -0.5
+    rank = {c: i for i, c in enumerate(OUTPUT_CHARSET)}
+    glyphs = tuple(sorted(shapes.values(), key=lambda g: rank.get(g.char, len(rank) + ord(g.char))))
+    return replace(spec, family=_unique_family(spec.family, gen), glyphs=glyphs, kerning=kerning, weight_class=weight, width_class=width,
+                   italic_angle=angle if italic else 0.0, style=ts_.style_name(weight, italic))
+
+
+def _unique_family(family: str, gen: Generated) -> str:
+    """``family`` plus a tag of what made the font (its examples' sources and
+    the weights), so that two different exports can be installed side by
+    side; the same examples and weights give the same name."""
+    import hashlib
+
+    key = repr(([ex.source for ex in gen.examples], np.round(gen.estimate.skin_weights, 4).tolist(),
+                np.round(gen.estimate.skeleton_weights, 4).tolist()))
+    return f"{family[:54]} {hashlib.sha1(key.encode()).hexdigest()[:4].upper()}"
+
+
+def _template_glyph(ch, order, by_id, opened, cap):
+    """``ch`` as the first template of ``order`` that has it draws it, in font units."""
+    from fontTools.pens.recordingPen import RecordingPen
+    from fontTools.pens.transformPen import TransformPen
+
+    from .engine.glyphs.outline import open_font
+    from .engine.output.export import GlyphShape
+
+    for tid in dict.fromkeys(order):
+        font = by_id.get(tid)
+        if font is None:
+            continue
+        if tid not in opened:
+            try:
+                opened[tid] = open_font(font.path)
+            except FontsessionError:
+                opened[tid] = None
+        src = opened[tid]
+        if src is None or not src.has(ch):
+            continue
+        try:
+            outline = src.outline(ch)
+        except FontsessionError:
+            continue
+        pen = TransformPen(rec := RecordingPen(), (cap, 0, 0, cap, 0, 0))
+        outline.draw(pen)
+        return GlyphShape(ch, (), float(outline.advance * cap), outline=tuple(rec.value))
+    return None
+
+
+def write_output(gen: Generated, out: str | Path, revision: int | None = None) -> Path:
     """Write by extension: a font (.otf .ttf .ufo) or a specimen (.png .svg)."""
     out = Path(out)
     ext = out.suffix.lower()
     from .engine.output.export import write_font
 
     if ext in (".otf", ".ttf", ".ufo"):
-        return write_font(font_spec(gen), out)
+        return write_font(font_spec(gen, revision), out)
     if ext in (".png", ".svg"):
         import tempfile
 
         from .engine.output.specimen import render_specimen
 
         with tempfile.TemporaryDirectory() as tmp:
-            font = write_font(font_spec(gen), Path(tmp) / "specimen.otf")
+            font = write_font(font_spec(gen, revision), Path(tmp) / "specimen.otf")
             return render_specimen(font, out, title=gen.family)
     raise FontsessionError(f"{out}: unknown output format {ext or '(none)'} (use .otf, .ttf, .ufo, .png or .svg)")

@@ -64,7 +64,9 @@ def glyph_paths(font: TTFont):
     out = {}
     for code, name in cmap.items():
         path = pathops.Path()
-        gs[name].draw(path.getPen())
+        rec = DecomposingRecordingPen(gs)   # accented letters are composites
+        gs[name].draw(rec)
+        rec.replay(path.getPen())
         out[chr(code)] = path
     return out
 
@@ -154,7 +156,10 @@ def test_ufo(env):
     assert ufo.info.unitsPerEm == 2048
     have = {chr(g.unicodes[0]) for g in ufo if g.unicodes}
     assert set(CHARS) <= have
-    assert all(len(ufo[name].contours) > 0 for name in ufo.keys() if ufo[name].unicodes and ufo[name].unicodes[0] != 32)
+    blank = {0x20, 0xA0}
+    assert all(len(ufo[name].contours) + len(ufo[name].components) > 0
+               for name in ufo.keys() if ufo[name].unicodes and ufo[name].unicodes[0] not in blank)
+    assert all(len(ufo[name].contours) > 0 for name in ufo.keys() if name in set(CHARS))
 
 
 def test_examples_from_fonts_of_different_units_per_em(env):
@@ -237,3 +242,59 @@ def test_a_drawing_that_does_not_fit_says_what_is_wrong(env):
 def test_unknown_output_format(env):
     res = run(env, "generate", "-o", env["root"] / "x.doc", "--templates", env["db"], "--example", f"{LORA}:A")
     assert res.returncode != 0 and "x.doc" in res.stderr and "Traceback" not in res.stderr
+
+
+SENTENCE = "Hello, world! \u00c7a va? \u00d1and\u00fa \u2014 42% \u00abd\u00e9j\u00e0\u00bb"
+
+
+def shaper(path):
+    import io
+
+    hb = pytest.importorskip("uharfbuzz")
+    sfnt = io.BytesIO()
+    TTFont(path).save(sfnt)
+    return hb, hb.Font(hb.Face(hb.Blob(sfnt.getvalue())))
+
+
+def shape(hb, font, text, kern=True):
+    buf = hb.Buffer()
+    buf.add_str(text)
+    buf.guess_segment_properties()
+    hb.shape(font, buf, {"kern": kern})
+    return buf
+
+
+@pytest.mark.parametrize("ext", [".otf", ".ttf"])
+def test_a_font_people_can_type_with(env, ext):
+    from fontsession.engine.conversion.templates import OUTPUT_CHARSET
+    from fontsession.engine.glyphs.font_facts import read_font_facts
+
+    path = env["root"] / f"typing{ext}"
+    report = generate(env, path, f"{LORA}:A")
+    font = TTFont(path)
+    assert set(OUTPUT_CHARSET) <= {chr(c) for c in font.getBestCmap()}
+    hb, hb_font = shaper(path)
+    buf = shape(hb, hb_font, SENTENCE)
+    assert [i.codepoint for i in buf.glyph_infos if i.codepoint == 0] == []
+    # every accented letter is drawn: its base plus a mark above (or below) it
+    paths = glyph_paths(font)
+    for acc, base in (("\u00e9", "e"), ("\u00c7", "C"), ("\u00d1", "N"), ("\u00fa", "u")):
+        assert paths[acc].area > paths[base].area * 1.02
+        if acc == "\u00c7":
+            assert paths[acc].bounds[1] < paths[base].bounds[1] - 0.05 * open_font(LORA).cap_height
+        else:
+            assert paths[acc].bounds[3] > paths[base].bounds[3] + 0.05 * open_font(LORA).cap_height
+    # kerning: hundreds of pairs, in the direction of the weightiest templates
+    cap = open_font(LORA).cap_height
+    pairs = read_font_facts(path, OUTPUT_CHARSET, cap)["kerning"]
+    assert len(pairs) >= 300
+    top = max(report["skin_weights"], key=report["skin_weights"].get)
+    top_font = env["db"] / f"{top}.woff2"     # a folder of fonts: ids are the file names
+    theirs = {(a, b): v for a, b, v in read_font_facts(top_font, "AVToyLT", open_font(top_font).cap_height)["kerning"]}
+    ours = {(a, b): v for a, b, v in pairs}
+    for pair in [("A", "V"), ("T", "o"), ("L", "T")]:
+        if theirs.get(pair, 0) < -0.02:
+            assert ours.get(pair, 0) < 0, pair
+        kerned = sum(p.x_advance for p in shape(hb, hb_font, "".join(pair)).glyph_positions)
+        loose = sum(p.x_advance for p in shape(hb, hb_font, "".join(pair), kern=False).glyph_positions)
+        assert kerned - loose == pytest.approx(ours.get(pair, 0) * cap, abs=1)

@@ -21,7 +21,8 @@ from ..engine.glyphs.catalog import TemplateFont, load_catalog
 from ..engine.conversion.convert import GlyphModel
 from ..engine.conversion.convert import CONVERTER_VERSION
 from ..engine.glyphs.outline import file_sha256, open_font
-from ..engine.conversion.templates import CHARSET, convert_font, model_version, models
+from ..engine.conversion.templates import CHARSET, OUTPUT_CHARSET, convert_font, model_version, models
+from ..engine.glyphs.font_facts import FACTS_VERSION, read_font_facts
 from .cache import CacheKey, TemplateCache
 
 Progress = Callable[[int, int], None]
@@ -37,6 +38,8 @@ class TemplateGlyphs:
     seconds: float
     metrics: dict[str, tuple[float, float, float, float]] = field(default_factory=dict)
     """template id -> (ascender, descender, x-height, cap height), in cap-height units."""
+    facts: dict[str, dict] = field(default_factory=dict)
+    """template id -> kerning, mark placement and style classes (engine.glyphs.font_facts)."""
 
 
 def _workers() -> int:
@@ -116,12 +119,13 @@ def load_template_glyphs(
                         computed += 1
             cache.put_many(items)
         metrics = _font_metrics(fonts, shas, cache)
+        facts = _font_facts(fonts, shas, cache)
         if missing:
-            cache.prune({k.converter for k in keys.values()} | {_METRICS_VERSION})
+            cache.prune({k.converter for k in keys.values()} | {_METRICS_VERSION, FACTS_VERSION})
     finally:
         if own_cache:
             cache.close()
-    return TemplateGlyphs(fonts, glyphs, computed, time.perf_counter() - t0, metrics)
+    return TemplateGlyphs(fonts, glyphs, computed, time.perf_counter() - t0, metrics, facts)
 
 
 _METRICS_VERSION = f"metrics-{CONVERTER_VERSION}"
@@ -142,6 +146,28 @@ def _font_metrics(fonts, shas, cache) -> dict[str, tuple[float, float, float, fl
         m = (src.ascender / cap, src.descender / cap, src.x_height / cap, 1.0)
         out[f.id] = m
         new.append((keys[f.id], json.dumps(m).encode(), {}))
+    if new:
+        cache.put_many(new)
+    return out
+
+
+def _font_facts(fonts, shas, cache) -> dict[str, dict]:
+    """Kerning, mark placement and style classes of every template, read
+    once (about 0.1 s a font) and cached beside the glyphs."""
+    keys = {f.id: CacheKey(shas[f.id], "", "font-facts", FACTS_VERSION) for f in fonts}
+    hits = cache.get_many(keys.values())
+    out, new = {}, []
+    for f in fonts:
+        got = hits.get(keys[f.id])
+        if got is not None:
+            out[f.id] = json.loads(got[0])
+            continue
+        try:
+            facts = read_font_facts(f.path, OUTPUT_CHARSET, open_font(f.path).cap_height)
+        except Exception:  # a template without readable extras still blends its glyphs
+            facts = {}
+        out[f.id] = facts
+        new.append((keys[f.id], json.dumps(facts).encode(), {}))
     if new:
         cache.put_many(new)
     return out

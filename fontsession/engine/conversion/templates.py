@@ -19,6 +19,21 @@ from fontsession.engine.conversion.skeleton_model import SkeletonModel, load_mod
 #: The characters that have standard skeleton models.
 CHARSET = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789"
 
+#: Every character an exported font holds: the 95 printable ASCII characters
+#: (space included), the common typographic ones, Latin-1 (no-break space,
+#: symbols, accented letters; not the soft hyphen, which fonts should not
+#: draw), Œ œ, the dotless i the accented i's are built
+#: on, and the spacing accents the accented letters are built from.
+#: ``CHARSET`` stays what benchmarks and ``templates check`` report on.
+TYPOGRAPHIC = "\u2013\u2014\u2018\u2019\u201a\u201c\u201d\u201e\u2026\u2022\u00b7\u00ab\u00bb\u2039\u203a\u00a1\u00bf\u20ac\u00a3\u00a9"
+OUTPUT_CHARSET = (
+    CHARSET
+    + "".join(chr(c) for c in range(0x20, 0x7F) if chr(c) not in CHARSET)
+    + "".join(ch for ch in TYPOGRAPHIC if not 0xA0 <= ord(ch) <= 0xFF)
+    + "".join(chr(c) for c in range(0xA0, 0x100) if c != 0xAD)  # no soft hyphen
+    + "\u0152\u0153\u0131\u02c6\u02dc\u02da"
+)
+
 _MODELS: dict[str | None, dict[str, tuple[SkeletonModel, ...]]] = {}
 
 

@@ -60,6 +60,7 @@ from fontTools.pens.areaPen import AreaPen
 from fontTools.pens.basePen import BasePen
 from fontTools.pens.boundsPen import BoundsPen
 from fontTools.pens.recordingPen import RecordingPen
+from fontTools.pens.transformPen import TransformPen
 
 from fontsession.engine.output.curves import draw_contours, fit_contour
 from fontsession.errors import FontsessionError, GlyphError
@@ -115,6 +116,11 @@ class GlyphShape:
     #: pen calls (RecordingPen value) in font units — an example character,
     #: which the font keeps exactly as the user gave it.
     outline: tuple | None = None
+    #: Optional components instead of an outline: ``(char, dx, dy)`` per
+    #: component, each an other glyph of the spec shifted by (dx, dy) font
+    #: units — an accented letter as its base letter and its mark.  TTF and
+    #: UFO keep them as components; CFF, which has none, draws them out.
+    components: tuple[tuple[str, float, float], ...] | None = None
 
 
 @dataclass(frozen=True)
@@ -137,6 +143,19 @@ class FontSpec:
     version: str = "1.000"
     #: Curve fitting tolerance in font units.
     tolerance: float = 1.0
+    #: The session revision the font was exported from, if any: named in
+    #: the version string (name ID 5) and the unique identifier (name ID 3).
+    revision: int | None = None
+    #: OS/2 usWeightClass (1–1000); None: from the style name.
+    weight_class: int | None = None
+    #: OS/2 usWidthClass (1–9).
+    width_class: int = 5
+    #: post.italicAngle in degrees, counter-clockwise (an italic leans right:
+    #: negative); also sets the hhea caret slope.
+    italic_angle: float = 0.0
+    #: Kerning pairs ``(left char, right char, value in font units)``,
+    #: written as a GPOS ``kern`` feature (class kerning where rows agree).
+    kerning: tuple[tuple[str, str, float], ...] = ()
 
 
 # --------------------------------------------------------------------------
@@ -301,7 +320,43 @@ def build_outlines(spec: FontSpec) -> dict[str, list]:
     pen calls (``RecordingPen.value`` style, cubic only)."""
     if not spec.tolerance > 0:
         raise FontsessionError(f"curve tolerance must be positive, not {spec.tolerance!r}")
-    return {g.char: _outline(g, float(spec.tolerance)) for g in spec.glyphs}
+    simple = {g.char: _outline(g, float(spec.tolerance)) for g in spec.glyphs if g.components is None}
+    out = dict(simple)
+    for g in spec.glyphs:
+        if g.components is not None:
+            rec: list = []
+            for char, dx, dy in _components(g, simple):
+                draw_contours(simple[char], TransformPen(_Recorder(rec), (1, 0, 0, 1, dx, dy)))
+            out[g.char] = rec
+    return out
+
+
+class _Recorder(RecordingPen):
+    """A RecordingPen appending to a given list."""
+
+    def __init__(self, value: list):
+        super().__init__()
+        self.value = value
+
+
+def _components(shape: GlyphShape, simple) -> list[tuple[str, int, int]]:
+    """Validated components of ``shape``, offsets rounded to font units."""
+    comps = []
+    if not shape.components:
+        raise GlyphError("a composite glyph needs at least one component", where=repr(shape.char))
+    for comp in shape.components:
+        try:
+            char, dx, dy = comp
+            dx, dy = float(dx), float(dy)
+        except (TypeError, ValueError):
+            raise GlyphError(f"component {comp!r} is not (char, dx, dy)", where=repr(shape.char)) from None
+        if char not in simple:
+            raise GlyphError(f"component {char!r} is not a simple glyph of the font",
+                             where=repr(shape.char))
+        if not (math.isfinite(dx) and math.isfinite(dy)):
+            raise GlyphError("component offsets must be finite", where=repr(shape.char))
+        comps.append((char, otRound(dx), otRound(dy)))
+    return comps
 
 
 # --------------------------------------------------------------------------
@@ -346,6 +401,8 @@ class _Names:
     @classmethod
     def of(cls, spec: FontSpec) -> "_Names":
         family = " ".join(str(spec.family).split())
+        if spec.revision is not None and (not isinstance(spec.revision, int) or spec.revision < 0):
+            raise FontsessionError(f"revision {spec.revision!r} is not a revision number")
         style = " ".join(str(spec.style).split()) or "Regular"
         if not family:
             raise FontsessionError("the family name is empty")
@@ -353,19 +410,24 @@ class _Names:
         italic = "italic" in key or "oblique" in key
         rest = key.replace("italic", "").replace("oblique", "")
         weight = _WEIGHTS.get(rest, 400) if rest else 400
+        if spec.weight_class is not None:
+            if not 1 <= int(spec.weight_class) <= 1000:
+                raise FontsessionError(f"weight class {spec.weight_class!r} is not in 1–1000")
+            weight = int(spec.weight_class)
         bold = rest == "bold"
         ribbi = style in ("Regular", "Bold", "Italic", "Bold Italic")
         revision = _revision(spec.version)
         ps = (_ps_part(family) or "Untitled") + "-" + (_ps_part(style) or "Regular")
         ps = ps[:63]
+        session = "" if spec.revision is None else f"; fontsession revision {spec.revision}"
         return cls(
             family=family,
             style=style,
             ribbi=ribbi,
             full=f"{family} {style}",
             ps=ps,
-            unique=f"{revision:.3f};{VENDOR_ID};{ps}",
-            version=f"Version {revision:.3f}",
+            unique=f"{revision:.3f};{VENDOR_ID};{ps}" + ("" if spec.revision is None else f";r{spec.revision}"),
+            version=f"Version {revision:.3f}{session}",
             revision=revision,
             weight=weight,
             bold=bold,
@@ -400,6 +462,8 @@ class _Built:
     advances: dict[str, int]
     bounds: dict[str, tuple | None]
     metrics: dict[str, int]
+    components: dict[str, list[tuple[str, int, int]]]  # glyph name -> (glyph name, dx, dy)
+    kerning: dict[tuple[str, str], int]                # (left, right) glyph names -> value
 
 
 def _notdef(spec: FontSpec) -> tuple[list, int]:
@@ -456,18 +520,37 @@ def _prepare(spec: FontSpec) -> _Built:
     outlines = {".notdef": notdef}
     advances = {".notdef": notdef_width}
     cmap: dict[int, str] = {}
-    if " " not in seen:
-        order.append("space")
-        outlines["space"] = []
-        advances["space"] = _space_advance(spec)
-        cmap[0x20] = "space"
+    by_shape = {g.char: g for g in spec.glyphs}
+    space_advance = otRound(float(by_shape[" "].advance)) if " " in seen else _space_advance(spec)
+    for char in (" ", "\u00a0"):   # every font needs both (FontBakery's whitespace check)
+        if char not in seen:
+            name = glyph_name(char)
+            order.append(name)
+            outlines[name] = []
+            advances[name] = space_advance
+            cmap[ord(char)] = name
+    components: dict[str, list[tuple[str, int, int]]] = {}
     for g in spec.glyphs:
         name = glyph_name(g.char)
         order.append(name)
         outlines[name] = by_char[g.char]
         advances[name] = otRound(float(g.advance))
         cmap[ord(g.char)] = name
+        if g.components is not None:
+            simple = {c for c in by_char if by_shape[c].components is None}
+            components[name] = [(glyph_name(c), dx, dy) for c, dx, dy in _components(g, simple)]
     bounds = {name: _bounds(rec) for name, rec in outlines.items()}
+    kerning: dict[tuple[str, str], int] = {}
+    for pair in spec.kerning:
+        try:
+            left, right, value = pair
+            value = otRound(float(value))
+        except (TypeError, ValueError):
+            raise FontsessionError(f"kerning pair {pair!r} is not (left, right, value)") from None
+        pair_names = [cmap.get(ord(c)) if isinstance(c, str) and len(c) == 1 else None
+                      for c in (left, right)]
+        if value and None not in pair_names:
+            kerning[(pair_names[0], pair_names[1])] = value
 
     boxes = [b for b in bounds.values() if b is not None]
     y_max = max([b[3] for b in boxes], default=spec.ascender)
@@ -487,8 +570,14 @@ def _prepare(spec: FontSpec) -> _Built:
         cap_height=int(spec.cap_height),
         x_height=int(spec.x_height),
         upm=upm,
+        width_class=int(spec.width_class),
+        italic_angle=float(spec.italic_angle),
     )
-    return _Built(names, order, cmap, outlines, advances, bounds, metrics)
+    if not 1 <= metrics["width_class"] <= 9:
+        raise FontsessionError(f"width class {spec.width_class!r} is not in 1–9")
+    if not (math.isfinite(metrics["italic_angle"]) and -60 < metrics["italic_angle"] < 60):
+        raise FontsessionError(f"italic angle {spec.italic_angle!r} is not in −60–60 degrees")
+    return _Built(names, order, cmap, outlines, advances, bounds, metrics, components, kerning)
 
 
 def _os2_values(built: _Built) -> dict:
@@ -506,6 +595,7 @@ def _os2_values(built: _Built) -> dict:
     return dict(
         version=4,
         usWeightClass=n.weight,
+        usWidthClass=m["width_class"],
         fsType=0,
         fsSelection=fs_selection,
         achVendID=VENDOR_ID,
@@ -543,11 +633,16 @@ def _write_binary(built: _Built, path: Path, ttf: bool) -> None:
     fb.setupCharacterMap(built.cmap)
     if ttf:
         glyphs = {}
+        glyph_names = dict.fromkeys(built.order)  # what components may refer to
         for name in built.order:
-            tt_pen = TTGlyphPen(None)
-            # outer contours clockwise, as TrueType expects
-            quad_pen = Cu2QuPen(tt_pen, CU2QU_MAX_ERR, reverse_direction=True)
-            draw_contours(built.outlines[name], quad_pen)
+            tt_pen = TTGlyphPen(glyph_names)
+            if name in built.components:
+                for base, dx, dy in built.components[name]:
+                    tt_pen.addComponent(base, (1, 0, 0, 1, dx, dy))
+            else:
+                # outer contours clockwise, as TrueType expects
+                quad_pen = Cu2QuPen(tt_pen, CU2QU_MAX_ERR, reverse_direction=True)
+                draw_contours(built.outlines[name], quad_pen)
             glyphs[name] = tt_pen.glyph()
         fb.setupGlyf(glyphs)
         glyf = fb.font["glyf"]
@@ -570,19 +665,84 @@ def _write_binary(built: _Built, path: Path, ttf: bool) -> None:
             b = cs.calcBounds(None)
             lsb[name] = otRound(b[0]) if b else 0
     fb.setupHorizontalMetrics({name: (built.advances[name], lsb[name]) for name in built.order})
+    rise, run = _caret_slope(m["italic_angle"], m["upm"])
     fb.setupHorizontalHeader(
-        ascent=m["win_ascent"], descent=-m["win_descent"], lineGap=m["hhea_gap"]
+        ascent=m["win_ascent"], descent=-m["win_descent"], lineGap=m["hhea_gap"],
+        caretSlopeRise=rise, caretSlopeRun=run,
     )
-    fb.setupNameTable(built.names.name_strings())
+    # Windows names only: Mac (platform 1) names are obsolete and FontBakery
+    # fails fonts that carry them.
+    fb.setupNameTable(built.names.name_strings(), mac=False)
     fb.setupOS2(**_os2_values(built))
     fb.font["OS/2"].recalcCodePageRanges(fb.font)
     upm = m["upm"]
     fb.setupPost(
         keepGlyphNames=ttf,  # CFF carries the names itself: post format 3
+        italicAngle=m["italic_angle"],
         underlinePosition=-otRound(0.075 * upm),
         underlineThickness=otRound(0.05 * upm),
     )
+    if ttf:
+        _setup_smart_dropout(fb.font)
+    if built.kerning:
+        fb.addOpenTypeFeatures(kern_feature(built.kerning, built.order))
     fb.save(str(path))
+
+
+def _caret_slope(angle: float, upm: int) -> tuple[int, int]:
+    if not angle:
+        return 1, 0
+    return upm, otRound(-upm * math.tan(math.radians(angle)))
+
+
+def _setup_smart_dropout(font) -> None:
+    """A ``prep`` program turning on dropout control at every size (what
+    ufo2ft writes; rasterisers otherwise lose thin strokes at small sizes)."""
+    from fontTools.ttLib import newTable
+    from fontTools.ttLib.tables import ttProgram
+
+    prep = newTable("prep")
+    prep.program = ttProgram.Program()
+    prep.program.fromAssembly(["PUSHW[ ]", "511", "SCANCTRL[ ]", "PUSHB[ ]", "4", "SCANTYPE[ ]"])
+    font["prep"] = prep
+
+
+def kern_feature(kerning: dict[tuple[str, str], int], order: list[str]) -> str:
+    """A feaLib ``kern`` feature for glyph-pair values, as class kerning.
+
+    Left glyphs whose rows are equal (the same value against every right
+    glyph: ``A`` and its accented forms, usually) share a left class, right
+    glyphs whose columns are equal a right class; every non-zero class pair
+    is one ``pos @L @R v;``.  The factorisation is exact: each glyph pair
+    gets the value it was given.
+    """
+    rank = {name: i for i, name in enumerate(order)}
+    rows: dict[str, dict[str, int]] = {}
+    for (a, b), v in kerning.items():
+        rows.setdefault(a, {})[b] = v
+    rights = sorted({b for (_, b) in kerning}, key=rank.get)
+    lefts = sorted(rows, key=rank.get)
+    col_key = {b: tuple(rows[a].get(b, 0) for a in lefts) for b in rights}
+    row_classes: dict[tuple, list[str]] = {}
+    for a in lefts:
+        row_classes.setdefault(tuple(sorted(rows[a].items())), []).append(a)
+    col_classes: dict[tuple, list[str]] = {}
+    for b in rights:
+        col_classes.setdefault(col_key[b], []).append(b)
+    lines = []
+    right_names = []
+    for j, members in enumerate(col_classes.values()):
+        right_names.append((f"@kR{j}", members[0]))
+        lines.append(f"@kR{j} = [{' '.join(members)}];")
+    body = []
+    for i, members in enumerate(row_classes.values()):
+        lines.append(f"@kL{i} = [{' '.join(members)}];")
+        row = rows[members[0]]
+        for cls, rep in right_names:
+            v = row.get(rep, 0)
+            if v:
+                body.append(f"    pos @kL{i} {cls} {v};")
+    return "\n".join(lines + ["feature kern {"] + body + ["} kern;", ""])
 
 
 def _write_ufo(built: _Built, path: Path) -> None:
@@ -626,8 +786,17 @@ def _write_ufo(built: _Built, path: Path) -> None:
         glyph = font.newGlyph(name)
         glyph.width = built.advances[name]
         glyph.unicodes = sorted(unicodes.get(name, []))
-        draw_contours(built.outlines[name], glyph.getPen())
+        if name in built.components:
+            pen = glyph.getPen()
+            for base, dx, dy in built.components[name]:
+                pen.addComponent(base, (1, 0, 0, 1, dx, dy))
+        else:
+            draw_contours(built.outlines[name], glyph.getPen())
     font.glyphOrder = built.order
+    if built.kerning:
+        font.features.text = kern_feature(built.kerning, built.order)
+    info.openTypeOS2WidthClass = m["width_class"]
+    info.italicAngle = m["italic_angle"]
     font.save(path, overwrite=True)
 
 

@@ -132,11 +132,11 @@ def test_second_load_comes_from_the_cache(template_dir, tmp_path):
 
 def glyph_versions(cache):
     """Converter versions of glyph rows (the cache also keeps one font-metrics row per font)."""
-    return {v for v in cache.stats()["converters"] if not v.startswith("metrics-")}
+    return {v for v in cache.stats()["converters"] if not v.startswith(("metrics-", "facts-"))}
 
 
 def glyph_rows(cache):
-    return sum(n for v, n in cache.stats()["converters"].items() if not v.startswith("metrics-"))
+    return sum(n for v, n in cache.stats()["converters"].items() if not v.startswith(("metrics-", "facts-")))
 
 
 def test_a_new_converter_version_recomputes_everything(template_dir, tmp_path, monkeypatch):

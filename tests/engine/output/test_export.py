@@ -300,3 +300,138 @@ def test_bad_glyphs_raise_glyph_errors(tmp_path):
         write_font(FontSpec("T", glyphs=(nan,)), tmp_path / "t.otf")
     with pytest.raises(FontsessionError):
         write_font(FontSpec("T", glyphs=(EYE,), version="one"), tmp_path / "t.otf")
+
+
+# -- typesetting: no-break space, components, kerning, style classes, names --------------
+
+# An acute over the I of the spec, and an À-like composite: base I + mark shifted
+ACUTE = GlyphShape("\u00b4", (rect(0, 0, 60, 120),), 200)
+I_ACUTE = GlyphShape("\u00cd", (), 260, components=(("I", 0, 0), ("\u00b4", 100, 760)))
+RICH = FontSpec(
+    "Fontsession Rich", glyphs=GLYPHS + (ACUTE, I_ACUTE), revision=12,
+    weight_class=700, width_class=3, italic_angle=-8.0,
+    kerning=(("L", "O", -40), ("I", "O", -10), ("X", "O", -10), ("O", "X", 25), ("L", "q", -99)),
+)
+
+
+@pytest.fixture(scope="module")
+def rich(tmp_path_factory):
+    out = tmp_path_factory.mktemp("rich")
+    return {ext: write_font(RICH, out / f"rich{ext}") for ext in (".otf", ".ttf", ".ufo")}
+
+
+@pytest.mark.parametrize("ext", [".otf", ".ttf", ".ufo"])
+def test_no_break_space_is_a_blank_glyph_as_wide_as_the_space(written, ext):
+    font = Reader(written[ext])
+    nbsp = font.cmap[0xA0]
+    assert nbsp != font.cmap[0x20] and font.record(nbsp) == []
+    assert font.advance(nbsp) == font.advance("space")
+
+
+@pytest.mark.parametrize("ext", [".otf", ".ttf"])
+def test_windows_names_only_and_a_version_naming_the_revision(rich, ext):
+    tt = TTFont(rich[ext])
+    assert {rec.platformID for rec in tt["name"].names} == {3}
+    assert tt["name"].getDebugName(5) == "Version 1.000; fontsession revision 12"
+    assert tt["name"].getDebugName(3).endswith(";r12")
+    assert ots.sanitize(str(rich[ext]), capture_output=True).returncode == 0
+
+
+@pytest.mark.parametrize("ext", [".otf", ".ttf"])
+def test_style_classes_and_slant(rich, ext):
+    tt = TTFont(rich[ext])
+    assert (tt["OS/2"].usWeightClass, tt["OS/2"].usWidthClass) == (700, 3)
+    assert tt["post"].italicAngle == pytest.approx(-8.0)
+    hhea = tt["hhea"]
+    # the caret leans like the letters: run / rise = tan(8°)
+    assert hhea.caretSlopeRun / hhea.caretSlopeRise == pytest.approx(math.tan(math.radians(8)), abs=2e-3)
+
+
+def test_ttf_turns_on_dropout_control(rich):
+    prep = [line.split("\t")[0] for line in TTFont(rich[".ttf"])["prep"].program.getAssembly()]
+    assert prep == ["PUSHW[ ]", "511", "SCANCTRL[ ]", "PUSHB[ ]", "4", "SCANTYPE[ ]"]
+
+
+@pytest.mark.parametrize("ext", [".ttf", ".ufo"])
+def test_accented_letter_stays_components(rich, ext):
+    if ext == ".ufo":
+        glyph = ufoLib2.Font.open(rich[ext])[glyph_name("\u00cd")]
+        comps = [(c.baseGlyph, c.transformation[4], c.transformation[5]) for c in glyph.components]
+        assert not glyph.contours
+    else:
+        glyph = TTFont(rich[ext])["glyf"][glyph_name("\u00cd")]
+        assert glyph.isComposite()
+        comps = [(c.glyphName, c.x, c.y) for c in glyph.components]
+    assert comps == [("I", 0, 0), ("acute", 100, 760)]
+
+
+@pytest.mark.parametrize("ext", [".otf", ".ttf", ".ufo"])
+def test_accented_letter_draws_its_base_and_its_shifted_mark(rich, ext):
+    font = Reader(rich[ext])
+    if ext == ".ufo":
+        pen = BoundsPen(font.ufo)
+        font.ufo[glyph_name("\u00cd")].draw(pen)
+        bounds = pen.bounds
+    else:
+        pen = BoundsPen(font.glyph_set)
+        font.glyph_set[glyph_name("\u00cd")].draw(pen)
+        bounds = pen.bounds
+    i = input_bounds(EYE)
+    # the I from (80, 0) to (180, 700), the mark's box (0, 0)-(60, 120) moved by (100, 760)
+    assert bounds == pytest.approx((min(i[0], 100), 0, max(i[2], 160), 880), abs=1)
+    assert font.advance(glyph_name("\u00cd")) == 260
+
+
+def test_a_component_must_be_a_simple_glyph_of_the_font(tmp_path):
+    for comps in ((("Q", 0, 0),), (("\u00cd", 0, 0),), ()):
+        bad = GlyphShape("\u00c1", (), 300, components=comps)
+        with pytest.raises(GlyphError):
+            write_font(FontSpec("T", glyphs=GLYPHS + (ACUTE, I_ACUTE, bad)), tmp_path / "t.otf")
+    assert not (tmp_path / "t.otf").exists()
+
+
+def shaped_kerning(path, left, right) -> int:
+    import uharfbuzz as hb
+
+    font = hb.Font(hb.Face(hb.Blob.from_file_path(str(path))))
+
+    def width(features):
+        buf = hb.Buffer()
+        buf.add_str(left + right)
+        buf.guess_segment_properties()
+        hb.shape(font, buf, features)
+        return sum(p.x_advance for p in buf.glyph_positions)
+
+    return width({"kern": True}) - width({"kern": False})
+
+
+@pytest.mark.parametrize("ext", [".otf", ".ttf"])
+def test_kerning_is_applied_by_a_shaper_pair_by_pair(rich, ext):
+    pytest.importorskip("uharfbuzz")
+    path = rich[ext]
+    assert shaped_kerning(path, "L", "O") == -40
+    assert shaped_kerning(path, "I", "O") == shaped_kerning(path, "X", "O") == -10
+    assert shaped_kerning(path, "O", "X") == 25
+    assert shaped_kerning(path, "O", "L") == 0 and shaped_kerning(path, "I", "X") == 0
+
+
+def test_kerning_reads_back_as_classes(rich):
+    from fontsession.engine.glyphs.font_facts import read_font_facts
+
+    path = rich[".otf"]
+    facts = read_font_facts(path, "LOIXq\u00cd", 1.0)
+    # every pair whose characters exist, with its value; the pair with q dropped
+    assert sorted(map(tuple, facts["kerning"])) == sorted(
+        [("L", "O", -40), ("I", "O", -10), ("X", "O", -10), ("O", "X", 25)])
+    # I and X kern alike: one left class
+    gpos = TTFont(path)["GPOS"].table
+    sub = gpos.LookupList.Lookup[0].SubTable[0]
+    assert sub.Format == 2
+    cd1 = sub.ClassDef1.classDefs
+    assert cd1.get("I", 0) == cd1.get("X", 0)
+
+
+def test_bad_style_classes_are_one_readable_line(tmp_path):
+    for kwargs in ({"weight_class": 0}, {"width_class": 12}, {"italic_angle": float("nan")}, {"revision": -1}):
+        with pytest.raises(FontsessionError):
+            write_font(FontSpec("T", glyphs=(EYE,), **kwargs), tmp_path / "t.otf")

@@ -1,0 +1,238 @@
+"""What a font knows beyond its outlines: kerning, mark placement, style classes.
+
+:func:`read_font_facts` reads, once per template font, everything the
+exporter blends besides the glyphs themselves, as a small JSON-able dict in
+cap-height units (so that it blends linearly and can be cached beside the
+conversions):
+
+``kerning``
+    ``[[left, right, value], ...]``: every horizontal pair adjustment of the
+    font's ``kern`` feature between two characters of ``chars``, class kerning
+    (PairPos format 2) expanded to character pairs through the cmap, pairs of
+    several lookups summed, and within a lookup the first subtable that
+    defines a pair winning, as a shaper applies them;
+``marks``
+    ``{accented char: [base char, mark char, dx, dy]}`` for every accented
+    letter the font builds from components (or draws out with the mark as
+    separate contours beyond the base's box): ``dx`` is the mark's ink centre
+    minus the base's ink centre, ``dy`` the gap between the mark's ink and the
+    base's (mark bottom − base top for marks above, mark top − base bottom for
+    marks below), so the placement carries over to a base of another height;
+``chars``
+    the characters of ``chars`` the font maps;
+``weight_class``, ``width_class``, ``italic_angle``
+    OS/2 ``usWeightClass``/``usWidthClass`` and ``post.italicAngle``.
+
+Pure: reads the file it is given and nothing else.
+"""
+
+from __future__ import annotations
+
+import unicodedata
+
+from fontTools.pens.boundsPen import BoundsPen
+from fontTools.pens.recordingPen import RecordingPen
+from fontTools.ttLib import TTFont
+
+__all__ = ["ACCENT_MARKS", "BELOW", "decompose", "read_font_facts", "FACTS_VERSION"]
+
+#: Bumped whenever what :func:`read_font_facts` returns changes (cache key).
+FACTS_VERSION = "facts-3"
+
+#: Combining mark → the spacing mark the output font draws it with.
+ACCENT_MARKS = {
+    "\u0300": "`",       # grave
+    "\u0301": "\u00b4",  # acute
+    "\u0302": "\u02c6",  # circumflex
+    "\u0303": "\u02dc",  # tilde
+    "\u0304": "\u00af",  # macron
+    "\u0308": "\u00a8",  # dieresis
+    "\u030a": "\u02da",  # ring
+    "\u030c": "\u02c7",  # caron
+    "\u0327": "\u00b8",  # cedilla
+}
+
+#: Spacing marks that hang below their base.
+BELOW = frozenset({"\u00b8"})
+
+
+def decompose(char: str) -> tuple[str, str] | None:
+    """``(base char, spacing mark)`` of a letter with one accent, else None.
+
+    ``i`` and ``j`` take their dotless forms under a mark above.
+    """
+    parts = unicodedata.decomposition(char).split()
+    if len(parts) != 2 or parts[0].startswith("<"):
+        return None
+    base, comb = chr(int(parts[0], 16)), chr(int(parts[1], 16))
+    mark = ACCENT_MARKS.get(comb)
+    if mark is None or unicodedata.decomposition(base):
+        return None
+    if mark not in BELOW:
+        base = {"i": "\u0131", "j": "\u0237"}.get(base, base)
+    return base, mark
+
+
+def _value(rec) -> int:
+    return int(getattr(rec, "XAdvance", 0) or 0) if rec is not None else 0
+
+
+def _pair_subtables(font: TTFont):
+    """Lookups of the ``kern`` feature (in lookup order), each a list of
+    PairPos subtables."""
+    if "GPOS" not in font:
+        return []
+    table = font["GPOS"].table
+    if table.FeatureList is None or table.LookupList is None:
+        return []
+    indices = sorted({i for fr in table.FeatureList.FeatureRecord if fr.FeatureTag == "kern"
+                      for i in fr.Feature.LookupListIndex})
+    out = []
+    for i in indices:
+        lookup = table.LookupList.Lookup[i]
+        subs = []
+        for st in lookup.SubTable:
+            if lookup.LookupType == 9:
+                if st.ExtensionLookupType != 2:
+                    continue
+                st = st.ExtSubTable
+            elif lookup.LookupType != 2:
+                continue
+            subs.append(st)
+        out.append(subs)
+    return out
+
+
+def _kerning(font: TTFont, chars_of: dict[str, list[str]], scale: float) -> list:
+    total: dict[tuple[str, str], int] = {}
+    wanted = set(chars_of)
+    for subs in _pair_subtables(font):
+        seen: set[tuple[str, str]] = set()
+        for st in subs:
+            if st.Format == 1:
+                for first, pset in zip(st.Coverage.glyphs, st.PairSet):
+                    if first not in wanted:
+                        continue
+                    for rec in pset.PairValueRecord:
+                        key = (first, rec.SecondGlyph)
+                        if rec.SecondGlyph in wanted and key not in seen:
+                            seen.add(key)
+                            v = _value(rec.Value1)
+                            if v:
+                                total[key] = total.get(key, 0) + v
+            elif st.Format == 2:
+                cd1, cd2 = st.ClassDef1.classDefs, st.ClassDef2.classDefs
+                by_class2: dict[int, list[str]] = {}
+                for g in wanted:
+                    by_class2.setdefault(cd2.get(g, 0), []).append(g)
+                for first in st.Coverage.glyphs:
+                    if first not in wanted:
+                        continue
+                    row = st.Class1Record[cd1.get(first, 0)].Class2Record
+                    for c2, rec in enumerate(row):
+                        v = _value(rec.Value1)
+                        for second in by_class2.get(c2, ()):
+                            key = (first, second)
+                            if key in seen:
+                                continue
+                            seen.add(key)
+                            if v:
+                                total[key] = total.get(key, 0) + v
+    out = []
+    for (a, b), v in sorted(total.items()):
+        if v:
+            for ca in chars_of[a]:
+                for cb in chars_of[b]:
+                    out.append([ca, cb, round(v * scale, 5)])
+    return out
+
+
+def _bounds(glyph_set, name: str, dx: float = 0.0, dy: float = 0.0):
+    pen = BoundsPen(glyph_set)
+    glyph_set[name].draw(pen)
+    if pen.bounds is None:
+        return None
+    x0, y0, x1, y1 = pen.bounds
+    return (x0 + dx, y0 + dy, x1 + dx, y1 + dy)
+
+
+def _mark_contours_bounds(glyph_set, name: str, base, below: bool, eps: float):
+    """Ink box of the contours of a drawn-out accented glyph that lie wholly
+    beyond its base (above its top, or below its bottom): its mark."""
+    if base is None:
+        return None
+    rec = RecordingPen()
+    glyph_set[name].draw(rec)
+    boxes, pen = [], None
+    for op, pts in rec.value:
+        if op == "moveTo":
+            pen = BoundsPen(None)
+        getattr(pen, op)(*pts)
+        if op in ("closePath", "endPath") and pen.bounds is not None:
+            boxes.append(pen.bounds)
+    if below:
+        mark = [b for b in boxes if b[3] < base[1] + eps]
+    else:
+        mark = [b for b in boxes if b[1] > base[3] - eps]
+    if not mark or len(mark) == len(boxes):
+        return None
+    return (min(b[0] for b in mark), min(b[1] for b in mark),
+            max(b[2] for b in mark), max(b[3] for b in mark))
+
+
+def _marks(font: TTFont, cmap: dict[int, str], chars: str, scale: float) -> dict:
+    if "glyf" not in font:
+        return {}
+    glyf, glyph_set = font["glyf"], font.getGlyphSet()
+    out = {}
+    for ch in chars:
+        parts = decompose(ch)
+        name = cmap.get(ord(ch))
+        if parts is None or name is None:
+            continue
+        base, mark = parts
+        base_name = cmap.get(ord(base))
+        if base_name is None:
+            continue
+        glyph = glyf[name]
+        if glyph.isComposite():
+            comps = glyph.components
+            base_comp = [c for c in comps if c.glyphName == base_name]
+            others = [c for c in comps if c.glyphName != base_name]
+            if len(base_comp) != 1 or len(others) != 1:
+                continue
+            b, m = base_comp[0], others[0]
+            bb = _bounds(glyph_set, b.glyphName, b.x, b.y)
+            mb = _bounds(glyph_set, m.glyphName, m.x, m.y)
+        else:
+            bb = _bounds(glyph_set, base_name)
+            mb = _mark_contours_bounds(glyph_set, name, bb, mark in BELOW, 0.02 / scale)
+        if bb is None or mb is None:
+            continue
+        dx = 0.5 * (mb[0] + mb[2]) - 0.5 * (bb[0] + bb[2])
+        dy = (mb[3] - bb[1]) if mark in BELOW else (mb[1] - bb[3])
+        out[ch] = [base, mark, round(dx * scale, 5), round(dy * scale, 5)]
+    return out
+
+
+def read_font_facts(path, chars: str, cap_height: float) -> dict:
+    """The facts of the font at ``path`` for the characters ``chars``,
+    lengths in units of ``cap_height`` (font units)."""
+    font = TTFont(str(path), lazy=True)
+    cmap = font.getBestCmap() or {}
+    scale = 1.0 / float(cap_height)
+    chars_of: dict[str, list[str]] = {}
+    for ch in chars:
+        name = cmap.get(ord(ch))
+        if name is not None:
+            chars_of.setdefault(name, []).append(ch)
+    os2 = font["OS/2"] if "OS/2" in font else None
+    post = font["post"] if "post" in font else None
+    return {
+        "chars": "".join(ch for ch in chars if ord(ch) in cmap),
+        "kerning": _kerning(font, chars_of, scale),
+        "marks": _marks(font, cmap, chars, scale),
+        "weight_class": int(os2.usWeightClass) if os2 is not None else 400,
+        "width_class": int(os2.usWidthClass) if os2 is not None else 5,
+        "italic_angle": float(post.italicAngle) if post is not None else 0.0,
+    }

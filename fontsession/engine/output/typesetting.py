@@ -1,0 +1,173 @@
+"""What turns a set of glyphs into a font people can type with.
+
+The templates' own kerning, accent placement and style classes (read by
+:mod:`fontsession.engine.glyphs.font_facts`, in cap-height units) are
+blended with the font's skin weights, exactly like the glyphs:
+
+* **kerning** (:func:`blend_kerning`): a kerning value is a length, so it
+  blends linearly; a template that does not kern a pair kerns it by 0.
+  Templates without any kerning do not vote (Fontsource's Open Sans, for
+  one, lost its ``kern`` feature in subsetting); when such templates carry
+  most of the weight — a monospaced blend — the font gets no kerning, as
+  monospaced fonts have none.  A pair is kept where the voting templates that
+  kern it carry at least :data:`KERN_SUPPORT` of the voting weight and the
+  blended value is at least :data:`KERN_MIN` cap heights: the pairs the
+  templates that carry the weight agree matter.
+* **accented letters** (:func:`composites`): each is its base letter plus
+  its spacing mark as components, the mark placed where the weighted
+  templates place theirs — the blended offset of the mark's ink centre from
+  the base's, and the blended gap between the mark and the top (bottom, for
+  a cedilla) of the base — measured on *this* font's base and mark.
+* **style classes** (:func:`blend_style`): OS/2 weight and width class and
+  the italic angle, blended and rounded.
+
+Pure: no store, no files.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+from fontTools.pens.boundsPen import BoundsPen
+
+from fontsession.engine.glyphs.font_facts import BELOW, decompose
+from fontsession.engine.output.curves import draw_contours
+from fontsession.engine.output.export import GlyphShape
+
+__all__ = [
+    "KERN_MIN", "KERN_SUPPORT", "blend_kerning", "blend_marks", "blend_style",
+    "composites", "decompose", "dotless", "shape_bounds", "style_name",
+]
+
+#: Smallest kerning kept, in cap heights (5 units of a 700-unit cap).
+KERN_MIN = 0.007
+#: Share of the voting weight that must kern a pair for it to be kept.
+KERN_SUPPORT = 0.4
+#: Weights below this do not count.
+_EPS = 1e-4
+#: Mark placement where no weighted template builds the letter from
+#: components: centred, this far (cap heights) from the base.
+DEFAULT_GAP = 0.06
+
+_WEIGHT_NAMES = {100: "Thin", 200: "ExtraLight", 300: "Light", 400: "Regular", 500: "Medium",
+                 600: "SemiBold", 700: "Bold", 800: "ExtraBold", 900: "Black"}
+
+
+def _weighted(facts: Sequence[dict | None], weights) -> list[tuple[float, dict]]:
+    w = np.asarray(weights, dtype=np.float64)
+    return [(float(w[i]), f) for i, f in enumerate(facts) if f and w[i] > _EPS]
+
+
+def blend_kerning(facts: Sequence[dict | None], weights,
+                  min_value: float = KERN_MIN, support: float = KERN_SUPPORT) -> dict[tuple[str, str], float]:
+    """(left, right) → kerning in cap heights, blended over the templates."""
+    items = _weighted(facts, weights)
+    total = sum(w for w, _ in items)
+    voters = [(w, f) for w, f in items if f.get("kerning")]
+    vote = sum(w for w, _ in voters)
+    if total <= 0 or vote < 0.5 * total:
+        return {}
+    value: dict[tuple[str, str], float] = {}
+    backing: dict[tuple[str, str], float] = {}
+    for w, f in voters:
+        for a, b, v in f["kerning"]:
+            key = (a, b)
+            value[key] = value.get(key, 0.0) + w * v
+            backing[key] = backing.get(key, 0.0) + w
+    return {k: v / vote for k, v in value.items()
+            if backing[k] >= support * vote and abs(v / vote) >= min_value}
+
+
+def blend_marks(facts: Sequence[dict | None], weights) -> dict[str, tuple[str, str, float, float]]:
+    """accented char → (base, mark, dx, dy), dx and dy in cap heights, over
+    the weighted templates that build the letter from components."""
+    items = _weighted(facts, weights)
+    acc: dict[str, list] = {}
+    for w, f in items:
+        for ch, (base, mark, dx, dy) in (f.get("marks") or {}).items():
+            a = acc.setdefault(ch, [base, mark, 0.0, 0.0, 0.0])
+            if (a[0], a[1]) != (base, mark):
+                continue
+            a[2] += w * dx
+            a[3] += w * dy
+            a[4] += w
+    return {ch: (a[0], a[1], a[2] / a[4], a[3] / a[4]) for ch, a in acc.items() if a[4] > 0}
+
+
+def blend_style(facts: Sequence[dict | None], weights) -> tuple[int, int, float]:
+    """(usWeightClass to the nearest 100, usWidthClass, italic angle)."""
+    items = [(w, f) for w, f in _weighted(facts, weights) if "weight_class" in f]
+    if not items:
+        return 400, 5, 0.0
+    total = sum(w for w, _ in items)
+    weight = sum(w * f["weight_class"] for w, f in items) / total
+    width = sum(w * f.get("width_class", 5) for w, f in items) / total
+    angle = sum(w * f.get("italic_angle", 0.0) for w, f in items) / total
+    return (int(min(900, max(100, round(weight / 100.0) * 100))), int(min(9, max(1, round(width)))),
+            round(float(angle), 2))
+
+
+def style_name(weight_class: int, italic: bool) -> str:
+    name = _WEIGHT_NAMES.get(int(round(weight_class / 100.0)) * 100, "Regular")
+    if italic:
+        return "Italic" if name == "Regular" else f"{name} Italic"
+    return name
+
+
+def shape_bounds(shape: GlyphShape) -> tuple[float, float, float, float] | None:
+    """Ink box of a glyph shape (its outline, else its polygons)."""
+    if shape.outline is not None:
+        pen = BoundsPen(None)
+        draw_contours(list(shape.outline), pen)
+        return pen.bounds
+    pts = [np.asarray(c, dtype=np.float64) for c in shape.contours if len(c)]
+    if not pts:
+        return None
+    allp = np.vstack(pts)
+    x0, y0 = allp.min(axis=0)
+    x1, y1 = allp.max(axis=0)
+    return float(x0), float(y0), float(x1), float(y1)
+
+
+def dotless(i: GlyphShape, char: str = "\u0131") -> GlyphShape | None:
+    """``ı`` from a generated ``i``: the same contours without the dot (the
+    contour lying wholly above all the others)."""
+    if i.outline is not None or len(i.contours) < 2:
+        return None
+    tops = [float(np.min(np.asarray(c)[:, 1])) for c in i.contours]
+    k = int(np.argmax(tops))
+    rest = [c for j, c in enumerate(i.contours) if j != k]
+    if tops[k] <= max(float(np.max(np.asarray(c)[:, 1])) for c in rest):
+        return None
+    corners = None if i.corners is None else tuple(m for j, m in enumerate(i.corners) if j != k)
+    return GlyphShape(char, tuple(rest), i.advance, corners)
+
+
+def composites(shapes: dict[str, GlyphShape], placements: dict[str, tuple[str, str, float, float]],
+               chars: str, cap_height: float) -> dict[str, GlyphShape]:
+    """Accented letters of ``chars`` as components of their base and mark
+    glyphs in ``shapes`` (font units), placed by ``placements`` (cap
+    heights; :func:`blend_marks`) or, without one, centred
+    :data:`DEFAULT_GAP` from the base."""
+    out = {}
+    for ch in chars:
+        parts = decompose(ch)
+        if parts is None or ch in shapes:
+            continue
+        base, mark = parts
+        if base not in shapes or mark not in shapes or shapes[base].components or shapes[mark].components:
+            continue
+        bb, mb = shape_bounds(shapes[base]), shape_bounds(shapes[mark])
+        if bb is None or mb is None:
+            continue
+        p = placements.get(ch)
+        below = mark in BELOW
+        dx, dy = (p[2], p[3]) if p is not None and (p[0], p[1]) == parts else (0.0, (-1 if below else 1) * DEFAULT_GAP)
+        tx = 0.5 * (bb[0] + bb[2]) + dx * cap_height - 0.5 * (mb[0] + mb[2])
+        if below:
+            ty = bb[1] + dy * cap_height - mb[3]
+        else:
+            ty = bb[3] + dy * cap_height - mb[1]
+        out[ch] = GlyphShape(ch, (), shapes[base].advance, components=((base, 0.0, 0.0), (mark, tx, ty)))
+    return out

@@ -1,0 +1,85 @@
+"""Blending the templates' kerning, accent placement and style classes
+(fontsession.engine.output.typesetting), on small made-up facts."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from fontsession.engine.output.export import GlyphShape
+from fontsession.engine.output.typesetting import (
+    blend_kerning, blend_marks, blend_style, composites, dotless, shape_bounds, style_name,
+)
+
+A = {"kerning": [["A", "V", -0.10], ["T", "o", -0.08], ["L", "T", -0.2]],
+     "marks": {"\u00c1": ["A", "\u00b4", 0.02, 0.06]}, "weight_class": 300, "width_class": 5,
+     "italic_angle": 0.0}
+B = {"kerning": [["A", "V", -0.06], ["T", "o", 0.04]],
+     "marks": {"\u00c1": ["A", "\u00b4", -0.02, 0.10]}, "weight_class": 700, "width_class": 3,
+     "italic_angle": -10.0}
+MONO = {"kerning": [], "marks": {}, "weight_class": 400, "width_class": 5, "italic_angle": 0.0}
+
+
+def test_kerning_blends_linearly_over_the_templates_that_kern():
+    k = blend_kerning([A, B], np.array([0.25, 0.75]))
+    assert k[("A", "V")] == pytest.approx(0.25 * -0.10 + 0.75 * -0.06)
+    assert k[("T", "o")] == pytest.approx(0.25 * -0.08 + 0.75 * 0.04)
+    # L T: only a quarter of the weight kerns it — the weighted templates do not agree it matters
+    assert ("L", "T") not in k
+    assert ("L", "T") in blend_kerning([A, B], np.array([0.5, 0.5]))
+
+
+def test_templates_without_kerning_do_not_vote_unless_they_carry_the_weight():
+    k = blend_kerning([A, MONO], np.array([0.6, 0.4]))
+    assert k[("A", "V")] == pytest.approx(-0.10)          # as A alone
+    assert blend_kerning([A, MONO], np.array([0.3, 0.7])) == {}   # mostly monospaced: none
+    assert blend_kerning([A, None], np.array([0.0, 1.0])) == {}
+
+
+def test_tiny_kerning_is_dropped():
+    tiny = {"kerning": [["A", "V", -0.003]]}
+    assert blend_kerning([tiny], np.array([1.0])) == {}
+
+
+def test_marks_and_style_blend():
+    m = blend_marks([A, B], np.array([0.25, 0.75]))
+    assert m["\u00c1"] == pytest.approx(("A", "\u00b4", 0.25 * 0.02 - 0.75 * 0.02, 0.25 * 0.06 + 0.75 * 0.10))
+    weight, width, angle = blend_style([A, B], np.array([0.25, 0.75]))
+    assert weight == 600 and width == 4 and angle == pytest.approx(-7.5)
+    assert style_name(600, False) == "SemiBold" and style_name(400, True) == "Italic"
+    assert style_name(700, True) == "Bold Italic"
+
+
+def box(x0, y0, x1, y1):
+    return np.array([[x0, y0], [x1, y0], [x1, y1], [x0, y1]], float)
+
+
+def test_dotless_i_drops_the_dot_only():
+    i = GlyphShape("i", (box(50, 0, 130, 500), box(55, 600, 125, 680)), 200)
+    d = dotless(i)
+    assert d.char == "\u0131" and len(d.contours) == 1
+    assert shape_bounds(d) == (50, 0, 130, 500) and d.advance == 200
+    assert dotless(GlyphShape("i", (box(50, 0, 130, 500),), 200)) is None
+
+
+def test_composites_place_the_mark_where_the_templates_do():
+    cap = 700.0
+    shapes = {
+        "A": GlyphShape("A", (box(10, 0, 610, 700),), 620),
+        "\u00b4": GlyphShape("\u00b4", (box(400, 500, 500, 600),), 300),
+        "c": GlyphShape("c", (box(20, 0, 420, 500),), 450),
+        "\u00b8": GlyphShape("\u00b8", (box(0, -200, 80, -20),), 200),
+    }
+    places = {"\u00c1": ("A", "\u00b4", 0.05, 0.1), "\u00e7": ("c", "\u00b8", 0.0, 0.02)}
+    out = composites(shapes, places, "\u00c1\u00e7\u00c9", cap)
+    assert set(out) == {"\u00c1", "\u00e7"}          # no E: no É
+    (base, bx, by), (mark, tx, ty) = out["\u00c1"].components
+    assert (base, bx, by) == ("A", 0.0, 0.0) and mark == "\u00b4"
+    # mark centre = base centre + 0.05 cap; mark bottom = base top + 0.1 cap
+    assert 450 + tx == pytest.approx(310 + 0.05 * cap)
+    assert 500 + ty == pytest.approx(700 + 0.1 * cap)
+    assert out["\u00c1"].advance == 620
+    (_, _, _), (mark, tx, ty) = out["\u00e7"].components
+    # below: mark top = base bottom + 0.02 cap
+    assert -20 + ty == pytest.approx(0 + 0.02 * cap)
+    assert 40 + tx == pytest.approx(220)
