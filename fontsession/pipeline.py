@@ -22,7 +22,7 @@ from .engine.blending.estimate import Estimate, EstimateError, Problem, estimate
 from .engine.blending.morph import TemplateSet, build_template_set
 from .engine.glyphs.outline import Outline, open_font, polygons
 from .engine.blending.synthesis import SynthGlyph, synthesize
-from .engine.conversion.templates import CHARSET, OUTPUT_CHARSET, convert_outline, models
+from .engine.conversion.templates import CHARSET, OUTPUT_CHARSET, convert_outline, modelled_chars, models
 from .errors import FontsessionError, GlyphError, SpecError
 
 
@@ -154,7 +154,7 @@ def generate(examples: list[ExampleGlyph], templates: Templates, solver: str = "
     ts = templates.set
     table = models()
     if chars is None:   # every character of the output set that has a skeleton model
-        chars = "".join(c for c in OUTPUT_CHARSET if c in table)
+        chars = modelled_chars()
     t0 = time.perf_counter()
     rows = []
     for ex in examples:
@@ -269,11 +269,12 @@ def complete_font(gen: Generated, spec):
     def borrow(chars):
         for ch in chars:
             has = [t for t in order if ch in (gen.templates.facts.get(t) or {}).get("chars", ch)]
-            shape = _template_glyph(ch, has, by_id, opened, cap)
+            shape = _template_glyph(ch, has, by_id, opened, cap, gen.templates.facts)
             if shape is not None:
                 shapes[ch] = shape
 
-    borrow([c for c in wanted if ts_.decompose(c) is None])     # marks and unmodelled symbols
+    shapes.update(ts_.repeated(shapes, facts, w, cap))          # " “ ” „ « » …
+    borrow([c for c in wanted if c not in shapes and ts_.decompose(c) is None])   # unmodelled symbols
     shapes.update(ts_.composites(shapes, ts_.blend_marks(facts, w), "".join(wanted), cap))
     borrow([c for c in wanted if c not in shapes])              # letters that could not be composed
     kerning = tuple((a, b, v * cap) for (a, b), v in ts_.blend_kerning(facts, w).items()
@@ -298,8 +299,10 @@ def _unique_family(family: str, gen: Generated) -> str:
     return f"{family[:54]} {hashlib.sha1(key.encode()).hexdigest()[:4].upper()}"
 
 
-def _template_glyph(ch, order, by_id, opened, cap):
-    """``ch`` as the first template of ``order`` that has it draws it, in font units."""
+def _template_glyph(ch, order, by_id, opened, cap, facts):
+    """``ch`` as the first template of ``order`` that has it draws it, in font
+    units: from the outlines cached with the template's facts, else read from
+    the font file."""
     from fontTools.pens.recordingPen import RecordingPen
     from fontTools.pens.transformPen import TransformPen
 
@@ -307,6 +310,11 @@ def _template_glyph(ch, order, by_id, opened, cap):
     from .engine.output.export import GlyphShape
 
     for tid in dict.fromkeys(order):
+        cached = ((facts.get(tid) or {}).get("outlines") or {}).get(ch)
+        if cached is not None:
+            advance, calls = cached
+            return GlyphShape(ch, (), float(advance) * cap, outline=tuple(
+                (op, tuple((x * cap, y * cap) for x, y in pts)) for op, pts in calls))
         font = by_id.get(tid)
         if font is None:
             continue
@@ -343,5 +351,5 @@ def write_output(gen: Generated, out: str | Path, revision: int | None = None) -
 
         with tempfile.TemporaryDirectory() as tmp:
             font = write_font(font_spec(gen, revision), Path(tmp) / "specimen.otf")
-            return render_specimen(font, out, title=gen.family)
+            return render_specimen(font, out, title=gen.family, typeset=True)
     raise FontsessionError(f"{out}: unknown output format {ext or '(none)'} (use .otf, .ttf, .ufo, .png or .svg)")

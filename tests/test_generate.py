@@ -79,7 +79,10 @@ def test_report(otf):
     assert sum(report["skeleton_weights"].values()) == pytest.approx(1.0, abs=1e-4)
     assert set(report["skin_weights"]) <= {f"{n}-latin-400-normal" for n in DATABASE}
     assert report["top_templates"][0] == max(report["skin_weights"], key=report["skin_weights"].get)
-    assert set(report["generated"]) == set(CHARS) and report["failed"] == ""
+    # letters, digits and every modelled punctuation mark and accent
+    from fontsession.engine.conversion.templates import modelled_chars
+
+    assert set(CHARS) <= set(report["generated"]) == set(modelled_chars()) and report["failed"] == ""
     assert {"load", "convert", "skeleton_match", "style_match", "generate", "write"} <= set(report["seconds"])
     assert report["penalty"] >= 0
 
@@ -199,7 +202,7 @@ def test_svg_example(env):
     )
     out = env["root"] / "square.otf"
     report = generate(env, out, f"o={drawing}")
-    assert set(report["generated"]) == set(CHARS)
+    assert set(CHARS) <= set(report["generated"])
     font = TTFont(out)
     o = glyph_paths(font)["o"]
     assert o.area == pytest.approx((80 * 80 - 40 * 40) * (o.bounds[3] - o.bounds[1]) ** 2 / 80 ** 2, rel=0.02)

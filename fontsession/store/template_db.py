@@ -21,8 +21,8 @@ from ..engine.glyphs.catalog import TemplateFont, load_catalog
 from ..engine.conversion.convert import GlyphModel
 from ..engine.conversion.convert import CONVERTER_VERSION
 from ..engine.glyphs.outline import file_sha256, open_font
-from ..engine.conversion.templates import CHARSET, OUTPUT_CHARSET, convert_font, model_version, models
-from ..engine.glyphs.font_facts import FACTS_VERSION, read_font_facts
+from ..engine.conversion.templates import OUTPUT_CHARSET, convert_font, model_version, modelled_chars, models
+from ..engine.glyphs.font_facts import FACTS_VERSION, borrowed_chars, borrowed_outlines, read_font_facts
 from .cache import CacheKey, TemplateCache
 
 Progress = Callable[[int, int], None]
@@ -49,14 +49,18 @@ def _workers() -> int:
 def load_template_glyphs(
     templates: Path | None = None,
     cache: TemplateCache | None = None,
-    chars: str = CHARSET,
+    chars: str | None = None,
     progress: Progress | None = None,
     jobs: int | None = None,
 ) -> TemplateGlyphs:
-    """Load (converting what the cache lacks) every template × char × variant."""
+    """Load (converting what the cache lacks) every template × char × variant;
+    ``chars`` defaults to every character of the output set with a skeleton
+    model (letters, digits, punctuation, accents)."""
     t0 = time.perf_counter()
     fonts = load_catalog(templates)
     table = models()
+    if chars is None:
+        chars = modelled_chars()
     shas = {f.id: file_sha256(f.path) for f in fonts}
     keys: dict[tuple[str, str, str], CacheKey] = {}
     for f in fonts:
@@ -163,7 +167,9 @@ def _font_facts(fonts, shas, cache) -> dict[str, dict]:
             out[f.id] = json.loads(got[0])
             continue
         try:
-            facts = read_font_facts(f.path, OUTPUT_CHARSET, open_font(f.path).cap_height)
+            src = open_font(f.path)
+            facts = read_font_facts(f.path, OUTPUT_CHARSET, src.cap_height)
+            facts["outlines"] = borrowed_outlines(src, borrowed_chars(OUTPUT_CHARSET, models()))
         except Exception:  # a template without readable extras still blends its glyphs
             facts = {}
         out[f.id] = facts

@@ -148,13 +148,15 @@ def build_template_set(
 def template_distances(ts: TemplateSet) -> np.ndarray:
     """Mean squared point distance between every two templates over the glyphs both have.
 
-    Skins are compared centred on their centroids, per (char, variant);
-    templates with no glyph in common are infinitely far apart.
+    Skins are compared centred on their centroids, per (char, variant), over
+    letters and digits only (punctuation and accents have too few points to
+    tell styles apart, and leave the stand-ins what they were before they
+    were modelled); templates with no glyph in common are infinitely far apart.
     """
     n = ts.n
     total = np.zeros((n, n))
     count = np.zeros((n, n))
-    for s in ts.stacks.values():
+    for s in _letter_stacks(ts):
         x = s.skins - s.skins.mean(axis=1, keepdims=True)
         x = x.reshape(len(s.members), -1)
         sq = (x * x).sum(axis=1)
@@ -181,11 +183,15 @@ def template_distances(ts: TemplateSet) -> np.ndarray:
 WEIGHT_DISTANCE = 4.0
 
 
+def _letter_stacks(ts: TemplateSet):
+    return [s for s in ts.stacks.values() if s.char.isascii() and s.char.isalnum()]
+
+
 def stroke_weights(ts: TemplateSet) -> np.ndarray:
     """Mean half stroke width (area / perimeter of the skin) of every template."""
     total = np.zeros(ts.n)
     count = np.zeros(ts.n)
-    for s in ts.stacks.values():
+    for s in _letter_stacks(ts):
         x, y = s.skins[..., 0], s.skins[..., 1]
         # one polygon per face would be exact; over the whole layout the
         # shoelace sum still adds outer and hole areas with their signs

@@ -34,6 +34,13 @@ OUTPUT_CHARSET = (
     + "\u0152\u0153\u0131\u02c6\u02dc\u02da"
 )
 
+def modelled_chars() -> str:
+    """The characters of :data:`OUTPUT_CHARSET` that have skeleton models:
+    what the template database converts and the synthesizer generates."""
+    table = models()
+    return "".join(c for c in OUTPUT_CHARSET if c in table)
+
+
 _MODELS: dict[str | None, dict[str, tuple[SkeletonModel, ...]]] = {}
 
 

@@ -18,8 +18,15 @@ conversions):
     minus the base's ink centre, ``dy`` the gap between the mark's ink and the
     base's (mark bottom − base top for marks above, mark top − base bottom for
     marks below), so the placement carries over to a base of another height;
+``pieces``
+    ``{char: gap}`` for the characters made of one piece repeated
+    (:data:`PIECES`: ``" “ ” „ « » …``): the mean gap between the ink of
+    consecutive pieces (negative where they overlap, as guillemets may);
 ``chars``
     the characters of ``chars`` the font maps;
+``outlines`` (added by :func:`borrowed_outlines`)
+    ``{char: [advance, pen calls]}`` for the characters a generated font
+    takes as drawn from its weightiest template (no model, not composed).
 ``weight_class``, ``width_class``, ``italic_angle``
     OS/2 ``usWeightClass``/``usWidthClass`` and ``post.italicAngle``.
 
@@ -30,14 +37,16 @@ from __future__ import annotations
 
 import unicodedata
 
+from fontTools.pens.basePen import BasePen
 from fontTools.pens.boundsPen import BoundsPen
-from fontTools.pens.recordingPen import RecordingPen
+from fontTools.pens.recordingPen import DecomposingRecordingPen
 from fontTools.ttLib import TTFont
 
-__all__ = ["ACCENT_MARKS", "BELOW", "decompose", "read_font_facts", "FACTS_VERSION"]
+__all__ = ["ACCENT_MARKS", "BELOW", "PIECES", "FACTS_VERSION", "borrowed_chars", "borrowed_outlines",
+           "decompose", "read_font_facts"]
 
 #: Bumped whenever what :func:`read_font_facts` returns changes (cache key).
-FACTS_VERSION = "facts-3"
+FACTS_VERSION = "facts-6"
 
 #: Combining mark → the spacing mark the output font draws it with.
 ACCENT_MARKS = {
@@ -50,6 +59,12 @@ ACCENT_MARKS = {
     "\u030a": "\u02da",  # ring
     "\u030c": "\u02c7",  # caron
     "\u0327": "\u00b8",  # cedilla
+}
+
+#: Characters drawn as one piece repeated: char → (piece, count).
+PIECES = {
+    '"': ("'", 2), "\u201c": ("\u2018", 2), "\u201d": ("\u2019", 2), "\u201e": ("\u201a", 2),
+    "\u00ab": ("\u2039", 2), "\u00bb": ("\u203a", 2), "\u2026": (".", 3),
 }
 
 #: Spacing marks that hang below their base.
@@ -161,15 +176,7 @@ def _mark_contours_bounds(glyph_set, name: str, base, below: bool, eps: float):
     beyond its base (above its top, or below its bottom): its mark."""
     if base is None:
         return None
-    rec = RecordingPen()
-    glyph_set[name].draw(rec)
-    boxes, pen = [], None
-    for op, pts in rec.value:
-        if op == "moveTo":
-            pen = BoundsPen(None)
-        getattr(pen, op)(*pts)
-        if op in ("closePath", "endPath") and pen.bounds is not None:
-            boxes.append(pen.bounds)
+    boxes = _contour_boxes(glyph_set, name)
     if below:
         mark = [b for b in boxes if b[3] < base[1] + eps]
     else:
@@ -215,6 +222,88 @@ def _marks(font: TTFont, cmap: dict[int, str], chars: str, scale: float) -> dict
     return out
 
 
+class _BoxesPen(BasePen):
+    """The ink box of every contour (BasePen turns TrueType's implied and
+    all-off-curve quadratics into plain segments)."""
+
+    def __init__(self):
+        super().__init__(None)
+        self.boxes: list[tuple] = []
+        self._pen = None
+
+    def _moveTo(self, pt):
+        self._flush()
+        self._pen = BoundsPen(None)
+        self._pen.moveTo(pt)
+
+    def _lineTo(self, pt):
+        self._pen.lineTo(pt)
+
+    def _curveToOne(self, p1, p2, p3):
+        self._pen.curveTo(p1, p2, p3)
+
+    def _qCurveToOne(self, p1, p2):
+        self._pen.qCurveTo(p1, p2)
+
+    def _flush(self):
+        if self._pen is not None and self._pen.bounds is not None:
+            self.boxes.append(self._pen.bounds)
+        self._pen = None
+
+    _closePath = _endPath = _flush
+
+
+def _contour_boxes(glyph_set, name: str) -> list[tuple]:
+    rec = DecomposingRecordingPen(glyph_set)
+    glyph_set[name].draw(rec)       # components drawn out
+    pen = _BoxesPen()
+    rec.replay(pen)
+    pen._flush()
+    return pen.boxes
+
+
+def _pieces(font: TTFont, cmap: dict[int, str], scale: float) -> dict:
+    glyph_set = font.getGlyphSet()
+    out = {}
+    for ch, (_, count) in PIECES.items():
+        name = cmap.get(ord(ch))
+        if name is None:
+            continue
+        boxes = sorted(_contour_boxes(glyph_set, name))
+        if len(boxes) != count:
+            continue
+        gaps = [b[0] - a[2] for a, b in zip(boxes, boxes[1:])]
+        out[ch] = round(sum(gaps) / len(gaps) * scale, 5)
+    return out
+
+
+def borrowed_chars(charset: str, modelled) -> str:
+    """The characters of ``charset`` that are neither modelled, nor accented
+    letters, nor repeated pieces, nor blank: the ones a font borrows."""
+    return "".join(c for c in charset if c not in modelled and decompose(c) is None
+                   and c not in PIECES and c not in " \u00a0")
+
+
+def borrowed_outlines(source, chars: str) -> dict:
+    """``{char: [advance, pen calls]}`` in cap units from an open
+    :class:`~fontsession.engine.glyphs.outline.FontSource` (decomposed,
+    overlaps removed), for the characters of ``chars`` it draws."""
+    from fontsession.errors import FontsessionError
+
+    out = {}
+    for ch in chars:
+        if not source.has(ch):
+            continue
+        try:
+            outline = source.outline(ch)
+        except FontsessionError:
+            continue
+        calls = [[op, [[round(float(x), 5), round(float(y), 5)] for x, y in pts]]
+                 for op, pts in outline.commands]
+        out[ch] = [round(float(outline.advance), 5), calls]
+    return out
+
+
 def read_font_facts(path, chars: str, cap_height: float) -> dict:
     """The facts of the font at ``path`` for the characters ``chars``,
     lengths in units of ``cap_height`` (font units)."""
@@ -232,6 +321,7 @@ def read_font_facts(path, chars: str, cap_height: float) -> dict:
         "chars": "".join(ch for ch in chars if ord(ch) in cmap),
         "kerning": _kerning(font, chars_of, scale),
         "marks": _marks(font, cmap, chars, scale),
+        "pieces": _pieces(font, cmap, scale),
         "weight_class": int(os2.usWeightClass) if os2 is not None else 400,
         "width_class": int(os2.usWidthClass) if os2 is not None else 5,
         "italic_angle": float(post.italicAngle) if post is not None else 0.0,

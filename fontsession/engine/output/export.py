@@ -25,7 +25,9 @@ The synthesizer hands over every glyph as dense closed polygons in font units
    overlaps and slight self-intersections under the nonzero rule and leaves
    outer contours counter-clockwise, as fontmake does.
 4. **Integers.**  Coordinates are rounded; segments that collapse and
-   contours of less than 1 unit² are dropped.
+   contours of less than 1 unit² are dropped — and, in fitted glyphs, the
+   specks and pinholes a blend leaves where a skin crosses itself (less than
+   :data:`SPECK` cap heights squared; no design has a counter that small).
 
 The glyph set is ``.notdef`` (a box with a counter, half an em wide),
 ``space`` and one glyph per character, named by the Adobe Glyph List
@@ -34,11 +36,11 @@ of the given glyphs, bounded to 0.15–0.4 em (a quarter em without glyphs):
 a condensed style gets a narrower space, as it should, and one odd glyph
 cannot make it absurd.  A ``" "`` among the glyphs replaces it.
 
-Vertical metrics: ``sTypo*`` are the spec's ascender and descender with a
-line gap making the line 1.2 em; ``usWin*`` cover the spec's metrics and every
-glyph's bounds (no clipping on Windows); ``hhea`` uses the win values with a
-line gap restoring the same 1.2 em line where the glyphs allow, and
-``USE_TYPO_METRICS`` is set, so every platform spaces lines alike.
+Vertical metrics: one ascender and descender everywhere (``hhea``,
+``sTypo*``, ``usWin*``, as FontBakery asks): the spec's, widened to every
+glyph's bounds so that nothing clips on Windows; the typo and hhea line gap
+make the line 1.2 em where the glyphs allow, and ``USE_TYPO_METRICS`` is
+set, so every platform spaces lines alike.
 
 Binary fonts are built with ``fontTools.fontBuilder.FontBuilder`` in its
 documented call order; both flavours pass OTS.  The module imports neither
@@ -78,6 +80,9 @@ VENDOR_ID = "NONE"
 
 #: Contours below this absolute area (font units²) after rounding are dropped.
 MIN_CONTOUR_AREA = 1.0
+
+#: Fitted contours below (SPECK × cap height)² are dropped: blending specks.
+SPECK = 0.015
 
 _WEIGHTS = {
     "thin": 100,
@@ -288,19 +293,20 @@ class _TidyPen(BasePen):
         rec = [("moveTo", (start,))] + body + [("closePath", ())]
         pen = AreaPen()
         draw_contours(rec, pen)
-        if abs(pen.value) >= MIN_CONTOUR_AREA:
+        if abs(pen.value) >= self.min_area:
             self.value.extend(rec)
 
 
-def _tidy(commands: list) -> list:
+def _tidy(commands: list, min_area: float = MIN_CONTOUR_AREA) -> list:
     """Rounded, cubic-only contours without degenerate segments."""
     pen = _TidyPen()
+    pen.min_area = max(MIN_CONTOUR_AREA, min_area)
     draw_contours(commands, pen)
     pen._flush()  # a last contour the recording left unclosed
     return pen.value
 
 
-def _outline(shape: GlyphShape, tolerance: float) -> list:
+def _outline(shape: GlyphShape, tolerance: float, speck: float = 0.0) -> list:
     path = pathops.Path()
     pen = path.getPen()
     if shape.outline is not None:
@@ -311,7 +317,7 @@ def _outline(shape: GlyphShape, tolerance: float) -> list:
     path.simplify(fix_winding=True, keep_starting_points=True, clockwise=False)
     rec = RecordingPen()
     path.draw(rec)
-    return _tidy(rec.value)
+    return _tidy(rec.value, speck * speck if shape.outline is None else 0.0)
 
 
 def build_outlines(spec: FontSpec) -> dict[str, list]:
@@ -320,7 +326,9 @@ def build_outlines(spec: FontSpec) -> dict[str, list]:
     pen calls (``RecordingPen.value`` style, cubic only)."""
     if not spec.tolerance > 0:
         raise FontsessionError(f"curve tolerance must be positive, not {spec.tolerance!r}")
-    simple = {g.char: _outline(g, float(spec.tolerance)) for g in spec.glyphs if g.components is None}
+    speck = SPECK * float(spec.cap_height)
+    simple = {g.char: _outline(g, float(spec.tolerance), speck)
+              for g in spec.glyphs if g.components is None}
     out = dict(simple)
     for g in spec.glyphs:
         if g.components is not None:
@@ -555,11 +563,11 @@ def _prepare(spec: FontSpec) -> _Built:
     boxes = [b for b in bounds.values() if b is not None]
     y_max = max([b[3] for b in boxes], default=spec.ascender)
     y_min = min([b[1] for b in boxes], default=spec.descender)
-    asc, desc = int(spec.ascender), int(spec.descender)
+    asc = max(int(spec.ascender), math.ceil(y_max), 0)
+    desc = min(int(spec.descender), math.floor(y_min), 0)
     typo_gap = max(0, otRound(1.2 * upm) - (asc - desc))
-    win_ascent = max(asc, math.ceil(y_max), 0)
-    win_descent = max(-desc, math.ceil(-y_min), 0)
-    hhea_gap = max(0, (asc - desc + typo_gap) - (win_ascent + win_descent))
+    win_ascent, win_descent = asc, -desc
+    hhea_gap = typo_gap
     metrics = dict(
         ascender=asc,
         descender=desc,
@@ -660,10 +668,8 @@ def _write_binary(built: _Built, path: Path, ttf: bool) -> None:
             "version": f"{n.revision:.3f}",
         }
         fb.setupCFF(n.ps, font_info, char_strings, {})
-        lsb = {}
-        for name, cs in char_strings.items():
-            b = cs.calcBounds(None)
-            lsb[name] = otRound(b[0]) if b else 0
+        # the outlines' bounds are known: no need to run every charstring again
+        lsb = {name: otRound(b[0]) if (b := built.bounds[name]) else 0 for name in built.order}
     fb.setupHorizontalMetrics({name: (built.advances[name], lsb[name]) for name in built.order})
     rise, run = _caret_slope(m["italic_angle"], m["upm"])
     fb.setupHorizontalHeader(
@@ -686,7 +692,33 @@ def _write_binary(built: _Built, path: Path, ttf: bool) -> None:
         _setup_smart_dropout(fb.font)
     if built.kerning:
         fb.addOpenTypeFeatures(kern_feature(built.kerning, built.order))
+    if not ttf:
+        _set_cff_bounds(fb.font, built, lsb)
     fb.save(str(path))
+
+
+def _set_cff_bounds(font, built: _Built, lsb: dict[str, int]) -> None:
+    """Font box and hhea extents from the outlines' bounds, which are known:
+    fontTools would otherwise run every charstring twice more to find them."""
+    boxes = {name: b for name, b in built.bounds.items() if b is not None}
+    font.recalcBBoxes = False
+    if boxes:
+        box = [math.floor(min(b[0] for b in boxes.values())), math.floor(min(b[1] for b in boxes.values())),
+               math.ceil(max(b[2] for b in boxes.values())), math.ceil(max(b[3] for b in boxes.values()))]
+    else:
+        box = [0, 0, 0, 0]
+    font["CFF "].cff.topDictIndex[0].FontBBox = box
+    head = font["head"]
+    head.xMin, head.yMin, head.xMax, head.yMax = box
+    hhea = font["hhea"]
+    hhea.advanceWidthMax = max(built.advances.values())
+    widths = {name: math.ceil(b[2]) - math.floor(b[0]) for name, b in boxes.items()}
+    if widths:
+        hhea.minLeftSideBearing = min(lsb[n] for n in widths)
+        hhea.minRightSideBearing = min(built.advances[n] - lsb[n] - w for n, w in widths.items())
+        hhea.xMaxExtent = max(lsb[n] + w for n, w in widths.items())
+    else:
+        hhea.minLeftSideBearing = hhea.minRightSideBearing = hhea.xMaxExtent = 0
 
 
 def _caret_slope(angle: float, upm: int) -> tuple[int, int]:

@@ -7,10 +7,15 @@ or an SVG (one ``<path>`` per drawn glyph, y flipped) with these lines:
 * the title (the font's family name unless given), in Pillow's default font;
 * ``ABCDEFGHIJKLM``, ``NOPQRSTUVWXYZ``, ``abcdefghijklm``, ``nopqrstuvwxyz``,
   ``0123456789`` at a size where the cap height is about 60 px;
-* the pangram at a cap height of about 36 px.
+* the pangram at a cap height of about 36 px;
+* with ``typeset=True`` (the specimen of a generated font): the punctuation
+  and symbols, the accented letters and a sentence (:data:`TYPESET_LINES`)
+  at the pangram's size, and the spacing words ``minimum HAVANA
+  Typography`` at the alphabet's, each glyph's advance marked by a grey tick
+  under the baseline — kerned, so a loose ``AV`` or a wide ``m`` shows.
 
-Text is set with the font's cmap and advance widths only (no kerning, no
-shaping). A character missing from the cmap is skipped: nothing is drawn and
+Text is set with the font's cmap and advance widths (no shaping); only the
+typeset lines apply the font's pair kerning. A character missing from the cmap is skipped: nothing is drawn and
 the pen moves on by the ``.notdef`` advance (half an em without one), so a
 gap shows where the glyph would be. ``compare`` draws a second font below
 the first in the same layout, each block labelled with its family and file.
@@ -35,10 +40,18 @@ from fontTools.pens.transformPen import TransformPen
 
 from fontsession.errors import FontFileError
 
-__all__ = ["render_specimen", "render_text", "SPECIMEN_LINES", "PANGRAM"]
+__all__ = ["render_specimen", "render_text", "SPECIMEN_LINES", "PANGRAM", "TYPESET_LINES", "SPACING_WORDS"]
 
 SPECIMEN_LINES = ("ABCDEFGHIJKLM", "NOPQRSTUVWXYZ", "abcdefghijklm", "nopqrstuvwxyz", "0123456789")
 PANGRAM = "The quick brown fox jumps over the lazy dog"
+TYPESET_LINES = (
+    ".,:;!?\u00a1\u00bf'\"\u2018\u2019\u201c\u201d\u201a\u201e\u00ab\u00bb\u2039\u203a\u2026\u00b7\u2022-\u2013\u2014_()[]{}/\\|&@#%*+=<>^~`$\u20ac\u00a3\u00a9",
+    "\u00c0\u00c1\u00c2\u00c3\u00c4\u00c5\u00c6\u00c7\u00c8\u00c9\u00ca\u00cb\u00cc\u00cd\u00ce\u00cf\u00d0\u00d1\u00d2\u00d3\u00d4\u00d5\u00d6\u00d8\u00d9\u00da\u00db\u00dc\u00dd\u00de\u0152",
+    "\u00e0\u00e1\u00e2\u00e3\u00e4\u00e5\u00e6\u00e7\u00e8\u00e9\u00ea\u00eb\u00ec\u00ed\u00ee\u00ef\u00f0\u00f1\u00f2\u00f3\u00f4\u00f5\u00f6\u00f8\u00f9\u00fa\u00fb\u00fc\u00fd\u00fe\u00ff\u00df\u0153",
+    "Hello, world! \u00c7a va? \u00d1and\u00fa \u2014 42% \u00abd\u00e9j\u00e0\u00bb",
+)
+SPACING_WORDS = "minimum HAVANA Typography"
+TICK_PX = (4, 12)  # the advance ticks run this far below the baseline, px
 
 CAP_PX = 60.0  # cap height of the alphabet lines, pixels
 PANGRAM_CAP_PX = 36.0
@@ -69,6 +82,7 @@ class _Face:
     notdef_advance: float
     os2_cap: float = 0.0
     cap_height: float = 0.0
+    kerning: dict = field(default_factory=dict)  # (left glyph, right glyph) -> font units
     _outlines: dict = field(default_factory=dict)
 
     def outline(self, name: str) -> tuple[list, tuple | None]:
@@ -216,9 +230,27 @@ class _Line:
     top: float  # px above the baseline (positive)
     bottom: float  # px below the baseline (positive)
     ink_left: float  # px left of the origin the ink reaches (positive = overhang)
+    advance: float = 0.0  # px, where the pen ends
 
 
-def _set_line(face: _Face, text: str, px_per_em: float, metrics: str = "font") -> _Line:
+def _read_kerning(face: _Face, text: str) -> None:
+    """The font's pair kerning between the characters of ``text`` (sfnt only)."""
+    if face.kerning or face.path.is_dir():
+        return
+    from fontsession.engine.glyphs.font_facts import read_font_facts
+
+    try:
+        pairs = read_font_facts(face.path, "".join(sorted(set(text))), 1.0)["kerning"]
+    except Exception:  # a kerning table we cannot read: the text is set unkerned
+        return
+    for a, b, v in pairs:
+        left, right = face.cmap.get(ord(a)), face.cmap.get(ord(b))
+        if left and right:
+            face.kerning[(left, right)] = float(v)
+
+
+def _set_line(face: _Face, text: str, px_per_em: float, metrics: str = "font",
+              kern: bool = False) -> _Line:
     """Place the glyphs of ``text``; the line box spans the font's ascender and
     descender (``metrics="font"``) or the ink, at least 1.15 cap heights above
     and 0.3 below the baseline (``"ink"``), reaching further if the ink does."""
@@ -226,11 +258,16 @@ def _set_line(face: _Face, text: str, px_per_em: float, metrics: str = "font") -
     x = 0.0
     placements = []
     ink = [math.inf, math.inf, -math.inf, -math.inf]
+    previous = None
     for ch in text:
         name = face.cmap.get(ord(ch))
         if name is None:  # missing: leave its advance empty
             x += face.notdef_advance * s
+            previous = None
             continue
+        if kern and previous is not None:
+            x += face.kerning.get((previous, name), 0.0) * s
+        previous = name
         _, bounds = face.outline(name)
         if bounds is not None:
             placements.append((name, x))
@@ -251,7 +288,7 @@ def _set_line(face: _Face, text: str, px_per_em: float, metrics: str = "font") -
     top, bottom = min(max(top, 0.0), limit), min(max(bottom, 0.0), limit)
     ink_left = max(0.0, -ink[0]) if placements else 0.0
     width = max(x, ink[2] if placements else 0.0)
-    return _Line(face, s, placements, width, top, bottom, min(ink_left, limit))
+    return _Line(face, s, placements, width, top, bottom, min(ink_left, limit), x)
 
 
 def _rasterise_glyph(face: _Face, name: str, s: float, x: float, y: float, cov) -> None:
@@ -355,7 +392,7 @@ def _text_metrics(text: str, px: int) -> tuple[int, int, int]:
 
 @dataclass
 class _Item:
-    kind: str  # "text" or "line"
+    kind: str  # "text", "line" or "tick" (a grey hairline from baseline + TICK_PX[0] to + TICK_PX[1])
     x: float
     baseline: float
     text: str = ""
@@ -364,7 +401,7 @@ class _Item:
     fill: str = "#000000"
 
 
-def _layout(faces: list[_Face], title: str, labelled: bool):
+def _layout(faces: list[_Face], title: str, labelled: bool, typeset: bool = False):
     items: list[_Item] = []
     y = float(MARGIN)
     width = 0.0
@@ -384,12 +421,20 @@ def _layout(faces: list[_Face], title: str, labelled: bool):
         if labelled:
             add_text(f"{face.family}  ({face.path.name})", LABEL_PX, "#555555")
         cap = face.cap_height if face.cap_height > 0 else 0.7 * face.units_per_em
-        for text, cap_px in [(t, CAP_PX) for t in SPECIMEN_LINES] + [(PANGRAM, PANGRAM_CAP_PX)]:
+        lines = [(t, CAP_PX, False) for t in SPECIMEN_LINES] + [(PANGRAM, PANGRAM_CAP_PX, False)]
+        if typeset:
+            _read_kerning(face, "".join(TYPESET_LINES) + SPACING_WORDS)
+            lines += [(t, PANGRAM_CAP_PX, True) for t in TYPESET_LINES] + [(SPACING_WORDS, CAP_PX, True)]
+        for text, cap_px, kern in lines:
             px_per_em = cap_px * face.units_per_em / cap
-            line = _set_line(face, text, px_per_em, metrics="ink")
+            line = _set_line(face, text, px_per_em, metrics="ink", kern=kern)
             w, h, base = _line_box(line)
             origin = MARGIN + math.ceil(line.ink_left)
             items.append(_Item("line", origin, y + base, line=line))
+            if text == SPACING_WORDS:
+                for x in [x for _, x in line.placements] + [line.advance]:
+                    items.append(_Item("tick", origin + x, y + base, fill="#999999"))
+                h = max(h, base + TICK_PX[1] + 2)
             y += h + LINE_GAP
             width = max(width, w)
     total_w = min(MAX_SIDE, math.ceil(width + 2 * MARGIN))
@@ -410,6 +455,9 @@ def _write_png(out: Path, size, items: list[_Item]) -> None:
     img.paste((0, 0, 0), (0, 0), cov)
     draw = ImageDraw.Draw(img)
     for it in items:
+        if it.kind == "tick":
+            x = round(it.x)
+            draw.line([(x, it.baseline + TICK_PX[0]), (x, it.baseline + TICK_PX[1])], fill=it.fill)
         if it.kind == "text":
             font = _ui_font(it.px)
             try:
@@ -435,6 +483,12 @@ def _write_svg(out: Path, size, items: list[_Item]) -> None:
         f'<rect width="{w}" height="{h}" fill="#ffffff"/>',
     ]
     for it in items:
+        if it.kind == "tick":
+            parts.append(
+                f'<line x1="{_num(it.x)}" x2="{_num(it.x)}" y1="{_num(it.baseline + TICK_PX[0])}" '
+                f'y2="{_num(it.baseline + TICK_PX[1])}" stroke="{it.fill}" stroke-width="1"/>'
+            )
+            continue
         if it.kind == "text":
             parts.append(
                 f'<text x="{_num(it.x)}" y="{_num(it.baseline)}" font-family="sans-serif" '
@@ -464,6 +518,7 @@ def render_specimen(
     out: str | Path,
     title: str | None = None,
     compare: str | Path | None = None,
+    typeset: bool = False,
 ) -> Path:
     """Write a specimen of ``font_path`` to ``out`` (.png or .svg); return ``out``.
 
@@ -479,7 +534,7 @@ def render_specimen(
         faces.append(_open_face(compare))
     if title is None:
         title = faces[0].family
-    w, h, items = _layout(faces, str(title), labelled=compare is not None)
+    w, h, items = _layout(faces, str(title), labelled=compare is not None, typeset=typeset)
     size = (w, h)
     try:
         if suffix == ".png":

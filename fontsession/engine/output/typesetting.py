@@ -31,13 +31,13 @@ from collections.abc import Sequence
 import numpy as np
 from fontTools.pens.boundsPen import BoundsPen
 
-from fontsession.engine.glyphs.font_facts import BELOW, decompose
+from fontsession.engine.glyphs.font_facts import BELOW, PIECES, decompose
 from fontsession.engine.output.curves import draw_contours
 from fontsession.engine.output.export import GlyphShape
 
 __all__ = [
     "KERN_MIN", "KERN_SUPPORT", "blend_kerning", "blend_marks", "blend_style",
-    "composites", "decompose", "dotless", "shape_bounds", "style_name",
+    "composites", "decompose", "dotless", "repeated", "shape_bounds", "style_name",
 ]
 
 #: Smallest kerning kept, in cap heights (5 units of a 700-unit cap).
@@ -93,6 +93,32 @@ def blend_marks(facts: Sequence[dict | None], weights) -> dict[str, tuple[str, s
             a[3] += w * dy
             a[4] += w
     return {ch: (a[0], a[1], a[2] / a[4], a[3] / a[4]) for ch, a in acc.items() if a[4] > 0}
+
+
+def repeated(shapes: dict[str, GlyphShape], facts: Sequence[dict | None], weights,
+             cap_height: float) -> dict[str, GlyphShape]:
+    """``" “ ” „ « » …`` as their single piece repeated (components), the
+    pieces as far apart as the weighted templates set theirs (their blended
+    ink gap); the side bearings are the single piece's."""
+    items = _weighted(facts, weights)
+    out = {}
+    for ch, (piece, count) in PIECES.items():
+        if ch in shapes or piece not in shapes or shapes[piece].components:
+            continue
+        box = shape_bounds(shapes[piece])
+        if box is None:
+            continue
+        have = [(w, f["pieces"][ch]) for w, f in items if ch in (f.get("pieces") or {})]
+        total = sum(w for w, _ in have)
+        gap = sum(w * g for w, g in have) / total if total > 0 else DEFAULT_PIECE_GAP
+        pitch = (box[2] - box[0]) + gap * cap_height
+        comps = tuple((piece, k * pitch, 0.0) for k in range(count))
+        out[ch] = GlyphShape(ch, (), shapes[piece].advance + (count - 1) * pitch, components=comps)
+    return out
+
+
+#: Gap between repeated pieces where no weighted template has the character.
+DEFAULT_PIECE_GAP = 0.08
 
 
 def blend_style(facts: Sequence[dict | None], weights) -> tuple[int, int, float]:

@@ -246,6 +246,9 @@ def test_win_metrics_cover_the_glyphs(tmp_path):
     path = write_font(FontSpec("Deep", glyphs=(descender, tall)), tmp_path / "deep.otf")
     os2 = TTFont(path)["OS/2"]
     assert os2.usWinDescent >= 260 and os2.usWinAscent >= 880
+    # one ascender and descender for every platform
+    hhea = TTFont(path)["hhea"]
+    assert (hhea.ascent, hhea.descent) == (os2.sTypoAscender, os2.sTypoDescender) == (os2.usWinAscent, -os2.usWinDescent)
     assert ots.sanitize(str(path), capture_output=True).returncode == 0
 
 
@@ -435,3 +438,39 @@ def test_bad_style_classes_are_one_readable_line(tmp_path):
     for kwargs in ({"weight_class": 0}, {"width_class": 12}, {"italic_angle": float("nan")}, {"revision": -1}):
         with pytest.raises(FontsessionError):
             write_font(FontSpec("T", glyphs=(EYE,), **kwargs), tmp_path / "t.otf")
+
+
+def test_blend_specks_are_dropped_from_fitted_glyphs_only(tmp_path):
+    # a 6×6 pinhole (below (0.015 × 700)² ≈ 110 units²) and a 40×40 counter
+    pin = rect(100, 100, 106, 106, step=2)[::-1].copy()
+    hole = rect(300, 300, 340, 340, step=5)[::-1].copy()
+    fitted = GlyphShape("o", (rect(50, 0, 450, 500), pin, hole), 500)
+    given = RecordingPen()
+    for poly in (rect(50, 0, 450, 500, step=400), pin[::3]):
+        given.moveTo(tuple(poly[0]))
+        for p in poly[1:]:
+            given.lineTo(tuple(p))
+        given.closePath()
+    drawn = GlyphShape("p", (), 500, outline=tuple(given.value))
+    out = build_outlines(FontSpec("T", glyphs=(fitted, drawn)))
+    assert len(split_contours(out["o"])) == 2       # outer and the counter
+    assert len(split_contours(out["p"])) == 2       # as the user drew it
+
+
+def test_otf_font_box_and_extents_match_a_recalculation(rich, tmp_path):
+    """The OTF's head box, CFF FontBBox and hhea extents are set from the
+    outlines' known bounds; fontTools' own recalculation must agree."""
+    tt = TTFont(rich[".otf"])
+    stored = ([tt["head"].xMin, tt["head"].yMin, tt["head"].xMax, tt["head"].yMax],
+              list(tt["CFF "].cff.topDictIndex[0].FontBBox),
+              [tt["hhea"].advanceWidthMax, tt["hhea"].minLeftSideBearing,
+               tt["hhea"].minRightSideBearing, tt["hhea"].xMaxExtent])
+    fresh = TTFont(rich[".otf"])              # recalcBBoxes is on when reading
+    for tag in fresh.keys():
+        fresh[tag]                            # decompiled tables are compiled, and recalculated, again
+    fresh.save(tmp_path / "again.otf")
+    again = TTFont(tmp_path / "again.otf")
+    assert stored == ([again["head"].xMin, again["head"].yMin, again["head"].xMax, again["head"].yMax],
+                      list(again["CFF "].cff.topDictIndex[0].FontBBox),
+                      [again["hhea"].advanceWidthMax, again["hhea"].minLeftSideBearing,
+                       again["hhea"].minRightSideBearing, again["hhea"].xMaxExtent])

@@ -318,3 +318,29 @@ def test_ufo_source(tmp_path):
     root = ET.parse(render_specimen(tmp_path / "tiny.ufo", tmp_path / "u.svg")).getroot()
     assert len(list(root.iter(SVG_NS + "path"))) == 1
     assert [t.text for t in root.iter(SVG_NS + "text")] == ["Ufo Tiny"]
+
+
+def test_typeset_specimen_adds_kerned_lines_and_advance_ticks(tmp_path):
+    """With typeset=True: the typeset lines and the spacing words, set with
+    the font's pair kerning, every advance marked by a tick."""
+    from fontsession.engine.output.export import FontSpec, GlyphShape, write_font
+    import numpy as np
+
+    def box(x0, x1, y1=700):
+        return np.array([[x0, 0], [x1, 0], [x1, y1], [x0, y1]], float)
+
+    glyphs = tuple(GlyphShape(c, (box(50, 450),), 500) for c in "AVHNmniu")
+    font = write_font(FontSpec("Kerned", glyphs=glyphs, kerning=(("A", "V", -200),)), tmp_path / "k.otf")
+    plain = ET.parse(render_specimen(font, tmp_path / "plain.svg")).getroot()
+    typeset = ET.parse(render_specimen(font, tmp_path / "typeset.svg", typeset=True)).getroot()
+    assert not list(plain.iter(SVG_NS + "line"))
+    ticks = [float(t.get("x1")) for t in typeset.iter(SVG_NS + "line")]
+    drawn = [c for c in sp.SPACING_WORDS if c in "AVHNmniu"]
+    assert len(ticks) == len(drawn) + 1          # one per glyph and the end of the line
+    # in HAVANA the V follows the A 300 units on (500 − 200), every other glyph 500
+    s = sp.CAP_PX / 700
+    gaps = np.diff(ticks)
+    word = [c for c in "HAVANA"]
+    start = len([c for c in "minimum" if c in "AVHNmniu"])
+    havana = gaps[start:start + len(word) - 1]
+    assert havana == pytest.approx([500 * s, 300 * s, 500 * s, 500 * s, 500 * s], abs=0.05)

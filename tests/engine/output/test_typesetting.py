@@ -83,3 +83,21 @@ def test_composites_place_the_mark_where_the_templates_do():
     # below: mark top = base bottom + 0.02 cap
     assert -20 + ty == pytest.approx(0 + 0.02 * cap)
     assert 40 + tx == pytest.approx(220)
+
+
+def test_repeated_pieces_are_spaced_like_the_templates():
+    from fontsession.engine.output.typesetting import repeated
+
+    cap = 700.0
+    shapes = {".": GlyphShape(".", (box(40, 0, 120, 80),), 200),
+              "\u2019": GlyphShape("\u2019", (box(50, 500, 110, 700),), 180)}
+    facts = [{"pieces": {"\u2026": 0.2, "\u201d": 0.05}}, {"pieces": {"\u2026": 0.1}}]
+    out = repeated(shapes, facts, np.array([0.5, 0.5]), cap)
+    assert set(out) == {"\u2026", "\u201d"}          # no ‘ or ‹: no “ or «
+    dots = out["\u2026"].components
+    assert [c[0] for c in dots] == ["."] * 3
+    pitch = 80 + 0.15 * cap                         # ink width + the blended gap
+    assert [c[1] for c in dots] == pytest.approx([0, pitch, 2 * pitch])
+    assert out["\u2026"].advance == pytest.approx(200 + 2 * pitch)
+    quote = out["\u201d"].components
+    assert quote[1][1] == pytest.approx(60 + 0.05 * cap)   # only the first template has ”
