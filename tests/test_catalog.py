@@ -121,3 +121,38 @@ def test_no_textual_or_rich_import():
         cwd=Path(__file__).resolve().parents[1],
     )
     assert result.stdout.strip() == "[]"
+
+
+# -- the held-out corpus (tests/corpus/corpus.toml, same format plus `category`) ---------
+
+CORPUS = Path(__file__).resolve().parent / "corpus"
+
+
+def test_corpus_is_66_non_template_fonts_with_licenses(bundled):
+    corpus = load_catalog(CORPUS, name="corpus.toml")
+    assert len(corpus) == 66 and len({font.id for font in corpus}) == 66
+    template_packages = {font.package for font in bundled}
+    template_families = {font.family.lower() for font in bundled}
+    for font in corpus:
+        assert font.package.startswith("@fontsource/") and font.package not in template_packages
+        assert font.family.lower() not in template_families
+        assert font.category in TAGS
+        assert font.license_path is not None and "LICEN" in font.license_path.read_text().upper()
+        with TTFont(font.path) as ttf:
+            assert ttf["OS/2"].usWeightClass == 400
+            assert set(REQUIRED_CHARS) <= {chr(c) for c in ttf.getBestCmap()}
+    assert {font.category for font in corpus} == TAGS
+
+
+def test_category_must_be_a_known_tag(tmp_path):
+    shutil.copy(CHECKOUT_TEMPLATES / "fonts" / "roboto-latin-400-normal.woff2", tmp_path / "r.woff2")
+    (tmp_path / "corpus.toml").write_text(
+        '[[font]]\nid = "r"\nfamily = "R"\nweight = 400\nstyle = "normal"\n'
+        'file = "r.woff2"\ncategory = "gothic"\n'
+    )
+    with pytest.raises(TemplateError, match="category"):
+        load_catalog(tmp_path, name="corpus.toml")
+    (tmp_path / "corpus.toml").write_text(
+        (tmp_path / "corpus.toml").read_text().replace("gothic", "sans")
+    )
+    assert load_catalog(tmp_path, name="corpus.toml")[0].category == "sans"

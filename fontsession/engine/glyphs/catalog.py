@@ -65,6 +65,7 @@ class TemplateFont:
     version: str
     license: str
     license_path: Path | None
+    category: str = ""  # one of TAGS; set by the held-out corpus (tests/corpus/corpus.toml)
 
 
 def templates_dir(override: str | Path | None = None) -> Path:
@@ -90,8 +91,13 @@ def templates_dir(override: str | Path | None = None) -> Path:
     return (Path(__file__).resolve().parents[3] / "templates").resolve()
 
 
-def load_catalog(templates: str | Path | None = None) -> list[TemplateFont]:
+def load_catalog(
+    templates: str | Path | None = None, name: str = CATALOG_NAME
+) -> list[TemplateFont]:
     """Read the template fonts of *templates* (default: :func:`templates_dir`).
+
+    *name* is the catalog's file name in that directory (the held-out corpus
+    uses the same format in ``corpus.toml``).
 
     Raises :class:`TemplateError` when the directory is missing, when its
     ``catalog.toml`` is broken, or when it holds neither a catalog nor fonts.
@@ -99,7 +105,7 @@ def load_catalog(templates: str | Path | None = None) -> list[TemplateFont]:
     root = templates_dir(templates)
     if not root.is_dir():
         raise TemplateError("template directory not found", where=str(root))
-    catalog = root / CATALOG_NAME
+    catalog = root / name
     if catalog.is_file():
         return _read_catalog(root, catalog)
     fonts = _scan_fonts(root)
@@ -169,6 +175,9 @@ def _entry(root: Path, entry: object, where: str) -> TemplateFont:
     unknown = sorted(set(tags) - TAGS)
     if unknown:
         raise TemplateError(f"unknown tag(s): {', '.join(unknown)}", where=where)
+    category = optional("category")
+    if category and category not in TAGS:
+        raise TemplateError(f"category must be one of {sorted(TAGS)}, not {category!r}", where=where)
 
     path = (root / text("file")).resolve()
     if not path.is_file():
@@ -190,6 +199,7 @@ def _entry(root: Path, entry: object, where: str) -> TemplateFont:
         version=optional("version"),
         license=optional("license"),
         license_path=license_path,
+        category=category,
     )
 
 
