@@ -64,7 +64,7 @@ from fontTools.pens.recordingPen import RecordingPen
 from fontsession.engine.output.curves import draw_contours, fit_contour
 from fontsession.errors import FontsessionError, GlyphError
 
-__all__ = ["GlyphShape", "FontSpec", "build_outlines", "write_font", "glyph_name", "FORMATS"]
+__all__ = ["GlyphShape", "FontSpec", "build_outlines", "write_font", "write_fonts", "glyph_name", "FORMATS"]
 
 #: Extensions :func:`write_font` understands.
 FORMATS = (".otf", ".ttf", ".ufo")
@@ -634,19 +634,25 @@ def _write_ufo(built: _Built, path: Path) -> None:
 def write_font(spec: FontSpec, path: str | Path) -> Path:
     """Write ``spec`` as a font; the extension (``.otf``, ``.ttf``, ``.ufo``)
     chooses the format.  Returns the path written."""
-    path = Path(path)
-    ext = path.suffix.lower()
-    if ext not in FORMATS:
-        shown = ext or "no extension"
-        raise FontsessionError(
-            f"cannot write a font with {shown!s}; use .otf, .ttf or .ufo", where=str(path)
-        )
+    return write_fonts(spec, [path])[0]
+
+
+def write_fonts(spec: FontSpec, paths) -> list[Path]:
+    """Write ``spec`` in several formats (by extension), fitting its curves once."""
+    paths = [Path(p) for p in paths]
+    for path in paths:
+        if path.suffix.lower() not in FORMATS:
+            shown = path.suffix.lower() or "no extension"
+            raise FontsessionError(
+                f"cannot write a font with {shown!s}; use .otf, .ttf or .ufo", where=str(path)
+            )
     built = _prepare(spec)
-    try:
-        if ext == ".ufo":
-            _write_ufo(built, path)
-        else:
-            _write_binary(built, path, ttf=ext == ".ttf")
-    except OSError as exc:
-        raise FontsessionError(f"cannot write: {exc.strerror or exc}", where=str(path)) from exc
-    return path
+    for path in paths:
+        try:
+            if path.suffix.lower() == ".ufo":
+                _write_ufo(built, path)
+            else:
+                _write_binary(built, path, ttf=path.suffix.lower() == ".ttf")
+        except OSError as exc:
+            raise FontsessionError(f"cannot write: {exc.strerror or exc}", where=str(path)) from exc
+    return paths
