@@ -728,7 +728,7 @@ def run_sheet(bench: Bench, out: Path, *, limit=None, solver="fast", paper_time=
 
 def add_arguments(p: argparse.ArgumentParser) -> argparse.ArgumentParser:
     """The options of ``fontsession bench`` (shared by :func:`main` and the CLI)."""
-    p.add_argument("which", choices=("quality", "consistency", "speed", "sheet"), help="what to measure")
+    p.add_argument("which", choices=("quality", "consistency", "speed", "sheet", "examples"), help="what to measure")
     p.add_argument("--templates", metavar="DIR", help="template font directory (default: the bundled one)")
     p.add_argument("--cache", metavar="FILE",
                    help="template cache file (default: $FONTSESSION_CACHE or ~/.cache/fontsession/templates.sqlite)")
@@ -739,6 +739,9 @@ def add_arguments(p: argparse.ArgumentParser) -> argparse.ArgumentParser:
     p.add_argument("--paper-time", type=float, default=DEFAULT_PAPER_TIME, metavar="SECONDS",
                    help=f"time limit of the paper's style search (default {DEFAULT_PAPER_TIME:g})")
     p.add_argument("-o", "--output", metavar="OUT.png", help="the sheet's output file (sheet only)")
+    from .bench_examples import add_arguments as examples_arguments  # --corpus, --jobs
+
+    examples_arguments(p)
     return p
 
 
@@ -746,6 +749,10 @@ def run(args) -> int:
     """Run one measure from parsed arguments (raises FontsessionError for a user's mistake)."""
     from .errors import SpecError
 
+    if args.which == "examples":
+        from .bench_examples import run as run_examples
+
+        return run_examples(args)
     if args.which == "sheet" and not args.output:
         raise SpecError("bench sheet needs -o OUT.png")
     if args.limit is not None and args.limit < 1:
