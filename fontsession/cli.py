@@ -167,6 +167,16 @@ def cmd_templates_check(args) -> int:
 # -- generate ------------------------------------------------------------------------------
 
 
+def _check_output(out: Path) -> None:
+    """Fail before any work when ``-o`` cannot be written: a folder, or in a missing folder."""
+    if out.is_dir():
+        raise SpecError(f"{out}: is a folder; give a file name for -o")
+    if out.parent.exists() and not out.parent.is_dir():
+        raise SpecError(f"{out}: {out.parent} is not a folder; choose another -o")
+    if not out.parent.is_dir():
+        raise SpecError(f"{out}: the folder {out.parent} does not exist; create it or choose another -o")
+
+
 def cmd_generate(args) -> int:
     from . import pipeline
     from .store.template_db import stderr_progress
@@ -175,6 +185,7 @@ def cmd_generate(args) -> int:
     out = Path(args.output)
     if out.suffix.lower() not in (".otf", ".ttf", ".ufo", ".png", ".svg"):
         raise SpecError(f"{out}: unknown output format (use .otf, .ttf, .ufo, .png or .svg)")
+    _check_output(out)
     examples = [ex for spec in args.example for ex in pipeline.parse_spec(spec)]
     with _open_cache(args) as cache:
         templates = pipeline.load_templates(Path(args.templates) if args.templates else None, cache,
@@ -242,16 +253,21 @@ def cmd_inspect(args) -> int:
     out = Path(args.output)
     if out.suffix.lower() not in (".png", ".svg"):
         raise SpecError(f"{out}: the output must end in .png or .svg")
+    _check_output(out)
     path, chars = parse_font_spec(args.spec)
     font = open_font(path)
     table = models()
     convs = []
     for ch in chars:
+        if not font.has(ch):
+            raise FontsessionError(f"{path.name}: the font has no character {ch!r} (U+{ord(ch):04X}); "
+                                   f"choose one it has")
         variants = table.get(ch)
         if not variants:
-            raise SpecError(f"no skeleton model for {ch!r}")
-        if not font.has(ch):
-            raise FontsessionError(f"{path.name} has no glyph for {ch!r}")
+            raise SpecError(f"{path.name}: there is no skeleton model for {ch!r}; "
+                            f"inspect draws A–Z, a–z and 0–9")
+        if args.variant and args.variant not in {m.variant for m in variants}:
+            continue
         cs = convert_char(font, ch, variants)
         if args.all_variants:
             convs.extend(cs)
@@ -260,7 +276,14 @@ def cmd_inspect(args) -> int:
         else:
             pick = best([c.model for c in cs])
             convs.append(next(c for c in cs if c.model is pick))
-    contact_sheet(convs, out, title=f"{path.name}")
+    if not convs:   # only --variant can leave nothing to draw
+        known = sorted({m.variant for ch in chars for m in table[ch]})
+        raise SpecError(f"{path.name}: no character of {chars!r} has a variant {args.variant!r} "
+                        f"(theirs: {', '.join(known)})")
+    try:
+        contact_sheet(convs, out, title=f"{path.name}")
+    except OSError as exc:
+        raise FontsessionError(f"cannot write: {exc.strerror or exc}", where=str(out)) from None
     ok = sum(c.model.compatible for c in convs)
     print(f"{out}: {len(convs)} glyphs, {ok} compatible")
     return 0

@@ -93,7 +93,8 @@ def convert_example(ex: ExampleGlyph, ts: TemplateSet) -> GlyphModel:
     table = models()
     variants = table.get(ex.char)
     if not variants:
-        raise GlyphError(f"{ex.source}: there is no skeleton model for {ex.char!r}")
+        raise GlyphError(f"{ex.source}: there is no skeleton model for {ex.char!r}; "
+                         f"examples can be A–Z, a–z and 0–9")
     convs = convert_outline(ex.outline, ex.char, variants)
     usable = [c.model for c in convs if c.model.compatible and ts.stack(ex.char, c.model.variant) is not None]
     if not usable:

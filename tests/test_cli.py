@@ -126,3 +126,135 @@ def test_templates_list(cache):
     fonts = json.loads(res.stdout)["templates"]
     assert len(fonts) == 36
     assert {"lora-400-normal", "roboto-mono-400-normal", "abril-fatface-400-normal"} <= {f["id"] for f in fonts}
+
+
+# -- every error path of generate, inspect and templates check: one line, exit 1 -----------
+#
+# The line names the file (and the character, where there is one) and says what to do.
+
+
+def bad_inputs(tmp_path: Path) -> dict[str, Path]:
+    folder = tmp_path / "a-folder.ttf"
+    folder.mkdir()
+    junk = tmp_path / "junk.ttf"
+    junk.write_bytes(b"this is not a font at all")
+    cut = tmp_path / "cut.woff2"
+    cut.write_bytes(LORA.read_bytes()[:3000])
+    empty_svg = tmp_path / "empty.svg"
+    empty_svg.write_text('<svg xmlns="http://www.w3.org/2000/svg" viewBox="0 0 100 100">'
+                         '<path d="M10 10 L90 10" stroke="black" fill="none"/></svg>')
+    return {"missing": tmp_path / "missing.ttf", "folder": folder, "junk": junk, "cut": cut,
+            "empty_svg": empty_svg}
+
+
+@pytest.mark.parametrize("case", ["missing", "folder", "junk", "cut"])
+@pytest.mark.parametrize("command", ["generate", "inspect"])
+def test_unreadable_fonts(tmp_path, cache, command, case):
+    bad = bad_inputs(tmp_path)[case]
+    if command == "generate":
+        out = run("generate", "-o", tmp_path / "x.otf", "--example", f"{bad}:A", cache=cache)
+    else:
+        out = run("inspect", f"{bad}:A", "-o", tmp_path / "x.png", cache=cache)
+    line = assert_one_line_error(out)
+    assert bad.name in line
+    assert not (tmp_path / "x.otf").exists() and not (tmp_path / "x.png").exists()
+
+
+@pytest.mark.parametrize("command", ["generate", "inspect"])
+def test_a_font_lacking_the_character(tmp_path, cache, command):
+    if command == "generate":
+        out = run("generate", "-o", tmp_path / "x.otf", "--example", f"{LORA}:Ж", cache=cache)
+    else:
+        out = run("inspect", f"{LORA}:AЖ", "-o", tmp_path / "x.png", cache=cache)
+    line = assert_one_line_error(out)
+    assert LORA.name in line and "'Ж'" in line and "U+0416" in line
+
+
+def test_inspect_a_character_with_no_model(tmp_path, cache):
+    line = assert_one_line_error(run("inspect", f"{LORA}:&", "-o", tmp_path / "x.png", cache=cache))
+    assert LORA.name in line and "'&'" in line and "A–Z" in line
+
+
+def test_inspect_an_unknown_variant(tmp_path, cache):
+    line = assert_one_line_error(run("inspect", f"{LORA}:A", "--variant", "nosuch", "-o",
+                                     tmp_path / "x.png", cache=cache))
+    assert "'nosuch'" in line and "default" in line
+    assert not (tmp_path / "x.png").exists()
+
+
+def test_generate_an_svg_with_no_outline(tmp_path, cache):
+    svg_file = bad_inputs(tmp_path)["empty_svg"]
+    line = assert_one_line_error(run("generate", "-o", tmp_path / "x.otf", "--example", f"A={svg_file}",
+                                     cache=cache))
+    assert svg_file.name in line
+    line = assert_one_line_error(run("generate", "-o", tmp_path / "x.otf", "--example",
+                                     f"A={tmp_path / 'none.svg'}", cache=cache))
+    assert "none.svg" in line
+
+
+@pytest.mark.parametrize("command", ["generate", "inspect"])
+def test_output_in_a_missing_folder_or_onto_a_folder(tmp_path, cache, command):
+    (tmp_path / "taken.png").mkdir()
+    (tmp_path / "taken.otf").mkdir()
+    (tmp_path / "file").write_text("x")
+    ext = ".otf" if command == "generate" else ".png"
+    for out, says in ((tmp_path / "nowhere" / f"x{ext}", "does not exist"),
+                      (tmp_path / f"taken{ext}", "is a folder"),
+                      (tmp_path / "file" / f"x{ext}", "is not a folder")):
+        if command == "generate":
+            res = run("generate", "-o", out, "--example", f"{LORA}:A", cache=cache)
+        else:
+            res = run("inspect", f"{LORA}:A", "-o", out, cache=cache)
+        line = assert_one_line_error(res)
+        assert str(out) in line and says in line and "-o" in line
+    assert not (tmp_path / "nowhere").exists()
+    assert not cache.exists()          # it failed before the templates were even loaded
+
+
+@pytest.mark.skipif(not Path("/proc/self").is_dir(), reason="needs a path nobody can write (/proc)")
+def test_inspect_an_unwritable_output(tmp_path, cache):
+    line = assert_one_line_error(run("inspect", f"{LORA}:A", "-o", "/proc/fontsession-x.png", cache=cache))
+    assert "/proc/fontsession-x.png" in line and "cannot write" in line
+
+
+@pytest.mark.parametrize("command", ["generate", "check"])
+def test_bad_templates_folder(tmp_path, cache, command):
+    bad = bad_inputs(tmp_path)
+    empty = tmp_path / "empty"
+    empty.mkdir()
+    broken = tmp_path / "broken"
+    broken.mkdir()
+    shutil.copy(bad["cut"], broken / "cut.woff2")
+    for templates, names in ((tmp_path / "nowhere", "nowhere"), (bad["junk"], "junk.ttf"),
+                             (empty, "empty"), (broken, "cut.woff2")):
+        if command == "generate":
+            res = run("generate", "-o", tmp_path / "x.otf", "--example", f"{LORA}:A",
+                      "--templates", templates, cache=cache)
+        else:
+            res = run("templates", "check", "--templates", templates, cache=cache)
+        line = assert_one_line_error(res)
+        assert names in line
+    assert not (tmp_path / "x.otf").exists()
+
+
+@pytest.fixture(scope="module")
+def one_template(tmp_path_factory):
+    """A template database of one font (Roboto; the examples come from Lora) and its cache."""
+    root = tmp_path_factory.mktemp("one-template")
+    (root / "db").mkdir()
+    shutil.copy(templates_dir() / "fonts" / "roboto-latin-400-normal.woff2", root / "db")
+    # converted once here, so that no progress line comes before an error line below
+    run("templates", "check", "--templates", root / "db", cache=root / "cache.sqlite", check_rc=0)
+    return root / "db", root / "cache.sqlite"
+
+
+@pytest.mark.slow
+def test_generate_errors_after_the_templates_load(tmp_path, one_template):
+    db, db_cache = one_template
+    line = assert_one_line_error(run("generate", "-o", tmp_path / "x.otf", "--example", f"{LORA}:&",
+                                     "--templates", db, cache=db_cache))
+    assert LORA.name in line and "'&'" in line and "A–Z" in line
+    if Path("/proc/self").is_dir():
+        line = assert_one_line_error(run("generate", "-o", "/proc/fontsession-x.otf", "--example",
+                                         f"{LORA}:A", "--templates", db, cache=db_cache))
+        assert "/proc/fontsession-x.otf" in line and "cannot write" in line

@@ -103,6 +103,9 @@ def load_catalog(
     ``catalog.toml`` is broken, or when it holds neither a catalog nor fonts.
     """
     root = templates_dir(templates)
+    if root.is_file():
+        raise TemplateError("is a file; --templates takes a folder of fonts (or with a catalog.toml)",
+                            where=str(root))
     if not root.is_dir():
         raise TemplateError("template directory not found", where=str(root))
     catalog = root / name
