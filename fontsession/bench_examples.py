@@ -37,6 +37,8 @@ from pathlib import Path
 
 from .errors import FontsessionError, SpecError
 
+#: The held-out corpus of the checkout (an installed copy does not ship it: then
+#: ``tests/corpus`` of the current directory, else ``--corpus DIR``).
 DEFAULT_CORPUS = Path(__file__).resolve().parents[1] / "tests" / "corpus"
 CORPUS_CATALOG = "corpus.toml"
 LETTERS = string.ascii_uppercase + string.ascii_lowercase
@@ -52,6 +54,7 @@ def add_arguments(p) -> None:
                    help="examples: folder with corpus.toml or font files (default: tests/corpus)")
     p.add_argument("--jobs", type=int, default=None, metavar="N",
                    help="examples: worker processes (default: all cores)")
+    p.add_argument("--chars", metavar="CHARS", help="examples: only these characters (default: all 62)")
 
 
 def run(args) -> int:
@@ -60,7 +63,7 @@ def run(args) -> int:
     if args.jobs is not None and args.jobs < 1:
         raise SpecError("--jobs must be at least 1")
     rep = run_examples(corpus=args.corpus, limit=args.limit, jobs=args.jobs,
-                       templates=args.templates, cache=args.cache)
+                       templates=args.templates, cache=args.cache, chars=args.chars or None)
     if args.json:
         print(json.dumps(rep))
     else:
@@ -76,7 +79,11 @@ def load_corpus(corpus: str | Path | None = None):
     else ``catalog.toml``, else every font file of the folder."""
     from .engine.glyphs.catalog import CATALOG_NAME, load_catalog
 
-    root = Path(corpus).expanduser().resolve() if corpus else DEFAULT_CORPUS
+    if corpus:
+        root = Path(corpus).expanduser().resolve()
+    else:
+        root = next((d for d in (DEFAULT_CORPUS, Path.cwd() / "tests" / "corpus") if d.is_dir()),
+                    DEFAULT_CORPUS)
     if not root.is_dir():
         raise SpecError(f"{root}: the corpus folder does not exist (give --corpus DIR)")
     name = CORPUS_CATALOG if (root / CORPUS_CATALOG).is_file() else CATALOG_NAME
@@ -113,19 +120,27 @@ def _init_worker(templates, cache_path) -> None:
 
 
 def crash_line(exc: BaseException) -> str:
-    """``Type: message at file:line (function)``: the innermost frame of
-    fontsession (else the innermost frame) where an unexpected exception rose."""
+    """``Type: message at file:line (function)``: where in fontsession an unexpected
+    exception rose (and, when that was in a library, the library's frame)."""
+    package = Path(__file__).resolve().parent
     frames = traceback.extract_tb(exc.__traceback__)
-    ours = [f for f in frames if f"{os.sep}fontsession{os.sep}" in f.filename]
-    where = (ours or frames or [None])[-1]
+
+    def ours(frame) -> bool:
+        return Path(frame.filename).resolve().is_relative_to(package)
+
+    def short(frame) -> str:
+        path = Path(frame.filename).resolve()
+        name = path.relative_to(package.parent).as_posix() if ours(frame) else path.name
+        return f"{name}:{frame.lineno} ({frame.name})"
+
     message = " ".join(str(exc).split())[:200]
     text = f"{type(exc).__name__}: {message}" if message else type(exc).__name__
-    if where is None:
-        return text
-    path = Path(where.filename)
-    parts = path.parts
-    short = "/".join(parts[parts.index("fontsession"):]) if "fontsession" in parts else path.name
-    return f"{text} at {short}:{where.lineno} ({where.name})"
+    mine = [f for f in frames if ours(f)]
+    if mine:
+        text += f" at {short(mine[-1])}"
+    if frames and (not mine or frames[-1] is not mine[-1]):
+        text += f", raised in {short(frames[-1])}"
+    return text
 
 
 def _reason(exc: FontsessionError, source: str) -> str:
