@@ -728,7 +728,7 @@ def run_sheet(bench: Bench, out: Path, *, limit=None, solver="fast", paper_time=
 
 def add_arguments(p: argparse.ArgumentParser) -> argparse.ArgumentParser:
     """The options of ``fontsession bench`` (shared by :func:`main` and the CLI)."""
-    p.add_argument("which", choices=("quality", "consistency", "speed", "sheet", "examples"), help="what to measure")
+    p.add_argument("which", choices=("quality", "consistency", "speed", "sheet", "examples", "spacing"), help="what to measure")
     p.add_argument("--templates", metavar="DIR", help="template font directory (default: the bundled one)")
     p.add_argument("--cache", metavar="FILE",
                    help="template cache file (default: $FONTSESSION_CACHE or ~/.cache/fontsession/templates.sqlite)")
@@ -753,6 +753,10 @@ def run(args) -> int:
         from .bench_examples import run as run_examples
 
         return run_examples(args)
+    if args.which == "spacing":   # bench_spacing.py: advances and side bearings (--chars: the examples)
+        from .bench_spacing import run as run_spacing
+
+        return run_spacing(args)
     if args.which == "sheet" and not args.output:
         raise SpecError("bench sheet needs -o OUT.png")
     if args.limit is not None and args.limit < 1:

@@ -247,15 +247,18 @@ def complete_font(gen: Generated, spec):
     templates' facts blended with the skin weights (engine.output.typesetting):
     ``ı``, accented letters as components, kerning, weight/width class and
     italic angle, a style name; and, for characters neither modelled nor
-    composed, the outline of the weightiest template that has them."""
+    composed, the outline of the weightiest template that has them.
+    Without weights or templates (glyphs handed over as they are) only what
+    the glyphs themselves give is added: ``ı``, composites, repeated pieces."""
     from dataclasses import replace
 
     from .engine.output import typesetting as ts_
-    from .engine.output.export import GlyphShape
 
-    w = gen.estimate.skin_weights
-    ids = gen.templates.set.ids
-    facts = [gen.templates.facts.get(t) for t in ids]
+    known = gen.estimate is not None and gen.templates is not None
+    w = gen.estimate.skin_weights if known else np.zeros(0)
+    ids = gen.templates.set.ids if known else []
+    all_facts = gen.templates.facts if known else {}
+    facts = [all_facts.get(t) for t in ids]
     cap = gen.cap_height
     shapes = {g.char: g for g in spec.glyphs}
     if "\u0131" not in shapes and "i" in shapes:
@@ -263,19 +266,20 @@ def complete_font(gen: Generated, spec):
         if d is not None:
             shapes[d.char] = d
     wanted = [c for c in OUTPUT_CHARSET if c not in shapes and c not in " \u00a0"]
-    by_id = {f.id: f for f in gen.templates.fonts}
+    by_id = {f.id: f for f in gen.templates.fonts} if known else {}
     order = [ids[i] for i in np.argsort(-w) if w[i] > 1e-4] + list(ids)
     opened: dict[str, object] = {}
 
     def borrow(chars):
         for ch in chars:
-            has = [t for t in order if ch in (gen.templates.facts.get(t) or {}).get("chars", ch)]
-            shape = _template_glyph(ch, has, by_id, opened, cap, gen.templates.facts)
+            has = [t for t in order if ch in (all_facts.get(t) or {}).get("chars", ch)]
+            shape = _template_glyph(ch, has, by_id, opened, cap, all_facts)
             if shape is not None:
                 shapes[ch] = shape
 
     shapes.update(ts_.repeated(shapes, facts, w, cap))          # " “ ” „ « » …
     borrow([c for c in wanted if c not in shapes and ts_.decompose(c) is None])   # unmodelled symbols
+    shapes.update(ts_.math_widths(shapes))                      # + < = > ¬ ± × ÷ on one advance
     shapes.update(ts_.composites(shapes, ts_.blend_marks(facts, w), "".join(wanted), cap))
     borrow([c for c in wanted if c not in shapes])              # letters that could not be composed
     kerning = tuple((a, b, v * cap) for (a, b), v in ts_.blend_kerning(facts, w).items()
@@ -285,19 +289,36 @@ def complete_font(gen: Generated, spec):
         else angle < -0.5
     rank = {c: i for i, c in enumerate(OUTPUT_CHARSET)}
     glyphs = tuple(sorted(shapes.values(), key=lambda g: rank.get(g.char, len(rank) + ord(g.char))))
-    return replace(spec, family=_unique_family(spec.family, gen), glyphs=glyphs, kerning=kerning, weight_class=weight, width_class=width,
-                   italic_angle=angle if italic else 0.0, style=ts_.style_name(weight, italic))
+    style = ts_.style_name(weight, italic)
+    return replace(spec, family=_unique_family(spec.family, gen, style), glyphs=glyphs, kerning=kerning,
+                   weight_class=weight, width_class=width, italic_angle=angle if italic else 0.0, style=style)
 
 
-def _unique_family(family: str, gen: Generated) -> str:
+#: Longest legacy family name (name ID 1, with the style outside Regular,
+#: Bold, Italic, Bold Italic), as Windows and FontBakery require.
+MAX_FAMILY_NAME = 31
+
+
+def _unique_family(family: str, gen: Generated, style: str = "Regular") -> str:
     """``family`` plus a tag of what made the font (its examples' sources and
     the weights), so that two different exports can be installed side by
-    side; the same examples and weights give the same name."""
+    side; the same examples and weights give the same name.  Shortened (by
+    words) so that the legacy family name stays within 31 characters."""
     import hashlib
 
-    key = repr(([ex.source for ex in gen.examples], np.round(gen.estimate.skin_weights, 4).tolist(),
-                np.round(gen.estimate.skeleton_weights, 4).tolist()))
-    return f"{family[:54]} {hashlib.sha1(key.encode()).hexdigest()[:4].upper()}"
+    est = gen.estimate
+    key = repr(([ex.source for ex in gen.examples],
+                None if est is None else np.round(est.skin_weights, 4).tolist(),
+                None if est is None else np.round(est.skeleton_weights, 4).tolist()))
+    tag = hashlib.sha1(key.encode()).hexdigest()[:4].upper()
+    ribbi = style in ("Regular", "Bold", "Italic", "Bold Italic")
+    room = MAX_FAMILY_NAME - len(tag) - 1 - (0 if ribbi else len(style) + 1)
+    words = family.split()
+    while len(words) > 1 and len(" ".join(words)) > room:
+        words.pop()
+    if len(" ".join(words)) > room and words[0] == "Fontsession":
+        words = ["FS"]
+    return f"{' '.join(words)[:max(room, 1)]} {tag}"
 
 
 def _template_glyph(ch, order, by_id, opened, cap, facts):

@@ -180,3 +180,24 @@ def test_errors_are_fontsession_errors(tmp_path, ts):
                  lambda: convert_example(parse_spec(f"A={svg(tmp_path, SQUARE)}")[0], ts)):
         with pytest.raises(FontsessionError):
             call()
+
+
+def test_family_names_are_unique_per_export_and_fit_31_characters():
+    from types import SimpleNamespace
+
+    from fontsession.pipeline import _unique_family
+
+    def gen(sources, w):
+        w = np.asarray(w, float)
+        return SimpleNamespace(examples=[SimpleNamespace(source=s) for s in sources],
+                               estimate=SimpleNamespace(skin_weights=w, skeleton_weights=w))
+
+    a = _unique_family("Fontsession Roboto Slab", gen(["roboto.woff2:A"], [0.5, 0.5]))
+    assert a == _unique_family("Fontsession Roboto Slab", gen(["roboto.woff2:A"], [0.5, 0.5]))
+    assert a != _unique_family("Fontsession Roboto Slab", gen(["roboto.woff2:A"], [0.6, 0.4]))
+    assert a != _unique_family("Fontsession Roboto Slab", gen(["roboto.woff2:R"], [0.5, 0.5]))
+    assert a.startswith("Fontsession Roboto Slab ")
+    long = _unique_family("Fontsession Roboto Slab", gen(["x:A"], [1.0]), "SemiBold Italic")
+    assert len(f"{long} SemiBold Italic") <= 31 and long.split()[0] in ("Fontsession", "FS")
+    bold = _unique_family("Fontsession Roboto Slab", gen(["x:A"], [1.0]), "SemiBold")
+    assert len(f"{bold} SemiBold") <= 31 and bold.startswith("Fontsession ")

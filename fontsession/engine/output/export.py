@@ -270,8 +270,9 @@ class _TidyPen(BasePen):
         c1, c2, p = (self._rnd(q) for q in (pt1, pt2, pt3))
         if c1 == c2 == p == self._cur:
             return
-        if c1 == self._cur and c2 == p:
-            self._lineTo(p)
+        xs, ys = zip(self._cur, c1, c2, p)
+        if (c1 == self._cur and c2 == p) or (max(xs) - min(xs) <= 1 and max(ys) - min(ys) <= 1):
+            self._lineTo(p)   # a straight or a one-unit curve: a line
             return
         self._contour.append(("curveTo", (c1, c2, p)))
         self._cur = p
@@ -288,6 +289,7 @@ class _TidyPen(BasePen):
             return
         while body and body[-1][0] == "lineTo" and body[-1][1][0] == start:
             body.pop()  # closePath draws the closing line
+        body = _without_spikes(start, body)
         if not body:
             return
         rec = [("moveTo", (start,))] + body + [("closePath", ())]
@@ -295,6 +297,25 @@ class _TidyPen(BasePen):
         draw_contours(rec, pen)
         if abs(pen.value) >= self.min_area:
             self.value.extend(rec)
+
+
+def _without_spikes(start, body: list) -> list:
+    """Drop lines that run straight back where they came from (A → B → A:
+    a zero-width spike that rounding leaves where a blend folds over itself
+    by a unit or two; rasterisers and FontBakery dislike the overlapping
+    segments)."""
+    changed = True
+    while changed and len(body) >= 2:
+        changed = False
+        prev = start
+        for i in range(len(body) - 1):
+            a, b = body[i], body[i + 1]
+            if a[0] == "lineTo" and b[0] == "lineTo" and b[1][0] == prev:
+                del body[i:i + 2]
+                changed = True
+                break
+            prev = a[1][-1]
+    return body
 
 
 def _tidy(commands: list, min_area: float = MIN_CONTOUR_AREA) -> list:

@@ -37,7 +37,8 @@ from fontsession.engine.output.export import GlyphShape
 
 __all__ = [
     "KERN_MIN", "KERN_SUPPORT", "blend_kerning", "blend_marks", "blend_style",
-    "composites", "decompose", "dotless", "repeated", "shape_bounds", "style_name",
+    "MATH_SIGNS", "composites", "decompose", "dotless", "math_widths", "repeated", "shape_bounds",
+    "style_name",
 ]
 
 #: Smallest kerning kept, in cap heights (5 units of a 700-unit cap).
@@ -119,6 +120,39 @@ def repeated(shapes: dict[str, GlyphShape], facts: Sequence[dict | None], weight
 
 #: Gap between repeated pieces where no weighted template has the character.
 DEFAULT_PIECE_GAP = 0.08
+
+
+#: Math signs share one advance in a font (so that columns of figures and
+#: signs align; FontBakery's ``math_signs_width``).
+MATH_SIGNS = "+<=>\u00ac\u00b1\u00d7\u00f7"
+
+
+def shifted(shape: GlyphShape, dx: float, advance: float) -> GlyphShape:
+    """``shape`` moved right by ``dx`` font units, with a new advance."""
+    from dataclasses import replace
+
+    if shape.outline is not None:
+        outline = tuple((op, tuple((x + dx, y) for x, y in pts)) for op, pts in shape.outline)
+        return replace(shape, outline=outline, advance=advance)
+    contours = tuple(np.asarray(c, dtype=np.float64) + np.array([dx, 0.0]) for c in shape.contours)
+    return replace(shape, contours=contours, advance=advance)
+
+
+def math_widths(shapes: dict[str, GlyphShape]) -> dict[str, GlyphShape]:
+    """The math signs of ``shapes`` on their median advance, each re-centred
+    (its side bearings shared out evenly)."""
+    signs = [c for c in MATH_SIGNS if c in shapes and not shapes[c].components]
+    if len(signs) < 2:
+        return {}
+    width = float(np.median([shapes[c].advance for c in signs]))
+    out = {}
+    for c in signs:
+        box = shape_bounds(shapes[c])
+        if box is None:
+            continue
+        dx = 0.5 * (width - (box[2] - box[0])) - box[0]
+        out[c] = shifted(shapes[c], dx, width)
+    return out
 
 
 def blend_style(facts: Sequence[dict | None], weights) -> tuple[int, int, float]:

@@ -474,3 +474,16 @@ def test_otf_font_box_and_extents_match_a_recalculation(rich, tmp_path):
                       list(again["CFF "].cff.topDictIndex[0].FontBBox),
                       [again["hhea"].advanceWidthMax, again["hhea"].minLeftSideBearing,
                        again["hhea"].minRightSideBearing, again["hhea"].xMaxExtent])
+
+
+def test_unit_wiggles_and_spikes_are_tidied_away():
+    from fontsession.engine.output.export import _tidy
+
+    rec = [("moveTo", ((0, 0),)), ("lineTo", ((100, 0),)),
+           ("curveTo", ((100.4, 0.6), (100.6, 0.4), (101, 1))),   # a one-unit curve
+           ("lineTo", ((101, 50),)), ("lineTo", ((130, 50),)), ("lineTo", ((101, 50),)),  # a spike
+           ("lineTo", ((101, 100),)), ("lineTo", ((0, 100),)), ("closePath", ())]
+    out = _tidy(rec)
+    assert [op for op, _ in out] == ["moveTo", "lineTo", "lineTo", "lineTo", "lineTo", "lineTo", "closePath"]
+    assert (130, 50) not in [p for _, pts in out for p in pts]
+    assert area(out) == pytest.approx(area(rec), abs=2)

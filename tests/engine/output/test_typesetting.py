@@ -101,3 +101,19 @@ def test_repeated_pieces_are_spaced_like_the_templates():
     assert out["\u2026"].advance == pytest.approx(200 + 2 * pitch)
     quote = out["\u201d"].components
     assert quote[1][1] == pytest.approx(60 + 0.05 * cap)   # only the first template has ”
+
+
+def test_math_signs_share_one_advance_and_stay_centred():
+    from fontsession.engine.output.typesetting import math_widths
+
+    shapes = {"+": GlyphShape("+", (box(50, 100, 450, 500),), 500),
+              "=": GlyphShape("=", (box(20, 200, 580, 400),), 600),
+              "<": GlyphShape("<", (box(60, 100, 460, 500),), 560),
+              "A": GlyphShape("A", (box(10, 0, 610, 700),), 620)}
+    out = math_widths(shapes)
+    assert set(out) == {"+", "=", "<"}
+    assert {g.advance for g in out.values()} == {560.0}
+    for c, g in out.items():
+        x0, _, x1, _ = shape_bounds(g)
+        assert x1 - x0 == pytest.approx(shape_bounds(shapes[c])[2] - shape_bounds(shapes[c])[0])
+        assert x0 == pytest.approx(560 - x1)          # equal side bearings
