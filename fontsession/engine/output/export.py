@@ -338,7 +338,17 @@ def _outline(shape: GlyphShape, tolerance: float, speck: float = 0.0) -> list:
     path.simplify(fix_winding=True, keep_starting_points=True, clockwise=False)
     rec = RecordingPen()
     path.draw(rec)
-    return _tidy(rec.value, speck * speck if shape.outline is None else 0.0)
+    if shape.outline is not None:
+        return _tidy(rec.value)
+    # Rounding can leave a fitted outline touching itself where the blend
+    # folded over by a unit (a loop of a unit or two, segments running back
+    # over each other): simplify the integer outline once more.
+    again = pathops.Path()
+    draw_contours(_tidy(rec.value, speck * speck), again.getPen())
+    again.simplify(fix_winding=True, keep_starting_points=True, clockwise=False)
+    rec = RecordingPen()
+    again.draw(rec)
+    return _tidy(rec.value, speck * speck)
 
 
 def build_outlines(spec: FontSpec) -> dict[str, list]:
