@@ -270,7 +270,7 @@ def shape(hb, font, text, kern=True):
 @pytest.mark.parametrize("ext", [".otf", ".ttf"])
 def test_a_font_people_can_type_with(env, ext):
     from fontsession.engine.conversion.templates import OUTPUT_CHARSET
-    from fontsession.engine.glyphs.font_facts import read_font_facts
+    from fontsession.engine.glyphs.font_facts import kerning_pairs, read_font_facts
 
     path = env["root"] / f"typing{ext}"
     report = generate(env, path, f"{LORA}:A")
@@ -289,11 +289,12 @@ def test_a_font_people_can_type_with(env, ext):
             assert paths[acc].bounds[3] > paths[base].bounds[3] + 0.05 * open_font(LORA).cap_height
     # kerning: hundreds of pairs, in the direction of the weightiest templates
     cap = open_font(LORA).cap_height
-    pairs = read_font_facts(path, OUTPUT_CHARSET, cap)["kerning"]
+    pairs = kerning_pairs(read_font_facts(path, OUTPUT_CHARSET, cap)["kerning"])
     assert len(pairs) >= 300
     top = max(report["skin_weights"], key=report["skin_weights"].get)
     top_font = env["db"] / f"{top}.woff2"     # a folder of fonts: ids are the file names
-    theirs = {(a, b): v for a, b, v in read_font_facts(top_font, "AVToyLT", open_font(top_font).cap_height)["kerning"]}
+    theirs = {(a, b): v for a, b, v in
+              kerning_pairs(read_font_facts(top_font, "AVToyLT", open_font(top_font).cap_height)["kerning"])}
     ours = {(a, b): v for a, b, v in pairs}
     for pair in [("A", "V"), ("T", "o"), ("L", "T")]:
         if theirs.get(pair, 0) < -0.02:

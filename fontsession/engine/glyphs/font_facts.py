@@ -6,7 +6,10 @@ cap-height units (so that it blends linearly and can be cached beside the
 conversions):
 
 ``kerning``
-    ``[[left, right, value], ...]``: every horizontal pair adjustment of the
+    ``{"left": str, "right": str, "value": [...]}``, one pair per position
+    (``left[k]``, ``right[k]``, ``value[k]``; compact, so that 36 fonts'
+    tens of thousands of pairs load in milliseconds — :func:`kerning_pairs`
+    iterates them): every horizontal pair adjustment of the
     font's ``kern`` feature between two characters of ``chars``, class kerning
     (PairPos format 2) expanded to character pairs through the cmap, pairs of
     several lookups summed, and within a lookup the first subtable that
@@ -43,10 +46,10 @@ from fontTools.pens.recordingPen import DecomposingRecordingPen
 from fontTools.ttLib import TTFont
 
 __all__ = ["ACCENT_MARKS", "BELOW", "PIECES", "FACTS_VERSION", "borrowed_chars", "borrowed_outlines",
-           "decompose", "read_font_facts"]
+           "decompose", "kerning_pairs", "read_font_facts"]
 
 #: Bumped whenever what :func:`read_font_facts` returns changes (cache key).
-FACTS_VERSION = "facts-6"
+FACTS_VERSION = "facts-7"
 
 #: Combining mark → the spacing mark the output font draws it with.
 ACCENT_MARKS = {
@@ -153,13 +156,22 @@ def _kerning(font: TTFont, chars_of: dict[str, list[str]], scale: float) -> list
                             seen.add(key)
                             if v:
                                 total[key] = total.get(key, 0) + v
-    out = []
+    left, right, value = [], [], []
     for (a, b), v in sorted(total.items()):
         if v:
             for ca in chars_of[a]:
                 for cb in chars_of[b]:
-                    out.append([ca, cb, round(v * scale, 5)])
-    return out
+                    left.append(ca)
+                    right.append(cb)
+                    value.append(round(v * scale, 5))
+    return {"left": "".join(left), "right": "".join(right), "value": value}
+
+
+def kerning_pairs(kerning: dict | None):
+    """``(left, right, value)`` of every pair of a facts ``kerning`` entry."""
+    if not kerning:
+        return []
+    return list(zip(kerning["left"], kerning["right"], kerning["value"]))
 
 
 def _bounds(glyph_set, name: str, dx: float = 0.0, dy: float = 0.0):

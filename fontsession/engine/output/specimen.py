@@ -237,10 +237,10 @@ def _read_kerning(face: _Face, text: str) -> None:
     """The font's pair kerning between the characters of ``text`` (sfnt only)."""
     if face.kerning or face.path.is_dir():
         return
-    from fontsession.engine.glyphs.font_facts import read_font_facts
+    from fontsession.engine.glyphs.font_facts import kerning_pairs, read_font_facts
 
     try:
-        pairs = read_font_facts(face.path, "".join(sorted(set(text))), 1.0)["kerning"]
+        pairs = kerning_pairs(read_font_facts(face.path, "".join(sorted(set(text))), 1.0)["kerning"])
     except Exception:  # a kerning table we cannot read: the text is set unkerned
         return
     for a, b, v in pairs:

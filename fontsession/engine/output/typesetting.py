@@ -65,19 +65,23 @@ def blend_kerning(facts: Sequence[dict | None], weights,
     """(left, right) → kerning in cap heights, blended over the templates."""
     items = _weighted(facts, weights)
     total = sum(w for w, _ in items)
-    voters = [(w, f) for w, f in items if f.get("kerning")]
+    voters = [(w, f["kerning"]) for w, f in items if (f.get("kerning") or {}).get("value")]
     vote = sum(w for w, _ in voters)
     if total <= 0 or vote < 0.5 * total:
         return {}
-    value: dict[tuple[str, str], float] = {}
-    backing: dict[tuple[str, str], float] = {}
-    for w, f in voters:
-        for a, b, v in f["kerning"]:
-            key = (a, b)
-            value[key] = value.get(key, 0.0) + w * v
-            backing[key] = backing.get(key, 0.0) + w
-    return {k: v / vote for k, v in value.items()
-            if backing[k] >= support * vote and abs(v / vote) >= min_value}
+    # every pair as one integer (left and right code points), all templates at once
+    keys = np.concatenate([_codes(k["left"]) << 21 | _codes(k["right"]) for _, k in voters])
+    values = np.concatenate([w * np.asarray(k["value"], dtype=np.float64) for w, k in voters])
+    backs = np.concatenate([np.full(len(k["value"]), w) for w, k in voters])
+    pairs, inverse = np.unique(keys, return_inverse=True)
+    value = np.bincount(inverse, weights=values) / vote
+    backing = np.bincount(inverse, weights=backs)
+    keep = np.flatnonzero((backing >= support * vote) & (np.abs(value) >= min_value))
+    return {(chr(int(pairs[i]) >> 21), chr(int(pairs[i]) & 0x1FFFFF)): float(value[i]) for i in keep}
+
+
+def _codes(text: str) -> np.ndarray:
+    return np.frombuffer(text.encode("utf-32-le"), dtype=np.uint32).astype(np.int64)
 
 
 def blend_marks(facts: Sequence[dict | None], weights) -> dict[str, tuple[str, str, float, float]]:

@@ -7,7 +7,7 @@ from fontTools.ttLib import TTFont
 
 from fontsession.engine.conversion.templates import OUTPUT_CHARSET
 from fontsession.engine.glyphs.catalog import templates_dir
-from fontsession.engine.glyphs.font_facts import decompose, read_font_facts
+from fontsession.engine.glyphs.font_facts import decompose, kerning_pairs, read_font_facts
 from fontsession.engine.glyphs.outline import open_font
 
 FONTS = templates_dir() / "fonts"
@@ -31,7 +31,7 @@ def test_decompose():
 
 def test_kerning_matches_what_a_shaper_applies(lora):
     uharfbuzz = pytest.importorskip("uharfbuzz")
-    kern = {(a, b): v for a, b, v in lora["kerning"]}
+    kern = {(a, b): v for a, b, v in kerning_pairs(lora["kerning"])}
     assert len(kern) > 1000
     import io
 
@@ -70,5 +70,5 @@ def test_style_classes():
     italic = read_font_facts(LORA_ITALIC, "A", open_font(LORA_ITALIC).cap_height)
     assert italic["italic_angle"] < 0 and italic["weight_class"] == 400
     mono = read_font_facts(MONO, OUTPUT_CHARSET, open_font(MONO).cap_height)
-    assert mono["kerning"] == []        # monospaced: nothing to kern
+    assert kerning_pairs(mono["kerning"]) == []        # monospaced: nothing to kern
     assert set("AZaz09!?") <= set(mono["chars"])

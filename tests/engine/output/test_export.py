@@ -424,7 +424,9 @@ def test_kerning_reads_back_as_classes(rich):
     path = rich[".otf"]
     facts = read_font_facts(path, "LOIXq\u00cd", 1.0)
     # every pair whose characters exist, with its value; the pair with q dropped
-    assert sorted(map(tuple, facts["kerning"])) == sorted(
+    from fontsession.engine.glyphs.font_facts import kerning_pairs
+
+    assert sorted(kerning_pairs(facts["kerning"])) == sorted(
         [("L", "O", -40), ("I", "O", -10), ("X", "O", -10), ("O", "X", 25)])
     # I and X kern alike: one left class
     gpos = TTFont(path)["GPOS"].table

@@ -11,13 +11,18 @@ from fontsession.engine.output.typesetting import (
     blend_kerning, blend_marks, blend_style, composites, dotless, shape_bounds, style_name,
 )
 
-A = {"kerning": [["A", "V", -0.10], ["T", "o", -0.08], ["L", "T", -0.2]],
+def kern(*triples):
+    return {"left": "".join(t[0] for t in triples), "right": "".join(t[1] for t in triples),
+            "value": [t[2] for t in triples]}
+
+
+A = {"kerning": kern(["A", "V", -0.10], ["T", "o", -0.08], ["L", "T", -0.2]),
      "marks": {"\u00c1": ["A", "\u00b4", 0.02, 0.06]}, "weight_class": 300, "width_class": 5,
      "italic_angle": 0.0}
-B = {"kerning": [["A", "V", -0.06], ["T", "o", 0.04]],
+B = {"kerning": kern(["A", "V", -0.06], ["T", "o", 0.04]),
      "marks": {"\u00c1": ["A", "\u00b4", -0.02, 0.10]}, "weight_class": 700, "width_class": 3,
      "italic_angle": -10.0}
-MONO = {"kerning": [], "marks": {}, "weight_class": 400, "width_class": 5, "italic_angle": 0.0}
+MONO = {"kerning": kern(), "marks": {}, "weight_class": 400, "width_class": 5, "italic_angle": 0.0}
 
 
 def test_kerning_blends_linearly_over_the_templates_that_kern():
@@ -37,7 +42,7 @@ def test_templates_without_kerning_do_not_vote_unless_they_carry_the_weight():
 
 
 def test_tiny_kerning_is_dropped():
-    tiny = {"kerning": [["A", "V", -0.003]]}
+    tiny = {"kerning": kern(["A", "V", -0.003])}
     assert blend_kerning([tiny], np.array([1.0])) == {}
 
 
