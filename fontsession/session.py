@@ -412,12 +412,21 @@ class Session:
             spec = self._spec(revision)
         except StoreError:
             return {}
-        out = {}
-        for g in spec.glyphs:
+        by_char = {g.char: g for g in spec.glyphs}
+        out: dict[str, list[np.ndarray]] = {}
+
+        def contours(g, depth=0) -> list[np.ndarray]:
+            if g.components and depth < 4:      # an accented letter: its base and mark, shifted
+                return [c + (dx, dy) for ch, dx, dy in g.components if ch in by_char
+                        for c in contours(by_char[ch], depth + 1)]
             if g.outline is not None:
-                out[g.char] = flatten_commands(g.outline, tolerance=0.5)
-            else:
-                out[g.char] = [np.asarray(c) for c in g.contours]
+                return flatten_commands(g.outline, tolerance=0.5)
+            return [np.asarray(c) for c in g.contours]
+
+        for g in spec.glyphs:
+            got = contours(g)
+            if got:                             # a space has nothing to show
+                out[g.char] = got
         return out
 
     def font_metrics(self, revision: int | None = None) -> dict:

@@ -155,11 +155,17 @@ def _remove_overlaps(commands, even_odd: bool = False) -> list:
     return rec.value
 
 
+def map_points(commands, f) -> tuple:
+    """Pen calls with every point ``p`` replaced by ``f(p)``.
+
+    The one place that touches raw point tuples: the implied point of an
+    all-off-curve TrueType contour (``qCurveTo(..., None)``) stays ``None``.
+    """
+    return tuple((op, tuple(None if p is None else f(p) for p in pts)) for op, pts in commands)
+
+
 def _scaled(commands, s: float) -> tuple:
-    return tuple(
-        (op, tuple(None if p is None else (p[0] * s, p[1] * s) for p in pts))
-        for op, pts in commands
-    )
+    return map_points(commands, lambda p: (p[0] * s, p[1] * s))
 
 
 def _has_contours(commands) -> bool:

@@ -1,0 +1,135 @@
+"""Blending the templates' kerning, accent placement and style classes
+(fontsession.engine.output.typesetting), on small made-up facts."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from fontsession.engine.output.export import GlyphShape
+from fontsession.engine.output.typesetting import (
+    blend_kerning, blend_marks, blend_style, composites, dotless, shape_bounds, style_name,
+)
+
+def kern(*triples):
+    return {"left": "".join(t[0] for t in triples), "right": "".join(t[1] for t in triples),
+            "value": [t[2] for t in triples]}
+
+
+A = {"kerning": kern(["A", "V", -0.10], ["T", "o", -0.08], ["L", "T", -0.2]),
+     "marks": {"\u00c1": ["A", "\u00b4", 0.02, 0.06]}, "weight_class": 300, "width_class": 5,
+     "italic_angle": 0.0}
+B = {"kerning": kern(["A", "V", -0.06], ["T", "o", 0.04]),
+     "marks": {"\u00c1": ["A", "\u00b4", -0.02, 0.10]}, "weight_class": 700, "width_class": 3,
+     "italic_angle": -10.0}
+MONO = {"kerning": kern(), "marks": {}, "weight_class": 400, "width_class": 5, "italic_angle": 0.0}
+
+
+def test_kerning_blends_linearly_over_the_templates_that_kern():
+    k = blend_kerning([A, B], np.array([0.25, 0.75]))
+    assert k[("A", "V")] == pytest.approx(0.25 * -0.10 + 0.75 * -0.06)
+    assert k[("T", "o")] == pytest.approx(0.25 * -0.08 + 0.75 * 0.04)
+    # L T: only a quarter of the weight kerns it — the weighted templates do not agree it matters
+    assert ("L", "T") not in k
+    assert ("L", "T") in blend_kerning([A, B], np.array([0.5, 0.5]))
+
+
+def test_templates_without_kerning_do_not_vote_unless_they_carry_the_weight():
+    k = blend_kerning([A, MONO], np.array([0.6, 0.4]))
+    assert k[("A", "V")] == pytest.approx(-0.10)          # as A alone
+    assert blend_kerning([A, MONO], np.array([0.3, 0.7])) == {}   # mostly monospaced: none
+    assert blend_kerning([A, None], np.array([0.0, 1.0])) == {}
+
+
+def test_tiny_kerning_is_dropped():
+    tiny = {"kerning": kern(["A", "V", -0.003])}
+    assert blend_kerning([tiny], np.array([1.0])) == {}
+
+
+def test_marks_and_style_blend():
+    m = blend_marks([A, B], np.array([0.25, 0.75]))
+    assert m["\u00c1"] == pytest.approx(("A", "\u00b4", 0.25 * 0.02 - 0.75 * 0.02, 0.25 * 0.06 + 0.75 * 0.10))
+    weight, width, angle = blend_style([A, B], np.array([0.25, 0.75]))
+    assert weight == 600 and width == 4 and angle == pytest.approx(-7.5)
+    assert style_name(600, False) == "SemiBold" and style_name(400, True) == "Italic"
+    assert style_name(700, True) == "Bold Italic"
+
+
+def box(x0, y0, x1, y1):
+    return np.array([[x0, y0], [x1, y0], [x1, y1], [x0, y1]], float)
+
+
+def test_dotless_i_drops_the_dot_only():
+    i = GlyphShape("i", (box(50, 0, 130, 500), box(55, 600, 125, 680)), 200)
+    d = dotless(i)
+    assert d.char == "\u0131" and len(d.contours) == 1
+    assert shape_bounds(d) == (50, 0, 130, 500) and d.advance == 200
+    assert dotless(GlyphShape("i", (box(50, 0, 130, 500),), 200)) is None
+
+
+def test_composites_place_the_mark_where_the_templates_do():
+    cap = 700.0
+    shapes = {
+        "A": GlyphShape("A", (box(10, 0, 610, 700),), 620),
+        "\u00b4": GlyphShape("\u00b4", (box(400, 500, 500, 600),), 300),
+        "c": GlyphShape("c", (box(20, 0, 420, 500),), 450),
+        "\u00b8": GlyphShape("\u00b8", (box(0, -200, 80, -20),), 200),
+    }
+    places = {"\u00c1": ("A", "\u00b4", 0.05, 0.1), "\u00e7": ("c", "\u00b8", 0.0, 0.02)}
+    out = composites(shapes, places, "\u00c1\u00e7\u00c9", cap)
+    assert set(out) == {"\u00c1", "\u00e7"}          # no E: no É
+    (base, bx, by), (mark, tx, ty) = out["\u00c1"].components
+    assert (base, bx, by) == ("A", 0.0, 0.0) and mark == "\u00b4"
+    # mark centre = base centre + 0.05 cap; mark bottom = base top + 0.1 cap
+    assert 450 + tx == pytest.approx(310 + 0.05 * cap)
+    assert 500 + ty == pytest.approx(700 + 0.1 * cap)
+    assert out["\u00c1"].advance == 620
+    (_, _, _), (mark, tx, ty) = out["\u00e7"].components
+    # below: mark top = base bottom + 0.02 cap
+    assert -20 + ty == pytest.approx(0 + 0.02 * cap)
+    assert 40 + tx == pytest.approx(220)
+
+
+def test_repeated_pieces_are_spaced_like_the_templates():
+    from fontsession.engine.output.typesetting import repeated
+
+    cap = 700.0
+    shapes = {".": GlyphShape(".", (box(40, 0, 120, 80),), 200),
+              "\u2019": GlyphShape("\u2019", (box(50, 500, 110, 700),), 180)}
+    facts = [{"pieces": {"\u2026": 0.2, "\u201d": 0.05}}, {"pieces": {"\u2026": 0.1}}]
+    out = repeated(shapes, facts, np.array([0.5, 0.5]), cap)
+    assert set(out) == {"\u2026", "\u201d"}          # no ‘ or ‹: no “ or «
+    dots = out["\u2026"].components
+    assert [c[0] for c in dots] == ["."] * 3
+    pitch = 80 + 0.15 * cap                         # ink width + the blended gap
+    assert [c[1] for c in dots] == pytest.approx([0, pitch, 2 * pitch])
+    assert out["\u2026"].advance == pytest.approx(200 + 2 * pitch)
+    quote = out["\u201d"].components
+    assert quote[1][1] == pytest.approx(60 + 0.05 * cap)   # only the first template has ”
+
+
+def test_math_signs_share_one_advance_and_stay_centred():
+    from fontsession.engine.output.typesetting import math_widths
+
+    shapes = {"+": GlyphShape("+", (box(50, 100, 450, 500),), 500),
+              "=": GlyphShape("=", (box(20, 200, 580, 400),), 600),
+              "<": GlyphShape("<", (box(60, 100, 460, 500),), 560),
+              "A": GlyphShape("A", (box(10, 0, 610, 700),), 620)}
+    out = math_widths(shapes)
+    assert set(out) == {"+", "=", "<"}
+    assert {g.advance for g in out.values()} == {560.0}
+    for c, g in out.items():
+        x0, _, x1, _ = shape_bounds(g)
+        assert x1 - x0 == pytest.approx(shape_bounds(shapes[c])[2] - shape_bounds(shapes[c])[0])
+        assert x0 == pytest.approx(560 - x1)          # equal side bearings
+
+
+def test_shifting_an_all_off_curve_contour_keeps_its_implied_point():
+    # a TrueType circle has no on-curve point: qCurveTo(..., None)
+    from fontsession.engine.output.export import GlyphShape
+    from fontsession.engine.output.typesetting import shifted
+
+    circle = (("qCurveTo", ((10, 0), (10, 10), (0, 10), (0, 0), None)), ("closePath", ()))
+    moved = shifted(GlyphShape("o", (), 20.0, outline=circle), 5.0, 30.0)
+    assert moved.advance == 30.0
+    assert moved.outline[0][1] == ((15, 0), (15, 10), (5, 10), (5, 0), None)
