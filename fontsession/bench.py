@@ -738,7 +738,12 @@ def add_arguments(p: argparse.ArgumentParser) -> argparse.ArgumentParser:
                    help="estimation solver(s) (default: fast; speed: both)")
     p.add_argument("--paper-time", type=float, default=DEFAULT_PAPER_TIME, metavar="SECONDS",
                    help=f"time limit of the paper's style search (default {DEFAULT_PAPER_TIME:g})")
-    p.add_argument("-o", "--output", metavar="OUT.png", help="the sheet's output file (sheet only)")
+    p.add_argument("-o", "--output", metavar="OUT.png",
+                   help="the sheet's output file (sheet; quality --corpus: the worst glyphs)")
+    p.add_argument("--corpus", metavar="DIR",
+                   help="quality: measure on the unseen fonts of DIR (corpus.toml) instead of leaving templates out")
+    p.add_argument("--jobs", type=int, default=None, metavar="N",
+                   help="quality --corpus: parallel processes (default: the number of cores)")
     return p
 
 
@@ -750,8 +755,14 @@ def run(args) -> int:
         raise SpecError("bench sheet needs -o OUT.png")
     if args.limit is not None and args.limit < 1:
         raise SpecError("--limit must be at least 1")
+    if getattr(args, "jobs", None) is not None and args.jobs < 1:
+        raise SpecError("--jobs must be at least 1")
     bench = Bench(args.templates, args.cache)
-    if args.which == "quality":
+    if args.which == "quality" and getattr(args, "corpus", None):
+        from .bench_corpus import run as run_corpus
+
+        rep, printer = run_corpus(args, bench)
+    elif args.which == "quality":
         rep = run_quality(bench, limit=args.limit, solvers=_solvers(args.solver, "fast"), paper_time=args.paper_time)
         printer = print_quality
     elif args.which == "consistency":

@@ -1,0 +1,441 @@
+"""Quality on fonts the template database has never seen (DESIGN §6, "Unseen fonts").
+
+    fontsession bench quality --corpus DIR [--jobs N] [--limit N] [-o WORST.png] [--json]
+
+``DIR`` holds ``corpus.toml`` (the format of ``templates/catalog.toml`` plus a
+``category``: serif, sans, slab, mono, display, hand) and the fonts it names;
+a folder without it is read as plain fonts of unknown category.  For every
+corpus font and every example set (``A``; ``A K M g``; ``A H M g o n s e``)
+the whole template database is used as it ships (no template is held out:
+none of these fonts is one), the font is generated, and every other letter
+A–Z a–z is scored against the corpus font's own, exactly as in the
+leave-one-template-out benchmark (:func:`fontsession.bench.raster`).
+Baselines from the templates alone: *nearest* (the template whose example
+letters best match the corpus font's) and *oracle* (the template with the
+best mean over the scored letters, chosen with hindsight).
+
+Also measured per font:
+
+* **consistency** (paper §6.3): the fonts generated from ``A``, ``M``, ``F``
+  and ``K`` alone, mean pairwise IoU over the other letters;
+* **excess turning** (:mod:`fontsession.engine.blending.blobs`) of every
+  generated glyph: the share of glyphs at most 1.15 and the worst ones, which
+  ``-o WORST.png`` draws (generated, the true glyph, the main template's).
+
+Fonts run in parallel processes (``--jobs``, default: the number of cores);
+the templates and their rasters are loaded once, before the processes fork.
+The corpus is for measuring: never fit a constant to it.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import sys
+import time
+import tomllib
+from dataclasses import dataclass
+from itertools import combinations
+from pathlib import Path
+
+from .bench import LETTERS, Bench, _fmt, _log, _mean, _r, iou_masks, raster
+
+CORPUS_SETS = ("A", "AKMg", "AHMgonse")
+CATEGORIES = ("serif", "sans", "slab", "mono", "display", "hand")
+CONSISTENCY_CHARS = "AMFK"
+EXCESS_LIMIT = 1.15
+WORST = 20
+
+
+@dataclass(frozen=True)
+class CorpusFont:
+    id: str
+    family: str
+    category: str
+    path: Path
+
+
+def load_corpus(directory: str | Path) -> list[CorpusFont]:
+    """The fonts of a corpus directory (``corpus.toml``, else every font file in it)."""
+    from .engine.glyphs.catalog import FONT_SUFFIXES
+    from .errors import SpecError
+
+    root = Path(directory).expanduser()
+    if not root.is_dir():
+        raise SpecError(f"{root}: corpus directory not found")
+    toml = root / "corpus.toml"
+    fonts = []
+    if toml.is_file():
+        try:
+            data = tomllib.loads(toml.read_text(encoding="utf-8"))
+        except tomllib.TOMLDecodeError as exc:
+            raise SpecError(f"{toml}: {exc}") from None
+        for entry in data.get("font", []):
+            try:
+                fonts.append(CorpusFont(str(entry["id"]), str(entry.get("family", entry["id"])),
+                                        str(entry.get("category", "unknown")), root / str(entry["file"])))
+            except KeyError as exc:
+                raise SpecError(f"{toml}: a [[font]] without {exc.args[0]!r}") from None
+    else:
+        for p in sorted(root.rglob("*")):
+            if p.suffix.lower() in FONT_SUFFIXES:
+                fonts.append(CorpusFont(p.stem, p.stem, "unknown", p))
+    missing = [f for f in fonts if not f.path.is_file()]
+    if missing:
+        raise SpecError(f"{missing[0].path}: corpus font not found")
+    if not fonts:
+        raise SpecError(f"{root}: no corpus.toml and no fonts")
+    return fonts
+
+
+# -- one font (runs in a worker process) ------------------------------------------------------------
+
+_STATE: dict = {}
+
+
+def _template_stack(bench: Bench, ch: str):
+    """(n_templates, pixels) float32 masks of every template's ``ch`` and which templates have it."""
+    import numpy as np
+
+    key = ("stack", ch)
+    if key not in _STATE:
+        masks = [bench.real(t, ch) for t in bench.ids]
+        have = np.array([m is not None for m in masks])
+        size = next(m.size for m in masks if m is not None)
+        flat = np.zeros((len(masks), size), dtype=np.float32)
+        for i, m in enumerate(masks):
+            if m is not None:
+                flat[i] = m.ravel()
+        _STATE[key] = (flat, have)
+    return _STATE[key]
+
+
+def _vs_templates(bench: Bench, mask, ch: str):
+    """IoU of one real glyph against every template's (NaN where a template lacks it)."""
+    import numpy as np
+
+    flat, have = _template_stack(bench, ch)
+    m = mask.ravel().astype(np.float32)
+    inter = flat @ m
+    union = flat.sum(axis=1) + m.sum() - inter
+    out = np.where(union > 0, inter / np.maximum(union, 1.0), 1.0)
+    return np.where(have, out, np.nan)
+
+
+def _nanmean_rows(rows, n):
+    import warnings
+
+    import numpy as np
+
+    if not len(rows):
+        return np.full(n, np.nan)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)
+        return np.nanmean(np.array(rows), axis=0)
+
+
+def _generate(bench: Bench, font: CorpusFont, chars: str, solver: str):
+    from . import pipeline
+
+    return pipeline.generate(pipeline.parse_spec(f"{font.path}:{chars}"), bench.templates, solver)
+
+
+def _glyph_blobs(bench: Bench, gen):
+    """Excess turning of every generated (not example) glyph: {char: ratio}."""
+    from .engine.blending.blobs import excess_turning
+    from .engine.conversion.templates import models
+
+    table = models()
+    out = {}
+    for ch, g in gen.glyphs.items():
+        if g.example or ch not in LETTERS:
+            continue
+        x = excess_turning(bench.templates.set, table, g, gen.estimate.skin_weights)
+        if x is not None and math.isfinite(x):
+            out[ch] = x
+    return out
+
+
+def run_font(index: int) -> dict:
+    """Every measure for one corpus font (the worker's job)."""
+    import numpy as np
+
+    from .engine.glyphs.outline import open_font, polygons
+    from .errors import FontsessionError
+
+    bench: Bench = _STATE["bench"]
+    font: CorpusFont = _STATE["corpus"][index]
+    solver = _STATE["solver"]
+    t0 = time.perf_counter()
+    row: dict = {"font": font.id, "category": font.category, "sets": {}}
+    try:
+        src = open_font(font.path)
+    except FontsessionError as exc:
+        row["error"] = str(exc)
+        return row
+    real, real_contours = {}, {}
+    for ch in LETTERS:
+        if not src.has(ch):
+            continue
+        try:
+            polys = polygons(src.outline(ch))
+        except FontsessionError:
+            continue
+        real_contours[ch] = polys
+        real[ch] = raster(polys)
+    vs = {ch: _vs_templates(bench, m, ch) for ch, m in real.items()}
+    n = len(bench.ids)
+    gens = {}
+    for chars in dict.fromkeys([*_STATE["sets"], *(_STATE["consistency"] and CONSISTENCY_CHARS)]):
+        missing = [c for c in chars if c not in real]
+        if missing:
+            gens[chars] = f"the font has no usable {''.join(missing)!r}"
+            continue
+        try:
+            gens[chars] = _generate(bench, font, chars, solver)
+        except FontsessionError as exc:
+            gens[chars] = str(exc)
+    worst = []
+    for chars in _STATE["sets"]:
+        gen = gens[chars]
+        letters = [ch for ch in LETTERS if ch not in chars and ch in real]
+        if isinstance(gen, str):
+            row["sets"][chars] = {"error": gen}
+            continue
+        ex_score = _nanmean_rows([vs[c] for c in chars if c in vs], n)
+        all_score = _nanmean_rows([vs[ch] for ch in letters], n)
+        near = int(np.argmax(np.where(np.isnan(ex_score), -1.0, ex_score)))
+        orac = int(np.argmax(np.where(np.isnan(all_score), -1.0, all_score)))
+        scores = {ch: iou_masks(real[ch], raster(gen.glyphs[ch].contours)) for ch in letters if ch in gen.glyphs}
+        blobs = _glyph_blobs(bench, gen)
+        top = gen.top_templates(3)
+        main = top[0][0] if top else None
+        for ch, x in blobs.items():
+            worst.append((x, chars, ch, [c.tolist() for c in gen.glyphs[ch].contours], main))
+        row["sets"][chars] = {
+            "iou": _r(_mean(scores.values())), "scored": len(scores),
+            "missing_in_generated": [ch for ch in letters if ch not in gen.glyphs],
+            "nearest": {"template": bench.ids[near], "iou": _r(all_score[near])},
+            "oracle": {"template": bench.ids[orac], "iou": _r(all_score[orac])},
+            "top_templates": [[t, _r(w, 3)] for t, w in top],
+            "adjustments": {k: _r(v, 4) for k, v in getattr(gen.estimate, "adjustments", {}).items()},
+            "excess_turning": {"mean": _r(_mean(blobs.values())),
+                               "share_ok": _r(sum(x <= EXCESS_LIMIT for x in blobs.values()) / max(len(blobs), 1)),
+                               "max": _r(max(blobs.values(), default=float("nan")))},
+            "per_letter": {ch: _r(v) for ch, v in scores.items()},
+            "estimation_seconds": _r(gen.seconds.get("style_match", 0) + gen.seconds.get("skeleton_match", 0), 4),
+            "synthesis_seconds": _r(gen.seconds.get("generate", 0), 4),
+        }
+    if _STATE["consistency"]:
+        single = {c: gens[c] for c in CONSISTENCY_CHARS if not isinstance(gens.get(c), str)}
+        letters = [ch for ch in LETTERS if ch not in CONSISTENCY_CHARS]
+        masks = {c: {ch: raster(g.glyphs[ch].contours) for ch in letters if ch in g.glyphs} for c, g in single.items()}
+        pairs = {}
+        for a, b in combinations(list(masks), 2):
+            common = [ch for ch in letters if ch in masks[a] and ch in masks[b]]
+            pairs[a + b] = _r(_mean([iou_masks(masks[a][ch], masks[b][ch]) for ch in common]))
+        row["consistency"] = {"mean": _r(_mean(pairs.values())), "pairs": pairs,
+                              "failed": [c for c in CONSISTENCY_CHARS if c not in single]}
+    worst.sort(key=lambda t: -t[0])
+    row["worst_glyphs"] = [{"excess": _r(x, 3), "examples": chars, "char": ch, "contours": cs, "main": main}
+                           for x, chars, ch, cs, main in worst[:WORST]]
+    row["seconds"] = _r(time.perf_counter() - t0, 2)
+    return row
+
+
+# -- the whole corpus -------------------------------------------------------------------------------
+
+
+def run_corpus(bench: Bench, corpus: list[CorpusFont], *, jobs: int | None = None, limit: int | None = None,
+               solver: str = "fast", example_sets=CORPUS_SETS, consistency: bool = True,
+               sheet: Path | None = None) -> dict:
+    t_start = time.perf_counter()
+    fonts = corpus[:limit] if limit else list(corpus)
+    _log(f"corpus: {len(fonts)} fonts; caching the real glyphs of every template …")
+    for t in bench.ids:
+        for ch in LETTERS:
+            bench.real(t, ch)
+    for ch in LETTERS:
+        _template_stack(bench, ch)
+    _STATE.update(bench=bench, corpus=fonts, solver=solver, sets=tuple(example_sets), consistency=consistency)
+    jobs = max(1, jobs or os.cpu_count() or 1)
+    rows = []
+    if jobs == 1 or len(fonts) == 1:
+        for i in range(len(fonts)):
+            rows.append(run_font(i))
+            _progress(rows[-1], len(rows), len(fonts))
+    else:
+        import multiprocessing
+
+        with multiprocessing.get_context("fork").Pool(min(jobs, len(fonts))) as pool:
+            for row in pool.imap_unordered(run_font, range(len(fonts))):
+                rows.append(row)
+                _progress(row, len(rows), len(fonts))
+    order = {f.id: i for i, f in enumerate(fonts)}
+    rows.sort(key=lambda r: order[r["font"]])
+    rep = {"measure": "quality-corpus", "solver": solver, "examples": list(example_sets),
+           "fonts": len(fonts), "templates": len(bench.ids), "jobs": jobs,
+           "summary": summarise(rows, example_sets), "rows": rows}
+    worst = sorted(((g["excess"], r["font"], g) for r in rows for g in r.get("worst_glyphs", [])),
+                   key=lambda t: -t[0])[:WORST]
+    rep["worst_glyphs"] = [{"font": f, "examples": g["examples"], "char": g["char"], "excess": x,
+                            "main": g["main"]} for x, f, g in worst]
+    if sheet is not None:
+        rep["sheet"] = draw_worst(bench, {f.id: f for f in fonts}, worst, Path(sheet))
+    for r in rows:
+        r.pop("worst_glyphs", None)
+    rep["seconds"] = _r(time.perf_counter() - t_start, 2)
+    return rep
+
+
+def _progress(row: dict, k: int, total: int) -> None:
+    cells = "  ".join(f"{c} " + (_fmt(s.get("iou")) if "iou" in s else "FAILED") for c, s in row["sets"].items())
+    _log(f"[{k}/{total}] {row['font']} ({row['category']}): {cells}  ({row.get('seconds', 0):.0f} s)")
+
+
+def _group(rows, chars):
+    ok = [r["sets"][chars] for r in rows if "iou" in r["sets"].get(chars, {}) and r["sets"][chars]["iou"] is not None]
+    return {"fonts": len(ok),
+            "fontsession": _r(_mean([s["iou"] for s in ok])),
+            "nearest": _r(_mean([s["nearest"]["iou"] for s in ok])),
+            "oracle": _r(_mean([s["oracle"]["iou"] for s in ok])),
+            "beats_nearest": sum(s["iou"] > s["nearest"]["iou"] for s in ok),
+            "beats_oracle": sum(s["iou"] > s["oracle"]["iou"] for s in ok)}
+
+
+def summarise(rows: list[dict], example_sets) -> dict:
+    out: dict = {}
+    cats = [c for c in CATEGORIES if any(r["category"] == c for r in rows)]
+    cats += sorted({r["category"] for r in rows} - set(cats))
+    for chars in example_sets:
+        e = _group(rows, chars)
+        e["failed"] = [r["font"] for r in rows if "iou" not in r["sets"].get(chars, {})]
+        e["by_category"] = {c: _group([r for r in rows if r["category"] == c], chars) for c in cats}
+        out[chars] = e
+    # the example sets compared on the same fonts (those where every set generated)
+    common = [r for r in rows if all("iou" in r["sets"].get(c, {}) for c in example_sets)]
+    out["common"] = {"fonts": len(common), **{c: _group(common, c) for c in example_sets}}
+    blobs = [s["excess_turning"] for r in rows for s in r["sets"].values() if "excess_turning" in s]
+    out["excess_turning"] = {
+        "mean_share_ok": _r(_mean([b["share_ok"] for b in blobs])),
+        "min_share_ok": _r(min((b["share_ok"] for b in blobs), default=float("nan"))),
+        "runs_95": sum(b["share_ok"] >= 0.95 for b in blobs), "runs": len(blobs),
+        "mean": _r(_mean([b["mean"] for b in blobs]))}
+    cons = [r["consistency"]["mean"] for r in rows if r.get("consistency")]
+    out["consistency"] = {"mean": _r(_mean(cons)), "fonts": len(cons),
+                          "by_category": {c: _r(_mean([r["consistency"]["mean"] for r in rows
+                                                       if r["category"] == c and r.get("consistency")]))
+                                          for c in cats}}
+    est = [s["estimation_seconds"] + s["synthesis_seconds"] for r in rows for s in r["sets"].values()
+           if "estimation_seconds" in s]
+    out["estimation_plus_synthesis_seconds"] = {"mean": _r(_mean(est), 3), "max": _r(max(est, default=float("nan")), 3)}
+    return out
+
+
+def print_corpus(rep: dict) -> None:
+    sm = rep["summary"]
+    print(f"Quality on {rep['fonts']} unseen fonts ({rep['templates']} templates, solver {rep['solver']}): "
+          f"IoU of filled areas, mean over fonts of the mean over the other letters")
+    print(f"{'examples':<10} {'fonts':>5}  {'fontsession':>11}  {'nearest':>7}  {'oracle':>6}  "
+          f"{'>nearest':>8}  {'>oracle':>7}")
+    for chars in rep["examples"]:
+        e = sm[chars]
+        print(f"{chars:<10} {e['fonts']:>5}  {_fmt(e['fontsession'], 4):>11}  {_fmt(e['nearest'], 4):>7}  "
+              f"{_fmt(e['oracle'], 4):>6}  {e['beats_nearest']:>4}/{e['fonts']:<3}  {e['beats_oracle']:>3}/{e['fonts']:<3}"
+              + (f"  failed: {', '.join(e['failed'])}" if e["failed"] else ""))
+    c = sm["common"]
+    print(f"on the {c['fonts']} fonts where every set generated: "
+          + "  ".join(f"{k} {_fmt(c[k]['fontsession'], 4)}" for k in rep["examples"]))
+    print()
+    print("Per category (fontsession / nearest / oracle):")
+    cats = list(sm[rep["examples"][0]]["by_category"])
+    print(f"{'category':<9} " + "  ".join(f"{k:^22}" for k in rep["examples"]) + "  consistency")
+    for cat in cats:
+        cells = []
+        for k in rep["examples"]:
+            g = sm[k]["by_category"][cat]
+            cells.append(f"{g['fonts']:>2} {_fmt(g['fontsession'])}/{_fmt(g['nearest'])}/{_fmt(g['oracle'])}")
+        print(f"{cat:<9} " + "  ".join(f"{x:>22}" for x in cells)
+              + f"  {_fmt(sm['consistency']['by_category'].get(cat))}")
+    b = sm["excess_turning"]
+    print(f"\nexcess turning: mean {_fmt(b['mean'])}; share of glyphs ≤ {EXCESS_LIMIT}: mean {_fmt(b['mean_share_ok'])}, "
+          f"worst run {_fmt(b['min_share_ok'])}; runs with ≥ 95%: {b['runs_95']}/{b['runs']}")
+    print(f"consistency (A, M, F, K alone): {_fmt(sm['consistency']['mean'])} over {sm['consistency']['fonts']} fonts")
+    s = sm["estimation_plus_synthesis_seconds"]
+    print(f"estimation + synthesis: mean {_fmt(s['mean'])} s, max {_fmt(s['max'])} s")
+    print("worst glyphs: " + ", ".join(f"{g['font'].split('-400')[0]}:{g['char']} ({g['examples']}) {g['excess']:.2f}"
+                                       for g in rep["worst_glyphs"][:10]))
+    print()
+    print("Per font:")
+    w = max((len(r["font"]) for r in rep["rows"]), default=8)
+    for r in rep["rows"]:
+        cells = []
+        for k in rep["examples"]:
+            s = r["sets"].get(k, {})
+            cells.append(f"{k} {_fmt(s.get('iou'))}/{_fmt((s.get('nearest') or {}).get('iou'))}/"
+                         f"{_fmt((s.get('oracle') or {}).get('iou'))}" if "iou" in s else f"{k} FAILED")
+        cons = (r.get("consistency") or {}).get("mean")
+        print(f"  {r['font']:<{w}} {r['category']:<7} " + "  ".join(cells) + f"  cons {_fmt(cons)}")
+    print(f"\n{rep['seconds']:.0f} s with {rep['jobs']} processes"
+          + (f"; sheet {rep['sheet']['output']}" if rep.get("sheet") else ""))
+
+
+# -- the sheet of the worst glyphs -------------------------------------------------------------------
+
+
+def draw_worst(bench: Bench, fonts: dict[str, CorpusFont], worst, out: Path, px: float = 60.0) -> dict:
+    """The worst glyphs by excess turning: generated (black), true (blue), main template (grey)."""
+    import numpy as np
+    from PIL import Image, ImageDraw, ImageFont
+
+    from .bench import _glyph_image
+    from .engine.glyphs.outline import open_font, polygons
+
+    top, bottom = 1.4, -0.45
+    cell_h = int((top - bottom) * px) + 22
+    cell_w = int(3 * 1.3 * px) + 20
+    cols = 4
+    rows_n = max(1, math.ceil(len(worst) / cols))
+    img = Image.new("RGB", (cols * cell_w + 20, rows_n * cell_h + 40), "white")
+    draw = ImageDraw.Draw(img)
+    try:
+        font = ImageFont.load_default(size=12)
+    except TypeError:
+        font = ImageFont.load_default()
+    draw.text((10, 8), f"worst {len(worst)} glyphs by excess turning: generated (black), true font (blue), "
+                       f"main template (grey)", fill=(0, 0, 0), font=font)
+    for k, (x, fid, g) in enumerate(worst):
+        cx, cy = 10 + (k % cols) * cell_w, 30 + (k // cols) * cell_h
+        draw.text((cx, cy), f"{fid.split('-400')[0]} {g['char']} from {g['examples']}: {x:.2f}",
+                  fill=(90, 90, 90), font=font)
+        shapes = [([np.asarray(c) for c in g["contours"]], (20, 20, 20))]
+        try:
+            shapes.append((polygons(open_font(fonts[fid].path).outline(g["char"])), (30, 70, 160)))
+        except Exception:  # noqa: BLE001 - a missing true glyph only leaves its slot empty
+            pass
+        if g.get("main"):
+            got = bench.real_contours(g["main"], g["char"])
+            if got is not None:
+                shapes.append((got[0], (150, 150, 150)))
+        for j, (cs, colour) in enumerate(shapes):
+            mask, off = _glyph_image(cs, px, top, bottom)
+            if mask is None:
+                continue
+            solid = Image.new("RGB", mask.size, colour)
+            img.paste(solid, (int(cx + j * 1.3 * px + off + 0.1 * px), int(cy + 16)), mask)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    img.save(out)
+    return {"output": str(out), "glyphs": len(worst), "size": list(img.size)}
+
+
+def run(args, bench: Bench):
+    """``bench quality --corpus DIR`` from parsed arguments: (report, printer)."""
+    corpus = load_corpus(args.corpus)
+    solver = (args.solver or "fast") if (args.solver or "fast") != "both" else "fast"
+    rep = run_corpus(bench, corpus, jobs=args.jobs, limit=args.limit, solver=solver,
+                     sheet=Path(args.output) if args.output else None)
+    return rep, print_corpus
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit("use: fontsession bench quality --corpus DIR")
