@@ -33,7 +33,6 @@ import math
 import os
 import sys
 import time
-import tomllib
 from dataclasses import dataclass
 from itertools import combinations
 from pathlib import Path
@@ -45,6 +44,7 @@ CATEGORIES = ("serif", "sans", "slab", "mono", "display", "hand")
 CONSISTENCY_CHARS = "AMFK"
 EXCESS_LIMIT = 1.15
 WORST = 20
+CORPUS_NAME = "corpus.toml"
 
 
 @dataclass(frozen=True)
@@ -56,36 +56,12 @@ class CorpusFont:
 
 
 def load_corpus(directory: str | Path) -> list[CorpusFont]:
-    """The fonts of a corpus directory (``corpus.toml``, else every font file in it)."""
-    from .engine.glyphs.catalog import FONT_SUFFIXES
-    from .errors import SpecError
+    """The fonts of a corpus directory: ``corpus.toml`` (the catalog format), else every font file in it."""
+    from .engine.glyphs.catalog import load_catalog
 
     root = Path(directory).expanduser()
-    if not root.is_dir():
-        raise SpecError(f"{root}: corpus directory not found")
-    toml = root / "corpus.toml"
-    fonts = []
-    if toml.is_file():
-        try:
-            data = tomllib.loads(toml.read_text(encoding="utf-8"))
-        except tomllib.TOMLDecodeError as exc:
-            raise SpecError(f"{toml}: {exc}") from None
-        for entry in data.get("font", []):
-            try:
-                fonts.append(CorpusFont(str(entry["id"]), str(entry.get("family", entry["id"])),
-                                        str(entry.get("category", "unknown")), root / str(entry["file"])))
-            except KeyError as exc:
-                raise SpecError(f"{toml}: a [[font]] without {exc.args[0]!r}") from None
-    else:
-        for p in sorted(root.rglob("*")):
-            if p.suffix.lower() in FONT_SUFFIXES:
-                fonts.append(CorpusFont(p.stem, p.stem, "unknown", p))
-    missing = [f for f in fonts if not f.path.is_file()]
-    if missing:
-        raise SpecError(f"{missing[0].path}: corpus font not found")
-    if not fonts:
-        raise SpecError(f"{root}: no corpus.toml and no fonts")
-    return fonts
+    return [CorpusFont(f.id, f.family, f.category or (f.tags[0] if f.tags else "unknown"), f.path)
+            for f in load_catalog(root, name=CORPUS_NAME)]
 
 
 # -- one font (runs in a worker process) ------------------------------------------------------------

@@ -19,6 +19,8 @@ import numpy as np
 from .engine.glyphs.catalog import TemplateFont
 from .engine.conversion.convert import GlyphModel
 from .engine.blending.estimate import Estimate, EstimateError, Problem, estimate, example_rows, simplex_lsq
+from .engine.blending import adjust
+from .engine.blending.adjust import estimate_adjusted
 from .engine.blending.morph import TemplateSet, build_template_set
 from .engine.glyphs.outline import Outline, open_font, polygons
 from .engine.blending.synthesis import SynthGlyph, synthesize
@@ -143,7 +145,8 @@ class Generated:
 
 
 def generate(examples: list[ExampleGlyph], templates: Templates, solver: str = "fast",
-             chars: str = CHARSET, paper_time_limit: float = 10.0) -> Generated:
+             chars: str = CHARSET, paper_time_limit: float = 10.0,
+             adjustments: tuple[str, ...] | None = None) -> Generated:
     if not examples:
         raise SpecError("give at least one example")
     seen = {}
@@ -161,8 +164,11 @@ def generate(examples: list[ExampleGlyph], templates: Templates, solver: str = "
         except EstimateError as exc:
             raise GlyphError(f"{ex.source}: {exc}") from None
     t1 = time.perf_counter()
-    est = estimate(Problem.from_rows(rows, posture_mask(examples, ts)), solver,
-                   paper_time_limit=paper_time_limit)
+    est = estimate_adjusted(Problem.from_rows(rows, posture_mask(examples, ts)),
+                            [ex.model for ex in examples],
+                            [next(m for m in table[ex.char] if m.variant == ex.model.variant) for ex in examples],
+                            ts.metrics[:, 2], solver, adjust.DEFAULT if adjustments is None else adjustments,
+                            paper_time_limit=paper_time_limit, ts=ts)
     t2 = time.perf_counter()
     glyphs, failed = synthesize(ts, table, chars, est)
     for ex in examples:
@@ -179,7 +185,7 @@ def generate(examples: list[ExampleGlyph], templates: Templates, solver: str = "
         glyphs, failed, est, examples, templates, seconds,
         units_per_em=first.units_per_em, cap_height=first.cap_height,
         ascender=float(asc) * first.cap_height, descender=float(desc) * first.cap_height,
-        x_height=float(xh) * first.cap_height,
+        x_height=float(xh) * (1.0 + est.adjustments.get("xheight", 0.0)) * first.cap_height,
         family=_family_name(first),
     )
 

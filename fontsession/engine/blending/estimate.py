@@ -294,6 +294,7 @@ class Estimate:
     seconds: dict[str, float] = field(default_factory=dict)
     solver: str = "fast"
     evaluations: int = 0
+    adjustments: dict[str, float] = field(default_factory=dict)   # global adjustments (blending.adjust)
 
 
 def estimate(problem: Problem, solver: str = "fast", *, warm: Estimate | None = None,

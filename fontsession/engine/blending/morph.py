@@ -94,14 +94,31 @@ class TemplateSet:
         assign_substitutes(out, self.distances[np.ix_(keep, keep)] if self.distances is not None else None)
         return out
 
-    def pick_variant(self, char: str, weights: np.ndarray) -> VariantStack | None:
-        """The variant carrying the most weight among the templates that have it (own weight only)."""
-        best, best_w = None, -1.0
-        for s in self.variants(char):
-            w = float(weights[s.members].sum())
-            if w > best_w + 1e-12:
-                best, best_w = s, w
-        return best
+    def pick_variant(self, char: str, weights: np.ndarray, margin: float | None = None) -> VariantStack | None:
+        """The variant of the templates that carry the style.
+
+        The variant carrying the most weight among the templates that have it
+        (own weight only) — unless it leads by less than ``margin`` (default
+        :data:`VARIANT_MARGIN`) of the total: a close call goes to the variant
+        of the heaviest single template, so a variant that only the blend's
+        small weights share does not win by a whisker.
+        """
+        margin = VARIANT_MARGIN if margin is None else margin
+        scored = [(float(weights[s.members].sum()), float(weights[s.members].max(initial=0.0)), k, s)
+                  for k, s in enumerate(self.variants(char))]
+        if not scored:
+            return None
+        scored.sort(key=lambda t: (-t[0], t[2]))
+        best = scored[0]
+        if len(scored) > 1 and margin > 0:
+            total = max(sum(t[0] for t in scored), 1e-12)
+            close = [t for t in scored if best[0] - t[0] < margin * total]
+            best = max(close, key=lambda t: (t[1], -t[2]))
+        return best[3]
+
+
+#: A variant must lead by this share of the weight to beat the variant of the heaviest template.
+VARIANT_MARGIN = 0.0
 
 
 def build_template_set(

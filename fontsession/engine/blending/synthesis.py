@@ -76,6 +76,10 @@ def synthesize(ts: TemplateSet, models: dict[str, tuple[SkeletonModel, ...]], ch
                est: Estimate) -> tuple[dict[str, SynthGlyph], list[str]]:
     out: dict[str, SynthGlyph] = {}
     failed: list[str] = []
+    if est.adjustments:
+        from fontsession.engine.blending.adjust import apply_glyph
+
+        x_height = float(est.skin_weights @ ts.metrics[:, 2])
     for ch in chars:
         if ch not in models:
             failed.append(ch)
@@ -84,5 +88,5 @@ def synthesize(ts: TemplateSet, models: dict[str, tuple[SkeletonModel, ...]], ch
         if g is None:
             failed.append(ch)
         else:
-            out[ch] = g
+            out[ch] = apply_glyph(g, est.adjustments, x_height) if est.adjustments else g
     return out, failed

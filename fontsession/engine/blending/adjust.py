@@ -1,0 +1,263 @@
+"""Global adjustments beyond the blend: heavier, wider, taller x-height, more contrast, slanted.
+
+A linear blend of a few dozen templates cannot say what the examples plainly
+say — that this font is heavier or wider than any mixture of them.  Each
+adjustment here moves every skin point by a fixed displacement field times
+one scalar, so the skin stays linear in (weights, adjustments) and the least
+squares keeps its form:
+
+* ``weight``   — along the outward normal, a cap units (emboldening);
+* ``contrast`` — along the normal, scaled by n_x² − n_y²: vertical stems
+  thicken while horizontals thin (a cap units);
+* ``width``    — x scaled by 1 + a (about the glyph's centre in estimation,
+  about the origin in synthesis, with the advance);
+* ``slant``    — x += a·y (a shear; a = tan of the slant angle);
+* ``xheight``  — lowercase only: y between the baseline and the x-height
+  stretched by 1 + a, everything above shifted up with it.
+
+The displacement fields of an example are taken from its own outline (its
+normals and coordinates), the templates' blend is asked to match what is
+left: ``min |A·w + G·a − b|² + Σ λk·ak²`` on the simplex.  Each adjustment
+is pulled to zero by a ridge that does not shrink as examples are added
+(``λk = m·(PRIOR/σk)²`` with m the number of skin points), so no single
+letter can run away with it, and it is clipped to a plausible range.  The
+skeleton weights are estimated against the example's skeleton with the
+affine adjustments undone, so they are not counted twice.  Synthesis
+applies the adjustments to every generated character, after the transfer.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, fields as _dc_fields, replace
+
+import numpy as np
+from scipy.optimize import nnls
+
+from fontsession.engine.blending.estimate import (
+    SKELETON_PRIOR, Estimate, Problem, estimate, refine, simplex_lsq,
+)
+from fontsession.engine.conversion.convert import GlyphModel
+from fontsession.engine.conversion.correspondence import layout
+from fontsession.engine.conversion.skeleton_model import SkeletonModel
+
+ADJUSTMENTS = ("weight", "width", "slant", "xheight", "contrast")
+#: σk: the size of a typical adjustment, in its own unit ...
+SCALE = {"weight": 0.02, "width": 0.10, "slant": 0.10, "xheight": 0.10, "contrast": 0.02}
+#: ... and the largest one allowed.
+LIMIT = {"weight": 0.06, "width": 0.30, "slant": 0.35, "xheight": 0.25, "contrast": 0.05}
+#: How strongly every adjustment is pulled towards zero: the ridge costs as
+#: much as a mean point distance of PRIOR·(a/σ) would.
+PRIOR = 0.01
+#: The adjustments used by default (chosen on leave-one-template-out).
+DEFAULT = ("weight", "width")
+
+
+def _loop_normals(loop: np.ndarray) -> np.ndarray:
+    """Outward unit normals of a closed loop (outer CCW, holes CW: right of the direction)."""
+    t = np.roll(loop, -1, axis=0) - np.roll(loop, 1, axis=0)
+    norm = np.linalg.norm(t, axis=1, keepdims=True)
+    t = np.where(norm > 1e-12, t / np.maximum(norm, 1e-12), 0.0)
+    return np.stack([t[:, 1], -t[:, 0]], axis=1)
+
+
+def normals(model: SkeletonModel, skin: np.ndarray) -> np.ndarray:
+    out = np.zeros_like(skin)
+    start = 0
+    for size in layout(model).face_sizes():
+        out[start:start + size] = _loop_normals(skin[start:start + size])
+        start += size
+    return out
+
+
+def fields(points: np.ndarray, nrm: np.ndarray, char: str, x_height: float,
+           which=ADJUSTMENTS, centre: np.ndarray | None = None) -> np.ndarray:
+    """(P, 2, K) displacement of every point per unit of each adjustment."""
+    c = points.mean(axis=0) if centre is None else centre
+    out = np.zeros((len(points), 2, len(which)))
+    for k, name in enumerate(which):
+        if name == "weight":
+            out[:, :, k] = nrm
+        elif name == "contrast":
+            out[:, :, k] = nrm * (nrm[:, :1] ** 2 - nrm[:, 1:] ** 2)
+        elif name == "width":
+            out[:, 0, k] = points[:, 0] - c[0]
+        elif name == "slant":
+            out[:, 0, k] = points[:, 1] - c[1]
+        elif name == "xheight":
+            if char.islower():
+                out[:, 1, k] = np.clip(points[:, 1], 0.0, x_height)
+        else:
+            raise ValueError(f"unknown adjustment {name!r}")
+    return out
+
+
+def apply_points(points: np.ndarray, nrm: np.ndarray, char: str, x_height: float,
+                 adj: dict[str, float]) -> np.ndarray:
+    """The points with every adjustment applied (synthesis frame: about the origin)."""
+    which = tuple(k for k, v in adj.items() if v)
+    if not which:
+        return points.copy()
+    g = fields(points, nrm, char, x_height, which, centre=np.zeros(2))
+    return points + g @ np.array([adj[k] for k in which])
+
+
+def apply_glyph(glyph, adj: dict[str, float], x_height: float):
+    """A SynthGlyph with the adjustments applied to its contours and advance."""
+    if not any(adj.values()):
+        return glyph
+    contours = tuple(apply_points(c, _loop_normals(c), glyph.char, x_height, adj) for c in glyph.contours)
+    advance = glyph.advance * (1.0 + adj.get("width", 0.0)) + 2.0 * adj.get("weight", 0.0)
+    skel = glyph.skeleton
+    if skel is not None:
+        skel = apply_points(skel, np.zeros_like(skel), glyph.char, x_height,
+                            {k: v for k, v in adj.items() if k in ("width", "slant", "xheight")})
+    return replace(glyph, contours=contours, advance=float(advance), skeleton=skel)
+
+
+def _undo_affine(points: np.ndarray, char: str, x_height: float, adj: dict[str, float]) -> np.ndarray:
+    """Inverse of the affine adjustments (width, slant, x-height) about the origin."""
+    p = points.copy()
+    xh = adj.get("xheight", 0.0)
+    if xh and char.islower():
+        y = p[:, 1]
+        top = x_height * (1.0 + xh)
+        p[:, 1] = np.where(y <= 0.0, y, np.where(y <= top, y / (1.0 + xh), y - xh * x_height))
+    p[:, 0] = (p[:, 0] - adj.get("slant", 0.0) * p[:, 1]) / (1.0 + adj.get("width", 0.0))
+    return p
+
+
+def _simplex_lsq_free(A, G, b, ridge, cols):
+    """argmin |A w + G a − b|² + Σ ridge·a² over w on the simplex (columns ``cols``), a free."""
+    n, k = A.shape[1], G.shape[1]
+    M = np.hstack([A[:, cols], G, -G])
+    q, r = np.linalg.qr(M, mode="reduced")
+    qb = q.T @ b
+    reg = np.zeros((2 * k, len(cols) + 2 * k))
+    reg[:k, len(cols):len(cols) + k] = np.diag(np.sqrt(ridge))
+    reg[k:, len(cols) + k:] = np.diag(np.sqrt(ridge))
+    lam = 1e3 * max(float(np.abs(r).max()), 1.0)
+    row = np.concatenate([np.ones(len(cols)), np.zeros(2 * k)]) * lam
+    R = np.vstack([r, reg, row])
+    y = np.concatenate([qb, np.zeros(2 * k), [lam]])
+    sub, _ = nnls(R, y, maxiter=50 * (len(cols) + 2 * k))
+    w = np.zeros(n)
+    w[cols] = sub[:len(cols)]
+    a = sub[len(cols):len(cols) + k] - sub[len(cols) + k:]
+    s = w.sum()
+    w = w / s if s > 0 else np.where(np.isin(np.arange(n), cols), 1.0 / len(cols), 0.0)
+    return w, a
+
+
+#: γ: how strongly the blend is kept to few, coherent styles — the weighted
+#: variance of the templates' whole fonts around their blend (mean squared
+#: point distance over every glyph, ½·wᵀ·Dist·w) costs γ times a mean squared
+#: distance to the examples.  0 switches it off.
+COHERENCE = 0.0
+
+
+def shape_distances(ts) -> np.ndarray:
+    """(n, n) mean squared point distance (cap²) between every two templates over their common glyphs."""
+    cached = getattr(ts, "_shape_distances", None)
+    if cached is not None:
+        return cached
+    n = ts.n
+    total = np.zeros((n, n))
+    count = np.zeros((n, n))
+    for st in ts.stacks.values():
+        full = st.full("skins")                     # substitutes included: what a blend really mixes
+        x = (full - full.mean(axis=1, keepdims=True)).reshape(n, -1)
+        sq = (x * x).sum(axis=1)
+        d = (sq[:, None] + sq[None, :] - 2.0 * x @ x.T) / (x.shape[1] / 2)
+        total += np.maximum(d, 0.0)
+        count += 1
+    out = total / np.maximum(count, 1)
+    np.fill_diagonal(out, 0.0)
+    ts._shape_distances = out
+    return out
+
+
+@dataclass
+class CoherentProblem(Problem):
+    """J plus γ·α·½·wᵀ·Dist·w: blending templates that disagree costs what a misfit would."""
+
+    coherence: np.ndarray | None = None     # γ·α·½·Dist
+
+    def J(self, w: np.ndarray) -> float:
+        base = super().J(w)
+        return base if self.coherence is None else base + float(w @ self.coherence @ w)
+
+    def J_grad(self, w: np.ndarray):
+        f, g = super().J_grad(w)
+        if self.coherence is None:
+            return f, g
+        cw = self.coherence @ w
+        return f + float(w @ cw), g + 2.0 * cw
+
+
+def estimate_adjusted(problem: Problem, examples: list[GlyphModel], models: list[SkeletonModel],
+                      x_heights: np.ndarray, solver: str = "fast", which=DEFAULT, *,
+                      prior: float = PRIOR, paper_time_limit: float = 10.0, ts=None,
+                      coherence: float | None = None) -> Estimate:
+    """Weights and global adjustments together (fast solver; the paper's search stays pure).
+
+    ``examples`` and ``models`` are in the order their rows were stacked in
+    ``problem``; ``x_heights`` are the templates' x-heights (cap units).
+    """
+    which = tuple(which)
+    gamma = COHERENCE if coherence is None else coherence
+    if solver != "fast" or (not which and not (gamma and ts is not None)):
+        return estimate(problem, solver, paper_time_limit=paper_time_limit)
+    import time
+
+    t0 = time.perf_counter()
+    if gamma and ts is not None:
+        from fontsession.engine.blending.estimate import ALPHA
+
+        problem = CoherentProblem(**{f.name: getattr(problem, f.name) for f in _dc_fields(Problem)},
+                                  coherence=gamma * ALPHA * 0.5 * shape_distances(ts))
+    cols = problem.allowed_index()
+    if not which:
+        return estimate(problem, solver)
+    xh = float(np.median(np.asarray(x_heights)[cols]))
+    sizes = np.array([len(ex.skin) for ex in examples], dtype=np.float64)
+    f = np.sqrt(sizes.mean() / sizes)          # Problem.from_rows: every example counts once
+    G = np.concatenate([
+        fk * fields(ex.skin, normals(m, ex.skin), ex.char, xh, which).reshape(-1, len(which))
+        for ex, m, fk in zip(examples, models, f)])
+    start = 0
+    for ex in examples:          # keep each example's centroid where it was (centring is free)
+        rows = 2 * len(ex.skin)
+        block = G[start:start + rows].reshape(len(ex.skin), 2, -1)
+        block -= block.mean(axis=0, keepdims=True)
+        G[start:start + rows] = block.reshape(rows, -1)
+        start += rows
+    m = len(problem.skin_b) / 2
+    sigma = np.array([SCALE[k] for k in which])
+    ridge = m * (prior / sigma) ** 2
+    w, a = _simplex_lsq_free(problem.skin_A, G, problem.skin_b, ridge, cols)
+    lim = np.array([LIMIT[k] for k in which])
+    a = np.clip(a, -lim, lim)
+    # the angular term, with the adjustments moved onto the target
+    shifted = replace(problem, skin_b=problem.skin_b - G @ a)
+    ws = refine(shifted, w)
+    # the adjustments once more for the refined weights (closed form)
+    r = problem.skin_b - problem.skin_A @ ws
+    a = np.clip(np.linalg.solve(G.T @ G + np.diag(ridge), G.T @ r), -lim, lim)
+    shifted = replace(problem, skin_b=problem.skin_b - G @ a)
+    t1 = time.perf_counter()
+    adj = {k: float(v) for k, v in zip(which, a)}
+    # skeleton weights against the examples' skeletons with the affine adjustments undone
+    skel_b = []
+    for ex in examples:
+        skin = _undo_affine(ex.skin, ex.char, xh, adj)
+        skel = _undo_affine(ex.skeleton, ex.char, xh, adj)
+        skel_b.append((skel - skin.mean(axis=0)).ravel())
+    skel_b = np.concatenate(skel_b)
+    root = np.sqrt(SKELETON_PRIOR)
+    wt = simplex_lsq(np.vstack([problem.skel_A, root * np.eye(problem.n)]),
+                     np.concatenate([skel_b, root * ws]), cols)
+    t2 = time.perf_counter()
+    skel_problem = replace(shifted, skel_b=skel_b)
+    return Estimate(ws, wt, shifted.J(ws), skel_problem.I_near(wt, ws),
+                    {"style_match": t1 - t0, "skeleton_match": t2 - t1}, solver, problem.evaluations,
+                    adjustments=adj)

@@ -1,0 +1,158 @@
+"""Global adjustments beyond the blend and the coherence penalty (fontsession.engine.blending.adjust).
+
+* each adjustment does to an outline what it says (area, width, shear);
+* estimated jointly with the weights, a template's own glyphs made wider
+  or heavier are recognised as that template *plus* that adjustment;
+* without a reason to adjust, nothing is adjusted;
+* the coherence penalty keeps a blend off templates that disagree.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from fontsession.engine.blending.adjust import (
+    CoherentProblem, apply_glyph, estimate_adjusted, normals, shape_distances,
+)
+from fontsession.engine.blending.estimate import Problem, example_rows
+from fontsession.engine.blending.morph import TemplateSet
+from fontsession.engine.blending.synthesis import SynthGlyph, synthesize
+from fontsession.engine.conversion.templates import models
+from helpers import SMALL_SET_CHARS, SMALL_SET_IDS, cheapest_compatible, rect, shoelace, template_glyph, template_set
+
+IDS = list(SMALL_SET_IDS)
+
+
+@pytest.fixture(scope="module")
+def ts() -> TemplateSet:
+    return template_set(IDS, SMALL_SET_CHARS)
+
+
+def square_glyph(char="o"):
+    return SynthGlyph(char, "default", (rect(0.0, 0.0, 0.5, 0.5)[::1].copy(),), 0.6)
+
+
+def dense_square(n=50):
+    t = np.linspace(0.0, 1.0, n, endpoint=False)
+    side = [np.stack([t, np.zeros(n)], 1), np.stack([np.ones(n), t], 1),
+            np.stack([1 - t, np.ones(n)], 1), np.stack([np.zeros(n), 1 - t], 1)]
+    return 0.5 * np.concatenate(side)          # counter-clockwise, 0.5 × 0.5
+
+
+def test_weight_offsets_along_the_outward_normal():
+    sq = dense_square()
+    assert shoelace(sq) > 0
+    g = SynthGlyph("o", "default", (sq,), 0.6)
+    out = apply_glyph(g, {"weight": 0.01}, 0.5)
+    # area grows by about perimeter · d (corners cut: a little less)
+    grown = shoelace(out.contours[0]) - shoelace(sq)
+    assert 0.9 * 2.0 * 0.01 < grown <= 2.0 * 0.01 + 4 * 0.01 ** 2
+    assert out.advance == pytest.approx(0.6 + 0.02)
+    thinner = apply_glyph(g, {"weight": -0.01}, 0.5)
+    assert shoelace(thinner.contours[0]) < shoelace(sq)
+
+
+def test_a_hole_gets_smaller_when_heavier():
+    hole = dense_square()[::-1] * 0.5 + 0.1     # clockwise
+    g = SynthGlyph("o", "default", (dense_square(), hole), 0.6)
+    out = apply_glyph(g, {"weight": 0.01}, 0.5)
+    assert abs(shoelace(out.contours[1])) < abs(shoelace(hole))
+
+
+def test_width_and_slant_are_affine():
+    sq = dense_square()
+    g = SynthGlyph("H", "default", (sq,), 0.6)
+    wide = apply_glyph(g, {"width": 0.2}, 0.5)
+    assert np.ptp(wide.contours[0][:, 0]) == pytest.approx(0.5 * 1.2)
+    assert np.ptp(wide.contours[0][:, 1]) == pytest.approx(0.5)
+    assert wide.advance == pytest.approx(0.72)
+    slanted = apply_glyph(g, {"slant": 0.2}, 0.5)
+    top = slanted.contours[0][np.argmax(slanted.contours[0][:, 1])]
+    assert top[0] >= 0.5 * 0.2 - 1e-9                   # the top moved right by 0.2·y
+    assert shoelace(slanted.contours[0]) == pytest.approx(shoelace(sq))   # a shear keeps the area
+
+
+def test_xheight_stretches_lowercase_only_up_to_the_x_height():
+    sq = dense_square() * 2.0            # 0 … 1 tall
+    low = apply_glyph(SynthGlyph("h", "default", (sq,), 1.0), {"xheight": 0.1}, 0.5)
+    assert low.contours[0][:, 1].max() == pytest.approx(1.0 + 0.1 * 0.5)
+    assert low.contours[0][:, 1].min() == pytest.approx(0.0)
+    cap = apply_glyph(SynthGlyph("H", "default", (sq,), 1.0), {"xheight": 0.1}, 0.5)
+    assert np.allclose(cap.contours[0], sq)
+
+
+def _example(tid, ch):
+    g = cheapest_compatible(template_glyph(tid, ch))
+    return g, next(m for m in models()[ch] if m.variant == g.variant)
+
+
+def _problem(ts, exs):
+    return Problem.from_rows([example_rows(ts, m, g) for g, m in exs])
+
+
+@pytest.mark.parametrize("tid", ["roboto-latin-400-normal", "lora-latin-400-normal"])
+def test_a_templates_own_glyphs_need_no_adjustment(ts, tid):
+    exs = [_example(tid, ch) for ch in "AKMg"]
+    est = estimate_adjusted(_problem(ts, exs), [g for g, _ in exs], [m for _, m in exs], ts.metrics[:, 2],
+                            which=("weight", "width", "slant", "xheight", "contrast"))
+    assert est.skin_weights[IDS.index(tid)] > 0.9
+    assert all(abs(v) < 0.005 for v in est.adjustments.values()), est.adjustments
+
+
+def test_a_wider_heavier_template_is_that_template_plus_the_adjustment(ts):
+    from dataclasses import replace
+
+    tid = "roboto-latin-400-normal"
+    exs = []
+    for ch in "AKMH":
+        g, m = _example(tid, ch)
+        skin = g.skin.copy()
+        skin = skin + 0.015 * normals(m, skin)
+        skin[:, 0] *= 1.12
+        skel = g.skeleton.copy()
+        skel[:, 0] *= 1.12
+        exs.append((replace(g, skin=skin, skeleton=skel), m))
+    est = estimate_adjusted(_problem(ts, exs), [g for g, _ in exs], [m for _, m in exs], ts.metrics[:, 2],
+                            which=("weight", "width"))
+    assert est.skin_weights[IDS.index(tid)] > 0.6, est.skin_weights
+    # the ridge shrinks the adjustments a little, never flips or doubles them
+    assert 0.06 < est.adjustments["width"] < 0.14, est.adjustments
+    assert 0.007 < est.adjustments["weight"] < 0.02, est.adjustments
+    # the skeleton weights are found with the width undone: still that template
+    assert est.skeleton_weights[IDS.index(tid)] > 0.6, est.skeleton_weights
+    # and every generated glyph comes out wider than the template's own
+    glyphs, _ = synthesize(ts, models(), "o", est)
+    own = cheapest_compatible(template_glyph(tid, "o")).skin
+    assert np.ptp(np.concatenate(glyphs["o"].contours)[:, 0]) > 1.05 * np.ptp(own[:, 0])
+
+
+def test_shape_distances_symmetric_and_zero_on_the_diagonal(ts):
+    d = shape_distances(ts)
+    assert d.shape == (ts.n, ts.n)
+    assert np.allclose(d, d.T) and np.allclose(np.diag(d), 0.0) and (d >= 0).all()
+    assert d[0, 2] > 0 and d[0, 1] > 0
+
+
+def test_coherence_pulls_the_blend_towards_fewer_templates(ts):
+    exs = [_example("roboto-latin-400-normal", ch) for ch in "AKMg"]
+    # a held-out-like example: a mixture of two quite different templates
+    from dataclasses import replace
+
+    mixed = []
+    for (g, m), ch in zip(exs, "AKMg"):
+        other, _ = _example("lora-latin-400-normal", ch)
+        if other.variant != g.variant:
+            continue
+        mixed.append((replace(g, skin=0.65 * g.skin + 0.35 * other.skin,
+                                      skeleton=0.65 * g.skeleton + 0.35 * other.skeleton), m))
+    p = _problem(ts, mixed)
+    args = ([g for g, _ in mixed], [m for _, m in mixed], ts.metrics[:, 2])
+    free = estimate_adjusted(p, *args, which=(), ts=ts, coherence=0.0)
+    tight = estimate_adjusted(p, *args, which=(), ts=ts, coherence=5.0)
+    spread = lambda w: float(w @ shape_distances(ts) @ w)
+    assert free.skin_weights[1] == pytest.approx(0.35, abs=0.05)
+    assert spread(tight.skin_weights) < 0.8 * spread(free.skin_weights)
+    assert tight.skin_weights[0] > free.skin_weights[0]      # towards the template that carries the style
+    assert isinstance(CoherentProblem(**{k: getattr(p, k) for k in ("n", "skel_A", "skel_b", "skin_A", "skin_b",
+                                                                     "tangents", "target", "mask")}), Problem)
