@@ -757,10 +757,14 @@ def run(args) -> int:
         raise SpecError("--limit must be at least 1")
     if getattr(args, "jobs", None) is not None and args.jobs < 1:
         raise SpecError("--jobs must be at least 1")
+    if getattr(args, "corpus", None):
+        from .bench_corpus import load_corpus, run as run_corpus
+
+        if args.which != "quality":
+            raise SpecError("--corpus goes with bench quality")
+        load_corpus(args.corpus)            # a bad corpus fails before the templates load
     bench = Bench(args.templates, args.cache)
     if args.which == "quality" and getattr(args, "corpus", None):
-        from .bench_corpus import run as run_corpus
-
         rep, printer = run_corpus(args, bench)
     elif args.which == "quality":
         rep = run_quality(bench, limit=args.limit, solvers=_solvers(args.solver, "fast"), paper_time=args.paper_time)

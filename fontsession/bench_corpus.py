@@ -59,7 +59,11 @@ def load_corpus(directory: str | Path) -> list[CorpusFont]:
     """The fonts of a corpus directory: ``corpus.toml`` (the catalog format), else every font file in it."""
     from .engine.glyphs.catalog import load_catalog
 
+    from .errors import SpecError
+
     root = Path(directory).expanduser()
+    if not root.is_dir():
+        raise SpecError(f"{root}: corpus directory not found")
     return [CorpusFont(f.id, f.family, f.category or (f.tags[0] if f.tags else "unknown"), f.path)
             for f in load_catalog(root, name=CORPUS_NAME)]
 

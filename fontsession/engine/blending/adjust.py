@@ -49,22 +49,63 @@ LIMIT = {"weight": 0.06, "width": 0.30, "slant": 0.35, "xheight": 0.25, "contras
 #: much as a mean point distance of PRIOR·(a/σ) would.
 PRIOR = 0.01
 #: The adjustments used by default (chosen on leave-one-template-out).
-DEFAULT = ("weight", "width")
+DEFAULT = ("weight", "width", "slant", "xheight")
 
 
-def _loop_normals(loop: np.ndarray) -> np.ndarray:
-    """Outward unit normals of a closed loop (outer CCW, holes CW: right of the direction)."""
-    t = np.roll(loop, -1, axis=0) - np.roll(loop, 1, axis=0)
-    norm = np.linalg.norm(t, axis=1, keepdims=True)
-    t = np.where(norm > 1e-12, t / np.maximum(norm, 1e-12), 0.0)
-    return np.stack([t[:, 1], -t[:, 0]], axis=1)
+def _loop_normals(loop: np.ndarray, smooth: float | None = None, eps: float = 1e-6) -> np.ndarray:
+    """Outward unit normals of a closed loop (outer CCW, holes CW: right of the direction).
+
+    Repeated points (an empty corner resamples to one point) share the normal
+    of their position, and the normals are smoothed along the loop by a
+    Gaussian of ``smooth`` cap units of arc length (default :data:`SMOOTH`):
+    an offset along raw normals crosses itself at every sharp corner (a
+    swallowtail, a loop no template has); along smoothed ones corners round
+    off by about that radius instead.
+    """
+    p = np.asarray(loop, dtype=np.float64)
+    if len(p) < 3:
+        return np.zeros_like(p)
+    step = np.linalg.norm(p - np.roll(p, 1, axis=0), axis=1) > eps
+    count = int(step.sum())
+    if count < 3:
+        return np.zeros_like(p)
+    run = np.cumsum(step) - 1                  # index of each point's distinct position
+    run = (run - run[int(np.argmax(step))]) % count
+    uniq = np.zeros((count, 2))
+    uniq[run] = p
+    e = np.roll(uniq, -1, axis=0) - uniq
+    length = np.linalg.norm(e, axis=1)
+    perp = np.stack([e[:, 1], -e[:, 0]], axis=1) / np.maximum(length, 1e-12)[:, None]
+    nrm = np.roll(perp, 1, axis=0) + perp      # bisector at each point
+    sigma = SMOOTH if smooth is None else smooth
+    total = float(length.sum())
+    if sigma > 0 and total > 0:
+        # in arc length, not in points: outlines are sampled densely at corners
+        s = np.concatenate([[0.0], np.cumsum(length)[:-1]])
+        gap = np.abs(s[:, None] - s[None, :])
+        gap = np.minimum(gap, total - gap)
+        nrm = np.exp(-0.5 * (gap / sigma) ** 2) @ nrm
+        size = np.linalg.norm(nrm, axis=1, keepdims=True)
+        return np.where(size > 1e-9, nrm / np.maximum(size, 1e-12), 0.0)[run]
+    # unsmoothed: the bisector, lengthened by the miter factor 1/cos(θ/2) (at most MITER),
+    # so that straight sides offset exactly and corners stay sharp
+    size = np.linalg.norm(nrm, axis=1, keepdims=True)
+    cos_half = np.clip(size / 2.0, 1.0 / MITER, 1.0)
+    nrm = np.where(size > 1e-9, nrm / np.maximum(size, 1e-12), 0.0) / cos_half
+    return nrm[run]
+
+
+#: Arc length (cap units) over which the normals of a thinning offset are smoothed
+#: (emboldening uses exact mitred normals and removes its swallowtails by a union).
+SMOOTH = 0.01
+MITER = 2.0
 
 
 def normals(model: SkeletonModel, skin: np.ndarray) -> np.ndarray:
     out = np.zeros_like(skin)
     start = 0
     for size in layout(model).face_sizes():
-        out[start:start + size] = _loop_normals(skin[start:start + size])
+        out[start:start + size] = _loop_normals(skin[start:start + size], 0.0)
         start += size
     return out
 
@@ -105,13 +146,44 @@ def apply_glyph(glyph, adj: dict[str, float], x_height: float):
     """A SynthGlyph with the adjustments applied to its contours and advance."""
     if not any(adj.values()):
         return glyph
-    contours = tuple(apply_points(c, _loop_normals(c), glyph.char, x_height, adj) for c in glyph.contours)
+    # normals smoothed over about the offset itself: the noise of densely sampled corners
+    # does not turn into zigzags, and corners round off instead of crossing over; the
+    # swallowtails of concave curves tighter than the offset go in the union below
+    sigma = max(SMOOTH, abs(adj.get("weight", 0.0)) + abs(adj.get("contrast", 0.0)))
+    contours = tuple(apply_points(c, _loop_normals(c, sigma), glyph.char, x_height, adj) for c in glyph.contours)
+    if adj.get("weight", 0.0) or adj.get("contrast", 0.0):
+        d = abs(adj.get("weight", 0.0)) + abs(adj.get("contrast", 0.0))
+        contours = _without_loops(contours, max(1e-5, 0.25 * d * d))
     advance = glyph.advance * (1.0 + adj.get("width", 0.0)) + 2.0 * adj.get("weight", 0.0)
     skel = glyph.skeleton
     if skel is not None:
         skel = apply_points(skel, np.zeros_like(skel), glyph.char, x_height,
                             {k: v for k, v in adj.items() if k in ("width", "slant", "xheight")})
     return replace(glyph, contours=contours, advance=float(advance), skeleton=skel)
+
+
+def _without_loops(contours: tuple[np.ndarray, ...], speck: float = 0.0) -> tuple[np.ndarray, ...]:
+    """The union of the contours (nonzero rule): where an emboldened concave curve tighter
+    than the offset crosses itself, the swallowtail goes, the envelope stays; the specks it
+    leaves (contours of area below ``speck``, cap²) go too."""
+    from fontsession.engine.glyphs.outline import _remove_overlaps, polygons
+
+    commands = []
+    for c in contours:
+        commands.append(("moveTo", (tuple(map(float, c[0])),)))
+        commands.extend(("lineTo", (tuple(map(float, p)),)) for p in c[1:])
+        commands.append(("closePath", ()))
+    try:
+        out = polygons(_remove_overlaps(commands))
+    except Exception:  # noqa: BLE001 - pathops could not cope: keep the offset outline as it is
+        return contours
+    out = [c for c in out if abs(_area(c)) >= speck]
+    return tuple(out) if out else contours
+
+
+def _area(c: np.ndarray) -> float:
+    x, y = c[:, 0], c[:, 1]
+    return 0.5 * float(np.sum(x * np.roll(y, -1) - np.roll(x, -1) * y))
 
 
 def _undo_affine(points: np.ndarray, char: str, x_height: float, adj: dict[str, float]) -> np.ndarray:

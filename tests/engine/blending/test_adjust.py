@@ -156,3 +156,52 @@ def test_coherence_pulls_the_blend_towards_fewer_templates(ts):
     assert tight.skin_weights[0] > free.skin_weights[0]      # towards the template that carries the style
     assert isinstance(CoherentProblem(**{k: getattr(p, k) for k in ("n", "skel_A", "skel_b", "skin_A", "skin_b",
                                                                      "tangents", "target", "mask")}), Problem)
+
+
+def test_excess_turning_of_a_templates_own_glyph_is_one(ts):
+    from fontsession.engine.blending.blobs import excess_turning
+    from fontsession.engine.blending.estimate import Estimate
+
+    w = np.zeros(ts.n)
+    w[IDS.index("lora-latin-400-normal")] = 1.0
+    est = Estimate(w, w, 0.0, 0.0)
+    glyphs, _ = synthesize(ts, models(), "AKo", est)
+    for g in glyphs.values():
+        assert excess_turning(ts, models(), g, w) == pytest.approx(1.0, abs=1e-6)
+
+
+def test_emboldening_a_tight_concave_curve_leaves_no_loop_or_speck():
+    from fontsession.engine.blending.blobs import total_turning
+
+    # an L with a sharp inner corner: emboldened by more than nothing, it must stay one contour
+    ell = np.array([[0, 0], [0.5, 0], [0.5, 0.1], [0.1, 0.1], [0.1, 0.7], [0, 0.7]], float)
+    dense = np.concatenate([np.linspace(a, b, 30, endpoint=False) for a, b in zip(ell, np.roll(ell, -1, axis=0))])
+    out = apply_glyph(SynthGlyph("L", "default", (dense,), 0.6), {"weight": 0.03}, 0.5)
+    assert len(out.contours) == 1
+    # the smoothed normals bend the sides into a sharp inner corner (less than half a turn
+    # here); a swallowtail or speck would add a whole turn (2π) more
+    assert total_turning(out.contours[0]) < total_turning(dense) + np.pi
+    thin = apply_glyph(SynthGlyph("L", "default", (dense,), 0.6), {"weight": -0.02}, 0.5)
+    assert len(thin.contours) == 1
+    assert shoelace(thin.contours[0]) < shoelace(dense)
+    assert shoelace(out.contours[0]) > shoelace(dense)
+
+
+def test_a_close_call_goes_to_the_variant_of_the_heaviest_template(ts):
+    stacks = ts.variants("g")
+    if len(stacks) < 2:
+        pytest.skip("the small set has one kind of g")
+    a, b = stacks[0], stacks[1]
+    w = np.zeros(ts.n)
+    # variant a: one template at 0.45; variant b: the rest spread thinly, 0.55 in all
+    w[a.members[0]] = 0.45
+    others = [i for i in b.members]
+    w[others] = 0.55 / len(others)
+    assert ts.pick_variant("g", w, margin=0.0).variant == b.variant
+    if 0.55 / len(others) < 0.45:
+        assert ts.pick_variant("g", w, margin=0.15).variant == a.variant
+    # a clear lead still wins
+    w2 = np.zeros(ts.n)
+    w2[a.members[0]] = 0.3
+    w2[others] = 0.7 / len(others)
+    assert ts.pick_variant("g", w2, margin=0.15).variant == b.variant
