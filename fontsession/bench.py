@@ -740,7 +740,8 @@ def add_arguments(p: argparse.ArgumentParser) -> argparse.ArgumentParser:
                    help="estimation solver(s) (default: fast; speed: both)")
     p.add_argument("--paper-time", type=float, default=DEFAULT_PAPER_TIME, metavar="SECONDS",
                    help=f"time limit of the paper's style search (default {DEFAULT_PAPER_TIME:g})")
-    p.add_argument("-o", "--output", metavar="OUT.png", help="the sheet's output file (sheet only)")
+    p.add_argument("-o", "--output", metavar="OUT.png",
+                   help="the sheet's output file (sheet; quality --corpus: the worst glyphs)")
     from .bench_examples import add_arguments as examples_arguments  # --corpus, --jobs
 
     examples_arguments(p)
@@ -775,8 +776,18 @@ def run(args) -> int:
         rep = run_bench(args.templates, args.cache)
         print(json.dumps(rep)) if args.json else print_bench(rep)
         return 0
+    if getattr(args, "jobs", None) is not None and args.jobs < 1:
+        raise SpecError("--jobs must be at least 1")
+    if getattr(args, "corpus", None):
+        from .bench_corpus import load_corpus, run as run_corpus
+
+        if args.which != "quality":
+            raise SpecError("--corpus goes with bench quality")
+        load_corpus(args.corpus)            # a bad corpus fails before the templates load
     bench = Bench(args.templates, args.cache)
-    if args.which == "quality":
+    if args.which == "quality" and getattr(args, "corpus", None):
+        rep, printer = run_corpus(args, bench)
+    elif args.which == "quality":
         rep = run_quality(bench, limit=args.limit, solvers=_solvers(args.solver, "fast"), paper_time=args.paper_time)
         printer = print_quality
     elif args.which == "consistency":

@@ -19,6 +19,8 @@ import numpy as np
 from .engine.glyphs.catalog import TemplateFont
 from .engine.conversion.convert import GlyphModel
 from .engine.blending.estimate import Estimate, EstimateError, Problem, estimate, example_rows, simplex_lsq_gram
+from .engine.blending import adjust
+from .engine.blending.adjust import estimate_adjusted
 from .engine.blending.morph import TemplateSet, build_template_set
 from .engine.glyphs.outline import Outline, open_font, polygons
 from .engine.blending.synthesis import SynthGlyph, synthesize
@@ -163,7 +165,8 @@ class Generated:
 
 
 def generate(examples: list[ExampleGlyph], templates: Templates, solver: str = "fast",
-             chars: str | None = None, paper_time_limit: float = 10.0) -> Generated:
+             chars: str | None = None, paper_time_limit: float = 10.0,
+             adjustments: tuple[str, ...] | None = None) -> Generated:
     if not examples:
         raise SpecError("give at least one example")
     seen = {}
@@ -177,23 +180,32 @@ def generate(examples: list[ExampleGlyph], templates: Templates, solver: str = "
         ex.model = convert_example(ex, ts)
         rows.append(rows_of(ex, ts))
     return assemble(examples, rows, templates, solver, chars, paper_time_limit,
-                    seconds={"convert": time.perf_counter() - t0})
+                    seconds={"convert": time.perf_counter() - t0}, adjustments=adjustments)
 
 
 def assemble(examples: list[ExampleGlyph], rows: list, templates: Templates, solver: str = "fast",
              chars: str | None = None, paper_time_limit: float = 10.0, *, start: np.ndarray | None = None,
-             seconds: dict | None = None) -> Generated:
-    """Converted examples and their rows → weights → every glyph.
+             seconds: dict | None = None, adjustments: tuple[str, ...] | None = None) -> Generated:
+    """Converted examples and their rows → weights (and global adjustments) → every glyph.
 
-    ``start`` warm-starts the estimate (the previous revision's weights): the
-    result is the same as without it.
+    The one estimation path of ``generate`` and the sessions.  ``start``
+    warm-starts the estimate without adjustments (the previous revision's
+    weights; the result is the same as without it); ``adjustments`` names the
+    global adjustments estimated with the weights (default
+    :data:`adjust.DEFAULT`; ``()`` for none).
     """
     ts = templates.set
     table = models()
     if chars is None:   # every character of the output set that has a skeleton model
         chars = modelled_chars()
-    est = estimate(Problem.from_rows(rows, posture_mask(examples, ts)), solver, start=start,
-                   paper_time_limit=paper_time_limit)
+    problem = Problem.from_rows(rows, posture_mask(examples, ts))
+    which = adjust.DEFAULT if adjustments is None else tuple(adjustments)
+    if which and solver == "fast":
+        est = estimate_adjusted(problem, [ex.model for ex in examples],
+                                [_model_of(table, ex) for ex in examples], ts.metrics[:, 2], solver, which,
+                                paper_time_limit=paper_time_limit, ts=ts)
+    else:
+        est = estimate(problem, solver, start=start, paper_time_limit=paper_time_limit)
     t2 = time.perf_counter()
     glyphs, failed = synthesize(ts, table, chars, est)
     for ex in examples:
@@ -210,9 +222,13 @@ def assemble(examples: list[ExampleGlyph], rows: list, templates: Templates, sol
         glyphs, failed, est, examples, templates, seconds,
         units_per_em=first.units_per_em, cap_height=first.cap_height,
         ascender=float(asc) * first.cap_height, descender=float(desc) * first.cap_height,
-        x_height=float(xh) * first.cap_height,
+        x_height=float(xh) * (1.0 + est.adjustments.get("xheight", 0.0)) * first.cap_height,
         family=_family_name(first),
     )
+
+
+def _model_of(table, ex: ExampleGlyph):
+    return next(m for m in table[ex.char] if m.variant == ex.model.variant)
 
 
 def posture_mask(examples: list[ExampleGlyph], ts: TemplateSet) -> np.ndarray | None:
