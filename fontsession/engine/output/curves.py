@@ -411,7 +411,10 @@ def _generate(d: np.ndarray, b: np.ndarray, t1: np.ndarray, t2: np.ndarray) -> n
         ar = (c00 * x1 - c01 * x0) / det
     else:
         al = ar = 0.0
-    if al < eps or ar < eps or not (math.isfinite(al) and math.isfinite(ar)):
+    # Handles longer than the samples' whole arc come from a near-singular system
+    # (end tangents along one line: a straight run), not from a fair curve.
+    arc = float(np.sum(_step_lengths(d)))
+    if al < eps or ar < eps or not (math.isfinite(al) and math.isfinite(ar)) or max(al, ar) > 2.0 * arc:
         al = ar = chord / 3.0  # Schneider's fallback
     return np.array((p0, p0 + al * t1, p3 + ar * t2, p3))
 

@@ -13,6 +13,7 @@ import numpy as np
 import pytest
 from fontTools.pens.recordingPen import RecordingPen
 
+from fontsession.engine.output import curves
 from fontsession.engine.output.curves import detect_corners, draw_contours, fit_contour
 
 from helpers import FONTS, shoelace
@@ -315,3 +316,17 @@ def test_real_glyph_contours_within_tolerance_and_fast():
         assert len(segs) < len(c) / 8
     # measured ~3.5 ms on a loaded 2-core machine; the bound is generous
     assert per_contour < 0.030
+
+
+def test_a_straight_run_with_tangents_along_it_stays_near_its_points():
+    """Three nearly collinear points whose end tangents lie along the run make the
+    least-squares system near-singular; the cubic must not shoot its handles off
+    (a synthesized q once got control points 200 000 units away: the font writer crashed)."""
+    d = np.array([[56.86567115607068, 336.8352516548021], [52.44244642407096, 323.65503821101504],
+                  [48.91176982584592, 310.04906523276026]])
+    t1 = np.array([-0.21335144, -0.97697552])
+    t2 = np.array([0.21334554, 0.97697681])
+    out: list = []
+    curves._fit_cubic(d, t1 / np.linalg.norm(t1), t2 / np.linalg.norm(t2), 1.0, out)
+    pts = np.vstack(out)
+    assert np.all(pts.min(axis=0) >= d.min(axis=0) - 5) and np.all(pts.max(axis=0) <= d.max(axis=0) + 5)
