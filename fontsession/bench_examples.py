@@ -300,13 +300,20 @@ def _rate(ok: int, n: int) -> float | None:
 
 
 def reason_group(reason: str) -> str:
-    """A failure reason without what is particular to one glyph (the owner walk, the numbers
-    of a contour): failures of one kind group together."""
-    text = re.sub(r"^.*?(does not fit its skeleton model|fits as)", r"\1", reason)
-    text = re.sub(r"contour \d+ visits [^:;)]*: not in the order of the model",
-                  "a contour visits the owners out of the model's order", text)
-    text = re.sub(r"the stroke \S+ is too short", "a stroke is too short", text)
-    return text
+    """A failure reason without what is particular to one glyph — the character, the
+    variant names, the owners a contour visits — so that failures of one kind group
+    together ("the glyph has 2 separate pieces, the model 1" for K, k and 0 alike;
+    a stroke too short keeps its name: stem_t–arch_j is the spur of m and n)."""
+    m = re.search(r"does not fit its skeleton model \((.*)\)$", reason)
+    if not m:
+        return re.sub(r"'.'", "'…'", reason)
+    parts = set()
+    for part in m.group(1).split("; "):
+        part = re.sub(r"^[\w-]+: ", "", part)          # the variant's name
+        part = re.sub(r"contour \d+ visits .*: not in the order of the model",
+                      "a contour visits the owners out of the model's order", part)
+        parts.add(part)
+    return " / ".join(sorted(parts))
 
 
 def summarise(results: list[dict], seconds: float, jobs: int) -> dict:
