@@ -222,6 +222,8 @@ def test_two_writers_both_commit(small_templates, tmp_path):
 def _work(path, cache, out, report, fonts):
     """What the killed process does, over and over: add, edit, undo, export."""
     s = Session.open(path, cache=cache)
+    s.prepare()                                   # templates and rows loaded: the work starts now
+    os.write(report, b"ready\n")
     step = s.current or 0
     while True:
         step += 1
@@ -242,6 +244,22 @@ def _work(path, cache, out, report, fonts):
         os.write(report, f"committed {rev.id}\n".encode())
 
 
+def _read_until_ready(fd: int, timeout: float) -> str:
+    """What the child wrote up to and including its "ready" line."""
+    import select
+
+    got = b""
+    deadline = time.monotonic() + timeout
+    while b"ready\n" not in got:
+        left = deadline - time.monotonic()
+        assert left > 0, "the child never got ready"
+        if select.select([fd], [], [], left)[0]:
+            chunk = os.read(fd, 4096)
+            assert chunk, "the child died before it was ready"
+            got += chunk
+    return got.decode()
+
+
 def test_kill_at_random_loses_nothing(small_templates, tmp_path):
     """SIGKILL a process doing add/edit/undo/export at random moments, 50 times.
 
@@ -253,6 +271,13 @@ def test_kill_at_random_loses_nothing(small_templates, tmp_path):
     path = tmp_path / "s.fontsession"
     out = tmp_path / "out.otf"
     Session.create(path, templates=folder, cache=cache).close()
+    # How long one change takes on this machine now (shared machines are slow
+    # at times): the kills fall within a few changes of the work starting.
+    with Session.create(tmp_path / "calibrate.fontsession", templates=folder, cache=cache) as s:
+        s.prepare()
+        t0 = time.perf_counter()
+        s.add([f"{PT}:R"])
+        op = max(time.perf_counter() - t0, 0.05)
     rng = random.Random(7)
     committed: set[int] = set()
     fonts = [str(PT), str(BITTER), str(MONT)]
@@ -267,12 +292,13 @@ def test_kill_at_random_loses_nothing(small_templates, tmp_path):
             finally:
                 os._exit(3)
         os.close(write)
-        time.sleep(rng.uniform(0.1, 0.6))
+        head = _read_until_ready(read, timeout=120)
+        time.sleep(rng.uniform(0.0, 6.0) * op)
         os.kill(pid, signal.SIGKILL)
         _, status = os.waitpid(pid, 0)
         assert os.WIFSIGNALED(status) and os.WTERMSIG(status) == signal.SIGKILL, "the work stopped by itself"
         with os.fdopen(read) as f:
-            lines = f.read().splitlines()
+            lines = (head + f.read()).splitlines()
         new = {int(ln.split()[1]) for ln in lines if ln.startswith("committed")}
         exported += sum(ln == "exporting" for ln in lines)
         committed |= new

@@ -49,7 +49,7 @@ LIMIT = {"weight": 0.06, "width": 0.30, "slant": 0.35, "xheight": 0.25, "contras
 #: much as a mean point distance of PRIOR·(a/σ) would.
 PRIOR = 0.01
 #: The adjustments used by default (chosen on leave-one-template-out).
-DEFAULT = ("weight", "width", "slant", "xheight")
+DEFAULT = ("width", "slant", "xheight")
 
 
 def _loop_normals(loop: np.ndarray, smooth: float | None = None, eps: float = 1e-6) -> np.ndarray:
@@ -80,11 +80,20 @@ def _loop_normals(loop: np.ndarray, smooth: float | None = None, eps: float = 1e
     sigma = SMOOTH if smooth is None else smooth
     total = float(length.sum())
     if sigma > 0 and total > 0:
-        # in arc length, not in points: outlines are sampled densely at corners
+        # in arc length, not in points: outlines are sampled densely at corners;
+        # the Gaussian is cut at 4σ (e⁻⁸), so only a band of neighbours counts
         s = np.concatenate([[0.0], np.cumsum(length)[:-1]])
-        gap = np.abs(s[:, None] - s[None, :])
-        gap = np.minimum(gap, total - gap)
-        nrm = np.exp(-0.5 * (gap / sigma) ** 2) @ nrm
+        reach = min(4.0 * sigma, total / 2)
+        ext = np.concatenate([s, s + total])
+        band = int(np.max(np.searchsorted(ext, s + reach, side="right") - np.arange(count))) - 1
+        band = max(0, min(band, (count - 1) // 2))
+        acc = nrm.copy()
+        for k in range(1, band + 1):
+            ahead = (np.roll(s, -k) - s) % total           # arc length to the k-th next point
+            w = np.exp(-0.5 * (np.minimum(ahead, total - ahead) / sigma) ** 2)[:, None]
+            acc += w * np.roll(nrm, -k, axis=0)
+            acc += np.roll(w, k, axis=0) * np.roll(nrm, k, axis=0)   # the same pair, seen from the other end
+        nrm = acc
         size = np.linalg.norm(nrm, axis=1, keepdims=True)
         return np.where(size > 1e-9, nrm / np.maximum(size, 1e-12), 0.0)[run]
     # unsmoothed: the bisector, lengthened by the miter factor 1/cos(θ/2) (at most MITER),
@@ -142,15 +151,23 @@ def apply_points(points: np.ndarray, nrm: np.ndarray, char: str, x_height: float
     return points + g @ np.array([adj[k] for k in which])
 
 
+#: An adjustment smaller than this (cap units, or a fraction for width,
+#: slant and x-height) changes no glyph by a font unit: it is not applied.
+NEGLIGIBLE = 1e-5
+
+
 def apply_glyph(glyph, adj: dict[str, float], x_height: float):
     """A SynthGlyph with the adjustments applied to its contours and advance."""
-    if not any(adj.values()):
+    adj = {k: v for k, v in adj.items() if abs(v) >= NEGLIGIBLE}
+    if not adj:
         return glyph
     # normals smoothed over about the offset itself: the noise of densely sampled corners
     # does not turn into zigzags, and corners round off instead of crossing over; the
     # swallowtails of concave curves tighter than the offset go in the union below
     sigma = max(SMOOTH, abs(adj.get("weight", 0.0)) + abs(adj.get("contrast", 0.0)))
-    contours = tuple(apply_points(c, _loop_normals(c, sigma), glyph.char, x_height, adj) for c in glyph.contours)
+    offset = "weight" in adj or "contrast" in adj      # only these move points along the normals
+    contours = tuple(apply_points(c, _loop_normals(c, sigma) if offset else np.zeros_like(c),
+                                  glyph.char, x_height, adj) for c in glyph.contours)
     if adj.get("weight", 0.0) or adj.get("contrast", 0.0):
         d = abs(adj.get("weight", 0.0)) + abs(adj.get("contrast", 0.0))
         contours = _without_loops(contours, max(1e-5, 0.25 * d * d))
