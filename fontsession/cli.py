@@ -265,7 +265,8 @@ def cmd_generate(args) -> int:
     t1 = time.perf_counter()
     gen = pipeline.generate(examples, templates, args.solver)
     t2 = time.perf_counter()
-    pipeline.write_output(gen, out)
+    spec = pipeline.font_spec(gen)
+    pipeline.write_output(gen, out, spec=spec)
     t3 = time.perf_counter()
     ids = templates.set.ids
     seconds = {"load": round(t1 - t0, 4)}
@@ -282,6 +283,7 @@ def cmd_generate(args) -> int:
         "penalty": gen.estimate.penalty,
         "skeleton_penalty": gen.estimate.skeleton_penalty,
         "seconds": seconds,
+        "characters": len({g.char for g in spec.glyphs} | {" ", "\u00a0"}),   # the writer adds both spaces
         "generated": "".join(sorted(gen.glyphs, key=_charset_order)),
         "failed": "".join(gen.failed),
     }
@@ -289,7 +291,7 @@ def cmd_generate(args) -> int:
         print(json.dumps(report))
     else:
         top = ", ".join(f"{t} {w:.2f}" for t, w in gen.top_templates(3))
-        print(f"{out}: {len(gen.glyphs)} glyphs from {', '.join(report['examples'])}")
+        print(f"{out}: {report['characters']} characters ({len(gen.glyphs)} blended) from {', '.join(report['examples'])}")
         print(f"  style: {top}; penalty J = {gen.estimate.penalty:.3f} ({args.solver})")
         if gen.failed:
             print(f"  not generated: {report['failed']}")

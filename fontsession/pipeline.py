@@ -401,20 +401,23 @@ def _template_glyph(ch, order, by_id, opened, cap, facts):
     return None
 
 
-def write_output(gen: Generated, out: str | Path, revision: int | None = None) -> Path:
-    """Write by extension: a font (.otf .ttf .ufo) or a specimen (.png .svg)."""
+def write_output(gen: Generated, out: str | Path, revision: int | None = None, spec=None) -> Path:
+    """Write by extension: a font (.otf .ttf .ufo) or a specimen (.png .svg).
+
+    ``spec``: the font's :func:`font_spec`, when the caller already has it."""
     out = Path(out)
     ext = out.suffix.lower()
     from .engine.output.export import write_font
 
+    spec = font_spec(gen, revision) if spec is None else spec
     if ext in (".otf", ".ttf", ".ufo"):
-        return write_font(font_spec(gen, revision), out)
+        return write_font(spec, out)
     if ext in (".png", ".svg"):
         import tempfile
 
         from .engine.output.specimen import render_specimen
 
         with tempfile.TemporaryDirectory() as tmp:
-            font = write_font(font_spec(gen, revision), Path(tmp) / "specimen.otf")
+            font = write_font(spec, Path(tmp) / "specimen.otf")
             return render_specimen(font, out, title=gen.family, typeset=True)
     raise FontsessionError(f"{out}: unknown output format {ext or '(none)'} (use .otf, .ttf, .ufo, .png or .svg)")

@@ -87,6 +87,11 @@ def test_report(otf):
     assert report["penalty"] >= 0
 
 
+def test_report_counts_the_characters_the_font_maps(otf):
+    path, report = otf
+    assert report["characters"] == len(TTFont(path).getBestCmap()) > len(report["generated"])
+
+
 def test_otf_has_every_glyph_closed_oriented_and_sane(otf):
     path, _ = otf
     font = TTFont(path)
