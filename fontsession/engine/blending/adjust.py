@@ -215,25 +215,41 @@ def _undo_affine(points: np.ndarray, char: str, x_height: float, adj: dict[str, 
     return p
 
 
-def _simplex_lsq_free(A, G, b, ridge, cols):
-    """argmin |A w + G a − b|² + Σ ridge·a² over w on the simplex (columns ``cols``), a free."""
+def _simplex_lsq_free(A, G, b, ridge, cols, gram=None):
+    """argmin |A w + G a − b|² + Σ ridge·a² over w on the simplex (columns ``cols``), a free.
+
+    Solved on the normal equations (``gram``: those of A and b, see
+    :class:`~.estimate.Gram`), so its cost does not grow with the number of
+    skin points: ``a = a⁺ − a⁻`` with both parts ≥ 0, NNLS on the Cholesky
+    factor of ``[A G −G]ᵀ[A G −G] + diag(0, ridge, ridge)``.
+    """
+    from fontsession.engine.blending.estimate import Gram
+
+    gram = Gram.of(A, b) if gram is None else gram
     n, k = A.shape[1], G.shape[1]
-    M = np.hstack([A[:, cols], G, -G])
-    q, r = np.linalg.qr(M, mode="reduced")
-    qb = q.T @ b
-    reg = np.zeros((2 * k, len(cols) + 2 * k))
-    reg[:k, len(cols):len(cols) + k] = np.diag(np.sqrt(ridge))
-    reg[k:, len(cols) + k:] = np.diag(np.sqrt(ridge))
+    c = len(cols)
+    AG = A[:, cols].T @ G                         # (c, k): the one product over every point
+    GG = G.T @ G
+    Gb = G.T @ b
+    N = np.zeros((c + 2 * k, c + 2 * k))
+    N[:c, :c] = gram.G[np.ix_(cols, cols)]
+    N[:c, c:c + k], N[:c, c + k:] = AG, -AG
+    N[c:c + k, :c], N[c + k:, :c] = AG.T, -AG.T
+    N[c:c + k, c:c + k] = N[c + k:, c + k:] = GG + np.diag(ridge)
+    N[c:c + k, c + k:] = N[c + k:, c:c + k] = -GG
+    N[:c, :c] += 1e-12 * max(float(np.trace(N[:c, :c])) / max(c, 1), 1e-300) * np.eye(c)
+    r = np.linalg.cholesky(N).T
+    qb = np.linalg.solve(r.T, np.concatenate([gram.h[cols], Gb, -Gb]))
     lam = 1e3 * max(float(np.abs(r).max()), 1.0)
-    row = np.concatenate([np.ones(len(cols)), np.zeros(2 * k)]) * lam
-    R = np.vstack([r, reg, row])
-    y = np.concatenate([qb, np.zeros(2 * k), [lam]])
-    sub, _ = nnls(R, y, maxiter=50 * (len(cols) + 2 * k))
+    row = np.concatenate([np.ones(c), np.zeros(2 * k)]) * lam
+    R = np.vstack([r, row])
+    y = np.concatenate([qb, [lam]])
+    sub, _ = nnls(R, y, maxiter=50 * (c + 2 * k))
     w = np.zeros(n)
-    w[cols] = sub[:len(cols)]
-    a = sub[len(cols):len(cols) + k] - sub[len(cols) + k:]
+    w[cols] = sub[:c]
+    a = sub[c:c + k] - sub[c + k:]
     s = w.sum()
-    w = w / s if s > 0 else np.where(np.isin(np.arange(n), cols), 1.0 / len(cols), 0.0)
+    w = w / s if s > 0 else np.where(np.isin(np.arange(n), cols), 1.0 / c, 0.0)
     return w, a
 
 
@@ -323,16 +339,18 @@ def estimate_adjusted(problem: Problem, examples: list[GlyphModel], models: list
     m = len(problem.skin_b) / 2
     sigma = np.array([SCALE[k] for k in which])
     ridge = m * (prior / sigma) ** 2
-    w, a = _simplex_lsq_free(problem.skin_A, G, problem.skin_b, ridge, cols)
+    w, a = _simplex_lsq_free(problem.skin_A, G, problem.skin_b, ridge, cols, problem.skin_gram)
     lim = np.array([LIMIT[k] for k in which])
     a = np.clip(a, -lim, lim)
     # the angular term, with the adjustments moved onto the target
-    shifted = replace(problem, skin_b=problem.skin_b - G @ a, skin_gram=None)   # its own normal equations
+    shifted = replace(problem, skin_b=problem.skin_b - G @ a,
+                      skin_gram=problem.skin_gram.shifted(problem.skin_A, problem.skin_b, G @ a))
     ws = refine(shifted, w)
     # the adjustments once more for the refined weights (closed form)
     r = problem.skin_b - problem.skin_A @ ws
     a = np.clip(np.linalg.solve(G.T @ G + np.diag(ridge), G.T @ r), -lim, lim)
-    shifted = replace(problem, skin_b=problem.skin_b - G @ a, skin_gram=None)   # its own normal equations
+    shifted = replace(problem, skin_b=problem.skin_b - G @ a,
+                      skin_gram=problem.skin_gram.shifted(problem.skin_A, problem.skin_b, G @ a))
     t1 = time.perf_counter()
     adj = {k: float(v) for k, v in zip(which, a)}
     # skeleton weights against the examples' skeletons with the affine adjustments undone

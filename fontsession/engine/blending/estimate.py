@@ -98,6 +98,10 @@ class Gram:
         return Gram(sum(g.G for g in grams), sum(g.h for g in grams), sum(g.c for g in grams),
                     sum(g.m for g in grams))
 
+    def shifted(self, A: np.ndarray, b: np.ndarray, d: np.ndarray) -> "Gram":
+        """The Gram of ``A`` and ``b − d`` (one product over the rows, not two)."""
+        return Gram(self.G, self.h - A.T @ d, float(self.c - 2.0 * (b @ d) + d @ d), self.m)
+
     def sq(self, w: np.ndarray) -> float:
         """``||A w − b||²`` (never negative)."""
         return max(float(w @ self.G @ w - 2.0 * self.h @ w + self.c), 0.0)
