@@ -176,3 +176,17 @@ def small_template_dir(folder: Path, ids=SESSION_TEMPLATE_IDS) -> Path:
     for tid in ids:
         shutil.copy(FONTS / f"{tid}.woff2", folder / f"{tid}.woff2")
     return folder
+
+
+def boundary_distance(polys, pts) -> np.ndarray:
+    """Distance of every point to the nearest edge of the closed polygons."""
+    pts = np.atleast_2d(pts)
+    best = np.full(len(pts), np.inf)
+    for poly in polys:
+        a, b = poly, np.roll(poly, -1, axis=0)
+        ab = b - a
+        t = np.einsum("pij,ij->pi", pts[:, None] - a[None], ab) / np.maximum((ab * ab).sum(1), 1e-300)
+        t = np.clip(t, 0, 1)
+        d = np.linalg.norm(pts[:, None] - (a[None] + t[..., None] * ab[None]), axis=2)
+        best = np.minimum(best, d.min(axis=1))
+    return best

@@ -21,22 +21,9 @@ from fontsession.engine.conversion.fitting import Fit, FitError, Frame, fit
 from fontsession.engine.conversion.skeleton_model import SkeletonModel, validate
 from fontsession.engine.conversion.templates import convert_char, models
 
-from helpers import PLUS_MODEL, bar, ell, even_odd_inside, plus, ring, tee, template_font, tri_polys
+from helpers import boundary_distance, PLUS_MODEL, bar, ell, even_odd_inside, plus, ring, tee, template_font, tri_polys
 
 # -- independent geometry (ray casting in tests/helpers.py) -----------------------------
-
-
-def boundary_distance(polys, pts) -> np.ndarray:
-    pts = np.atleast_2d(pts)
-    best = np.full(len(pts), np.inf)
-    for poly in polys:
-        a, b = poly, np.roll(poly, -1, axis=0)
-        ab = b - a
-        t = np.einsum("pij,ij->pi", pts[:, None] - a[None], ab) / np.maximum((ab * ab).sum(1), 1e-300)
-        t = np.clip(t, 0, 1)
-        d = np.linalg.norm(pts[:, None] - (a[None] + t[..., None] * ab[None]), axis=2)
-        best = np.minimum(best, d.min(axis=1))
-    return best
 
 
 def assert_inside(polys, pts, tol=1e-6):

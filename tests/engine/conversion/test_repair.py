@@ -21,20 +21,7 @@ from fontsession.engine.conversion.repair import BRIDGE_GAP, count_pieces, piece
 from fontsession.engine.conversion.templates import convert_char, models
 from fontsession.engine.glyphs.outline import polygons
 
-from helpers import even_odd_inside, rect, shoelace, template_font
-
-
-def boundary_distance(polys, pts) -> np.ndarray:
-    pts = np.atleast_2d(pts)
-    best = np.full(len(pts), np.inf)
-    for poly in polys:
-        a, b = poly, np.roll(poly, -1, axis=0)
-        ab = b - a
-        t = np.einsum("pij,ij->pi", pts[:, None] - a[None], ab) / np.maximum((ab * ab).sum(1), 1e-300)
-        t = np.clip(t, 0, 1)
-        d = np.linalg.norm(pts[:, None] - (a[None] + t[..., None] * ab[None]), axis=2)
-        best = np.minimum(best, d.min(axis=1))
-    return best
+from helpers import boundary_distance, even_odd_inside, rect, shoelace, template_font
 
 
 def ccw(p) -> np.ndarray:
