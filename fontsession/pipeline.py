@@ -22,7 +22,7 @@ from .engine.blending.estimate import Estimate, EstimateError, Problem, estimate
 from .engine.blending import adjust
 from .engine.blending.adjust import estimate_adjusted
 from .engine.blending.morph import TemplateSet, build_template_set
-from .engine.glyphs.outline import Outline, open_font, polygons
+from .engine.glyphs.outline import Outline, map_points, open_font, polygons
 from .engine.blending.synthesis import SynthGlyph, synthesize
 from .engine.conversion.templates import CHARSET, OUTPUT_CHARSET, convert_outline, modelled_chars, models
 from .errors import FontsessionError, GlyphError, SpecError
@@ -66,6 +66,7 @@ class ExampleGlyph:
     family: str | None = None
     italic: bool | None = None        # known from its font; None for a drawing
     model: GlyphModel | None = None   # its conversion (best compatible variant)
+    capital_form: bool = False        # a lowercase letter of a font whose lowercase is capitals
 
 
 def parse_spec(spec: str) -> list[ExampleGlyph]:
@@ -86,6 +87,7 @@ def parse_spec(spec: str) -> list[ExampleGlyph]:
                 out.append(ExampleGlyph(
                     ch, outline, f"{Path(path).name}:{ch}", font.units_per_em, font.cap_height,
                     font.ascender, font.descender, font.family, font.italic,
+                    capital_form=ch.islower() and font.lowercase_is_capitals,
                 ))
             return out
     raise SpecError(f"{spec!r} is neither FONTFILE:CHARS nor CHAR=FILE.svg")
@@ -103,22 +105,49 @@ def variants_of(char: str, where: str = ""):
 
 def convert_example(ex: ExampleGlyph, ts: TemplateSet) -> GlyphModel:
     """The example's model in the variant the template database can blend."""
-    convs = convert_outline(ex.outline, ex.char, variants_of(ex.char, ex.source))
-    return pick_conversion(ex, ts, convs).model
+    outline, char, scale = conversion_input(ex)
+    convs = convert_outline(outline, char, variants_of(char, ex.source))
+    return pick_conversion(ex, ts, convs, scale).model
 
 
-def pick_conversion(ex: ExampleGlyph, ts: TemplateSet, convs: list):
-    """Of an example's conversions (one per variant), the one to blend; GlyphError if none fits."""
-    usable = [c for c in convs if c.model.compatible and ts.stack(ex.char, c.model.variant) is not None]
+def conversion_input(ex: ExampleGlyph) -> tuple[Outline, str, float]:
+    """What is converted for ``ex``: ``(outline, char of the model, scale)``.
+
+    A capital form (a lowercase letter of a face whose lowercase is drawn as
+    capitals: :mod:`.engine.glyphs.casing`) converts as its capital, scaled
+    about the baseline origin to stand at cap height; any other example as
+    it is."""
+    upper = ex.char.upper()
+    if ex.capital_form and len(upper) == 1 and models().get(upper):
+        box = ex.outline.bounds()
+        if box is not None and box[3] > 0:
+            s = 1.0 / box[3]
+            return (Outline(map_points(ex.outline.commands, lambda p: (p[0] * s, p[1] * s)), ex.outline.advance * s),
+                    upper, s)
+    return ex.outline, ex.char, 1.0
+
+
+def pick_conversion(ex: ExampleGlyph, ts: TemplateSet, convs: list, scale: float = 1.0):
+    """Of an example's conversions (one per variant of the char
+    :func:`conversion_input` names), the one to blend; GlyphError if none fits.
+    ``scale``: how the converted outline was scaled (kept in the model)."""
+    char = convs[0].model.char if convs else ex.char
+    usable = [c for c in convs if c.model.compatible and ts.stack(char, c.model.variant) is not None]
+    if scale != 1.0:
+        from dataclasses import replace
+
+        for c in usable:
+            c.model = replace(c.model, scale=scale)
     if not usable:
         orphans = [c.model.variant for c in convs if c.model.compatible]
         if orphans:
             raise GlyphError(
-                f"{ex.source}: {ex.char!r} fits as {' or '.join(map(repr, orphans))}, "
-                f"but no template has that kind of {ex.char!r}"
+                f"{ex.source}: {char!r} fits as {' or '.join(map(repr, orphans))}, "
+                f"but no template has that kind of {char!r}"
             )
         reasons = "; ".join(f"{c.model.variant}: {c.model.reason}" for c in convs)
-        raise GlyphError(f"{ex.source}: {ex.char!r} does not fit its skeleton model ({reasons})")
+        what = f"{ex.char!r} (drawn as {char!r})" if char != ex.char else repr(ex.char)
+        raise GlyphError(f"{ex.source}: {what} does not fit its skeleton model ({reasons})")
     if len(usable) == 1:
         return usable[0]
     # Several variants fit (a double-storey g may pass as an open one): keep
@@ -133,7 +162,7 @@ def pick_conversion(ex: ExampleGlyph, ts: TemplateSet, convs: list):
 
 def rows_of(ex: ExampleGlyph, ts: TemplateSet):
     """The least-squares rows of one converted example (cache them: they depend on nothing else)."""
-    model = next(m for m in models()[ex.char] if m.variant == ex.model.variant)
+    model = _model_of(models(), ex)
     try:
         return example_rows(ts, model, ex.model)
     except EstimateError as exc:
@@ -157,6 +186,9 @@ class Generated:
     descender: float = 0.0
     x_height: float = 0.0
     family: str = "Fontsession"
+    #: The height of the lowercase, in cap heights, when it is drawn as
+    #: capitals (every lowercase example is a capital form); else None.
+    lowercase_capitals: float | None = None
 
     def top_templates(self, k: int = 3) -> list[tuple[str, float]]:
         w = self.estimate.skin_weights
@@ -213,22 +245,46 @@ def assemble(examples: list[ExampleGlyph], rows: list, templates: Templates, sol
         glyphs[ex.char] = SynthGlyph(ex.char, ex.model.variant, tuple(polys), ex.outline.advance, True)
         if ex.char in failed:
             failed.remove(ex.char)
+    small_caps = lowercase_as_capitals(examples, glyphs)
     t3 = time.perf_counter()
     first = examples[0]
     w = est.skin_weights
     asc, desc, xh, _ = (w @ ts.metrics) if ts.n else (0.9, -0.25, 0.7, 1.0)
+    if small_caps is not None:
+        xh = small_caps / (1.0 + est.adjustments.get("xheight", 0.0))
     seconds = {**(seconds or {}), **est.seconds, "generate": t3 - t2}
     return Generated(
         glyphs, failed, est, examples, templates, seconds,
         units_per_em=first.units_per_em, cap_height=first.cap_height,
         ascender=float(asc) * first.cap_height, descender=float(desc) * first.cap_height,
         x_height=float(xh) * (1.0 + est.adjustments.get("xheight", 0.0)) * first.cap_height,
-        family=_family_name(first),
+        family=_family_name(first), lowercase_capitals=small_caps,
     )
 
 
+def lowercase_as_capitals(examples: list[ExampleGlyph], glyphs: dict[str, SynthGlyph]) -> float | None:
+    """When the lowercase examples are all capital forms, the font is all caps:
+    every generated lowercase letter becomes its capital scaled to the
+    examples' height (1 for a unicase face, below 1 for small caps).
+
+    Changes ``glyphs`` in place; returns that height (cap-height units), or
+    None when the font has a lowercase of its own."""
+    lower = [ex for ex in examples if ex.char.islower() and ex.model is not None]
+    if not lower or any(ex.model.char == ex.char for ex in lower):
+        return None
+    r = float(np.median([1.0 / ex.model.scale for ex in lower]))
+    for ch in CHARSET:
+        cap = glyphs.get(ch.upper())
+        if not ch.islower() or cap is None or (ch in glyphs and glyphs[ch].example):
+            continue
+        glyphs[ch] = SynthGlyph(ch, cap.variant, tuple(np.asarray(c) * r for c in cap.contours), cap.advance * r,
+                                False, None if cap.skeleton is None else cap.skeleton * r)
+    return r
+
+
 def _model_of(table, ex: ExampleGlyph):
-    return next(m for m in table[ex.char] if m.variant == ex.model.variant)
+    """The skeleton model ``ex`` was converted with (a capital form's is its capital's)."""
+    return next(m for m in table[ex.model.char] if m.variant == ex.model.variant)
 
 
 def posture_mask(examples: list[ExampleGlyph], ts: TemplateSet) -> np.ndarray | None:
@@ -330,11 +386,33 @@ def complete_font(gen: Generated, spec):
     weight, width, angle = ts_.blend_style(facts, w)
     italic = any(ex.italic for ex in gen.examples) if any(ex.italic is not None for ex in gen.examples) \
         else angle < -0.5
+    if gen.lowercase_capitals is not None:
+        shapes.update(_capitals_for_lowercase(shapes, gen.lowercase_capitals, set(gen.glyphs)))
     rank = {c: i for i, c in enumerate(OUTPUT_CHARSET)}
     glyphs = tuple(sorted(shapes.values(), key=lambda g: rank.get(g.char, len(rank) + ord(g.char))))
     style = ts_.style_name(weight, italic)
     return replace(spec, family=_unique_family(spec.family, gen, style), glyphs=glyphs, kerning=kerning,
                    weight_class=weight, width_class=width, italic_angle=angle if italic else 0.0, style=style)
+
+
+def _capitals_for_lowercase(shapes: dict, r: float, done: set) -> dict:
+    """In an all-caps font, the lowercase letters neither generated (``done``)
+    nor composed (``ı æ ø þ ð œ`` …) as their capitals scaled by ``r``."""
+    from dataclasses import replace
+
+    from .engine.glyphs.outline import map_points
+
+    out = {}
+    for ch, g in shapes.items():
+        up = shapes.get(ch.upper()) if len(ch.upper()) == 1 else None
+        if not ch.islower() or ch in done or g.components or up is None or up.components:
+            continue
+        out[ch] = replace(
+            up, char=ch, advance=up.advance * r,
+            contours=tuple(np.asarray(c) * r for c in up.contours),
+            corners=up.corners,
+            outline=None if up.outline is None else map_points(up.outline, lambda p: (p[0] * r, p[1] * r)))
+    return out
 
 
 #: Longest legacy family name (name ID 1, with the style outside Regular,

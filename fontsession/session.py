@@ -136,6 +136,7 @@ class _Version:
     variant: str | None
     model: GlyphModel | None  # the stored conversion (cap units)
     owners: list
+    capital_form: bool = False  # its font draws the lowercase as capitals
 
     @property
     def label(self) -> str:
@@ -144,7 +145,8 @@ class _Version:
     def example(self) -> pipeline.ExampleGlyph:
         ex = pipeline.ExampleGlyph(
             self.char, _scaled(self.outline, 1.0 / self.cap_height), self.label, self.units_per_em,
-            self.cap_height, self.ascender, self.descender, self.family, self.italic)
+            self.cap_height, self.ascender, self.descender, self.family, self.italic,
+            capital_form=self.capital_form)
         ex.model = self.model
         return ex
 
@@ -346,6 +348,7 @@ class Session:
                 r["state"], r["reason"] or "", r["variant"],
                 GlyphModel.from_bytes(bytes(r["conversion"])) if r["conversion"] is not None else None,
                 unpack(r["owners"]) if r["owners"] is not None else [],
+                bool(r.get("capital_form")),
             )
             self._versions[vid] = v
         return v
@@ -369,7 +372,10 @@ class Session:
 
     def _key_char(self, v: _Version) -> KeyChar:
         pts = outline_points(v.outline)
-        variants = models().get(v.char, ())
+        # A capital form was converted with its capital's model, scaled.
+        model_char = v.model.char if v.model is not None else v.char
+        unit = v.cap_height / (v.model.scale if v.model is not None else 1.0)
+        variants = models().get(model_char, ())
         model = next((m for m in variants if m.variant == v.variant), variants[0] if variants else None)
         vertices: dict[str, tuple[float, float]] = {}
         edges: list[tuple[str, str, str]] = []
@@ -378,7 +384,7 @@ class Session:
             edges = [(f"{names[a]}-{names[b]}", names[a], names[b]) for a, b in model.edges]
             if v.model is not None and v.model.skeleton is not None:
                 for name, p in zip(names, v.model.skeleton):
-                    vertices[name] = (float(p[0]) * v.cap_height, float(p[1]) * v.cap_height)
+                    vertices[name] = (float(p[0]) * unit, float(p[1]) * unit)
             for name, x, y in v.corrections.vertices:
                 vertices[name] = (float(x) * v.cap_height, float(y) * v.cap_height)
             if v.model is None or v.model.skeleton is None:
@@ -440,16 +446,16 @@ class Session:
     def _new_version(self, char: str, *, source: str, sha256: str, given: Outline, outline: Outline,
                      frame: dict, corrections: Corrections, edits: list, parent: int | None) -> _Version:
         """A key-character version (not yet stored), converted."""
-        variants = pipeline.variants_of(char, f"{source}:{char}" if sha256 != "drawn" else "drawn")
         v = _Version(0, char, parent, source, sha256, given, outline, frame["units_per_em"],
                      frame["cap_height"], frame.get("ascender"), frame.get("descender"),
                      frame.get("family"), frame.get("italic"), corrections, edits,
-                     NEEDS_CORRECTION, "", None, None, [])
+                     NEEDS_CORRECTION, "", None, None, [], bool(frame.get("capital_form")))
         ex = v.example()
-        cap_outline = ex.outline
-        convs = convert_corrected(cap_outline, char, variants, corrections, lsb=0.0)
+        outline_in, model_char, scale = pipeline.conversion_input(ex)
+        variants = pipeline.variants_of(model_char, f"{source}:{char}" if sha256 != "drawn" else "drawn")
+        convs = convert_corrected(outline_in, model_char, variants, corrections.scaled(scale), lsb=0.0)
         try:
-            conv = pipeline.pick_conversion(ex, self.templates.set, convs)
+            conv = pipeline.pick_conversion(ex, self.templates.set, convs, scale)
         except GlyphError as exc:
             v.reason = str(exc).removeprefix(f"{ex.source}: ")
             # Where the failed conversion got as far as owners, show them:
@@ -458,13 +464,13 @@ class Session:
             if labelled:
                 v.variant = labelled[0].model.variant
                 try:
-                    v.owners = point_owners(labelled[0], cap_outline)
+                    v.owners = point_owners(labelled[0], outline_in)
                 except Exception:
                     v.owners = []
             return v
         v.state, v.variant, v.model = OK, conv.model.variant, conv.model
         try:
-            v.owners = point_owners(conv, cap_outline)
+            v.owners = point_owners(conv, outline_in)
         except Exception:  # owners are for display; a failure there must not lose the char
             v.owners = []
         return v
@@ -480,6 +486,7 @@ class Session:
             "state": v.state, "reason": v.reason, "variant": v.variant,
             "conversion": v.model.to_bytes() if v.model is not None else None,
             "owners": pack(v.owners) if v.owners else None, "converter": CONVERTER_VERSION,
+            "capital_form": int(v.capital_form),
         })
         v.id = vid
         self._versions[vid] = v
@@ -569,7 +576,7 @@ class Session:
                 fu = _scaled(ex.outline, ex.cap_height)
                 frame = {"units_per_em": ex.units_per_em, "cap_height": ex.cap_height,
                          "ascender": ex.ascender, "descender": ex.descender, "family": ex.family,
-                         "italic": ex.italic}
+                         "italic": ex.italic, "capital_form": ex.capital_form}
                 new.append((ex.char, dict(source=path.name, sha256=sha, given=fu, outline=fu, frame=frame,
                                           corrections=Corrections(), edits=[])))
         t_read = time.perf_counter()
@@ -616,7 +623,8 @@ class Session:
         v = self._new_version(char, source=old.source, sha256=old.sha256, given=old.given, outline=outline,
                               frame={"units_per_em": old.units_per_em, "cap_height": old.cap_height,
                                      "ascender": old.ascender, "descender": old.descender,
-                                     "family": old.family, "italic": old.italic},
+                                     "family": old.family, "italic": old.italic,
+                                     "capital_form": old.capital_form},
                               corrections=corrections, edits=old.edits + [entry], parent=old.id)
 
         def change(keys):

@@ -26,7 +26,7 @@ from fontsession.engine.conversion.triangulation import Triangulation, triangula
 
 #: Bump when a change to conversion changes its results: cached conversions
 #: of other versions are ignored (and pruned).
-CONVERTER_VERSION = "11"
+CONVERTER_VERSION = "13"
 
 #: What a repaired conversion (see :func:`_rescue`) costs on top of its fit,
 #: per repair: a glyph that fits as drawn is always preferred.
@@ -40,6 +40,11 @@ class GlyphModel:
     Coordinates are cap-height units, baseline y = 0, as drawn in the font
     (not recentred).  ``skin`` follows :func:`correspondence.layout`;
     ``skeleton`` holds the model's vertex positions in model order.
+
+    ``char`` is the character whose model was fitted: a lowercase letter
+    drawn as a capital (an all-caps or small-caps face) is converted with
+    its capital's model, after scaling its outline by ``scale`` about the
+    baseline origin so that it stands at cap height.
     """
 
     char: str
@@ -51,11 +56,13 @@ class GlyphModel:
     cost: float = float("inf")
     advance: float = 0.0
     lsb: float = 0.0
+    scale: float = 1.0
 
     def to_bytes(self) -> bytes:
         """A compact encoding: a JSON header line, then the float64 arrays."""
         meta = dict(char=self.char, variant=self.variant, compatible=self.compatible,
-                    reason=self.reason, cost=self.cost, advance=self.advance, lsb=self.lsb)
+                    reason=self.reason, cost=self.cost, advance=self.advance, lsb=self.lsb,
+                    scale=self.scale)
         arrays = []
         if self.skin is not None:
             arrays = [np.ascontiguousarray(self.skin, dtype="<f8"),
@@ -247,18 +254,18 @@ def _rescue(polys, tri, base, frame, char, variants, out, advance, lsb, guides=N
     """The last resort for a glyph that fits no variant as drawn.
 
     Every variant is tried on the glyph repaired to its model's number of
-    pieces (marks in counters set aside, nearly touching pieces bridged:
-    :mod:`.repair`) and with lenient fitting (square stroke ends pruned to
+    pieces and counters (marks in counters set aside, nearly touching pieces
+    bridged, counters left open by a narrow slot closed: :mod:`.repair`) and with lenient fitting (square stroke ends pruned to
     one corner before lone stubs, stubs from terminals allowed).  The
     outline an example writes is never the repaired one.  A variant that
     still fails reports why it fails this last way.
     """
-    prepared: dict[int, tuple[Repaired, object, object, object] | str] = {}
+    prepared: dict[tuple[int, int], tuple[Repaired, object, object, object] | str] = {}
     result = list(out)
     for i, m in enumerate(variants):
-        want = len(m.components())
+        want = (len(m.components()), m.cycle_count())
         if want not in prepared:
-            rep = repair(polys, want)
+            rep = repair(polys, *want)
             if isinstance(rep, str):
                 prepared[want] = rep
             elif rep.notes:

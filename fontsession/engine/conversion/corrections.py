@@ -52,6 +52,13 @@ class Corrections:
     def assign(self, contour: int, start: int, end: int, element: str) -> "Corrections":
         return Corrections(self.vertices, self.assignments + ((int(contour), int(start), int(end), element),))
 
+    def scaled(self, s: float) -> "Corrections":
+        """The same corrections for the outline scaled by ``s`` about the origin
+        (pins move with it; assignments name points, which do not change)."""
+        if s == 1.0:
+            return self
+        return Corrections(tuple((n, x * s, y * s) for n, x, y in self.vertices), self.assignments)
+
     def to_json(self) -> str:
         return json.dumps({"vertices": [list(v) for v in self.vertices],
                            "assignments": [list(a) for a in self.assignments]})

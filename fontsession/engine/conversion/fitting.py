@@ -53,6 +53,7 @@ class EdgeRun:
     triangles: list[int]
     k_start: int = 0      # chords owned by the start vertex's region
     k_end: int = 0        # chords owned by the end vertex's region
+    short: bool = False   # shorter than its ends' regions (lenient fits only)
 
 
 @dataclass
@@ -358,7 +359,19 @@ def fit(model: SkeletonModel, axis: ChordalAxis, frame: Frame, guided: bool = Fa
         cost += _fit_component(model, comp, axis, g, frame, positions, vertex_tris, runs, lenient)
         kept = [b.significance for b in axis.branches(ac) if np.isfinite(b.significance)]
         cost += structure_cost(g.pruned, kept)
+    short = [e for e, run in runs.items() if run.short]
+    if short and cost > SHORT_STROKE_COST:
+        # A short stroke is believable in a fit close to the model's priors
+        # (a serif 5's upright); far from them it is a misplaced vertex.
+        a, b = model.edges[short[0]]
+        raise FitError(f"the stroke {model.vertices[a].name}–{model.vertices[b].name} is too short")
     return Fit(model, positions, vertex_tris, runs, cost, comp_map, graphs, axis)
+
+
+#: Highest fit cost at which a lenient fit may keep a stroke shorter than its
+#: ends' regions: the 99th percentile of the bundled templates' own fit
+#: costs (1.03 when this was set).
+SHORT_STROKE_COST = 1.0
 
 
 def _guide(model: SkeletonModel, comp, axis: ChordalAxis, frame: Frame):
@@ -684,6 +697,13 @@ def _set_depths(model, e, run: EdgeRun, axis, positions, assign, caps, lenient: 
     if ka + kb > n - 2:
         name = f"{model.vertices[a].name}–{model.vertices[b].name}"
         if n < 3:
+            if lenient:
+                # A stroke shorter than its two ends' regions (the short
+                # upright of a serif 5): the ends keep their own
+                # triangles, the stroke the chords between.
+                run.k_start = run.k_end = 0
+                run.short = True
+                return
             raise FitError(f"the stroke {name} is too short")
         ka_new = max(1, int(np.floor(ka * (n - 2) / (ka + kb))))
         kb_new = max(1, n - 2 - ka_new)

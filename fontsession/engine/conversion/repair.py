@@ -1,4 +1,4 @@
-"""Geometry repairs for glyphs drawn in more pieces than their skeleton model has.
+"""Geometry repairs for glyphs drawn in other pieces or counters than their skeleton model has.
 
 Used only when a glyph fits none of its character's variants as drawn
 (:func:`.convert.convert_polygons` tries them last), and only to find the
@@ -13,6 +13,12 @@ repaired one.
   a *bridge*: the convex hull of both outlines within a small disc around
   their nearest points, united with them (skia-pathops).  Outside that disc
   the outline — and so the skin's correspondence — is what was drawn.
+* A **counter left open by a narrow gap** (a hand-drawn ``D`` whose bowl
+  stops short of the stem, a slab ``R`` whose bowl does not quite reach it, a
+  script ``O`` whose stroke ends beside its start) is closed by the same kind
+  of bridge across the narrowest slot of background, narrower than
+  :data:`COUNTER_GAP` stroke widths, that encloses a counter of at least
+  :data:`MIN_COUNTER` square stroke widths.
 
 A *piece* is an outer contour with the holes directly inside it.
 """
@@ -31,6 +37,15 @@ BRIDGE_GAP = 0.5
 #: The bridge welds the outlines within this many stroke widths of the
 #: midpoint of the gap (plus half the gap).
 BRIDGE_RADIUS = 0.5
+#: A slot of background narrower than this many stroke widths may be bridged
+#: to close a counter the model has and the drawing leaves open.
+COUNTER_GAP = 1.0
+#: ... if the counter it closes has at least this area, in square stroke widths
+#: (smaller enclosures are notches, not counters).
+MIN_COUNTER = 1.0
+#: ... and the two sides of the slot are at least this far apart along the
+#: outline, in stroke widths (so a stroke's end is never bridged to itself).
+MIN_LOOP = 4.0
 #: Boundary sampling used to measure gaps, in stroke widths.
 _PROBE = 0.05
 
@@ -163,18 +178,119 @@ def bridge(polys: list[np.ndarray], a: list[int], b: list[int], width: float):
     return rest + joined, hull, gap
 
 
-def repair(polys: list[np.ndarray], n_pieces: int) -> Repaired | str:
-    """Polygons with ``n_pieces`` pieces for fitting, or the reason there are none.
+def count_counters(polys: list[np.ndarray]) -> int:
+    return sum(1 for p in polys if signed_area(p) < 0)
+
+
+def _ink(pts: np.ndarray, polys: list[np.ndarray]) -> np.ndarray:
+    """Which points are inside the glyph (even-odd over all contours)."""
+    from fontsession.engine.glyphs.outline import _points_in_polygon
+
+    odd = np.zeros(len(pts), dtype=bool)
+    for p in polys:
+        odd ^= _points_in_polygon(pts, p)
+    return odd
+
+
+def _slots(polys: list[np.ndarray], width: float, spacing: float):
+    """Narrow slots of background between two stretches of one contour, narrowest first.
+
+    Yields ``(gap, a, b)``: points ``a`` and ``b`` of the same contour, fewer
+    than :data:`COUNTER_GAP` stroke widths apart but at least
+    :data:`MIN_LOOP` apart along the contour either way, with background
+    (not ink) all along the segment between them; slots closer than a stroke
+    width to a narrower one are the same slot and are skipped.
+    """
+    found = []
+    for poly in polys:
+        pts = _dense(poly, spacing)
+        if len(pts) < 8:
+            continue
+        seg = np.linalg.norm(np.diff(np.vstack([pts, pts[:1]]), axis=0), axis=1)
+        s = np.concatenate([[0.0], np.cumsum(seg)[:-1]])
+        total = float(seg.sum())
+        pairs = cKDTree(pts).query_pairs(COUNTER_GAP * width, output_type="ndarray")
+        if not len(pairs):
+            continue
+        i, j = pairs[:, 0], pairs[:, 1]
+        along = np.abs(s[i] - s[j])
+        along = np.minimum(along, total - along)
+        keep = along >= MIN_LOOP * width
+        i, j = i[keep], j[keep]
+        if not len(i):
+            continue
+        d = np.linalg.norm(pts[i] - pts[j], axis=1)
+        # Background along the chord (its inner three quarters).
+        t = np.linspace(0.125, 0.875, 7)
+        chord = pts[i][:, None, :] * (1 - t)[None, :, None] + pts[j][:, None, :] * t[None, :, None]
+        ink = _ink(chord.reshape(-1, 2), polys).reshape(len(i), len(t))
+        open_ = ~ink.any(axis=1)
+        for k in np.flatnonzero(open_):
+            found.append((float(d[k]), pts[i[k]], pts[j[k]]))
+    found.sort(key=lambda f: f[0])
+    kept = []
+    for gap, a, b in found:
+        mid = 0.5 * (a + b)
+        if all(np.linalg.norm(mid - 0.5 * (ka + kb)) > width for _, ka, kb in kept):
+            kept.append((gap, a, b))
+    return kept
+
+
+def close_counter(polys: list[np.ndarray], width: float):
+    """Bridge the narrowest slot that closes a counter: ``(new_polys, hull, gap)`` or None."""
+    spacing = max(_PROBE * width, 1e-4)
+    have = count_counters(polys)
+    for gap, a, b in _slots(polys, width, spacing)[:6]:
+        mid = 0.5 * (a + b)
+        r = BRIDGE_RADIUS * width + 0.5 * gap
+        near = np.concatenate([pts[np.linalg.norm(pts - mid, axis=1) <= r]
+                               for pts in (_dense(p, spacing) for p in polys)])
+        if len(near) < 3:
+            continue
+        try:
+            hull = near[ConvexHull(near).vertices]
+        except Exception:   # degenerate (collinear) neighbourhood
+            continue
+        joined = _union(list(polys) + [hull])
+        holes = [p for p in joined if signed_area(p) < 0]
+        if len(holes) <= have or count_pieces(joined) != count_pieces(polys):
+            continue
+        if min(abs(signed_area(h)) for h in holes) < MIN_COUNTER * width ** 2:
+            continue
+        return joined, hull, gap
+    return None
+
+
+def repair(polys: list[np.ndarray], n_pieces: int, n_counters: int | None = None) -> Repaired | str:
+    """Polygons with ``n_pieces`` pieces (and ``n_counters`` counters) for fitting,
+    or the reason there are none.
 
     First marks inside counters are set aside (smallest first), then the
     nearest pieces are bridged, as long as the glyph has more pieces than
-    ``n_pieces``.
+    ``n_pieces``; then, while it has fewer counters than ``n_counters``, the
+    narrowest slot that closes one is bridged.
     """
     out = Repaired(list(polys))
     have = count_pieces(polys)
-    if have <= n_pieces:
-        return out if have == n_pieces else f"the glyph has {have} separate pieces, the model {n_pieces}"
+    if have < n_pieces:
+        return f"the glyph has {have} separate pieces, the model {n_pieces}"
     width = stroke_width(polys)
+    reason = _join_pieces(out, n_pieces, width)
+    if reason:
+        return reason
+    while n_counters is not None and count_counters(out.polys) < n_counters:
+        got = close_counter(out.polys, width)
+        if got is None:
+            break     # the fit will say how many counters it found
+        out.polys, hull, gap = got
+        out.bridges.append(hull)
+        out.notes.append(f"a counter open by {gap / width:.2f} stroke widths is closed")
+    return out
+
+
+def _join_pieces(out: Repaired, n_pieces: int, width: float) -> str | None:
+    """Set marks in counters aside, then bridge the nearest pieces, down to ``n_pieces``;
+    the reason if that is not possible."""
     while count_pieces(out.polys) > n_pieces:
         groups = pieces(out.polys)
         marks = _counter_marks(out.polys, groups)
@@ -203,4 +319,4 @@ def repair(polys: list[np.ndarray], n_pieces: int) -> Repaired | str:
         out.polys, hull, gap = got
         out.bridges.append(hull)
         out.notes.append(f"two pieces {gap / width:.2f} stroke widths apart are bridged")
-    return out
+    return None

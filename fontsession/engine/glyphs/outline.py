@@ -401,6 +401,15 @@ class FontSource:
         """All characters the font maps, in code point order."""
         return "".join(chr(u) for u in sorted(self._backend().cmap))
 
+    @property
+    def lowercase_is_capitals(self) -> bool:
+        """The font draws its lowercase as capitals (all caps, small caps): :mod:`.casing`."""
+        if "capitals" not in self._cache:
+            from fontsession.engine.glyphs.casing import lowercase_is_capitals
+
+            self._cache["capitals"] = lowercase_is_capitals(self)
+        return self._cache["capitals"]
+
     def glyph_metrics(self, char: str) -> tuple[float, float]:
         """(advance width, left side bearing) in cap units."""
         name = self._glyph_name(char)
