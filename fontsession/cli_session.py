@@ -214,7 +214,8 @@ def cmd_show(args) -> int:
             return 0
         print(_summary(s, rev))
         for k in kcs:
-            how = f"used as {k.variant}" if k.state == "ok" else f"not used: needs correction — {k.reason}"
+            kind = f"{k.drawn_as} ({k.variant}), a capital form" if k.drawn_as else k.variant
+            how = f"used as {kind}" if k.state == "ok" else f"not used: needs correction — {k.reason}"
             print(f"  {k.char}  v{k.version}  {k.source}: {how}")
     return 0
 

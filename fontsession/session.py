@@ -96,6 +96,9 @@ class KeyChar:
     edges: list[tuple[str, str, str]]
     owners: list[list[str]]
     outline: Outline = field(repr=False, compare=False, default=None)
+    #: The capital whose model it was converted with, when its font draws
+    #: the lowercase as capitals (``a`` of Bebas Neue: ``"A"``); else None.
+    drawn_as: str | None = None
 
     def draw(self, pen) -> None:
         """The (edited) outline, font units."""
@@ -103,7 +106,7 @@ class KeyChar:
 
     def to_json(self) -> dict:
         return {"char": self.char, "version": self.version, "source": self.source, "state": self.state,
-                "reason": self.reason, "variant": self.variant,
+                "reason": self.reason, "variant": self.variant, "drawn_as": self.drawn_as,
                 "units_per_em": self.units_per_em, "cap_height": self.cap_height,
                 "vertices": {k: [round(v[0], 3), round(v[1], 3)] for k, v in self.vertices.items()},
                 "edges": [list(e) for e in self.edges],
@@ -373,7 +376,8 @@ class Session:
     def _key_char(self, v: _Version) -> KeyChar:
         pts = outline_points(v.outline)
         # A capital form was converted with its capital's model, scaled.
-        model_char = v.model.char if v.model is not None else v.char
+        model_char = v.model.char if v.model is not None else (
+            v.char.upper() if v.capital_form and len(v.char.upper()) == 1 else v.char)
         unit = v.cap_height / (v.model.scale if v.model is not None else 1.0)
         variants = models().get(model_char, ())
         model = next((m for m in variants if m.variant == v.variant), variants[0] if variants else None)
@@ -391,11 +395,12 @@ class Session:
                 # Not fitted: the model's priors in the glyph's box, so that
                 # the user has a skeleton to drag into place (each drag pins).
                 for name in names:
-                    vertices.setdefault(name, _prior_position(v.char, v, name))
+                    vertices.setdefault(name, _prior_position(model_char, v, name))
         owners = v.owners if v.owners else [[""] * len(p) for p, _ in pts]
         return KeyChar(v.char, v.id, self._source_text(v), v.state, v.reason, v.variant,
                        v.units_per_em, v.cap_height, [p for p, _ in pts], [m for _, m in pts],
-                       vertices, edges, owners, v.outline)
+                       vertices, edges, owners, v.outline,
+                       model_char if model_char != v.char else None)
 
     @staticmethod
     def _source_text(v: _Version) -> str:
@@ -840,8 +845,9 @@ def _prior_position(char: str, v: _Version, name: str) -> tuple[float, float]:
     u, y = next(x.prior for x in m.vertices if x.name == name)
     pen = BoundsPen(None)
     v.outline.draw(pen)
-    x0, _, x1, _ = pen.bounds or (0, 0, v.cap_height, 0)
-    return (x0 + u * (x1 - x0), y * v.cap_height)
+    x0, _, x1, y1 = pen.bounds or (0, 0, v.cap_height, v.cap_height)
+    # a capital form stands as high as it is drawn, not at cap height
+    return (x0 + u * (x1 - x0), y * (y1 if v.capital_form else v.cap_height))
 
 
 def _write_atomically(spec, out: Path) -> Path:

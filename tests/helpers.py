@@ -190,3 +190,34 @@ def boundary_distance(polys, pts) -> np.ndarray:
         d = np.linalg.norm(pts[:, None] - (a[None] + t[..., None] * ab[None]), axis=2)
         best = np.minimum(best, d.min(axis=1))
     return best
+
+
+def capitals_font(path: Path, tid: str = "oswald-latin-400-normal", scale: float = 1.0) -> Path:
+    """A copy of template ``tid`` whose lowercase a–z are its capitals: the same
+    glyphs (``scale`` 1, an all-caps face like Bebas Neue) or components of
+    them scaled by ``scale`` about the origin (small caps), saved as TTF."""
+    import string
+
+    from fontTools.pens.ttGlyphPen import TTGlyphPen
+    from fontTools.ttLib import TTFont
+
+    font = TTFont(FONTS / f"{tid}.woff2")
+    font.flavor = None
+    cmap = font.getBestCmap()
+    glyf, hmtx = font["glyf"], font["hmtx"]
+    for lc in string.ascii_lowercase:
+        upper = cmap[ord(lc.upper())]
+        if scale == 1.0:
+            target = upper
+        else:
+            target = f"{lc}.sc"
+            pen = TTGlyphPen(font.getGlyphSet())
+            pen.addComponent(upper, (scale, 0, 0, scale, 0, 0))
+            glyf[target] = pen.glyph()
+            adv, lsb = hmtx[upper]
+            hmtx[target] = (round(adv * scale), round(lsb * scale))
+        for table in font["cmap"].tables:
+            if table.isUnicode() and ord(lc) in table.cmap:
+                table.cmap[ord(lc)] = target
+    font.save(str(path))
+    return path

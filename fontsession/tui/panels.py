@@ -38,7 +38,8 @@ class KeyCharList(OptionList):
         self.clear_options()
         for kc in key_chars:
             if kc.state == "ok":
-                prompt = Text.assemble((f" {kc.char} ", "bold"), ("✓ used", "green"))
+                used = f"✓ used as {kc.drawn_as}" if kc.drawn_as else "✓ used"
+                prompt = Text.assemble((f" {kc.char} ", "bold"), (used, "green"))
             else:
                 reason = kc.reason or "needs correction"
                 prompt = Text.assemble((f" {kc.char} ", "bold"), ("⚠ needs correction", "yellow"),

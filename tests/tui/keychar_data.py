@@ -32,6 +32,7 @@ class PlainKeyChar:
     variant: str | None = None
     version: int = 1
     source: str = "test"
+    drawn_as: str | None = None
 
 
 def key_char_from_template(tid: str, ch: str, cap: float = 700.0) -> PlainKeyChar:

@@ -369,9 +369,10 @@ def fit(model: SkeletonModel, axis: ChordalAxis, frame: Frame, guided: bool = Fa
 
 
 #: Highest fit cost at which a lenient fit may keep a stroke shorter than its
-#: ends' regions: the 99th percentile of the bundled templates' own fit
-#: costs (1.03 when this was set).
-SHORT_STROKE_COST = 1.0
+#: ends' regions: the 97th percentile of the bundled templates' own fit
+#: costs (0.60 when this was set; a t without its left bar, taken for one
+#: with a stub, costs 0.78).
+SHORT_STROKE_COST = 0.6
 
 
 def _guide(model: SkeletonModel, comp, axis: ChordalAxis, frame: Frame):

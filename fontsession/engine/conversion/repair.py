@@ -19,6 +19,9 @@ repaired one.
   of bridge across the narrowest slot of background, narrower than
   :data:`COUNTER_GAP` stroke widths, that encloses a counter of at least
   :data:`MIN_COUNTER` square stroke widths.
+* A **counter the model does not have** — a script letter's loop, the small
+  triangle where a W's middle strokes cross — is filled (smallest first,
+  up to :data:`MAX_LOOP` square stroke widths), so that the skeleton runs through it.
 
 A *piece* is an outer contour with the holes directly inside it.
 """
@@ -46,6 +49,12 @@ MIN_COUNTER = 1.0
 #: ... and the two sides of the slot are at least this far apart along the
 #: outline, in stroke widths (so a stroke's end is never bridged to itself).
 MIN_LOOP = 4.0
+#: A counter the model does not have (a script letter's loop, the little
+#: triangles where a W's middle strokes cross) is filled for fitting when its
+#: area is at most this many square stroke widths (over the corpus such
+#: loops measure 0.6-2.9; a Bodoni W's space between crossing strokes, which
+#: is no loop, 12-30).
+MAX_LOOP = 3.0
 #: Boundary sampling used to measure gaps, in stroke widths.
 _PROBE = 0.05
 
@@ -236,6 +245,15 @@ def _slots(polys: list[np.ndarray], width: float, spacing: float):
     return kept
 
 
+def _small_counter(polys: list[np.ndarray], width: float) -> int | None:
+    """The smallest counter, if it is at most :data:`MAX_LOOP` square stroke widths."""
+    holes = [(abs(signed_area(p)), i) for i, p in enumerate(polys) if signed_area(p) < 0]
+    if not holes:
+        return None
+    area, i = min(holes)
+    return i if area <= MAX_LOOP * width ** 2 else None
+
+
 def close_counter(polys: list[np.ndarray], width: float):
     """Bridge the narrowest slot that closes a counter: ``(new_polys, hull, gap)`` or None."""
     spacing = max(_PROBE * width, 1e-4)
@@ -267,8 +285,9 @@ def repair(polys: list[np.ndarray], n_pieces: int, n_counters: int | None = None
 
     First marks inside counters are set aside (smallest first), then the
     nearest pieces are bridged, as long as the glyph has more pieces than
-    ``n_pieces``; then, while it has fewer counters than ``n_counters``, the
-    narrowest slot that closes one is bridged.
+    ``n_pieces``; then small counters are filled while it has more than
+    ``n_counters``, and while it has fewer the narrowest slot that closes one
+    is bridged.
     """
     out = Repaired(list(polys))
     have = count_pieces(polys)
@@ -278,6 +297,12 @@ def repair(polys: list[np.ndarray], n_pieces: int, n_counters: int | None = None
     reason = _join_pieces(out, n_pieces, width)
     if reason:
         return reason
+    while n_counters is not None and count_counters(out.polys) > n_counters:
+        hole = _small_counter(out.polys, width)
+        if hole is None:
+            break
+        out.polys = [p for i, p in enumerate(out.polys) if i != hole]
+        out.notes.append("a loop the model does not have is filled")
     while n_counters is not None and count_counters(out.polys) < n_counters:
         got = close_counter(out.polys, width)
         if got is None:

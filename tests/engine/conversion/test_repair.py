@@ -2,8 +2,11 @@
 
 Glyphs that fit no variant as drawn: pieces that nearly touch are bridged
 (a K whose arm stands detached beside its stem), a mark inside a counter is
-set aside as decoration (a dotted zero), and lenient fitting lets a stroke
-end sit on its junction (an n whose stem runs straight into the arch).
+set aside as decoration (a dotted zero), a counter left open by a narrow
+slot is closed (a hand-drawn D), a small loop the model lacks is filled (a
+script s), and lenient fitting lets a stroke end sit on its junction (an n
+whose stem runs straight into the arch) and keeps a short stroke when the
+fit is near the priors (a serif 5).
 Every test checks geometry: which triangles and skin points end where, the
 areas, the degrees of the fitted skeleton.
 """
@@ -14,10 +17,11 @@ import numpy as np
 import pytest
 
 from fontsession.engine.conversion.chordal_axis import ChordalAxis
-from fontsession.engine.conversion.convert import convert_polygons, prepare
+from fontsession.engine.conversion.convert import REPAIR_COST, convert_polygons, prepare
 from fontsession.engine.conversion.correspondence import label_triangles
-from fontsession.engine.conversion.fitting import FitError, Frame, fit
-from fontsession.engine.conversion.repair import BRIDGE_GAP, count_pieces, pieces, repair, stroke_width
+from fontsession.engine.conversion.fitting import SHORT_STROKE_COST, FitError, Frame, fit
+from fontsession.engine.conversion.repair import (BRIDGE_GAP, COUNTER_GAP, MAX_LOOP, count_pieces, pieces, repair,
+                                                 stroke_width)
 from fontsession.engine.conversion.templates import convert_char, models
 from fontsession.engine.glyphs.outline import polygons
 
@@ -221,3 +225,83 @@ def test_a_t_without_a_left_bar_says_which_stroke_it_lacks():
     gm = one(convert_polygons(t, "t", models()["t"])).model
     assert not gm.compatible
     assert "no stroke toward bar_l" in gm.reason
+
+
+# -- counters left open, loops the model does not have ----------------------------------------
+
+
+def slotted_ring(gap: float) -> list[np.ndarray]:
+    """A square ring (stroke 0.12) whose left side is cut by a horizontal slot ``gap`` high."""
+    y0, y1 = 0.5 - gap / 2, 0.5 + gap / 2
+    outline = [[0.0, 0.0], [0.7, 0.0], [0.7, 1.0], [0.0, 1.0], [0.0, y1], [0.12, y1], [0.12, 0.88],
+               [0.58, 0.88], [0.58, 0.12], [0.12, 0.12], [0.12, y0], [0.0, y0]]
+    return [ccw(outline)]
+
+
+def test_a_counter_open_by_a_narrow_slot_is_closed_for_fitting():
+    polys = slotted_ring(0.04)
+    width = stroke_width(polys)
+    assert 0.04 < COUNTER_GAP * width
+    rep = repair(polys, 1, 1)
+    assert not isinstance(rep, str)
+    assert any("counter open by" in n for n in rep.notes)
+    holes = [p for p in rep.polys if shoelace(p) < 0]
+    assert len(holes) == 1
+    # the counter is the ring's (0.46 x 0.76), the weld only fills the slot
+    assert abs(abs(shoelace(holes[0])) - 0.46 * 0.76) < 0.02
+    drawn = sum(shoelace(p) for p in polys)
+    joined = sum(shoelace(p) for p in rep.polys)
+    assert 0 < joined - drawn < 0.12 * 0.04 * 1.5
+    assert even_odd_inside(rep.polys, [[0.06, 0.5]])[0]           # in the slot
+    assert not even_odd_inside(rep.polys, [[0.35, 0.5]])[0]       # the counter stays empty
+
+
+def test_the_o_of_a_slotted_ring_converts_and_a_wide_slot_stays_open():
+    conv = one(convert_polygons(slotted_ring(0.04), "O", models()["O"]))
+    assert conv.model.compatible, conv.model.reason
+    assert any("counter open by" in r for r in conv.repairs)
+    # every skin point on the drawn outline or on the weld
+    off = boundary_distance(slotted_ring(0.04), conv.model.skin) > 1e-5
+    assert off.mean() < 0.05
+    wide = slotted_ring(0.3)
+    assert 0.3 > COUNTER_GAP * stroke_width(wide)
+    gm = one(convert_polygons(wide, "O", models()["O"])).model
+    assert not gm.compatible and "0 counters" in gm.reason
+
+
+def bar_with_hole(side: float) -> list[np.ndarray]:
+    """An l-like bar 0.5 wide with a square hole of ``side`` in it."""
+    c = 0.25
+    hole = rect(c - side / 2, 0.5 - side / 2, c + side / 2, 0.5 + side / 2)[::-1].copy()
+    return [rect(0.0, 0.0, 0.5, 1.0), hole]
+
+
+def test_a_small_loop_the_model_lacks_is_filled_and_a_large_counter_is_not():
+    small = bar_with_hole(0.05)
+    width = stroke_width(small)
+    assert 0.05 ** 2 <= MAX_LOOP * width ** 2
+    rep = repair(small, 1, 0)
+    assert not isinstance(rep, str) and any("loop" in n for n in rep.notes)
+    assert len(rep.polys) == 1 and shoelace(rep.polys[0]) == pytest.approx(0.5)
+    conv = one(convert_polygons(small, "l", models()["l"]))
+    assert conv.model.compatible, conv.model.reason
+    big = bar_with_hole(0.35)
+    assert 0.35 ** 2 > MAX_LOOP * stroke_width(big) ** 2
+    rep = repair(big, 1, 0)
+    assert not isinstance(rep, str) and len(rep.polys) == 2 and not rep.notes
+
+
+def test_a_serif_fives_short_upright_is_a_short_stroke_near_the_priors():
+    # Kalam's 5: the upright between the top bar and the bowl is shorter
+    # than its two corners' regions; the lenient fit keeps it, as its cost
+    # is that of an ordinary conversion.
+    font = template_font("kalam-latin-400-normal")
+    conv = one(convert_char(font, "5", models()["5"]))
+    gm = conv.model
+    assert gm.compatible, gm.reason
+    assert any(run.short for run in conv.fit.runs.values())
+    assert gm.cost <= SHORT_STROKE_COST + REPAIR_COST
+    m = conv.skeleton_model
+    pos = {v.name: gm.skeleton[i] for i, v in enumerate(m.vertices)}
+    assert pos["top_end"][0] > pos["top_l"][0]          # the bar runs right from the upright
+    assert pos["top_l"][1] > 0.7 and pos["bot_end"][1] < 0.4

@@ -1,0 +1,136 @@
+"""Lowercase key characters from all-caps and small-caps faces (capital forms).
+
+A face whose lowercase is drawn as its capitals (engine.glyphs.casing) gives
+lowercase examples that convert as their capitals, scaled to cap height;
+when every lowercase example is one, the generated font is all caps at the
+examples' height — also through a session, which keeps that across reopening.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from fontTools.pens.areaPen import AreaPen
+from fontTools.pens.boundsPen import BoundsPen
+from fontTools.ttLib import TTFont
+
+from fontsession import pipeline
+from fontsession.engine.output.export import write_fonts
+from fontsession.session import Session
+from fontsession.store.cache import TemplateCache
+
+from helpers import FONTS, capitals_font
+
+SMALL = 0.78
+ROBOTO = FONTS / "roboto-latin-400-normal.woff2"
+
+
+@pytest.fixture(scope="module")
+def templates(small_templates):
+    folder, cache = small_templates
+    with TemplateCache(cache) as c:
+        return pipeline.load_templates(folder, c)
+
+
+@pytest.fixture(scope="module")
+def fonts(tmp_path_factory):
+    root = tmp_path_factory.mktemp("capitals")
+    return {"caps": capitals_font(root / "caps.ttf"), "small": capitals_font(root / "small.ttf", scale=SMALL)}
+
+
+def measure(font: TTFont, ch: str) -> tuple[float, float]:
+    """(height of the ink, area) of ``ch`` in font units."""
+    gs, cmap = font.getGlyphSet(), font.getBestCmap()
+    b, a = BoundsPen(gs), AreaPen(gs)
+    gs[cmap[ord(ch)]].draw(b)
+    gs[cmap[ord(ch)]].draw(a)
+    return b.bounds[3] - b.bounds[1], abs(a.value)
+
+
+@pytest.mark.parametrize("kind", ["caps", "small"])
+def test_a_capital_form_converts_as_its_capital_at_cap_height(templates, fonts, kind):
+    (a, cap_a) = pipeline.parse_spec(f"{fonts[kind]}:aA")
+    assert a.capital_form and not cap_a.capital_form
+    ts = templates.set
+    ma, mA = pipeline.convert_example(a, ts), pipeline.convert_example(cap_a, ts)
+    assert (ma.char, ma.variant) == ("A", mA.variant)
+    assert ma.scale * a.outline.bounds()[3] == pytest.approx(1.0)
+    if kind == "small":
+        assert ma.scale == pytest.approx(1 / SMALL, rel=0.02)
+    # the scaled small capital is the capital: same skin, same skeleton
+    assert np.abs(ma.skin - mA.skin).max() < 2e-3
+    assert np.abs(ma.skeleton - mA.skeleton).max() < 2e-3
+
+
+def test_an_ordinary_lowercase_is_no_capital_form(templates):
+    (a,) = pipeline.parse_spec(f"{ROBOTO}:a")
+    assert not a.capital_form
+    assert pipeline.convert_example(a, templates.set).char == "a"
+
+
+def test_small_caps_examples_make_a_small_caps_font(templates, fonts, tmp_path):
+    gen = pipeline.generate(pipeline.parse_spec(f"{fonts['small']}:ae"), templates)
+    assert gen.lowercase_capitals == pytest.approx(SMALL, rel=0.02)
+    (otf,) = write_fonts(pipeline.font_spec(gen), [tmp_path / "small.otf"])
+    with TTFont(otf) as font:
+        assert font["OS/2"].sxHeight == pytest.approx(SMALL * font["OS/2"].sCapHeight, rel=0.03)
+        r = gen.lowercase_capitals
+        for lc in "bgkqz\u0131\u00e6":            # generated, and composed or borrowed ones
+            h, area = measure(font, lc)
+            H, AREA = measure(font, lc.upper() if lc != "\u0131" else "I")
+            assert h == pytest.approx(r * H, rel=0.01), lc
+            assert area == pytest.approx(r * r * AREA, rel=0.02), lc
+        # the examples are written as given
+        assert measure(font, "a")[0] == pytest.approx(
+            SMALL * measure(font, "A")[0], rel=0.05)
+
+
+def test_a_real_lowercase_example_keeps_the_lowercase(templates, fonts):
+    exs = pipeline.parse_spec(f"{fonts['caps']}:a") + pipeline.parse_spec(f"{ROBOTO}:n")
+    gen = pipeline.generate(exs, templates)
+    assert gen.lowercase_capitals is None
+    b, B = gen.glyphs["b"], gen.glyphs["B"]
+    assert max(c[:, 1].max() for c in b.contours) > 1.02     # b's ascender rises above the caps
+
+
+def test_a_session_keeps_a_capital_form_across_reopening(fonts, small_templates, tmp_path):
+    folder, cache = small_templates
+    path = tmp_path / "caps.fontsession"
+    with Session.create(path, templates=folder, cache=cache) as s:
+        s.add([f"{fonts['small']}:e"])
+        kc = s.key_char("e")
+        assert kc.state == "ok"
+        # the skeleton is drawn on the glyph as imported: inside its box
+        ys = [y for _, y in kc.vertices.values()]
+        assert max(ys) <= SMALL * kc.cap_height * 1.05
+        before = s.glyphs()
+    with Session.open(path, cache=cache) as s:
+        v = s._version(s._key_versions()["e"])
+        assert v.capital_form and v.model.char == "E"
+        after = s.glyphs()
+        h = lambda g: max(c[:, 1].max() for c in g) - min(c[:, 1].min() for c in g)
+        assert h(after["x"]) == pytest.approx(h(before["x"]))
+        assert h(after["x"]) == pytest.approx(SMALL * h(after["X"]), rel=0.02)
+
+
+def test_a_session_from_before_capital_forms_opens_and_keeps_its_key_chars(small_templates, tmp_path):
+    # a file as fontsession wrote it before migration m003: no capital_form column
+    folder, cache = small_templates
+    path = tmp_path / "old.fontsession"
+    with Session.create(path, templates=folder, cache=cache) as s:
+        s.add([f"{ROBOTO}:an"])
+        weights = s.revision().skin_weights
+    import sqlite3
+
+    con = sqlite3.connect(path)
+    con.execute("ALTER TABLE key_chars DROP COLUMN capital_form")
+    con.execute("DELETE FROM _sqlite_migrations WHERE name = 'm003_capital_form'")
+    con.commit()
+    con.close()
+    with Session.open(path, cache=cache) as s:
+        cols = {c.name for c in s.file.db["key_chars"].columns}
+        assert "capital_form" in cols
+        assert [k.char for k in s.key_chars()] == ["a", "n"]
+        assert all(k.state == "ok" for k in s.key_chars())
+        assert not any(s._version(v).capital_form for v in s._key_versions().values())
+        assert s.revision().skin_weights == weights
