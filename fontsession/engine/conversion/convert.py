@@ -26,7 +26,7 @@ from fontsession.engine.conversion.triangulation import Triangulation, triangula
 
 #: Bump when a change to conversion changes its results: cached conversions
 #: of other versions are ignored (and pruned).
-CONVERTER_VERSION = "14"
+CONVERTER_VERSION = "15"
 
 #: What a repaired conversion (see :func:`_rescue`) costs on top of its fit,
 #: per repair: a glyph that fits as drawn is always preferred.
@@ -105,6 +105,9 @@ class Conversion:
     repairs: list[str] | None = None
     set_aside: list[np.ndarray] | None = None
     bridges: list[np.ndarray] | None = None
+    #: When the fit failed for want of stroke ends: (vertex name, its prior
+    #: in glyph coordinates) of each end the glyph lacks.
+    lacking: list[tuple[str, np.ndarray]] | None = None
 
 
 def sample_spacing(polys: list[np.ndarray]) -> float:
@@ -292,6 +295,12 @@ def _rescue(polys, tri, base, frame, char, variants, out, advance, lsb, guides=N
                 best_conv = conv
         conv = best_conv
         notes = list(rep.notes)
+        if not conv.model.compatible and conv.lacking and len(conv.lacking) == 1:
+            got_stub = _with_stub(rep.polys, conv.lacking[0], m, char, advance, lsb, guides)
+            if got_stub is not None:
+                conv, note, hull = got_stub
+                notes.append(note)
+                rep = Repaired(rep.polys, rep.notes, rep.set_aside, rep.bridges + [hull])
         if conv.model.compatible:
             if not notes:
                 notes.append("fitted leniently (serif and corner pairs pruned first, stub strokes allowed)")
@@ -305,6 +314,32 @@ def _rescue(polys, tri, base, frame, char, variants, out, advance, lsb, guides=N
         conv.repairs, conv.set_aside, conv.bridges = notes, rep.set_aside, rep.bridges
         result[i] = conv
     return result
+
+
+def _with_stub(polys, lacking, m: SkeletonModel, char: str, advance: float, lsb: float, guides):
+    """A lenient conversion with a stub standing in for the one stroke end the
+    glyph lacks (:func:`.repair.stub`): ``(conversion, note, stub)``, or None."""
+    from fontsession.engine.conversion.repair import stroke_width, stub
+
+    name, at = lacking
+    got = stub(polys, at, stroke_width(polys))
+    if got is None:
+        return None
+    new_polys, hull = got
+    try:
+        t = prepare(new_polys)
+    except GlyphError:
+        return None
+    ax, fr = ChordalAxis(t), Frame(t.points)
+    best_conv = None
+    for guided in (False, True):
+        c = _convert_variant(t, ax, fr, m, char, advance, lsb, guided=guided, lenient=True,
+                             guides=guides.for_model(m) if guides else None)
+        if c.model.compatible and (best_conv is None or c.model.cost < best_conv.model.cost):
+            best_conv = c
+    if best_conv is None:
+        return None
+    return best_conv, f"a stub stands in for the stroke toward {name}, which the glyph lacks", hull
 
 
 def _convert_variant(tri, base: ChordalAxis, frame: Frame, m: SkeletonModel, char: str,
@@ -334,6 +369,10 @@ def _convert_variant(tri, base: ChordalAxis, frame: Frame, m: SkeletonModel, cha
                                 float(f.cost), advance, lsb)
     except FitError as exc:
         conv.model = GlyphModel(char, m.variant, False, str(exc), advance=advance, lsb=lsb)
+        if exc.missing and exc.frame is not None:
+            fr = exc.frame
+            conv.lacking = [(m.vertices[v].name, np.array([fr.xmin + m.vertices[v].prior[0] * fr.width,
+                                                          m.vertices[v].prior[1]])) for v in exc.missing]
     return conv
 
 

@@ -43,7 +43,15 @@ REGION_RADIUS = 1.0
 
 
 class FitError(Exception):
-    """The glyph does not fit the model; ``str()`` is the reason."""
+    """The glyph does not fit the model; ``str()`` is the reason.
+
+    ``missing``: the model's stroke ends the glyph lacks, when that is why
+    (vertex indices), with ``frame`` the glyph's :class:`Frame`."""
+
+    def __init__(self, reason: str, missing: tuple[int, ...] = (), frame=None):
+        super().__init__(reason)
+        self.missing = missing
+        self.frame = frame
 
 
 @dataclass
@@ -332,8 +340,7 @@ def fit(model: SkeletonModel, axis: ChordalAxis, frame: Frame, guided: bool = Fa
         keep = _guide(model, comp, axis, frame) if guided else None
         if not axis.prune_to(ac, n_term, keep, forks_first=lenient):
             have = len(axis.terminals(ac))
-            raise FitError(f"the glyph has {have} stroke ends, the model {n_term}"
-                           + _missing_ends(model, comp, axis, ac, frame, have, n_term))
+            raise _lacks(model, comp, axis, ac, frame, have, n_term)
         if lenient:
             forks = axis.fork_branches(axis.branches(ac))
             extra = len(forks) - len({b.end for b in forks})
@@ -341,8 +348,7 @@ def fit(model: SkeletonModel, axis: ChordalAxis, frame: Frame, guided: bool = Fa
                 # Ends left as the two corners of one square end: the glyph
                 # has fewer strokes than the model (an f with no left bar).
                 have = n_term - extra
-                raise FitError(f"the glyph has {have} stroke ends, the model {n_term}"
-                               + _missing_ends(model, comp, axis, ac, frame, have, n_term))
+                raise _lacks(model, comp, axis, ac, frame, have, n_term)
         g = axis.graph(ac)
         n4 = sum(1 for d in jdegs if d == 4)
         if any(d > 4 for d in jdegs):
@@ -660,17 +666,18 @@ def _has_terminal(model, a: int, b: int) -> bool:
     return "terminal" in (model.vertices[a].kind, model.vertices[b].kind)
 
 
-def _missing_ends(model, comp, axis: ChordalAxis, ac: int, frame: Frame, have: int, want: int) -> str:
-    """Which model stroke ends the glyph lacks: those farthest from every tip."""
-    if have >= want:
-        return ""
+def _lacks(model, comp, axis: ChordalAxis, ac: int, frame: Frame, have: int, want: int) -> FitError:
+    """The error for a glyph with fewer stroke ends than the model: which it
+    lacks are those farthest from every tip."""
+    text = f"the glyph has {have} stroke ends, the model {want}"
     terms = [v for v in comp if model.vertices[v].kind == "terminal"]
     tips = np.array([frame.norm(axis.centroids[t]) for t in axis.terminals(ac)]).reshape(-1, 2)
-    if not len(tips):
-        return ""
+    if have >= want or not len(tips):
+        return FitError(text)
     far = sorted(terms, key=lambda v: -float(np.min(np.sum((tips - model.vertices[v].prior) ** 2, axis=1))))
-    names = ", ".join(model.vertices[v].name for v in far[: want - have])
-    return f": no stroke toward {names}"
+    missing = tuple(far[: want - have])
+    names = ", ".join(model.vertices[v].name for v in missing)
+    return FitError(f"{text}: no stroke toward {names}", missing, frame)
 
 
 def _set_depths(model, e, run: EdgeRun, axis, positions, assign, caps, lenient: bool = False):

@@ -22,6 +22,10 @@ repaired one.
 * A **counter the model does not have** — a script letter's loop, the small
   triangle where a W's middle strokes cross — is filled (smallest first,
   up to :data:`MAX_LOOP` square stroke widths), so that the skeleton runs through it.
+* A **stroke end the drawing lacks** (the left arm of Ubuntu's ``f`` and
+  ``t`` crossbar) is stood in for by a short stub (:func:`stub`), one at
+  most, where the outline comes nearest to that end's prior: the skin then
+  says the stroke is as short as can be.
 
 A *piece* is an outer contour with the holes directly inside it.
 """
@@ -55,6 +59,12 @@ MIN_LOOP = 4.0
 #: loops measure 0.6-2.9; a Bodoni W's space between crossing strokes, which
 #: is no loop, 12-30).
 MAX_LOOP = 3.0
+#: A stroke end the model has and the drawing lacks (Ubuntu's f and t have
+#: no left arm on their crossbar) may be stood in for by a stub this many
+#: stroke widths long and thick, out of the outline where it comes nearest to
+#: that end's prior.
+STUB_LENGTH = 0.75
+STUB_THICKNESS = 0.8
 #: Boundary sampling used to measure gaps, in stroke widths.
 _PROBE = 0.05
 
@@ -277,6 +287,36 @@ def close_counter(polys: list[np.ndarray], width: float):
             continue
         return joined, hull, gap
     return None
+
+
+def stub(polys: list[np.ndarray], at: np.ndarray, width: float):
+    """The glyph with a stub stroke out of its outline where the outline comes
+    nearest to ``at``, along the outline's normal there: ``(new_polys, stub)``,
+    or None for an empty glyph.  (The ink box's edge is often the drawn
+    stroke's, so ``at`` — a prior in that box — may lie inside the ink.)"""
+    at = np.asarray(at, dtype=np.float64)
+    spacing = max(_PROBE * width, 1e-4)
+    best = None
+    for poly in polys:
+        pts = _dense(poly, spacing)
+        if len(pts) < 3:
+            continue
+        i = int(np.argmin(np.linalg.norm(pts - at, axis=1)))
+        d = float(np.linalg.norm(pts[i] - at))
+        if best is None or d < best[0]:
+            best = (d, pts, i)
+    if best is None:
+        return None
+    _, pts, i = best
+    t = pts[(i + 1) % len(pts)] - pts[i - 1]
+    t = t / max(float(np.linalg.norm(t)), 1e-12)
+    n = np.array([t[1], -t[0]])          # the ink is left of the contour: outward is right
+    p, h = pts[i], 0.5 * STUB_THICKNESS * width * t
+    a, b = p - 0.25 * width * n, p + STUB_LENGTH * width * n
+    rect = np.array([a - h, b - h, b + h, a + h])
+    if signed_area(rect) < 0:
+        rect = rect[::-1].copy()
+    return _union(list(polys) + [rect]), rect
 
 
 def repair(polys: list[np.ndarray], n_pieces: int, n_counters: int | None = None) -> Repaired | str:

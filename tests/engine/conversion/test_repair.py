@@ -219,12 +219,28 @@ def test_square_foot_corners_are_no_foot_bar():
             fit(bar, ChordalAxis(tri), Frame(tri.points), guided=guided, lenient=True)
 
 
-def test_a_t_without_a_left_bar_says_which_stroke_it_lacks():
+def test_a_t_without_a_left_bar_converts_with_a_stub_where_the_bar_would_be():
     t = [ccw([[0.1, 0.0], [0.8, 0.0], [0.8, 0.14], [0.25, 0.14], [0.25, 0.6], [0.7, 0.6],
               [0.7, 0.72], [0.25, 0.72], [0.25, 1.0], [0.1, 1.0]])]
-    gm = one(convert_polygons(t, "t", models()["t"])).model
+    conv = one(convert_polygons(t, "t", models()["t"]))
+    gm = conv.model
+    assert gm.compatible, gm.reason
+    assert any("stub stands in for the stroke toward bar_l" in r for r in conv.repairs)
+    # the stub sticks out of the stem's left side (x = 0.1)
+    (hull,) = conv.bridges
+    assert hull[:, 0].min() < 0.1 - 0.5 * stroke_width(t) and hull[:, 0].max() < 0.25
+    pos = {v.name: gm.skeleton[i] for i, v in enumerate(conv.skeleton_model.vertices)}
+    assert pos["bar_l"][0] < 0.1 < pos["cross"][0] < 0.25 < 0.6 < pos["bar_r"][0]
+    # every skin point is on the drawn outline or on the stub
+    off = boundary_distance(t, gm.skin) > 1e-5
+    assert (boundary_distance([hull], gm.skin[off]) < 1e-5).all()
+
+
+def test_a_t_lacking_two_stroke_ends_says_which():
+    stem = [rect(0.1, 0.0, 0.25, 1.0)]
+    gm = one(convert_polygons(stem, "t", models()["t"])).model
     assert not gm.compatible
-    assert "no stroke toward bar_l" in gm.reason
+    assert "no stroke toward" in gm.reason and "," in gm.reason.split("no stroke toward")[1]
 
 
 # -- counters left open, loops the model does not have ----------------------------------------
