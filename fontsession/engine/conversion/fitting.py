@@ -549,14 +549,18 @@ def _fit_component(model, comp, axis, g: AxisGraph, frame, positions, vertex_tri
         for s, ci, tris, idx in best_plan:
             free.remove(ci)
             _realise(model, s, axis, tris, idx, positions, vertex_tris, runs)
-    # Region depths along every run.
-    for e, run in runs.items():
+    # Region depths along every run of this component (``runs`` also holds
+    # those of the model's other components, fitted before: the two bars of
+    # an "=").
+    members = set(comp)
+    mine = {e: run for e, run in runs.items() if model.edges[e][0] in members}
+    for e, run in mine.items():
         _set_depths(model, e, run, axis, positions, assign, caps, lenient)
     if lenient:
         # Two stubs into one junction are the corners of one square stroke
         # end, not two strokes (an r's flat foot is no foot bar).
         stubs: dict[int, list[int]] = {}
-        for e, run in runs.items():
+        for e, run in mine.items():
             a, b = model.edges[e]
             if run.k_start == run.k_end == 0 and _has_terminal(model, a, b):
                 j = b if model.vertices[a].kind == "terminal" else a

@@ -208,3 +208,43 @@ def test_real_glyph_fits(font, char):
             assert names["top"][1] > names["meet"][1] > names["foot"][1]
             assert names["arm"][1] > names["meet"][1] > names["leg"][1]
             assert names["arm"][0] > names["meet"][0] and names["leg"][0] > names["meet"][0]
+
+
+# -- models of several strokes ------------------------------------------------------------
+
+
+def test_two_separate_bars_fit_the_two_strokes_of_an_equals_sign():
+    from helpers import rect
+
+    polys = [rect(0.05, 0.55, 0.65, 0.67), rect(0.05, 0.28, 0.65, 0.40)]
+    tri = prepare(polys)
+    m = variant("=")
+    f = fit(m, ChordalAxis(tri), Frame(tri.points))
+    assert_inside(polys, f.positions)
+    pos = {v.name: f.positions[i] for i, v in enumerate(m.vertices)}
+    # each bar's ends on its own bar, left and right
+    for side, y in (("top", 0.61), ("bot", 0.34)):
+        l, r = pos[f"{side}_l"], pos[f"{side}_r"]
+        assert abs(l[1] - y) < 0.04 and abs(r[1] - y) < 0.04
+        assert l[0] < 0.2 and r[0] > 0.5
+    # every edge has its own run of triangles, within its own bar
+    cent = tri.centroids()
+    for e, (a, b) in enumerate(m.edges):
+        run = f.runs[e].triangles
+        y = pos[m.vertices[a].name][1]
+        assert len(run) > 3 and np.abs(cent[run][:, 1] - y).max() < 0.07
+
+
+def test_templates_equals_braces_hash_and_percent_convert():
+    for ch in "={}#%":
+        font = template_font("lora-latin-400-normal")
+        (conv,) = convert_char(font, ch, models()[ch])
+        gm = conv.model
+        assert gm.compatible, (ch, gm.reason)
+        assert_inside(polys_of(font, ch), gm.skeleton)
+
+
+def polys_of(font, ch):
+    from fontsession.engine.glyphs.outline import polygons
+
+    return polygons(font.outline(ch))
