@@ -67,6 +67,7 @@ class ExampleGlyph:
     italic: bool | None = None        # known from its font; None for a drawing
     model: GlyphModel | None = None   # its conversion (best compatible variant)
     capital_form: bool = False        # a lowercase letter of a font whose lowercase is capitals
+    monospaced: bool = False          # from a font whose letters all set on one advance
 
 
 def parse_spec(spec: str) -> list[ExampleGlyph]:
@@ -88,6 +89,7 @@ def parse_spec(spec: str) -> list[ExampleGlyph]:
                     ch, outline, f"{Path(path).name}:{ch}", font.units_per_em, font.cap_height,
                     font.ascender, font.descender, font.family, font.italic,
                     capital_form=ch.islower() and font.lowercase_is_capitals,
+                    monospaced=font.monospaced,
                 ))
             return out
     raise SpecError(f"{spec!r} is neither FONTFILE:CHARS nor CHAR=FILE.svg")
@@ -189,6 +191,9 @@ class Generated:
     #: The height of the lowercase, in cap heights, when it is drawn as
     #: capitals (every lowercase example is a capital form); else None.
     lowercase_capitals: float | None = None
+    #: The one advance of every glyph, in cap heights, when every example
+    #: comes from a monospaced font; else None.
+    cell: float | None = None
 
     def top_templates(self, k: int = 3) -> list[tuple[str, float]]:
         w = self.estimate.skin_weights
@@ -230,7 +235,7 @@ def assemble(examples: list[ExampleGlyph], rows: list, templates: Templates, sol
     table = models()
     if chars is None:   # every character of the output set that has a skeleton model
         chars = modelled_chars()
-    problem = Problem.from_rows(rows, posture_mask(examples, ts))
+    problem = Problem.from_rows(rows, template_mask(examples, ts))
     which = adjust.DEFAULT if adjustments is None else tuple(adjustments)
     if which and solver == "fast":
         est = estimate_adjusted(problem, [ex.model for ex in examples],
@@ -246,6 +251,11 @@ def assemble(examples: list[ExampleGlyph], rows: list, templates: Templates, sol
         if ex.char in failed:
             failed.remove(ex.char)
     small_caps = lowercase_as_capitals(examples, glyphs)
+    cell = monospace_cell(examples)
+    if cell is not None:
+        for ch, g in glyphs.items():
+            if not g.example:
+                glyphs[ch] = _on_cell(g, cell)
     t3 = time.perf_counter()
     first = examples[0]
     w = est.skin_weights
@@ -258,7 +268,7 @@ def assemble(examples: list[ExampleGlyph], rows: list, templates: Templates, sol
         units_per_em=first.units_per_em, cap_height=first.cap_height,
         ascender=float(asc) * first.cap_height, descender=float(desc) * first.cap_height,
         x_height=float(xh) * (1.0 + est.adjustments.get("xheight", 0.0)) * first.cap_height,
-        family=_family_name(first), lowercase_capitals=small_caps,
+        family=_family_name(first), lowercase_capitals=small_caps, cell=cell,
     )
 
 
@@ -280,6 +290,30 @@ def lowercase_as_capitals(examples: list[ExampleGlyph], glyphs: dict[str, SynthG
         glyphs[ch] = SynthGlyph(ch, cap.variant, tuple(np.asarray(c) * r for c in cap.contours), cap.advance * r,
                                 False, None if cap.skeleton is None else cap.skeleton * r)
     return r
+
+
+def monospace_cell(examples: list[ExampleGlyph]) -> float | None:
+    """The advance (cap heights) every glyph takes when all examples come from
+    monospaced fonts: the median of theirs; else None."""
+    if not examples or not all(ex.monospaced for ex in examples):
+        return None
+    return float(np.median([ex.outline.advance for ex in examples]))
+
+
+def _on_cell(g: SynthGlyph, cell: float) -> SynthGlyph:
+    """``g`` centred on an advance of ``cell``."""
+    from dataclasses import replace
+
+    from .engine.output.typesetting import centring_shift
+
+    pts = [np.asarray(c) for c in g.contours if len(c)]
+    if not pts:
+        return replace(g, advance=cell)
+    allp = np.vstack(pts)
+    dx = centring_shift((float(allp[:, 0].min()), 0.0, float(allp[:, 0].max()), 0.0), cell)
+    d = np.array([dx, 0.0])
+    return replace(g, contours=tuple(np.asarray(c) + d for c in g.contours), advance=cell,
+                   skeleton=None if g.skeleton is None else g.skeleton + d)
 
 
 def _model_of(table, ex: ExampleGlyph):
@@ -305,6 +339,37 @@ def posture_mask(examples: list[ExampleGlyph], ts: TemplateSet) -> np.ndarray | 
 
 #: Fewest templates of the examples' posture for the posture rule to apply.
 MIN_POSTURE_TEMPLATES = 3
+
+
+def monospaced_templates(ts: TemplateSet) -> np.ndarray:
+    """(n,) bool: templates whose letters all set on one advance (within 0.5 %)."""
+    import string
+
+    lo, hi = np.full(ts.n, np.inf), np.zeros(ts.n)
+    count = np.zeros(ts.n, dtype=int)
+    for (ch, _), stack in ts.stacks.items():
+        if ch not in string.ascii_letters:
+            continue
+        np.minimum.at(lo, stack.members, stack.advances)
+        np.maximum.at(hi, stack.members, stack.advances)
+        np.add.at(count, stack.members, 1)
+    return (count >= 20) & (hi <= 1.005 * lo)
+
+
+def template_mask(examples: list[ExampleGlyph], ts: TemplateSet) -> np.ndarray | None:
+    """Which templates may blend (None: all): those of the examples' posture
+    (:func:`posture_mask`), and, when every example comes from a monospaced
+    font, the monospaced ones — a blend of monospaced designs keeps their
+    proportions (narrow letters widened, wide ones condensed), which a
+    proportional template does not have; as for posture, only with at least
+    :data:`MIN_POSTURE_TEMPLATES` of them."""
+    mask = posture_mask(examples, ts)
+    if examples and all(ex.monospaced for ex in examples) and ts.n:
+        mono = monospaced_templates(ts)
+        both = mono if mask is None else (mask & mono)
+        if both.sum() >= MIN_POSTURE_TEMPLATES:
+            mask = both
+    return mask
 
 
 def _family_name(ex: ExampleGlyph) -> str:
@@ -388,6 +453,11 @@ def complete_font(gen: Generated, spec):
         else angle < -0.5
     if gen.lowercase_capitals is not None:
         shapes.update(_capitals_for_lowercase(shapes, gen.lowercase_capitals, set(gen.glyphs)))
+    if gen.cell is not None:       # monospaced: one advance, no kerning
+        examples = {ex.char for ex in gen.examples}
+        shapes.update(ts_.monospaced({c: g for c, g in shapes.items() if c not in examples}, gen.cell * cap,
+                                     shapes))
+        kerning = ()
     rank = {c: i for i, c in enumerate(OUTPUT_CHARSET)}
     glyphs = tuple(sorted(shapes.values(), key=lambda g: rank.get(g.char, len(rank) + ord(g.char))))
     style = ts_.style_name(weight, italic)

@@ -140,6 +140,7 @@ class _Version:
     model: GlyphModel | None  # the stored conversion (cap units)
     owners: list
     capital_form: bool = False  # its font draws the lowercase as capitals
+    monospaced: bool = False    # its font sets every letter on one advance
 
     @property
     def label(self) -> str:
@@ -149,7 +150,7 @@ class _Version:
         ex = pipeline.ExampleGlyph(
             self.char, _scaled(self.outline, 1.0 / self.cap_height), self.label, self.units_per_em,
             self.cap_height, self.ascender, self.descender, self.family, self.italic,
-            capital_form=self.capital_form)
+            capital_form=self.capital_form, monospaced=self.monospaced)
         ex.model = self.model
         return ex
 
@@ -351,7 +352,7 @@ class Session:
                 r["state"], r["reason"] or "", r["variant"],
                 GlyphModel.from_bytes(bytes(r["conversion"])) if r["conversion"] is not None else None,
                 unpack(r["owners"]) if r["owners"] is not None else [],
-                bool(r.get("capital_form")),
+                bool(r.get("capital_form")), bool(r.get("monospaced")),
             )
             self._versions[vid] = v
         return v
@@ -454,7 +455,8 @@ class Session:
         v = _Version(0, char, parent, source, sha256, given, outline, frame["units_per_em"],
                      frame["cap_height"], frame.get("ascender"), frame.get("descender"),
                      frame.get("family"), frame.get("italic"), corrections, edits,
-                     NEEDS_CORRECTION, "", None, None, [], bool(frame.get("capital_form")))
+                     NEEDS_CORRECTION, "", None, None, [], bool(frame.get("capital_form")),
+                     bool(frame.get("monospaced")))
         ex = v.example()
         outline_in, model_char, scale = pipeline.conversion_input(ex)
         variants = pipeline.variants_of(model_char, f"{source}:{char}" if sha256 != "drawn" else "drawn")
@@ -491,7 +493,7 @@ class Session:
             "state": v.state, "reason": v.reason, "variant": v.variant,
             "conversion": v.model.to_bytes() if v.model is not None else None,
             "owners": pack(v.owners) if v.owners else None, "converter": CONVERTER_VERSION,
-            "capital_form": int(v.capital_form),
+            "capital_form": int(v.capital_form), "monospaced": int(v.monospaced),
         })
         v.id = vid
         self._versions[vid] = v
@@ -581,7 +583,8 @@ class Session:
                 fu = _scaled(ex.outline, ex.cap_height)
                 frame = {"units_per_em": ex.units_per_em, "cap_height": ex.cap_height,
                          "ascender": ex.ascender, "descender": ex.descender, "family": ex.family,
-                         "italic": ex.italic, "capital_form": ex.capital_form}
+                         "italic": ex.italic, "capital_form": ex.capital_form,
+                         "monospaced": ex.monospaced}
                 new.append((ex.char, dict(source=path.name, sha256=sha, given=fu, outline=fu, frame=frame,
                                           corrections=Corrections(), edits=[])))
         t_read = time.perf_counter()
@@ -629,7 +632,7 @@ class Session:
                               frame={"units_per_em": old.units_per_em, "cap_height": old.cap_height,
                                      "ascender": old.ascender, "descender": old.descender,
                                      "family": old.family, "italic": old.italic,
-                                     "capital_form": old.capital_form},
+                                     "capital_form": old.capital_form, "monospaced": old.monospaced},
                               corrections=corrections, edits=old.edits + [entry], parent=old.id)
 
         def change(keys):

@@ -124,12 +124,13 @@ def test_a_session_from_before_capital_forms_opens_and_keeps_its_key_chars(small
 
     con = sqlite3.connect(path)
     con.execute("ALTER TABLE key_chars DROP COLUMN capital_form")
-    con.execute("DELETE FROM _sqlite_migrations WHERE name = 'm003_capital_form'")
+    con.execute("ALTER TABLE key_chars DROP COLUMN monospaced")
+    con.execute("DELETE FROM _sqlite_migrations WHERE name = 'm003_font_kind'")
     con.commit()
     con.close()
     with Session.open(path, cache=cache) as s:
         cols = {c.name for c in s.file.db["key_chars"].columns}
-        assert "capital_form" in cols
+        assert {"capital_form", "monospaced"} <= cols
         assert [k.char for k in s.key_chars()] == ["a", "n"]
         assert all(k.state == "ok" for k in s.key_chars())
         assert not any(s._version(v).capital_form for v in s._key_versions().values())

@@ -120,10 +120,12 @@ def _m002_session(db: Database) -> None:
                          pk="id", not_null={"revision", "format", "path", "time"})
 
 
-@MIGRATIONS(name="m003_capital_form")
-def _m003_capital_form(db: Database) -> None:
-    # A lowercase key char of a font whose lowercase is drawn as capitals.
+@MIGRATIONS(name="m003_font_kind")
+def _m003_font_kind(db: Database) -> None:
+    # What a key char's font is: its lowercase drawn as capitals (the key
+    # char then converts as its capital), its letters on one advance.
     db["key_chars"].add_column("capital_form", int, not_null_default=0)
+    db["key_chars"].add_column("monospaced", int, not_null_default=0)
 
 
 # --- the file -----------------------------------------------------------------

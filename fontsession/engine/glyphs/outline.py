@@ -402,6 +402,18 @@ class FontSource:
         return "".join(chr(u) for u in sorted(self._backend().cmap))
 
     @property
+    def monospaced(self) -> bool:
+        """Every letter A–Z a–z the font has sets on one advance (a monospaced face)."""
+        if "monospaced" not in self._cache:
+            import string
+
+            backend = self._backend()
+            advances = {round(backend.hmtx(backend.cmap[ord(c)])[0])
+                        for c in string.ascii_letters if ord(c) in backend.cmap}
+            self._cache["monospaced"] = len(advances) == 1 and next(iter(advances)) > 0
+        return self._cache["monospaced"]
+
+    @property
     def lowercase_is_capitals(self) -> bool:
         """The font draws its lowercase as capitals (all caps, small caps): :mod:`.casing`."""
         if "capitals" not in self._cache:

@@ -505,9 +505,16 @@ class _Built:
     kerning: dict[tuple[str, str], int]                # (left, right) glyph names -> value
 
 
-def _notdef(spec: FontSpec) -> tuple[list, int]:
+def fixed_pitch(spec: FontSpec) -> int | None:
+    """The one advance every glyph of ``spec`` with a width has (a monospaced
+    font: its space, ``.notdef`` and metadata follow), else None."""
+    widths = {otRound(float(g.advance)) for g in spec.glyphs if otRound(float(g.advance)) > 0}
+    return widths.pop() if len(widths) == 1 and len(spec.glyphs) > 1 else None
+
+
+def _notdef(spec: FontSpec, width: int | None = None) -> tuple[list, int]:
     upm = spec.units_per_em
-    width = otRound(0.5 * upm)
+    width = otRound(0.5 * upm) if width is None else width
     margin, stroke = otRound(0.05 * upm), max(1, otRound(0.05 * upm))
     top = max(spec.cap_height, 2 * stroke + 1)
     x0, x1, y0, y1 = margin, width - margin, 0, top
@@ -554,13 +561,14 @@ def _prepare(spec: FontSpec) -> _Built:
         seen.add(g.char)
 
     by_char = build_outlines(spec)
-    notdef, notdef_width = _notdef(spec)
+    cell = fixed_pitch(spec)
+    notdef, notdef_width = _notdef(spec, cell)
     order = [".notdef"]
     outlines = {".notdef": notdef}
     advances = {".notdef": notdef_width}
     cmap: dict[int, str] = {}
     by_shape = {g.char: g for g in spec.glyphs}
-    space_advance = otRound(float(by_shape[" "].advance)) if " " in seen else _space_advance(spec)
+    space_advance = otRound(float(by_shape[" "].advance)) if " " in seen else (cell or _space_advance(spec))
     for char in (" ", "\u00a0"):   # every font needs both (FontBakery's whitespace check)
         if char not in seen:
             name = glyph_name(char)
@@ -611,6 +619,7 @@ def _prepare(spec: FontSpec) -> _Built:
         upm=upm,
         width_class=int(spec.width_class),
         italic_angle=float(spec.italic_angle),
+        fixed_pitch=int(cell is not None),
     )
     if not 1 <= metrics["width_class"] <= 9:
         raise FontsessionError(f"width class {spec.width_class!r} is not in 1–9")
@@ -712,12 +721,15 @@ def _write_binary(built: _Built, path: Path, ttf: bool) -> None:
     fb.setupNameTable(built.names.name_strings(), mac=False)
     fb.setupOS2(**_os2_values(built))
     fb.font["OS/2"].recalcCodePageRanges(fb.font)
+    if m["fixed_pitch"]:     # PANOSE: Latin Text, monospaced
+        fb.font["OS/2"].panose.bFamilyType, fb.font["OS/2"].panose.bProportion = 2, 9
     upm = m["upm"]
     fb.setupPost(
         keepGlyphNames=ttf,  # CFF carries the names itself: post format 3
         italicAngle=m["italic_angle"],
         underlinePosition=-otRound(0.075 * upm),
         underlineThickness=otRound(0.05 * upm),
+        isFixedPitch=m["fixed_pitch"],
     )
     if ttf:
         _setup_smart_dropout(fb.font)
@@ -860,6 +872,9 @@ def _write_ufo(built: _Built, path: Path) -> None:
         font.features.text = kern_feature(built.kerning, built.order)
     info.openTypeOS2WidthClass = m["width_class"]
     info.italicAngle = m["italic_angle"]
+    if m["fixed_pitch"]:
+        info.postscriptIsFixedPitch = True
+        info.openTypeOS2Panose = [2, 0, 0, 9, 0, 0, 0, 0, 0, 0]
     font.save(path, overwrite=True)
 
 

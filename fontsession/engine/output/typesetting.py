@@ -144,6 +144,39 @@ def shifted(shape: GlyphShape, dx: float, advance: float) -> GlyphShape:
     return replace(shape, contours=contours, advance=advance)
 
 
+def centring_shift(box, advance: float) -> float:
+    """How far to move ink of bounding box ``box`` right to centre it on ``advance``."""
+    return 0.5 * (advance - (box[2] - box[0])) - box[0]
+
+
+def monospaced(change: dict[str, GlyphShape], cell: float, shapes: dict[str, GlyphShape]) -> dict[str, GlyphShape]:
+    """The glyphs of ``change`` on one advance ``cell``, each centred on it; a
+    composite is centred as a whole, its components keeping their places
+    relative to each other (``shapes``: every glyph, for the components)."""
+    from dataclasses import replace
+
+    moved: dict[str, float] = {}    # how far each drawn glyph moves
+    out = {}
+    for ch, g in shapes.items():
+        if g.components:
+            continue
+        box = shape_bounds(g)
+        moved[ch] = 0.0 if box is None or ch not in change else centring_shift(box, cell)
+        if ch in change:
+            out[ch] = shifted(g, moved[ch], cell)
+    for ch, g in change.items():
+        if not g.components:
+            continue
+        if any(c not in moved for c, _, _ in g.components):
+            out[ch] = replace(g, advance=cell)
+            continue
+        box = shape_bounds(g, shapes)
+        dx = 0.0 if box is None else centring_shift(box, cell)
+        comps = tuple((c, x + dx - moved[c], y) for c, x, y in g.components)
+        out[ch] = replace(g, components=comps, advance=cell)
+    return out
+
+
 def math_widths(shapes: dict[str, GlyphShape]) -> dict[str, GlyphShape]:
     """The math signs of ``shapes`` on their median advance, each re-centred
     (its side bearings shared out evenly)."""
@@ -156,8 +189,7 @@ def math_widths(shapes: dict[str, GlyphShape]) -> dict[str, GlyphShape]:
         box = shape_bounds(shapes[c])
         if box is None:
             continue
-        dx = 0.5 * (width - (box[2] - box[0])) - box[0]
-        out[c] = shifted(shapes[c], dx, width)
+        out[c] = shifted(shapes[c], centring_shift(box, width), width)
     return out
 
 
@@ -181,8 +213,20 @@ def style_name(weight_class: int, italic: bool) -> str:
     return name
 
 
-def shape_bounds(shape: GlyphShape) -> tuple[float, float, float, float] | None:
-    """Ink box of a glyph shape (its outline, else its polygons)."""
+def shape_bounds(shape: GlyphShape, shapes: dict[str, GlyphShape] | None = None
+                 ) -> tuple[float, float, float, float] | None:
+    """Ink box of a glyph shape (its outline, else its polygons; a composite's
+    from its components in ``shapes``)."""
+    if shape.components and shapes is not None:
+        boxes = []
+        for c, dx, dy in shape.components:
+            b = shape_bounds(shapes[c], shapes) if c in shapes else None
+            if b is not None:
+                boxes.append((b[0] + dx, b[1] + dy, b[2] + dx, b[3] + dy))
+        if not boxes:
+            return None
+        a = np.array(boxes)
+        return float(a[:, 0].min()), float(a[:, 1].min()), float(a[:, 2].max()), float(a[:, 3].max())
     if shape.outline is not None:
         pen = BoundsPen(None)
         draw_contours(list(shape.outline), pen)
