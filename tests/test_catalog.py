@@ -16,6 +16,10 @@ CHECKOUT_TEMPLATES = Path(__file__).resolve().parents[1] / "templates"
 REQUIRED_CHARS = string.ascii_uppercase + string.ascii_lowercase + string.digits
 
 
+#: Fonts in the bundled database (36 first, then five monospaced ones).
+BUNDLED = 41
+
+
 @pytest.fixture(scope="module")
 def bundled() -> list[TemplateFont]:
     return load_catalog(CHECKOUT_TEMPLATES)
@@ -24,7 +28,7 @@ def bundled() -> list[TemplateFont]:
 def test_default_directory_is_the_bundled_one(monkeypatch):
     monkeypatch.delenv("FONTSESSION_TEMPLATES", raising=False)
     assert (templates_dir() / "catalog.toml").is_file()
-    assert len(load_catalog()) == 36
+    assert len(load_catalog()) == BUNDLED
 
 
 def test_override_and_environment_take_precedence(monkeypatch, tmp_path):
@@ -34,9 +38,9 @@ def test_override_and_environment_take_precedence(monkeypatch, tmp_path):
     assert templates_dir(str(tmp_path)) == tmp_path.resolve()
 
 
-def test_bundled_catalog_has_36_unique_fonts(bundled):
-    assert len(bundled) == 36
-    assert len({font.id for font in bundled}) == 36
+def test_bundled_catalog_has_its_unique_fonts(bundled):
+    assert len(bundled) == BUNDLED
+    assert len({font.id for font in bundled}) == BUNDLED
     assert all(isinstance(font, TemplateFont) for font in bundled)
 
 
@@ -60,7 +64,7 @@ def test_bundled_tags_and_styles(bundled):
     assert by_id["roboto-slab-400-normal"].license == "Apache-2.0"
 
 
-@pytest.mark.parametrize("index", range(36))
+@pytest.mark.parametrize("index", range(BUNDLED))
 def test_bundled_font_opens_and_maps_alphanumerics(bundled, index):
     font = bundled[index]
     with TTFont(font.path) as tt:

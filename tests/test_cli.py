@@ -124,7 +124,7 @@ def test_cache_that_is_not_ours(tmp_path):
 def test_templates_list(cache):
     res = run("templates", "list", "--json", cache=cache, check_rc=0)
     fonts = json.loads(res.stdout)["templates"]
-    assert len(fonts) == 36
+    assert len(fonts) == 41
     assert {"lora-400-normal", "roboto-mono-400-normal", "abril-fatface-400-normal"} <= {f["id"] for f in fonts}
 
 
