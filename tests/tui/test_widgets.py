@@ -178,6 +178,13 @@ async def test_panels_show_state_weights_and_history(key_a):
         assert k.option_count == 2 and k.highlighted == 1
         assert "needs correction" in str(k.get_option_at_index(1).prompt)
         assert "1 counters" in str(k.get_option_at_index(1).prompt)
+        # a capital form (the a of an all-caps face) says what it is used as
+        k.show([replace(key_a, char="a", drawn_as="A")], "a")
+        await pilot.pause()
+        assert "used as A" in str(k.get_option_at_index(0).prompt)
+        k.show([key_a, bad], "g")
+        await pilot.pause()
+        assert "used as" not in str(k.get_option_at_index(0).prompt)
         text = str(w.render())
         assert "lora 400" in text and "roboto 400" in text and "2.250" in text
         assert "0.70" in text and "0.30" in text
