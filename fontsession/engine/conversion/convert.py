@@ -26,7 +26,7 @@ from fontsession.engine.conversion.triangulation import Triangulation, triangula
 
 #: Bump when a change to conversion changes its results: cached conversions
 #: of other versions are ignored (and pruned).
-CONVERTER_VERSION = "15"
+CONVERTER_VERSION = "16"
 
 #: What a repaired conversion (see :func:`_rescue`) costs on top of its fit,
 #: per repair: a glyph that fits as drawn is always preferred.

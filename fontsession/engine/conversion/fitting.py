@@ -256,16 +256,21 @@ def _match_components(model, comps, axis, frame) -> list[int]:
         )
     if n_axis == 1:
         return [0]
-    cent = []
+    cent, holes = [], []
     for c in range(n_axis):
         members = np.flatnonzero(axis.component == c)
         cent.append(frame.norm(axis.centroids[members].mean(axis=0)))
+        chords = sum(len(axis.full_adj[t]) for t in members) // 2
+        holes.append(chords - len(members) + 1)
+    model_holes = [model.cycle_count(mi) for mi in range(len(comps))]
     best = None
     for perm in itertools.permutations(range(n_axis)):
-        cost = 0.0
+        # Pieces with the model's counters first (the ring and the C of a ©
+        # share a centre), then the nearest to the priors.
+        cost = float(sum(holes[perm[mi]] != model_holes[mi] for mi in range(len(comps))))
         for mi, comp in enumerate(comps):
             prior = np.mean([model.vertices[v].prior for v in comp], axis=0)
-            cost += float(np.sum((cent[perm[mi]] - prior) ** 2))
+            cost += 1e-3 * float(np.sum((cent[perm[mi]] - prior) ** 2))
         if best is None or cost < best[0]:
             best = (cost, perm)
     return list(best[1])

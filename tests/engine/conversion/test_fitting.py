@@ -235,8 +235,8 @@ def test_two_separate_bars_fit_the_two_strokes_of_an_equals_sign():
         assert len(run) > 3 and np.abs(cent[run][:, 1] - y).max() < 0.07
 
 
-def test_templates_equals_braces_hash_and_percent_convert():
-    for ch in "={}#%":
+def test_templates_equals_braces_hash_percent_inverted_question_and_copyright_convert():
+    for ch in "={}#%\u00bf\u00a9":
         font = template_font("lora-latin-400-normal")
         (conv,) = convert_char(font, ch, models()[ch])
         gm = conv.model
@@ -248,3 +248,18 @@ def polys_of(font, ch):
     from fontsession.engine.glyphs.outline import polygons
 
     return polygons(font.outline(ch))
+
+
+def test_pieces_are_matched_to_model_components_by_their_counters_first():
+    # a ring with a bar inside it: both pieces centred alike, only the
+    # counters tell the ring from the bar (as the ring and the C of a ©)
+    from helpers import rect
+
+    ring = [rect(0.0, 0.0, 1.0, 1.0), rect(0.12, 0.12, 0.88, 0.88)[::-1].copy()]
+    polys = ring + [rect(0.3, 0.45, 0.7, 0.55)]
+    tri = prepare(polys)
+    m = variant("\u00a9")
+    f = fit(m, ChordalAxis(tri), Frame(tri.points))
+    pos = {v.name: f.positions[i] for i, v in enumerate(m.vertices)}
+    assert pos["r_top"][1] > 0.85 and pos["r_bottom"][1] < 0.15
+    assert 0.25 < pos["c_left"][0] < 0.75 and 0.4 < pos["c_left"][1] < 0.6
