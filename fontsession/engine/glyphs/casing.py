@@ -25,7 +25,7 @@ DISTINCT = "abdeghnqrt"
 THRESHOLD = 0.85
 #: Fewest of :data:`DISTINCT` the font must have to be judged at all.
 MIN_LETTERS = 5
-_GRID = 48
+_GRID = 32
 
 
 def _ink(polys: list[np.ndarray], pts: np.ndarray) -> np.ndarray:
@@ -56,12 +56,15 @@ def lowercase_is_capitals(font) -> bool:
     """Whether ``font`` (a :class:`.outline.FontSource`) draws its lowercase as capitals."""
     from fontsession.errors import FontsessionError
 
+    letters = [ch for ch in DISTINCT if font.has(ch) and font.has(ch.upper())]
     scores = []
-    for ch in DISTINCT:
-        if not (font.has(ch) and font.has(ch.upper())):
-            continue
+    for ch in letters:
         try:
             scores.append(similarity(font.outline(ch), font.outline(ch.upper())))
         except FontsessionError:
             continue
+        # Stop once half the letters the font has fall short: the median can
+        # no longer reach the threshold (an ordinary font: after five).
+        if sum(x < THRESHOLD for x in scores) > len(letters) // 2:
+            return False
     return len(scores) >= MIN_LETTERS and float(np.median(scores)) >= THRESHOLD
