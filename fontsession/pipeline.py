@@ -446,8 +446,10 @@ def complete_font(gen: Generated, spec):
     shapes.update(ts_.math_widths(shapes))                      # + < = > ¬ ± × ÷ on one advance
     shapes.update(ts_.composites(shapes, ts_.blend_marks(facts, w), "".join(wanted), cap))
     borrow([c for c in wanted if c not in shapes])              # letters that could not be composed
-    kerning = tuple((a, b, v * cap) for (a, b), v in ts_.blend_kerning(facts, w).items()
-                    if a in shapes and b in shapes)
+    pairs = ts_.blend_kerning(facts, w)
+    if gen.lowercase_capitals is not None:      # all caps: the lowercase kerns as its capitals
+        pairs = ts_.kerning_as_capitals(pairs, gen.lowercase_capitals)
+    kerning = tuple((a, b, v * cap) for (a, b), v in pairs.items() if a in shapes and b in shapes)
     weight, width, angle = ts_.blend_style(facts, w)
     italic = any(ex.italic for ex in gen.examples) if any(ex.italic is not None for ex in gen.examples) \
         else angle < -0.5

@@ -135,3 +135,31 @@ def test_a_session_from_before_capital_forms_opens_and_keeps_its_key_chars(small
         assert all(k.state == "ok" for k in s.key_chars())
         assert not any(s._version(v).capital_form for v in s._key_versions().values())
         assert s.revision().skin_weights == weights
+
+
+def test_an_all_caps_font_kerns_its_lowercase_as_its_capitals(templates, fonts, tmp_path):
+    import uharfbuzz as hb
+
+    gen = pipeline.generate(pipeline.parse_spec(f"{fonts['small']}:a"), templates)
+    spec = pipeline.font_spec(gen)
+    kern = {(a, b): v for a, b, v in spec.kerning}
+    r = gen.lowercase_capitals
+    assert kern.get(("A", "V")), "the templates kern AV"
+    assert kern[("a", "v")] == pytest.approx(r * kern[("A", "V")])
+    assert kern[("A", "v")] == pytest.approx(r * kern[("A", "V")])
+    # no pair of the templates' own lowercase is left
+    lower = {(a, b) for a, b in kern if a.islower() or b.islower()}
+    assert all((a.upper(), b.upper()) in kern for a, b in lower)
+    (otf,) = write_fonts(spec, [tmp_path / "k.otf"])
+    face = hb.Face(otf.read_bytes())
+    font = hb.Font(face)
+
+    def advance(text):
+        buf = hb.Buffer()
+        buf.add_str(text)
+        buf.guess_segment_properties()
+        hb.shape(font, buf, {"kern": True})
+        return sum(p.x_advance for p in buf.glyph_positions)
+
+    plain = advance("a") + advance("v")
+    assert advance("av") - plain == pytest.approx(round(kern[("a", "v")]), abs=2)

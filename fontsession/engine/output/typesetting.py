@@ -80,6 +80,22 @@ def blend_kerning(facts: Sequence[dict | None], weights,
     return {(chr(int(pairs[i]) >> 21), chr(int(pairs[i]) & 0x1FFFFF)): float(value[i]) for i in keep}
 
 
+def kerning_as_capitals(pairs: dict[tuple[str, str], float], r: float) -> dict[tuple[str, str], float]:
+    """Kerning for a font whose lowercase letters are its capitals scaled by
+    ``r``: every pair with a lowercase letter is replaced by its capitals'
+    pair, scaled by ``r`` (``av`` and ``Av`` kern as ``AV``)."""
+    def capital(c: str) -> str:
+        return c.upper() if c.islower() and len(c.upper()) == 1 else c
+
+    out = {k: v for k, v in pairs.items() if k == (capital(k[0]), capital(k[1]))}
+    for (a, b), v in list(out.items()):
+        for la in {a, a.lower() if len(a.lower()) == 1 else a}:
+            for lb in {b, b.lower() if len(b.lower()) == 1 else b}:
+                if (la, lb) != (a, b):
+                    out[(la, lb)] = v * r
+    return out
+
+
 def _codes(text: str) -> np.ndarray:
     return np.frombuffer(text.encode("utf-32-le"), dtype=np.uint32).astype(np.int64)
 
