@@ -150,8 +150,8 @@ def test_a_glyph_that_cannot_fit_raises_glyph_error(tmp_path, ts, char, body, wh
 
 
 def test_a_char_without_a_skeleton_model_raises_glyph_error(tmp_path, ts):
-    ex = parse_spec(f"#={svg(tmp_path, SQUARE)}")[0]
-    with pytest.raises(GlyphError, match="no skeleton model for '#'"):
+    ex = parse_spec(f"&={svg(tmp_path, SQUARE)}")[0]
+    with pytest.raises(GlyphError, match="no skeleton model for '&'"):
         convert_example(ex, ts)
 
 

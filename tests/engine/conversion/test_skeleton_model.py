@@ -22,10 +22,13 @@ from fontsession.engine.conversion.skeleton_model import (
 CHARS = string.ascii_uppercase + string.ascii_lowercase + string.digits
 #: Punctuation and spacing accents with models (the output set's strokes).
 PUNCTUATION = ".,:;!\u00a1?'-\u2013\u2014_\u00af|/\\()[]+<>\u2039\u203a^\u02c6`\u00b4\u00a8\u02dc~\u02da\u00b8\u2018\u2019\u201a\u00b7\u2022"
+#: Symbols of several strokes or pieces.
+SYMBOLS = "={}#%\u00bf\u00a9"
 
 #: Counters of every (character, variant) as a reader of the glyph counts them.
 HOLES = {
-    **{c: 0 for c in CHARS + PUNCTUATION},
+    **{c: 0 for c in CHARS + PUNCTUATION + SYMBOLS},
+    "#": 1, "%": 2, "\u00a9": 1,
     "\u02da": 1,                                  # the ring accent
     "A": 1, "B": 2, "D": 1, "O": 1, "P": 1, "Q": 1, "R": 1,
     "a": 1, "b": 1, "d": 1, "e": 1, "g": 1, "o": 1, "p": 1, "q": 1,
@@ -55,7 +58,7 @@ def test_default_path_is_the_templates_file(models):
 
 
 def test_every_character_has_a_model(models):
-    assert sorted(models) == sorted(CHARS + PUNCTUATION)
+    assert sorted(models) == sorted(CHARS + PUNCTUATION + SYMBOLS)
     for c in CHARS + PUNCTUATION:
         assert len(models[c]) >= 1
         assert all(m.char == c for m in models[c])
@@ -96,8 +99,10 @@ def test_other_characters_are_one_piece_except_a_detached_tail(models):
     for m in all_models(models):
         if m.char in "ij" or m.key == "Q/detached":
             continue
-        # punctuation of several pieces: a dot under a stroke, two dots
-        pieces = {":": 2, ";": 2, "!": 2, "\u00a1": 2, "?": 2, "\u00a8": 2}.get(m.char, 1)
+        # punctuation of several pieces: a dot under a stroke, two dots; two
+        # bars; two rings and a slash; a ring around a C
+        pieces = {":": 2, ";": 2, "!": 2, "\u00a1": 2, "?": 2, "\u00bf": 2, "\u00a8": 2, "=": 2, "%": 3,
+                  "\u00a9": 2}.get(m.char, 1)
         assert len(m.components()) == pieces, m.key
 
 
@@ -350,7 +355,7 @@ def test_default_path_falls_back_to_the_bundled_models(tmp_path, monkeypatch):
     (tmp_path / "fonts").mkdir()
     monkeypatch.setenv("FONTSESSION_TEMPLATES", str(tmp_path))
     got = load_models()
-    assert sorted(got) == sorted(CHARS + PUNCTUATION)
+    assert sorted(got) == sorted(CHARS + PUNCTUATION + SYMBOLS)
 
 
 def test_default_path_prefers_the_template_directory(tmp_path, monkeypatch):
