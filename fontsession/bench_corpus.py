@@ -29,6 +29,8 @@ The corpus is for measuring: never fit a constant to it.
 
 from __future__ import annotations
 
+import dataclasses
+
 import math
 import os
 import sys
@@ -130,6 +132,10 @@ def _glyph_blobs(bench: Bench, gen):
     for ch, g in gen.glyphs.items():
         if g.example or ch not in LETTERS:
             continue
+        if gen.lowercase_capitals is not None and ch.islower():
+            # an all-caps font's lowercase is its capital, scaled (turning
+            # does not change with scale): measured against the capitals
+            g = dataclasses.replace(g, char=ch.upper())
         x = excess_turning(bench.templates.set, table, g, gen.estimate.skin_weights)
         if x is not None and math.isfinite(x):
             out[ch] = x
@@ -191,7 +197,8 @@ def run_font(index: int) -> dict:
         top = gen.top_templates(3)
         main = top[0][0] if top else None
         for ch, x in blobs.items():
-            worst.append((x, chars, ch, [c.tolist() for c in gen.glyphs[ch].contours], main))
+            ref = ch.upper() if gen.lowercase_capitals is not None and ch.islower() else ch
+            worst.append((x, chars, ch, [c.tolist() for c in gen.glyphs[ch].contours], main, ref))
         row["sets"][chars] = {
             "iou": _r(_mean(scores.values())), "scored": len(scores),
             "missing_in_generated": [ch for ch in letters if ch not in gen.glyphs],
@@ -217,8 +224,8 @@ def run_font(index: int) -> dict:
         row["consistency"] = {"mean": _r(_mean(pairs.values())), "pairs": pairs,
                               "failed": [c for c in CONSISTENCY_CHARS if c not in single]}
     worst.sort(key=lambda t: -t[0])
-    row["worst_glyphs"] = [{"excess": _r(x, 3), "examples": chars, "char": ch, "contours": cs, "main": main}
-                           for x, chars, ch, cs, main in worst[:WORST]]
+    row["worst_glyphs"] = [{"excess": _r(x, 3), "examples": chars, "char": ch, "contours": cs, "main": main,
+                            "ref": ref} for x, chars, ch, cs, main, ref in worst[:WORST]]
     row["seconds"] = _r(time.perf_counter() - t0, 2)
     return row
 
@@ -394,7 +401,7 @@ def draw_worst(bench: Bench, fonts: dict[str, CorpusFont], worst, out: Path, px:
         except Exception:  # noqa: BLE001 - a missing true glyph only leaves its slot empty
             pass
         if g.get("main"):
-            got = bench.real_contours(g["main"], g["char"])
+            got = bench.real_contours(g["main"], g.get("ref", g["char"]))
             if got is not None:
                 shapes.append((got[0], (150, 150, 150)))
         for j, (cs, colour) in enumerate(shapes):
