@@ -361,14 +361,22 @@ def template_mask(examples: list[ExampleGlyph], ts: TemplateSet) -> np.ndarray |
     (:func:`posture_mask`), and, when every example comes from a monospaced
     font, the monospaced ones — a blend of monospaced designs keeps their
     proportions (narrow letters widened, wide ones condensed), which a
-    proportional template does not have; as for posture, only with at least
-    :data:`MIN_POSTURE_TEMPLATES` of them."""
+    proportional template does not have — and when every example comes from
+    a proportional font, the proportional ones; as for posture, only with at
+    least :data:`MIN_POSTURE_TEMPLATES` of them."""
     mask = posture_mask(examples, ts)
-    if examples and all(ex.monospaced for ex in examples) and ts.n:
+    if examples and ts.n:
         mono = monospaced_templates(ts)
-        both = mono if mask is None else (mask & mono)
-        if both.sum() >= MIN_POSTURE_TEMPLATES:
-            mask = both
+        if all(ex.monospaced for ex in examples):
+            want = mono
+        elif all(ex.family is not None and not ex.monospaced for ex in examples):
+            want = ~mono        # examples from proportional fonts: no monospaced proportions
+        else:
+            want = None         # a drawing's spacing is unknown
+        if want is not None:
+            both = want if mask is None else (mask & want)
+            if both.sum() >= MIN_POSTURE_TEMPLATES:
+                mask = both
     return mask
 
 

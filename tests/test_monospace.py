@@ -1,4 +1,4 @@
-"""Examples from monospaced fonts make monospaced fonts.
+"""Examples from monospaced fonts make monospaced fonts (and proportional ones proportional).
 
 A font whose letters all set on one advance is monospaced (FontSource);
 when every example comes from one, only the monospaced templates blend (as
@@ -79,9 +79,15 @@ def test_proportional_examples_stay_proportional(templates, tmp_path):
     with TTFont(otf) as font:
         assert len({font["hmtx"][g][0] for g in font.getGlyphOrder()}) > 10
         assert font["post"].isFixedPitch == 0 and "GPOS" in font
-    # a monospaced and a proportional example together: not monospaced
+    # nor blended from monospaced templates
+    mono = pipeline.monospaced_templates(templates.set)
+    assert gen.estimate.skin_weights[mono].sum() < 1e-9
+    # a monospaced and a proportional example together: not monospaced, and
+    # every template may blend
     mixed = pipeline.parse_spec(f"{MONO}:A") + pipeline.parse_spec(f"{ROBOTO}:g")
     assert pipeline.generate(mixed, templates).cell is None
+    m = pipeline.template_mask(mixed, templates.set)     # the posture rule still applies
+    assert m is None or (m[mono].all() and m[~mono & ~templates.set.italic].all())
 
 
 def test_fixed_pitch_is_one_advance_for_every_glyph_with_a_width():
