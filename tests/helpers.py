@@ -221,3 +221,19 @@ def capitals_font(path: Path, tid: str = "oswald-latin-400-normal", scale: float
                 table.cmap[ord(lc)] = target
     font.save(str(path))
     return path
+
+
+def shaped_kerning(path, left, right) -> int:
+    """How much HarfBuzz's kern feature moves ``left right`` in the font at ``path``."""
+    import uharfbuzz as hb
+
+    font = hb.Font(hb.Face(hb.Blob.from_file_path(str(path))))
+
+    def width(features):
+        buf = hb.Buffer()
+        buf.add_str(left + right)
+        buf.guess_segment_properties()
+        hb.shape(font, buf, features)
+        return sum(p.x_advance for p in buf.glyph_positions)
+
+    return width({"kern": True}) - width({"kern": False})

@@ -19,7 +19,7 @@ from fontsession.engine.output.export import write_fonts
 from fontsession.session import Session
 from fontsession.store.cache import TemplateCache
 
-from helpers import FONTS, capitals_font
+from helpers import FONTS, capitals_font, shaped_kerning
 
 SMALL = 0.78
 ROBOTO = FONTS / "roboto-latin-400-normal.woff2"
@@ -138,8 +138,6 @@ def test_a_session_from_before_capital_forms_opens_and_keeps_its_key_chars(small
 
 
 def test_an_all_caps_font_kerns_its_lowercase_as_its_capitals(templates, fonts, tmp_path):
-    import uharfbuzz as hb
-
     gen = pipeline.generate(pipeline.parse_spec(f"{fonts['small']}:a"), templates)
     spec = pipeline.font_spec(gen)
     kern = {(a, b): v for a, b, v in spec.kerning}
@@ -151,15 +149,4 @@ def test_an_all_caps_font_kerns_its_lowercase_as_its_capitals(templates, fonts, 
     lower = {(a, b) for a, b in kern if a.islower() or b.islower()}
     assert all((a.upper(), b.upper()) in kern for a, b in lower)
     (otf,) = write_fonts(spec, [tmp_path / "k.otf"])
-    face = hb.Face(otf.read_bytes())
-    font = hb.Font(face)
-
-    def advance(text):
-        buf = hb.Buffer()
-        buf.add_str(text)
-        buf.guess_segment_properties()
-        hb.shape(font, buf, {"kern": True})
-        return sum(p.x_advance for p in buf.glyph_positions)
-
-    plain = advance("a") + advance("v")
-    assert advance("av") - plain == pytest.approx(round(kern[("a", "v")]), abs=2)
+    assert shaped_kerning(otf, "a", "v") == pytest.approx(round(kern[("a", "v")]), abs=2)

@@ -258,10 +258,13 @@ def _rescue(polys, tri, base, frame, char, variants, out, advance, lsb, guides=N
 
     Every variant is tried on the glyph repaired to its model's number of
     pieces and counters (marks in counters set aside, nearly touching pieces
-    bridged, counters left open by a narrow slot closed: :mod:`.repair`) and with lenient fitting (square stroke ends pruned to
-    one corner before lone stubs, stubs from terminals allowed).  The
-    outline an example writes is never the repaired one.  A variant that
-    still fails reports why it fails this last way.
+    bridged, small loops filled, counters left open by a narrow slot closed:
+    :mod:`.repair`) and with lenient fitting (square stroke ends pruned to
+    one corner before lone stubs, stubs from terminals allowed, short strokes
+    kept near the priors); a variant that then lacks just one stroke end is
+    tried once more with a stub for it (:func:`_with_stub`).  The outline an
+    example writes is never the repaired one.  A variant that still fails
+    reports why it fails this last way.
     """
     prepared: dict[tuple[int, int], tuple[Repaired, object, object, object] | str] = {}
     result = list(out)

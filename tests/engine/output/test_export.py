@@ -21,6 +21,8 @@ from fontTools.ttLib import TTFont
 from fontsession.engine.output.export import FontSpec, GlyphShape, build_outlines, glyph_name, write_font
 from fontsession.errors import FontsessionError, GlyphError
 
+from helpers import shaped_kerning
+
 # -- shapes -------------------------------------------------------------------------------
 
 
@@ -391,21 +393,6 @@ def test_a_component_must_be_a_simple_glyph_of_the_font(tmp_path):
         with pytest.raises(GlyphError):
             write_font(FontSpec("T", glyphs=GLYPHS + (ACUTE, I_ACUTE, bad)), tmp_path / "t.otf")
     assert not (tmp_path / "t.otf").exists()
-
-
-def shaped_kerning(path, left, right) -> int:
-    import uharfbuzz as hb
-
-    font = hb.Font(hb.Face(hb.Blob.from_file_path(str(path))))
-
-    def width(features):
-        buf = hb.Buffer()
-        buf.add_str(left + right)
-        buf.guess_segment_properties()
-        hb.shape(font, buf, features)
-        return sum(p.x_advance for p in buf.glyph_positions)
-
-    return width({"kern": True}) - width({"kern": False})
 
 
 @pytest.mark.parametrize("ext", [".otf", ".ttf"])
