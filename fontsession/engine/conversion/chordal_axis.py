@@ -18,6 +18,7 @@ corner of a flat stroke end) later belongs to whatever owns that triangle.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -80,6 +81,18 @@ class AxisGraph:
     pruned: list[float] = field(default_factory=list)  # significances, in pruning order
 
 
+def max_distance(pts: np.ndarray, centre) -> float:
+    """The largest distance from ``centre`` to a row of ``pts``.
+
+    The same floating-point result as
+    ``float(np.max(np.linalg.norm(pts - centre, axis=1)))`` (norm along an
+    axis is the square root of the summed squares, and the square root is
+    monotonic), without the overhead of ``np.linalg.norm``.
+    """
+    d = pts - centre
+    return math.sqrt(float((d * d).sum(axis=1).max()))
+
+
 class ChordalAxis:
     """Dual-graph state of a triangulation under pruning."""
 
@@ -87,7 +100,7 @@ class ChordalAxis:
         self.tri = tri
         m = len(tri.triangles)
         self.centroids = tri.centroids()
-        self.adj: list[set[int]] = [set(int(u) for u in nb if u >= 0) for nb in tri.neighbors]
+        self.adj: list[set[int]] = [{u for u in nb if u >= 0} for nb in tri.neighbors.tolist()]
         self.full_adj = [tuple(s) for s in self.adj]
         self.active = np.ones(m, dtype=bool)
         # Triangles hanging on each active triangle (its own id included).
@@ -101,45 +114,78 @@ class ChordalAxis:
             ring[tri.contour_start[c + 1] - 1] = tri.contour_start[c]
         perimeter = np.linalg.norm(tri.points[ring] - tri.points, axis=1).sum()
         self.stroke_radius = float(max(area / max(perimeter, 1e-9), 1e-6))
-        self.component = np.full(m, -1, dtype=np.int64)
-        self.n_components = 0
+        # Half the local stroke width of every triangle (see :meth:`radius`).
+        self._radii: list[float] = np.linalg.norm(p - self.centroids[:, None, :], axis=2).max(axis=1).tolist()
+        component = [-1] * m
+        n_components = 0
+        adj = self.adj
         for t in range(m):
-            if self.component[t] >= 0:
+            if component[t] >= 0:
                 continue
             stack = [t]
-            self.component[t] = self.n_components
+            component[t] = n_components
             while stack:
                 x = stack.pop()
-                for u in self.adj[x]:
-                    if self.component[u] < 0:
-                        self.component[u] = self.n_components
+                for u in adj[x]:
+                    if component[u] < 0:
+                        component[u] = n_components
                         stack.append(u)
-            self.n_components += 1
+            n_components += 1
+        self.component = np.array(component, dtype=np.int64).reshape(m)
+        self.n_components = n_components
+        # Triangle ids of every component, ascending.
+        self._members: list[list[int]] = [[] for _ in range(n_components)]
+        for t, c in enumerate(component):
+            self._members[c].append(t)
+        # Chords (inside edges) of every component.
+        self._n_chords: list[int] = [sum(len(self.full_adj[t]) for t in ms) // 2 for ms in self._members]
+        # Chord midpoints and lengths, computed once per triangulation and
+        # shared by every snapshot (pruning does not move them).
+        self._midpoints: dict[tuple[int, int], np.ndarray] = {}
+        self._lengths: dict[tuple[int, int], float] = {}
         self.pruned: dict[int, list[float]] = {c: [] for c in range(self.n_components)}
         # Triangles a branch was pruned into -> the largest significance pruned there.
         self.former: dict[int, float] = {}
         self._branches: dict[int, Branch] = {}
+        # Nothing pruned yet: every snapshot starts out with the same
+        # branches, so those are walked once, into a dict they all share.
+        self._pristine = True
+        self._initial: dict[int, Branch] = {}
+
+    def counters(self, component: int) -> int:
+        """Independent cycles of a component's full dual graph: its counters."""
+        return self._n_chords[component] - len(self._members[component]) + 1
 
     # -- geometry -----------------------------------------------------------
 
     def radius(self, t: int) -> float:
-        """Half the local stroke width at triangle ``t``."""
-        p = self.tri.points[self.tri.triangles[t]]
-        return float(np.max(np.linalg.norm(p - self.centroids[t], axis=1)))
+        """Half the local stroke width at triangle ``t``: the largest distance
+        from its centroid to a corner."""
+        return self._radii[t]
 
     def chord(self, t: int, u: int) -> tuple[int, int]:
         return self.tri.shared_edge(t, u)
 
     def chord_midpoint(self, t: int, u: int) -> np.ndarray:
-        i, j = self.chord(t, u)
-        return 0.5 * (self.tri.points[i] + self.tri.points[j])
+        """Midpoint of the chord between ``t`` and ``u`` (a read-only array)."""
+        got = self._midpoints.get((t, u))
+        if got is None:
+            i, j = self.chord(t, u)
+            got = 0.5 * (self.tri.points[i] + self.tri.points[j])
+            got.flags.writeable = False
+            self._midpoints[t, u] = got
+        return got
 
     def chord_length(self, t: int, u: int) -> float:
-        i, j = self.chord(t, u)
-        return float(np.linalg.norm(self.tri.points[i] - self.tri.points[j]))
+        got = self._lengths.get((t, u))
+        if got is None:
+            i, j = self.chord(t, u)
+            got = self._lengths[t, u] = float(np.linalg.norm(self.tri.points[i] - self.tri.points[j]))
+        return got
 
     def hanging_points(self, triangles: list[int]) -> np.ndarray:
-        ids = [h for t in triangles for h in self.hang[t]]
+        hang = self.hang
+        ids = [h for t in triangles for h in hang[t]]
         return self.tri.points[self.tri.triangles[ids].ravel()]
 
     # -- branches and pruning ------------------------------------------------
@@ -148,10 +194,10 @@ class ChordalAxis:
         return len(self.adj[t])
 
     def terminals(self, component: int) -> list[int]:
-        return [
-            t for t in np.flatnonzero(self.active & (self.component == component))
-            if len(self.adj[t]) == 1
-        ]
+        # Pruned triangles have no neighbours left, so every triangle of
+        # degree one is active.
+        adj = self.adj
+        return [t for t in self._members[component] if len(adj[t]) == 1]
 
     def _walk_branch(self, tip: int) -> Branch:
         path = [tip]
@@ -162,7 +208,7 @@ class ChordalAxis:
             prev, cur = cur, (b if a == prev else a)
         end = cur
         centre = self.centroids[end]
-        extent = float(np.max(np.linalg.norm(self.hanging_points(path) - centre, axis=1)))
+        extent = max_distance(self.hanging_points(path), centre)
         sig = (extent - self.radius(end)) / self.stroke_radius
         if len(self.adj[end]) == 1:  # a bare path: both ends are terminals
             sig = np.inf
@@ -173,11 +219,18 @@ class ChordalAxis:
         for tip in self.terminals(component):
             b = self._branches.get(tip)
             if b is None:
-                b = self._branches[tip] = self._walk_branch(tip)
+                if self._pristine:
+                    b = self._initial.get(tip)
+                    if b is None:
+                        b = self._initial[tip] = self._walk_branch(tip)
+                else:
+                    b = self._walk_branch(tip)
+                self._branches[tip] = b
             out.append(b)
         return out
 
     def prune(self, branch: Branch) -> None:
+        self._pristine = False
         end = branch.end
         for t in branch.path:
             self.active[t] = False
@@ -190,7 +243,8 @@ class ChordalAxis:
         self.pruned[int(self.component[end])].append(branch.significance)
         self.former[end] = max(self.former.get(end, 0.0), branch.significance)
         # Branches that ended at `end` now run through it: walk them again.
-        for tip in [k for k, b in self._branches.items() if b.end == end or b.tip in branch.path]:
+        path = set(branch.path)
+        for tip in [k for k, b in self._branches.items() if b.end == end or b.tip in path]:
             del self._branches[tip]
 
     def prune_to(self, component: int, n_terminals: int, keep=None, forks_first: bool = False) -> bool:
@@ -241,12 +295,19 @@ class ChordalAxis:
         other.stroke_radius = self.stroke_radius
         other.component = self.component
         other.n_components = self.n_components
+        other._radii = self._radii
+        other._members = self._members
+        other._n_chords = self._n_chords
+        other._midpoints = self._midpoints
+        other._lengths = self._lengths
         other.adj = [set(s) for s in self.adj]
         other.active = self.active.copy()
         other.hang = [list(h) for h in self.hang]
         other.pruned = {c: list(v) for c, v in self.pruned.items()}
         other.former = dict(self.former)
         other._branches = dict(self._branches)
+        other._pristine = self._pristine
+        other._initial = self._initial
         return other
 
     # -- the reduced graph ----------------------------------------------------

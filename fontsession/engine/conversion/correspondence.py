@@ -147,24 +147,33 @@ def label_triangles(tri: Triangulation, adjacency, fit: Fit) -> np.ndarray:
             seeds.append((t, a))
         for t in tris[jb:]:
             seeds.append((t, b))
+    # A plain list while flooding (numpy element access is slow); claiming a
+    # triangle that already has another owner is an overlap.
+    owner = labels.tolist()
     queue: deque[int] = deque()
 
-    def claim(t: int, lab: int) -> None:
-        if labels[t] == -1:
-            labels[t] = lab
-            queue.append(t)
-        elif labels[t] != lab:
-            raise FitError(
-                f"the regions of {_owner_name(model, labels[t])} and {_owner_name(model, lab)} overlap"
-            )
+    def overlap(a: int, b: int) -> FitError:
+        return FitError(f"the regions of {_owner_name(model, a)} and {_owner_name(model, b)} overlap")
 
     for t, lab in seeds:
-        claim(t, lab)
+        cur = owner[t]
+        if cur == -1:
+            owner[t] = lab
+            queue.append(t)
+        elif cur != lab:
+            raise overlap(cur, lab)
     while queue:
         t = queue.popleft()
+        lab = owner[t]
         for u in adjacency[t]:
             if (t, u) not in blocked:
-                claim(u, labels[t])
+                cur = owner[u]
+                if cur == -1:
+                    owner[u] = lab
+                    queue.append(u)
+                elif cur != lab:
+                    raise overlap(cur, lab)
+    labels = np.array(owner, dtype=np.int64).reshape(m)
     if np.any(labels < 0):
         raise FitError("part of the glyph belongs to no skeleton element")
     return labels
@@ -186,17 +195,16 @@ def segment_labels(tri: Triangulation, labels: np.ndarray) -> np.ndarray:
     nxt = np.arange(1, n + 1)
     for c in range(len(starts) - 1):
         nxt[starts[c + 1] - 1] = starts[c]
-    for t in range(len(tri.triangles)):
-        for k in range(3):
-            if tri.neighbors[t, k] >= 0:
-                continue
-            i, j = tri.edge_points(t, k)
-            if nxt[i] == j:
-                seg[i] = labels[t]
-            elif nxt[j] == i:
-                seg[j] = labels[t]
-            else:
-                raise FitError("the outline's contours are not oriented consistently")
+    # Every outline edge of a triangle (no inside neighbour across it), in
+    # triangle order: edge k runs between corners k + 1 and k + 2.
+    t, k = np.nonzero(tri.neighbors < 0)
+    i = tri.triangles[t, (k + 1) % 3]
+    j = tri.triangles[t, (k + 2) % 3]
+    forward = nxt[i] == j
+    backward = ~forward & (nxt[j] == i)
+    if not np.all(forward | backward):
+        raise FitError("the outline's contours are not oriented consistently")
+    seg[np.where(forward, i, j)] = labels[t]
     if np.any(seg < 0):
         raise FitError("an outline segment has no triangle")
     return seg
@@ -335,12 +343,17 @@ def _resample_open(poly: np.ndarray, count: int) -> np.ndarray:
     """``count`` points at arc-length fractions k/count, k = 0..count-1."""
     if len(poly) == 1:
         return np.repeat(poly, count, axis=0)
-    d = np.linalg.norm(np.diff(poly, axis=0), axis=1)
-    s = np.concatenate([[0.0], np.cumsum(d)])
+    step = poly[1:] - poly[:-1]
+    s = np.empty(len(poly))
+    s[0] = 0.0
+    np.cumsum(np.sqrt((step * step).sum(axis=1)), out=s[1:])   # arc length (np.linalg.norm's arithmetic)
     if s[-1] <= 0:
         return np.repeat(poly[:1], count, axis=0)
     t = np.arange(count) / count * s[-1]
-    return np.stack([np.interp(t, s, poly[:, 0]), np.interp(t, s, poly[:, 1])], axis=1)
+    out = np.empty((count, 2))
+    out[:, 0] = np.interp(t, s, poly[:, 0])
+    out[:, 1] = np.interp(t, s, poly[:, 1])
+    return out
 
 
 def _resample_closed(poly: np.ndarray, count: int) -> np.ndarray:

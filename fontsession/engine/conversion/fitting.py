@@ -20,11 +20,12 @@ skin labels and checks them against the model's faces.
 from __future__ import annotations
 
 import itertools
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
 
-from fontsession.engine.conversion.chordal_axis import AxisGraph, Chain, ChordalAxis, merge_junctions
+from fontsession.engine.conversion.chordal_axis import AxisGraph, Chain, ChordalAxis, max_distance, merge_junctions
 from fontsession.engine.conversion.skeleton_model import SkeletonModel
 
 #: A terminal's cap extends inward while the ink beyond a chord stays inside
@@ -145,6 +146,10 @@ class Frame:
 
     def norm(self, p: np.ndarray) -> np.ndarray:
         p = np.asarray(p, dtype=np.float64)
+        if p.shape == (2,):
+            # One point (the common case): the same arithmetic on floats.
+            x, y = p.tolist()
+            return np.array([(x - self.xmin) / self.width, y])
         return np.stack([(p[..., 0] - self.xmin) / self.width, p[..., 1]], axis=-1)
 
 
@@ -165,15 +170,16 @@ def _place_corners(scores: np.ndarray, lo: int, hi: int) -> tuple[float, list[in
     arg = np.zeros((k, n), dtype=np.int64)
     best[0, lo:hi + 1] = scores[0, lo:hi + 1]
     for j in range(1, k):
-        # running max of best[j-1] up to i - gap
-        run_val, run_arg = neg, -1
-        for i in range(lo, hi + 1):
-            p = i - gap
-            if p >= lo and best[j - 1, p] > run_val:
-                run_val, run_arg = best[j - 1, p], p
-            if run_arg >= 0:
-                best[j, i] = run_val + scores[j, i]
-                arg[j, i] = run_arg
+        # best[j, i] = max(best[j-1, lo .. i-gap]) + scores[j, i], arg the
+        # first index of that maximum (running max over a strict ">").
+        prev = best[j - 1, lo:hi + 1 - gap]
+        if not len(prev):
+            continue
+        run_val, run_arg = _running_max(prev)
+        ok = run_arg >= 0
+        i = np.arange(lo + gap, hi + 1)[ok]
+        best[j, i] = run_val[ok] + scores[j, i]
+        arg[j, i] = run_arg[ok] + lo
     i = int(np.argmax(best[k - 1]))
     total = float(best[k - 1, i])
     if not np.isfinite(total):
@@ -183,6 +189,22 @@ def _place_corners(scores: np.ndarray, lo: int, hi: int) -> tuple[float, list[in
         i = int(arg[j, i])
         idx.append(i)
     return total, idx[::-1]
+
+
+def _running_max(values: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Running maximum of ``values`` and the index where it was first reached.
+
+    Element ``i`` of the result is ``max(values[:i + 1])`` and the smallest
+    index holding it, as a scan that takes a value only when it is strictly
+    greater than every one before it (and greater than −∞) would find them;
+    where no value so far beats −∞ the maximum is −∞ and the index −1.
+    """
+    n = len(values)
+    run_val = np.maximum.accumulate(values)
+    before = np.concatenate([[-np.inf], run_val[:-1]])
+    new = values > before
+    run_arg = np.maximum.accumulate(np.where(new, np.arange(n), -1))
+    return run_val, run_arg
 
 
 # -- terminal caps -------------------------------------------------------------
@@ -199,12 +221,11 @@ def _cap_options(axis: ChordalAxis, run: list[int], former: dict[int, float]) ->
     """
     n = len(run) - 1
     starts = [0]
-    pts = axis.hanging_points(run[:1])
     for i in range(1, max(n // 2 - 1, 0) + 1):
         t = run[i]
-        pts = np.concatenate([pts, axis.hanging_points([t])])
         if t in former:
-            extent = float(np.max(np.linalg.norm(pts - axis.centroids[t], axis=1)))
+            # All ink hanging on the run from its tip up to t.
+            extent = max_distance(axis.hanging_points(run[:i + 1]), axis.centroids[t])
             if (extent - axis.radius(t)) / axis.stroke_radius < RETRACT_SIGNIFICANCE:
                 starts.append(i)
     return [(i0, _teddy_depth(axis, run, i0)) for i0 in starts]
@@ -213,14 +234,18 @@ def _cap_options(axis: ChordalAxis, run: list[int], former: dict[int, float]) ->
 def _teddy_depth(axis: ChordalAxis, run: list[int], i0: int) -> int:
     """Chords past ``run[i0]`` whose circle (scaled by TEDDY_SLACK) holds all ink beyond."""
     n = len(run) - 1
-    pts = axis.hanging_points(run[: i0 + 1])
+    hang = axis.hang
+    corners = axis.tri.triangles
+    points = axis.tri.points
+    # The triangles hanging on run[: j + 1]; their corners are the ink beyond chord j.
+    ids = [h for t in run[: i0 + 1] for h in hang[t]]
     k = 0
     for j in range(i0, min(n - 1, i0 + max(n // 2, 1))):
         mid = axis.chord_midpoint(run[j], run[j + 1])
         half = 0.5 * axis.chord_length(run[j], run[j + 1])
-        if np.max(np.linalg.norm(pts - mid, axis=1)) <= TEDDY_SLACK * half:
+        if max_distance(points[corners[ids].ravel()], mid) <= TEDDY_SLACK * half:
             k = j - i0 + 1
-            pts = np.concatenate([pts, axis.hanging_points([run[j + 1]])])
+            ids.extend(hang[run[j + 1]])
         else:
             break
     return max(k, 1)
@@ -230,7 +255,8 @@ def _region_depth(axis: ChordalAxis, run: list[int], centre: np.ndarray, radius:
     """Chords of ``run`` (from its start) whose midpoints lie within ``radius``."""
     k = 0
     for j in range(len(run) - 1):
-        if np.linalg.norm(axis.chord_midpoint(run[j], run[j + 1]) - centre) < radius:
+        d = axis.chord_midpoint(run[j], run[j + 1]) - centre
+        if math.sqrt(d.dot(d)) < radius:         # np.linalg.norm(d), without its overhead
             k = j + 1
         else:
             break
@@ -260,8 +286,7 @@ def _match_components(model, comps, axis, frame) -> list[int]:
     for c in range(n_axis):
         members = np.flatnonzero(axis.component == c)
         cent.append(frame.norm(axis.centroids[members].mean(axis=0)))
-        chords = sum(len(axis.full_adj[t]) for t in members) // 2
-        holes.append(chords - len(members) + 1)
+        holes.append(axis.counters(c))
     model_holes = [model.cycle_count(mi) for mi in range(len(comps))]
     best = None
     for perm in itertools.permutations(range(n_axis)):
@@ -336,10 +361,7 @@ def fit(model: SkeletonModel, axis: ChordalAxis, frame: Frame, guided: bool = Fa
             continue
         n_term, jdegs = _component_targets(model, comp)
         holes = model.cycle_count(mi)
-        members = np.flatnonzero(axis.component == ac)
-        n_tri = len(members)
-        n_chords = sum(len(axis.full_adj[t]) for t in members) // 2
-        axis_holes = n_chords - n_tri + 1
+        axis_holes = axis.counters(ac)
         if axis_holes != holes:
             raise FitError(f"the glyph has {axis_holes} counters, the model {holes}")
         keep = _guide(model, comp, axis, frame) if guided else None
@@ -431,14 +453,20 @@ def _fit_component(model, comp, axis, g: AxisGraph, frame, positions, vertex_tri
         else:
             options.append([((0, 0), _node_position(axis, node))])
 
+    memo: dict[tuple[int, int], tuple[float, int]] = {}
+
     def node_cost(v: int, ni: int) -> tuple[float, int]:
+        got = memo.get((v, ni))
+        if got is not None:
+            return got
         pv = np.asarray(model.vertices[v].prior)
         # Options run from the tip inward; each level of retraction earns a
         # bonus, so serif halves hang on the cap unless the prior objects.
         costs = [float(np.sum((frame.norm(p) - pv) ** 2)) - RETRACT_BONUS * level
                  for level, (_, p) in enumerate(options[ni])]
         j = int(np.argmin(costs))
-        return costs[j], j
+        got = memo[v, ni] = (costs[j], j)
+        return got
 
     caps: dict[int, tuple[int, int]] = {}   # terminal node -> (i0, k) along its chain
     npos = np.zeros((len(g.nodes), 2))

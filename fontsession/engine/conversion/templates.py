@@ -9,11 +9,13 @@ processes and caches what comes back.
 from __future__ import annotations
 
 import hashlib
+import threading
+from collections import OrderedDict
 from pathlib import Path
 
 from fontsession.errors import FontsessionError
 from fontsession.engine.conversion.convert import CONVERTER_VERSION, GlyphModel, convert_polygons
-from fontsession.engine.glyphs.outline import open_font, polygons
+from fontsession.engine.glyphs.outline import FontSource, file_sha256, open_font, polygons
 from fontsession.engine.conversion.skeleton_model import SkeletonModel, load_models
 
 #: The characters that have standard skeleton models.
@@ -88,9 +90,50 @@ def convert_char(font, char: str, variants: tuple[SkeletonModel, ...]) -> list:
     return convert_outline(outline, char, variants, lsb)
 
 
+#: How many fonts :func:`_open_font` keeps open per thread.
+_OPEN_FONTS_MAX = 4
+_OPENED = threading.local()
+
+
+def _open_fonts() -> OrderedDict[str, FontSource]:
+    """The fonts :func:`_open_font` opened lately in this thread, by path,
+    most recent last (one per thread: a font is never shared by threads)."""
+    fonts = getattr(_OPENED, "fonts", None)
+    if fonts is None:
+        fonts = _OPENED.fonts = OrderedDict()
+    return fonts
+
+
+def _open_font(path: str) -> FontSource:
+    """``open_font(path)``, reusing the font this thread opened last time
+    while the file's content (sha256) is the same.
+
+    The template database hands each worker a few characters of a font at a
+    time, so a worker converts one font in many calls; parsing the font
+    (decoding a WOFF2) for every call would cost more than some conversions.
+    """
+    fonts = _open_fonts()
+    key = str(path)
+    font = fonts.get(key)
+    if font is not None:
+        try:
+            same = file_sha256(key) == font.sha256
+        except OSError:
+            same = False
+        if same:
+            fonts.move_to_end(key)
+            return font
+        del fonts[key]
+    font = open_font(path)
+    fonts[key] = font
+    while len(fonts) > _OPEN_FONTS_MAX:
+        fonts.popitem(last=False)
+    return font
+
+
 def convert_font(path: str, chars: str) -> list[tuple[str, list[GlyphModel]]]:
     """Worker entry point: every variant of every char of one font file."""
-    font = open_font(path)
+    font = _open_font(path)
     table = models()
     out = []
     for ch in chars:

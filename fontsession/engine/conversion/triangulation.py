@@ -14,6 +14,7 @@ the skin–skeleton correspondence are both built on those chords.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 import triangle
@@ -63,23 +64,56 @@ class Triangulation:
 
     def shared_edge(self, t: int, u: int) -> tuple[int, int]:
         """The chord between neighbouring triangles ``t`` and ``u``."""
-        k = int(np.flatnonzero(self.neighbors[t] == u)[0])
-        return self.edge_points(t, k)
+        nb, tri = self._lists
+        try:
+            k = nb[t].index(u)           # the first corner whose neighbour is u
+        except ValueError:
+            k = int(np.flatnonzero(self.neighbors[t] == u)[0])   # raises as it always has
+        corners = tri[t]
+        return corners[(k + 1) % 3], corners[(k + 2) % 3]
+
+    @cached_property
+    def _lists(self) -> tuple[list[list[int]], list[list[int]]]:
+        """``neighbors`` and ``triangles`` as nested lists, for lookups of one
+        triangle at a time (the chordal axis asks for chords many times over)."""
+        return self.neighbors.tolist(), self.triangles.tolist()
 
 
 def winding_numbers(polys: list[np.ndarray], queries: np.ndarray) -> np.ndarray:
-    """Winding number of every query point with respect to the closed polygons."""
-    wn = np.zeros(len(queries), dtype=np.int64)
-    qx = queries[:, 0][:, None]
-    qy = queries[:, 1][:, None]
-    for poly in polys:
-        a = poly
-        b = np.roll(poly, -1, axis=0)
-        ax, ay, bx, by = a[:, 0][None], a[:, 1][None], b[:, 0][None], b[:, 1][None]
-        cross = (bx - ax) * (qy - ay) - (qx - ax) * (by - ay)
-        up = (ay <= qy) & (by > qy) & (cross > 0)
-        down = (ay > qy) & (by <= qy) & (cross < 0)
-        wn += up.sum(axis=1) - down.sum(axis=1)
+    """Winding number of every query point with respect to the closed polygons.
+
+    An edge ``a -> b`` counts +1 for a query it passes upward on the right
+    (``ay <= qy < by``, query left of the edge) and -1 downward on the left;
+    only the queries whose y lies in an edge's y range can count for it, so
+    those (edge, query) pairs are found by sorting the queries by y and only
+    they are tested (the same test as over all pairs, so the same numbers).
+    """
+    n_q = len(queries)
+    wn = np.zeros(n_q, dtype=np.int64)
+    if n_q == 0 or not polys:
+        return wn
+    a = np.concatenate(polys)
+    b = np.concatenate([np.roll(p, -1, axis=0) for p in polys])
+    ax, ay, bx, by = a[:, 0], a[:, 1], b[:, 0], b[:, 1]
+    qx, qy = queries[:, 0], queries[:, 1]
+    order = np.argsort(qy, kind="stable")
+    sorted_y = qy[order]
+    # Queries with min(ay, by) <= qy < max(ay, by), as runs of `order`.
+    lo = np.searchsorted(sorted_y, np.minimum(ay, by), side="left")
+    hi = np.searchsorted(sorted_y, np.maximum(ay, by), side="left")
+    count = np.maximum(hi - lo, 0)
+    total = int(count.sum())
+    if total == 0:
+        return wn
+    e = np.repeat(np.arange(len(a)), count)
+    first = np.cumsum(count) - count
+    q = order[np.repeat(lo - first, count) + np.arange(total)]
+    eax, eay, ebx, eby = ax[e], ay[e], bx[e], by[e]
+    px, py = qx[q], qy[q]
+    cross = (ebx - eax) * (py - eay) - (px - eax) * (eby - eay)
+    up = (eay <= py) & (eby > py) & (cross > 0)
+    down = (eay > py) & (eby <= py) & (cross < 0)
+    wn += np.bincount(q[up], minlength=n_q) - np.bincount(q[down], minlength=n_q)
     return wn
 
 
@@ -99,13 +133,14 @@ def triangulate(polys: list[np.ndarray]) -> Triangulation:
     if any(len(p) < 3 for p in polys):
         raise GlyphError("the outline has a contour of fewer than 3 points")
     rounded = np.round(pts, 9)
-    if len(np.unique(rounded, axis=0)) != len(pts):
+    # Two equal rows (after rounding) are neighbours once the rows are sorted.
+    rows = rounded[np.lexsort((rounded[:, 1], rounded[:, 0]))]
+    if np.any((rows[1:] == rows[:-1]).all(axis=1)):
         raise GlyphError("the outline has coincident points (contours touch)")
-    segs = []
-    for i, p in enumerate(polys):
-        idx = np.arange(starts[i], starts[i + 1])
-        segs.append(np.stack([idx, np.roll(idx, -1)], axis=1))
-    segments = np.concatenate(segs)
+    # Segment i runs from point i to the next point of its contour.
+    nxt = np.arange(1, len(pts) + 1)
+    nxt[starts[1:] - 1] = starts[:-1]
+    segments = np.stack([np.arange(len(pts)), nxt], axis=1)
     result = triangle.triangulate({"vertices": pts, "segments": segments}, "pYnQ")
     if len(result.get("vertices", ())) != len(pts):
         raise GlyphError("the outline crosses itself")
