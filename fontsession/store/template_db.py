@@ -3,7 +3,9 @@
 This is where the engine's pure conversion (:mod:`fontsession.engine.conversion.templates`)
 meets the SQLite cache.  Missing conversions are computed in worker processes
 (one per core), written to the cache in one transaction, and never computed
-again until the converter or that character's skeleton model changes.
+again until the converter or that character's skeleton model changes.  Each
+font's vertical metrics and facts (kerning, marks, borrowed outlines) are
+cached the same way, read by a job of the same pool.
 """
 
 from __future__ import annotations
@@ -20,9 +22,9 @@ from pathlib import Path
 from ..engine.glyphs.catalog import TemplateFont, load_catalog
 from ..engine.conversion.convert import GlyphModel
 from ..engine.conversion.convert import CONVERTER_VERSION
-from ..engine.glyphs.outline import file_sha256, open_font
-from ..engine.conversion.templates import OUTPUT_CHARSET, convert_font, model_version, modelled_chars, models
-from ..engine.glyphs.font_facts import FACTS_VERSION, borrowed_chars, borrowed_outlines, read_font_facts
+from ..engine.glyphs.outline import file_sha256
+from ..engine.conversion.templates import convert_font, font_extras, model_version, modelled_chars, models
+from ..engine.glyphs.font_facts import FACTS_VERSION
 from .cache import CacheKey, TemplateCache
 
 Progress = Callable[[int, int], None]
@@ -55,7 +57,11 @@ def load_template_glyphs(
 ) -> TemplateGlyphs:
     """Load (converting what the cache lacks) every template × char × variant;
     ``chars`` defaults to every character of the output set with a skeleton
-    model (letters, digits, punctuation, accents)."""
+    model (letters, digits, punctuation, accents).
+
+    Each template's metrics and facts are cached beside its glyphs; what the
+    cache lacks of them is read by one more worker job per font
+    (:func:`font_extras`), submitted to the same pool as the conversions."""
     t0 = time.perf_counter()
     fonts = load_catalog(templates)
     table = models()
@@ -85,34 +91,31 @@ def load_template_glyphs(
         for fid, chs in missing.items():
             for ch in chs:
                 glyphs.pop((fid, ch), None)
+        metrics, facts, extra_keys = _cached_extras(fonts, shas, cache)
+        # A font's extras job first, then its chars in chunks of a few
+        # (which keep both cores busy to the end).
+        jobs_list: list[tuple[str, str | None]] = []
+        for f in fonts:
+            if f.id not in metrics or f.id not in facts:
+                jobs_list.append((f.id, None))
+            chs = missing.get(f.id, "")
+            for i in range(0, len(chs), 8):
+                jobs_list.append((f.id, chs[i:i + 8]))
         computed = 0
-        if missing:
+        if jobs_list:
             by_id = {f.id: f for f in fonts}
-            # Chunks of a few chars keep both cores busy to the end.
-            jobs_list = []
-            for fid, chs in missing.items():
-                for i in range(0, len(chs), 8):
-                    jobs_list.append((fid, chs[i:i + 8]))
-            total = sum(len(c) for _, c in jobs_list)
+            total = sum(len(c) for _, c in jobs_list if c is not None)
             done = 0
-            n_workers = jobs or _workers()
             results = []
-            if n_workers == 1:
-                for fid, chs in jobs_list:
-                    results.append((fid, convert_font(str(by_id[fid].path), chs)))
-                    done += len(chs)
-                    if progress:
-                        progress(done, total)
-            else:
-                with ProcessPoolExecutor(n_workers) as pool:
-                    futs = {pool.submit(convert_font, str(by_id[fid].path), chs): (fid, chs)
-                            for fid, chs in jobs_list}
-                    for fut in as_completed(futs):
-                        fid, chs = futs[fut]
-                        results.append((fid, fut.result()))
-                        done += len(chs)
-                        if progress:
-                            progress(done, total)
+            new_extras = []
+            for (fid, chs), result in _run(jobs_list, by_id, jobs or _workers()):
+                if chs is None:
+                    new_extras.append((fid, result))
+                    continue
+                results.append((fid, result))
+                done += len(chs)
+                if progress:
+                    progress(done, total)
             items = []
             for fid, per_char in results:
                 for ch, gms in per_char:
@@ -121,9 +124,17 @@ def load_template_glyphs(
                         key = keys[(fid, ch, gm.variant)]
                         items.append((key, gm.to_bytes(), {"compatible": gm.compatible}))
                         computed += 1
+            for fid, (m, fa) in new_extras:
+                metrics_key, facts_key = extra_keys[fid]
+                if fid not in metrics:
+                    metrics[fid] = m
+                    items.append((metrics_key, json.dumps(m).encode(), {}))
+                if fid not in facts:
+                    facts[fid] = fa
+                    items.append((facts_key, json.dumps(fa).encode(), {}))
             cache.put_many(items)
-        metrics = _font_metrics(fonts, shas, cache)
-        facts = _font_facts(fonts, shas, cache)
+        metrics = {f.id: metrics[f.id] for f in fonts}
+        facts = {f.id: facts[f.id] for f in fonts}
         if missing:
             cache.prune({k.converter for k in keys.values()} | {_METRICS_VERSION, FACTS_VERSION})
     finally:
@@ -132,51 +143,40 @@ def load_template_glyphs(
     return TemplateGlyphs(fonts, glyphs, computed, time.perf_counter() - t0, metrics, facts)
 
 
+def _run(jobs_list, by_id, n_workers: int):
+    """``((font id, chars), result)`` of every job, as they finish: the
+    chars converted by :func:`convert_font`, or (chars None) the font's
+    :func:`font_extras`; in a pool of ``n_workers`` processes, or here when 1."""
+    calls = [((fid, chs), (font_extras, str(by_id[fid].path)) if chs is None
+              else (convert_font, str(by_id[fid].path), chs)) for fid, chs in jobs_list]
+    if n_workers == 1:
+        for job, (fn, *args) in calls:
+            yield job, fn(*args)
+        return
+    with ProcessPoolExecutor(n_workers) as pool:
+        futs = {pool.submit(*call): job for job, call in calls}
+        for fut in as_completed(futs):
+            yield futs[fut], fut.result()
+
+
 _METRICS_VERSION = f"metrics-{CONVERTER_VERSION}"
 
 
-def _font_metrics(fonts, shas, cache) -> dict[str, tuple[float, float, float, float]]:
-    """Vertical metrics of every template in cap units, cached beside the glyphs."""
-    keys = {f.id: CacheKey(shas[f.id], "", "font-metrics", _METRICS_VERSION) for f in fonts}
-    hits = cache.get_many(keys.values())
-    out, new = {}, []
-    for f in fonts:
-        got = hits.get(keys[f.id])
-        if got is not None:
-            out[f.id] = tuple(json.loads(got[0]))
-            continue
-        src = open_font(f.path)
-        cap = src.cap_height
-        m = (src.ascender / cap, src.descender / cap, src.x_height / cap, 1.0)
-        out[f.id] = m
-        new.append((keys[f.id], json.dumps(m).encode(), {}))
-    if new:
-        cache.put_many(new)
-    return out
-
-
-def _font_facts(fonts, shas, cache) -> dict[str, dict]:
-    """Kerning, mark placement and style classes of every template, read
-    once (about 0.1 s a font) and cached beside the glyphs."""
-    keys = {f.id: CacheKey(shas[f.id], "", "font-facts", FACTS_VERSION) for f in fonts}
-    hits = cache.get_many(keys.values())
-    out, new = {}, []
-    for f in fonts:
-        got = hits.get(keys[f.id])
-        if got is not None:
-            out[f.id] = json.loads(got[0])
-            continue
-        try:
-            src = open_font(f.path)
-            facts = read_font_facts(f.path, OUTPUT_CHARSET, src.cap_height)
-            facts["outlines"] = borrowed_outlines(src, borrowed_chars(OUTPUT_CHARSET, models()))
-        except Exception:  # a template without readable extras still blends its glyphs
-            facts = {}
-        out[f.id] = facts
-        new.append((keys[f.id], json.dumps(facts).encode(), {}))
-    if new:
-        cache.put_many(new)
-    return out
+def _cached_extras(fonts, shas, cache):
+    """``(metrics, facts, keys)``: what the cache holds of every template's
+    vertical metrics (ascender, descender, x-height, cap height in cap
+    units) and facts (:mod:`~fontsession.engine.glyphs.font_facts`), by
+    template id, and the keys both are stored under."""
+    keys = {f.id: (CacheKey(shas[f.id], "", "font-metrics", _METRICS_VERSION),
+                   CacheKey(shas[f.id], "", "font-facts", FACTS_VERSION)) for f in fonts}
+    hits = cache.get_many(k for pair in keys.values() for k in pair)
+    metrics, facts = {}, {}
+    for fid, (metrics_key, facts_key) in keys.items():
+        if metrics_key in hits:
+            metrics[fid] = tuple(json.loads(hits[metrics_key][0]))
+        if facts_key in hits:
+            facts[fid] = json.loads(hits[facts_key][0])
+    return metrics, facts, keys
 
 
 def stderr_progress(label: str = "converting templates") -> Progress:

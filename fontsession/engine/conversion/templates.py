@@ -2,8 +2,8 @@
 
 Pure computation (no cache, no terminal): given a font file and characters,
 return one :class:`GlyphModel` per skeleton-model variant of each character.
-The store's template database calls :func:`convert_font` in worker
-processes and caches what comes back.
+The store's template database calls :func:`convert_font` and
+:func:`font_extras` in worker processes and caches what comes back.
 """
 
 from __future__ import annotations
@@ -15,6 +15,7 @@ from pathlib import Path
 
 from fontsession.errors import FontsessionError
 from fontsession.engine.conversion.convert import CONVERTER_VERSION, GlyphModel, convert_polygons
+from fontsession.engine.glyphs.font_facts import borrowed_chars, borrowed_outlines, decoded_sfnt, read_font_facts
 from fontsession.engine.glyphs.outline import FontSource, file_sha256, open_font, polygons
 from fontsession.engine.conversion.skeleton_model import SkeletonModel, load_models
 
@@ -142,3 +143,30 @@ def convert_font(path: str, chars: str) -> list[tuple[str, list[GlyphModel]]]:
             continue
         out.append((ch, [c.model for c in convert_char(font, ch, variants)]))
     return out
+
+
+def font_extras(path: str) -> tuple[tuple[float, float, float, float], dict]:
+    """Worker entry point: what the template database keeps of one font file
+    besides its conversions.
+
+    ``(metrics, facts)``: the vertical metrics (ascender, descender,
+    x-height, cap height) in cap-height units, and the font's facts
+    (:func:`~fontsession.engine.glyphs.font_facts.read_font_facts` for
+    :data:`OUTPUT_CHARSET` plus the borrowed outlines), ``{}`` when they
+    cannot be read (a template without readable extras still blends its
+    glyphs).
+
+    A worker job like :func:`convert_font`'s, so that this per-font reading
+    (about 0.1 s a font) runs in the pool beside the conversions instead of
+    serially after them, and reads the font that worker already opened
+    (:func:`_open_font`) rather than decoding the file (a WOFF2) again.
+    """
+    src = _open_font(path)
+    cap = src.cap_height
+    metrics = (src.ascender / cap, src.descender / cap, src.x_height / cap, 1.0)
+    try:
+        facts = read_font_facts(path, OUTPUT_CHARSET, cap, decoded_sfnt(src))
+        facts["outlines"] = borrowed_outlines(src, borrowed_chars(OUTPUT_CHARSET, models()))
+    except Exception:
+        facts = {}
+    return metrics, facts

@@ -46,7 +46,7 @@ from fontTools.pens.recordingPen import DecomposingRecordingPen
 from fontTools.ttLib import TTFont
 
 __all__ = ["ACCENT_MARKS", "BELOW", "PIECES", "FACTS_VERSION", "borrowed_chars", "borrowed_outlines",
-           "decompose", "kerning_pairs", "read_font_facts"]
+           "decoded_sfnt", "decompose", "kerning_pairs", "read_font_facts"]
 
 #: Bumped whenever what :func:`read_font_facts` returns changes (cache key).
 FACTS_VERSION = "facts-7"
@@ -121,49 +121,90 @@ def _pair_subtables(font: TTFont):
     return out
 
 
-def _kerning(font: TTFont, chars_of: dict[str, list[str]], scale: float) -> list:
+def _class_kerning(st, wanted: set[str], seen: dict, total: dict) -> None:
+    """Add the pairs of one class-kerning subtable (PairPos format 2) to
+    ``total``: ``first`` × every wanted glyph of each second class, except
+    the pairs ``seen`` holds; then mark them seen.
+
+    Per first glyph this only walks the second classes with a nonzero value
+    (once per first class), not every wanted glyph: a pair with value 0
+    adds nothing, it only has to be marked seen, which one shared set of
+    the subtable's second glyphs (per row length) does."""
+    cd1, cd2 = st.ClassDef1.classDefs, st.ClassDef2.classDefs
+    by_class2: dict[int, list[str]] = {}
+    for g in wanted:
+        by_class2.setdefault(cd2.get(g, 0), []).append(g)
+    covered: dict[int, frozenset[str]] = {}     # row length -> the second glyphs it reaches
+    rows: dict[int, tuple] = {}                 # first class -> (row length, [(seconds, value)])
+    for first in st.Coverage.glyphs:
+        if first not in wanted:
+            continue
+        c1 = cd1.get(first, 0)
+        got = rows.get(c1)
+        if got is None:
+            row = st.Class1Record[c1].Class2Record
+            values = [_value(rec.Value1) for rec in row]
+            got = rows[c1] = (len(row), [(by_class2[c2], v) for c2, v in enumerate(values)
+                                         if v and c2 in by_class2])
+        n, nonzero = got
+        reach = covered.get(n)
+        if reach is None:
+            reach = covered[n] = frozenset(g for c2 in range(n) for g in by_class2.get(c2, ()))
+        done = seen.get(first)
+        if done is None:
+            seen[first] = reach
+            for seconds, v in nonzero:
+                for second in seconds:
+                    key = (first, second)
+                    total[key] = total.get(key, 0) + v
+            continue
+        if reach <= done:
+            continue
+        for seconds, v in nonzero:
+            for second in seconds:
+                if second not in done:
+                    key = (first, second)
+                    total[key] = total.get(key, 0) + v
+        seen[first] = done | reach
+
+
+def _kerning(font: TTFont, chars_of: dict[str, list[str]], scale: float) -> dict:
     total: dict[tuple[str, str], int] = {}
     wanted = set(chars_of)
     for subs in _pair_subtables(font):
-        seen: set[tuple[str, str]] = set()
+        # first glyph -> the second glyphs an earlier subtable of this lookup
+        # already defined a pair with (the first one to define a pair wins).
+        seen: dict[str, set[str] | frozenset[str]] = {}
         for st in subs:
             if st.Format == 1:
                 for first, pset in zip(st.Coverage.glyphs, st.PairSet):
                     if first not in wanted:
                         continue
+                    done = seen.get(first)
+                    if not isinstance(done, set):    # none yet, or a class subtable's (shared)
+                        done = seen[first] = set(done or ())
                     for rec in pset.PairValueRecord:
-                        key = (first, rec.SecondGlyph)
-                        if rec.SecondGlyph in wanted and key not in seen:
-                            seen.add(key)
+                        second = rec.SecondGlyph
+                        if second in wanted and second not in done:
+                            done.add(second)
                             v = _value(rec.Value1)
                             if v:
+                                key = (first, second)
                                 total[key] = total.get(key, 0) + v
             elif st.Format == 2:
-                cd1, cd2 = st.ClassDef1.classDefs, st.ClassDef2.classDefs
-                by_class2: dict[int, list[str]] = {}
-                for g in wanted:
-                    by_class2.setdefault(cd2.get(g, 0), []).append(g)
-                for first in st.Coverage.glyphs:
-                    if first not in wanted:
-                        continue
-                    row = st.Class1Record[cd1.get(first, 0)].Class2Record
-                    for c2, rec in enumerate(row):
-                        v = _value(rec.Value1)
-                        for second in by_class2.get(c2, ()):
-                            key = (first, second)
-                            if key in seen:
-                                continue
-                            seen.add(key)
-                            if v:
-                                total[key] = total.get(key, 0) + v
+                _class_kerning(st, wanted, seen, total)
     left, right, value = [], [], []
+    scaled: dict[int, float] = {}       # a font has a few hundred distinct values
     for (a, b), v in sorted(total.items()):
         if v:
+            x = scaled.get(v)
+            if x is None:
+                x = scaled[v] = round(v * scale, 5)
             for ca in chars_of[a]:
                 for cb in chars_of[b]:
                     left.append(ca)
                     right.append(cb)
-                    value.append(round(v * scale, 5))
+                    value.append(x)
     return {"left": "".join(left), "right": "".join(right), "value": value}
 
 
@@ -174,12 +215,18 @@ def kerning_pairs(kerning: dict | None):
     return list(zip(kerning["left"], kerning["right"], kerning["value"]))
 
 
-def _bounds(glyph_set, name: str, dx: float = 0.0, dy: float = 0.0):
-    pen = BoundsPen(glyph_set)
-    glyph_set[name].draw(pen)
-    if pen.bounds is None:
+def _bounds(glyph_set, name: str, dx: float = 0.0, dy: float = 0.0, ink: dict | None = None):
+    """Ink box of glyph ``name`` moved by (dx, dy); ``ink`` memoises the
+    unmoved boxes by name (bases and marks recur across accented letters)."""
+    if ink is None:
+        ink = {}
+    if name not in ink:
+        pen = BoundsPen(glyph_set)
+        glyph_set[name].draw(pen)
+        ink[name] = pen.bounds
+    if ink[name] is None:
         return None
-    x0, y0, x1, y1 = pen.bounds
+    x0, y0, x1, y1 = ink[name]
     return (x0 + dx, y0 + dy, x1 + dx, y1 + dy)
 
 
@@ -203,6 +250,7 @@ def _marks(font: TTFont, cmap: dict[int, str], chars: str, scale: float) -> dict
     if "glyf" not in font:
         return {}
     glyf, glyph_set = font["glyf"], font.getGlyphSet()
+    ink: dict = {}
     out = {}
     for ch in chars:
         parts = decompose(ch)
@@ -221,10 +269,10 @@ def _marks(font: TTFont, cmap: dict[int, str], chars: str, scale: float) -> dict
             if len(base_comp) != 1 or len(others) != 1:
                 continue
             b, m = base_comp[0], others[0]
-            bb = _bounds(glyph_set, b.glyphName, b.x, b.y)
-            mb = _bounds(glyph_set, m.glyphName, m.x, m.y)
+            bb = _bounds(glyph_set, b.glyphName, b.x, b.y, ink)
+            mb = _bounds(glyph_set, m.glyphName, m.x, m.y, ink)
         else:
-            bb = _bounds(glyph_set, base_name)
+            bb = _bounds(glyph_set, base_name, ink=ink)
             mb = _mark_contours_bounds(glyph_set, name, bb, mark in BELOW, 0.02 / scale)
         if bb is None or mb is None:
             continue
@@ -317,10 +365,25 @@ def borrowed_outlines(source, chars: str) -> dict:
     return out
 
 
-def read_font_facts(path, chars: str, cap_height: float) -> dict:
+def decoded_sfnt(source) -> TTFont | None:
+    """The :class:`TTFont` an open
+    :class:`~fontsession.engine.glyphs.outline.FontSource` already decoded,
+    when it is one font of a plain sfnt/WOFF/WOFF2 file (what
+    ``TTFont(path)`` reads); None for a UFO or a font collection."""
+    font = getattr(source._backend(), "font", None)
+    if not isinstance(font, TTFont) or hasattr(getattr(font, "reader", None), "numFonts"):
+        return None
+    return font
+
+
+def read_font_facts(path, chars: str, cap_height: float, font: TTFont | None = None) -> dict:
     """The facts of the font at ``path`` for the characters ``chars``,
-    lengths in units of ``cap_height`` (font units)."""
-    font = TTFont(str(path), lazy=True)
+    lengths in units of ``cap_height`` (font units).
+
+    ``font``: that file already open (:func:`decoded_sfnt`), read instead of
+    decoding the file again; the facts are the same."""
+    if font is None:
+        font = TTFont(str(path), lazy=True)
     cmap = font.getBestCmap() or {}
     scale = 1.0 / float(cap_height)
     chars_of: dict[str, list[str]] = {}

@@ -185,3 +185,42 @@ def test_editing_one_model_invalidates_only_that_character(template_dir, tmp_pat
         assert glyph_rows(cache) == r1.computed       # the stale 'x' row was pruned
         r3 = load(template_dir, cache)
         assert r3.computed == 0
+
+
+# -- metrics and facts -------------------------------------------------------------------------
+
+
+def direct_extras(path):
+    """A template's metrics and facts read straight from the file (no pool, no worker's font)."""
+    from fontsession.engine.conversion.templates import OUTPUT_CHARSET
+    from fontsession.engine.glyphs.font_facts import borrowed_chars, borrowed_outlines, read_font_facts
+
+    src = open_font(path)
+    cap = src.cap_height
+    facts = read_font_facts(path, OUTPUT_CHARSET, cap)
+    facts["outlines"] = borrowed_outlines(src, borrowed_chars(OUTPUT_CHARSET, models()))
+    return (src.ascender / cap, src.descender / cap, src.x_height / cap, 1.0), facts
+
+
+def test_metrics_and_facts_read_in_the_pool_equal_the_files(template_dir, tmp_path):
+    metrics, facts = direct_extras(FONT)
+    assert facts["kerning"]["value"] and facts["marks"] and facts["outlines"]
+    with TemplateCache(tmp_path / "c.sqlite") as cache:
+        r1 = load_template_glyphs(template_dir, cache, chars=CHARS, jobs=2)   # worker processes
+        fid = r1.fonts[0].id
+        assert r1.metrics == {fid: metrics} and r1.facts == {fid: facts}
+        r2 = load(template_dir, cache)                                        # from the cache
+        assert r2.computed == 0 and r2.metrics == r1.metrics and r2.facts == r1.facts
+
+
+def test_missing_facts_alone_are_read_again(template_dir, tmp_path, monkeypatch):
+    from fontsession.store import template_db
+
+    with TemplateCache(tmp_path / "c.sqlite") as cache:
+        r1 = load(template_dir, cache)
+        monkeypatch.setattr(template_db, "FACTS_VERSION", "facts-test-bump")
+        r2 = load(template_dir, cache)
+        assert r2.computed == 0                  # the glyphs come from the cache
+        assert r2.facts == r1.facts == {r1.fonts[0].id: direct_extras(FONT)[1]}
+        assert r2.metrics == r1.metrics
+        assert cache.stats()["converters"]["facts-test-bump"] == 1
