@@ -18,6 +18,7 @@ import numpy as np
 
 from .engine.glyphs.catalog import TemplateFont
 from .engine.conversion.convert import GlyphModel
+from .engine.blending.structure import structural_mask
 from .engine.blending.estimate import Estimate, EstimateError, Problem, estimate, example_rows, simplex_lsq_gram
 from .engine.blending import adjust
 from .engine.blending.adjust import estimate_adjusted
@@ -235,14 +236,21 @@ def assemble(examples: list[ExampleGlyph], rows: list, templates: Templates, sol
     table = models()
     if chars is None:   # every character of the output set that has a skeleton model
         chars = modelled_chars()
-    problem = Problem.from_rows(rows, template_mask(examples, ts))
     which = adjust.DEFAULT if adjustments is None else tuple(adjustments)
-    if which and solver == "fast":
-        est = estimate_adjusted(problem, [ex.model for ex in examples],
-                                [_model_of(table, ex) for ex in examples], ts.metrics[:, 2], solver, which,
-                                paper_time_limit=paper_time_limit, ts=ts)
-    else:
-        est = estimate(problem, solver, start=start, paper_time_limit=paper_time_limit)
+
+    def solve(mask):
+        problem = Problem.from_rows(rows, mask)
+        if which and solver == "fast":
+            return estimate_adjusted(problem, [ex.model for ex in examples],
+                                     [_model_of(table, ex) for ex in examples], ts.metrics[:, 2], solver, which,
+                                     paper_time_limit=paper_time_limit, ts=ts)
+        return estimate(problem, solver, start=start, paper_time_limit=paper_time_limit)
+
+    mask = template_mask(examples, ts)
+    if STRUCTURAL:
+        mask = structural_mask(ts, [(_model_of(table, ex), ex.model) for ex in examples], mask,
+                               fit=lambda m: solve(m).penalty)
+    est = solve(mask)
     t2 = time.perf_counter()
     glyphs, failed = synthesize(ts, table, chars, est)
     for ex in examples:
@@ -378,6 +386,10 @@ def template_mask(examples: list[ExampleGlyph], ts: TemplateSet) -> np.ndarray |
             if both.sum() >= MIN_POSTURE_TEMPLATES:
                 mask = both
     return mask
+
+
+#: Blend within the examples' structural class (serifs or none: engine.blending.structure).
+STRUCTURAL = True
 
 
 def _family_name(ex: ExampleGlyph) -> str:

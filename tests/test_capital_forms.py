@@ -145,8 +145,9 @@ def test_an_all_caps_font_kerns_its_lowercase_as_its_capitals(templates, fonts, 
     assert kern.get(("A", "V")), "the templates kern AV"
     assert kern[("a", "v")] == pytest.approx(r * kern[("A", "V")])
     assert kern[("A", "v")] == pytest.approx(r * kern[("A", "V")])
-    # no pair of the templates' own lowercase is left
-    lower = {(a, b) for a, b in kern if a.islower() or b.islower()}
-    assert all((a.upper(), b.upper()) in kern for a, b in lower)
+    # no pair of the templates' own lowercase is left (ß has no one-letter capital:
+    # it keeps the borrowed lowercase shape, and that shape's kerning)
+    lower = {(a, b) for a, b in kern if (a.islower() or b.islower()) and "ß" not in (a, b)}
+    assert lower and all((a.upper(), b.upper()) in kern for a, b in lower)
     (otf,) = write_fonts(spec, [tmp_path / "k.otf"])
     assert shaped_kerning(otf, "a", "v") == pytest.approx(round(kern[("a", "v")]), abs=2)

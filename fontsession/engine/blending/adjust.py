@@ -49,7 +49,7 @@ LIMIT = {"weight": 0.06, "width": 0.30, "slant": 0.35, "xheight": 0.25, "contras
 #: much as a mean point distance of PRIOR·(a/σ) would.
 PRIOR = 0.01
 #: The adjustments used by default (chosen on leave-one-template-out).
-DEFAULT = ("width", "slant", "xheight")
+DEFAULT = ("weight", "width", "slant", "xheight")
 
 
 def _loop_normals(loop: np.ndarray, smooth: float | None = None, eps: float = 1e-6) -> np.ndarray:
@@ -157,26 +157,104 @@ NEGLIGIBLE = 1e-5
 
 
 def apply_glyph(glyph, adj: dict[str, float], x_height: float):
-    """A SynthGlyph with the adjustments applied to its contours and advance."""
+    """A SynthGlyph with the adjustments applied to its contours and advance.
+
+    The weight offset is a true offset of the filled area (:func:`offset`):
+    every side moves by the same distance, corners stay corners and
+    nothing crosses over, so a heavier or lighter glyph turns exactly as
+    much as the blend did.  Contrast and the affine adjustments move the
+    points as in estimation (contrast along normals smoothed over about the
+    offset, the crossings it leaves removed by a union)."""
     adj = {k: v for k, v in adj.items() if abs(v) >= NEGLIGIBLE}
     if not adj:
         return glyph
-    # normals smoothed over about the offset itself: the noise of densely sampled corners
-    # does not turn into zigzags, and corners round off instead of crossing over; the
-    # swallowtails of concave curves tighter than the offset go in the union below
-    sigma = max(SMOOTH, abs(adj.get("weight", 0.0)) + abs(adj.get("contrast", 0.0)))
-    offset = "weight" in adj or "contrast" in adj      # only these move points along the normals
-    contours = tuple(apply_points(c, _loop_normals(c, sigma) if offset else np.zeros_like(c),
-                                  glyph.char, x_height, adj) for c in glyph.contours)
-    if adj.get("weight", 0.0) or adj.get("contrast", 0.0):
-        d = abs(adj.get("weight", 0.0)) + abs(adj.get("contrast", 0.0))
-        contours = _without_loops(contours, max(1e-5, 0.25 * d * d))
+    contours = tuple(np.asarray(c, dtype=np.float64) for c in glyph.contours)
+    if adj.get("weight", 0.0):
+        contours = offset(contours, adj["weight"])
+    contrast = adj.get("contrast", 0.0)
+    if contrast:
+        sigma = max(SMOOTH, abs(contrast))
+        contours = tuple(c + fields(c, _loop_normals(c, sigma), glyph.char, x_height, ("contrast",))[:, :, 0] * contrast
+                         for c in contours)
+        contours = _without_loops(contours, max(1e-5, 0.25 * contrast * contrast))
+    affine = {k: v for k, v in adj.items() if k in ("width", "slant", "xheight")}
+    if affine:
+        contours = tuple(apply_points(c, np.zeros_like(c), glyph.char, x_height, affine) for c in contours)
     advance = glyph.advance * (1.0 + adj.get("width", 0.0)) + 2.0 * adj.get("weight", 0.0)
     skel = glyph.skeleton
     if skel is not None:
-        skel = apply_points(skel, np.zeros_like(skel), glyph.char, x_height,
-                            {k: v for k, v in adj.items() if k in ("width", "slant", "xheight")})
+        skel = apply_points(skel, np.zeros_like(skel), glyph.char, x_height, affine)
     return replace(glyph, contours=contours, advance=float(advance), skeleton=skel)
+
+
+#: A mitred corner reaches at most this many offsets from the corner it
+#: offsets (beyond that it is bevelled: a hairline spike stays short).
+MITRE_LIMIT = 2.0
+
+
+def offset(contours: tuple[np.ndarray, ...], d: float) -> tuple[np.ndarray, ...]:
+    """The filled area of ``contours`` grown (``d`` > 0) or shrunk by ``d`` (Shapely / GEOS buffer).
+
+    The area is the even-odd union of the contours (they do not overlap:
+    synthesis removes overlaps first); sides move by ``d`` along their
+    normals with mitred corners.  An offset never changes the glyph's
+    topology: where the whole of ``d`` would close a counter or cut a
+    hairline through (a heavier ``e``'s eye, a lighter Didone ``w``), the
+    glyph gets the largest fraction of it (halving, :data:`OFFSET_TRIES`
+    times) that keeps every piece and every counter, else none.  Outer
+    contours come back counter-clockwise, holes clockwise.
+    """
+    import shapely
+    from shapely.geometry import Polygon
+
+    area = None
+    for c in contours:
+        if len(c) < 3:
+            continue
+        p = shapely.make_valid(Polygon(c))
+        area = p if area is None else area.symmetric_difference(p)
+    if area is None or area.is_empty:
+        return contours
+    want = _topology(area)
+    # the buffer keeps only the vertices it needs (a straight side is two points);
+    # sides are sampled again as densely as the glyph was, since the curve fitter
+    # (engine.output.curves) reads a long two-point edge as part of a curve
+    sides = np.concatenate([np.linalg.norm(np.diff(c, axis=0, append=c[:1]), axis=1)
+                            for c in contours if len(c) >= 3])
+    step = float(np.median(sides[sides > 1e-9])) if np.any(sides > 1e-9) else 0.0
+    for k in range(OFFSET_TRIES):
+        grown = area.buffer(d * 0.5 ** k, join_style="mitre", mitre_limit=MITRE_LIMIT)
+        if _topology(grown) == want:
+            if step > 0:
+                grown = shapely.segmentize(grown, step)
+            return _rings(grown) or contours
+    return contours
+
+
+#: How many times :func:`offset` halves an offset that would change a glyph's topology.
+OFFSET_TRIES = 4
+
+
+def _polygons(geom) -> list:
+    return [g for g in getattr(geom, "geoms", [geom]) if g.geom_type == "Polygon" and not g.is_empty]
+
+
+def _topology(geom) -> tuple[int, int]:
+    """(pieces, counters) of an area."""
+    polys = _polygons(geom)
+    return len(polys), sum(len(p.interiors) for p in polys)
+
+
+def _rings(geom) -> tuple[np.ndarray, ...]:
+    """Outer rings counter-clockwise, holes clockwise (empty if nothing is left)."""
+    from shapely.geometry.polygon import orient
+
+    out = []
+    for poly in _polygons(geom):
+        poly = orient(poly, 1.0)
+        out.append(np.asarray(poly.exterior.coords, dtype=np.float64)[:-1])
+        out.extend(np.asarray(r.coords, dtype=np.float64)[:-1] for r in poly.interiors)
+    return tuple(c for c in out if len(c) >= 3)
 
 
 def _without_loops(contours: tuple[np.ndarray, ...], speck: float = 0.0) -> tuple[np.ndarray, ...]:

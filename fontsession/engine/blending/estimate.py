@@ -44,6 +44,9 @@ BETA = 1.0 / 0.1 ** 2
 #: μ: how strongly the skeleton weights are pulled towards the style weights
 #: (per skeleton coordinate, in squared cap units per unit of weight²).
 SKELETON_PRIOR = 1
+#: s: a ridge that spreads the style weights: s²·|w|² is added to D (cap²), so
+#: a blend of one template costs as much as a mean point distance of s more.
+SPREAD = 0.02
 
 
 class EstimateError(ValueError):
@@ -175,6 +178,9 @@ class Problem:
         sizes = np.array([len(r.skin_b) for r in rows], dtype=np.float64)
         f = np.sqrt(sizes.mean() / sizes)
         skin_gram = Gram.total([r.skin_gram.scaled(fk) for r, fk in zip(rows, f)])
+        if SPREAD:
+            skin_gram = Gram(skin_gram.G + SPREAD ** 2 * (skin_gram.m / 2) * np.eye(n),
+                             skin_gram.h, skin_gram.c, skin_gram.m)
         rows = [ExampleRows(r.char, r.variant, r.skel_A, r.skel_b, r.skin_A * fk, r.skin_b * fk,
                             r.tangents, r.target_tangents, r.skin_gram) for r, fk in zip(rows, f)]
         target = np.concatenate([r.target_tangents for r in rows])

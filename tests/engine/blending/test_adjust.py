@@ -24,6 +24,14 @@ from helpers import SMALL_SET_CHARS, SMALL_SET_IDS, cheapest_compatible, rect, s
 IDS = list(SMALL_SET_IDS)
 
 
+@pytest.fixture(autouse=True)
+def unspread(monkeypatch):
+    """Without the spread prior: a template's own glyphs are that template alone."""
+    import fontsession.engine.blending.estimate as est_module
+
+    monkeypatch.setattr(est_module, "SPREAD", 0.0)
+
+
 @pytest.fixture(scope="module")
 def ts() -> TemplateSet:
     return template_set(IDS, SMALL_SET_CHARS)
@@ -45,9 +53,9 @@ def test_weight_offsets_along_the_outward_normal():
     assert shoelace(sq) > 0
     g = SynthGlyph("o", "default", (sq,), 0.6)
     out = apply_glyph(g, {"weight": 0.01}, 0.5)
-    # area grows by about perimeter · d (corners cut: a little less)
+    # a true offset with mitred corners: the area grows by exactly perimeter · d + 4 d²
     grown = shoelace(out.contours[0]) - shoelace(sq)
-    assert 0.9 * 2.0 * 0.01 < grown <= 2.0 * 0.01 + 4 * 0.01 ** 2
+    assert grown == pytest.approx(2.0 * 0.01 + 4 * 0.01 ** 2)
     assert out.advance == pytest.approx(0.6 + 0.02)
     thinner = apply_glyph(g, {"weight": -0.01}, 0.5)
     assert shoelace(thinner.contours[0]) < shoelace(sq)
@@ -178,9 +186,11 @@ def test_emboldening_a_tight_concave_curve_leaves_no_loop_or_speck():
     dense = np.concatenate([np.linspace(a, b, 30, endpoint=False) for a, b in zip(ell, np.roll(ell, -1, axis=0))])
     out = apply_glyph(SynthGlyph("L", "default", (dense,), 0.6), {"weight": 0.03}, 0.5)
     assert len(out.contours) == 1
-    # the smoothed normals bend the sides into a sharp inner corner (less than half a turn
-    # here); a swallowtail or speck would add a whole turn (2π) more
-    assert total_turning(out.contours[0]) < total_turning(dense) + np.pi
+    # a true offset: every corner stays one corner, so the outline turns exactly as much
+    # (a swallowtail or speck would add a whole turn, 2π, more)
+    assert total_turning(out.contours[0]) == pytest.approx(total_turning(dense), abs=1e-6)
+    xs, ys = out.contours[0][:, 0], out.contours[0][:, 1]
+    assert xs.min() == pytest.approx(-0.03) and ys.max() == pytest.approx(0.73)   # mitred: sharp
     thin = apply_glyph(SynthGlyph("L", "default", (dense,), 0.6), {"weight": -0.02}, 0.5)
     assert len(thin.contours) == 1
     assert shoelace(thin.contours[0]) < shoelace(dense)
@@ -205,3 +215,37 @@ def test_a_close_call_goes_to_the_variant_of_the_heaviest_template(ts):
     w2[a.members[0]] = 0.3
     w2[others] = 0.7 / len(others)
     assert ts.pick_variant("g", w2, margin=0.15).variant == b.variant
+
+
+def test_an_offset_never_closes_a_counter():
+    outer = dense_square()                       # 0.5 × 0.5
+    hole = (dense_square()[::-1] * 0.08) + 0.21  # a 0.04 × 0.04 counter, clockwise
+    g = SynthGlyph("o", "default", (outer, hole), 0.6)
+    kept = apply_glyph(g, {"weight": 0.01}, 0.5)
+    assert len(kept.contours) == 2 and shoelace(kept.contours[1]) < 0     # still a hole, smaller
+    assert abs(shoelace(kept.contours[1])) == pytest.approx(0.02 ** 2, rel=1e-6)
+    # 0.03 would fill it: the glyph takes the largest halving that keeps it (0.015)
+    out = apply_glyph(g, {"weight": 0.03}, 0.5)
+    assert len(out.contours) == 2
+    assert abs(shoelace(out.contours[1])) == pytest.approx(0.01 ** 2, rel=1e-6)
+    assert shoelace(out.contours[0]) == pytest.approx(0.53 ** 2, rel=1e-6)
+
+
+def test_thinning_never_cuts_a_hairline_away():
+    stem = np.array([[0, 0], [0.1, 0], [0.1, 0.7], [0, 0.7]], float)
+    hair = np.array([[0.3, 0], [0.31, 0], [0.31, 0.7], [0.3, 0.7]], float)
+    g = SynthGlyph("H", "default", (stem, hair), 0.6)
+    out = apply_glyph(g, {"weight": -0.01}, 0.5)       # the whole of it would remove the hairline
+    assert len(out.contours) == 2
+    # the largest halving that keeps it: 0.0025 off every side
+    assert min(np.ptp(c[:, 0]) for c in out.contours) == pytest.approx(0.01 - 2 * 0.0025)
+    assert max(np.ptp(c[:, 0]) for c in out.contours) == pytest.approx(0.1 - 2 * 0.0025)
+
+
+def test_an_offset_outline_is_sampled_as_densely_as_the_blend():
+    """The curve fitter reads a long two-point edge as part of a curve: an offset
+    must not leave the straight sides of a glyph as bare corner-to-corner edges."""
+    sq = dense_square()                                  # 200 points, 0.01 apart
+    out = apply_glyph(SynthGlyph("o", "default", (sq,), 0.6), {"weight": 0.02}, 0.5).contours[0]
+    sides = np.linalg.norm(np.diff(out, axis=0, append=out[:1]), axis=1)
+    assert sides.max() <= 0.01 + 1e-9 and len(out) >= 200

@@ -6,7 +6,12 @@
 * the fast solver is never worse than the paper's search on the same
   problem (its penalty is never higher);
 * several examples are one stacked system, not an average of single fits;
-* ``allowed`` restricts the blend.
+* ``allowed`` restricts the blend;
+* the spread prior (``SPREAD``) moves weight off a single template by the
+  amount its ridge says, and no further.
+
+The solver tests run without the spread prior (``unspread``): they check
+that the solvers minimise I and J exactly; the prior's own tests are at the end.
 """
 
 from __future__ import annotations
@@ -38,6 +43,15 @@ from helpers import (
 
 IDS = list(SMALL_SET_IDS)
 CHARS = SMALL_SET_CHARS
+
+
+@pytest.fixture(autouse=True)
+def unspread(request, monkeypatch):
+    """I and J as the paper has them (no prior), except for the tests of the prior."""
+    import fontsession.engine.blending.estimate as est_module
+
+    if "spread" not in request.node.name:
+        monkeypatch.setattr(est_module, "SPREAD", 0.0)
 HELD_OUT = ["oswald-latin-400-normal", "playfair-display-latin-400-normal",
             "roboto-slab-latin-400-normal"]
 
@@ -316,3 +330,42 @@ def test_errors(ts):
     model = next(m for m in models()["g"] if m.variant == lora_g.variant)
     with pytest.raises(EstimateError, match="'g'"):
         example_rows(lone, model, lora_g)
+
+
+# -- the spread prior ------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("tid", ["roboto-latin-400-normal", "lora-latin-400-normal"])
+def test_spread_keeps_a_templates_own_glyphs_leading_but_shares_weight(ts, tid, monkeypatch):
+    import fontsession.engine.blending.estimate as est_module
+
+    t = IDS.index(tid)
+    rows = rows_for(ts, tid, "AKMg")
+    monkeypatch.setattr(est_module, "SPREAD", 0.0)
+    alone = estimate(Problem.from_rows(rows)).skin_weights
+    monkeypatch.setattr(est_module, "SPREAD", 0.02)
+    spread = estimate(Problem.from_rows(rows)).skin_weights
+    assert alone[t] > 0.99
+    assert 0.6 < spread[t] < alone[t] - 0.05          # still the template that carries the style
+    assert (spread > 0.01).sum() > (alone > 0.01).sum()
+    assert (spread >= 0).all() and spread.sum() == pytest.approx(1.0)
+
+
+def test_spread_is_a_ridge_on_the_weights(monkeypatch):
+    """With the prior, D(w) is the mean squared distance plus s²·|w|²: on two identical
+    templates the minimum is the even split (|w|² least), not either template."""
+    import fontsession.engine.blending.estimate as est_module
+
+    rows = _toy_rows("A", [[1.0, 1.0]] * 4, [1.0] * 4)     # both templates match exactly
+    monkeypatch.setattr(est_module, "SPREAD", 0.02)
+    p = Problem.from_rows([rows])
+    w = simplex_lsq_gram_of(p)
+    assert np.allclose(w, [0.5, 0.5], atol=1e-6)
+    plain = float(np.sum((p.skin_A @ w - p.skin_b) ** 2)) / (len(p.skin_b) / 2)
+    assert p.D(w) == pytest.approx(plain + 0.02 ** 2 * float(w @ w))
+
+
+def simplex_lsq_gram_of(p: Problem) -> np.ndarray:
+    from fontsession.engine.blending.estimate import simplex_lsq_gram
+
+    return simplex_lsq_gram(p.skin_gram)
