@@ -15,7 +15,7 @@ from fontTools.pens.boundsPen import BoundsPen
 from fontTools.ttLib import TTFont
 
 from fontsession import pipeline
-from fontsession.engine.output.export import write_fonts
+from fontsession.engine.output.export import KERN_CLASS_TOLERANCE, write_fonts
 from fontsession.session import Session
 from fontsession.store.cache import TemplateCache
 
@@ -150,4 +150,6 @@ def test_an_all_caps_font_kerns_its_lowercase_as_its_capitals(templates, fonts, 
     lower = {(a, b) for a, b in kern if (a.islower() or b.islower()) and "ß" not in (a, b)}
     assert lower and all((a.upper(), b.upper()) in kern for a, b in lower)
     (otf,) = write_fonts(spec, [tmp_path / "k.otf"])
-    assert shaped_kerning(otf, "a", "v") == pytest.approx(round(kern[("a", "v")]), abs=2)
+    # kerning classes group values within KERN_CLASS_TOLERANCE units per 1000 of the em
+    tol = KERN_CLASS_TOLERANCE * spec.units_per_em / 1000 + 1
+    assert shaped_kerning(otf, "a", "v") == pytest.approx(round(kern[("a", "v")]), abs=tol)

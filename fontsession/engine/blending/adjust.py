@@ -153,7 +153,7 @@ def apply_points(points: np.ndarray, nrm: np.ndarray, char: str, x_height: float
 
 #: An adjustment smaller than this (cap units, or a fraction for width,
 #: slant and x-height) changes no glyph by a font unit: it is not applied.
-NEGLIGIBLE = 1e-5
+NEGLIGIBLE = 5e-4
 
 
 def apply_glyph(glyph, adj: dict[str, float], x_height: float):
@@ -217,8 +217,10 @@ def offset(contours: tuple[np.ndarray, ...], d: float) -> tuple[np.ndarray, ...]
         return contours
     want = _topology(area)
     # the buffer keeps only the vertices it needs (a straight side is two points);
-    # sides are sampled again as densely as the glyph was, since the curve fitter
-    # (engine.output.curves) reads a long two-point edge as part of a curve
+    # long sides are sampled again, at most SIDE_STEP times the glyph's median
+    # spacing, since the curve fitter (engine.output.curves) reads a long
+    # two-point edge as part of a curve (sampling them as densely as the glyph
+    # would store a third more points in every session snapshot)
     sides = np.concatenate([np.linalg.norm(np.diff(c, axis=0, append=c[:1]), axis=1)
                             for c in contours if len(c) >= 3])
     step = float(np.median(sides[sides > 1e-9])) if np.any(sides > 1e-9) else 0.0
@@ -226,11 +228,13 @@ def offset(contours: tuple[np.ndarray, ...], d: float) -> tuple[np.ndarray, ...]
         grown = area.buffer(d * 0.5 ** k, join_style="mitre", mitre_limit=MITRE_LIMIT)
         if _topology(grown) == want:
             if step > 0:
-                grown = shapely.segmentize(grown, step)
+                grown = shapely.segmentize(grown, SIDE_STEP * step)
             return _rings(grown) or contours
     return contours
 
 
+#: Longest side :func:`offset` leaves, in the glyph's median point spacing.
+SIDE_STEP = 3.0
 #: How many times :func:`offset` halves an offset that would change a glyph's topology.
 OFFSET_TRIES = 4
 

@@ -242,10 +242,13 @@ def test_thinning_never_cuts_a_hairline_away():
     assert max(np.ptp(c[:, 0]) for c in out.contours) == pytest.approx(0.1 - 2 * 0.0025)
 
 
-def test_an_offset_outline_is_sampled_as_densely_as_the_blend():
+def test_an_offset_outline_has_no_long_bare_sides():
     """The curve fitter reads a long two-point edge as part of a curve: an offset
     must not leave the straight sides of a glyph as bare corner-to-corner edges."""
+    from fontsession.engine.blending.adjust import SIDE_STEP
+
     sq = dense_square()                                  # 200 points, 0.01 apart
     out = apply_glyph(SynthGlyph("o", "default", (sq,), 0.6), {"weight": 0.02}, 0.5).contours[0]
     sides = np.linalg.norm(np.diff(out, axis=0, append=out[:1]), axis=1)
-    assert sides.max() <= 0.01 + 1e-9 and len(out) >= 200
+    assert sides.max() <= SIDE_STEP * 0.01 + 1e-9
+    assert len(out) >= 4 * round(0.54 / (SIDE_STEP * 0.01))     # every side cut into equal steps

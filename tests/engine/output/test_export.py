@@ -476,3 +476,28 @@ def test_unit_wiggles_and_spikes_are_tidied_away():
     assert [op for op, _ in out] == ["moveTo", "lineTo", "lineTo", "lineTo", "lineTo", "lineTo", "closePath"]
     assert (130, 50) not in [p for _, pts in out for p in pts]
     assert area(out) == pytest.approx(area(rec), abs=2)
+
+
+def test_kerning_classes_group_values_within_the_tolerance_and_move_none_further():
+    from fontsession.engine.output.export import kern_feature
+
+    pairs = {("A", "V"): -50, ("A", "T"): -40, ("Agrave", "V"): -48, ("Agrave", "T"): -42,
+             ("L", "V"): -80, ("L", "T"): -70, ("A", "W"): -30, ("Agrave", "W"): -33}
+    order = ["A", "Agrave", "L", "T", "V", "W"]
+    exact = kern_feature(pairs, order)
+    loose = kern_feature(pairs, order, tolerance=5)
+    assert exact.count("@kL") > loose.count("@kL")
+    assert "@kL0 = [A Agrave];" in loose and "@kL1 = [L];" in loose
+    # every pair keeps its value within the tolerance: read the classes back
+    classes = dict(line.split(" = ") for line in loose.splitlines() if line.startswith("@k"))
+    members = {name: value.strip("[];").split() for name, value in classes.items()}
+    got = {}
+    for line in loose.splitlines():
+        if line.strip().startswith("pos "):
+            _, left, right, v = line.split()
+            for a in members[left]:
+                for b in members[right]:
+                    got[(a, b)] = int(v.rstrip(";"))
+    assert set(got) == set(pairs)
+    assert all(abs(got[p] - v) <= 5 for p, v in pairs.items())
+    assert exact != loose and all(f"{v};" in exact for v in pairs.values())
