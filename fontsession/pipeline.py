@@ -238,13 +238,19 @@ def assemble(examples: list[ExampleGlyph], rows: list, templates: Templates, sol
         chars = modelled_chars()
     which = adjust.DEFAULT if adjustments is None else tuple(adjustments)
 
+    solved: dict = {}       # the structural class's fit and the final estimate are the same solve
+
     def solve(mask):
-        problem = Problem.from_rows(rows, mask)
-        if which and solver == "fast":
-            return estimate_adjusted(problem, [ex.model for ex in examples],
-                                     [_model_of(table, ex) for ex in examples], ts.metrics[:, 2], solver, which,
-                                     paper_time_limit=paper_time_limit, ts=ts)
-        return estimate(problem, solver, start=start, paper_time_limit=paper_time_limit)
+        key = None if mask is None else np.asarray(mask, dtype=bool).tobytes()
+        if key not in solved:
+            problem = Problem.from_rows(rows, mask)
+            if which and solver == "fast":
+                solved[key] = estimate_adjusted(problem, [ex.model for ex in examples],
+                                                [_model_of(table, ex) for ex in examples], ts.metrics[:, 2],
+                                                solver, which, paper_time_limit=paper_time_limit, ts=ts)
+            else:
+                solved[key] = estimate(problem, solver, start=start, paper_time_limit=paper_time_limit)
+        return solved[key]
 
     mask = template_mask(examples, ts)
     if STRUCTURAL:

@@ -87,3 +87,23 @@ def test_no_tags_no_classes():
     ex = examples("noto-serif", "A")
     assert serif_score(untagged, ex) is None
     assert structural_mask(untagged, ex) is None
+
+
+def test_generate_blends_one_class_and_solves_each_class_once(ts, monkeypatch):
+    from fontsession import pipeline
+
+    calls = []
+    real = pipeline.estimate_adjusted
+
+    def counted(problem, *args, **kwargs):
+        calls.append(problem.allowed_index().tolist())
+        return real(problem, *args, **kwargs)
+
+    monkeypatch.setattr(pipeline, "estimate_adjusted", counted)
+    templates = pipeline.Templates(fonts=[], set=ts, seconds=0.0, computed=0)
+    spec = pipeline.parse_spec(f"{CORPUS / 'noto-serif-latin-400-normal.woff2'}:AKM")
+    gen = pipeline.generate(spec, templates, chars="")
+    serif = serif_templates(ts)
+    assert gen.estimate.skin_weights[~serif].sum() == 0 and gen.estimate.skin_weights[serif].sum() > 0.99
+    # the sans class and the serif class, once each: the serif estimate is the one kept
+    assert sorted(map(tuple, calls)) == sorted([tuple(np.flatnonzero(serif)), tuple(np.flatnonzero(~serif))])
