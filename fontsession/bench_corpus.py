@@ -134,7 +134,11 @@ def _glyph_blobs(bench: Bench, gen):
             continue
         if gen.lowercase_capitals is not None and ch.islower():
             # an all-caps font's lowercase is its capital, scaled (turning
-            # does not change with scale): measured against the capitals
+            # does not change with scale): measured against the capitals,
+            # and not at all when that capital is an example (it is not a blend)
+            cap = gen.glyphs.get(ch.upper())
+            if cap is not None and cap.example:
+                continue
             g = dataclasses.replace(g, char=ch.upper())
         x = excess_turning(bench.templates.set, table, g, gen.estimate.skin_weights)
         if x is not None and math.isfinite(x):

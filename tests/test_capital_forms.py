@@ -153,3 +153,17 @@ def test_an_all_caps_font_kerns_its_lowercase_as_its_capitals(templates, fonts, 
     # kerning classes group values within KERN_CLASS_TOLERANCE units per 1000 of the em
     tol = KERN_CLASS_TOLERANCE * spec.units_per_em / 1000 + 1
     assert shaped_kerning(otf, "a", "v") == pytest.approx(round(kern[("a", "v")]), abs=tol)
+
+
+def test_the_blob_measure_skips_lowercase_that_is_an_example_capital(templates, fonts):
+    """An all-caps font's ``h`` from an ``H`` example is that example, scaled: not a blend to measure."""
+    import types
+
+    from fontsession.bench_corpus import _glyph_blobs
+
+    gen = pipeline.generate(pipeline.parse_spec(f"{fonts['caps']}:Hg"), templates)
+    assert gen.lowercase_capitals is not None and gen.glyphs["H"].example
+    measured = _glyph_blobs(types.SimpleNamespace(templates=templates), gen)
+    assert "h" not in measured and "H" not in measured and "g" not in measured
+    assert {"n", "N", "o"} <= set(measured)           # the blends are measured, lowercase as capitals
+    assert measured["n"] == pytest.approx(measured["N"], rel=1e-6)

@@ -118,4 +118,31 @@ def transfer(model: SkeletonModel, skin: np.ndarray, source: np.ndarray, target:
     solver = _solver(lay)
     delta = np.asarray(solver.L @ skin)
     delta = np.einsum("nij,nj->ni", linear, delta)
-    return solver.solve(delta, targets)
+    return _keep_coincident(solver.solve(delta, targets), skin, lay.face_sizes())
+
+
+def _keep_coincident(moved: np.ndarray, skin: np.ndarray, sizes, eps: float = 1e-9) -> np.ndarray:
+    """Points that coincide in ``skin`` (an empty corner: all its samples on one spot) coincide in ``moved``.
+
+    The least-squares stitch moves each of them a little differently (its
+    neighbours differ), which spreads the spot into a cluster a hundredth of
+    a sample apart whose tiny segments point every way: a glyph that looks
+    clean but turns half as much again as its templates.  Each run of
+    coincident points takes the run's mean.
+    """
+    out = moved.copy()
+    start = 0
+    for n in sizes:
+        face = skin[start:start + n]
+        same = np.linalg.norm(face - np.roll(face, 1, axis=0), axis=1) <= eps   # same as the previous point
+        if same.any() and not same.all():
+            first = int(np.argmin(same))                      # a run starts here; roll so no run wraps
+            order = (np.arange(n) + first) % n
+            run = np.cumsum(~same[order]) - 1
+            counts = np.bincount(run)
+            if (counts > 1).any():
+                pts = moved[start + order]
+                means = np.stack([np.bincount(run, pts[:, k]) for k in range(2)], axis=1) / counts[:, None]
+                out[start + order] = means[run]
+        start += n
+    return out

@@ -215,3 +215,48 @@ def test_factorisation_is_built_once_per_layout():
     # and reusing it changes nothing
     out2 = tr.transfer(m, g.skin, g.skeleton, target)
     assert np.array_equal(out1, out2)
+
+
+# -- empty corners stay empty ----------------------------------------------------------------------
+
+
+def _coincident_runs(skin, sizes):
+    """Index pairs (i, i-1) of consecutive skin points that coincide, within each face."""
+    pairs, start = [], 0
+    for n in sizes:
+        for i in range(n):
+            a, b = start + i, start + (i - 1) % n
+            if np.linalg.norm(skin[a] - skin[b]) <= 1e-9:
+                pairs.append((a, b))
+        start += n
+    return pairs
+
+
+@pytest.mark.parametrize("font,ch", [("roboto", "x"), ("lora", "K")])
+def test_points_of_an_empty_corner_stay_on_one_spot_and_add_no_turning(font, ch):
+    from fontsession.engine.blending.blobs import glyph_turning
+    from fontsession.engine.blending.synthesis import contours_of
+
+    g, m = converted(font, ch)
+    pairs = _coincident_runs(g.skin, layout(m).face_sizes())
+    assert pairs                                # these glyphs have empty corners
+    rng = np.random.default_rng(3)
+    jittered = g.skeleton + rng.normal(scale=0.01, size=g.skeleton.shape)
+    for target in (CENTRE + 1.08 * (g.skeleton - CENTRE), jittered):
+        out = tr.transfer(m, g.skin, g.skeleton, target)
+        assert np.linalg.norm(out - g.skin, axis=1).max() > 1e-3        # the skin did move
+        for a, b in pairs:
+            assert np.linalg.norm(out[a] - out[b]) <= 1e-12, (a, b)
+    # a skeleton 1% larger bends the outline a little where corners are moved,
+    # not scaled (3% more turning); spread spots would add 20–45%
+    out = tr.transfer(m, g.skin, g.skeleton, CENTRE + 1.01 * (g.skeleton - CENTRE))
+    before, after = glyph_turning(contours_of(m, g.skin)), glyph_turning(contours_of(m, out))
+    assert after == pytest.approx(before, rel=0.05)
+
+
+def test_coincident_runs_are_averaged_across_the_start_of_a_face():
+    skin = np.array([[0, 0], [1, 0], [1, 1], [0, 0], [0, 0.0]])      # points 3, 4 and 0 coincide
+    moved = skin + np.array([[0.3, 0], [0, 0], [0, 0], [0.0, 0], [0.0, 0.3]])
+    out = tr._keep_coincident(moved, skin, [5])
+    assert np.allclose(out[[0, 3, 4]], [0.1, 0.1])
+    assert np.allclose(out[1:3], moved[1:3])
