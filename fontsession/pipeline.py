@@ -448,7 +448,7 @@ def complete_font(gen: Generated, spec):
     w = gen.estimate.skin_weights if known else np.zeros(0)
     ids = gen.templates.set.ids if known else []
     all_facts = gen.templates.facts if known else {}
-    facts = [all_facts.get(t) for t in ids]
+    facts = [all_facts.get(t) if w[i] > ts_.WEIGHTED else None for i, t in enumerate(ids)]
     cap = gen.cap_height
     shapes = {g.char: g for g in spec.glyphs}
     if "\u0131" not in shapes and "i" in shapes:
@@ -462,7 +462,7 @@ def complete_font(gen: Generated, spec):
 
     def borrow(chars):
         for ch in chars:
-            has = [t for t in order if ch in (all_facts.get(t) or {}).get("chars", ch)]
+            has = (t for t in order if ch in (all_facts.get(t) or {}).get("chars", ch))
             shape = _template_glyph(ch, has, by_id, opened, cap, all_facts)
             if shape is not None:
                 shapes[ch] = shape
@@ -550,7 +550,11 @@ def _template_glyph(ch, order, by_id, opened, cap, facts):
     from .engine.glyphs.outline import map_points, open_font
     from .engine.output.export import GlyphShape
 
-    for tid in dict.fromkeys(order):
+    seen = set()
+    for tid in order:                  # lazily: each template's facts are decoded when reached
+        if tid in seen:
+            continue
+        seen.add(tid)
         cached = ((facts.get(tid) or {}).get("outlines") or {}).get(ch)
         if cached is not None:
             advance, calls = cached

@@ -13,7 +13,7 @@ from __future__ import annotations
 import os
 import sys
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from concurrent.futures import ProcessPoolExecutor, as_completed
 import json
 from dataclasses import dataclass, field
@@ -134,7 +134,7 @@ def load_template_glyphs(
                     items.append((facts_key, json.dumps(fa).encode(), {}))
             cache.put_many(items)
         metrics = {f.id: metrics[f.id] for f in fonts}
-        facts = {f.id: facts[f.id] for f in fonts}
+        facts = LazyFacts({f.id: facts.undecoded(f.id) for f in fonts})
         if missing:
             cache.prune({k.converter for k in keys.values()} | {_METRICS_VERSION, FACTS_VERSION})
     finally:
@@ -175,8 +175,41 @@ def _cached_extras(fonts, shas, cache):
         if metrics_key in hits:
             metrics[fid] = tuple(json.loads(hits[metrics_key][0]))
         if facts_key in hits:
-            facts[fid] = json.loads(hits[facts_key][0])
-    return metrics, facts, keys
+            facts[fid] = hits[facts_key][0]
+    return metrics, LazyFacts(facts), keys
+
+
+class LazyFacts(Mapping):
+    """Template id -> facts, each decoded from its cached JSON when first read.
+
+    A template's facts (kerning above all) are 130 KB of JSON; a font or a
+    session snapshot reads those of its weighted templates only, so decoding
+    all 41 on every load (a quarter of a second) would be wasted."""
+
+    def __init__(self, raw: dict):
+        self._raw = dict(raw)          # id -> bytes (not decoded yet) or the facts
+
+    def __getitem__(self, key):
+        value = self._raw[key]
+        if isinstance(value, (bytes, bytearray, memoryview)):
+            value = self._raw[key] = json.loads(value)
+        return value
+
+    def __iter__(self):
+        return iter(self._raw)
+
+    def __len__(self):
+        return len(self._raw)
+
+    def __contains__(self, key):
+        return key in self._raw
+
+    def __setitem__(self, key, value):
+        self._raw[key] = value
+
+    def undecoded(self, key):
+        """The stored value as it is (bytes until first read)."""
+        return self._raw[key]
 
 
 def stderr_progress(label: str = "converting templates") -> Progress:

@@ -35,7 +35,6 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.spatial import ConvexHull, cKDTree
 
 from fontsession.engine.glyphs.outline import polygons, resample, signed_area
 
@@ -142,6 +141,8 @@ def piece_gap(polys, a: list[int], b: list[int], spacing: float):
     boundary within ``gap`` + 2 spacings of the other (a stretch where the
     pieces run side by side, or a single point where they touch).
     """
+    from scipy.spatial import cKDTree   # on demand: 0.3 s of every start
+
     pa = np.concatenate([_dense(polys[i], spacing) for i in a])
     pb = np.concatenate([_dense(polys[i], spacing) for i in b])
     da, ja = cKDTree(pb).query(pa)
@@ -174,6 +175,8 @@ def bridge(polys: list[np.ndarray], a: list[int], b: list[int], width: float):
     Returns ``(new_polys, hull, gap)``: the contours of the joined piece
     replace those of ``a`` and ``b``, every other contour is kept as it is.
     """
+    from scipy.spatial import ConvexHull   # on demand: 0.3 s of every start
+
     spacing = max(_PROBE * width, 1e-4)
     gap, pa, pb = piece_gap(polys, a, b, spacing)
     if gap >= BRIDGE_GAP * width:
@@ -220,6 +223,8 @@ def _slots(polys: list[np.ndarray], width: float, spacing: float):
     (not ink) all along the segment between them; slots closer than a stroke
     width to a narrower one are the same slot and are skipped.
     """
+    from scipy.spatial import cKDTree   # on demand: 0.3 s of every start
+
     found = []
     for poly in polys:
         pts = _dense(poly, spacing)
@@ -266,6 +271,8 @@ def _small_counter(polys: list[np.ndarray], width: float) -> int | None:
 
 def close_counter(polys: list[np.ndarray], width: float):
     """Bridge the narrowest slot that closes a counter: ``(new_polys, hull, gap)`` or None."""
+    from scipy.spatial import ConvexHull   # on demand: 0.3 s of every start
+
     spacing = max(_PROBE * width, 1e-4)
     have = count_counters(polys)
     for gap, a, b in _slots(polys, width, spacing)[:6]:

@@ -45,8 +45,8 @@ __all__ = [
 KERN_MIN = 0.007
 #: Share of the voting weight that must kern a pair for it to be kept.
 KERN_SUPPORT = 0.4
-#: Weights below this do not count.
-_EPS = 1e-4
+#: Weights below this do not count: such a template takes no part in any blend of facts.
+WEIGHTED = _EPS = 1e-4
 #: Mark placement where no weighted template builds the letter from
 #: components: centred, this far (cap heights) from the base.
 DEFAULT_GAP = 0.06

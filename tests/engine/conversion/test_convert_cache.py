@@ -210,6 +210,9 @@ def test_metrics_and_facts_read_in_the_pool_equal_the_files(template_dir, tmp_pa
         fid = r1.fonts[0].id
         assert r1.metrics == {fid: metrics} and r1.facts == {fid: facts}
         r2 = load(template_dir, cache)                                        # from the cache
+        # read from the cache, a template's facts stay JSON until something reads them
+        assert isinstance(r2.facts.undecoded(fid), bytes)
+        assert r2.facts.get(fid) == facts and r2.facts.undecoded(fid) is r2.facts[fid]
         assert r2.computed == 0 and r2.metrics == r1.metrics and r2.facts == r1.facts
 
 
