@@ -176,7 +176,7 @@ def run_font(index: int) -> dict:
     vs = {ch: _vs_templates(bench, m, ch) for ch, m in real.items()}
     n = len(bench.ids)
     gens = {}
-    for chars in dict.fromkeys([*_STATE["sets"], *(_STATE["consistency"] and CONSISTENCY_CHARS)]):
+    for chars in dict.fromkeys([*_STATE["sets"], *(CONSISTENCY_CHARS if _STATE["consistency"] else ())]):
         missing = [c for c in chars if c not in real]
         if missing:
             gens[chars] = f"the font has no usable {''.join(missing)!r}"

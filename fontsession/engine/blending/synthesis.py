@@ -14,6 +14,7 @@ import numpy as np
 
 from fontsession.engine.conversion.correspondence import layout
 from fontsession.engine.blending.estimate import Estimate
+from fontsession.engine.blending.fairing import fair
 from fontsession.engine.blending.morph import TemplateSet, blend_advance, blend_skeleton, blend_skin
 from fontsession.engine.conversion.skeleton_model import SkeletonModel
 from fontsession.engine.blending.transfer import transfer
@@ -37,6 +38,10 @@ class SynthGlyph:
             for p in c[1:]:
                 pen.lineTo(tuple(map(float, p)))
             pen.closePath()
+
+
+#: Fair the blend where it turns more than its templates (engine.blending.fairing).
+FAIR = True
 
 
 def _dedupe(loop: np.ndarray, eps: float = 1e-6) -> np.ndarray:
@@ -64,6 +69,8 @@ def synthesize_char(ts: TemplateSet, models: dict[str, tuple[SkeletonModel, ...]
         return None
     model = next(m for m in models[char] if m.variant == stack.variant)
     skin = blend_skin(stack, est.skin_weights)
+    if FAIR:
+        skin = fair(skin, stack, stack.member_weights(est.skin_weights), layout(model).face_sizes())
     own = blend_skeleton(stack, est.skin_weights)
     target = blend_skeleton(stack, est.skeleton_weights)
     moved = transfer(model, skin, own, target)

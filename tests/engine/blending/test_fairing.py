@@ -1,0 +1,81 @@
+"""Fairing a blend where it turns more than its templates (engine.blending.fairing).
+
+Two templates draw the same square, one with a tooth cut into a side: their
+blend keeps every turn of the tooth at half its depth, so over that stretch
+it turns twice what the templates do on average — a notch neither has at
+that size.  Fairing smooths that stretch and only that stretch.
+"""
+
+from __future__ import annotations
+
+import types
+
+import numpy as np
+import pytest
+
+from fontsession.engine.blending import fairing
+from fontsession.engine.blending.blobs import total_turning
+
+N = 120
+
+
+def circle(angles, r=1.0):
+    return np.stack([r * np.cos(angles), r * np.sin(angles)], axis=1)
+
+
+def stack_of(*skins):
+    return types.SimpleNamespace(skins=np.stack(skins))
+
+
+def square(notch: float = 0.0):
+    """A unit square, 30 points a side; ``notch`` deep, a tooth cut into its bottom side (points 10–20)."""
+    side = np.linspace(0, 1, 30, endpoint=False)
+    pts = np.concatenate([np.stack([side, 0 * side], 1), np.stack([1 + 0 * side, side], 1),
+                          np.stack([1 - side, 1 + 0 * side], 1), np.stack([0 * side, 1 - side], 1)])
+    tooth = np.interp(np.arange(10, 21), [10, 12, 18, 20], [0, 1, 1, 0])
+    pts[10:21, 1] += notch * tooth
+    return pts
+
+
+@pytest.fixture
+def bunched():
+    """(a square with a notch, the same square without): a blend keeps every turn of the notch, at half the depth."""
+    return square(0.2), square(0.0)
+
+
+def _window_excess(loop, st, w):
+    budget = fairing.EXCESS * (w @ fairing.member_turns(st, [N])) + fairing.SLACK
+    return fairing._window_sums(fairing._turns(loop)) - budget
+
+
+def test_a_dent_no_template_has_is_smoothed_away_and_nothing_else_moves(bunched):
+    a, b = bunched
+    st, w = stack_of(a, b), np.array([0.5, 0.5])
+    blend = 0.5 * (a + b)
+    assert _window_excess(blend, st, w).max() > 0                   # the blend folds there
+    before = total_turning(blend)
+    out = fairing.fair(blend, st, w, [N])
+    assert _window_excess(out, st, w).max() <= 1e-9
+    assert total_turning(out) < before
+    moved = np.flatnonzero(np.linalg.norm(out - blend, axis=1) > 1e-12)
+    assert len(moved) and moved.min() >= 10 - 3 * fairing.WINDOW and moved.max() <= 20 + 3 * fairing.WINDOW
+    # the corners of the square, turning as the templates do, stay where they were
+    for corner in (30, 60, 90, 0):
+        assert np.allclose(out[corner], blend[corner])
+
+
+def test_templates_that_agree_point_by_point_are_blended_untouched():
+    t = np.linspace(0, 2 * np.pi, N, endpoint=False)
+    ellipse = circle(t) * [2.0, 0.5] + [0.3, 0.1]                   # the same points, stretched and moved
+    st, w = stack_of(circle(t), ellipse), np.array([0.3, 0.7])
+    blend = 0.3 * circle(t) + 0.7 * ellipse
+    assert fairing.fair(blend, st, w, [N]) is blend
+
+
+def test_member_turning_is_computed_once_per_stack(bunched):
+    st = stack_of(*bunched)
+    first = fairing.member_turns(st, [N])
+    assert fairing.member_turns(st, [N]) is first
+    assert first.shape == (2, N)
+    # each point's turning counts in 2·WINDOW + 1 windows: the plain square turns 2π in all
+    assert first[1].sum() == pytest.approx((2 * fairing.WINDOW + 1) * 2 * np.pi)
