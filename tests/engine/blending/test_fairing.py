@@ -44,8 +44,9 @@ def bunched():
 
 
 def _window_excess(loop, st, w):
-    budget = fairing.EXCESS * (w @ fairing.member_turns(st, [N])) + fairing.SLACK
-    return fairing._window_sums(fairing._turns(loop)) - budget
+    budget = fairing.EXCESS * np.tensordot(fairing.member_turns(st, [N]), w, axes=([1], [0]))
+    budget += np.array([[fairing.SLACK], [fairing.WIGGLE_SLACK]])
+    return fairing._windows(loop) - budget
 
 
 def test_a_dent_no_template_has_is_smoothed_away_and_nothing_else_moves(bunched):
@@ -76,6 +77,37 @@ def test_member_turning_is_computed_once_per_stack(bunched):
     st = stack_of(*bunched)
     first = fairing.member_turns(st, [N])
     assert fairing.member_turns(st, [N]) is first
-    assert first.shape == (2, N)
+    assert first.shape == (2, 2, N)
     # each point's turning counts in 2·WINDOW + 1 windows: the plain square turns 2π in all
-    assert first[1].sum() == pytest.approx((2 * fairing.WINDOW + 1) * 2 * np.pi)
+    assert first[0, 1].sum() == pytest.approx((2 * fairing.WINDOW + 1) * 2 * np.pi)
+    # and it never turns back; the notched one does, at the notch only
+    assert np.abs(first[1, 1]).max() < 1e-9
+    assert first[1, 0, 10 - fairing.WINDOW - 2:21 + fairing.WINDOW + 2].sum() == pytest.approx(first[1, 0].sum())
+    assert first[1, 0].max() > 1.0
+
+
+def clustered_square(cluster: int = 10, shift: int = 30):
+    """A square, 30 points a quarter: ``cluster`` of them on its corner, the rest along the next side."""
+    corners = np.array([(1, 1), (-1, 1), (-1, -1), (1, -1)], dtype=np.float64)
+    pts = []
+    for q in range(4):
+        a, b = corners[q], corners[(q + 1) % 4]
+        pts += [a] * cluster + [a + (b - a) * f for f in np.linspace(0, 1, 30 - cluster, endpoint=False)]
+    return np.roll(np.array(pts), shift, axis=0)
+
+
+def test_a_blend_of_two_convex_shapes_that_wiggles_is_made_convex_again():
+    """A circle, and a square whose points crowd on its corners: point by point they blend into a
+    loop that turns back and forth where the square's points rush along a side."""
+    t = np.linspace(0, 2 * np.pi, N, endpoint=False)
+    sq = clustered_square()
+    st, w = stack_of(circle(t), sq), np.array([0.5, 0.5])
+    blend = 0.5 * (circle(t) + sq)
+    assert total_turning(circle(t)) == pytest.approx(2 * np.pi) and total_turning(sq) == pytest.approx(2 * np.pi)
+    assert total_turning(blend) > 2 * np.pi + 1.0                      # it turns back and forth
+    out = fairing.fair(blend, st, w, [N])
+    assert total_turning(out) < 2 * np.pi + 0.5
+    # (the square turns all at once on its corners, so windows next to them keep some
+    # excess after the STEPS steps, less than before; and the wiggle is gone)
+    assert _window_excess(out, st, w)[0].max() < _window_excess(blend, st, w)[0].max()
+    assert _window_excess(out, st, w)[1].max() <= 1e-9 < _window_excess(blend, st, w)[1].max()
