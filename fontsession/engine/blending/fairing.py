@@ -11,13 +11,17 @@ Because the points correspond, so does their turning: at every point of the
 layout the blend should turn about as much as its templates do there, over
 any short stretch, and wiggle (turn back and forth) as little.  Where, over
 a window of ±:data:`WINDOW` points, the blend turns or wiggles more than
-:data:`EXCESS` times the templates' weighted turning or wiggle there (plus
-:data:`SLACK` or :data:`WIGGLE_SLACK`), those points are smoothed — a few steps of the uniform
-Laplacian, on those points only — until it does not, or :data:`STEPS` steps
-have been taken.  Stretches that turn as their templates do are never moved.
+:data:`EXCESS` times the templates' weighted turning or wiggle there
+(plus :data:`SLACK` or :data:`WIGGLE_SLACK`), the points of that window are
+smoothed — steps of the uniform Laplacian, on those points only — until it
+does not, or :data:`STEPS` steps have been taken; only the windows that
+reach a moved point are measured again.  Stretches that turn as their
+templates do are never moved.
 """
 
 from __future__ import annotations
+
+from functools import lru_cache
 
 import numpy as np
 
@@ -33,87 +37,93 @@ WIGGLE_SLACK = 0.02
 STEPS = 30
 #: How far each step moves a point towards its neighbours' midpoint.
 RATE = 0.5
+#: Steps taken between two checks of the windows.
+CHECK = 2
 
 
-def _signed_turns(loops: np.ndarray) -> np.ndarray:
-    """Turning angle at every point of (..., n, 2) closed loops (counter-clockwise > 0); 0 at repeated points."""
-    ext = np.concatenate([loops[..., -1:, :], loops, loops[..., :1, :]], axis=-2)
-    d = np.diff(ext, axis=-2)
-    prev, nxt = d[..., :-1, :], d[..., 1:, :]
-    cross = prev[..., 0] * nxt[..., 1] - prev[..., 1] * nxt[..., 0]
-    dot = (prev * nxt).sum(axis=-1)
-    seg = (d * d).sum(axis=-1) > 1e-18
-    return np.where(seg[..., :-1] & seg[..., 1:], np.arctan2(cross, dot), 0.0)
+@lru_cache(maxsize=1024)
+def _neighbours(sizes: tuple[int, ...]):
+    """Index arrays over a layout of faces (``sizes``): previous and next point of every point
+    within its face, the ±WINDOW points of its window, and which points lie on faces long
+    enough to have windows."""
+    prev, nxt, win, valid = [], [], [], []
+    start = 0
+    offsets = np.arange(-WINDOW, WINDOW + 1)
+    for n in sizes:
+        i = np.arange(n)
+        prev.append(start + (i - 1) % n)
+        nxt.append(start + (i + 1) % n)
+        win.append(start + (i[:, None] + offsets[None, :]) % n)
+        valid.append(np.full(n, n >= 2 * WINDOW + 3))
+        start += n
+    return (np.concatenate(prev), np.concatenate(nxt), np.concatenate(win), np.concatenate(valid))
 
 
-def _turns(loops: np.ndarray) -> np.ndarray:
-    """|turning angle| at every point of (..., n, 2) closed loops."""
-    return np.abs(_signed_turns(loops))
+def _signed_turns(loops: np.ndarray, prev: np.ndarray, nxt: np.ndarray) -> np.ndarray:
+    """Turning angle at every point (counter-clockwise > 0) of points (..., N, 2); 0 at repeated points."""
+    a = loops - loops[..., prev, :]
+    b = loops[..., nxt, :] - loops
+    cross = a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
+    dot = (a * b).sum(axis=-1)
+    ok = ((a * a).sum(axis=-1) > 1e-18) & ((b * b).sum(axis=-1) > 1e-18)
+    return np.where(ok, np.arctan2(cross, dot), 0.0)
 
 
-def _windows(loops: np.ndarray) -> np.ndarray:
-    """(2, ..., n): over the window of every point, the turning and the *wiggle* — the turning
+def _windows(loops: np.ndarray, sizes: tuple[int, ...]) -> np.ndarray:
+    """(2, ..., N): over the window of every point, the turning and the *wiggle* — the turning
     that goes back and forth (Σ|θ| − |Σθ|: 0 on a stretch that bends one way only)."""
-    t = _signed_turns(loops)
-    total = _window_sums(np.abs(t))
-    return np.stack([total, total - np.abs(_window_sums(t))])
-
-
-def _window_sums(a: np.ndarray) -> np.ndarray:
-    """Cyclic sums over ±WINDOW points along the last axis."""
-    w, n = WINDOW, a.shape[-1]
-    ext = np.concatenate([a[..., n - w:], a, a[..., :w]], axis=-1)
-    cs = np.concatenate([np.zeros(a.shape[:-1] + (1,)), np.cumsum(ext, axis=-1)], axis=-1)
-    return cs[..., 2 * w + 1:] - cs[..., :n]
-
-
-def _excess(loop: np.ndarray, budget: np.ndarray) -> np.ndarray:
-    """Points whose window turns, or wiggles, more than its budget (2, n)."""
-    return (_windows(loop) > budget).any(axis=0)
+    prev, nxt, win, _ = _neighbours(tuple(sizes))
+    t = _signed_turns(loops, prev, nxt)
+    total = np.abs(t)[..., win].sum(axis=-1)
+    return np.stack([total, total - np.abs(t[..., win].sum(axis=-1))])
 
 
 def member_turns(stack, sizes) -> np.ndarray:
-    """(2, k, N): :func:`_windows` at every layout point of every member skin of ``stack``, face by
-    face (computed once per stack: it does not depend on the weights)."""
+    """(2, k, N): :func:`_windows` of every member skin of ``stack`` (computed once per
+    stack: it does not depend on the weights)."""
     cached = getattr(stack, "_window_turns", None)
     if cached is None:
-        cached = np.zeros((2,) + stack.skins.shape[:2])
-        start = 0
-        for n in sizes:
-            sl = slice(start, start + n)
-            cached[:, :, sl] = _windows(stack.skins[:, sl])
-            start += n
-        stack._window_turns = cached
+        cached = stack._window_turns = _windows(stack.skins, tuple(sizes))
     return cached
 
 
 def fair(skin: np.ndarray, stack, weights: np.ndarray, sizes) -> np.ndarray:
-    """``skin`` (the blend of ``stack``'s member skins with member ``weights``), faired face by face."""
-    budget_all = EXCESS * np.tensordot(member_turns(stack, sizes), weights, axes=([1], [0]))
-    budget_all += np.array([[SLACK], [WIGGLE_SLACK]])
-    out = skin
-    start = 0
-    for n in sizes:
-        sl = slice(start, start + n)
-        start += n
-        if n < 2 * WINDOW + 3:
-            continue
-        budget = budget_all[:, sl]
-        loop = skin[sl]
-        bad = _excess(loop, budget)
-        if not bad.any():
-            continue
-        loop = loop.copy()
-        prev, nxt = (np.arange(n) - 1) % n, (np.arange(n) + 1) % n
-        for _ in range(STEPS):
-            # the flagged windows: every point within WINDOW of a flagged one
-            move = _window_sums(bad.astype(np.float64)) > 0
-            mid = 0.5 * (loop[prev] + loop[nxt])
-            loop[move] += RATE * (mid[move] - loop[move])
-            bad = _excess(loop, budget)
-            if not bad.any():
-                break
-        if out is skin:
-            out = skin.copy()
-        out[sl] = loop
-    return out
+    """``skin`` (the blend of ``stack``'s member skins with member ``weights``), faired."""
+    sizes = tuple(sizes)
+    prev, nxt, win, valid = _neighbours(sizes)
+    budget = EXCESS * np.tensordot(member_turns(stack, sizes), weights, axes=([1], [0]))
+    budget += np.array([[SLACK], [WIGGLE_SLACK]])
+
+    bad = (np.where(valid, _windows(skin, sizes) - budget, 0.0) > 0).any(axis=0)
+    if not bad.any():
+        return skin
+    loop = skin.copy()
+    t = np.zeros(len(skin))
+    for step in range(STEPS):
+        if step % CHECK == 0:
+            if step:
+                # only windows that reach a moved point can have changed: turning changes at
+                # the moved points and their neighbours, windows within WINDOW of those
+                near = np.unique(win[np.unique(np.concatenate([mv, p, q]))])
+                reach = np.unique(win[near])
+                t[reach] = _turns_at(loop, reach, prev, nxt)
+                total = np.abs(t[win[near]]).sum(axis=1)
+                wiggle = total - np.abs(t[win[near]].sum(axis=1))
+                bad[near] = ((np.stack([total, wiggle]) > budget[:, near]).any(axis=0)) & valid[near]
+                if not bad.any():
+                    break
+            else:
+                t[:] = _signed_turns(loop, prev, nxt)
+            mv = np.flatnonzero(bad[win].any(axis=1))      # every point within WINDOW of a flagged one
+            p, q = prev[mv], nxt[mv]
+        loop[mv] += RATE * (0.5 * (loop[p] + loop[q]) - loop[mv])
+    return loop
+
+
+def _turns_at(loop: np.ndarray, at: np.ndarray, prev: np.ndarray, nxt: np.ndarray) -> np.ndarray:
+    """Signed turning at the points ``at`` of ``loop`` only."""
+    a = loop[at] - loop[prev[at]]
+    b = loop[nxt[at]] - loop[at]
+    cross = a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]
+    ok = ((a * a).sum(axis=1) > 1e-18) & ((b * b).sum(axis=1) > 1e-18)
+    return np.where(ok, np.arctan2(cross, (a * b).sum(axis=1)), 0.0)

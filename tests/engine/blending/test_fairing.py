@@ -46,7 +46,7 @@ def bunched():
 def _window_excess(loop, st, w):
     budget = fairing.EXCESS * np.tensordot(fairing.member_turns(st, [N]), w, axes=([1], [0]))
     budget += np.array([[fairing.SLACK], [fairing.WIGGLE_SLACK]])
-    return fairing._windows(loop) - budget
+    return fairing._windows(loop, (N,)) - budget
 
 
 def test_a_dent_no_template_has_is_smoothed_away_and_nothing_else_moves(bunched):
