@@ -11,7 +11,8 @@ Because the points correspond, so does their turning: at every point of the
 layout the blend should turn about as much as its templates do there, over
 any short stretch, and wiggle (turn back and forth) as little.  Where, over
 a window of ±:data:`WINDOW` points, the blend turns or wiggles more than
-:data:`EXCESS` times the templates' weighted turning or wiggle there
+:data:`EXCESS` times the templates' weighted turning or wiggle over the
+same stretch widened :data:`REACH` times
 (plus :data:`SLACK` or :data:`WIGGLE_SLACK`), the points of that window are
 smoothed — steps of the uniform Laplacian, on those points only — until it
 does not, or :data:`STEPS` steps have been taken; only the windows that
@@ -25,8 +26,12 @@ from functools import lru_cache
 
 import numpy as np
 
-#: Points on either side of a point that its window spans.
+#: Points on either side of a point that its window spans ...
 WINDOW = 4
+#: ... and, REACH times as many, the templates' windows it is compared with (the
+#: templates' points correspond within a few places: one turns a corner at a point
+#: that another spreads over several).
+REACH = 2
 #: A window of the blend may turn this much more than its templates' do ...
 EXCESS = 1.15
 #: ... plus this many radians of turning, and of wiggle (a window of a clean
@@ -69,13 +74,27 @@ def _signed_turns(loops: np.ndarray, prev: np.ndarray, nxt: np.ndarray) -> np.nd
     return np.where(ok, np.arctan2(cross, dot), 0.0)
 
 
-def _windows(loops: np.ndarray, sizes: tuple[int, ...]) -> np.ndarray:
-    """(2, ..., N): over the window of every point, the turning and the *wiggle* — the turning
-    that goes back and forth (Σ|θ| − |Σθ|: 0 on a stretch that bends one way only)."""
-    prev, nxt, win, _ = _neighbours(tuple(sizes))
+def _window_sums(a: np.ndarray, sizes: tuple[int, ...], w: int = WINDOW) -> np.ndarray:
+    """Sums over the ±``w`` points of every point, cyclic within each face, along the last axis."""
+    out = np.empty_like(a)
+    start = 0
+    for n in sizes:
+        face = a[..., start:start + n]
+        idx = np.arange(-w, n + w) % n
+        cs = np.cumsum(face[..., idx], axis=-1)
+        cs = np.concatenate([np.zeros(cs.shape[:-1] + (1,)), cs], axis=-1)
+        out[..., start:start + n] = cs[..., 2 * w + 1:] - cs[..., :n]
+        start += n
+    return out
+
+
+def _windows(loops: np.ndarray, sizes: tuple[int, ...], w: int = WINDOW) -> np.ndarray:
+    """(2, ..., N): over the ±``w`` points of every point, the turning and the *wiggle* — the
+    turning that goes back and forth (Σ|θ| − |Σθ|: 0 on a stretch that bends one way only)."""
+    prev, nxt, _, _ = _neighbours(tuple(sizes))
     t = _signed_turns(loops, prev, nxt)
-    total = np.abs(t)[..., win].sum(axis=-1)
-    return np.stack([total, total - np.abs(t[..., win].sum(axis=-1))])
+    total = _window_sums(np.abs(t), sizes, w)
+    return np.stack([total, total - np.abs(_window_sums(t, sizes, w))])
 
 
 def member_turns(stack, sizes) -> np.ndarray:
@@ -83,7 +102,7 @@ def member_turns(stack, sizes) -> np.ndarray:
     stack: it does not depend on the weights)."""
     cached = getattr(stack, "_window_turns", None)
     if cached is None:
-        cached = stack._window_turns = _windows(stack.skins, tuple(sizes))
+        cached = stack._window_turns = _windows(stack.skins, tuple(sizes), REACH * WINDOW)
     return cached
 
 

@@ -78,11 +78,13 @@ def test_member_turning_is_computed_once_per_stack(bunched):
     first = fairing.member_turns(st, [N])
     assert fairing.member_turns(st, [N]) is first
     assert first.shape == (2, 2, N)
-    # each point's turning counts in 2·WINDOW + 1 windows: the plain square turns 2π in all
-    assert first[0, 1].sum() == pytest.approx((2 * fairing.WINDOW + 1) * 2 * np.pi)
-    # and it never turns back; the notched one does, at the notch only
+    # the templates' windows reach REACH·WINDOW points either way: each point's turning
+    # counts in 2·REACH·WINDOW + 1 of them, and the plain square turns 2π in all
+    reach = fairing.REACH * fairing.WINDOW
+    assert first[0, 1].sum() == pytest.approx((2 * reach + 1) * 2 * np.pi)
+    # it never turns back; the notched one does, about the notch only
     assert np.abs(first[1, 1]).max() < 1e-9
-    assert first[1, 0, 10 - fairing.WINDOW - 2:21 + fairing.WINDOW + 2].sum() == pytest.approx(first[1, 0].sum())
+    assert first[1, 0, 10 - reach - 2:21 + reach + 2].sum() == pytest.approx(first[1, 0].sum())
     assert first[1, 0].max() > 1.0
 
 
