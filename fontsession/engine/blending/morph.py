@@ -132,18 +132,26 @@ def build_template_set(
 
     A template glyph can fit several variants (a double-storey ``a`` may also
     pass as single-storey with a spur); it is blended only as the variant
-    the converter judged best, so that templates are never counted twice.
+    the converter judged best, so that templates are never counted twice —
+    unless that conversion runs against every other template's of its
+    variant (:func:`_contrary`).
     """
     index = {t: i for i, t in enumerate(ids)}
-    buckets: dict[tuple[str, str], list[tuple[int, GlyphModel]]] = {}
-    for (tid, ch), gms in glyphs.items():
-        if tid not in index:
-            continue
-        ok = [g for g in gms if g.compatible]
-        if not ok:
-            continue
-        g = min(ok, key=lambda m: m.cost)
-        buckets.setdefault((ch, g.variant), []).append((index[tid], g))
+    rejected: set[tuple[str, str, str]] = set()         # (template, char, variant) that runs against the rest
+    for _ in range(3):
+        buckets: dict[tuple[str, str], list[tuple[int, GlyphModel]]] = {}
+        for (tid, ch), gms in glyphs.items():
+            if tid not in index:
+                continue
+            ok = [g for g in gms if g.compatible and (tid, ch, g.variant) not in rejected]
+            if not ok:
+                continue
+            g = min(ok, key=lambda m: m.cost)
+            buckets.setdefault((ch, g.variant), []).append((index[tid], g))
+        found = {(ids[buckets[key][j][0]], *key) for key in buckets for j in _contrary(key, buckets[key])}
+        if not found:
+            break
+        rejected |= found
     stacks = {}
     for key in sorted(buckets):
         items = sorted(buckets[key], key=lambda x: x[0])
@@ -160,6 +168,38 @@ def build_template_set(
                      italic=np.array([bool((italic or {}).get(t, False)) for t in ids], dtype=bool))
     assign_substitutes(ts, template_distances(ts))
     return ts
+
+
+#: A template's skeleton edge shorter than this (cap heights) has no direction to disagree about.
+MIN_EDGE = 0.05
+
+
+def _contrary(key: tuple[str, str], items: list[tuple[int, GlyphModel]]) -> list[int]:
+    """Which of a (char, variant)'s conversions run against all the others: some edge of the
+    skeleton points the opposite way to the templates' median direction of it.
+
+    Such a conversion fitted the model with its vertices misplaced — Libre
+    Baskerville's crossed ``w`` with its bottom-left vertex at the top — or
+    draws a stroke the other way round (a ‘ whose tail turns back); blended
+    point by point with the others, it folds the glyph.  Leaving it out, the
+    template blends its next best variant, or lends its weight as one that
+    lacks the character does."""
+    if len(items) < 3:
+        return []
+    from fontsession.engine.conversion.templates import models
+
+    model = next((m for m in models().get(key[0], ()) if m.variant == key[1]), None)
+    if model is None or not model.edges:
+        return []
+    e = np.array(model.edges)
+    sk = np.stack([g.skeleton for _, g in items])
+    d = sk[:, e[:, 1]] - sk[:, e[:, 0]]
+    length = np.linalg.norm(d, axis=2)
+    u = d / np.maximum(length, 1e-12)[..., None]
+    med = np.median(u, axis=0)
+    med /= np.maximum(np.linalg.norm(med, axis=1), 1e-12)[:, None]
+    against = ((u * med[None]).sum(axis=2) < 0.0) & (length > MIN_EDGE)
+    return [int(j) for j in np.flatnonzero(against.any(axis=1))]
 
 
 def template_distances(ts: TemplateSet) -> np.ndarray:

@@ -272,3 +272,38 @@ def test_without_an_unknown_id_changes_nothing(ts):
     for key, s in ts.stacks.items():
         assert np.array_equal(out.stacks[key].members, s.members)
         assert np.array_equal(out.stacks[key].substitutes(), s.substitutes())
+
+
+# -- a conversion that runs against all the others --------------------------------------------------
+
+
+def _w_crossed(ids, swap=None, rng=None):
+    """GlyphModels of the crossed ``w`` for ``ids``, skeletons at the model's priors plus a little
+    noise; the template ``swap`` has two vertices exchanged (bottom-left placed at the top)."""
+    from fontsession.engine.conversion.convert import GlyphModel
+    from fontsession.engine.conversion.templates import models
+
+    model = next(m for m in models()["w"] if m.variant == "crossed")
+    names = [v.name for v in model.vertices]
+    base = np.array([v.prior for v in model.vertices], dtype=np.float64)
+    rng = rng or np.random.default_rng(0)
+    out = {}
+    for tid in ids:
+        sk = base + rng.normal(scale=0.02, size=base.shape)
+        if tid == swap:
+            a, b = names.index("bot_l"), names.index("top_l")
+            sk[[a, b]] = sk[[b, a]]
+        out[(tid, "w")] = [GlyphModel("w", "crossed", True, skin=np.zeros((4, 2)), skeleton=sk, cost=1.0),
+                           GlyphModel("w", "zigzag", True, skin=np.zeros((6, 2)), skeleton=np.zeros((5, 2)),
+                                      cost=2.0)]
+    return out
+
+
+def test_a_conversion_whose_edge_runs_against_every_other_falls_back_to_its_next_variant():
+    ids = ["a", "b", "c", "d", "e"]
+    metrics = {t: (1.0, -0.25, 0.5, 1.0) for t in ids}
+    ts = build_template_set(ids, _w_crossed(ids, swap="c"), metrics)
+    assert [ids[i] for i in ts.stack("w", "crossed").members] == ["a", "b", "d", "e"]
+    assert [ids[i] for i in ts.stack("w", "zigzag").members] == ["c"]       # its next best conversion
+    clean = build_template_set(ids, _w_crossed(ids), metrics)
+    assert len(clean.stack("w", "crossed").members) == 5 and clean.stack("w", "zigzag") is None
