@@ -97,20 +97,26 @@ def _windows(loops: np.ndarray, sizes: tuple[int, ...], w: int = WINDOW) -> np.n
     return np.stack([total, total - np.abs(_window_sums(t, sizes, w))])
 
 
-def member_turns(stack, sizes) -> np.ndarray:
-    """(2, k, N): :func:`_windows` of every member skin of ``stack`` (computed once per
-    stack: it does not depend on the weights)."""
-    cached = getattr(stack, "_window_turns", None)
-    if cached is None:
-        cached = stack._window_turns = _windows(stack.skins, tuple(sizes), REACH * WINDOW)
-    return cached
+def member_turns(stack, sizes, members=None) -> np.ndarray:
+    """(2, k, N): :func:`_windows` (over REACH·WINDOW points) of the member skins of ``stack``
+    (``members``: those indices only, default all), each computed once per stack: it does not
+    depend on the weights."""
+    cache = stack.__dict__.setdefault("_window_turns", {})
+    members = range(len(stack.skins)) if members is None else members
+    todo = [k for k in members if k not in cache]
+    if todo:
+        got = _windows(stack.skins[todo], tuple(sizes), REACH * WINDOW)
+        for j, k in enumerate(todo):
+            cache[k] = got[:, j]
+    return np.stack([cache[k] for k in members], axis=1)
 
 
 def fair(skin: np.ndarray, stack, weights: np.ndarray, sizes) -> np.ndarray:
     """``skin`` (the blend of ``stack``'s member skins with member ``weights``), faired."""
     sizes = tuple(sizes)
     prev, nxt, win, valid = _neighbours(sizes)
-    budget = EXCESS * np.tensordot(member_turns(stack, sizes), weights, axes=([1], [0]))
+    used = [int(k) for k in np.flatnonzero(weights > 0)]      # only the blended templates' turning counts
+    budget = EXCESS * np.tensordot(member_turns(stack, sizes, used), weights[used], axes=([1], [0]))
     budget += np.array([[SLACK], [WIGGLE_SLACK]])
 
     bad = (np.where(valid, _windows(skin, sizes) - budget, 0.0) > 0).any(axis=0)
