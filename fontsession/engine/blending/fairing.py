@@ -64,10 +64,13 @@ def _neighbours(sizes: tuple[int, ...]):
     return (np.concatenate(prev), np.concatenate(nxt), np.concatenate(win), np.concatenate(valid))
 
 
-def _signed_turns(loops: np.ndarray, prev: np.ndarray, nxt: np.ndarray) -> np.ndarray:
-    """Turning angle at every point (counter-clockwise > 0) of points (..., N, 2); 0 at repeated points."""
-    a = loops - loops[..., prev, :]
-    b = loops[..., nxt, :] - loops
+def _signed_turns(loops: np.ndarray, prev: np.ndarray, nxt: np.ndarray, at: np.ndarray | None = None) -> np.ndarray:
+    """Turning angle (counter-clockwise > 0) at every point of points (..., N, 2), or at the
+    points ``at`` only; 0 at repeated points."""
+    here = loops if at is None else loops[..., at, :]
+    p, q = (prev, nxt) if at is None else (prev[at], nxt[at])
+    a = here - loops[..., p, :]
+    b = loops[..., q, :] - here
     cross = a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
     dot = (a * b).sum(axis=-1)
     ok = ((a * a).sum(axis=-1) > 1e-18) & ((b * b).sum(axis=-1) > 1e-18)
@@ -131,7 +134,7 @@ def fair(skin: np.ndarray, stack, weights: np.ndarray, sizes) -> np.ndarray:
                 # the moved points and their neighbours, windows within WINDOW of those
                 near = np.unique(win[np.unique(np.concatenate([mv, p, q]))])
                 reach = np.unique(win[near])
-                t[reach] = _turns_at(loop, reach, prev, nxt)
+                t[reach] = _signed_turns(loop, prev, nxt, reach)
                 total = np.abs(t[win[near]]).sum(axis=1)
                 wiggle = total - np.abs(t[win[near]].sum(axis=1))
                 bad[near] = ((np.stack([total, wiggle]) > budget[:, near]).any(axis=0)) & valid[near]
@@ -144,11 +147,3 @@ def fair(skin: np.ndarray, stack, weights: np.ndarray, sizes) -> np.ndarray:
         loop[mv] += RATE * (0.5 * (loop[p] + loop[q]) - loop[mv])
     return loop
 
-
-def _turns_at(loop: np.ndarray, at: np.ndarray, prev: np.ndarray, nxt: np.ndarray) -> np.ndarray:
-    """Signed turning at the points ``at`` of ``loop`` only."""
-    a = loop[at] - loop[prev[at]]
-    b = loop[nxt[at]] - loop[at]
-    cross = a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]
-    ok = ((a * a).sum(axis=1) > 1e-18) & ((b * b).sum(axis=1) > 1e-18)
-    return np.where(ok, np.arctan2(cross, (a * b).sum(axis=1)), 0.0)
