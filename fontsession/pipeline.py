@@ -11,6 +11,7 @@ The engine stays pure; this module is where it meets the template cache.
 from __future__ import annotations
 
 import time
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -37,7 +38,7 @@ class Templates:
     set: TemplateSet
     seconds: float
     computed: int
-    facts: dict[str, dict] = field(default_factory=dict)   # template id -> font_facts
+    facts: Mapping[str, dict] = field(default_factory=dict)   # template id -> font_facts (decoded when read)
 
 
 def load_templates(templates: Path | None = None, cache=None, progress=None) -> Templates:

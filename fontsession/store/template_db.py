@@ -40,7 +40,7 @@ class TemplateGlyphs:
     seconds: float
     metrics: dict[str, tuple[float, float, float, float]] = field(default_factory=dict)
     """template id -> (ascender, descender, x-height, cap height), in cap-height units."""
-    facts: dict[str, dict] = field(default_factory=dict)
+    facts: Mapping[str, dict] = field(default_factory=dict)
     """template id -> kerning, mark placement and style classes (engine.glyphs.font_facts)."""
 
 

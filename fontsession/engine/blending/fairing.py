@@ -95,7 +95,11 @@ def _windows(loops: np.ndarray, sizes: tuple[int, ...], w: int = WINDOW) -> np.n
     """(2, ..., N): over the ±``w`` points of every point, the turning and the *wiggle* — the
     turning that goes back and forth (Σ|θ| − |Σθ|: 0 on a stretch that bends one way only)."""
     prev, nxt, _, _ = _neighbours(tuple(sizes))
-    t = _signed_turns(loops, prev, nxt)
+    return _windows_of(_signed_turns(loops, prev, nxt), sizes, w)
+
+
+def _windows_of(t: np.ndarray, sizes: tuple[int, ...], w: int = WINDOW) -> np.ndarray:
+    """:func:`_windows` from the turning angles ``t`` (..., N)."""
     total = _window_sums(np.abs(t), sizes, w)
     return np.stack([total, total - np.abs(_window_sums(t, sizes, w))])
 
@@ -122,11 +126,11 @@ def fair(skin: np.ndarray, stack, weights: np.ndarray, sizes) -> np.ndarray:
     budget = EXCESS * np.tensordot(member_turns(stack, sizes, used), weights[used], axes=([1], [0]))
     budget += np.array([[SLACK], [WIGGLE_SLACK]])
 
-    bad = (np.where(valid, _windows(skin, sizes) - budget, 0.0) > 0).any(axis=0)
+    t = _signed_turns(skin, prev, nxt)
+    bad = (np.where(valid, _windows_of(t, sizes) - budget, 0.0) > 0).any(axis=0)
     if not bad.any():
         return skin
     loop = skin.copy()
-    t = np.zeros(len(skin))
     for step in range(STEPS):
         if step % CHECK == 0:
             if step:
@@ -140,8 +144,6 @@ def fair(skin: np.ndarray, stack, weights: np.ndarray, sizes) -> np.ndarray:
                 bad[near] = ((np.stack([total, wiggle]) > budget[:, near]).any(axis=0)) & valid[near]
                 if not bad.any():
                     break
-            else:
-                t[:] = _signed_turns(loop, prev, nxt)
             mv = np.flatnonzero(bad[win].any(axis=1))      # every point within WINDOW of a flagged one
             p, q = prev[mv], nxt[mv]
         loop[mv] += RATE * (0.5 * (loop[p] + loop[q]) - loop[mv])

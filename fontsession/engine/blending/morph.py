@@ -138,7 +138,7 @@ def build_template_set(
     """
     index = {t: i for i, t in enumerate(ids)}
     rejected: set[tuple[str, str, str]] = set()         # (template, char, variant) that runs against the rest
-    for _ in range(3):
+    for _ in range(3):          # a fallback variant is checked in its own bucket too (twice more at most)
         buckets: dict[tuple[str, str], list[tuple[int, GlyphModel]]] = {}
         for (tid, ch), gms in glyphs.items():
             if tid not in index:

@@ -46,7 +46,7 @@ KERN_MIN = 0.007
 #: Share of the voting weight that must kern a pair for it to be kept.
 KERN_SUPPORT = 0.4
 #: Weights below this do not count: such a template takes no part in any blend of facts.
-WEIGHTED = _EPS = 1e-4
+WEIGHTED = 1e-4
 #: Mark placement where no weighted template builds the letter from
 #: components: centred, this far (cap heights) from the base.
 DEFAULT_GAP = 0.06
@@ -57,7 +57,7 @@ _WEIGHT_NAMES = {100: "Thin", 200: "ExtraLight", 300: "Light", 400: "Regular", 5
 
 def _weighted(facts: Sequence[dict | None], weights) -> list[tuple[float, dict]]:
     w = np.asarray(weights, dtype=np.float64)
-    return [(float(w[i]), f) for i, f in enumerate(facts) if f and w[i] > _EPS]
+    return [(float(w[i]), f) for i, f in enumerate(facts) if f and w[i] > WEIGHTED]
 
 
 def blend_kerning(facts: Sequence[dict | None], weights,
