@@ -249,6 +249,12 @@ def run_corpus(bench: Bench, corpus: list[CorpusFont], *, jobs: int | None = Non
     for ch in LETTERS:
         _template_stack(bench, ch)
     _STATE.update(bench=bench, corpus=fonts, solver=solver, sets=tuple(example_sets), consistency=consistency)
+    # the libraries synthesis imports lazily (to keep a session's start fast) are imported
+    # once here, so that a font's estimation + synthesis time is computation, not the
+    # process's first import (0.1-0.25 s); caches built by computing are still paid per worker
+    import pathops  # noqa: F401
+    import shapely  # noqa: F401
+
     jobs = max(1, jobs or os.cpu_count() or 1)
     rows = []
     if jobs == 1 or len(fonts) == 1:

@@ -66,6 +66,9 @@ class ExampleRows:
     tangents: np.ndarray   # (n, P, 2) template tangents
     target_tangents: np.ndarray  # (P, 2)
     skin_gram: "Gram | None" = None   # normal equations of the skin rows (computed once)
+    #: 1 / :func:`letter_noise` of the example's (char, variant): how closely the
+    #: templates' blends reproduce that letter of a font they do not contain.
+    precision: float = 1.0
 
     def __post_init__(self) -> None:
         if self.skin_gram is None:
@@ -142,8 +145,55 @@ def example_rows(ts: TemplateSet, model: SkeletonModel, example: GlyphModel) -> 
         example.char, example.variant,
         skels_c.reshape(n, -1).T.copy(), ex_skel.ravel(),
         skins_c.reshape(n, -1).T.copy(), ex_skin.ravel(),
-        tangents, _tangents(model, example.skin),
+        tangents, _tangents(model, example.skin), precision=1.0 / letter_noise(stack),
     )
+
+
+def letter_noise(stack) -> float:
+    """What a letter of a font says about the font's blend weights, as a variance: the mean
+    squared point distance (cap²) left when each template's glyph of ``stack`` is fitted by the
+    best blend of the *other* templates' (leave one out, substitutes included).
+
+    A letter every font draws in its own proportions (``K``, a ``g`` few templates share)
+    leaves more unexplained than one they all draw alike (``H``, ``o``), so several examples are
+    weighed as measurements of different precision: one example that no blend can follow does
+    not drag the weights of every other character after it.  A property of the database,
+    computed once per stack.
+    """
+    cached = stack.__dict__.get("_letter_noise")
+    if cached is not None:
+        return cached
+    full = stack.full("skins")
+    full = (full - full.mean(axis=1, keepdims=True)).reshape(stack.n_templates, -1)
+    owner = stack.members[stack.substitutes()]      # whose glyph each template's column really is
+    grams_G = full @ full.T
+    res = []
+    for t in stack.members:
+        others = np.flatnonzero(owner != t)
+        if len(others) == 0:
+            continue
+        y = full[t]
+        w = simplex_lsq_gram(Gram(grams_G, full @ y, float(y @ y), len(y)), others)
+        r = full.T @ w - y
+        res.append(float(r @ r) / (len(y) / 2))
+    noise = float(np.mean(res)) if res else 1.0
+    noise = max(noise, NOISE_FLOOR)
+    stack.__dict__["_letter_noise"] = noise
+    return noise
+
+
+#: A letter's noise is never taken as less than this (cap²; 1% of the cap height, squared, is
+#: 1e-4): a database of near copies would otherwise give one letter all the say.
+NOISE_FLOOR = 1e-4
+
+
+def example_scales(rows: list[ExampleRows]) -> np.ndarray:
+    """The factor on each example's skin rows: every example counts once, however many points
+    its layout has, times the square root of its precision relative to the others' (so a
+    single example is weighed as it is)."""
+    sizes = np.array([len(r.skin_b) for r in rows], dtype=np.float64)
+    precision = np.array([r.precision for r in rows], dtype=np.float64)
+    return np.sqrt(sizes.mean() / sizes * precision / precision.mean())
 
 
 @dataclass
@@ -161,6 +211,7 @@ class Problem:
     allowed: np.ndarray | None = None   # (n,) templates the blend may use (None: all)
     evaluations: int = 0
     skin_gram: Gram | None = None       # normal equations of skin_A, skin_b
+    scales: np.ndarray | None = None    # (examples,) the factor each example's skin rows carry
 
     def __post_init__(self) -> None:
         if self.skin_gram is None:
@@ -175,8 +226,7 @@ class Problem:
             raise EstimateError("no examples")
         n = rows[0].skel_A.shape[1]
         # Every example counts once, however many points its layout has.
-        sizes = np.array([len(r.skin_b) for r in rows], dtype=np.float64)
-        f = np.sqrt(sizes.mean() / sizes)
+        f = example_scales(rows)
         skin_gram = Gram.total([r.skin_gram.scaled(fk) for r, fk in zip(rows, f)])
         if SPREAD:
             skin_gram = Gram(skin_gram.G + SPREAD ** 2 * (skin_gram.m / 2) * np.eye(n),
@@ -192,7 +242,7 @@ class Problem:
             np.concatenate([r.skin_A for r in rows]), np.concatenate([r.skin_b for r in rows]),
             np.concatenate([r.tangents for r in rows], axis=1), target, norm > 1e-3 * scale,
             None if allowed is None or not np.any(allowed) else np.asarray(allowed, dtype=bool),
-            skin_gram=skin_gram,
+            skin_gram=skin_gram, scales=f,
         )
 
     # -- penalties ------------------------------------------------------------------

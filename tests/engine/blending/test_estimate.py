@@ -241,14 +241,65 @@ def test_rows_of_several_examples_stack(ts):
     assert p.skel_b.shape[0] == p.skel_A.shape[0] and p.skin_b.shape[0] == p.skin_A.shape[0]
     assert p.tangents.shape == (ts.n, pa.target.shape[0] + pk.target.shape[0], 2)
     assert p.target.shape[0] == p.mask.shape[0] == p.tangents.shape[1]
-    # every example counts once: its skin rows are scaled by sqrt(mean size / its size)
+    # every example counts once, times its precision relative to the other's: its skin rows
+    # are scaled by sqrt(mean size / its size · precision / mean precision)
     na, nk = len(pa.skin_b), len(pk.skin_b)
-    fa, fk = np.sqrt((na + nk) / 2 / na), np.sqrt((na + nk) / 2 / nk)
+    qa, qk = ra.precision / ((ra.precision + rk.precision) / 2), rk.precision / ((ra.precision + rk.precision) / 2)
+    fa, fk = np.sqrt((na + nk) / 2 / na * qa), np.sqrt((na + nk) / 2 / nk * qk)
     assert np.allclose(p.skin_A, np.vstack([fa * pa.skin_A, fk * pk.skin_A]), rtol=1e-12)
+    assert np.allclose(p.scales, [fa, fk], rtol=1e-12)
     assert np.array_equal(p.skel_b, np.concatenate([pa.skel_b, pk.skel_b]))
-    # so D of the joint problem is the plain mean of the two examples' D
+    # so D of the joint problem is the precision-weighted mean of the two examples' D
     w = np.random.default_rng(0).dirichlet(np.ones(ts.n))
-    assert p.D(w) == pytest.approx(0.5 * (pa.D(w) + pk.D(w)), rel=1e-12)
+    assert p.D(w) == pytest.approx(0.5 * (qa * pa.D(w) + qk * pk.D(w)), rel=1e-12)
+    # a single example is weighed as it is, whatever its letter
+    assert np.allclose(pa.skin_A, ra.skin_A) and pa.scales == pytest.approx([1.0])
+
+
+def test_letters_the_templates_draw_alike_are_more_precise(ts):
+    """letter_noise: what the other templates' best blend leaves of each template's glyph.
+
+    H is drawn alike by every template, K in each font's own proportions, so an
+    H says more about a font's blend than a K does."""
+    from fontsession.engine.blending.estimate import NOISE_FLOOR, letter_noise
+
+    (rh,) = rows_for(ts, IDS[0], "H")
+    (rk,) = rows_for(ts, IDS[0], "K")
+    assert rh.precision > rk.precision > 0
+    for rows in (rh, rk):
+        stack = ts.stack(rows.char, rows.variant)
+        assert rows.precision == pytest.approx(1.0 / letter_noise(stack))
+        assert letter_noise(stack) >= NOISE_FLOOR
+
+
+def test_letter_noise_is_the_leave_one_out_residual():
+    """Three templates on a line: the middle one is the others' even blend (no residual), the
+    outer ones are no blend of the others (the nearer one is the best they can do)."""
+    from fontsession.engine.blending.estimate import NOISE_FLOOR, letter_noise
+    from fontsession.engine.blending.morph import VariantStack
+
+    base = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]])
+    bump = np.array([[0.0, 0.0], [0.0, 0.0], [0.1, 0.0], [0.0, 0.0]])   # one point moves right
+    skins = np.stack([base - bump, base, base + bump])
+    stack = VariantStack("H", "default", np.arange(3), skins, np.zeros((3, 1, 2)), np.ones(3), 3)
+    # each glyph is compared centred on its own centroid, as the estimate compares them
+    c = lambda s: (s - s.mean(axis=0)).ravel()
+    outer = np.sum((c(skins[0]) - c(skins[1])) ** 2) / 4
+    expected = (outer + 0.0 + outer) / 3
+    assert letter_noise(stack) == pytest.approx(max(expected, NOISE_FLOOR), rel=1e-6)
+    # identical templates leave nothing: the floor keeps one letter from getting all the say
+    same = VariantStack("H", "default", np.arange(3), np.stack([base] * 3), np.zeros((3, 1, 2)), np.ones(3), 3)
+    assert letter_noise(same) == NOISE_FLOOR
+
+
+def test_a_less_precise_example_pulls_less():
+    """As in the joint-minimiser test below, but the first example is 4x as precise: the
+    minimum of 1.6·2(x − 1)² + 0.4·2·(2x)² moves from x = 1/5 to x = 1/2."""
+    one = _toy_rows("A", [[1.0, 0.0]] * 2, [1.0] * 2)
+    two = _toy_rows("B", [[2.0, 0.0]] * 2, [0.0] * 2)
+    one.precision, two.precision = 4.0, 1.0
+    joint = Problem.from_rows([one, two])
+    assert np.allclose(simplex_lsq(joint.skin_A, joint.skin_b), [0.5, 0.5], atol=1e-9)
 
 
 def _toy_rows(char, skin_A, skin_b) -> ExampleRows:
