@@ -246,9 +246,19 @@ class Bench:
 
     # generation
 
-    def held_out(self, tid: str):
-        ts = self.templates.set.without(tid)
-        return dataclasses.replace(self.templates, fonts=[f for f in self.templates.fonts if f.id != tid],
+    def left_out(self, tid: str, family: bool = False) -> list[str]:
+        """The templates a held-out ``tid`` takes out of the database: itself, or (``family``)
+        every template of its family — Roboto Thin and Black blend to Roboto Regular, which
+        no font outside the database has to lean on."""
+        if not family:
+            return [tid]
+        fam = self.fonts[tid].family
+        return [f.id for f in self.templates.fonts if f.family == fam]
+
+    def held_out(self, tid: str, family: bool = False):
+        out = set(self.left_out(tid, family))
+        ts = self.templates.set.without(*out)
+        return dataclasses.replace(self.templates, fonts=[f for f in self.templates.fonts if f.id not in out],
                                    set=ts)
 
     def examples(self, tid: str, chars: str):
@@ -313,12 +323,14 @@ def score_generated(bench: Bench, tid: str, gen, letters) -> dict[str, float]:
     return out
 
 
-def baselines(bench: Bench, tid: str, chars: str, letters: list[str]) -> dict:
-    """*nearest* (by the example letters) and *oracle* (by all scored letters) for one held-out font."""
+def baselines(bench: Bench, tid: str, chars: str, letters: list[str], family: bool = False) -> dict:
+    """*nearest* (by the example letters) and *oracle* (by all scored letters) for one held-out
+    font, from the templates left when it (``family``: its family) is held out."""
     import numpy as np
 
     i = bench.ids.index(tid)
-    others = [j for j in range(len(bench.ids)) if j != i]
+    out = set(bench.left_out(tid, family))
+    others = [j for j, t in enumerate(bench.ids) if t not in out]
     ex_rows = np.array([[bench.pairs(c)[i, j] for j in others] for c in chars if c in LETTERS])
     all_rows = np.array([[bench.pairs(ch)[i, j] for j in others] for ch in letters])
     with np.errstate(all="ignore"):
@@ -341,7 +353,8 @@ def baselines(bench: Bench, tid: str, chars: str, letters: list[str]) -> dict:
 
 
 def run_quality(bench: Bench, *, limit=None, solvers=("fast",), paper_time=DEFAULT_PAPER_TIME,
-                example_sets=EXAMPLE_SETS) -> dict:
+                example_sets=EXAMPLE_SETS, family: bool = False) -> dict:
+    """Leave one template out (``family``: leave its whole family out) and regenerate it."""
     from .errors import FontsessionError
 
     t_start = time.perf_counter()
@@ -356,13 +369,13 @@ def run_quality(bench: Bench, *, limit=None, solvers=("fast",), paper_time=DEFAU
     real_seconds = time.perf_counter() - t0
     rows = []
     for k, tid in enumerate(ids):
-        held = bench.held_out(tid)
+        held = bench.held_out(tid, family)
         for chars in example_sets:
             letters_all = [ch for ch in LETTERS if ch not in chars]
             letters = [ch for ch in letters_all if bench.real(tid, ch) is not None]
             row = {"template": tid, "examples": chars, "letters": len(letters),
                    "missing_in_template": [ch for ch in letters_all if ch not in letters]}
-            base = baselines(bench, tid, chars, letters)
+            base = baselines(bench, tid, chars, letters, family)
             row["nearest"] = base["nearest"]
             row["oracle"] = base["oracle"]
             per_letter = {"nearest": base["nearest_per_letter"], "oracle": base["oracle_per_letter"]}
@@ -412,7 +425,8 @@ def run_quality(bench: Bench, *, limit=None, solvers=("fast",), paper_time=DEFAU
                              for m in [*solvers, "nearest", "oracle"]}
         entry["per_letter"] = by_letter
         summary[chars] = entry
-    return {"measure": "quality", "px_per_cap": PX_PER_CAP, "canvas_cap": list(CANVAS),
+    return {"measure": "quality", "held_out": "family" if family else "template",
+            "px_per_cap": PX_PER_CAP, "canvas_cap": list(CANVAS),
             "solvers": list(solvers), "paper_time_limit": paper_time if "paper" in solvers else None,
             "summary": summary, "templates": rows,
             "seconds": {"load_templates": _r(bench.load_seconds, 2), "real_rasters": _r(real_seconds, 2),
@@ -421,7 +435,8 @@ def run_quality(bench: Bench, *, limit=None, solvers=("fast",), paper_time=DEFAU
 
 def print_quality(rep: dict) -> None:
     solvers = rep["solvers"]
-    print(f"Quality: leave one template out, IoU of filled areas at {rep['px_per_cap']} px/cap "
+    what = "family" if rep.get("held_out") == "family" else "template"
+    print(f"Quality: leave one {what} out, IoU of filled areas at {rep['px_per_cap']} px/cap "
           f"(mean over templates of the mean over letters)")
     head = f"{'examples':<9} {'templates':>9} {'letters':>7}  " + "  ".join(f"{s:>6}" for s in solvers) \
         + f"  {'nearest':>7}  {'oracle':>6}  " + "  ".join(f"{s + '>nearest':>13}" for s in solvers)
@@ -546,7 +561,7 @@ def run_speed(bench: Bench, *, limit=None, solvers=("fast", "paper"), paper_time
     ids = _pick(bench, bench.ids, limit or 3, SPEED_TEMPLATES)
     rows = []
     for tid in ids:
-        held = bench.held_out(tid)
+        held = bench.held_out(tid, family)
         for chars in example_sets:
             row = {"template": tid, "examples": chars}
             for s in solvers:
@@ -740,6 +755,9 @@ def add_arguments(p: argparse.ArgumentParser) -> argparse.ArgumentParser:
                    help="estimation solver(s) (default: fast; speed: both)")
     p.add_argument("--paper-time", type=float, default=DEFAULT_PAPER_TIME, metavar="SECONDS",
                    help=f"time limit of the paper's style search (default {DEFAULT_PAPER_TIME:g})")
+    p.add_argument("--hold-out", choices=("template", "family"), default="template",
+                   help="quality: leave one template out (default) or its whole family "
+                        "(no Roboto Thin and Black to rebuild Roboto Regular)")
     p.add_argument("-o", "--output", metavar="OUT.png",
                    help="the sheet's output file (sheet; quality --corpus: the worst glyphs)")
     from .bench_examples import add_arguments as examples_arguments  # --corpus, --jobs
@@ -788,7 +806,8 @@ def run(args) -> int:
     if args.which == "quality" and getattr(args, "corpus", None):
         rep, printer = run_corpus(args, bench)
     elif args.which == "quality":
-        rep = run_quality(bench, limit=args.limit, solvers=_solvers(args.solver, "fast"), paper_time=args.paper_time)
+        rep = run_quality(bench, limit=args.limit, solvers=_solvers(args.solver, "fast"), paper_time=args.paper_time,
+                          family=args.hold_out == "family")
         printer = print_quality
     elif args.which == "consistency":
         rep = run_consistency(bench, limit=args.limit, solvers=_solvers(args.solver, "fast"),

@@ -86,3 +86,22 @@ def test_iou_masks_symmetry_and_bounds():
     assert 0.0 <= v <= 1.0
     assert v == iou_masks(b, a)
     assert iou_masks(a, a) == 1.0
+
+
+def test_leaving_a_family_out_takes_every_weight_of_it():
+    """bench quality --hold-out family: Roboto Thin and Black go with Roboto Regular."""
+    from types import SimpleNamespace
+
+    from fontsession.bench import Bench
+
+    fonts = [SimpleNamespace(id=i, family=f) for i, f in [
+        ("roboto-400-normal", "Roboto"), ("roboto-100-normal", "Roboto"), ("lora-400-normal", "Lora"),
+        ("roboto-slab-400-normal", "Roboto Slab"), ("roboto-900-normal", "Roboto")]]
+    bench = Bench.__new__(Bench)
+    bench.templates = SimpleNamespace(fonts=fonts)
+    bench.fonts = {f.id: f for f in fonts}
+    assert bench.left_out("roboto-400-normal") == ["roboto-400-normal"]
+    assert bench.left_out("roboto-400-normal", family=True) == [
+        "roboto-400-normal", "roboto-100-normal", "roboto-900-normal"]
+    assert bench.left_out("lora-400-normal", family=True) == ["lora-400-normal"]
+    assert bench.left_out("roboto-slab-400-normal", family=True) == ["roboto-slab-400-normal"]

@@ -76,9 +76,10 @@ class TemplateSet:
     def stack(self, char: str, variant: str) -> VariantStack | None:
         return self.stacks.get((char, variant))
 
-    def without(self, template_id: str) -> "TemplateSet":
-        """The same database with one template left out (leave-one-out benchmarks)."""
-        keep = [i for i, t in enumerate(self.ids) if t != template_id]
+    def without(self, *template_ids: str) -> "TemplateSet":
+        """The same database with these templates left out (leave-one-out benchmarks)."""
+        drop = set(template_ids)
+        keep = [i for i, t in enumerate(self.ids) if t not in drop]
         remap = -np.ones(self.n, dtype=np.int64)
         remap[keep] = np.arange(len(keep))
         stacks = {}

@@ -307,3 +307,21 @@ def test_a_conversion_whose_edge_runs_against_every_other_falls_back_to_its_next
     assert [ids[i] for i in ts.stack("w", "zigzag").members] == ["c"]       # its next best conversion
     clean = build_template_set(ids, _w_crossed(ids), metrics)
     assert len(clean.stack("w", "crossed").members) == 5 and clean.stack("w", "zigzag") is None
+
+
+def test_without_several_removes_each_of_them(ts):
+    drop = IDS[:2]
+    out = ts.without(*drop)
+    assert out.ids == IDS[2:] and out.n == ts.n - 2
+    assert np.array_equal(out.metrics, ts.metrics[2:])
+    assert np.array_equal(out.distances, ts.distances[2:, 2:])
+    for key, s in out.stacks.items():
+        assert s.n_templates == out.n
+        assert np.array_equal(s.skins, ts.stacks[key].skins[[k for k, i in enumerate(ts.stacks[key].members)
+                                                             if IDS[i] not in drop]])
+    # the same as leaving them out one at a time
+    one_by_one = ts.without(drop[0]).without(drop[1])
+    assert one_by_one.ids == out.ids
+    for key, s in out.stacks.items():
+        assert np.array_equal(one_by_one.stacks[key].members, s.members)
+        assert np.array_equal(one_by_one.stacks[key].substitutes(), s.substitutes())
