@@ -15,7 +15,7 @@ import numpy as np
 from fontsession.engine.conversion.correspondence import layout
 from fontsession.engine.blending.estimate import Estimate
 from fontsession.engine.blending.fairing import fair
-from fontsession.engine.blending.morph import TemplateSet, blend_advance, blend_skeleton, blend_skin
+from fontsession.engine.blending.morph import TemplateSet
 from fontsession.engine.conversion.skeleton_model import SkeletonModel
 from fontsession.engine.blending.transfer import transfer
 
@@ -62,21 +62,65 @@ def contours_of(model: SkeletonModel, skin: np.ndarray) -> tuple[np.ndarray, ...
     return tuple(out)
 
 
+#: A generated glyph may turn at most this many times as much as its templates do (the bound
+#: of the blob measure, engine.blending.blobs) ...
+TURN_LIMIT = 1.15
+#: ... else it is blended again with its weights (skin and skeleton) moved this far, one step
+#: after the other, towards its heaviest template's: where the templates draw a glyph in
+#: shapes that do not mix, it follows the one that carries the style.  () switches it off.
+TOWARDS_MAIN = (0.5, 1.0)
+
+
+def _member_turning(stack, model: SkeletonModel, members) -> np.ndarray:
+    """Total absolute turning of each member's own glyph (``members``: indices), cached per stack."""
+    from fontsession.engine.blending.blobs import glyph_turning
+
+    cache = stack.__dict__.setdefault("_glyph_turns", {})
+    for k in members:
+        if k not in cache:
+            cache[k] = glyph_turning(contours_of(model, stack.skins[k]))
+    return np.array([cache[k] for k in members])
+
+
+def _blend(stack, model: SkeletonModel, skin_w: np.ndarray, skel_w: np.ndarray):
+    """Contours, advance and skeleton of the glyph blended with member weights ``skin_w`` (skin)
+    and ``skel_w`` (skeleton)."""
+    skin = np.tensordot(skin_w, stack.skins, axes=1)
+    if FAIR:
+        skin = fair(skin, stack, skin_w, layout(model).face_sizes())
+    own = np.tensordot(skin_w, stack.skeletons, axes=1)
+    target = np.tensordot(skel_w, stack.skeletons, axes=1)
+    moved = transfer(model, skin, own, target)
+    # The outline now sits where the ΩT skeleton puts it; so does the advance.
+    return contours_of(model, moved), float(skel_w @ stack.advances), target
+
+
 def synthesize_char(ts: TemplateSet, models: dict[str, tuple[SkeletonModel, ...]], char: str,
                     est: Estimate) -> SynthGlyph | None:
     stack = ts.pick_variant(char, est.skin_weights)
     if stack is None:
         return None
     model = next(m for m in models[char] if m.variant == stack.variant)
-    skin = blend_skin(stack, est.skin_weights)
-    if FAIR:
-        skin = fair(skin, stack, stack.member_weights(est.skin_weights), layout(model).face_sizes())
-    own = blend_skeleton(stack, est.skin_weights)
-    target = blend_skeleton(stack, est.skeleton_weights)
-    moved = transfer(model, skin, own, target)
-    # The outline now sits where the ΩT skeleton puts it; so does the advance.
-    advance = blend_advance(stack, est.skeleton_weights)
-    return SynthGlyph(char, stack.variant, contours_of(model, moved), advance, False, target)
+    skin_w0 = stack.member_weights(est.skin_weights)
+    skel_w0 = stack.member_weights(est.skeleton_weights)
+    contours, advance, target = _blend(stack, model, skin_w0, skel_w0)
+    if TOWARDS_MAIN:
+        from fontsession.engine.blending.blobs import glyph_turning
+
+        used = np.flatnonzero(skin_w0 > 0)
+        turns = _member_turning(stack, model, used)
+        main = np.zeros(len(skin_w0))
+        main[int(np.argmax(skin_w0))] = 1.0
+        skin_w = skin_w0
+        for t in TOWARDS_MAIN:
+            ref = float(skin_w[used] @ turns)
+            if ref <= 1e-9 or glyph_turning(contours) <= TURN_LIMIT * ref:
+                break
+            skin_w = (1.0 - t) * skin_w0 + t * main
+            # the skeleton too: Lora's skin carried onto Roboto Black's skeleton turns more than
+            # either (moving the skin alone leaves 11 of 197 corpus generations over the bound)
+            contours, advance, target = _blend(stack, model, skin_w, (1.0 - t) * skel_w0 + t * main)
+    return SynthGlyph(char, stack.variant, contours, advance, False, target)
 
 
 def synthesize(ts: TemplateSet, models: dict[str, tuple[SkeletonModel, ...]], chars: str,

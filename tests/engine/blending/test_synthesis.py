@@ -140,8 +140,14 @@ def test_a_template_lacking_a_char_gets_its_stand_ins(ts):
         assert np.array_equal(a, b)
 
 
-def test_skeleton_weights_place_the_outline_and_the_advance(ts):
-    """Style of Lora on the skeleton of Roboto Black: the skeleton and the advance follow ΩT."""
+def test_skeleton_weights_place_the_outline_and_the_advance(ts, monkeypatch):
+    """Style of Lora on the skeleton of Roboto Black: the skeleton and the advance follow ΩT.
+
+    (Without the turning limit: carried that far, Lora's outline turns more than Lora's own,
+    and a glyph that does follows its heaviest template — the tests at the end.)"""
+    import fontsession.engine.blending.synthesis as synth
+
+    monkeypatch.setattr(synth, "TOWARDS_MAIN", ())
     lora, black = IDS.index("lora-latin-400-normal"), IDS.index("roboto-latin-900-normal")
     glyphs, failed = synthesize(ts, models(), "AHo", onehot_estimate(ts.n, lora, black))
     assert failed == []
@@ -175,3 +181,48 @@ def test_synth_glyph_draws_into_a_pen():
     area = AreaPen()
     g.draw(area)
     assert abs(area.value) == pytest.approx(1.0 - 0.25)
+
+
+# -- a glyph whose templates' shapes do not mix ------------------------------------------------
+
+
+def _lora_roboto_black(ts, lora: float = 0.6) -> Estimate:
+    w = np.zeros(ts.n)
+    w[IDS.index("lora-latin-400-normal")] = lora
+    w[IDS.index("roboto-latin-900-normal")] = 1.0 - lora
+    return Estimate(w, w, 0.0, 0.0)
+
+
+def test_a_glyph_within_the_turning_limit_is_the_plain_blend(ts, monkeypatch):
+    """Lora's A and Roboto Black's, 60/40, turn 1.12 times as much as the two do: within the
+    limit (1.15), so the glyph is blended as it is."""
+    import fontsession.engine.blending.synthesis as synth
+    from fontsession.engine.blending.blobs import excess_turning
+
+    est = _lora_roboto_black(ts)
+    g = synth.synthesize_char(ts, models(), "A", est)
+    monkeypatch.setattr(synth, "TOWARDS_MAIN", ())
+    plain = synth.synthesize_char(ts, models(), "A", est)
+    assert 1.05 < excess_turning(ts, models(), plain, est.skin_weights) <= synth.TURN_LIMIT
+    assert len(g.contours) == len(plain.contours)
+    assert all(np.array_equal(a, b) for a, b in zip(g.contours, plain.contours))
+
+
+def test_a_glyph_that_turns_too_much_follows_its_heaviest_template(ts, monkeypatch):
+    """The same blend against a limit it breaks: half-way towards Lora (the heaviest) and, as
+    no mixture of the two turns as little as one of them, all the way: Lora's own A, skin,
+    skeleton and advance."""
+    import fontsession.engine.blending.synthesis as synth
+    from fontsession.engine.blending.blobs import excess_turning
+
+    est = _lora_roboto_black(ts)
+    monkeypatch.setattr(synth, "TURN_LIMIT", 1.0)
+    g = synth.synthesize_char(ts, models(), "A", est)
+    lora = synth.synthesize_char(ts, models(), "A", onehot_estimate(ts.n, IDS.index("lora-latin-400-normal")))
+    assert len(g.contours) == len(lora.contours)
+    assert all(np.array_equal(a, b) for a, b in zip(g.contours, lora.contours))
+    assert g.advance == lora.advance and np.array_equal(g.skeleton, lora.skeleton)
+    # what set it off: the plain blend turns more than its two templates do, on the mean
+    monkeypatch.setattr(synth, "TOWARDS_MAIN", ())
+    plain = synth.synthesize_char(ts, models(), "A", est)
+    assert excess_turning(ts, models(), plain, est.skin_weights) > 1.0
