@@ -30,6 +30,31 @@ def total_turning(loop: np.ndarray, eps: float = 1e-9) -> float:
     return float(np.abs(np.arctan2(cross, dot)).sum())
 
 
+def skins_turning(skins: np.ndarray, sizes, eps: float = 1e-6) -> np.ndarray:
+    """(k,) :func:`glyph_turning` of ``k`` skins of one layout at once (``skins`` (k, N, 2),
+    faces of ``sizes`` points): the outlines :func:`~.synthesis.contours_of` cuts from them,
+    repeated points (closer than ``eps``) skipped, faces of fewer than three points ignored."""
+    skins = np.asarray(skins, dtype=np.float64)
+    k = skins.shape[0]
+    out = np.zeros(k)
+    start = 0
+    for n in sizes:
+        face = skins[:, start:start + n]
+        start += n
+        seg = np.roll(face, -1, axis=1) - face                   # (k, n, 2)
+        keep = np.linalg.norm(seg, axis=2) > eps
+        # the previous kept segment of each segment, cyclically (the face read twice over)
+        idx = np.where(np.concatenate([keep, keep], axis=1), np.arange(2 * n), -1)
+        last = np.maximum.accumulate(idx, axis=1)[:, n - 1:2 * n - 1]   # last kept at or before j-1
+        prev = np.take_along_axis(np.concatenate([seg, seg], axis=1), last[:, :, None].clip(0), axis=1)
+        cross = prev[..., 0] * seg[..., 1] - prev[..., 1] * seg[..., 0]
+        dot = (prev * seg).sum(axis=2)
+        ang = np.abs(np.arctan2(cross, dot))
+        ok = keep & (last >= 0) & (keep.sum(axis=1, keepdims=True) >= 3)
+        out += np.where(ok, ang, 0.0).sum(axis=1)
+    return out
+
+
 def glyph_turning(contours) -> float:
     return float(sum(total_turning(c) for c in contours))
 

@@ -77,18 +77,27 @@ def _signed_turns(loops: np.ndarray, prev: np.ndarray, nxt: np.ndarray, at: np.n
     return np.where(ok, np.arctan2(cross, dot), 0.0)
 
 
+@lru_cache(maxsize=2048)
+def _window_plan(sizes: tuple[int, ...], w: int):
+    """Index arrays for :func:`_window_sums`: every face extended by ``w`` points at either end
+    (cyclically), and where each point's window starts and ends in the running sum of that."""
+    ext, lo, start, at = [], [], 0, 0
+    for n in sizes:
+        ext.append(start + np.arange(-w, n + w) % n)
+        lo.append(at + np.arange(n))
+        start += n
+        at += n + 2 * w
+    lo = np.concatenate(lo) if lo else np.zeros(0, dtype=np.int64)
+    ext = np.concatenate(ext) if ext else np.zeros(0, dtype=np.int64)
+    return ext, lo, lo + 2 * w + 1
+
+
 def _window_sums(a: np.ndarray, sizes: tuple[int, ...], w: int = WINDOW) -> np.ndarray:
     """Sums over the ±``w`` points of every point, cyclic within each face, along the last axis."""
-    out = np.empty_like(a)
-    start = 0
-    for n in sizes:
-        face = a[..., start:start + n]
-        idx = np.arange(-w, n + w) % n
-        cs = np.cumsum(face[..., idx], axis=-1)
-        cs = np.concatenate([np.zeros(cs.shape[:-1] + (1,)), cs], axis=-1)
-        out[..., start:start + n] = cs[..., 2 * w + 1:] - cs[..., :n]
-        start += n
-    return out
+    ext, lo, hi = _window_plan(tuple(sizes), w)
+    cs = np.cumsum(a[..., ext], axis=-1)
+    cs = np.concatenate([np.zeros(cs.shape[:-1] + (1,)), cs], axis=-1)
+    return cs[..., hi] - cs[..., lo]
 
 
 def _windows(loops: np.ndarray, sizes: tuple[int, ...], w: int = WINDOW) -> np.ndarray:

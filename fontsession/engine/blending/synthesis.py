@@ -73,13 +73,14 @@ TOWARDS_MAIN = (0.5, 1.0)
 
 def _member_turning(stack, model: SkeletonModel, members) -> np.ndarray:
     """Total absolute turning of each member's own glyph (``members``: indices), cached per stack."""
-    from fontsession.engine.blending.blobs import glyph_turning
+    from fontsession.engine.blending.blobs import skins_turning
 
     cache = stack.__dict__.setdefault("_glyph_turns", {})
-    for k in members:
-        if k not in cache:
-            cache[k] = glyph_turning(contours_of(model, stack.skins[k]))
-    return np.array([cache[k] for k in members])
+    todo = [int(k) for k in members if int(k) not in cache]
+    if todo:
+        for k, t in zip(todo, skins_turning(stack.skins[todo], layout(model).face_sizes())):
+            cache[k] = float(t)
+    return np.array([cache[int(k)] for k in members])
 
 
 def _blend(stack, model: SkeletonModel, skin_w: np.ndarray, skel_w: np.ndarray):

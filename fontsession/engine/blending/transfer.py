@@ -40,15 +40,6 @@ W_INTERNAL = 10.0
 W_POSITION = 1.0
 
 
-def _laplacian(n: int) -> sp.csr_matrix:
-    """Uniform Laplacian of a closed loop: L(v_i) = ½(v_{i+1} + v_{i-1}) − v_i."""
-    i = np.arange(n)
-    rows = np.concatenate([i, i, i])
-    cols = np.concatenate([i, (i + 1) % n, (i - 1) % n])
-    vals = np.concatenate([-np.ones(n), 0.5 * np.ones(n), 0.5 * np.ones(n)])
-    return sp.csr_matrix((vals, (rows, cols)), shape=(n, n))
-
-
 def laplacian_weights(lay: Layout) -> np.ndarray:
     """WL per skin point: 1 at the middle of a main feature, rising to 10 inside an internal one."""
     out = []
@@ -63,18 +54,41 @@ def laplacian_weights(lay: Layout) -> np.ndarray:
     return np.concatenate(out)
 
 
+def _neighbour_index(sizes) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Every point of a layout of closed loops (``sizes``) with its previous and next point."""
+    i, prev, nxt, start = [], [], [], 0
+    for n in sizes:
+        k = np.arange(n)
+        i.append(start + k)
+        prev.append(start + (k - 1) % n)
+        nxt.append(start + (k + 1) % n)
+        start += n
+    return np.concatenate(i), np.concatenate(prev), np.concatenate(nxt)
+
+
 class _Solver:
     """Factorised normal equations of eq. 3 for one layout."""
 
     def __init__(self, lay: Layout):
         self.layout = lay
-        sizes = lay.face_sizes()
-        blocks = [_laplacian(n) for n in sizes]
-        self.L = sp.block_diag(blocks, format="csr")
-        wl = laplacian_weights(lay)
-        self.WL2 = sp.diags(wl ** 2)
-        n = self.L.shape[0]
-        A = (self.L.T @ self.WL2 @ self.L + W_POSITION ** 2 * sp.identity(n)).tocsc()
+        i, prev, nxt = _neighbour_index(lay.face_sizes())
+        n = len(i)
+        # L: row i is  v_i -> ½(v_prev + v_next) − v_i  (the uniform Laplacian of each loop)
+        self.L = sp.csr_matrix((np.concatenate([-np.ones(n), np.full(n, 0.5), np.full(n, 0.5)]),
+                                (np.tile(i, 3), np.concatenate([i, nxt, prev]))), shape=(n, n))
+        wl2 = laplacian_weights(lay) ** 2
+        self.WL2 = sp.diags(wl2)
+        # Lᵀ·WL²·L + W_P²·I, entry by entry: row i of L (−1 at i, ½ at its neighbours) adds
+        # wl²_i times the outer product of that row with itself
+        cols = [i, prev, nxt]
+        vals = [-1.0, 0.5, 0.5]
+        rows_, cols_, data = [i], [i], [np.full(n, W_POSITION ** 2)]
+        for a, va in zip(cols, vals):
+            for b, vb in zip(cols, vals):
+                rows_.append(a)
+                cols_.append(b)
+                data.append(va * vb * wl2)
+        A = sp.csc_matrix((np.concatenate(data), (np.concatenate(rows_), np.concatenate(cols_))), shape=(n, n))
         self.lu = splu(A)
 
     def solve(self, delta: np.ndarray, targets: np.ndarray) -> np.ndarray:

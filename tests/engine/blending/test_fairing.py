@@ -119,3 +119,20 @@ def test_a_blend_of_two_convex_shapes_that_wiggles_is_made_convex_again():
     # excess after the STEPS steps, less than before; and the wiggle is gone)
     assert _window_excess(out, st, w)[0].max() < _window_excess(blend, st, w)[0].max()
     assert _window_excess(out, st, w)[1].max() <= 1e-9 < _window_excess(blend, st, w)[1].max()
+
+
+def test_window_sums_are_the_sums_over_each_points_window_within_its_face():
+    """Faces of 5, 12 and 3 points: each point's sum runs over the ±w points around it,
+    wrapping within its own face only (a face shorter than the window wraps more than once)."""
+    from fontsession.engine.blending.fairing import _window_sums
+
+    sizes = (5, 12, 3)
+    a = np.random.default_rng(1).normal(size=(2, sum(sizes)))
+    for w in (1, 4, 8):
+        got = _window_sums(a, sizes, w)
+        start = 0
+        for n in sizes:
+            for i in range(n):
+                idx = start + (i + np.arange(-w, w + 1)) % n
+                assert np.allclose(got[:, start + i], a[:, idx].sum(axis=1), atol=1e-12)
+            start += n

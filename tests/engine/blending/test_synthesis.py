@@ -226,3 +226,17 @@ def test_a_glyph_that_turns_too_much_follows_its_heaviest_template(ts, monkeypat
     monkeypatch.setattr(synth, "TOWARDS_MAIN", ())
     plain = synth.synthesize_char(ts, models(), "A", est)
     assert excess_turning(ts, models(), plain, est.skin_weights) > 1.0
+
+
+def test_turning_of_a_whole_stack_at_once_is_each_glyphs_own(ts):
+    """blobs.skins_turning (every member of a stack in one pass) gives what glyph_turning gives
+    for each member's own contours, repeated points skipped alike."""
+    from fontsession.engine.blending.blobs import glyph_turning, skins_turning
+    from fontsession.engine.conversion.correspondence import layout
+
+    for (ch, variant), stack in ts.stacks.items():
+        model = next(m for m in models()[ch] if m.variant == variant)
+        got = skins_turning(stack.skins, layout(model).face_sizes())
+        want = [glyph_turning(contours_of(model, s)) for s in stack.skins]
+        assert got == pytest.approx(want, abs=1e-9)
+        assert (got >= 2 * np.pi - 1e-9).all()            # a closed outline turns at least once
