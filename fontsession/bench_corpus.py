@@ -18,6 +18,9 @@ Also measured per font:
 
 * **consistency** (paper §6.3): the fonts generated from ``A``, ``M``, ``F``
   and ``K`` alone, mean pairwise IoU over the other letters;
+* **the right variant**: of the generated letters the templates draw more
+  than one way (``g``, ``a``, ``l``, ``Q`` …), how many have the variant the
+  corpus font's own letter converts to;
 * **excess turning** (:mod:`fontsession.engine.blending.blobs`) of every
   generated glyph: the share of glyphs at most 1.15 and the worst ones, which
   ``-o WORST.png`` draws (generated, the true glyph, the main template's).
@@ -146,6 +149,29 @@ def _glyph_blobs(bench: Bench, gen):
     return out
 
 
+def _true_variants(bench: Bench, font: CorpusFont, chars) -> dict[str, str]:
+    """The variant each of ``chars`` of the corpus font converts to (the one generation picks
+    for it as an example), for the letters the templates draw more than one way."""
+    from . import pipeline
+    from .errors import FontsessionError
+
+    out = {}
+    for ch in chars:
+        try:
+            (ex,) = pipeline.parse_spec(f"{font.path}:{ch}")
+            out[ch] = pipeline.convert_example(ex, bench.templates.set).variant
+        except FontsessionError:
+            continue
+    return out
+
+
+def _variant_agreement(truth: dict[str, str], gen, letters) -> dict:
+    """Of the generated letters with several variants, which have the corpus font's own."""
+    have = [ch for ch in letters if ch in truth and ch in gen.glyphs]
+    wrong = {ch: [gen.glyphs[ch].variant, truth[ch]] for ch in have if gen.glyphs[ch].variant != truth[ch]}
+    return {"right": len(have) - len(wrong), "of": len(have), "wrong": wrong}
+
+
 def run_font(index: int) -> dict:
     """Every measure for one corpus font (the worker's job)."""
     import numpy as np
@@ -174,6 +200,7 @@ def run_font(index: int) -> dict:
         real_contours[ch] = polys
         real[ch] = raster(polys)
     vs = {ch: _vs_templates(bench, m, ch) for ch, m in real.items()}
+    truth = _true_variants(bench, font, [ch for ch in real if len(bench.templates.set.variants(ch)) > 1])
     n = len(bench.ids)
     gens = {}
     for chars in dict.fromkeys([*_STATE["sets"], *(CONSISTENCY_CHARS if _STATE["consistency"] else ())]):
@@ -214,6 +241,7 @@ def run_font(index: int) -> dict:
                                "share_ok": _r(sum(x <= EXCESS_LIMIT for x in blobs.values()) / max(len(blobs), 1)),
                                "max": _r(max(blobs.values(), default=float("nan")))},
             "per_letter": {ch: _r(v) for ch, v in scores.items()},
+            "variants": _variant_agreement(truth, gen, letters),
             "estimation_seconds": _r(gen.seconds.get("style_match", 0) + gen.seconds.get("skeleton_match", 0), 4),
             "synthesis_seconds": _r(gen.seconds.get("generate", 0), 4),
         }
@@ -318,6 +346,16 @@ def summarise(rows: list[dict], example_sets) -> dict:
         "min_share_ok": _r(min((b["share_ok"] for b in blobs), default=float("nan"))),
         "runs_95": sum(b["share_ok"] >= 0.95 for b in blobs), "runs": len(blobs),
         "mean": _r(_mean([b["mean"] for b in blobs]))}
+    out["variants"] = {}
+    for chars in example_sets:
+        vs = [r["sets"][chars]["variants"] for r in rows if "variants" in r["sets"].get(chars, {})]
+        per: dict = {}
+        for v in vs:
+            for ch, (got, want) in v["wrong"].items():
+                per.setdefault(ch, {}).setdefault(f"{want}->{got}", 0)
+                per[ch][f"{want}->{got}"] += 1
+        out["variants"][chars] = {"right": sum(v["right"] for v in vs), "of": sum(v["of"] for v in vs),
+                                  "wrong_by_letter": dict(sorted(per.items()))}
     cons = [r["consistency"]["mean"] for r in rows if r.get("consistency")]
     out["consistency"] = {"mean": _r(_mean(cons)), "fonts": len(cons),
                           "by_category": {c: _r(_mean([r["consistency"]["mean"] for r in rows
@@ -358,6 +396,13 @@ def print_corpus(rep: dict) -> None:
     print(f"\nexcess turning: mean {_fmt(b['mean'])}; share of glyphs ≤ {EXCESS_LIMIT}: mean {_fmt(b['mean_share_ok'])}, "
           f"worst run {_fmt(b['min_share_ok'])}; runs with ≥ 95%: {b['runs_95']}/{b['runs']}")
     print(f"consistency (A, M, F, K alone): {_fmt(sm['consistency']['mean'])} over {sm['consistency']['fonts']} fonts")
+    v = sm.get("variants", {})
+    print("the font's own variant (letters the templates draw more than one way): "
+          + "  ".join(f"{k} {v[k]['right']}/{v[k]['of']}" for k in rep["examples"] if k in v)
+          + ("; most often wrong: " + ", ".join(
+              f"{ch} {sum(c.values())}" for ch, c in sorted(v[rep['examples'][0]]['wrong_by_letter'].items(),
+                                                           key=lambda t: -sum(t[1].values()))[:5])
+             if rep["examples"] and rep["examples"][0] in v else ""))
     s = sm["estimation_plus_synthesis_seconds"]
     print(f"estimation + synthesis: mean {_fmt(s['mean'])} s, max {_fmt(s['max'])} s")
     print("worst glyphs: " + ", ".join(f"{g['font'].split('-400')[0]}:{g['char']} ({g['examples']}) {g['excess']:.2f}"

@@ -51,6 +51,26 @@ def test_summary_per_category_and_failures():
     assert sm["consistency"]["mean"] == pytest.approx(0.8)
 
 
+def test_the_right_variant_is_counted_per_letter_and_summed():
+    """A generated letter has the corpus font's variant or not; example letters, letters the
+    font lacks and letters of one variant are not counted."""
+    from types import SimpleNamespace
+
+    from fontsession.bench_corpus import _variant_agreement
+
+    gen = SimpleNamespace(glyphs={"g": SimpleNamespace(variant="single"), "a": SimpleNamespace(variant="double"),
+                                  "l": SimpleNamespace(variant="tail"), "A": SimpleNamespace(variant="default")})
+    truth = {"g": "double", "a": "double", "l": "stem", "Q": "attached"}
+    got = _variant_agreement(truth, gen, ["g", "a", "l", "Q", "H"])      # Q not generated, H one variant
+    assert got == {"right": 1, "of": 3, "wrong": {"g": ["single", "double"], "l": ["tail", "stem"]}}
+    rows = [_row("a", "sans", 0.8, 0.7, 0.9), _row("b", "serif", 0.6, 0.7, 0.7)]
+    rows[0]["sets"]["A"]["variants"] = got
+    rows[1]["sets"]["A"]["variants"] = {"right": 2, "of": 3, "wrong": {"l": ["tail", "stem"]}}
+    v = summarise(rows, ("A",))["variants"]["A"]
+    assert v["right"] == 3 and v["of"] == 6
+    assert v["wrong_by_letter"] == {"g": {"double->single": 1}, "l": {"stem->tail": 2}}
+
+
 # -- excess turning --------------------------------------------------------------------------
 
 
