@@ -166,16 +166,14 @@ def letter_noise(stack) -> float:
     full = stack.full("skins")
     full = (full - full.mean(axis=1, keepdims=True)).reshape(stack.n_templates, -1)
     owner = stack.members[stack.substitutes()]      # whose glyph each template's column really is
-    grams_G = full @ full.T
+    G = full @ full.T                               # template t's glyph is column t: Xᵀy = G[:, t]
     res = []
     for t in stack.members:
         others = np.flatnonzero(owner != t)
         if len(others) == 0:
             continue
-        y = full[t]
-        w = simplex_lsq_gram(Gram(grams_G, full @ y, float(y @ y), len(y)), others)
-        r = full.T @ w - y
-        res.append(float(r @ r) / (len(y) / 2))
+        gram = Gram(G, G[:, t].copy(), float(G[t, t]), full.shape[1])
+        res.append(gram.sq(simplex_lsq_gram(gram, others)) / (full.shape[1] / 2))
     noise = float(np.mean(res)) if res else 1.0
     noise = max(noise, NOISE_FLOOR)
     stack.__dict__["_letter_noise"] = noise
