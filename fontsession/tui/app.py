@@ -113,6 +113,13 @@ class FontsessionApp(App):
             self.notify(describe_error(exc), title=f"could not show {message.label}", severity="error")
         finally:
             self.runner.finished()
+            self._show_idle()
+
+    def _show_idle(self) -> None:
+        """The title stops saying "working" once no job is left: a job that shows nothing (the
+        template database loaded in the background) would otherwise leave its label there."""
+        if not self.runner.busy and self.main is not None and self.main.is_attached:
+            self.main.busy(None)
 
     def _apply(self, view) -> bool:
         if view is not None and self.main is not None and self.main.is_attached:
@@ -132,6 +139,7 @@ class FontsessionApp(App):
                 self.main.busy(None)
         finally:
             self.runner.finished()
+            self._show_idle()
 
     # -- app actions --------------------------------------------------------------------
 

@@ -362,3 +362,17 @@ async def test_a_file_that_is_not_a_session_is_a_notification_and_the_start_scre
         assert any("notes.fontsession" in n.message or "session" in n.message for n in app._notifications)
         assert app.is_running
     assert bad.read_text() == "these are my notes, not a session"  # untouched
+
+
+async def test_the_title_stops_saying_working_when_every_job_is_done(session_path, tui_env):
+    """Opening queues two jobs, the session and (in the background, showing nothing) the
+    template database: when both are done the title names the revision only."""
+    await _session_with(session_path, tui_env, f"{LORA}:A")
+    app = open_app(session_path, tui_env)
+    async with app.run_test(size=SIZE) as pilot:
+        await settle(pilot)
+        assert not app.runner.busy
+        assert app.main.sub_title == "revision 1", app.main.sub_title
+        await _import(pilot, f"{ROBOTO}:R")
+        await settle(pilot)
+        assert app.main.sub_title == "revision 2", app.main.sub_title
