@@ -66,13 +66,27 @@ class ExampleRows:
     tangents: np.ndarray   # (n, P, 2) template tangents
     target_tangents: np.ndarray  # (P, 2)
     skin_gram: "Gram | None" = None   # normal equations of the skin rows (computed once)
-    #: 1 / :func:`letter_noise` of the example's (char, variant): how closely the
-    #: templates' blends reproduce that letter of a font they do not contain.
-    precision: float = 1.0
+    #: the stack the rows come from, whose :func:`letter_noise` gives :attr:`precision`
+    stack: object = field(default=None, repr=False, compare=False)
+    _precision: float | None = field(default=None, repr=False)
 
     def __post_init__(self) -> None:
         if self.skin_gram is None:
             self.skin_gram = Gram.of(self.skin_A, self.skin_b)
+
+    @property
+    def precision(self) -> float:
+        """1 / :func:`letter_noise` of the example's (char, variant) — how closely the templates'
+        blends reproduce that letter of a font they do not contain; 1 without a stack.  Computed
+        when first asked for (a session builds every key character's rows when it opens, and
+        needs their precision only when it estimates)."""
+        if self._precision is None:
+            self._precision = 1.0 / letter_noise(self.stack) if self.stack is not None else 1.0
+        return self._precision
+
+    @precision.setter
+    def precision(self, value: float) -> None:
+        self._precision = float(value)
 
 
 @dataclass(frozen=True)
@@ -145,7 +159,7 @@ def example_rows(ts: TemplateSet, model: SkeletonModel, example: GlyphModel) -> 
         example.char, example.variant,
         skels_c.reshape(n, -1).T.copy(), ex_skel.ravel(),
         skins_c.reshape(n, -1).T.copy(), ex_skin.ravel(),
-        tangents, _tangents(model, example.skin), precision=1.0 / letter_noise(stack),
+        tangents, _tangents(model, example.skin), stack=stack,
     )
 
 
@@ -189,6 +203,8 @@ def example_scales(rows: list[ExampleRows]) -> np.ndarray:
     """The factor on each example's skin rows: every example counts once, however many points
     its layout has, times the square root of its precision relative to the others' (so a
     single example is weighed as it is)."""
+    if len(rows) == 1:          # weighed as it is (its precision is not even needed)
+        return np.ones(1)
     sizes = np.array([len(r.skin_b) for r in rows], dtype=np.float64)
     precision = np.array([r.precision for r in rows], dtype=np.float64)
     return np.sqrt(sizes.mean() / sizes * precision / precision.mean())
