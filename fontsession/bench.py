@@ -388,7 +388,10 @@ def run_quality(bench: Bench, *, limit=None, solvers=("fast",), paper_time=DEFAU
                     _log(f"  {tid} {chars} {solver}: FAILED {exc}")
                     continue
                 scores = score_generated(bench, tid, gen, letters)
+                from .bench_corpus import excess_summary, glyph_blobs   # (imports this module)
+
                 row[solver] = {
+                    "excess_turning": excess_summary(glyph_blobs(gen)),
                     "iou": _r(_mean(scores.values())),
                     "scored": len(scores),
                     "missing_in_generated": [ch for ch in letters if ch not in gen.glyphs],
@@ -416,6 +419,9 @@ def run_quality(bench: Bench, *, limit=None, solvers=("fast",), paper_time=DEFAU
             entry[f"{s}_beats_nearest"] = sum(r[s]["iou"] > r["nearest"]["iou"] for r in ok)
             entry[f"{s}_beats_oracle"] = sum(r[s]["iou"] > r["oracle"]["iou"] for r in ok)
             entry[f"{s}_missing_letters"] = sum(len(r[s]["missing_in_generated"]) for r in ok)
+            shares = [r[s]["excess_turning"]["share_ok"] for r in ok]
+            entry[f"{s}_excess_turning"] = {"mean_share_ok": _r(_mean(shares)),
+                                            "runs_95": sum(x >= 0.95 for x in shares), "runs": len(shares)}
         # mean over templates, letter by letter
         by_letter = {}
         for ch in LETTERS:
@@ -449,6 +455,12 @@ def print_quality(rep: dict) -> None:
               + "  ".join(f"{str(e[s + '_beats_nearest']) + '/' + str(n_ok):>13}" for s in solvers))
         if e["failed"]:
             print(f"          ({e['failed']} generation(s) failed; excluded)")
+    for chars, e in rep["summary"].items():
+        for s in solvers:
+            b = e.get(f"{s}_excess_turning")
+            if b:
+                print(f"excess turning from {chars} ({s}): mean share of glyphs ≤ 1.15 {_fmt(b['mean_share_ok'])}; "
+                      f"templates with ≥ 95%: {b['runs_95']}/{b['runs']}")
     print()
     print("Per template (fontsession vs nearest vs oracle):")
     w = max((len(r["template"]) for r in rep["templates"]), default=8)

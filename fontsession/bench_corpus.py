@@ -125,8 +125,9 @@ def _generate(bench: Bench, font: CorpusFont, chars: str, solver: str):
     return pipeline.generate(pipeline.parse_spec(f"{font.path}:{chars}"), bench.templates, solver)
 
 
-def _glyph_blobs(bench: Bench, gen):
-    """Excess turning of every generated (not example) glyph: {char: ratio}."""
+def glyph_blobs(gen) -> dict[str, float]:
+    """Excess turning of every generated (not example) letter of ``gen``, against the templates
+    it was generated from: {char: ratio}."""
     from .engine.blending.blobs import excess_turning
     from .engine.conversion.templates import models
 
@@ -143,7 +144,7 @@ def _glyph_blobs(bench: Bench, gen):
             if cap is not None and cap.example:
                 continue
             g = dataclasses.replace(g, char=ch.upper())
-        x = excess_turning(bench.templates.set, table, g, gen.estimate.skin_weights)
+        x = excess_turning(gen.templates.set, table, g, gen.estimate.skin_weights)
         if x is not None and math.isfinite(x):
             out[ch] = x
     return out
@@ -170,6 +171,13 @@ def _variant_agreement(truth: dict[str, str], gen, letters) -> dict:
     have = [ch for ch in letters if ch in truth and ch in gen.glyphs]
     wrong = {ch: [gen.glyphs[ch].variant, truth[ch]] for ch in have if gen.glyphs[ch].variant != truth[ch]}
     return {"right": len(have) - len(wrong), "of": len(have), "wrong": wrong}
+
+
+def excess_summary(blobs: dict[str, float]) -> dict:
+    """Mean, share within :data:`EXCESS_LIMIT` and maximum of one generation's excess turning."""
+    return {"mean": _r(_mean(blobs.values())),
+            "share_ok": _r(sum(x <= EXCESS_LIMIT for x in blobs.values()) / max(len(blobs), 1)),
+            "max": _r(max(blobs.values(), default=float("nan")))}
 
 
 def run_font(index: int) -> dict:
@@ -224,7 +232,7 @@ def run_font(index: int) -> dict:
         near = int(np.argmax(np.where(np.isnan(ex_score), -1.0, ex_score)))
         orac = int(np.argmax(np.where(np.isnan(all_score), -1.0, all_score)))
         scores = {ch: iou_masks(real[ch], raster(gen.glyphs[ch].contours)) for ch in letters if ch in gen.glyphs}
-        blobs = _glyph_blobs(bench, gen)
+        blobs = glyph_blobs(gen)
         top = gen.top_templates(3)
         main = top[0][0] if top else None
         for ch, x in blobs.items():
@@ -237,9 +245,7 @@ def run_font(index: int) -> dict:
             "oracle": {"template": bench.ids[orac], "iou": _r(all_score[orac])},
             "top_templates": [[t, _r(w, 3)] for t, w in top],
             "adjustments": {k: _r(v, 4) for k, v in getattr(gen.estimate, "adjustments", {}).items()},
-            "excess_turning": {"mean": _r(_mean(blobs.values())),
-                               "share_ok": _r(sum(x <= EXCESS_LIMIT for x in blobs.values()) / max(len(blobs), 1)),
-                               "max": _r(max(blobs.values(), default=float("nan")))},
+            "excess_turning": excess_summary(blobs),
             "per_letter": {ch: _r(v) for ch, v in scores.items()},
             "variants": _variant_agreement(truth, gen, letters),
             "estimation_seconds": _r(gen.seconds.get("style_match", 0) + gen.seconds.get("skeleton_match", 0), 4),

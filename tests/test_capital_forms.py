@@ -157,13 +157,29 @@ def test_an_all_caps_font_kerns_its_lowercase_as_its_capitals(templates, fonts, 
 
 def test_the_blob_measure_skips_lowercase_that_is_an_example_capital(templates, fonts):
     """An all-caps font's ``h`` from an ``H`` example is that example, scaled: not a blend to measure."""
-    import types
-
-    from fontsession.bench_corpus import _glyph_blobs
+    from fontsession.bench_corpus import glyph_blobs
 
     gen = pipeline.generate(pipeline.parse_spec(f"{fonts['caps']}:Hg"), templates)
     assert gen.lowercase_capitals is not None and gen.glyphs["H"].example
-    measured = _glyph_blobs(types.SimpleNamespace(templates=templates), gen)
+    measured = glyph_blobs(gen)
     assert "h" not in measured and "H" not in measured and "g" not in measured
     assert {"n", "N", "o"} <= set(measured)           # the blends are measured, lowercase as capitals
     assert measured["n"] == pytest.approx(measured["N"], rel=1e-6)
+
+
+def test_the_blob_measure_uses_the_templates_a_font_was_generated_from(templates, fonts):
+    """Leave-one-out generates from a database without one template: the blob measure reads the
+    weights against that database, not the whole one (their indices differ)."""
+    import dataclasses
+
+    from fontsession.bench_corpus import glyph_blobs
+
+    drop = templates.set.ids[0]
+    held = dataclasses.replace(templates, fonts=[f for f in templates.fonts if f.id != drop],
+                               set=templates.set.without(drop))
+    gen = pipeline.generate(pipeline.parse_spec(f"{fonts['caps']}:Hg"), held)
+    assert gen.templates.set.n == templates.set.n - 1
+    measured = glyph_blobs(gen)
+    assert {"N", "O"} <= set(measured)
+    # a clean blend of clean templates turns about as much as they do
+    assert all(0.8 < x < 1.5 for x in measured.values()), measured
