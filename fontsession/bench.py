@@ -455,11 +455,13 @@ def print_quality(rep: dict) -> None:
               + "  ".join(f"{str(e[s + '_beats_nearest']) + '/' + str(n_ok):>13}" for s in solvers))
         if e["failed"]:
             print(f"          ({e['failed']} generation(s) failed; excluded)")
+    from .bench_corpus import EXCESS_LIMIT
+
     for chars, e in rep["summary"].items():
         for s in solvers:
             b = e.get(f"{s}_excess_turning")
             if b:
-                print(f"excess turning from {chars} ({s}): mean share of glyphs ≤ 1.15 {_fmt(b['mean_share_ok'])}; "
+                print(f"excess turning from {chars} ({s}): mean share of glyphs ≤ {EXCESS_LIMIT} {_fmt(b['mean_share_ok'])}; "
                       f"templates with ≥ 95%: {b['runs_95']}/{b['runs']}")
     print()
     print("Per template (fontsession vs nearest vs oracle):")
@@ -573,7 +575,7 @@ def run_speed(bench: Bench, *, limit=None, solvers=("fast", "paper"), paper_time
     ids = _pick(bench, bench.ids, limit or 3, SPEED_TEMPLATES)
     rows = []
     for tid in ids:
-        held = bench.held_out(tid, family)
+        held = bench.held_out(tid)
         for chars in example_sets:
             row = {"template": tid, "examples": chars}
             for s in solvers:

@@ -105,3 +105,23 @@ def test_leaving_a_family_out_takes_every_weight_of_it():
         "roboto-400-normal", "roboto-100-normal", "roboto-900-normal"]
     assert bench.left_out("lora-400-normal", family=True) == ["lora-400-normal"]
     assert bench.left_out("roboto-slab-400-normal", family=True) == ["roboto-slab-400-normal"]
+
+
+def test_quality_and_speed_benches_run_on_a_small_database(small_templates):
+    """bench quality (one template, then its family, held out) and bench speed end to end on
+    the small template set: every figure is there and within its range."""
+    from fontsession.bench import Bench, run_quality, run_speed
+
+    folder, cache = small_templates
+    bench = Bench(str(folder), str(cache))
+    for family in (False, True):
+        rep = run_quality(bench, limit=1, example_sets=("A",), family=family)
+        assert rep["held_out"] == ("family" if family else "template")
+        e = rep["summary"]["A"]
+        assert e["templates"] == 1 and e["failed"] == 0
+        assert 0.0 < e["fast"] <= 1.0 and 0.0 < e["oracle"] <= 1.0
+        b = e["fast_excess_turning"]
+        assert b["runs"] == 1 and 0.0 <= b["mean_share_ok"] <= 1.0
+    rep = run_speed(bench, limit=1, solvers=("fast",), example_sets=("A",))
+    (row,) = rep["rows"]
+    assert row["fast"]["total"] > 0

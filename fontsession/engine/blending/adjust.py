@@ -406,11 +406,9 @@ def estimate_adjusted(problem: Problem, examples: list[GlyphModel], models: list
     if not which:
         return estimate(problem, solver)
     xh = float(np.median(np.asarray(x_heights)[cols]))
-    if problem.scales is not None:             # as Problem.from_rows weighed each example's rows
-        f = problem.scales
-    else:
-        sizes = np.array([len(ex.skin) for ex in examples], dtype=np.float64)
-        f = np.sqrt(sizes.mean() / sizes)
+    if problem.scales is None:
+        raise ValueError("estimate_adjusted needs a Problem made by Problem.from_rows")
+    f = problem.scales                         # as Problem.from_rows weighed each example's rows
     G = np.concatenate([
         fk * fields(ex.skin, normals(m, ex.skin), ex.char, xh, which).reshape(-1, len(which))
         for ex, m, fk in zip(examples, models, f)])

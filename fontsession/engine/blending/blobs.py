@@ -55,6 +55,19 @@ def skins_turning(skins: np.ndarray, sizes, eps: float = 1e-6) -> np.ndarray:
     return out
 
 
+def member_turning(stack, model: SkeletonModel, members) -> np.ndarray:
+    """:func:`glyph_turning` of the members ``members`` (indices) of ``stack``, each its own glyph;
+    cached per stack and member (it does not depend on the weights)."""
+    from fontsession.engine.conversion.correspondence import layout
+
+    cache = stack.__dict__.setdefault("_glyph_turns", {})
+    todo = [int(k) for k in members if int(k) not in cache]
+    if todo:
+        for k, t in zip(todo, skins_turning(stack.skins[todo], layout(model).face_sizes())):
+            cache[k] = float(t)
+    return np.array([cache[int(k)] for k in members])
+
+
 def glyph_turning(contours) -> float:
     return float(sum(total_turning(c) for c in contours))
 
@@ -62,8 +75,6 @@ def glyph_turning(contours) -> float:
 def excess_turning(ts, models: dict[str, tuple[SkeletonModel, ...]], glyph, weights: np.ndarray,
                    min_weight: float = 1e-3) -> float | None:
     """Turning of ``glyph``'s contours over the weighted mean of its templates' (None if unknown)."""
-    from fontsession.engine.blending.synthesis import contours_of
-
     stack = ts.stack(glyph.char, glyph.variant)
     if stack is None or glyph.char not in models:
         return None
@@ -74,7 +85,7 @@ def excess_turning(ts, models: dict[str, tuple[SkeletonModel, ...]], glyph, weig
     keep = np.flatnonzero(w > min_weight)
     if len(keep) == 0:
         return None
-    ref = sum(w[k] * glyph_turning(contours_of(model, stack.skins[k])) for k in keep) / w[keep].sum()
+    ref = float(w[keep] @ member_turning(stack, model, keep)) / w[keep].sum()
     if ref <= 1e-9:
         return None
     return glyph_turning(glyph.contours) / ref

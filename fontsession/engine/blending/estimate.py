@@ -239,8 +239,7 @@ class Problem:
         if not rows:
             raise EstimateError("no examples")
         n = rows[0].skel_A.shape[1]
-        # Every example counts once, however many points its layout has.
-        f = example_scales(rows)
+        f = example_scales(rows)    # each example counts once, times its relative precision
         skin_gram = Gram.total([r.skin_gram.scaled(fk) for r, fk in zip(rows, f)])
         if SPREAD:
             skin_gram = Gram(skin_gram.G + SPREAD ** 2 * (skin_gram.m / 2) * np.eye(n),

@@ -26,6 +26,8 @@ from functools import lru_cache
 
 import numpy as np
 
+from fontsession.engine.conversion.correspondence import loop_neighbours
+
 #: Points on either side of a point that its window spans ...
 WINDOW = 4
 #: ... and, REACH times as many, the templates' windows it is compared with (the
@@ -51,17 +53,14 @@ def _neighbours(sizes: tuple[int, ...]):
     """Index arrays over a layout of faces (``sizes``): previous and next point of every point
     within its face, the ±WINDOW points of its window, and which points lie on faces long
     enough to have windows."""
-    prev, nxt, win, valid = [], [], [], []
-    start = 0
+    prev, nxt = loop_neighbours(sizes)
+    win, valid, start = [], [], 0
     offsets = np.arange(-WINDOW, WINDOW + 1)
     for n in sizes:
-        i = np.arange(n)
-        prev.append(start + (i - 1) % n)
-        nxt.append(start + (i + 1) % n)
-        win.append(start + (i[:, None] + offsets[None, :]) % n)
+        win.append(start + (np.arange(n)[:, None] + offsets[None, :]) % n)
         valid.append(np.full(n, n >= 2 * WINDOW + 3))
         start += n
-    return (np.concatenate(prev), np.concatenate(nxt), np.concatenate(win), np.concatenate(valid))
+    return prev, nxt, np.concatenate(win), np.concatenate(valid)
 
 
 def _signed_turns(loops: np.ndarray, prev: np.ndarray, nxt: np.ndarray, at: np.ndarray | None = None) -> np.ndarray:

@@ -24,7 +24,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from fontsession.engine.blending.blobs import glyph_turning
+from fontsession.engine.blending.blobs import glyph_turning, member_turning
 from fontsession.engine.blending.morph import TemplateSet
 from fontsession.engine.blending.synthesis import contours_of
 from fontsession.engine.conversion.skeleton_model import SkeletonModel
@@ -42,14 +42,9 @@ def serif_templates(ts: TemplateSet) -> np.ndarray | None:
 
 
 def _turnings(ts: TemplateSet, model: SkeletonModel, char: str, variant: str) -> np.ndarray | None:
-    """Total turning of every member of a stack's skin (cached on the set)."""
-    cache = ts.__dict__.setdefault("_turnings", {})
-    key = (char, variant)
-    if key not in cache:
-        stack = ts.stack(char, variant)
-        cache[key] = None if stack is None else np.array(
-            [glyph_turning(contours_of(model, s)) for s in stack.skins])
-    return cache[key]
+    """Total turning of every member of a stack's skin (cached on the stack)."""
+    stack = ts.stack(char, variant)
+    return None if stack is None else member_turning(stack, model, range(len(stack.members)))
 
 
 def serif_score(ts: TemplateSet, examples: list[tuple[SkeletonModel, object]]) -> float | None:

@@ -71,18 +71,6 @@ TURN_LIMIT = 1.15
 TOWARDS_MAIN = (0.5, 1.0)
 
 
-def _member_turning(stack, model: SkeletonModel, members) -> np.ndarray:
-    """Total absolute turning of each member's own glyph (``members``: indices), cached per stack."""
-    from fontsession.engine.blending.blobs import skins_turning
-
-    cache = stack.__dict__.setdefault("_glyph_turns", {})
-    todo = [int(k) for k in members if int(k) not in cache]
-    if todo:
-        for k, t in zip(todo, skins_turning(stack.skins[todo], layout(model).face_sizes())):
-            cache[k] = float(t)
-    return np.array([cache[int(k)] for k in members])
-
-
 def _blend(stack, model: SkeletonModel, skin_w: np.ndarray, skel_w: np.ndarray):
     """Contours, advance and skeleton of the glyph blended with member weights ``skin_w`` (skin)
     and ``skel_w`` (skeleton)."""
@@ -106,10 +94,10 @@ def synthesize_char(ts: TemplateSet, models: dict[str, tuple[SkeletonModel, ...]
     skel_w0 = stack.member_weights(est.skeleton_weights)
     contours, advance, target = _blend(stack, model, skin_w0, skel_w0)
     if TOWARDS_MAIN:
-        from fontsession.engine.blending.blobs import glyph_turning
+        from fontsession.engine.blending.blobs import glyph_turning, member_turning
 
         used = np.flatnonzero(skin_w0 > 0)
-        turns = _member_turning(stack, model, used)
+        turns = member_turning(stack, model, used)
         main = np.zeros(len(skin_w0))
         main[int(np.argmax(skin_w0))] = 1.0
         skin_w = skin_w0

@@ -32,7 +32,7 @@ import numpy as np
 import scipy.sparse as sp
 from scipy.sparse.linalg import splu
 
-from fontsession.engine.conversion.correspondence import Layout, layout
+from fontsession.engine.conversion.correspondence import Layout, layout, loop_neighbours
 from fontsession.engine.conversion.skeleton_model import SkeletonModel
 
 W_MAIN = 1.0
@@ -54,25 +54,14 @@ def laplacian_weights(lay: Layout) -> np.ndarray:
     return np.concatenate(out)
 
 
-def _neighbour_index(sizes) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Every point of a layout of closed loops (``sizes``) with its previous and next point."""
-    i, prev, nxt, start = [], [], [], 0
-    for n in sizes:
-        k = np.arange(n)
-        i.append(start + k)
-        prev.append(start + (k - 1) % n)
-        nxt.append(start + (k + 1) % n)
-        start += n
-    return np.concatenate(i), np.concatenate(prev), np.concatenate(nxt)
-
-
 class _Solver:
     """Factorised normal equations of eq. 3 for one layout."""
 
     def __init__(self, lay: Layout):
         self.layout = lay
-        i, prev, nxt = _neighbour_index(lay.face_sizes())
-        n = len(i)
+        prev, nxt = loop_neighbours(tuple(lay.face_sizes()))
+        n = len(prev)
+        i = np.arange(n)
         # L: row i is  v_i -> ½(v_prev + v_next) − v_i  (the uniform Laplacian of each loop)
         self.L = sp.csr_matrix((np.concatenate([-np.ones(n), np.full(n, 0.5), np.full(n, 0.5)]),
                                 (np.tile(i, 3), np.concatenate([i, nxt, prev]))), shape=(n, n))

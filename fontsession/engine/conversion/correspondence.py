@@ -26,6 +26,7 @@ from __future__ import annotations
 
 from collections import deque
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 
@@ -374,3 +375,18 @@ def resample_skin(tri: Triangulation, model: SkeletonModel, stretches) -> np.nda
             else:
                 out.append(_resample_open(_stretch_polyline(tri, st), el.count))
     return np.concatenate(out)
+
+
+@lru_cache(maxsize=1024)
+def loop_neighbours(sizes: tuple[int, ...]) -> tuple[np.ndarray, np.ndarray]:
+    """Previous and next point of every point of a layout whose faces are closed loops of
+    ``sizes`` points each (indices into the layout's points)."""
+    prev, nxt, start = [], [], 0
+    for n in sizes:
+        k = np.arange(n)
+        prev.append(start + (k - 1) % n)
+        nxt.append(start + (k + 1) % n)
+        start += n
+    if not prev:
+        return np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64)
+    return np.concatenate(prev), np.concatenate(nxt)
