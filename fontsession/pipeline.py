@@ -42,13 +42,24 @@ class Templates:
 
 
 def load_templates(templates: Path | None = None, cache=None, progress=None) -> Templates:
-    from .store.template_db import load_template_glyphs
+    """The template database, its conversions and its stacks' facts from ``cache`` (default:
+    the user's template cache), what it lacks computed and stored there."""
+    from .store.cache import TemplateCache
+    from .store.template_db import load_template_glyphs, prime_stack_facts
 
-    db = load_template_glyphs(templates, cache, progress=progress)
-    ids = [f.id for f in db.fonts]
-    ts = build_template_set(ids, db.glyphs, db.metrics, {f.id: f.tags for f in db.fonts},
-                            {f.id: f.style.lower() == "italic" for f in db.fonts})
-    return Templates(db.fonts, ts, db.seconds, db.computed, db.facts)
+    t0 = time.perf_counter()
+    own = cache is None
+    cache = TemplateCache() if own else cache
+    try:
+        db = load_template_glyphs(templates, cache, progress=progress)
+        ids = [f.id for f in db.fonts]
+        ts = build_template_set(ids, db.glyphs, db.metrics, {f.id: f.tags for f in db.fonts},
+                                {f.id: f.style.lower() == "italic" for f in db.fonts})
+        prime_stack_facts(ts, cache)
+    finally:
+        if own:
+            cache.close()
+    return Templates(db.fonts, ts, time.perf_counter() - t0, db.computed, db.facts)
 
 
 # -- examples -------------------------------------------------------------------------------

@@ -136,6 +136,7 @@ def load_template_glyphs(
         metrics = {f.id: metrics[f.id] for f in fonts}
         facts = LazyFacts({f.id: facts.undecoded(f.id) for f in fonts})
         if missing:
+            # (stored stack facts go too: the stacks they were computed from have changed)
             cache.prune({k.converter for k in keys.values()} | {_METRICS_VERSION, FACTS_VERSION})
     finally:
         if own_cache:
@@ -231,3 +232,36 @@ def stderr_progress(label: str = "converting templates") -> Progress:
             sys.stderr.write(f"{label}: {done}/{total} glyphs\n")
 
     return report
+
+
+def prime_stack_facts(ts, cache: TemplateCache) -> int:
+    """Give every stack of ``ts`` its facts (:mod:`~fontsession.engine.blending.stack_facts`):
+    from the cache where it holds them for exactly this stack, else computed here and stored.
+    Returns how many stacks were computed.
+
+    They are stored under the stack's content digest, so a changed database never reads
+    another's; a load that converts anything prunes every stored fact with the old
+    conversions (:meth:`TemplateCache.prune`), and they are computed again."""
+    from ..engine.blending import stack_facts
+
+    table = models()
+    keys = {}
+    for (ch, variant), stack in ts.stacks.items():
+        model = next((m for m in table.get(ch, ()) if m.variant == variant), None)
+        if model is not None:
+            keys[(ch, variant)] = (CacheKey(stack_facts.digest(stack), ch, variant, stack_facts.VERSION), model)
+    hits = cache.get_many(key for key, _ in keys.values())
+    items = []
+    for (ch, variant), (key, model) in keys.items():
+        stack = ts.stacks[(ch, variant)]
+        got = hits.get(key)
+        if got is not None:
+            try:
+                stack_facts.prime(stack, stack_facts.decode(got[0]))
+                continue
+            except (ValueError, KeyError, TypeError):
+                pass                  # unreadable: computed again and replaced below
+        items.append((key, stack_facts.encode(stack_facts.compute(stack, model)), {}))
+    cache.put_many(items)
+    return len(items)
+

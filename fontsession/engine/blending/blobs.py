@@ -57,15 +57,13 @@ def skins_turning(skins: np.ndarray, sizes, eps: float = 1e-6) -> np.ndarray:
 
 def member_turning(stack, model: SkeletonModel, members) -> np.ndarray:
     """:func:`glyph_turning` of the members ``members`` (indices) of ``stack``, each its own glyph;
-    cached per stack and member (it does not depend on the weights)."""
-    from fontsession.engine.conversion.correspondence import layout
+    computed for every member at once, the first time (it does not depend on the weights)."""
+    turning = stack.facts.get("glyph_turning")
+    if turning is None:
+        from fontsession.engine.conversion.correspondence import layout
 
-    cache = stack.__dict__.setdefault("_glyph_turns", {})
-    todo = [int(k) for k in members if int(k) not in cache]
-    if todo:
-        for k, t in zip(todo, skins_turning(stack.skins[todo], layout(model).face_sizes())):
-            cache[k] = float(t)
-    return np.array([cache[int(k)] for k in members])
+        turning = stack.facts["glyph_turning"] = skins_turning(stack.skins, layout(model).face_sizes())
+    return turning[np.asarray(list(members), dtype=np.int64)]
 
 
 def glyph_turning(contours) -> float:

@@ -174,7 +174,7 @@ def letter_noise(stack) -> float:
     not drag the weights of every other character after it.  A property of the database,
     computed once per stack.
     """
-    cached = stack.__dict__.get("_letter_noise")
+    cached = stack.facts.get("noise")
     if cached is not None:
         return cached
     full = stack.full("skins")
@@ -190,7 +190,7 @@ def letter_noise(stack) -> float:
         res.append(gram.sq(simplex_lsq_gram(gram, others)) / (full.shape[1] / 2))
     noise = float(np.mean(res)) if res else 1.0
     noise = max(noise, NOISE_FLOOR)
-    stack.__dict__["_letter_noise"] = noise
+    stack.facts["noise"] = noise
     return noise
 
 

@@ -112,18 +112,23 @@ def _windows_of(t: np.ndarray, sizes: tuple[int, ...], w: int = WINDOW) -> np.nd
     return np.stack([total, total - np.abs(_window_sums(t, sizes, w))])
 
 
+def member_signed_turns(stack, sizes) -> np.ndarray:
+    """(k, N): the signed turning at every point of every member skin of ``stack``, computed
+    the first time (it does not depend on the weights)."""
+    turns = stack.facts.get("turns")
+    if turns is None:
+        prev, nxt, _, _ = _neighbours(tuple(sizes))
+        turns = stack.facts["turns"] = _signed_turns(stack.skins, prev, nxt)
+    return turns
+
+
 def member_turns(stack, sizes, members=None) -> np.ndarray:
     """(2, k, N): :func:`_windows` (over REACH·WINDOW points) of the member skins of ``stack``
-    (``members``: those indices only, default all), each computed once per stack: it does not
-    depend on the weights."""
-    cache = stack.__dict__.setdefault("_window_turns", {})
-    members = range(len(stack.skins)) if members is None else members
-    todo = [k for k in members if k not in cache]
-    if todo:
-        got = _windows(stack.skins[todo], tuple(sizes), REACH * WINDOW)
-        for j, k in enumerate(todo):
-            cache[k] = got[:, j]
-    return np.stack([cache[k] for k in members], axis=1)
+    (``members``: those indices only, default all)."""
+    turns = member_signed_turns(stack, sizes)
+    if members is not None:
+        turns = turns[np.asarray(list(members), dtype=np.int64)]
+    return _windows_of(turns, tuple(sizes), REACH * WINDOW)
 
 
 def fair(skin: np.ndarray, stack, weights: np.ndarray, sizes) -> np.ndarray:

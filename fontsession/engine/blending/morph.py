@@ -34,6 +34,8 @@ class VariantStack:
     advances: np.ndarray       # (k,)
     n_templates: int
     substitute: np.ndarray | None = None   # (n_templates,) index into members
+    #: what the members are, whatever the weights (:mod:`~fontsession.engine.blending.stack_facts`)
+    facts: dict = field(default_factory=dict, repr=False, compare=False)
 
     def full(self, what: str) -> np.ndarray:
         """(n_templates, ...) array: a template lacking this variant gets its substitute's."""

@@ -24,7 +24,7 @@ def circle(angles, r=1.0):
 
 
 def stack_of(*skins):
-    return types.SimpleNamespace(skins=np.stack(skins))
+    return types.SimpleNamespace(skins=np.stack(skins), facts={})
 
 
 def square(notch: float = 0.0):
@@ -73,16 +73,17 @@ def test_templates_that_agree_point_by_point_are_blended_untouched():
     assert fairing.fair(blend, st, w, [N]) is blend
 
 
-def test_member_turning_is_computed_once_per_stack_and_member(bunched, monkeypatch):
+def test_member_turning_is_computed_once_per_stack(bunched, monkeypatch):
     st = stack_of(*bunched)
     calls = []
-    windows = fairing._windows
-    monkeypatch.setattr(fairing, "_windows", lambda loops, *a: calls.append(len(loops)) or windows(loops, *a))
+    turns = fairing._signed_turns
+    monkeypatch.setattr(fairing, "_signed_turns", lambda loops, *a: calls.append(len(loops)) or turns(loops, *a))
     only = fairing.member_turns(st, [N], [1])
     first = fairing.member_turns(st, [N])
-    assert calls == [1, 1]                        # member 1 once, then member 0 only
-    assert np.array_equal(fairing.member_turns(st, [N]), first) and calls == [1, 1]
+    assert calls == [2]                           # both members' turning, once
+    assert np.array_equal(fairing.member_turns(st, [N]), first) and calls == [2]
     assert np.array_equal(only[:, 0], first[:, 1])
+    assert np.array_equal(first, fairing._windows(st.skins, (N,), fairing.REACH * fairing.WINDOW))
     assert first.shape == (2, 2, N)
     # the templates' windows reach REACH·WINDOW points either way: each point's turning
     # counts in 2·REACH·WINDOW + 1 of them, and the plain square turns 2π in all
