@@ -251,24 +251,41 @@ def assemble(examples: list[ExampleGlyph], rows: list, templates: Templates, sol
     which = adjust.DEFAULT if adjustments is None else tuple(adjustments)
 
     solved: dict = {}       # the structural class's fit and the final estimate are the same solve
+    problems: dict = {}
+    adjusted = bool(which) and solver == "fast"
+    gms = [ex.model for ex in examples]
+    sms = [_model_of(table, ex) for ex in examples]
 
     def solve(mask):
-        key = None if mask is None else np.asarray(mask, dtype=bool).tobytes()
+        key = _mask_key(mask)
         if key not in solved:
-            problem = Problem.from_rows(rows, mask)
-            if which and solver == "fast":
-                solved[key] = estimate_adjusted(problem, [ex.model for ex in examples],
-                                                [_model_of(table, ex) for ex in examples], ts.metrics[:, 2],
-                                                solver, which, paper_time_limit=paper_time_limit, ts=ts)
+            problem = problems[key] = Problem.from_rows(rows, mask)
+            if adjusted:
+                solved[key] = estimate_adjusted(problem, gms, sms, ts.metrics[:, 2], solver, which,
+                                                paper_time_limit=paper_time_limit, ts=ts)
             else:
                 solved[key] = estimate(problem, solver, start=start, paper_time_limit=paper_time_limit)
         return solved[key]
 
+    def alone(k, mask):
+        """Example k's estimate by itself (kept with its rows): the least squares with the
+        adjustments, without the angular refinement — as good a consensus (leave one family out,
+        `A K M g`: 0.7188 against 0.7180) at a tenth of the time."""
+        key = (_mask_key(mask), which, solver)
+        if key not in rows[k].solo:
+            rows[k].solo[key] = estimate_adjusted(Problem.from_rows([rows[k]], mask), [gms[k]], [sms[k]],
+                                                  ts.metrics[:, 2], solver, which, ts=ts, angular=False)
+        return rows[k].solo[key]
+
     mask = template_mask(examples, ts)
     if STRUCTURAL:
-        mask = structural_mask(ts, [(_model_of(table, ex), ex.model) for ex in examples], mask,
+        mask = structural_mask(ts, [(sm, gm) for sm, gm in zip(sms, gms)], mask,
                                fit=lambda m: solve(m).penalty)
     est = solve(mask)
+    if adjusted and len(examples) > 1:
+        est = adjust.with_consensus(problems[_mask_key(mask)], est,
+                                    [alone(k, mask) for k in range(len(examples))],
+                                    [r.precision for r in rows], gms, sms, ts.metrics[:, 2])
     t2 = time.perf_counter()
     glyphs, failed = synthesize(ts, table, chars, est)
     for ex in examples:
@@ -296,6 +313,10 @@ def assemble(examples: list[ExampleGlyph], rows: list, templates: Templates, sol
         x_height=float(xh) * (1.0 + est.adjustments.get("xheight", 0.0)) * first.cap_height,
         family=_family_name(first), lowercase_capitals=small_caps, cell=cell,
     )
+
+
+def _mask_key(mask) -> bytes | None:
+    return None if mask is None else np.asarray(mask, dtype=bool).tobytes()
 
 
 def lowercase_as_capitals(examples: list[ExampleGlyph], glyphs: dict[str, SynthGlyph]) -> float | None:

@@ -384,11 +384,12 @@ class CoherentProblem(Problem):
 def estimate_adjusted(problem: Problem, examples: list[GlyphModel], models: list[SkeletonModel],
                       x_heights: np.ndarray, solver: str = "fast", which=DEFAULT, *,
                       prior: float = PRIOR, paper_time_limit: float = 10.0, ts=None,
-                      coherence: float | None = None) -> Estimate:
+                      coherence: float | None = None, angular: bool = True) -> Estimate:
     """Weights and global adjustments together (fast solver; the paper's search stays pure).
 
     ``examples`` and ``models`` are in the order their rows were stacked in
-    ``problem``; ``x_heights`` are the templates' x-heights (cap units).
+    ``problem``; ``x_heights`` are the templates' x-heights (cap units).  ``angular=False``
+    skips the refinement by the angular term (SLSQP): the least squares alone.
     """
     which = tuple(which)
     gamma = COHERENCE if coherence is None else coherence
@@ -408,17 +409,7 @@ def estimate_adjusted(problem: Problem, examples: list[GlyphModel], models: list
     xh = float(np.median(np.asarray(x_heights)[cols]))
     if problem.scales is None:
         raise ValueError("estimate_adjusted needs a Problem made by Problem.from_rows")
-    f = problem.scales                         # as Problem.from_rows weighed each example's rows
-    G = np.concatenate([
-        fk * fields(ex.skin, normals(m, ex.skin), ex.char, xh, which).reshape(-1, len(which))
-        for ex, m, fk in zip(examples, models, f)])
-    start = 0
-    for ex in examples:          # keep each example's centroid where it was (centring is free)
-        rows = 2 * len(ex.skin)
-        block = G[start:start + rows].reshape(len(ex.skin), 2, -1)
-        block -= block.mean(axis=0, keepdims=True)
-        G[start:start + rows] = block.reshape(rows, -1)
-        start += rows
+    G = _field_matrix(problem, examples, models, xh, which)
     m = len(problem.skin_b) / 2
     sigma = np.array([SCALE[k] for k in which])
     ridge = m * (prior / sigma) ** 2
@@ -426,23 +417,15 @@ def estimate_adjusted(problem: Problem, examples: list[GlyphModel], models: list
     lim = np.array([LIMIT[k] for k in which])
     a = np.clip(a, -lim, lim)
     # the angular term, with the adjustments moved onto the target
-    shifted = replace(problem, skin_b=problem.skin_b - G @ a,
-                      skin_gram=problem.skin_gram.shifted(problem.skin_A, problem.skin_b, G @ a))
-    ws = refine(shifted, w)
+    ws = refine(_shifted(problem, G, a), w) if angular else w
     # the adjustments once more for the refined weights (closed form)
     r = problem.skin_b - problem.skin_A @ ws
     a = np.clip(np.linalg.solve(G.T @ G + np.diag(ridge), G.T @ r), -lim, lim)
-    shifted = replace(problem, skin_b=problem.skin_b - G @ a,
-                      skin_gram=problem.skin_gram.shifted(problem.skin_A, problem.skin_b, G @ a))
+    shifted = _shifted(problem, G, a)
     t1 = time.perf_counter()
     adj = {k: float(v) for k, v in zip(which, a)}
     # skeleton weights against the examples' skeletons with the affine adjustments undone
-    skel_b = []
-    for ex in examples:
-        skin = _undo_affine(ex.skin, ex.char, xh, adj)
-        skel = _undo_affine(ex.skeleton, ex.char, xh, adj)
-        skel_b.append((skel - skin.mean(axis=0)).ravel())
-    skel_b = np.concatenate(skel_b)
+    skel_b = _skeleton_targets(examples, xh, adj)
     root = np.sqrt(SKELETON_PRIOR)
     wt = simplex_lsq(np.vstack([problem.skel_A, root * np.eye(problem.n)]),
                      np.concatenate([skel_b, root * ws]), cols)
@@ -451,3 +434,85 @@ def estimate_adjusted(problem: Problem, examples: list[GlyphModel], models: list
     return Estimate(ws, wt, shifted.J(ws), skel_problem.I_near(wt, ws),
                     {"style_match": t1 - t0, "skeleton_match": t2 - t1}, solver, problem.evaluations,
                     adjustments=adj)
+
+
+def _field_matrix(problem: Problem, examples, models, xh: float, which) -> np.ndarray:
+    """The adjustments' displacement fields of every example (columns in the order of
+    ``which``), their rows weighed as :meth:`Problem.from_rows` weighed the examples' and
+    centred per example (moving a whole glyph is free)."""
+    G = np.concatenate([
+        fk * fields(ex.skin, normals(m, ex.skin), ex.char, xh, which).reshape(-1, len(which))
+        for ex, m, fk in zip(examples, models, problem.scales)])
+    start = 0
+    for ex in examples:
+        rows = 2 * len(ex.skin)
+        block = G[start:start + rows].reshape(len(ex.skin), 2, -1)
+        block -= block.mean(axis=0, keepdims=True)
+        G[start:start + rows] = block.reshape(rows, -1)
+        start += rows
+    return G
+
+
+def _shifted(problem: Problem, G: np.ndarray, a: np.ndarray) -> Problem:
+    """``problem`` with the adjustments ``a`` moved onto its target."""
+    return replace(problem, skin_b=problem.skin_b - G @ a,
+                   skin_gram=problem.skin_gram.shifted(problem.skin_A, problem.skin_b, G @ a))
+
+
+def _skeleton_targets(examples, xh: float, adj: dict) -> np.ndarray:
+    """The examples' skeletons with the affine adjustments undone, relative to their skins' centroids."""
+    out = []
+    for ex in examples:
+        skin = _undo_affine(ex.skin, ex.char, xh, adj)
+        skel = _undo_affine(ex.skeleton, ex.char, xh, adj)
+        out.append((skel - skin.mean(axis=0)).ravel())
+    return np.concatenate(out)
+
+
+#: With several examples, this share of the weights is their *consensus* — every example's
+#: own estimate, weighed by its letter's precision — and the rest is the joint fit of all of
+#: them.  Chosen on leave one family out (`A K M g`, the examples' own estimates refined by
+#: the angular term: 0 0.7139, 0.3 0.7175, 0.5 0.7180, 0.7 0.7180, 1 0.7167; by least squares
+#: alone, as the pipeline makes them, 0.5 gives 0.7188).
+CONSENSUS = 0.5
+
+
+def with_consensus(problem: Problem, joint: Estimate, solos: list[Estimate], precision,
+                   examples: list[GlyphModel], models: list[SkeletonModel], x_heights: np.ndarray,
+                   share: float | None = None) -> Estimate:
+    """The joint estimate of several examples (``problem``, ``joint``), its weights moved
+    ``share`` of the way to the examples' consensus: the mean of ``solos`` (each example's
+    estimate alone, in the order of ``examples``) weighed by ``precision``.
+
+    One blend fitted to several letters at once also fits what is peculiar to each — the
+    junctions of a ``K``, the middle of an ``M`` — where no blend of the templates follows
+    the font; every letter's own blend says what that letter says of the font, and their
+    consensus does not chase any one letter.  Measured on leave one family out, from `A`
+    alone the other capitals score 0.738; with `K`, `M` and `g` jointly 0.727, by their
+    consensus alone 0.736 — but the lowercase 0.702 jointly and 0.699 by consensus: half of
+    each keeps both (capitals 0.735, lowercase 0.704).  The adjustments stay the joint fit's,
+    which judges them from every letter at once; the penalties are those of the weights
+    returned.
+    """
+    share = CONSENSUS if share is None else share
+    if len(solos) != len(examples) or not solos or share <= 0:
+        return joint
+    p = np.asarray(precision, dtype=np.float64)
+    p = p / p.sum()
+    ws = (1.0 - share) * joint.skin_weights + share * sum(pk * e.skin_weights for pk, e in zip(p, solos))
+    wt = (1.0 - share) * joint.skeleton_weights + share * sum(pk * e.skeleton_weights for pk, e in zip(p, solos))
+    adj = dict(joint.adjustments)
+    which = tuple(adj)
+    if which:
+        xh = float(np.median(np.asarray(x_heights)[problem.allowed_index()]))
+        shifted = _shifted(problem, _field_matrix(problem, examples, models, xh, which),
+                           np.array([adj[k] for k in which]))
+        skel_problem = replace(shifted, skel_b=_skeleton_targets(examples, xh, adj))
+    else:
+        shifted = skel_problem = problem
+    seconds = dict(joint.seconds)
+    for e in solos:
+        for k, v in e.seconds.items():
+            seconds[k] = seconds.get(k, 0.0) + v
+    return replace(joint, skin_weights=ws, skeleton_weights=wt, penalty=shifted.J(ws),
+                   skeleton_penalty=skel_problem.I_near(wt, ws), seconds=seconds)

@@ -69,6 +69,9 @@ class ExampleRows:
     #: the stack the rows come from, whose :func:`letter_noise` gives :attr:`precision`
     stack: object = field(default=None, repr=False, compare=False)
     _precision: float | None = field(default=None, repr=False)
+    #: estimates from this example alone, by what else they depend on (kept by whoever keeps
+    #: the rows: a session re-estimating after another key character changes reuses them)
+    solo: dict = field(default_factory=dict, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         if self.skin_gram is None:

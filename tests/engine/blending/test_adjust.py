@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 from fontsession.engine.blending.adjust import (
-    CoherentProblem, apply_glyph, estimate_adjusted, normals, shape_distances,
+    CoherentProblem, apply_glyph, estimate_adjusted, normals, shape_distances, with_consensus,
 )
 from fontsession.engine.blending.estimate import Problem, example_rows
 from fontsession.engine.blending.morph import TemplateSet
@@ -252,3 +252,93 @@ def test_an_offset_outline_has_no_long_bare_sides():
     sides = np.linalg.norm(np.diff(out, axis=0, append=out[:1]), axis=1)
     assert sides.max() <= SIDE_STEP * 0.01 + 1e-9
     assert len(out) >= 4 * round(0.54 / (SIDE_STEP * 0.01))     # every side cut into equal steps
+
+
+# -- several examples: the joint fit and the examples' consensus ----------------------------------
+
+
+def _mixed_examples(ts):
+    """An `A` of Roboto and a `K` of Lora: two letters whose own blends disagree."""
+    return [_example("roboto-latin-400-normal", "A"), _example("lora-latin-400-normal", "K")]
+
+
+def _estimates(ts, exs, which=("weight", "width")):
+    rows = [example_rows(ts, m, g) for g, m in exs]
+    gms, sms = [g for g, _ in exs], [m for _, m in exs]
+    problem = Problem.from_rows(rows)
+    joint = estimate_adjusted(problem, gms, sms, ts.metrics[:, 2], which=which)
+    solos = [estimate_adjusted(Problem.from_rows([r]), [g], [m], ts.metrics[:, 2], which=which)
+             for r, g, m in zip(rows, gms, sms)]
+    return problem, joint, solos, [r.precision for r in rows], gms, sms
+
+
+def test_the_consensus_moves_the_joint_weights_towards_each_examples_own(ts):
+    problem, joint, solos, prec, gms, sms = _estimates(ts, _mixed_examples(ts))
+    assert np.abs(solos[0].skin_weights - solos[1].skin_weights).sum() > 0.5   # the letters disagree
+    p = np.asarray(prec) / sum(prec)
+    mean = p[0] * solos[0].skin_weights + p[1] * solos[1].skin_weights
+    for share in (0.0, 0.5, 1.0):
+        est = with_consensus(problem, joint, solos, prec, gms, sms, ts.metrics[:, 2], share=share)
+        assert np.allclose(est.skin_weights, (1 - share) * joint.skin_weights + share * mean, atol=1e-12)
+        assert est.skin_weights.min() >= 0 and est.skin_weights.sum() == pytest.approx(1.0)
+        assert est.skeleton_weights.sum() == pytest.approx(1.0)
+        assert est.adjustments == joint.adjustments           # judged from every letter at once
+    # the penalty is that of the weights returned: the joint fit's own when nothing moves ...
+    same = with_consensus(problem, joint, [joint, joint], prec, gms, sms, ts.metrics[:, 2], share=1.0)
+    assert np.allclose(same.skin_weights, joint.skin_weights, atol=1e-12)
+    assert same.penalty == pytest.approx(joint.penalty, rel=1e-9)
+    assert same.skeleton_penalty == pytest.approx(joint.skeleton_penalty, rel=1e-9)
+    # ... and more than it for weights away from the joint optimum
+    far = with_consensus(problem, joint, solos, prec, gms, sms, ts.metrics[:, 2], share=1.0)
+    assert far.penalty > joint.penalty
+
+
+def test_generation_from_several_examples_is_half_joint_half_consensus(ts, monkeypatch):
+    from fontsession import pipeline
+    from fontsession.engine.blending import adjust
+
+    from helpers import FONTS
+
+    templates = pipeline.Templates([], ts, 0.0, 0)
+
+    def weights(share):
+        monkeypatch.setattr(adjust, "CONSENSUS", share)
+        examples = (pipeline.parse_spec(f"{FONTS / 'roboto-latin-400-normal.woff2'}:A")
+                    + pipeline.parse_spec(f"{FONTS / 'lora-latin-400-normal.woff2'}:K"))
+        return pipeline.generate(examples, templates, chars="o").estimate.skin_weights
+
+    w0, w1, half = weights(0.0), weights(1.0), weights(0.5)
+    assert np.abs(w1 - w0).sum() > 0.05
+    assert np.allclose(half, 0.5 * (w0 + w1), atol=1e-9)
+
+
+def test_each_examples_own_estimate_is_made_once_and_kept_with_its_rows(ts, monkeypatch):
+    from fontsession import pipeline
+    from fontsession.engine.blending import adjust
+    from helpers import FONTS
+
+    templates = pipeline.Templates([], ts, 0.0, 0)
+    monkeypatch.setattr(pipeline, "STRUCTURAL", False)      # the same templates may blend each time
+    alone = []
+    real = adjust.estimate_adjusted
+
+    def counting(problem, *a, **k):
+        if k.get("angular") is False:
+            alone.append(len(problem.scales))
+        return real(problem, *a, **k)
+
+    monkeypatch.setattr(pipeline, "estimate_adjusted", counting)
+    spec = lambda tid, ch: pipeline.parse_spec(f"{FONTS / (tid + '.woff2')}:{ch}")[0]   # noqa: E731
+    examples = [spec("roboto-latin-400-normal", "A"), spec("lora-latin-400-normal", "K")]
+    for ex in examples:
+        ex.model = pipeline.convert_example(ex, ts)
+    rows = [pipeline.rows_of(ex, ts) for ex in examples]
+    first = pipeline.assemble(examples, rows, templates, chars="o")
+    assert alone == [1, 1]                                   # one estimate per example, alone
+    again = pipeline.assemble(examples, rows, templates, chars="o")
+    assert alone == [1, 1]                                   # kept: nothing estimated twice
+    assert np.array_equal(first.estimate.skin_weights, again.estimate.skin_weights)
+    third = spec("roboto-slab-latin-400-normal", "H")
+    third.model = pipeline.convert_example(third, ts)
+    pipeline.assemble(examples + [third], rows + [pipeline.rows_of(third, ts)], templates, chars="o")
+    assert alone == [1, 1, 1]                                # only the new one

@@ -95,8 +95,10 @@ def test_generate_blends_one_class_and_solves_each_class_once(ts, monkeypatch):
     calls = []
     real = pipeline.estimate_adjusted
 
+    alone = []
+
     def counted(problem, *args, **kwargs):
-        calls.append(problem.allowed_index().tolist())
+        (alone if kwargs.get("angular") is False else calls).append(problem.allowed_index().tolist())
         return real(problem, *args, **kwargs)
 
     monkeypatch.setattr(pipeline, "estimate_adjusted", counted)
@@ -107,3 +109,5 @@ def test_generate_blends_one_class_and_solves_each_class_once(ts, monkeypatch):
     assert gen.estimate.skin_weights[~serif].sum() == 0 and gen.estimate.skin_weights[serif].sum() > 0.99
     # the sans class and the serif class, once each: the serif estimate is the one kept
     assert sorted(map(tuple, calls)) == sorted([tuple(np.flatnonzero(serif)), tuple(np.flatnonzero(~serif))])
+    # and each example alone, for the consensus, in the class kept only
+    assert [tuple(a) for a in alone] == [tuple(np.flatnonzero(serif))] * 3
