@@ -279,7 +279,7 @@ def assemble(examples: list[ExampleGlyph], rows: list, templates: Templates, sol
 
     mask = template_mask(examples, ts)
     if STRUCTURAL:
-        mask = structural_mask(ts, [(sm, gm) for sm, gm in zip(sms, gms)], mask,
+        mask = structural_mask(ts, list(zip(sms, gms)), mask,
                                fit=lambda m: solve(m).penalty)
     est = solve(mask)
     if adjusted and len(examples) > 1:
