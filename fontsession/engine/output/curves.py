@@ -447,26 +447,62 @@ def _fit_once(d: np.ndarray, u: np.ndarray, t1: np.ndarray, t2: np.ndarray):
     return bez, q, math.sqrt(float(err2[i])), i
 
 
+#: Parameters at which a fitted cubic is checked against the bounding box of its points.
+_BULGE_T = np.linspace(0.0, 1.0, 17)[1:-1]
+
+
+def _bulge(bez: np.ndarray, d: np.ndarray, u: np.ndarray, tol: float) -> int | None:
+    """None when the cubic ``bez`` stays within ``tol`` of the bounding box of the points ``d``
+    it was fitted to; else the index of the point (parameters ``u``) nearest to where it
+    bulges out furthest.
+
+    The fit's error is measured at the points only: across a long straight side between two
+    of them (a bar's flat top between its rounded corners) a cubic can bow out by several
+    times the tolerance and still pass."""
+    pts = _basis(_BULGE_T) @ bez
+    excess = np.maximum(d.min(axis=0) - pts, pts - d.max(axis=0)).max(axis=1)
+    j = int(np.argmax(excess))
+    if excess[j] <= tol:
+        return None
+    return int(np.argmin(np.abs(u - _BULGE_T[j])))
+
+
 def _fit_cubic(d: np.ndarray, t1: np.ndarray, t2: np.ndarray, tol: float, out: list) -> None:
     """Append cubics ``(p0, c1, c2, p3)`` fitting the open polyline ``d``;
     ``t1`` points into it at the start, ``t2`` into it at the end."""
     n = len(d)
     if n == 2:
-        dist = math.hypot(*(d[1] - d[0])) / 3.0
+        chord = d[1] - d[0]
+        length = math.hypot(*chord)
+        dist = length / 3.0
+        if length > 0:
+            # handles short enough that the curve bows at most tol from the segment: its
+            # control points stand h·sin θ off the chord, the curve at most ¾ of that
+            c = chord / length
+            off = max(abs(t1[0] * c[1] - t1[1] * c[0]), abs(t2[0] * c[1] - t2[1] * c[0]))
+            if off > 1e-12:
+                dist = min(dist, tol / (0.75 * off))
         out.append(np.array((d[0], d[0] + dist * t1, d[1] + dist * t2, d[1])))
         return
     u = _chord_params(d)
     bez, q, err, split = _fit_once(d, u, t1, t2)
     if err <= tol:
-        out.append(bez)
-        return
-    if err <= _NEWTON_RANGE * tol:
+        bulge = _bulge(bez, d, u, tol)
+        if bulge is None:
+            out.append(bez)
+            return
+        split = bulge
+    elif err <= _NEWTON_RANGE * tol:
         for _ in range(_MAX_NEWTON):
             u = _reparameterize(d, bez, u, q)
             bez2, q2, err2, split2 = _fit_once(d, u, t1, t2)
             if err2 <= tol:
-                out.append(bez2)
-                return
+                bulge = _bulge(bez2, d, u, tol)
+                if bulge is None:
+                    out.append(bez2)
+                    return
+                split = bulge
+                break
             if err2 >= err * 0.98:
                 break
             bez, q, err, split = bez2, q2, err2, split2

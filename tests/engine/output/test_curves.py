@@ -330,3 +330,29 @@ def test_a_straight_run_with_tangents_along_it_stays_near_its_points():
     curves._fit_cubic(d, t1 / np.linalg.norm(t1), t2 / np.linalg.norm(t2), 1.0, out)
     pts = np.vstack(out)
     assert np.all(pts.min(axis=0) >= d.min(axis=0) - 5) and np.all(pts.max(axis=0) <= d.max(axis=0) + 5)
+
+
+def _bounds_of_calls(calls):
+    """The exact bounds of the drawn curves (not of their control points)."""
+    from fontTools.pens.boundsPen import BoundsPen
+
+    pen = BoundsPen(None)
+    draw_contours(calls, pen)
+    x0, y0, x1, y1 = pen.bounds
+    return np.array([x0, y0]), np.array([x1, y1])
+
+
+def test_a_long_flat_side_between_rounded_corners_does_not_bow_out():
+    """A bar's top: rounded corners sampled densely, the flat between them one long segment.
+    Errors measured at the points alone let one cubic bow 3 units over it (seen in an export)."""
+    t = np.linspace(0.0, np.pi / 2, 8)
+    r = 8.0
+    right = np.stack([162.0 + r * np.cos(t), 712.0 + r * np.sin(t)], axis=1)          # (170,712) → (162,720)
+    left = np.stack([108.0 - r * np.sin(t), 712.0 + r * np.cos(t)], axis=1)           # (108,720) → (100,712)
+    top = np.concatenate([right, left])
+    outline = np.concatenate([[[170.0, 0.0]], top, [[100.0, 0.0]]])
+    calls = fit_contour(outline, None, 1.0)
+    lo, hi = _bounds_of_calls(calls)
+    # the curve never stands more than the tolerance above the flat top (it stood 3 above)
+    assert hi[1] <= 720.0 + 1.0 + 1e-9, hi
+    assert lo[0] >= 100.0 - 1.0 - 1e-9 and hi[0] <= 170.0 + 1.0 + 1e-9
