@@ -264,4 +264,3 @@ def prime_stack_facts(ts, cache: TemplateCache) -> int:
         items.append((key, stack_facts.encode(stack_facts.compute(stack, model)), {}))
     cache.put_many(items)
     return len(items)
-
