@@ -567,6 +567,11 @@ def end_to_end(bench: Bench, tid: str, chars: str, solvers, paper_time) -> dict:
         shutil.rmtree(tmp, ignore_errors=True)
 
 
+def _optimum(est) -> float:
+    """J at the solver's optimum (:attr:`Estimate.optimum`), else the J of the weights used."""
+    return est.penalty if est.optimum is None else est.optimum
+
+
 def run_speed(bench: Bench, *, limit=None, solvers=("fast", "paper"), paper_time=DEFAULT_PAPER_TIME,
               example_sets=EXAMPLE_SETS) -> dict:
     from .errors import FontsessionError
@@ -590,6 +595,7 @@ def run_speed(bench: Bench, *, limit=None, solvers=("fast", "paper"), paper_time
                 row[s] = {**sec, "estimation": _r(gen.seconds.get("skeleton_match", 0)
                                                   + gen.seconds.get("style_match", 0), 4),
                           "total": _r(total, 3), "J": _r(gen.estimate.penalty, 6),
+                          "J_optimum": _r(_optimum(gen.estimate), 6),
                           "I": _r(gen.estimate.skeleton_penalty, 8), "evaluations": gen.estimate.evaluations,
                           "glyphs": len(gen.glyphs)}
             rows.append(row)
@@ -603,7 +609,10 @@ def run_speed(bench: Bench, *, limit=None, solvers=("fast", "paper"), paper_time
         both = [r for r in rows if "total" in r["fast"] and "total" in r["paper"]]
         ratios = [r["paper"]["estimation"] / max(r["fast"]["estimation"], 1e-9) for r in both]
         summary["paper_over_fast_estimation"] = _r(_mean(ratios), 1)
-        summary["fast_J_le_paper"] = sum(r["fast"]["J"] <= r["paper"]["J"] * (1 + 1e-9) + 1e-12 for r in both)
+        # the solvers' optima: a consensus or a posterior mean moves the fast weights off theirs
+        # on purpose (and the paper's search stays pure)
+        summary["fast_J_le_paper"] = sum(r["fast"]["J_optimum"] <= r["paper"]["J_optimum"] * (1 + 1e-9) + 1e-12
+                                         for r in both)
         summary["fast_I_le_paper"] = sum(r["fast"]["I"] <= r["paper"]["I"] * (1 + 1e-9) + 1e-12 for r in both)
         summary["compared"] = len(both)
     _log("end to end …")
@@ -620,7 +629,7 @@ def print_speed(rep: dict) -> None:
           f"(paper search time limit {rep['paper_time_limit']} s)")
     w = max((len(r["template"]) for r in rep["rows"]), default=8)
     print(f"{'template':<{w}} {'ex':<5} {'solver':<6} {'convert':>8} {'skeleton':>9} {'style':>8} "
-          f"{'synth':>7} {'total':>7} {'J':>10} {'I':>11}")
+          f"{'synth':>7} {'total':>7} {'J':>10} {'J optimum':>10} {'I':>11}")
     for r in rep["rows"]:
         for s in solvers:
             x = r[s]
@@ -629,7 +638,7 @@ def print_speed(rep: dict) -> None:
                 continue
             print(f"{r['template']:<{w}} {r['examples']:<5} {s:<6} {x['convert']:>8.3f} {x['skeleton_match']:>9.4f} "
                   f"{x['style_match']:>8.3f} {x['generate']:>7.3f} {x['total']:>7.2f} {x['J']:>10.4f} "
-                  f"{x['I']:>11.3e}")
+                  f"{x.get('J_optimum', x['J']):>10.4f} {x['I']:>11.3e}")
     sm = rep["summary"]
     print()
     for s in solvers:
@@ -638,7 +647,7 @@ def print_speed(rep: dict) -> None:
               f"style match {_fmt(m['style_match'])}  synthesis {_fmt(m['generate'])}  total {_fmt(m['total'], 2)} s")
     if "paper_over_fast_estimation" in sm:
         print(f"estimation time paper/fast: ×{sm['paper_over_fast_estimation']}; "
-              f"fast J ≤ paper J in {sm['fast_J_le_paper']}/{sm['compared']}, "
+              f"fast J ≤ paper J at their optima in {sm['fast_J_le_paper']}/{sm['compared']}, "
               f"fast I ≤ paper I in {sm['fast_I_le_paper']}/{sm['compared']}")
     pf = rep["paper_figures"]
     print(f"paper (Java, 2 GHz, 32 templates): skeleton match {pf['skeleton_match']}, style match "

@@ -286,6 +286,8 @@ def assemble(examples: list[ExampleGlyph], rows: list, templates: Templates, sol
         est = adjust.with_consensus(problems[_mask_key(mask)], est,
                                     [alone(k, mask) for k in range(len(examples))],
                                     [r.precision for r in rows], gms, sms, ts.metrics[:, 2])
+    elif adjusted:
+        est = adjust.with_posterior(problems[_mask_key(mask)], est, gms, sms, ts.metrics[:, 2])
     t2 = time.perf_counter()
     glyphs, failed = synthesize(ts, table, chars, est)
     for ex in examples:

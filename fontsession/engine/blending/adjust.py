@@ -410,30 +410,45 @@ def estimate_adjusted(problem: Problem, examples: list[GlyphModel], models: list
     if problem.scales is None:
         raise ValueError("estimate_adjusted needs a Problem made by Problem.from_rows")
     G = _field_matrix(problem, examples, models, xh, which)
-    m = len(problem.skin_b) / 2
-    sigma = np.array([SCALE[k] for k in which])
-    ridge = m * (prior / sigma) ** 2
-    w, a = _simplex_lsq_free(problem.skin_A, G, problem.skin_b, ridge, cols, problem.skin_gram)
+    ridge = _ridge(problem, which, prior)
     lim = np.array([LIMIT[k] for k in which])
+    w, a = _simplex_lsq_free(problem.skin_A, G, problem.skin_b, ridge, cols, problem.skin_gram)
     a = np.clip(a, -lim, lim)
     # the angular term, with the adjustments moved onto the target
     ws = refine(_shifted(problem, G, a), w) if angular else w
-    # the adjustments once more for the refined weights (closed form)
+    return _settled(problem, examples, G, ridge, xh, which, ws, t0, solver)
+
+
+def _ridge(problem: Problem, which, prior: float = PRIOR) -> np.ndarray:
+    """λk = m·(prior/σk)²: the pull of every adjustment towards zero (m skin points)."""
+    sigma = np.array([SCALE[k] for k in which])
+    return (len(problem.skin_b) / 2) * (prior / sigma) ** 2
+
+
+def _settled(problem: Problem, examples, G: np.ndarray, ridge: np.ndarray, xh: float, which,
+             ws: np.ndarray, t0: float, solver: str) -> Estimate:
+    """The estimate with style weights ``ws``: the adjustments once more for them (closed
+    form), then the skeleton weights against the examples' skeletons with the affine
+    adjustments undone (so they are not counted twice)."""
+    import time
+
+    lim = np.array([LIMIT[k] for k in which])
     r = problem.skin_b - problem.skin_A @ ws
     a = np.clip(np.linalg.solve(G.T @ G + np.diag(ridge), G.T @ r), -lim, lim)
     shifted = _shifted(problem, G, a)
     t1 = time.perf_counter()
     adj = {k: float(v) for k, v in zip(which, a)}
-    # skeleton weights against the examples' skeletons with the affine adjustments undone
     skel_b = _skeleton_targets(examples, xh, adj)
     root = np.sqrt(SKELETON_PRIOR)
+    cols = problem.allowed_index()
     wt = simplex_lsq(np.vstack([problem.skel_A, root * np.eye(problem.n)]),
                      np.concatenate([skel_b, root * ws]), cols)
     t2 = time.perf_counter()
     skel_problem = replace(shifted, skel_b=skel_b)
-    return Estimate(ws, wt, shifted.J(ws), skel_problem.I_near(wt, ws),
+    penalty = shifted.J(ws)
+    return Estimate(ws, wt, penalty, skel_problem.I_near(wt, ws),
                     {"style_match": t1 - t0, "skeleton_match": t2 - t1}, solver, problem.evaluations,
-                    adjustments=adj)
+                    adjustments=adj, optimum=penalty)
 
 
 def _field_matrix(problem: Problem, examples, models, xh: float, which) -> np.ndarray:
@@ -515,4 +530,38 @@ def with_consensus(problem: Problem, joint: Estimate, solos: list[Estimate], pre
         for k, v in e.seconds.items():
             seconds[k] = seconds.get(k, 0.0) + v
     return replace(joint, skin_weights=ws, skeleton_weights=wt, penalty=shifted.J(ws),
-                   skeleton_penalty=skel_problem.I_near(wt, ws), seconds=seconds)
+                   skeleton_penalty=skel_problem.I_near(wt, ws), seconds=seconds,
+                   optimum=joint.penalty if joint.optimum is None else joint.optimum)
+
+
+def with_posterior(problem: Problem, est: Estimate, examples: list[GlyphModel], models: list[SkeletonModel],
+                   x_heights: np.ndarray, temperature: float | None = None) -> Estimate:
+    """The estimate of one example (``problem``, ``est``, fast solver) with its style weights
+    replaced by their posterior mean (:mod:`.posterior`), the adjustments held at ``est``'s
+    while it is sampled and solved once more for the mean; nothing changes without
+    adjustments, without a temperature or when the example's noise is unknown.
+
+    A single letter has no other letter to agree with: where several examples take their
+    consensus (:func:`with_consensus`), one takes the mean of every blend it cannot tell
+    from the best.  Measured on leave one family out (33 families, fonts from ``A``, ``M``,
+    ``F`` and ``K`` alone), τ = 0.1 raises their mutual IoU from 0.759 to 0.796 and their
+    mean IoU to the truth from 0.6810 to 0.6819 (``A`` alone 0.7005 → 0.6981).  On top of a
+    consensus it only blurs (`A K M g`: 0.7188 → 0.7170), so several examples do without.
+    """
+    from fontsession.engine.blending.posterior import TEMPERATURE, posterior_mean
+    import time
+
+    tau = TEMPERATURE if temperature is None else temperature
+    if tau <= 0 or problem.noise is None or not est.adjustments or est.solver != "fast":
+        return est
+    t0 = time.perf_counter()
+    which = tuple(est.adjustments)
+    cols = problem.allowed_index()
+    xh = float(np.median(np.asarray(x_heights)[cols]))
+    G = _field_matrix(problem, examples, models, xh, which)
+    shifted = _shifted(problem, G, np.array([est.adjustments[k] for k in which]))
+    mean = posterior_mean(shifted.skin_gram, cols, est.skin_weights, tau * problem.noise)
+    out = _settled(problem, examples, G, _ridge(problem, which), xh, which, mean, t0, est.solver)
+    seconds = {k: est.seconds.get(k, 0.0) + out.seconds.get(k, 0.0) for k in {*est.seconds, *out.seconds}}
+    return replace(out, seconds=seconds, evaluations=est.evaluations,
+                   optimum=est.penalty if est.optimum is None else est.optimum)

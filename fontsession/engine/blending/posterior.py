@@ -1,0 +1,92 @@
+"""The blend weights as a posterior mean, not a least-squares optimum.
+
+One letter rarely singles out one blend: many mixtures of the templates fit an
+``A`` almost equally well, and the optimum jumps between them for small
+differences in the example (the least squares on the simplex lands on a face,
+and which face is decided by a few points).  Two letters of one font then pick
+different templates, and the fonts they generate disagree.  The posterior mean
+averages over every blend the example cannot tell apart from the best:
+
+    p(w) ∝ exp(−D(w) / T)  on the simplex,
+
+with ``D`` the mean squared point distance of the blend to the examples and
+``T`` the letter's own noise (:func:`~.estimate.letter_noise`: what the best
+blend of the other templates leaves unexplained of a template's letter),
+times :data:`TEMPERATURE`, divided by the number of examples — so that more
+examples, or a letter every font draws alike, make it sharper.
+
+``D`` is quadratic, so the posterior is a Gaussian cut to the simplex.  It is
+sampled by moving weight between two templates at a time (each move an exact
+draw from its one-dimensional conditional, a truncated Gaussian), with many
+chains side by side from the optimum; the sampler's seed is fixed, so an
+estimate is a function of its examples.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy.special import ndtr, ndtri
+
+from fontsession.engine.blending.estimate import Gram
+
+#: τ: the posterior's temperature in units of the examples' noise (0: the optimum itself).
+TEMPERATURE = 0.1
+#: Chains, and moves per chain (the second half of them is averaged).
+CHAINS = 256
+STEPS = 200
+SEED = 20100614
+
+
+def posterior_mean(gram: Gram, cols: np.ndarray, start: np.ndarray, temperature: float,
+                   *, chains: int = CHAINS, steps: int = STEPS, seed: int = SEED) -> np.ndarray:
+    """E[w] under ``exp(−‖A w − b‖² / (m·temperature))`` on the simplex over ``cols``
+    (``m`` the number of points: ‖·‖²/m is D), from chains that start at ``start``."""
+    n = len(gram.h)
+    cols = np.asarray(cols)
+    k = len(cols)
+    if temperature <= 0 or k < 2:
+        return start
+    G = gram.G[np.ix_(cols, cols)]
+    h = gram.h[cols]
+    scale = (gram.m / 2) * temperature        # energy = (wᵀGw − 2hᵀw) / scale
+    rng = np.random.default_rng(seed)
+    W = np.tile(np.asarray(start, dtype=np.float64)[cols], (chains, 1))
+    R = W @ G - h                              # (Gw − h) per chain
+    diag = np.diag(G)
+    rows = np.arange(chains)
+    total = np.zeros(k)
+    kept = 0
+    for step in range(steps):
+        i = rng.integers(0, k, chains)
+        j = (i + rng.integers(1, k, chains)) % k
+        q = np.maximum(diag[i] + diag[j] - 2.0 * G[i, j], 1e-12 * max(float(diag.max()), 1e-300))
+        g = R[rows, i] - R[rows, j]
+        mu = -g / q
+        sd = np.sqrt(scale / (2.0 * q))
+        lo, hi = -W[rows, i], W[rows, j]
+        t = _truncated(mu, sd, lo, hi, rng.random(chains))
+        W[rows, i] += t
+        W[rows, j] -= t
+        R += t[:, None] * (G[i] - G[j])
+        if step >= steps // 2:
+            total += W.sum(axis=0)
+            kept += chains
+    out = np.zeros(n)
+    out[cols] = np.clip(total / kept, 0.0, None)
+    return out / out.sum()
+
+
+def _truncated(mu, sd, lo, hi, u):
+    """Draws of N(mu, sd²) cut to [lo, hi] by the inverse CDF, on the side of the
+    mean nearer the interval (so that a far tail does not round to one)."""
+    a, b = (lo - mu) / sd, (hi - mu) / sd
+    flip = a > 0                               # the interval lies above the mean: mirror it
+    a2 = np.where(flip, -b, a)
+    b2 = np.where(flip, -a, b)
+    pa, pb = ndtr(a2), ndtr(b2)
+    z = ndtri(np.clip(pa + u * (pb - pa), 1e-300, 1.0 - 1e-16))
+    z = np.where(flip, -z, z)
+    t = mu + sd * z
+    ok = np.isfinite(t) & (pb - pa > 1e-300)
+    t = np.where(ok, t, np.where(np.abs(lo - mu) < np.abs(hi - mu), lo, hi))
+    return np.clip(t, lo, hi)
