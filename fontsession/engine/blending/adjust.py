@@ -539,20 +539,21 @@ def with_posterior(problem: Problem, est: Estimate, examples: list[GlyphModel], 
     """The estimate of one example (``problem``, ``est``, fast solver) with its style weights
     replaced by their posterior mean (:mod:`.posterior`), the adjustments held at ``est``'s
     while it is sampled and solved once more for the mean; nothing changes without
-    adjustments, without a temperature or when the example's noise is unknown.
+    adjustments or without a temperature.
 
     A single letter has no other letter to agree with: where several examples take their
     consensus (:func:`with_consensus`), one takes the mean of every blend it cannot tell
-    from the best.  Measured on leave one family out (33 families, fonts from ``A``, ``M``,
-    ``F`` and ``K`` alone), τ = 0.1 raises their mutual IoU from 0.759 to 0.796 and their
-    mean IoU to the truth from 0.6810 to 0.6819 (``A`` alone 0.7005 → 0.6981).  On top of a
-    consensus it only blurs (`A K M g`: 0.7188 → 0.7170), so several examples do without.
+    from the best.  Off by default (:data:`.posterior.TEMPERATURE` says why, with what
+    it measured): on leave one family out it made single letters agree (0.759 → 0.796) at no
+    cost to ``A``, on the unseen corpus it cost ``A`` 0.007.  On top of a consensus it only
+    blurred (`A K M g`, leave one family out, 0.7188 → 0.7154), so several examples do
+    without in any case.
     """
     from fontsession.engine.blending.posterior import TEMPERATURE, posterior_mean
     import time
 
     tau = TEMPERATURE if temperature is None else temperature
-    if tau <= 0 or problem.noise is None or not est.adjustments or est.solver != "fast":
+    if tau <= 0 or not est.adjustments or est.solver != "fast":
         return est
     t0 = time.perf_counter()
     which = tuple(est.adjustments)
@@ -560,8 +561,10 @@ def with_posterior(problem: Problem, est: Estimate, examples: list[GlyphModel], 
     xh = float(np.median(np.asarray(x_heights)[cols]))
     G = _field_matrix(problem, examples, models, xh, which)
     shifted = _shifted(problem, G, np.array([est.adjustments[k] for k in which]))
-    mean = posterior_mean(shifted.skin_gram, cols, est.skin_weights, tau * problem.noise)
+    # the example's noise, estimated as a regression's is: from what its best fit leaves
+    mean = posterior_mean(shifted.skin_gram, cols, est.skin_weights, tau * shifted.D(est.skin_weights))
     out = _settled(problem, examples, G, _ridge(problem, which), xh, which, mean, t0, est.solver)
     seconds = {k: est.seconds.get(k, 0.0) + out.seconds.get(k, 0.0) for k in {*est.seconds, *out.seconds}}
     return replace(out, seconds=seconds, evaluations=est.evaluations,
                    optimum=est.penalty if est.optimum is None else est.optimum)
+

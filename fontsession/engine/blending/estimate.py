@@ -229,9 +229,6 @@ class Problem:
     evaluations: int = 0
     skin_gram: Gram | None = None       # normal equations of skin_A, skin_b
     scales: np.ndarray | None = None    # (examples,) the factor each example's skin rows carry
-    #: the examples' noise (cap²: 1 / their mean precision) over their number, D's unit in the
-    #: posterior (:mod:`.posterior`); None when a row does not know its letter's stack
-    noise: float | None = None
 
     def __post_init__(self) -> None:
         if self.skin_gram is None:
@@ -250,8 +247,6 @@ class Problem:
         if SPREAD:
             skin_gram = Gram(skin_gram.G + SPREAD ** 2 * (skin_gram.m / 2) * np.eye(n),
                              skin_gram.h, skin_gram.c, skin_gram.m)
-        noise = (None if any(r.stack is None and r._precision is None for r in rows)
-                 else 1.0 / (len(rows) * float(np.mean([r.precision for r in rows]))))
         rows = [ExampleRows(r.char, r.variant, r.skel_A, r.skel_b, r.skin_A * fk, r.skin_b * fk,
                             r.tangents, r.target_tangents, r.skin_gram) for r, fk in zip(rows, f)]
         target = np.concatenate([r.target_tangents for r in rows])
@@ -264,7 +259,6 @@ class Problem:
             np.concatenate([r.tangents for r in rows], axis=1), target, norm > 1e-3 * scale,
             None if allowed is None or not np.any(allowed) else np.asarray(allowed, dtype=bool),
             skin_gram=skin_gram, scales=f,
-            noise=noise,
         )
 
     # -- penalties ------------------------------------------------------------------

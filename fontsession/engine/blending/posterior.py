@@ -9,17 +9,17 @@ averages over every blend the example cannot tell apart from the best:
 
     p(w) ∝ exp(−D(w) / T)  on the simplex,
 
-with ``D`` the mean squared point distance of the blend to the examples and
-``T`` the letter's own noise (:func:`~.estimate.letter_noise`: what the best
-blend of the other templates leaves unexplained of a template's letter),
-times :data:`TEMPERATURE`, divided by the number of examples — so that more
-examples, or a letter every font draws alike, make it sharper.
+with ``D`` the mean squared point distance of the blend to the example and
+``T`` :data:`TEMPERATURE` times ``D`` at the optimum — the example's noise
+estimated as a regression's is, from what its best fit leaves.  An example the
+templates reproduce closely (a font with a near twin in the database) keeps
+a sharp posterior; one that no blend follows well averages over more.
 
 ``D`` is quadratic, so the posterior is a Gaussian cut to the simplex.  It is
 sampled by moving weight between two templates at a time (each move an exact
 draw from its one-dimensional conditional, a truncated Gaussian), with many
 chains side by side from the optimum; the sampler's seed is fixed, so an
-estimate is a function of its examples.
+estimate is a function of its example.
 """
 
 from __future__ import annotations
@@ -29,8 +29,16 @@ from scipy.special import ndtr, ndtri
 
 from fontsession.engine.blending.estimate import Gram
 
-#: τ: the posterior's temperature in units of the examples' noise (0: the optimum itself).
-TEMPERATURE = 0.1
+#: τ: the posterior's temperature in units of the optimum's D; 0 (the default) is the optimum
+#: itself.  Off, because the unseen corpus disagrees with leave one family out:
+#: at τ = 0.15 leave one family out (33 families) gives fonts from ``A``, ``M``, ``F``, ``K``
+#: alone a mutual IoU of 0.796 against 0.759 and ``A`` 0.7006 against 0.7005, but on the
+#: corpus (66 fonts) consistency rises 0.774 → 0.807 while ``A`` falls 0.6968 → 0.6894,
+#: below the oracle template's 0.6897.  Fonts with a near twin in the database lose most
+#: (Noto Sans, whose optimum is 0.42 Open Sans, 0.069 worse): the posterior of one letter
+#: spreads over dozens of templates, each a little, because a mixture of many fits one
+#: letter almost as well as the right few.
+TEMPERATURE = 0.0
 #: Chains, and moves per chain (the second half of them is averaged).
 CHAINS = 256
 STEPS = 200

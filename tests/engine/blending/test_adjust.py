@@ -353,29 +353,41 @@ def test_one_examples_weights_are_their_posterior_mean(ts):
     from fontsession.engine.blending.adjust import with_posterior
     from fontsession.engine.blending.posterior import posterior_mean
 
-    (g, m), = [_example("lora-latin-400-normal", "K")]
-    rows = [example_rows(ts, m, g)]
-    problem = Problem.from_rows(rows)
-    assert problem.noise == pytest.approx(1.0 / rows[0].precision)   # one example: its letter's noise
+    (g, m), = [_example("merriweather-latin-400-normal", "K")]     # a font the set does not have
+    problem = Problem.from_rows([example_rows(ts, m, g)])
     best = estimate_adjusted(problem, [g], [m], ts.metrics[:, 2], which=("weight", "width"))
-    post = with_posterior(problem, best, [g], [m], ts.metrics[:, 2], temperature=0.1)
-    # the mean of the posterior sampled with the best estimate's adjustments on the target
+    post = with_posterior(problem, best, [g], [m], ts.metrics[:, 2], temperature=0.15)
+    # the mean of the posterior sampled with the best estimate's adjustments on the target, at
+    # τ times what the best fit leaves
     from fontsession.engine.blending.adjust import _field_matrix, _shifted
     xh = float(np.median(ts.metrics[:, 2]))
     G = _field_matrix(problem, [g], [m], xh, ("weight", "width"))
     shifted = _shifted(problem, G, np.array([best.adjustments["weight"], best.adjustments["width"]]))
-    mean = posterior_mean(shifted.skin_gram, problem.allowed_index(), best.skin_weights, 0.1 * problem.noise)
+    misfit = shifted.D(best.skin_weights)
+    assert misfit > 0
+    mean = posterior_mean(shifted.skin_gram, problem.allowed_index(), best.skin_weights, 0.15 * misfit)
     assert np.array_equal(post.skin_weights, mean)
     assert np.abs(post.skin_weights - best.skin_weights).sum() > 0.02     # it moved off the optimum
     assert post.skeleton_weights.sum() == pytest.approx(1.0)
     # the penalty is that of the weights used, above the optimum it remembers
     assert post.optimum == pytest.approx(best.penalty, rel=1e-12)
     assert post.penalty > best.penalty
-    # no temperature, or a row that does not know its letter's noise: the optimum itself
+    # no temperature: the optimum itself
     assert with_posterior(problem, best, [g], [m], ts.metrics[:, 2], temperature=0.0) is best
-    blind = Problem.from_rows([replace(rows[0], stack=None, _precision=None)])
-    assert blind.noise is None
-    assert with_posterior(blind, best, [g], [m], ts.metrics[:, 2], temperature=0.1) is best
+
+
+def test_a_templates_own_glyph_keeps_a_sharp_posterior(ts):
+    """What the best fit leaves is the posterior's unit: a template's own glyph, fitted
+    exactly, stays that template."""
+    from fontsession.engine.blending.adjust import with_posterior
+
+    (g, m), = [_example("roboto-latin-400-normal", "o")]
+    problem = Problem.from_rows([example_rows(ts, m, g)])
+    best = estimate_adjusted(problem, [g], [m], ts.metrics[:, 2], which=("weight", "width"))
+    post = with_posterior(problem, best, [g], [m], ts.metrics[:, 2], temperature=0.15)
+    i = IDS.index("roboto-latin-400-normal")
+    assert best.skin_weights[i] > 0.99
+    assert post.skin_weights[i] > 0.99
 
 
 def test_generation_takes_the_posterior_from_one_example_and_the_consensus_from_several(ts, monkeypatch):
@@ -387,14 +399,14 @@ def test_generation_takes_the_posterior_from_one_example_and_the_consensus_from_
 
     def weights(tau, chars):
         monkeypatch.setattr(posterior, "TEMPERATURE", tau)
-        examples = [pipeline.parse_spec(f"{FONTS / 'roboto-latin-400-normal.woff2'}:A")[0],
-                    pipeline.parse_spec(f"{FONTS / 'lora-latin-400-normal.woff2'}:K")[0]][:chars]
+        examples = [pipeline.parse_spec(f"{FONTS / 'open-sans-latin-400-normal.woff2'}:A")[0],
+                    pipeline.parse_spec(f"{FONTS / 'merriweather-latin-400-normal.woff2'}:K")[0]][:chars]
         return pipeline.generate(examples, templates, chars="o").estimate
 
-    one_best, one_post = weights(0.0, 1), weights(0.1, 1)
+    one_best, one_post = weights(0.0, 1), weights(0.15, 1)
     assert np.abs(one_post.skin_weights - one_best.skin_weights).sum() > 0.02
     assert one_post.optimum == pytest.approx(one_best.penalty, rel=1e-9)
     # the same example again: the same weights (the sampler's seed is fixed)
-    assert np.array_equal(weights(0.1, 1).skin_weights, one_post.skin_weights)
-    two_best, two_post = weights(0.0, 2), weights(0.1, 2)
+    assert np.array_equal(weights(0.15, 1).skin_weights, one_post.skin_weights)
+    two_best, two_post = weights(0.0, 2), weights(0.15, 2)
     assert np.array_equal(two_post.skin_weights, two_best.skin_weights)
