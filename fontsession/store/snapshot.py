@@ -8,9 +8,11 @@ its outline as the user gave it (pen calls).  Exporting a past revision
 writes its snapshot, so the font comes out as it was even after the
 templates change.
 
-Encoding: one JSON header (zlib) and the polygon coordinates quantised to
-1/16 font unit, delta-coded per contour as int32 in byte planes (zlib) — about 40 KB for
-a 62-glyph font.
+Encoding (``FSS2``): one JSON header (zlib) and the polygon coordinates quantised to
+1/16 font unit, per contour as second differences (a dense polygon along a curve steps
+almost evenly, so nearly all of them fit in seven bits), zigzag varints, zlib — about
+60 KB for the 207 glyphs of a whole font, where the first format (``FSS1``: first
+differences as int32 byte planes, still read) took 82 KB.
 """
 
 from __future__ import annotations
@@ -27,7 +29,8 @@ __all__ = ["encode", "decode"]
 
 #: Coordinates are stored in units of 1/QUANTUM font unit.
 QUANTUM = 16
-_MAGIC = b"FSS1"
+_MAGIC = b"FSS2"
+_MAGIC_V1 = b"FSS1"
 
 
 def encode(spec: FontSpec) -> bytes:
@@ -37,7 +40,8 @@ def encode(spec: FontSpec) -> bytes:
         if g.outline is None:
             for c in g.contours:
                 q = np.rint(np.asarray(c, dtype=np.float64) * QUANTUM).astype(np.int64)
-                coords.append(np.diff(q, axis=0, prepend=np.zeros((1, 2), np.int64)).ravel())
+                d = np.diff(q, axis=0, prepend=np.zeros((1, 2), np.int64))
+                coords.append(np.diff(d, axis=0, prepend=np.zeros((1, 2), np.int64)).ravel())
                 sizes.append(len(q))
         glyphs.append({
             "char": g.char, "advance": float(g.advance), "sizes": sizes,
@@ -54,29 +58,72 @@ def encode(spec: FontSpec) -> bytes:
     flat = np.concatenate(coords) if coords else np.zeros(0, np.int64)
     if flat.size and np.abs(flat).max() >= 2 ** 31:
         raise StoreError("a generated glyph is too large to store")
-    # byte planes (all low bytes, then the next, ...): the high bytes of small
-    # deltas are runs of 0x00 / 0xFF, which zlib packs to almost nothing.
-    planes = flat.astype("<i4").view(np.uint8).reshape(-1, 4).T.tobytes()
-    body_z = zlib.compress(planes, 6)
+    body_z = zlib.compress(_varints(flat), 6)
     return _MAGIC + len(head_z).to_bytes(4, "little") + head_z + body_z
 
 
+#: A varint of a value below 2³² (zigzagged) takes at most this many bytes of 7 bits.
+_VARINT_BYTES = 5
+
+
+def _varints(x: np.ndarray) -> bytes:
+    """Signed integers (|x| < 2³¹) as zigzag varints: 7 bits a byte, the high bit set on
+    every byte but a value's last."""
+    z = ((x << 1) ^ (x >> 63)).astype(np.uint64)
+    n = np.ones(len(z), np.int64)
+    for k in range(1, _VARINT_BYTES):
+        n += z >= np.uint64(1 << (7 * k))
+    out = np.zeros(int(n.sum()), np.uint8)
+    starts = np.cumsum(n) - n
+    for k in range(_VARINT_BYTES):
+        m = n > k
+        byte = ((z[m] >> np.uint64(7 * k)) & np.uint64(0x7F)).astype(np.uint8)
+        out[starts[m] + k] = byte | np.where(n[m] > k + 1, 0x80, 0).astype(np.uint8)
+    return out.tobytes()
+
+
+def _unvarints(data: bytes) -> np.ndarray:
+    b = np.frombuffer(data, dtype=np.uint8)
+    if b.size and b[-1] & 0x80:
+        raise ValueError("the coordinates end inside a number")
+    ends = np.flatnonzero(b < 0x80)
+    starts = np.concatenate([[0], ends[:-1] + 1]).astype(np.int64)
+    n = ends - starts + 1
+    if n.size and n.max() > _VARINT_BYTES:
+        raise ValueError("a coordinate is longer than any the encoder writes")
+    z = np.zeros(len(ends), np.uint64)
+    for k in range(_VARINT_BYTES):
+        m = n > k
+        z[m] |= (b[starts[m] + k] & np.uint8(0x7F)).astype(np.uint64) << np.uint64(7 * k)
+    return (z >> np.uint64(1)).astype(np.int64) ^ -(z & np.uint64(1)).astype(np.int64)
+
+
 def decode(data: bytes) -> FontSpec:
-    if data[:4] != _MAGIC:
+    magic = data[:4]
+    if magic not in (_MAGIC, _MAGIC_V1):
         raise StoreError("the revision's snapshot is not in a known format")
     try:
         n = int.from_bytes(data[4:8], "little")
         head = json.loads(zlib.decompress(data[8:8 + n]))
-        planes = np.frombuffer(zlib.decompress(data[8 + n:]), dtype=np.uint8).reshape(4, -1)
-        flat = np.ascontiguousarray(planes.T).view("<i4").ravel().astype(np.int64)
-    except (zlib.error, ValueError) as exc:
+        body = zlib.decompress(data[8 + n:])
+        if magic == _MAGIC_V1:
+            planes = np.frombuffer(body, dtype=np.uint8).reshape(4, -1)
+            flat = np.ascontiguousarray(planes.T).view("<i4").ravel().astype(np.int64)
+        else:
+            flat = _unvarints(body)
+        if len(flat) != 2 * sum(sum(g["sizes"]) for g in head["glyphs"]):
+            raise ValueError("its coordinates do not match its glyphs")
+    except (zlib.error, ValueError, KeyError, TypeError) as exc:
         raise StoreError(f"the revision's snapshot is damaged ({exc})") from None
+    second = magic == _MAGIC
     shapes, pos = [], 0
     for g in head["glyphs"]:
         contours = []
         for size in g["sizes"]:
             d = flat[pos:pos + 2 * size].reshape(size, 2)
             pos += 2 * size
+            if second:
+                d = np.cumsum(d, axis=0)
             contours.append(np.cumsum(d, axis=0) / QUANTUM)
         outline = None
         if g["outline"] is not None:
