@@ -543,11 +543,11 @@ def with_posterior(problem: Problem, est: Estimate, examples: list[GlyphModel], 
 
     A single letter has no other letter to agree with: where several examples take their
     consensus (:func:`with_consensus`), one takes the mean of every blend it cannot tell
-    from the best.  Off by default (:data:`.posterior.TEMPERATURE` says why, with what
-    it measured): on leave one family out it made single letters agree (0.759 → 0.796) at no
-    cost to ``A``, on the unseen corpus it cost ``A`` 0.007.  On top of a consensus it only
-    blurred (`A K M g`, leave one family out, 0.7188 → 0.7154), so several examples do
-    without in any case.
+    from the best, at a temperature low enough to cost ``A`` nothing on either leave-out
+    bench (:data:`.posterior.TEMPERATURE` gives the figures: on the unseen corpus
+    consistency 0.774 → 0.796, ``A`` 0.6968 → 0.6949).  On top of a consensus it only
+    blurred (`A K M g`, leave one family out, 0.7188 → 0.7154 at τ = 0.2 in the letter's
+    noise), so several examples do without.
     """
     from fontsession.engine.blending.posterior import TEMPERATURE, posterior_mean
     import time

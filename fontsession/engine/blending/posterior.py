@@ -29,16 +29,18 @@ from scipy.special import ndtr, ndtri
 
 from fontsession.engine.blending.estimate import Gram
 
-#: τ: the posterior's temperature in units of the optimum's D; 0 (the default) is the optimum
-#: itself.  Off, because the unseen corpus disagrees with leave one family out:
-#: at τ = 0.15 leave one family out (33 families) gives fonts from ``A``, ``M``, ``F``, ``K``
-#: alone a mutual IoU of 0.796 against 0.759 and ``A`` 0.7006 against 0.7005, but on the
-#: corpus (66 fonts) consistency rises 0.774 → 0.807 while ``A`` falls 0.6968 → 0.6894,
-#: below the oracle template's 0.6897.  Fonts with a near twin in the database lose most
-#: (Noto Sans, whose optimum is 0.42 Open Sans, 0.069 worse): the posterior of one letter
-#: spreads over dozens of templates, each a little, because a mixture of many fits one
-#: letter almost as well as the right few.
-TEMPERATURE = 0.0
+#: τ: the posterior's temperature in units of the optimum's D (0: the optimum itself).  The
+#: largest tried that costs ``A`` nothing on both leave-out benches: leave one template out
+#: (where a held-out font keeps its family's other weights, near twins) ``A`` 0.7051 →
+#: 0.7052 at 0.05 but 0.7020 at 0.15; leave one family out (33 families, fonts from ``A``,
+#: ``M``, ``F``, ``K`` alone) consistency 0.759 → 0.781, ``A`` 0.7005 → 0.7026, and at 0.15
+#: 0.796 and 0.7006.  On the unseen corpus (66 fonts) 0.05 gives consistency 0.774 → 0.796
+#: and ``A`` 0.6968 → 0.6949 (the oracle template: 0.6897); 0.15 gave 0.807 but ``A``
+#: 0.6894, below the oracle.  Fonts with a near twin in the database lose most there (Noto
+#: Sans, whose optimum is 0.42 Open Sans): one letter's posterior spreads over dozens of
+#: templates, each a little, because a mixture of many fits one letter almost as well as
+#: the right few.
+TEMPERATURE = 0.05
 #: Chains, and moves per chain (the second half of them is averaged).
 CHAINS = 256
 STEPS = 200
