@@ -567,11 +567,6 @@ def end_to_end(bench: Bench, tid: str, chars: str, solvers, paper_time) -> dict:
         shutil.rmtree(tmp, ignore_errors=True)
 
 
-def _optimum(est) -> float:
-    """J at the solver's optimum (:attr:`Estimate.optimum`), else the J of the weights used."""
-    return est.penalty if est.optimum is None else est.optimum
-
-
 def run_speed(bench: Bench, *, limit=None, solvers=("fast", "paper"), paper_time=DEFAULT_PAPER_TIME,
               example_sets=EXAMPLE_SETS) -> dict:
     from .errors import FontsessionError
@@ -595,7 +590,7 @@ def run_speed(bench: Bench, *, limit=None, solvers=("fast", "paper"), paper_time
                 row[s] = {**sec, "estimation": _r(gen.seconds.get("skeleton_match", 0)
                                                   + gen.seconds.get("style_match", 0), 4),
                           "total": _r(total, 3), "J": _r(gen.estimate.penalty, 6),
-                          "J_optimum": _r(_optimum(gen.estimate), 6),
+                          "J_optimum": _r(gen.estimate.optimum_penalty, 6),
                           "I": _r(gen.estimate.skeleton_penalty, 8), "evaluations": gen.estimate.evaluations,
                           "glyphs": len(gen.glyphs)}
             rows.append(row)

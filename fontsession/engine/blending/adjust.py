@@ -445,10 +445,9 @@ def _settled(problem: Problem, examples, G: np.ndarray, ridge: np.ndarray, xh: f
                      np.concatenate([skel_b, root * ws]), cols)
     t2 = time.perf_counter()
     skel_problem = replace(shifted, skel_b=skel_b)
-    penalty = shifted.J(ws)
-    return Estimate(ws, wt, penalty, skel_problem.I_near(wt, ws),
+    return Estimate(ws, wt, shifted.J(ws), skel_problem.I_near(wt, ws),
                     {"style_match": t1 - t0, "skeleton_match": t2 - t1}, solver, problem.evaluations,
-                    adjustments=adj, optimum=penalty)
+                    adjustments=adj)
 
 
 def _field_matrix(problem: Problem, examples, models, xh: float, which) -> np.ndarray:
@@ -525,13 +524,18 @@ def with_consensus(problem: Problem, joint: Estimate, solos: list[Estimate], pre
         skel_problem = replace(shifted, skel_b=_skeleton_targets(examples, xh, adj))
     else:
         shifted = skel_problem = problem
-    seconds = dict(joint.seconds)
-    for e in solos:
-        for k, v in e.seconds.items():
-            seconds[k] = seconds.get(k, 0.0) + v
     return replace(joint, skin_weights=ws, skeleton_weights=wt, penalty=shifted.J(ws),
-                   skeleton_penalty=skel_problem.I_near(wt, ws), seconds=seconds,
-                   optimum=joint.penalty if joint.optimum is None else joint.optimum)
+                   skeleton_penalty=skel_problem.I_near(wt, ws), seconds=_seconds(joint, *solos),
+                   optimum=joint.optimum_penalty)
+
+
+def _seconds(*estimates: Estimate) -> dict[str, float]:
+    """The estimates' timings added up, stage by stage."""
+    out: dict[str, float] = {}
+    for e in estimates:
+        for k, v in e.seconds.items():
+            out[k] = out.get(k, 0.0) + v
+    return out
 
 
 def with_posterior(problem: Problem, est: Estimate, examples: list[GlyphModel], models: list[SkeletonModel],
@@ -563,8 +567,9 @@ def with_posterior(problem: Problem, est: Estimate, examples: list[GlyphModel], 
     shifted = _shifted(problem, G, np.array([est.adjustments[k] for k in which]))
     # the example's noise, estimated as a regression's is: from what its best fit leaves
     mean = posterior_mean(shifted.skin_gram, cols, est.skin_weights, tau * shifted.D(est.skin_weights))
+    if mean is est.skin_weights:        # an exact fit, or a single template allowed: nothing moves
+        return est
     out = _settled(problem, examples, G, _ridge(problem, which), xh, which, mean, t0, est.solver)
-    seconds = {k: est.seconds.get(k, 0.0) + out.seconds.get(k, 0.0) for k in {*est.seconds, *out.seconds}}
-    return replace(out, seconds=seconds, evaluations=est.evaluations,
-                   optimum=est.penalty if est.optimum is None else est.optimum)
+    return replace(out, seconds=_seconds(est, out), evaluations=est.evaluations,
+                   optimum=est.optimum_penalty)
 

@@ -458,6 +458,11 @@ class Estimate:
     #: off it (None: the weights are the optimum, ``penalty`` is it)
     optimum: float | None = None
 
+    @property
+    def optimum_penalty(self) -> float:
+        """J at the solver's optimum, whether or not the weights returned are it."""
+        return self.penalty if self.optimum is None else self.optimum
+
 
 def estimate(problem: Problem, solver: str = "fast", *, warm: Estimate | None = None,
              start: np.ndarray | None = None, paper_time_limit: float = 10.0) -> Estimate:

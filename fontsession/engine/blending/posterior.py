@@ -11,9 +11,10 @@ averages over every blend the example cannot tell apart from the best:
 
 with ``D`` the mean squared point distance of the blend to the example and
 ``T`` :data:`TEMPERATURE` times ``D`` at the optimum — the example's noise
-estimated as a regression's is, from what its best fit leaves.  An example the
-templates reproduce closely (a font with a near twin in the database) keeps
-a sharp posterior; one that no blend follows well averages over more.
+estimated as a regression's is, from what its best fit leaves.  A template's
+own glyph, fitted exactly, stays that template; an example no blend follows
+well averages over more.  Even a font with a near twin in the database
+spreads, though (see :data:`TEMPERATURE`): that is why the temperature is low.
 
 ``D`` is quadratic, so the posterior is a Gaussian cut to the simplex.  It is
 sampled by moving weight between two templates at a time (each move an exact

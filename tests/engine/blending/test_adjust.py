@@ -293,6 +293,9 @@ def test_the_consensus_moves_the_joint_weights_towards_each_examples_own(ts):
     # ... and more than it for weights away from the joint optimum
     far = with_consensus(problem, joint, solos, prec, gms, sms, ts.metrics[:, 2], share=1.0)
     assert far.penalty > joint.penalty
+    # ... while the joint optimum's is remembered (the speed bench compares solvers there)
+    assert joint.optimum is None and joint.optimum_penalty == joint.penalty
+    assert far.optimum_penalty == joint.penalty
 
 
 def test_generation_from_several_examples_is_half_joint_half_consensus(ts, monkeypatch):
