@@ -17,6 +17,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .engine.glyphs.casing import lowercase_is_capitals
 from .engine.glyphs.catalog import TemplateFont
 from .engine.conversion.convert import GlyphModel
 from .engine.blending.structure import structural_mask
@@ -101,7 +102,7 @@ def parse_spec(spec: str) -> list[ExampleGlyph]:
                 out.append(ExampleGlyph(
                     ch, outline, f"{Path(path).name}:{ch}", font.units_per_em, font.cap_height,
                     font.ascender, font.descender, font.family, font.italic,
-                    capital_form=ch.islower() and font.lowercase_is_capitals,
+                    capital_form=ch.islower() and lowercase_is_capitals(font),
                     monospaced=font.monospaced,
                 ))
             return out

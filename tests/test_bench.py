@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from fontsession.bench import PX_PER_CAP, iou, iou_masks, raster
+from fontsession.bench.common import PX_PER_CAP, iou, iou_masks, raster
 
 
 def rect(x0, y0, x1, y1, ccw=True):
@@ -92,7 +92,7 @@ def test_leaving_a_family_out_takes_every_weight_of_it():
     """bench quality --hold-out family: Roboto Thin and Black go with Roboto Regular."""
     from types import SimpleNamespace
 
-    from fontsession.bench import Bench
+    from fontsession.bench.common import Bench
 
     fonts = [SimpleNamespace(id=i, family=f) for i, f in [
         ("roboto-400-normal", "Roboto"), ("roboto-100-normal", "Roboto"), ("lora-400-normal", "Lora"),
@@ -110,7 +110,9 @@ def test_leaving_a_family_out_takes_every_weight_of_it():
 def test_quality_and_speed_benches_run_on_a_small_database(small_templates):
     """bench quality (one template, then its family, held out) and bench speed end to end on
     the small template set: every figure is there and within its range."""
-    from fontsession.bench import Bench, run_quality, run_speed
+    from fontsession.bench.common import Bench
+    from fontsession.bench.quality import run_quality
+    from fontsession.bench.speed import run_speed
 
     folder, cache = small_templates
     bench = Bench(str(folder), str(cache))

@@ -1,4 +1,4 @@
-"""The held-out corpus benchmark (fontsession.bench_corpus): what it reads and how it sums up."""
+"""The held-out corpus benchmark (fontsession.bench.corpus): what it reads and how it sums up."""
 
 from __future__ import annotations
 
@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from fontsession.bench_corpus import CATEGORIES, load_corpus, summarise
+from fontsession.bench.corpus import CATEGORIES, load_corpus, summarise
 from fontsession.cli import main
 from fontsession.engine.blending.blobs import glyph_turning, total_turning
 from helpers import ROOT
@@ -56,7 +56,7 @@ def test_the_right_variant_is_counted_per_letter_and_summed():
     font lacks and letters of one variant are not counted."""
     from types import SimpleNamespace
 
-    from fontsession.bench_corpus import _variant_agreement
+    from fontsession.bench.corpus import _variant_agreement
 
     gen = SimpleNamespace(glyphs={"g": SimpleNamespace(variant="single"), "a": SimpleNamespace(variant="double"),
                                   "l": SimpleNamespace(variant="tail"), "A": SimpleNamespace(variant="default")})

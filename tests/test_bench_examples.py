@@ -20,7 +20,8 @@ import pytest
 from fontTools.fontBuilder import FontBuilder
 from fontTools.pens.ttGlyphPen import TTGlyphPen
 
-from fontsession import bench_examples, pipeline
+from fontsession import pipeline
+from fontsession.bench import examples as bench_examples
 from fontsession.engine.glyphs.catalog import templates_dir
 
 CORPUS = Path(__file__).resolve().parent / "corpus"
@@ -119,7 +120,7 @@ def test_a_crash_is_reported_in_one_line(setup, monkeypatch):
     assert set(crashes) == {("o", "alone")}      # all at once: only A, which converted alone
     line = crashes[("o", "alone")]["reason"]
     assert line.startswith("KeyError: 'no such key'") and "test_bench_examples.py:" in line
-    assert "fontsession/bench_examples.py:" in line and "\n" not in line
+    assert "bench/examples.py:" in line and "\n" not in line
     assert rep["letters_written"] == 1 and rep["all_at_once_ok"] == 1
 
 

@@ -11,7 +11,7 @@ import sys
 import numpy as np
 import pytest
 
-from fontsession.bench_spacing import _errors, _metrics_of_polys, _summary
+from fontsession.bench.spacing import _errors, _metrics_of_polys, _summary
 from fontsession.engine.glyphs.catalog import templates_dir
 
 FONTS = templates_dir() / "fonts"

@@ -157,7 +157,7 @@ def test_an_all_caps_font_kerns_its_lowercase_as_its_capitals(templates, fonts, 
 
 def test_the_blob_measure_skips_lowercase_that_is_an_example_capital(templates, fonts):
     """An all-caps font's ``h`` from an ``H`` example is that example, scaled: not a blend to measure."""
-    from fontsession.bench_corpus import glyph_blobs
+    from fontsession.bench.corpus import glyph_blobs
 
     gen = pipeline.generate(pipeline.parse_spec(f"{fonts['caps']}:Hg"), templates)
     assert gen.lowercase_capitals is not None and gen.glyphs["H"].example
@@ -172,7 +172,7 @@ def test_the_blob_measure_uses_the_templates_a_font_was_generated_from(templates
     weights against that database, not the whole one (their indices differ)."""
     import dataclasses
 
-    from fontsession.bench_corpus import glyph_blobs
+    from fontsession.bench.corpus import glyph_blobs
 
     drop = templates.set.ids[0]
     held = dataclasses.replace(templates, fonts=[f for f in templates.fonts if f.id != drop],

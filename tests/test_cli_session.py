@@ -22,6 +22,7 @@ from fontTools.ttLib import TTFont
 from helpers import FONTS
 
 from fontsession import cli
+from fontsession.cli.session import COMMANDS as SESSION_COMMANDS
 from fontsession.session import Session
 from fontsession.store.cache import TemplateCache
 
@@ -39,7 +40,7 @@ def fs(small_templates, capsys):
         args = [str(a) for a in args]
         if args[0] == "new" and "--templates" not in args:
             args += ["--templates", str(folder)]
-        if args[0] in {c.name for c in cli._session_commands()}:
+        if args[0] in {c.name for c in SESSION_COMMANDS}:
             args[1:1] = ["--cache", str(cache)]
         rc = cli.main(args)
         out, err = capsys.readouterr()

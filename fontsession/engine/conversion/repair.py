@@ -206,12 +206,9 @@ def count_counters(polys: list[np.ndarray]) -> int:
 
 def _ink(pts: np.ndarray, polys: list[np.ndarray]) -> np.ndarray:
     """Which points are inside the glyph (even-odd over all contours)."""
-    from fontsession.engine.glyphs.outline import _points_in_polygon
+    from fontsession.engine.glyphs.outline import points_inside
 
-    odd = np.zeros(len(pts), dtype=bool)
-    for p in polys:
-        odd ^= _points_in_polygon(pts, p)
-    return odd
+    return points_inside(pts, polys)
 
 
 def _slots(polys: list[np.ndarray], width: float, spacing: float):

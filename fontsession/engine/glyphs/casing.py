@@ -15,9 +15,11 @@ condensed faces come closest); an all-caps or small-caps face scores ≥ 0.94.
 
 from __future__ import annotations
 
+import weakref
+
 import numpy as np
 
-from fontsession.engine.glyphs.outline import Outline, _points_in_polygon, polygons
+from fontsession.engine.glyphs.outline import Outline, points_inside, polygons
 
 #: Letters whose lowercase and capital differ in ordinary designs.
 DISTINCT = "abdeghnqrt"
@@ -29,10 +31,7 @@ _GRID = 32
 
 
 def _ink(polys: list[np.ndarray], pts: np.ndarray) -> np.ndarray:
-    odd = np.zeros(len(pts), dtype=bool)
-    for p in polys:
-        odd ^= _points_in_polygon(pts, p)
-    return odd
+    return points_inside(pts, polys)
 
 
 def similarity(lower: Outline, upper: Outline) -> float:
@@ -52,8 +51,18 @@ def similarity(lower: Outline, upper: Outline) -> float:
     return float((a & b).sum()) / union if union else 0.0
 
 
+_ANSWERS: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+
+
 def lowercase_is_capitals(font) -> bool:
-    """Whether ``font`` (a :class:`.outline.FontSource`) draws its lowercase as capitals."""
+    """Whether ``font`` (a :class:`.outline.FontSource`) draws its lowercase as capitals
+    (all caps, small caps); asked once per font."""
+    if font not in _ANSWERS:
+        _ANSWERS[font] = _lowercase_is_capitals(font)
+    return _ANSWERS[font]
+
+
+def _lowercase_is_capitals(font) -> bool:
     from fontsession.errors import FontsessionError
 
     letters = [ch for ch in DISTINCT if font.has(ch) and font.has(ch.upper())]

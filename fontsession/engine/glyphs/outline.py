@@ -413,15 +413,6 @@ class FontSource:
             self._cache["monospaced"] = len(advances) == 1 and next(iter(advances)) > 0
         return self._cache["monospaced"]
 
-    @property
-    def lowercase_is_capitals(self) -> bool:
-        """The font draws its lowercase as capitals (all caps, small caps): :mod:`.casing`."""
-        if "capitals" not in self._cache:
-            from fontsession.engine.glyphs.casing import lowercase_is_capitals
-
-            self._cache["capitals"] = lowercase_is_capitals(self)
-        return self._cache["capitals"]
-
     def glyph_metrics(self, char: str) -> tuple[float, float]:
         """(advance width, left side bearing) in cap units."""
         name = self._glyph_name(char)
@@ -685,6 +676,14 @@ def signed_area(poly: np.ndarray) -> float:
     """Shoelace area: positive for counter-clockwise (y up)."""
     x, y = poly[:, 0], poly[:, 1]
     return 0.5 * float(np.dot(x, np.roll(y, -1)) - np.dot(np.roll(x, -1), y))
+
+
+def points_inside(pts: np.ndarray, polys: list[np.ndarray]) -> np.ndarray:
+    """Which points (M,2) are inside a glyph's contours, by the even-odd rule over all of them."""
+    odd = np.zeros(len(pts), dtype=bool)
+    for p in polys:
+        odd ^= _points_in_polygon(pts, p)
+    return odd
 
 
 def _points_in_polygon(pts: np.ndarray, poly: np.ndarray) -> np.ndarray:

@@ -21,13 +21,13 @@ def test_an_outline_is_its_own_capital_and_a_lowercase_a_is_not_an_a():
 def test_ordinary_templates_have_a_lowercase_of_their_own(tid):
     font = template_font(tid)
     assert not lowercase_is_capitals(font)
-    assert not font.lowercase_is_capitals
+    assert not lowercase_is_capitals(font)  # asked again: the answer kept for the font
 
 
 @pytest.mark.parametrize("scale", [1.0, 0.78])
 def test_a_face_whose_lowercase_is_its_capitals_is_all_caps(tmp_path, scale):
     font = open_font(capitals_font(tmp_path / "caps.ttf", scale=scale))
-    assert font.lowercase_is_capitals
+    assert lowercase_is_capitals(font)
     a, cap_a = font.outline("a"), font.outline("A")
     assert a.bounds()[3] == pytest.approx(scale * cap_a.bounds()[3], rel=1e-3)
     assert similarity(a, cap_a) >= THRESHOLD

@@ -24,14 +24,13 @@ The corpus is for measuring only: nothing is tuned on it.
 from __future__ import annotations
 
 import json
-import math
 import string
 import sys
 import time
 
 import numpy as np
 
-from .errors import FontsessionError, SpecError
+from ..errors import FontsessionError, SpecError
 
 LETTERS_DIGITS = string.ascii_uppercase + string.ascii_lowercase + string.digits
 DEFAULT_EXAMPLES = "A"
@@ -49,7 +48,7 @@ def _metrics_of_polys(polys, advance: float):
 
 def true_metrics(src, ch: str):
     """(advance, lsb, rsb) of a real font's glyph in cap units, or None."""
-    from .engine.glyphs.outline import polygons
+    from ..engine.glyphs.outline import polygons
 
     if not src.has(ch):
         return None
@@ -68,9 +67,9 @@ def _errors(got, want) -> tuple[float, float, float] | None:
 
 def spacing_font(bench, font, examples: str, chars: str) -> dict:
     """Errors of one corpus font: generated and nearest template, per character."""
-    from . import pipeline
-    from .bench import iou_masks, raster
-    from .engine.glyphs.outline import open_font, polygons
+    from .. import pipeline
+    from ..engine.glyphs.outline import open_font, polygons
+    from .common import iou_masks, raster
 
     src = open_font(font.path)
     ex = pipeline.parse_spec(f"{font.path}:{examples}")
@@ -123,9 +122,9 @@ def _summary(fonts: list[dict], subset) -> dict:
 
 
 def run_spacing(corpus=None, examples: str = DEFAULT_EXAMPLES, limit=None, templates=None, cache=None) -> dict:
-    from .bench import Bench
-    from .bench_examples import load_corpus
-    from .engine.conversion.templates import modelled_chars
+    from ..engine.conversion.templates import modelled_chars
+    from .common import Bench
+    from .examples import load_corpus
 
     t0 = time.perf_counter()
     fonts = load_corpus(corpus)

@@ -35,7 +35,7 @@ import traceback
 from collections import Counter, defaultdict
 from pathlib import Path
 
-from .errors import FontsessionError, SpecError
+from ..errors import FontsessionError, SpecError
 
 #: The held-out corpus of the checkout (an installed copy does not ship it: then
 #: ``tests/corpus`` of the current directory, else ``--corpus DIR``).
@@ -77,7 +77,7 @@ def run(args) -> int:
 def load_corpus(corpus: str | Path | None = None):
     """The corpus fonts: ``corpus.toml`` (the catalog format plus ``category``),
     else ``catalog.toml``, else every font file of the folder."""
-    from .engine.glyphs.catalog import CATALOG_NAME, load_catalog
+    from ..engine.glyphs.catalog import CATALOG_NAME, load_catalog
 
     if corpus:
         root = Path(corpus).expanduser().resolve()
@@ -99,8 +99,8 @@ _TEMPLATE_ARGS: tuple = (None, None)       # what this process benches against
 def _load_templates(progress=None):
     """The template database of :data:`_TEMPLATE_ARGS`, loaded once per process."""
     if _TEMPLATE_ARGS not in _TEMPLATES:
-        from . import pipeline
-        from .store.cache import TemplateCache
+        from .. import pipeline
+        from ..store.cache import TemplateCache
 
         templates, cache_path = _TEMPLATE_ARGS
         cache = TemplateCache(cache_path) if cache_path else None
@@ -169,8 +169,8 @@ def _check_font(path: Path, chars, examples) -> None:
 
 def _attempt(examples, tmp: Path, stem: str) -> dict:
     """generate → OTF + TTF for these examples: {"status", "stage", "reason", ...}."""
-    from . import pipeline
-    from .engine.output.export import write_fonts
+    from .. import pipeline
+    from ..engine.output.export import write_fonts
 
     templates = _load_templates()
     stage = "convert"
@@ -195,7 +195,7 @@ def _attempt(examples, tmp: Path, stem: str) -> dict:
 
 def _read_examples(path: Path, chars: str) -> tuple[dict, dict]:
     """char → ExampleGlyph from ``FONTFILE:CHARS`` (one spec; per char when that fails)."""
-    from . import pipeline
+    from .. import pipeline
 
     try:
         return {ex.char: ex for ex in pipeline.parse_spec(f"{path}:{chars}")}, {}
@@ -214,7 +214,7 @@ def _read_examples(path: Path, chars: str) -> tuple[dict, dict]:
 
 def bench_font(entry: dict, chars: str | None = None) -> dict:
     """Every char of one font alone, then all that converted at once."""
-    from .engine.conversion.templates import CHARSET
+    from ..engine.conversion.templates import CHARSET
 
     chars = chars or CHARSET
     t0 = time.perf_counter()
@@ -244,7 +244,7 @@ def run_examples(corpus=None, limit=None, jobs=None, templates=None, cache=None,
                  log=None) -> dict:
     """Bench every corpus font (see the module doc); returns the report dict."""
     global _TEMPLATE_ARGS
-    from .store.template_db import stderr_progress
+    from ..store.template_db import stderr_progress
 
     log = log or (lambda msg: print(msg, file=sys.stderr, flush=True))
     t0 = time.perf_counter()

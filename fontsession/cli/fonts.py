@@ -1,170 +1,48 @@
-"""The headless command line (DESIGN.md §5).
-
-Every user mistake surfaces as a :class:`FontsessionError` and becomes one
-line on stderr with exit status 1 — never a traceback.
-"""
+"""The commands that make and inspect fonts without a session: ``generate``, ``inspect``,
+``templates check`` and ``templates list``."""
 
 from __future__ import annotations
 
 import argparse
 import json
-import sys
 import time
-from collections.abc import Callable
-from dataclasses import dataclass
 from pathlib import Path
 
-from .errors import FontsessionError, SpecError
+from ..errors import FontsessionError, SpecError
+from .common import add_template_arguments, open_cache
 
 
-def _add_templates(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--templates", metavar="DIR", help="template font directory (default: the bundled one)")
-    p.add_argument("--cache", metavar="FILE",
-                   help="template cache file (default: $FONTSESSION_CACHE or ~/.cache/fontsession/templates.sqlite)")
-
-
-@dataclass(frozen=True)
-class Command:
-    """One command: its name, help, how to declare its arguments, what it runs."""
-
-    name: str
-    help: str
-    arguments: Callable[[argparse.ArgumentParser], None]
-    run: Callable[[argparse.Namespace], int] | None = None
-
-
-def _templates_arguments(p: argparse.ArgumentParser) -> None:
+def templates_arguments(p: argparse.ArgumentParser) -> None:
     tsub = p.add_subparsers(dest="templates_command", metavar="SUBCOMMAND")
     check = tsub.add_parser("check", help="convert every template glyph and report compatibility")
-    _add_templates(check)
+    add_template_arguments(check)
     check.add_argument("--json", action="store_true", help="print one JSON object")
     check.add_argument("--jobs", type=int, default=None, help="worker processes (default: all cores)")
     check.set_defaults(run=cmd_templates_check)
     lst = tsub.add_parser("list", help="print the catalog")
-    _add_templates(lst)
+    add_template_arguments(lst)
     lst.add_argument("--json", action="store_true", help="print one JSON object")
     lst.set_defaults(run=cmd_templates_list)
 
 
-def _generate_arguments(gen: argparse.ArgumentParser) -> None:
+def generate_arguments(gen: argparse.ArgumentParser) -> None:
     gen.add_argument("-o", "--output", required=True, metavar="OUT", help="OUT.otf, .ttf, .ufo, .png or .svg")
     gen.add_argument("--example", "-e", action="append", required=True, metavar="SPEC",
                      help="FONTFILE:CHARS or CHAR=FILE.svg (repeatable)")
-    _add_templates(gen)
+    add_template_arguments(gen)
     gen.add_argument("--solver", choices=("fast", "paper"), default="fast", help="weight estimation (default: fast)")
     gen.add_argument("--json", action="store_true", help="print one JSON object")
 
 
-def _inspect_arguments(ins: argparse.ArgumentParser) -> None:
+def inspect_arguments(ins: argparse.ArgumentParser) -> None:
     ins.add_argument("spec", metavar="SPEC", help="FONTFILE:CHARS")
     ins.add_argument("-o", "--output", required=True, metavar="OUT", help="OUT.png or OUT.svg")
     ins.add_argument("--variant", help="draw this variant only (default: the best one)")
     ins.add_argument("--all-variants", action="store_true", help="draw every variant of each char")
 
 
-def _bench_arguments(p: argparse.ArgumentParser) -> None:
-    from .bench import add_arguments
-
-    add_arguments(p)
-
-
-def cmd_bench(args) -> int:
-    from .bench import run
-
-    return run(args)
-
-
-def _session_commands() -> list[Command]:
-    from . import cli_session
-
-    return cli_session.COMMANDS
-
-
-def commands() -> list[Command]:
-    """The command table: ``fontsession COMMAND ...``."""
-    return [
-        Command("generate", "generate a whole font from example characters", _generate_arguments, cmd_generate),
-        *_session_commands(),
-        Command("templates", "the template font database", _templates_arguments),
-        Command("inspect", "draw a glyph's skin, chordal axis, skeleton and correspondence",
-                _inspect_arguments, cmd_inspect),
-        Command("bench", "measure quality, consistency, speed and sessions (DESIGN.md §6)",
-                _bench_arguments, cmd_bench),
-        Command("tui", "the terminal app: import, see, correct and refine key characters", _tui_arguments, cmd_tui),
-    ]
-
-
-def _tui_arguments(p: argparse.ArgumentParser) -> None:
-    p.add_argument("session", nargs="?", metavar="SESSION", help="open this session (made if it does not exist)")
-    _add_templates(p)
-
-
-def cmd_tui(args) -> int:
-    from .tui.app import run  # textual is imported only here
-
-    return run(args.session, templates=args.templates, cache=args.cache)
-
-
-def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(
-        prog="fontsession",
-        description="Generate a whole font from a few key characters.",
-    )
-    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
-    for cmd in commands():
-        p = sub.add_parser(cmd.name, help=cmd.help)
-        cmd.arguments(p)
-        if cmd.run is not None:
-            p.set_defaults(run=cmd.run)
-        else:
-            p.set_defaults(run=None, help_for=p)
-    return parser
-
-
-def main(argv: list[str] | None = None) -> int:
-    parser = build_parser()
-    args = parser.parse_args(argv)
-    run = getattr(args, "run", None)
-    try:
-        if run is None:
-            (getattr(args, "help_for", None) or parser).print_help()
-            return 2
-        return run(args)
-    except FontsessionError as exc:
-        print(f"fontsession: {exc}", file=sys.stderr)
-        return 1
-    except KeyboardInterrupt:
-        print("fontsession: interrupted", file=sys.stderr)
-        return 130
-    except BrokenPipeError:  # `fontsession log | head`: the reader left; that is not an error
-        import os
-
-        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
-        return 0
-    except Exception as exc:  # a bug of ours, not the user's mistake: one line, and the way to see more
-        import os
-        import traceback
-
-        if os.environ.get("FONTSESSION_DEBUG"):
-            raise
-        frame = traceback.extract_tb(exc.__traceback__)[-1]
-        print(f"fontsession: internal error: {type(exc).__name__}: {exc} "
-              f"(at {Path(frame.filename).name}:{frame.lineno}; FONTSESSION_DEBUG=1 shows the traceback; "
-              f"please report it)", file=sys.stderr)
-        return 1
-
-
-# -- templates ------------------------------------------------------------------------
-
-
-def _open_cache(args):
-    from .store.cache import TemplateCache
-
-    return TemplateCache(args.cache) if getattr(args, "cache", None) else TemplateCache()
-
-
 def cmd_templates_list(args) -> int:
-    from .engine.glyphs.catalog import load_catalog
+    from ..engine.glyphs.catalog import load_catalog
 
     fonts = load_catalog(Path(args.templates) if args.templates else None)
     if args.json:
@@ -182,11 +60,11 @@ def cmd_templates_list(args) -> int:
 
 
 def cmd_templates_check(args) -> int:
-    from .engine.conversion.convert import best
-    from .store.template_db import load_template_glyphs, stderr_progress
+    from ..engine.conversion.convert import best
+    from ..store.template_db import load_template_glyphs, stderr_progress
 
     t0 = time.perf_counter()
-    with _open_cache(args) as cache:
+    with open_cache(args) as cache:
         db = load_template_glyphs(
             Path(args.templates) if args.templates else None, cache,
             progress=stderr_progress(), jobs=args.jobs,
@@ -195,7 +73,7 @@ def cmd_templates_check(args) -> int:
     compatible = 0
     letters_ok = letters = 0
     per_template: dict[str, int] = {}
-    from .engine.conversion.templates import CHARSET
+    from ..engine.conversion.templates import CHARSET
 
     for (fid, ch), gms in sorted(db.glyphs.items()):
         if ch not in CHARSET:   # the check reports on letters and digits, as it always has
@@ -250,8 +128,8 @@ def _check_output(out: Path) -> None:
 
 
 def cmd_generate(args) -> int:
-    from . import pipeline
-    from .store.template_db import stderr_progress
+    from .. import pipeline
+    from ..store.template_db import stderr_progress
 
     t0 = time.perf_counter()
     out = Path(args.output)
@@ -259,7 +137,7 @@ def cmd_generate(args) -> int:
         raise SpecError(f"{out}: unknown output format (use .otf, .ttf, .ufo, .png or .svg)")
     _check_output(out)
     examples = [ex for spec in args.example for ex in pipeline.parse_spec(spec)]
-    with _open_cache(args) as cache:
+    with open_cache(args) as cache:
         templates = pipeline.load_templates(Path(args.templates) if args.templates else None, cache,
                                             progress=stderr_progress())
     t1 = time.perf_counter()
@@ -300,7 +178,7 @@ def cmd_generate(args) -> int:
 
 
 def _charset_order(c: str) -> int:
-    from .engine.conversion.templates import CHARSET
+    from ..engine.conversion.templates import CHARSET
 
     return CHARSET.find(c) if c in CHARSET else len(CHARSET) + ord(c)
 
@@ -319,10 +197,10 @@ def parse_font_spec(spec: str) -> tuple[Path, str]:
 
 
 def cmd_inspect(args) -> int:
-    from .engine.conversion.convert import best
-    from .engine.output.drawing import contact_sheet
-    from .engine.glyphs.outline import open_font
-    from .engine.conversion.templates import convert_char, models
+    from ..engine.conversion.convert import best
+    from ..engine.conversion.templates import convert_char, models
+    from ..engine.glyphs.outline import open_font
+    from ..engine.output.drawing import contact_sheet
 
     out = Path(args.output)
     if out.suffix.lower() not in (".png", ".svg"):
@@ -362,6 +240,3 @@ def cmd_inspect(args) -> int:
     print(f"{out}: {len(convs)} glyphs, {ok} compatible")
     return 0
 
-
-if __name__ == "__main__":
-    sys.exit(main())

@@ -19,7 +19,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from fontsession.engine.glyphs.catalog import load_catalog
+from ..engine.glyphs.catalog import load_catalog
 
 #: key characters of the benchmark sessions: (template id, characters)
 KEYS = (
@@ -45,7 +45,7 @@ def _specs(templates: Path | None, count: int) -> list[str]:
 
 
 def make_session(path: Path, count: int, templates=None, cache=None) -> Path:
-    from fontsession.session import Session
+    from ..session import Session
 
     with Session.create(path, templates=templates, cache=cache) as s:
         specs = _specs(Path(templates) if templates else None, count)
@@ -56,8 +56,8 @@ def make_session(path: Path, count: int, templates=None, cache=None) -> Path:
 
 
 async def _open_time(path: Path, templates, cache) -> float:
-    from fontsession.tui.app import FontsessionApp
-    from fontsession.tui.preview import FontPreview
+    from ..tui.app import FontsessionApp
+    from ..tui.preview import FontPreview
 
     t0 = time.perf_counter()
     app = FontsessionApp(path, templates=templates, cache=cache)
@@ -70,9 +70,9 @@ async def _open_time(path: Path, templates, cache) -> float:
 
 
 async def _edit_times(path: Path, templates, cache, repeats: int) -> dict[str, list[float]]:
-    from fontsession.tui.app import FontsessionApp
-    from fontsession.tui.canvas import GlyphCanvas
-    from fontsession.tui.preview import FontPreview
+    from ..tui.app import FontsessionApp
+    from ..tui.canvas import GlyphCanvas
+    from ..tui.preview import FontPreview
 
     out = {"key": [], "mouse": []}
     app = FontsessionApp(path, templates=templates, cache=cache)

@@ -13,14 +13,14 @@ import sys
 from contextlib import contextmanager
 from pathlib import Path
 
-from .cli import Command
-from .errors import SpecError
+from ..errors import SpecError
+from .common import Command
 
 
 @contextmanager
 def _session(args, create: bool = False):
-    from .session import Session
-    from .store.template_db import stderr_progress
+    from ..session import Session
+    from ..store.template_db import stderr_progress
 
     def progress(done, total, message):
         stderr_progress(message)(done, total)

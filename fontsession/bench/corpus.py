@@ -9,7 +9,7 @@ corpus font and every example set (``A``; ``A K M g``; ``A H M g o n s e``)
 the whole template database is used as it ships (no template is held out:
 none of these fonts is one), the font is generated, and every other letter
 A–Z a–z is scored against the corpus font's own, exactly as in the
-leave-one-template-out benchmark (:func:`fontsession.bench.raster`).
+leave-one-template-out benchmark (:func:`fontsession.bench.common.raster`).
 Baselines from the templates alone: *nearest* (the template whose example
 letters best match the corpus font's) and *oracle* (the template with the
 best mean over the scored letters, chosen with hindsight).
@@ -33,7 +33,6 @@ The corpus is for measuring: never fit a constant to it.
 from __future__ import annotations
 
 import dataclasses
-
 import math
 import os
 import sys
@@ -42,7 +41,7 @@ from dataclasses import dataclass
 from itertools import combinations
 from pathlib import Path
 
-from .bench import LETTERS, Bench, _fmt, _log, _mean, _r, iou_masks, raster
+from .common import LETTERS, Bench, fmt, iou_masks, log_line, mean_of, raster, rounded
 
 CORPUS_SETS = ("A", "AKMg", "AHMgonse")
 CATEGORIES = ("serif", "sans", "slab", "mono", "display", "hand")
@@ -62,9 +61,8 @@ class CorpusFont:
 
 def load_corpus(directory: str | Path) -> list[CorpusFont]:
     """The fonts of a corpus directory: ``corpus.toml`` (the catalog format), else every font file in it."""
-    from .engine.glyphs.catalog import load_catalog
-
-    from .errors import SpecError
+    from ..engine.glyphs.catalog import load_catalog
+    from ..errors import SpecError
 
     root = Path(directory).expanduser()
     if not root.is_dir():
@@ -120,7 +118,7 @@ def _nanmean_rows(rows, n):
 
 
 def _generate(bench: Bench, font: CorpusFont, chars: str, solver: str):
-    from . import pipeline
+    from .. import pipeline
 
     return pipeline.generate(pipeline.parse_spec(f"{font.path}:{chars}"), bench.templates, solver)
 
@@ -128,8 +126,8 @@ def _generate(bench: Bench, font: CorpusFont, chars: str, solver: str):
 def glyph_blobs(gen) -> dict[str, float]:
     """Excess turning of every generated (not example) letter of ``gen``, against the templates
     it was generated from: {char: ratio}."""
-    from .engine.blending.blobs import excess_turning
-    from .engine.conversion.templates import models
+    from ..engine.blending.blobs import excess_turning
+    from ..engine.conversion.templates import models
 
     table = models()
     out = {}
@@ -153,8 +151,8 @@ def glyph_blobs(gen) -> dict[str, float]:
 def _true_variants(bench: Bench, font: CorpusFont, chars) -> dict[str, str]:
     """The variant each of ``chars`` of the corpus font converts to (the one generation picks
     for it as an example), for the letters the templates draw more than one way."""
-    from . import pipeline
-    from .errors import FontsessionError
+    from .. import pipeline
+    from ..errors import FontsessionError
 
     out = {}
     for ch in chars:
@@ -175,17 +173,17 @@ def _variant_agreement(truth: dict[str, str], gen, letters) -> dict:
 
 def excess_summary(blobs: dict[str, float]) -> dict:
     """Mean, share within :data:`EXCESS_LIMIT` and maximum of one generation's excess turning."""
-    return {"mean": _r(_mean(blobs.values())),
-            "share_ok": _r(sum(x <= EXCESS_LIMIT for x in blobs.values()) / max(len(blobs), 1)),
-            "max": _r(max(blobs.values(), default=float("nan")))}
+    return {"mean": rounded(mean_of(blobs.values())),
+            "share_ok": rounded(sum(x <= EXCESS_LIMIT for x in blobs.values()) / max(len(blobs), 1)),
+            "max": rounded(max(blobs.values(), default=float("nan")))}
 
 
 def run_font(index: int) -> dict:
     """Every measure for one corpus font (the worker's job)."""
     import numpy as np
 
-    from .engine.glyphs.outline import open_font, polygons
-    from .errors import FontsessionError
+    from ..engine.glyphs.outline import open_font, polygons
+    from ..errors import FontsessionError
 
     bench: Bench = _STATE["bench"]
     font: CorpusFont = _STATE["corpus"][index]
@@ -239,17 +237,17 @@ def run_font(index: int) -> dict:
             ref = ch.upper() if gen.lowercase_capitals is not None and ch.islower() else ch
             worst.append((x, chars, ch, [c.tolist() for c in gen.glyphs[ch].contours], main, ref))
         row["sets"][chars] = {
-            "iou": _r(_mean(scores.values())), "scored": len(scores),
+            "iou": rounded(mean_of(scores.values())), "scored": len(scores),
             "missing_in_generated": [ch for ch in letters if ch not in gen.glyphs],
-            "nearest": {"template": bench.ids[near], "iou": _r(all_score[near])},
-            "oracle": {"template": bench.ids[orac], "iou": _r(all_score[orac])},
-            "top_templates": [[t, _r(w, 3)] for t, w in top],
-            "adjustments": {k: _r(v, 4) for k, v in getattr(gen.estimate, "adjustments", {}).items()},
+            "nearest": {"template": bench.ids[near], "iou": rounded(all_score[near])},
+            "oracle": {"template": bench.ids[orac], "iou": rounded(all_score[orac])},
+            "top_templates": [[t, rounded(w, 3)] for t, w in top],
+            "adjustments": {k: rounded(v, 4) for k, v in getattr(gen.estimate, "adjustments", {}).items()},
             "excess_turning": excess_summary(blobs),
-            "per_letter": {ch: _r(v) for ch, v in scores.items()},
+            "per_letter": {ch: rounded(v) for ch, v in scores.items()},
             "variants": _variant_agreement(truth, gen, letters),
-            "estimation_seconds": _r(gen.seconds.get("style_match", 0) + gen.seconds.get("skeleton_match", 0), 4),
-            "synthesis_seconds": _r(gen.seconds.get("generate", 0), 4),
+            "estimation_seconds": rounded(gen.seconds.get("style_match", 0) + gen.seconds.get("skeleton_match", 0), 4),
+            "synthesis_seconds": rounded(gen.seconds.get("generate", 0), 4),
         }
     if _STATE["consistency"]:
         single = {c: gens[c] for c in CONSISTENCY_CHARS if not isinstance(gens.get(c), str)}
@@ -258,13 +256,13 @@ def run_font(index: int) -> dict:
         pairs = {}
         for a, b in combinations(list(masks), 2):
             common = [ch for ch in letters if ch in masks[a] and ch in masks[b]]
-            pairs[a + b] = _r(_mean([iou_masks(masks[a][ch], masks[b][ch]) for ch in common]))
-        row["consistency"] = {"mean": _r(_mean(pairs.values())), "pairs": pairs,
+            pairs[a + b] = rounded(mean_of([iou_masks(masks[a][ch], masks[b][ch]) for ch in common]))
+        row["consistency"] = {"mean": rounded(mean_of(pairs.values())), "pairs": pairs,
                               "failed": [c for c in CONSISTENCY_CHARS if c not in single]}
     worst.sort(key=lambda t: -t[0])
-    row["worst_glyphs"] = [{"excess": _r(x, 3), "examples": chars, "char": ch, "contours": cs, "main": main,
+    row["worst_glyphs"] = [{"excess": rounded(x, 3), "examples": chars, "char": ch, "contours": cs, "main": main,
                             "ref": ref} for x, chars, ch, cs, main, ref in worst[:WORST]]
-    row["seconds"] = _r(time.perf_counter() - t0, 2)
+    row["seconds"] = rounded(time.perf_counter() - t0, 2)
     return row
 
 
@@ -276,7 +274,7 @@ def run_corpus(bench: Bench, corpus: list[CorpusFont], *, jobs: int | None = Non
                sheet: Path | None = None) -> dict:
     t_start = time.perf_counter()
     fonts = corpus[:limit] if limit else list(corpus)
-    _log(f"corpus: {len(fonts)} fonts; caching the real glyphs of every template …")
+    log_line(f"corpus: {len(fonts)} fonts; caching the real glyphs of every template …")
     for t in bench.ids:
         for ch in LETTERS:
             bench.real(t, ch)
@@ -315,21 +313,21 @@ def run_corpus(bench: Bench, corpus: list[CorpusFont], *, jobs: int | None = Non
         rep["sheet"] = draw_worst(bench, {f.id: f for f in fonts}, worst, Path(sheet))
     for r in rows:
         r.pop("worst_glyphs", None)
-    rep["seconds"] = _r(time.perf_counter() - t_start, 2)
+    rep["seconds"] = rounded(time.perf_counter() - t_start, 2)
     return rep
 
 
 def _progress(row: dict, k: int, total: int) -> None:
-    cells = "  ".join(f"{c} " + (_fmt(s.get("iou")) if "iou" in s else "FAILED") for c, s in row["sets"].items())
-    _log(f"[{k}/{total}] {row['font']} ({row['category']}): {cells}  ({row.get('seconds', 0):.0f} s)")
+    cells = "  ".join(f"{c} " + (fmt(s.get("iou")) if "iou" in s else "FAILED") for c, s in row["sets"].items())
+    log_line(f"[{k}/{total}] {row['font']} ({row['category']}): {cells}  ({row.get('seconds', 0):.0f} s)")
 
 
 def _group(rows, chars):
     ok = [r["sets"][chars] for r in rows if "iou" in r["sets"].get(chars, {}) and r["sets"][chars]["iou"] is not None]
     return {"fonts": len(ok),
-            "fontsession": _r(_mean([s["iou"] for s in ok])),
-            "nearest": _r(_mean([s["nearest"]["iou"] for s in ok])),
-            "oracle": _r(_mean([s["oracle"]["iou"] for s in ok])),
+            "fontsession": rounded(mean_of([s["iou"] for s in ok])),
+            "nearest": rounded(mean_of([s["nearest"]["iou"] for s in ok])),
+            "oracle": rounded(mean_of([s["oracle"]["iou"] for s in ok])),
             "beats_nearest": sum(s["iou"] > s["nearest"]["iou"] for s in ok),
             "beats_oracle": sum(s["iou"] > s["oracle"]["iou"] for s in ok)}
 
@@ -348,10 +346,10 @@ def summarise(rows: list[dict], example_sets) -> dict:
     out["common"] = {"fonts": len(common), **{c: _group(common, c) for c in example_sets}}
     blobs = [s["excess_turning"] for r in rows for s in r["sets"].values() if "excess_turning" in s]
     out["excess_turning"] = {
-        "mean_share_ok": _r(_mean([b["share_ok"] for b in blobs])),
-        "min_share_ok": _r(min((b["share_ok"] for b in blobs), default=float("nan"))),
+        "mean_share_ok": rounded(mean_of([b["share_ok"] for b in blobs])),
+        "min_share_ok": rounded(min((b["share_ok"] for b in blobs), default=float("nan"))),
         "runs_95": sum(b["share_ok"] >= 0.95 for b in blobs), "runs": len(blobs),
-        "mean": _r(_mean([b["mean"] for b in blobs]))}
+        "mean": rounded(mean_of([b["mean"] for b in blobs]))}
     out["variants"] = {}
     for chars in example_sets:
         vs = [r["sets"][chars]["variants"] for r in rows if "variants" in r["sets"].get(chars, {})]
@@ -363,13 +361,13 @@ def summarise(rows: list[dict], example_sets) -> dict:
         out["variants"][chars] = {"right": sum(v["right"] for v in vs), "of": sum(v["of"] for v in vs),
                                   "wrong_by_letter": dict(sorted(per.items()))}
     cons = [r["consistency"]["mean"] for r in rows if r.get("consistency")]
-    out["consistency"] = {"mean": _r(_mean(cons)), "fonts": len(cons),
-                          "by_category": {c: _r(_mean([r["consistency"]["mean"] for r in rows
+    out["consistency"] = {"mean": rounded(mean_of(cons)), "fonts": len(cons),
+                          "by_category": {c: rounded(mean_of([r["consistency"]["mean"] for r in rows
                                                        if r["category"] == c and r.get("consistency")]))
                                           for c in cats}}
     est = [s["estimation_seconds"] + s["synthesis_seconds"] for r in rows for s in r["sets"].values()
            if "estimation_seconds" in s]
-    out["estimation_plus_synthesis_seconds"] = {"mean": _r(_mean(est), 3), "max": _r(max(est, default=float("nan")), 3)}
+    out["estimation_plus_synthesis_seconds"] = {"mean": rounded(mean_of(est), 3), "max": rounded(max(est, default=float("nan")), 3)}
     return out
 
 
@@ -381,12 +379,12 @@ def print_corpus(rep: dict) -> None:
           f"{'>nearest':>8}  {'>oracle':>7}")
     for chars in rep["examples"]:
         e = sm[chars]
-        print(f"{chars:<10} {e['fonts']:>5}  {_fmt(e['fontsession'], 4):>11}  {_fmt(e['nearest'], 4):>7}  "
-              f"{_fmt(e['oracle'], 4):>6}  {e['beats_nearest']:>4}/{e['fonts']:<3}  {e['beats_oracle']:>3}/{e['fonts']:<3}"
+        print(f"{chars:<10} {e['fonts']:>5}  {fmt(e['fontsession'], 4):>11}  {fmt(e['nearest'], 4):>7}  "
+              f"{fmt(e['oracle'], 4):>6}  {e['beats_nearest']:>4}/{e['fonts']:<3}  {e['beats_oracle']:>3}/{e['fonts']:<3}"
               + (f"  failed: {', '.join(e['failed'])}" if e["failed"] else ""))
     c = sm["common"]
     print(f"on the {c['fonts']} fonts where every set generated: "
-          + "  ".join(f"{k} {_fmt(c[k]['fontsession'], 4)}" for k in rep["examples"]))
+          + "  ".join(f"{k} {fmt(c[k]['fontsession'], 4)}" for k in rep["examples"]))
     print()
     print("Per category (fontsession / nearest / oracle):")
     cats = list(sm[rep["examples"][0]]["by_category"])
@@ -395,13 +393,13 @@ def print_corpus(rep: dict) -> None:
         cells = []
         for k in rep["examples"]:
             g = sm[k]["by_category"][cat]
-            cells.append(f"{g['fonts']:>2} {_fmt(g['fontsession'])}/{_fmt(g['nearest'])}/{_fmt(g['oracle'])}")
+            cells.append(f"{g['fonts']:>2} {fmt(g['fontsession'])}/{fmt(g['nearest'])}/{fmt(g['oracle'])}")
         print(f"{cat:<9} " + "  ".join(f"{x:>22}" for x in cells)
-              + f"  {_fmt(sm['consistency']['by_category'].get(cat))}")
+              + f"  {fmt(sm['consistency']['by_category'].get(cat))}")
     b = sm["excess_turning"]
-    print(f"\nexcess turning: mean {_fmt(b['mean'])}; share of glyphs ≤ {EXCESS_LIMIT}: mean {_fmt(b['mean_share_ok'])}, "
-          f"worst run {_fmt(b['min_share_ok'])}; runs with ≥ 95%: {b['runs_95']}/{b['runs']}")
-    print(f"consistency (A, M, F, K alone): {_fmt(sm['consistency']['mean'])} over {sm['consistency']['fonts']} fonts")
+    print(f"\nexcess turning: mean {fmt(b['mean'])}; share of glyphs ≤ {EXCESS_LIMIT}: mean {fmt(b['mean_share_ok'])}, "
+          f"worst run {fmt(b['min_share_ok'])}; runs with ≥ 95%: {b['runs_95']}/{b['runs']}")
+    print(f"consistency (A, M, F, K alone): {fmt(sm['consistency']['mean'])} over {sm['consistency']['fonts']} fonts")
     v = sm.get("variants", {})
     print("the font's own variant (letters the templates draw more than one way): "
           + "  ".join(f"{k} {v[k]['right']}/{v[k]['of']}" for k in rep["examples"] if k in v)
@@ -410,7 +408,7 @@ def print_corpus(rep: dict) -> None:
                                                            key=lambda t: -sum(t[1].values()))[:5])
              if rep["examples"] and rep["examples"][0] in v else ""))
     s = sm["estimation_plus_synthesis_seconds"]
-    print(f"estimation + synthesis: mean {_fmt(s['mean'])} s, max {_fmt(s['max'])} s")
+    print(f"estimation + synthesis: mean {fmt(s['mean'])} s, max {fmt(s['max'])} s")
     print("worst glyphs: " + ", ".join(f"{g['font'].split('-400')[0]}:{g['char']} ({g['examples']}) {g['excess']:.2f}"
                                        for g in rep["worst_glyphs"][:10]))
     print()
@@ -420,10 +418,10 @@ def print_corpus(rep: dict) -> None:
         cells = []
         for k in rep["examples"]:
             s = r["sets"].get(k, {})
-            cells.append(f"{k} {_fmt(s.get('iou'))}/{_fmt((s.get('nearest') or {}).get('iou'))}/"
-                         f"{_fmt((s.get('oracle') or {}).get('iou'))}" if "iou" in s else f"{k} FAILED")
+            cells.append(f"{k} {fmt(s.get('iou'))}/{fmt((s.get('nearest') or {}).get('iou'))}/"
+                         f"{fmt((s.get('oracle') or {}).get('iou'))}" if "iou" in s else f"{k} FAILED")
         cons = (r.get("consistency") or {}).get("mean")
-        print(f"  {r['font']:<{w}} {r['category']:<7} " + "  ".join(cells) + f"  cons {_fmt(cons)}")
+        print(f"  {r['font']:<{w}} {r['category']:<7} " + "  ".join(cells) + f"  cons {fmt(cons)}")
     print(f"\n{rep['seconds']:.0f} s with {rep['jobs']} processes"
           + (f"; sheet {rep['sheet']['output']}" if rep.get("sheet") else ""))
 
@@ -436,8 +434,8 @@ def draw_worst(bench: Bench, fonts: dict[str, CorpusFont], worst, out: Path, px:
     import numpy as np
     from PIL import Image, ImageDraw, ImageFont
 
-    from .bench import _glyph_image
-    from .engine.glyphs.outline import open_font, polygons
+    from ..engine.glyphs.outline import open_font, polygons
+    from .common import glyph_image
 
     top, bottom = 1.4, -0.45
     cell_h = int((top - bottom) * px) + 22
@@ -466,7 +464,7 @@ def draw_worst(bench: Bench, fonts: dict[str, CorpusFont], worst, out: Path, px:
             if got is not None:
                 shapes.append((got[0], (150, 150, 150)))
         for j, (cs, colour) in enumerate(shapes):
-            mask, off = _glyph_image(cs, px, top, bottom)
+            mask, off = glyph_image(cs, px, top, bottom)
             if mask is None:
                 continue
             solid = Image.new("RGB", mask.size, colour)

@@ -39,18 +39,18 @@ TARGETS = {"open": 0.5, "add_total": 0.3, "add_estimate": 0.05, "cli_add": 1.5, 
 
 
 def _spec(font_id: str, char: str) -> str:
-    from .engine.glyphs.catalog import templates_dir
+    from ..engine.glyphs.catalog import templates_dir
 
     return f"{templates_dir() / 'fonts' / (font_id + '.woff2')}:{char}"
 
 
-def _log(msg: str) -> None:
+def log_line(msg: str) -> None:
     print(msg, file=sys.stderr, flush=True)
 
 
 def build(path: Path, cache=None) -> None:
     """A session of 10 key characters (one revision each) and 50 revisions in all."""
-    from .session import Session
+    from ..session import Session
 
     with Session.create(path, cache=cache, force=True) as s:
         for fid, ch in KEY_CHARS:
@@ -68,8 +68,8 @@ def _stages(seconds: dict) -> dict:
 
 
 def run(cache=None) -> dict:
-    from . import pipeline
-    from .session import Session
+    from .. import pipeline
+    from ..session import Session
 
     report: dict = {"targets": TARGETS}
     with tempfile.TemporaryDirectory(prefix="fontsession-bench-") as tmp:
@@ -77,7 +77,7 @@ def run(cache=None) -> dict:
         base = tmp / "ten.fontsession"
         t0 = time.perf_counter()
         build(base, cache)
-        _log(f"built a {len(KEY_CHARS)}-key-character, {REVISIONS}-revision session in "
+        log_line(f"built a {len(KEY_CHARS)}-key-character, {REVISIONS}-revision session in "
              f"{time.perf_counter() - t0:.1f} s")
         report["size_mb"] = round(base.stat().st_size / 1e6, 3)
 
@@ -116,7 +116,7 @@ def run(cache=None) -> dict:
                 t1 = time.perf_counter()
                 gen = pipeline.generate(examples, s.templates, s.solver)
                 t2 = time.perf_counter()
-                from .store import snapshot
+                from ..store import snapshot
 
                 snapshot.encode(pipeline.font_spec(gen))
                 t3, c3 = time.perf_counter(), time.process_time()

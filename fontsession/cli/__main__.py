@@ -1,0 +1,7 @@
+"""``python -m fontsession.cli ...`` is ``fontsession ...``."""
+
+import sys
+
+from .main import main
+
+sys.exit(main())
