@@ -1,6 +1,5 @@
 """``fontsession bench``: its arguments and which measure runs."""
 
-
 from __future__ import annotations
 
 import argparse
@@ -18,7 +17,7 @@ from .speed import print_speed, run_speed
 
 def add_arguments(p: argparse.ArgumentParser) -> argparse.ArgumentParser:
     """The options of ``fontsession bench`` (the CLI's ``bench`` command)."""
-    p.add_argument("which", choices=("quality", "consistency", "speed", "sheet", "examples", "spacing",
+    p.add_argument("which", choices=("quality", "fidelity", "consistency", "speed", "sheet", "examples", "spacing",
                                       "session", "tui"), help="what to measure")
     p.add_argument("--templates", metavar="DIR", help="template font directory (default: the bundled one)")
     p.add_argument("--cache", metavar="FILE",
@@ -33,7 +32,7 @@ def add_arguments(p: argparse.ArgumentParser) -> argparse.ArgumentParser:
                    help="quality: leave one template out (default) or its whole family "
                         "(no Roboto Thin and Black to rebuild Roboto Regular)")
     p.add_argument("-o", "--output", metavar="OUT.png",
-                   help="the sheet's output file (sheet; quality --corpus: the worst glyphs)")
+                   help="the sheet's output file (sheet; quality --corpus: the worst glyphs; fidelity: the worst stem ends)")
     from .examples import add_arguments as examples_arguments  # --corpus, --jobs
 
     examples_arguments(p)
@@ -74,11 +73,15 @@ def run(args) -> int:
         from .corpus import load_corpus
         from .corpus import run as run_corpus
 
-        if args.which != "quality":
-            raise SpecError("--corpus goes with bench quality")
+        if args.which not in ("quality", "fidelity"):
+            raise SpecError("--corpus goes with bench quality and bench fidelity")
         load_corpus(args.corpus)            # a bad corpus fails before the templates load
     bench = Bench(args.templates, args.cache)
-    if args.which == "quality" and getattr(args, "corpus", None):
+    if args.which == "fidelity":   # bench/fidelity.py: typographic parameters on unseen fonts
+        from .fidelity import run as run_fidelity
+
+        rep, printer = run_fidelity(args, bench)
+    elif args.which == "quality" and getattr(args, "corpus", None):
         rep, printer = run_corpus(args, bench)
     elif args.which == "quality":
         rep = run_quality(bench, limit=args.limit, solvers=solver_list(args.solver, "fast"), paper_time=args.paper_time,

@@ -76,7 +76,7 @@ def load_corpus(directory: str | Path) -> list[CorpusFont]:
 _STATE: dict = {}
 
 
-def _template_stack(bench: Bench, ch: str):
+def template_stack(bench: Bench, ch: str):
     """(n_templates, pixels) float32 masks of every template's ``ch`` and which templates have it."""
     import numpy as np
 
@@ -93,11 +93,11 @@ def _template_stack(bench: Bench, ch: str):
     return _STATE[key]
 
 
-def _vs_templates(bench: Bench, mask, ch: str):
+def vs_templates(bench: Bench, mask, ch: str):
     """IoU of one real glyph against every template's (NaN where a template lacks it)."""
     import numpy as np
 
-    flat, have = _template_stack(bench, ch)
+    flat, have = template_stack(bench, ch)
     m = mask.ravel().astype(np.float32)
     inter = flat @ m
     union = flat.sum(axis=1) + m.sum() - inter
@@ -105,7 +105,7 @@ def _vs_templates(bench: Bench, mask, ch: str):
     return np.where(have, out, np.nan)
 
 
-def _nanmean_rows(rows, n):
+def nanmean_rows(rows, n):
     import warnings
 
     import numpy as np
@@ -117,7 +117,7 @@ def _nanmean_rows(rows, n):
         return np.nanmean(np.array(rows), axis=0)
 
 
-def _generate(bench: Bench, font: CorpusFont, chars: str, solver: str):
+def generate_from(bench: Bench, font: CorpusFont, chars: str, solver: str):
     from .. import pipeline
 
     return pipeline.generate(pipeline.parse_spec(f"{font.path}:{chars}"), bench.templates, solver)
@@ -205,7 +205,7 @@ def run_font(index: int) -> dict:
             continue
         real_contours[ch] = polys
         real[ch] = raster(polys)
-    vs = {ch: _vs_templates(bench, m, ch) for ch, m in real.items()}
+    vs = {ch: vs_templates(bench, m, ch) for ch, m in real.items()}
     truth = _true_variants(bench, font, [ch for ch in real if len(bench.templates.set.variants(ch)) > 1])
     n = len(bench.ids)
     gens = {}
@@ -215,7 +215,7 @@ def run_font(index: int) -> dict:
             gens[chars] = f"the font has no usable {''.join(missing)!r}"
             continue
         try:
-            gens[chars] = _generate(bench, font, chars, solver)
+            gens[chars] = generate_from(bench, font, chars, solver)
         except FontsessionError as exc:
             gens[chars] = str(exc)
     worst = []
@@ -225,8 +225,8 @@ def run_font(index: int) -> dict:
         if isinstance(gen, str):
             row["sets"][chars] = {"error": gen}
             continue
-        ex_score = _nanmean_rows([vs[c] for c in chars if c in vs], n)
-        all_score = _nanmean_rows([vs[ch] for ch in letters], n)
+        ex_score = nanmean_rows([vs[c] for c in chars if c in vs], n)
+        all_score = nanmean_rows([vs[ch] for ch in letters], n)
         near = int(np.argmax(np.where(np.isnan(ex_score), -1.0, ex_score)))
         orac = int(np.argmax(np.where(np.isnan(all_score), -1.0, all_score)))
         scores = {ch: iou_masks(real[ch], raster(gen.glyphs[ch].contours)) for ch in letters if ch in gen.glyphs}
@@ -279,7 +279,7 @@ def run_corpus(bench: Bench, corpus: list[CorpusFont], *, jobs: int | None = Non
         for ch in LETTERS:
             bench.real(t, ch)
     for ch in LETTERS:
-        _template_stack(bench, ch)
+        template_stack(bench, ch)
     _STATE.update(bench=bench, corpus=fonts, solver=solver, sets=tuple(example_sets), consistency=consistency)
     # the libraries synthesis imports lazily (to keep a session's start fast) are imported
     # once here, so that a font's estimation + synthesis time is computation, not the

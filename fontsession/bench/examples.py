@@ -39,7 +39,7 @@ from ..errors import FontsessionError, SpecError
 
 #: The held-out corpus of the checkout (an installed copy does not ship it: then
 #: ``tests/corpus`` of the current directory, else ``--corpus DIR``).
-DEFAULT_CORPUS = Path(__file__).resolve().parents[1] / "tests" / "corpus"
+DEFAULT_CORPUS = Path(__file__).resolve().parents[2] / "tests" / "corpus"
 CORPUS_CATALOG = "corpus.toml"
 LETTERS = string.ascii_uppercase + string.ascii_lowercase
 DIGITS = string.digits

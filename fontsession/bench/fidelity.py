@@ -1,0 +1,286 @@
+"""Fidelity on unseen fonts: the typographic parameters a type designer looks at first.
+
+    fontsession bench fidelity [--corpus DIR] [--jobs N] [--limit N] [-o WORST.png] [--json]
+
+For every font of the corpus (default: the checkout's held-out ``tests/corpus``) and every
+example set (``A``; ``A K M g``) the font is generated from the whole template database, and
+the parameters of :mod:`.typometry` — stem, thin strokes, contrast, x-height, ascender,
+descender, width, stem ends, terminals, slant — are read off rasters of its glyphs and of
+the corpus font's own; the error of a parameter is the mean over its items of
+``|log(generated / true)|`` (slant: degrees).  Beside it, the same error for
+
+* *nearest*: the template whose example letters best match the corpus font's (IoU), used as
+  it is — the font a user gets by picking the closest template;
+* *best*: the single template with the smallest error on that parameter, chosen with hindsight.
+
+A blend that loses to *nearest* on a parameter has averaged it away.  Each font's *regret* is
+its generated IoU (mean over the other letters A–Z a–z, as ``bench quality --corpus``) minus
+the nearest template's.  ``-o`` draws the fonts whose stem ends are furthest from the truth:
+``I l n i`` generated (black) beside true (blue) and the nearest template (grey).
+
+The corpus is for measuring: never fit a constant to it.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import time
+from pathlib import Path
+
+from .common import LETTERS, Bench, fmt, iou_masks, log_line, raster, rounded
+from .corpus import CATEGORIES, CorpusFont, generate_from, load_corpus, nanmean_rows, template_stack, vs_templates
+from .typometry import PARAMETERS, errors, font_params
+
+FIDELITY_SETS = ("A", "AKMg")
+SHEET_CHARS = "Ilni"
+SHEET_FONTS = 8
+_STATE: dict = {}
+
+
+def _median(xs):
+    import numpy as np
+
+    xs = [x for x in xs if x is not None and math.isfinite(x)]
+    return float(np.median(xs)) if xs else float("nan")
+
+
+def template_params(bench: Bench) -> dict[str, dict]:
+    """Every template's parameters, from its real glyphs."""
+    out = {}
+    for t in bench.ids:
+        glyphs = {}
+        for ch in LETTERS:
+            got = bench.real_contours(t, ch)
+            if got is not None:
+                glyphs[ch] = got[0]
+        out[t] = font_params(glyphs)
+    return out
+
+
+def run_font(index: int) -> dict:
+    """Every parameter of one corpus font, generated and true, with the baselines (a worker's job)."""
+    import numpy as np
+
+    from ..engine.glyphs.outline import open_font, polygons
+    from ..errors import FontsessionError
+
+    bench: Bench = _STATE["bench"]
+    font: CorpusFont = _STATE["corpus"][index]
+    tparams: dict = _STATE["template_params"]
+    t0 = time.perf_counter()
+    row: dict = {"font": font.id, "category": font.category, "sets": {}}
+    try:
+        src = open_font(font.path)
+    except FontsessionError as exc:
+        row["error"] = str(exc)
+        return row
+    real: dict = {}
+    for ch in LETTERS:
+        if src.has(ch):
+            try:
+                real[ch] = polygons(src.outline(ch))
+            except FontsessionError:
+                continue
+    truth = font_params(real)
+    masks = {ch: raster(cs) for ch, cs in real.items()}
+    vs = {ch: vs_templates(bench, m, ch) for ch, m in masks.items()}
+    n = len(bench.ids)
+    # every template's error on every parameter against this font: the hindsight baseline
+    t_err = {t: errors(p, truth) for t, p in tparams.items()}
+    best = {p: min((e[p] for e in t_err.values() if e[p] is not None), default=None) for p in PARAMETERS}
+    for chars in _STATE["sets"]:
+        missing = [c for c in chars if c not in real]
+        if missing:
+            row["sets"][chars] = {"error": f"the font has no usable {''.join(missing)!r}"}
+            continue
+        try:
+            gen = generate_from(bench, font, chars, _STATE["solver"])
+        except FontsessionError as exc:
+            row["sets"][chars] = {"error": str(exc)}
+            continue
+        glyphs = {ch: g.contours for ch, g in gen.glyphs.items() if ch in LETTERS}
+        got = font_params(glyphs)
+        letters = [ch for ch in LETTERS if ch not in chars and ch in masks]
+        ex_score = nanmean_rows([vs[c] for c in chars if c in vs], n)
+        all_score = nanmean_rows([vs[ch] for ch in letters], n)
+        near = bench.ids[int(np.argmax(np.where(np.isnan(ex_score), -1.0, ex_score)))]
+        scores = [iou_masks(masks[ch], raster(gen.glyphs[ch].contours)) for ch in letters if ch in gen.glyphs]
+        iou = float(np.mean(scores)) if scores else float("nan")
+        near_iou = float(all_score[bench.ids.index(near)])
+        row["sets"][chars] = {
+            "errors": {p: rounded(v) for p, v in errors(got, truth).items()},
+            "nearest": {"template": near, "errors": {p: rounded(v) for p, v in t_err[near].items()}},
+            "best": {p: rounded(v) for p, v in best.items()},
+            "iou": rounded(iou), "nearest_iou": rounded(near_iou), "regret": rounded(iou - near_iou),
+            "params": {p: {k: rounded(v) for k, v in got[p].items()} for p in PARAMETERS},
+            "top_templates": [[t, rounded(w, 3)] for t, w in gen.top_templates(3)],
+            "sheet": {ch: [c.tolist() for c in gen.glyphs[ch].contours] for ch in SHEET_CHARS if ch in gen.glyphs},
+        }
+    row["truth"] = {p: {k: rounded(v) for k, v in truth[p].items()} for p in PARAMETERS}
+    row["seconds"] = rounded(time.perf_counter() - t0, 2)
+    return row
+
+
+def _summary(rows: list[dict], chars: str) -> dict:
+    ok = [r["sets"][chars] for r in rows if "errors" in r["sets"].get(chars, {})]
+    out = {"fonts": len(ok), "parameters": {}}
+    for p in PARAMETERS:
+        g = [s["errors"][p] for s in ok]
+        near = [s["nearest"]["errors"][p] for s in ok]
+        out["parameters"][p] = {
+            "fontsession": rounded(_median(g)), "nearest": rounded(_median(near)),
+            "best": rounded(_median([s["best"][p] for s in ok])),
+            "beats_nearest": sum(a is not None and b is not None and a < b for a, b in zip(g, near, strict=True)),
+        }
+    regrets = [s["regret"] for s in ok if s["regret"] is not None]
+    out["regret"] = {"mean": rounded(sum(regrets) / len(regrets)) if regrets else None,
+                     "worst": rounded(min(regrets, default=float("nan"))),
+                     "below_0.02": sum(x < -0.02 for x in regrets)}
+    return out
+
+
+def summarise(rows: list[dict], example_sets) -> dict:
+    cats = [c for c in CATEGORIES if any(r["category"] == c for r in rows)]
+    cats += sorted({r["category"] for r in rows} - set(cats))
+    out = {}
+    for chars in example_sets:
+        e = _summary(rows, chars)
+        e["by_category"] = {c: _summary([r for r in rows if r["category"] == c], chars) for c in cats}
+        e["failed"] = [r["font"] for r in rows if "errors" not in r["sets"].get(chars, {})]
+        e["worst_regret"] = sorted(
+            ([r["font"], r["sets"][chars]["regret"], r["sets"][chars]["nearest"]["template"]]
+             for r in rows if r["sets"].get(chars, {}).get("regret") is not None), key=lambda t: t[1])[:5]
+        out[chars] = e
+    return out
+
+
+def run_fidelity(bench: Bench, corpus: list[CorpusFont], *, jobs: int | None = None, limit: int | None = None,
+                 solver: str = "fast", example_sets=FIDELITY_SETS, sheet: Path | None = None) -> dict:
+    t_start = time.perf_counter()
+    fonts = corpus[:limit] if limit else list(corpus)
+    log_line(f"fidelity: {len(fonts)} fonts; measuring the templates …")
+    for ch in LETTERS:
+        template_stack(bench, ch)
+    tparams = template_params(bench)
+    from . import corpus as corpus_module
+
+    corpus_module._STATE.update(bench=bench)
+    _STATE.update(bench=bench, corpus=fonts, solver=solver, sets=tuple(example_sets), template_params=tparams)
+    import pathops  # noqa: F401  (imported before the workers fork: see bench/corpus.py)
+    import shapely  # noqa: F401
+
+    jobs = max(1, jobs or os.cpu_count() or 1)
+    rows = []
+    if jobs == 1 or len(fonts) == 1:
+        for i in range(len(fonts)):
+            rows.append(run_font(i))
+            _progress(rows[-1], len(rows), len(fonts))
+    else:
+        import multiprocessing
+
+        with multiprocessing.get_context("fork").Pool(min(jobs, len(fonts))) as pool:
+            for row in pool.imap_unordered(run_font, range(len(fonts))):
+                rows.append(row)
+                _progress(row, len(rows), len(fonts))
+    order = {f.id: i for i, f in enumerate(fonts)}
+    rows.sort(key=lambda r: order[r["font"]])
+    rep = {"measure": "fidelity-corpus", "solver": solver, "examples": list(example_sets), "fonts": len(fonts),
+           "templates": len(bench.ids), "jobs": jobs, "parameters": list(PARAMETERS),
+           "summary": summarise(rows, example_sets), "rows": rows}
+    if sheet is not None:
+        rep["sheet"] = draw_stem_ends(bench, {f.id: f for f in fonts}, rows, example_sets[0], Path(sheet))
+    for r in rows:
+        for s in r["sets"].values():
+            s.pop("sheet", None)
+    rep["seconds"] = rounded(time.perf_counter() - t_start, 2)
+    return rep
+
+
+def _progress(row: dict, k: int, total: int) -> None:
+    cells = "  ".join(f"{c} " + (f"regret {fmt(s['regret'])} ends {fmt(s['errors']['stem_ends'])}"
+                                 if "errors" in s else "FAILED") for c, s in row["sets"].items())
+    log_line(f"[{k}/{total}] {row['font']} ({row['category']}): {cells}  ({row.get('seconds', 0):.0f} s)")
+
+
+def print_fidelity(rep: dict) -> None:
+    sm = rep["summary"]
+    print(f"Fidelity on {rep['fonts']} unseen fonts ({rep['templates']} templates, solver {rep['solver']}): "
+          "median over fonts of |log(measured / true)| (slant: degrees), on rasters of the glyphs")
+    for chars in rep["examples"]:
+        e = sm[chars]
+        print(f"\nfrom {chars} ({e['fonts']} fonts{'; failed: ' + ', '.join(e['failed']) if e['failed'] else ''})")
+        print(f"  {'parameter':<10} {'fontsession':>11} {'nearest':>8} {'best':>6}  {'<nearest':>9}")
+        for p in rep["parameters"]:
+            q = e["parameters"][p]
+            print(f"  {p:<10} {fmt(q['fontsession']):>11} {fmt(q['nearest']):>8} {fmt(q['best']):>6}  "
+                  f"{q['beats_nearest']:>4}/{e['fonts']:<4}")
+        g = e["regret"]
+        print(f"  regret (IoU − nearest template's): mean {fmt(g['mean'])}, worst {fmt(g['worst'])}, "
+              f"{g['below_0.02']} font(s) more than 0.02 below; worst: "
+              + ", ".join(f"{f.split('-400')[0]} {fmt(x)} ({t.split('-400')[0]})" for f, x, t in e["worst_regret"]))
+        print("  per category (fontsession / nearest), stem_ends · contrast · regret:")
+        for cat, c in e["by_category"].items():
+            se, co = c["parameters"]["stem_ends"], c["parameters"]["contrast"]
+            print(f"    {cat:<8} {c['fonts']:>2}  {fmt(se['fontsession'])}/{fmt(se['nearest'])}  "
+                  f"{fmt(co['fontsession'])}/{fmt(co['nearest'])}  {fmt(c['regret']['mean'])}")
+    print(f"\n{rep['seconds']:.0f} s with {rep['jobs']} processes"
+          + (f"; sheet {rep['sheet']['output']}" if rep.get("sheet") else ""))
+
+
+def draw_stem_ends(bench: Bench, fonts: dict[str, CorpusFont], rows: list[dict], chars: str, out: Path,
+                   px: float = 56.0) -> dict:
+    """The fonts whose stem ends are furthest from the truth: ``I l n i`` generated (black),
+    true (blue), nearest template (grey), one font a line."""
+    from PIL import Image, ImageDraw, ImageFont
+
+    from ..engine.glyphs.outline import open_font, polygons
+    from .common import glyph_image
+
+    have = [r for r in rows if (r["sets"].get(chars, {}).get("errors") or {}).get("stem_ends") is not None]
+    worst = sorted(have, key=lambda r: -r["sets"][chars]["errors"]["stem_ends"])[:SHEET_FONTS]
+    top, bottom = 1.35, -0.4
+    line_h = int((top - bottom) * px) + 22
+    width = int(3 * len(SHEET_CHARS) * 0.9 * px + 3 * 24 + 40)
+    img = Image.new("RGB", (width, max(1, len(worst)) * line_h + 10), "white")
+    draw = ImageDraw.Draw(img)
+    font = ImageFont.load_default()
+
+    def real_of(path, ch):
+        try:
+            return [c for c in polygons(open_font(path).outline(ch))]
+        except Exception:  # a glyph the font cannot give: drawn as nothing
+            return []
+
+    for k, r in enumerate(worst):
+        s = r["sets"][chars]
+        y0 = 10 + k * line_h
+        draw.text((10, y0), f"{r['font']} ({r['category']}) from {chars}: stem ends error "
+                            f"{s['errors']['stem_ends']:.3f}, nearest {s['nearest']['template']} "
+                            f"{s['nearest']['errors']['stem_ends']:.3f}", fill="black", font=font)
+        base = y0 + 14 + top * px
+        x = 10.0
+        near_path = bench.fonts[s["nearest"]["template"]].path
+        for colour, getter in (((0, 0, 0), lambda ch: s["sheet"].get(ch, [])),
+                               ((20, 70, 200), lambda ch: real_of(fonts[r["font"]].path, ch)),
+                               ((150, 150, 150), lambda ch: real_of(near_path, ch))):
+            for ch in SHEET_CHARS:
+                mask, off = glyph_image(getter(ch), px, top, bottom)
+                if mask is not None:
+                    img.paste(Image.new("RGB", mask.size, colour), (int(x + off), int(base - top * px)), mask)
+                x += 0.9 * px
+            x += 24
+    out.parent.mkdir(parents=True, exist_ok=True)
+    img.save(out)
+    return {"output": str(out), "fonts": [r["font"] for r in worst], "size": list(img.size)}
+
+
+def run(args, bench: Bench) -> tuple[dict, object]:
+    """``bench fidelity`` from parsed arguments: (report, printer)."""
+    from .examples import DEFAULT_CORPUS
+
+    corpus = load_corpus(args.corpus or DEFAULT_CORPUS)
+    rep = run_fidelity(bench, corpus, jobs=args.jobs, limit=args.limit,
+                       solver=(args.solver if args.solver in ("fast", "paper") else "fast"),
+                       sheet=Path(args.output) if args.output else None)
+    return rep, print_fidelity
