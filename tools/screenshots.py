@@ -1,0 +1,93 @@
+"""Regenerate the README's screenshot of the terminal app, as the app itself saves it (SVG).
+
+    .venv/bin/python tools/screenshots.py [--out docs/images] [--size 120x40]
+
+A small session is made in a temporary folder exactly as the README's
+session walkthrough makes it — ``fontsession new`` and two ``fontsession
+add`` (PT Serif's ``R``, Bitter's ``g``, copied from ``templates/fonts``) —
+then the app opens it headless (``App.run_test``), waits until the session
+worker is idle and the preview shows the current revision, and saves the
+screen with ``App.save_screenshot`` as ``tui.svg``.  The template cache is
+the usual one (``$FONTSESSION_CACHE``); a cold cache is built first, which
+takes a minute or two.  To look at the SVG as a picture:
+``rsvg-convert -o /tmp/tui.png docs/images/tui.svg``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import asyncio
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+FONTS = ROOT / "templates" / "fonts"
+#: the walkthrough's key characters: (font file, character), one ``fontsession add`` each
+KEYS = (("pt-serif-latin-400-normal.woff2", "R"), ("bitter-latin-400-normal.woff2", "g"))
+
+
+def fontsession(*args: str, cwd: Path) -> None:
+    """Run ``fontsession ARGS`` as a user would, from the same interpreter's environment."""
+    cmd = [sys.executable, "-m", "fontsession.cli", *args]
+    subprocess.run(cmd, cwd=cwd, check=True, stdout=subprocess.DEVNULL)
+
+
+def make_session(folder: Path) -> Path:
+    path = folder / "my.fontsession"
+    fontsession("new", path.name, cwd=folder)
+    for font, char in KEYS:
+        shutil.copy(FONTS / font, folder / font)
+        fontsession("add", path.name, f"{font}:{char}", cwd=folder)
+    return path
+
+
+async def shoot(path: Path, out: Path, size: tuple[int, int]) -> None:
+    from fontsession.tui.app import FontsessionApp
+    from fontsession.tui.preview import FontPreview
+
+    app = FontsessionApp(path)
+    async with app.run_test(size=size) as pilot:
+        await app.runner.wait_idle()
+        others = [w for w in app.workers if w.group != "session"]
+        if others:
+            await app.workers.wait_for_complete(others)
+        await pilot.pause()
+        preview = app.main.query_one(FontPreview)
+        for _ in range(100):  # the preview is drawn after the session's state arrives
+            if preview.revision is not None and preview.glyphs:
+                break
+            await pilot.pause(0.05)
+        else:
+            raise SystemExit("the preview stayed empty")
+        await pilot.pause()
+        app.save_screenshot(filename=out.name, path=str(out.parent))
+        await pilot.press("q")
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--out", type=Path, default=ROOT / "docs" / "images", help="folder of the pictures")
+    ap.add_argument("--size", default="120x40", help="terminal size, COLUMNSxROWS (default 120x40)")
+    args = ap.parse_args(argv)
+    cols, rows = (int(n) for n in args.size.lower().split("x"))
+    out = args.out.resolve()
+    out.mkdir(parents=True, exist_ok=True)
+    with tempfile.TemporaryDirectory(prefix="fontsession-screenshots-") as tmp:
+        folder = Path(tmp)
+        path = make_session(folder)
+        here = os.getcwd()
+        os.chdir(folder)  # the app shows the session's name, not the temporary folder
+        try:
+            asyncio.run(shoot(Path(path.name), out / "tui.svg", (cols, rows)))
+        finally:
+            os.chdir(here)
+    print(out / "tui.svg")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
