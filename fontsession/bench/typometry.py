@@ -140,7 +140,13 @@ def stem_angle(g: GlyphRaster, y0: float, y1: float, which: str = "left") -> flo
     if len(got) < 3:
         return None
     ys = np.array([g.y(r) for *_, r in got])
-    xs = np.array([g.x((a + b) / 2.0) for a, b, _, _ in got])
+    # the coverage-weighted centre of each stretch: sub-pixel, so that an outline off the
+    # pixel grid does not read as a slant of a pixel over the span (about a degree)
+    xs = []
+    for a, b, _, r in got:
+        w = g.cov[r, a:b + 1]
+        xs.append(g.x(float((w * np.arange(a, b + 1)).sum() / w.sum())))
+    xs = np.array(xs)
     slope = np.polyfit(ys, xs, 1)[0]
     return math.degrees(math.atan(slope))
 
