@@ -45,6 +45,13 @@ ADJUSTMENTS = ("weight", "width", "slant", "xheight", "contrast")
 SCALE = {"weight": 0.02, "width": 0.10, "slant": 0.10, "xheight": 0.10, "contrast": 0.02}
 #: ... and the largest one allowed.
 LIMIT = {"weight": 0.06, "width": 0.30, "slant": 0.35, "xheight": 0.25, "contrast": 0.05}
+#: A slant adjustment smaller than this (the tangent of 3°) is upright.  A text face stands
+#: upright or leans by its design's angle (obliques and italics 5-20°); a degree or two is what
+#: one letter cannot tell from its own asymmetry.  Leaving each upright text template's family
+#: out (31 of the 41; hand and italic templates aside), the slant estimated from ``A``, ``H``,
+#: ``n``, ``o`` or ``A K M g`` alone: median 0.27°, 99th percentile 2.18°, largest 2.84°
+#: (Oswald from ``A``).  Upright corpus fonts came out 0.5-2.4° aslant before this.
+UPRIGHT = 0.0524
 #: How strongly every adjustment is pulled towards zero: the ridge costs as
 #: much as a mean point distance of PRIOR·(a/σ) would.
 PRIOR = 0.01
@@ -432,9 +439,7 @@ def _settled(problem: Problem, examples, G: np.ndarray, ridge: np.ndarray, xh: f
     adjustments undone (so they are not counted twice)."""
     import time
 
-    lim = np.array([LIMIT[k] for k in which])
-    r = problem.skin_b - problem.skin_A @ ws
-    a = np.clip(np.linalg.solve(G.T @ G + np.diag(ridge), G.T @ r), -lim, lim)
+    a = _closed_form(G, ridge, problem.skin_b - problem.skin_A @ ws, which)
     shifted = _shifted(problem, G, a)
     t1 = time.perf_counter()
     adj = {k: float(v) for k, v in zip(which, a)}
@@ -448,6 +453,23 @@ def _settled(problem: Problem, examples, G: np.ndarray, ridge: np.ndarray, xh: f
     return Estimate(ws, wt, shifted.J(ws), skel_problem.I_near(wt, ws),
                     {"style_match": t1 - t0, "skeleton_match": t2 - t1}, solver, problem.evaluations,
                     adjustments=adj)
+
+
+def _closed_form(G: np.ndarray, ridge: np.ndarray, r: np.ndarray, which) -> np.ndarray:
+    """The adjustments that best explain the residual ``r`` of the weights (ridge-regularised
+    least squares, clipped to :data:`LIMIT`); a slant within :data:`UPRIGHT` of vertical is
+    none, and the others are solved again without it."""
+    lim = np.array([LIMIT[k] for k in which])
+    free = list(range(len(which)))
+    while True:
+        a = np.zeros(len(which))
+        if free:
+            Gf = G[:, free]
+            a[free] = np.clip(np.linalg.solve(Gf.T @ Gf + np.diag(ridge[free]), Gf.T @ r), -lim[free], lim[free])
+        k = which.index("slant") if "slant" in which else None
+        if k is None or k not in free or abs(a[k]) >= UPRIGHT:
+            return a
+        free.remove(k)
 
 
 def _field_matrix(problem: Problem, examples, models, xh: float, which) -> np.ndarray:

@@ -137,6 +137,44 @@ def test_a_wider_heavier_template_is_that_template_plus_the_adjustment(ts):
     assert np.ptp(np.concatenate(glyphs["o"].contours)[:, 0]) > 1.05 * np.ptp(own[:, 0])
 
 
+def _sheared(tid, chars, shear):
+    exs = []
+    for ch in chars:
+        g, m = _example(tid, ch)
+        skin, skel = g.skin.copy(), g.skeleton.copy()
+        skin[:, 0] += shear * skin[:, 1]
+        skel[:, 0] += shear * skel[:, 1]
+        exs.append((replace(g, skin=skin, skeleton=skel), m))
+    return exs
+
+
+@pytest.mark.parametrize("degrees", [8.0, 14.0])
+def test_an_oblique_is_the_upright_template_plus_its_slant(ts, degrees):
+    exs = _sheared("roboto-latin-400-normal", "AKMH", np.tan(np.radians(degrees)))
+    est = estimate_adjusted(_problem(ts, exs), [g for g, _ in exs], [m for _, m in exs], ts.metrics[:, 2],
+                            which=("weight", "width", "slant"))
+    got = np.degrees(np.arctan(est.adjustments["slant"]))
+    assert 0.75 * degrees < got < 1.1 * degrees, est.adjustments
+
+
+def test_a_slant_of_a_degree_or_two_is_upright(ts):
+    from fontsession.engine.blending.adjust import UPRIGHT
+
+    shear = 0.5 * UPRIGHT                   # about 1.5 degrees: what one letter's asymmetry gives
+    exs = _sheared("roboto-latin-400-normal", "AKMH", shear)
+    which = ("weight", "width", "slant")
+    est = estimate_adjusted(_problem(ts, exs), [g for g, _ in exs], [m for _, m in exs], ts.metrics[:, 2],
+                            which=which)
+    assert est.adjustments["slant"] == 0.0
+    # the other adjustments are solved again without it, not left as they were with it
+    assert abs(est.adjustments["width"]) < 0.02 and abs(est.adjustments["weight"]) < 0.005, est.adjustments
+    from fontsession.bench.typometry import font_params
+
+    glyphs, _ = synthesize(ts, models(), "H", est)
+    # the generated H stands upright, read off its raster as a type designer would
+    assert abs(font_params({"H": glyphs["H"].contours})["slant"]["H"]) < 0.3
+
+
 def test_shape_distances_symmetric_and_zero_on_the_diagonal(ts):
     d = shape_distances(ts)
     assert d.shape == (ts.n, ts.n)
