@@ -337,7 +337,7 @@ def test_opening_restores_everything_without_converting(make, monkeypatch):
     s.add([f"{BITTER}:g"])
     s.undo()
     expected = (s.current, s.revisions(), [k.to_json() for k in s.key_chars(2)], s.glyphs(2))
-    import fontsession.session as session_module
+    import fontsession.session.keychars as session_module
 
     def boom(*a, **k):
         raise AssertionError("opening converted a key character")

@@ -1,0 +1,353 @@
+"""The :class:`Session`: the one object the command line and the terminal app call.
+
+It opens the session file, loads the templates, and composes the session's
+parts: its revision graph (:mod:`.revisions`), its key characters
+(:mod:`.keychars`), their edits (:mod:`.edits`) and its revisions' fonts
+(:mod:`.snapshots`).  It makes every change one revision: :meth:`Session._commit`
+estimates the font of the new key characters and appends the revision in
+one transaction.
+"""
+
+from __future__ import annotations
+
+import json
+import time
+from pathlib import Path
+
+import numpy as np
+
+from .. import pipeline
+from ..engine.conversion.convert import CONVERTER_VERSION
+from ..engine.glyphs.outline import file_sha256
+from ..errors import FontsessionError, GlyphError, SpecError, StoreError
+from ..store import snapshot as snapshot_codec
+from ..store.session_file import SessionFile
+from .edits import Edits
+from .keychars import OK, KeyChar, KeyChars, Version, read_specs
+from .revisions import Revision, RevisionGraph
+from .snapshots import Snapshots
+
+__all__ = ["Session"]
+
+
+class Session:
+    """An open session file.  Use :meth:`create` or :meth:`open`."""
+
+    def __init__(self, file: SessionFile, cache=None, progress=None):
+        self.file = file
+        self.path = file.path
+        self._cache = cache
+        self._progress = progress
+        self._templates: pipeline.Templates | None = None
+        self.warnings: list[str] = []
+        self.solver = file.get("solver", "fast")
+        tdir = file.get("templates_dir", "")
+        self.templates_dir = Path(tdir) if tdir else None
+        self._graph = RevisionGraph(file)
+        self._keys = KeyChars(file, self._graph, lambda: self.templates)
+        self._edits = Edits(self._keys, self._commit)
+        self._snapshots = Snapshots(file, self._graph, self.warnings)
+        self._fingerprint = self._template_fingerprint()
+        self._check_templates()
+
+    # -- opening ---------------------------------------------------------------------------------
+
+    @classmethod
+    def create(cls, path, templates=None, solver: str = "fast", snapshots=None, force: bool = False,
+               cache=None, progress=None) -> Session:
+        if solver not in ("fast", "paper"):
+            raise SpecError(f"unknown solver {solver!r} (use 'fast' or 'paper')")
+        tdir = Path(templates).resolve() if templates else None
+        if tdir is not None and not tdir.is_dir():
+            raise StoreError("no such template folder", where=str(templates))
+        file = SessionFile(path, create=True, force=force)
+        try:
+            with file.write():
+                file.set("solver", solver)
+                file.set("templates_dir", str(tdir) if tdir else "")
+                file.set("snapshots", str(Path(snapshots).resolve()) if snapshots else "")
+            s = cls(file, cache, progress)
+            with file.write():
+                file.set_templates(s._fingerprint)
+            return s
+        except BaseException:
+            file.close()
+            raise
+
+    @classmethod
+    def open(cls, path, cache=None, progress=None) -> Session:
+        file = SessionFile(path)
+        try:
+            if file.get("solver") is None:
+                raise StoreError("not a fontsession session (it was never finished being made)",
+                                 where=str(path))
+            return cls(file, cache, progress)
+        except BaseException:
+            file.close()
+            raise
+
+    def close(self) -> None:
+        self._snapshots.flush()
+        self.file.close()
+
+    def __enter__(self) -> Session:
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+    # -- templates ---------------------------------------------------------------------------------
+
+    def _template_fingerprint(self) -> dict[str, tuple[str, str]]:
+        from ..engine.glyphs.catalog import load_catalog
+
+        try:
+            fonts = load_catalog(self.templates_dir)
+        except FontsessionError as exc:
+            self.warnings.append(f"the template database cannot be read: {exc}")
+            return {}
+        return {f.id: (file_sha256(f.path), CONVERTER_VERSION) for f in fonts}
+
+    def _check_templates(self) -> None:
+        recorded = self.file.templates()
+        now = self._fingerprint
+        if not recorded or recorded == now:
+            return
+        added = len(set(now) - set(recorded))
+        removed = len(set(recorded) - set(now))
+        changed = sum(1 for k in set(now) & set(recorded) if now[k] != recorded[k])
+        parts = [p for p in (f"+{added}" if added else "", f"−{removed}" if removed else "",
+                             f"{changed} changed" if changed else "") if p]
+        self.warnings.append("the template database changed since this session was made: "
+                             f"{' '.join(parts)} templates (past revisions still export as they were)")
+
+    @property
+    def templates(self) -> pipeline.Templates:
+        """The template database, loaded on first use (from the template cache)."""
+        if self._templates is None:
+            from ..store.cache import TemplateCache
+
+            progress = None
+            if self._progress is not None:
+                def progress(done, total):
+                    self._progress(done, total, "converting templates")
+            if self._cache is None or isinstance(self._cache, (str, Path)):
+                with (TemplateCache(self._cache) if self._cache else TemplateCache()) as cache:
+                    self._templates = pipeline.load_templates(self.templates_dir, cache, progress)
+            else:
+                self._templates = pipeline.load_templates(self.templates_dir, self._cache, progress)
+        return self._templates
+
+    def prepare(self) -> None:
+        """Load the templates and derive the rows of the current key characters now.
+
+        Opening reads only the file; the first change needs both.  The
+        terminal app calls this in a worker right after opening, so that the
+        first edit is as quick as every later one.
+        """
+        _ = self.templates
+        for vid in self._key_versions().values():
+            v = self._version(vid)
+            if v.state == OK:
+                self._keys.rows_of(v)
+
+    # -- the snapshots folder ----------------------------------------------------------------------
+
+    @property
+    def snapshots(self) -> Path | None:
+        """The folder every revision's font is written to (``rev-NNNN.otf``, ``latest.otf``), or None."""
+        return self._snapshots.folder
+
+    @snapshots.setter
+    def snapshots(self, folder: Path | None) -> None:
+        self._snapshots.folder = folder
+
+    def set_snapshots(self, folder) -> None:
+        self._snapshots.set_folder(folder)
+
+    # -- reading: the revision graph ---------------------------------------------------------------
+
+    @property
+    def current(self) -> int | None:
+        return self._graph.current
+
+    def revision(self, n: int | None = None) -> Revision:
+        return self._graph.revision(n)
+
+    def revisions(self) -> list[Revision]:
+        return self._graph.revisions()
+
+    @property
+    def can_undo(self) -> bool:
+        return self._graph.can_undo
+
+    @property
+    def can_redo(self) -> bool:
+        return self._graph.can_redo
+
+    def _key_versions(self, revision: int | None = None) -> dict[str, int]:
+        return self._graph.key_versions(revision)
+
+    # -- reading: the key characters ---------------------------------------------------------------
+
+    def _version(self, vid: int) -> Version:
+        return self._keys.version(vid)
+
+    def key_chars(self, revision: int | None = None) -> list[KeyChar]:
+        return self._keys.key_chars(revision)
+
+    def key_char(self, char: str, revision: int | None = None) -> KeyChar:
+        return self._keys.key_char(char, revision)
+
+    # -- reading: the font -------------------------------------------------------------------------
+
+    def _spec(self, revision: int | None = None):
+        return self._snapshots.spec(revision)
+
+    def glyphs(self, revision: int | None = None) -> dict[str, list[np.ndarray]]:
+        """The revision's glyphs as closed polygons in the output font's units."""
+        return self._snapshots.glyphs(revision)
+
+    def font_metrics(self, revision: int | None = None) -> dict:
+        return self._snapshots.font_metrics(revision)
+
+    # -- changing: the machinery ---------------------------------------------------------------------
+
+    def _commit(self, message: str, change, seconds: dict | None = None) -> Revision:
+        """One revision in one transaction: ``change(key_versions)`` → new {char: version}."""
+        t0 = time.perf_counter()
+        with self.file.write():
+            t_lock = time.perf_counter()
+            parent = self.file.current   # re-read under the lock: another process may have moved it
+            keys = dict(self._key_versions(parent)) if parent is not None else {}
+            keys = change(keys)
+            row, spec = self._estimate(keys, parent)
+            row["seconds"] = json.dumps({**(seconds or {}), "wait": t_lock - t0, **row["seconds"]})
+            t_store = time.perf_counter()
+            rid = self._graph.append(row, parent, message)
+            if self.file.templates() != self._fingerprint:
+                self.file.set_templates(self._fingerprint)
+                self.warnings[:] = [w for w in self.warnings if "template database changed" not in w]
+        if spec is not None:
+            self._snapshots.committed(rid, spec)
+        rev = self.revision(rid)
+        rev.seconds["store"] = time.perf_counter() - t_store
+        return rev
+
+    def _estimate(self, keys: dict[str, int], parent: int | None):
+        """The revision row (weights, penalty, snapshot) for key versions ``keys``."""
+        t0 = time.perf_counter()
+        versions = [self._version(v) for v in keys.values()]
+        usable = [v for v in versions if v.state == OK]
+        rows = [self._keys.rows_of(v) for v in usable]
+        t1 = time.perf_counter()
+        base = {"key_chars": json.dumps(keys), "used": json.dumps([v.char for v in usable]),
+                "solver": self.solver}
+        if not usable:
+            return dict(base, skin_weights="{}", skeleton_weights="{}", top_templates="[]",
+                        penalty=None, skeleton_penalty=None, snapshot=None,
+                        seconds={"rows": t1 - t0}), None
+        ts = self.templates.set
+        start = None
+        if parent is not None:
+            prev = self.revision(parent).skin_weights
+            if prev:
+                start = np.array([prev.get(t, 0.0) for t in ts.ids])
+        gen = pipeline.assemble([v.example() for v in usable], rows, self.templates, self.solver,
+                                start=start, seconds={"rows": t1 - t0})
+        t2 = time.perf_counter()
+        blob = snapshot_codec.encode(pipeline.font_spec(gen))
+        spec = snapshot_codec.decode(blob)     # what is stored is what every export writes
+        seconds = dict(gen.seconds, snapshot=time.perf_counter() - t2)
+        ids = ts.ids
+        est = gen.estimate
+        return dict(
+            base,
+            skin_weights=json.dumps({ids[i]: float(w) for i, w in enumerate(est.skin_weights) if w > 1e-9}),
+            skeleton_weights=json.dumps({ids[i]: float(w) for i, w in enumerate(est.skeleton_weights) if w > 1e-9}),
+            top_templates=json.dumps([t for t, _ in gen.top_templates(3)]),
+            penalty=float(est.penalty), skeleton_penalty=float(est.skeleton_penalty),
+            snapshot=blob, seconds=seconds,
+        ), spec
+
+    # -- changing: the operations --------------------------------------------------------------------
+
+    def add(self, specs: list[str], message: str | None = None) -> Revision:
+        """Key characters from ``FONTFILE:CHARS`` / ``CHAR=FILE.svg``; a char already there is replaced."""
+        if isinstance(specs, str):
+            specs = [specs]
+        if not specs:
+            raise SpecError("give at least one SPEC (FONTFILE:CHARS or CHAR=FILE.svg)")
+        t0 = time.perf_counter()
+        new = read_specs(specs)
+        t_read = time.perf_counter()
+        converted = [self._keys.new_version(ch, parent=None, **kw) for ch, kw in new]
+        t_conv = time.perf_counter()
+        chars = list(dict.fromkeys(v.char for v in converted))
+        if message is None:
+            sources = sorted({v.source for v in converted})
+            message = f"add {', '.join(chars)} from {', '.join(sources)}"
+
+        def change(keys):
+            for v in converted:
+                vid = self._keys.store(v)
+                keys[v.char] = vid
+            return keys
+
+        rev = self._commit(message, change, {"read": t_read - t0, "convert": t_conv - t_read})
+        rev.seconds["total"] = time.perf_counter() - t0
+        return rev
+
+    def remove(self, chars) -> Revision:
+        chars = list(chars) if not isinstance(chars, str) else list(chars)
+        if not chars:
+            raise SpecError("give at least one character to remove")
+        keys = self._key_versions()
+        missing = [c for c in chars if c not in keys]
+        if missing:
+            raise GlyphError(f"{missing[0]!r} is not a key character (key characters: {''.join(keys) or 'none'})")
+
+        def change(keys):
+            for c in chars:
+                keys.pop(c, None)
+            return keys
+
+        return self._commit(f"remove {', '.join(chars)}", change)
+
+    # -- changing: the edits (:mod:`.edits`) -------------------------------------------------------
+
+    def move_vertex(self, char: str, name: str, dx: float, dy: float) -> Revision:
+        return self._edits.move_vertex(char, name, dx, dy)
+
+    def move_point(self, char: str, contour: int, index: int, dx: float, dy: float) -> Revision:
+        return self._edits.move_point(char, contour, index, dx, dy)
+
+    def assign(self, char: str, contour: int, start: int, end: int, element: str) -> Revision:
+        return self._edits.assign(char, contour, start, end, element)
+
+    def transform(self, char: str, scale=(1.0, 1.0), slant: float = 0.0, weight: float = 0.0) -> Revision:
+        return self._edits.transform(char, scale, slant, weight)
+
+    # -- moving the pointer ------------------------------------------------------------------------
+
+    def undo(self) -> Revision:
+        return self._graph.undo()
+
+    def redo(self) -> Revision:
+        return self._graph.redo()
+
+    def checkout(self, n: int) -> Revision:
+        return self._graph.checkout(n)
+
+    # -- export ---------------------------------------------------------------------------------------
+
+    def export(self, out, revision: int | None = None) -> Path:
+        """The revision's font (from its snapshot) as .otf .ttf .ufo .png or .svg."""
+        return self._snapshots.export(out, revision)
+
+    def export_all(self, folder, fmt: str = "otf") -> list[Path]:
+        return self._snapshots.export_all(folder, fmt)
+
+    def flush(self) -> None:
+        """Wait for snapshot fonts still being written."""
+        self._snapshots.flush()
