@@ -33,7 +33,7 @@ from fontTools.pens.boundsPen import BoundsPen
 
 from fontsession.engine.glyphs.font_facts import BELOW, PIECES, decompose
 from fontsession.engine.output.curves import draw_contours
-from fontsession.engine.output.export import GlyphShape
+from fontsession.engine.output.spec import GlyphShape
 
 __all__ = [
     "KERN_MIN", "KERN_SUPPORT", "blend_kerning", "blend_marks", "blend_style",

@@ -466,7 +466,7 @@ def test_otf_font_box_and_extents_match_a_recalculation(rich, tmp_path):
 
 
 def test_unit_wiggles_and_spikes_are_tidied_away():
-    from fontsession.engine.output.export import _tidy
+    from fontsession.engine.output.outlines import _tidy
 
     rec = [("moveTo", ((0, 0),)), ("lineTo", ((100, 0),)),
            ("curveTo", ((100.4, 0.6), (100.6, 0.4), (101, 1))),   # a one-unit curve
