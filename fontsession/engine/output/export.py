@@ -31,9 +31,8 @@ from fontsession.engine.output.outlines import build_outlines
 from fontsession.engine.output.spec import FontSpec, GlyphShape
 from fontsession.errors import FontsessionError
 
-# glyph_name, fixed_pitch, build_outlines, kern_feature, KERN_CLASS_TOLERANCE
-# and GlyphShape live in the modules above; they are named here for the code
-# that has always imported them from this module.
+# Only FORMATS, write_font and write_fonts live here; the rest live in the
+# modules above and are named here for the code that imports them from here.
 __all__ = [
     "GlyphShape", "FontSpec", "build_outlines", "write_font", "write_fonts", "glyph_name", "FORMATS",
     "fixed_pitch", "kern_feature", "KERN_CLASS_TOLERANCE",
