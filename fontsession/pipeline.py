@@ -290,7 +290,8 @@ def assemble(examples: list[ExampleGlyph], rows: list, templates: Templates, sol
     elif adjusted:
         est = adjust.with_posterior(problems[_mask_key(mask)], est, gms, sms, ts.metrics[:, 2])
     t2 = time.perf_counter()
-    glyphs, failed = synthesize(ts, table, chars, est)
+    features = end_features_of(ts, gms, sms, est) if END_FEATURES else None
+    glyphs, failed = synthesize(ts, table, chars, est, features)
     for ex in examples:
         polys = polygons(ex.outline)
         glyphs[ex.char] = SynthGlyph(ex.char, ex.model.variant, tuple(polys), ex.outline.advance, True)
@@ -428,6 +429,34 @@ def template_mask(examples: list[ExampleGlyph], ts: TemplateSet) -> np.ndarray |
             if both.sum() >= MIN_POSTURE_TEMPLATES:
                 mask = both
     return mask
+
+
+#: Carry the examples' stroke ends onto every glyph's (engine.blending.features).  Off: leaving
+#: one family out it costs IoU (``A`` 0.699 -> 0.694, ``A K M g`` 0.719 -> 0.712) and blobs (the
+#: share of glyphs within the turning bound 1.000 -> 0.973 and 0.998 -> 0.920); an ``A``'s feet
+#: sit on diagonals and carry badly onto vertical stems (Vollkorn's H: shorter, lopsided feet),
+#: though a slab's ``A`` does widen the slabs of ``H n`` towards Zilla Slab's.  The stroke ends'
+#: correspondence across directions is the open part (issue 19).
+END_FEATURES = False
+
+
+def end_features_of(ts: TemplateSet, gms: list[GlyphModel], sms: list, est: Estimate):
+    """What the estimated blend misses at the examples' stroke ends (:mod:`.engine.blending.features`)."""
+    from .engine.blending.adjust import apply_points, normals
+    from .engine.blending.features import end_features
+
+    xh = float(est.skin_weights @ ts.metrics[:, 2]) if ts.n else 0.7
+    have, blended = [], []
+    for gm, sm in zip(gms, sms, strict=True):
+        stack = ts.stack(gm.char, gm.variant)
+        if stack is None or gm.skin is None:
+            continue
+        skin = np.tensordot(stack.member_weights(est.skin_weights), stack.skins, axes=1)
+        if est.adjustments:
+            skin = apply_points(skin, normals(sm, skin), sm.char, xh, est.adjustments)
+        have.append((gm, sm))
+        blended.append(skin)
+    return end_features([g for g, _ in have], [m for _, m in have], blended)
 
 
 #: Blend within the examples' structural class (serifs or none: engine.blending.structure).

@@ -261,11 +261,12 @@ def draw_stem_ends(bench: Bench, fonts: dict[str, CorpusFont], rows: list[dict],
         base = y0 + 14 + top * px
         x = 10.0
         near_path = bench.fonts[s["nearest"]["template"]].path
-        for colour, getter in (((0, 0, 0), lambda ch: s["sheet"].get(ch, [])),
-                               ((20, 70, 200), lambda ch: real_of(fonts[r["font"]].path, ch)),
-                               ((150, 150, 150), lambda ch: real_of(near_path, ch))):
-            for ch in SHEET_CHARS:
-                mask, off = glyph_image(getter(ch), px, top, bottom)
+        lines = (((0, 0, 0), [s["sheet"].get(ch, []) for ch in SHEET_CHARS]),
+                 ((20, 70, 200), [real_of(fonts[r["font"]].path, ch) for ch in SHEET_CHARS]),
+                 ((150, 150, 150), [real_of(near_path, ch) for ch in SHEET_CHARS]))
+        for colour, glyphs in lines:
+            for contours in glyphs:
+                mask, off = glyph_image(contours, px, top, bottom)
                 if mask is not None:
                     img.paste(Image.new("RGB", mask.size, colour), (int(x + off), int(base - top * px)), mask)
                 x += 0.9 * px

@@ -71,12 +71,15 @@ TURN_LIMIT = 1.15
 TOWARDS_MAIN = (0.5, 1.0)
 
 
-def _blend(stack, model: SkeletonModel, skin_w: np.ndarray, skel_w: np.ndarray):
+def _blend(stack, model: SkeletonModel, skin_w: np.ndarray, skel_w: np.ndarray, features=None):
     """Contours, advance and skeleton of the glyph blended with member weights ``skin_w`` (skin)
-    and ``skel_w`` (skeleton)."""
+    and ``skel_w`` (skeleton), with the examples' stroke ends (``features``,
+    :class:`.features.EndFeatures`) carried onto its own."""
     skin = np.tensordot(skin_w, stack.skins, axes=1)
     if FAIR:
         skin = fair(skin, stack, skin_w, layout(model).face_sizes())
+    if features:
+        skin = features.apply(model, skin)
     own = np.tensordot(skin_w, stack.skeletons, axes=1)
     target = np.tensordot(skel_w, stack.skeletons, axes=1)
     moved = transfer(model, skin, own, target)
@@ -85,7 +88,7 @@ def _blend(stack, model: SkeletonModel, skin_w: np.ndarray, skel_w: np.ndarray):
 
 
 def synthesize_char(ts: TemplateSet, models: dict[str, tuple[SkeletonModel, ...]], char: str,
-                    est: Estimate) -> SynthGlyph | None:
+                    est: Estimate, features=None) -> SynthGlyph | None:
     stack = ts.pick_variant(char, est.skin_weights)
     if stack is None:
         return None
@@ -93,6 +96,7 @@ def synthesize_char(ts: TemplateSet, models: dict[str, tuple[SkeletonModel, ...]
     skin_w0 = stack.member_weights(est.skin_weights)
     skel_w0 = stack.member_weights(est.skeleton_weights)
     contours, advance, target = _blend(stack, model, skin_w0, skel_w0)
+    skin_w, skel_w = skin_w0, skel_w0
     if TOWARDS_MAIN:
         from fontsession.engine.blending.blobs import glyph_turning, member_turning
 
@@ -108,12 +112,17 @@ def synthesize_char(ts: TemplateSet, models: dict[str, tuple[SkeletonModel, ...]
             skin_w = (1.0 - t) * skin_w0 + t * main
             # the skeleton too: Lora's skin carried onto Roboto Black's skeleton turns more than
             # either (moving the skin alone leaves 11 of 197 corpus generations over the bound)
-            contours, advance, target = _blend(stack, model, skin_w, (1.0 - t) * skel_w0 + t * main)
+            skel_w = (1.0 - t) * skel_w0 + t * main
+            contours, advance, target = _blend(stack, model, skin_w, skel_w)
+    if features:
+        # the examples' stroke ends go onto the blend the turning limit settled on: they are
+        # the example's design, not a blend of shapes that do not mix
+        contours, advance, target = _blend(stack, model, skin_w, skel_w, features)
     return SynthGlyph(char, stack.variant, contours, advance, False, target)
 
 
 def synthesize(ts: TemplateSet, models: dict[str, tuple[SkeletonModel, ...]], chars: str,
-               est: Estimate) -> tuple[dict[str, SynthGlyph], list[str]]:
+               est: Estimate, features=None) -> tuple[dict[str, SynthGlyph], list[str]]:
     out: dict[str, SynthGlyph] = {}
     failed: list[str] = []
     if est.adjustments:
@@ -124,7 +133,7 @@ def synthesize(ts: TemplateSet, models: dict[str, tuple[SkeletonModel, ...]], ch
         if ch not in models:
             failed.append(ch)
             continue
-        g = synthesize_char(ts, models, ch, est)
+        g = synthesize_char(ts, models, ch, est, features)
         if g is None:
             failed.append(ch)
         else:
