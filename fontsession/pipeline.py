@@ -90,7 +90,7 @@ def parse_spec(spec: str) -> list[ExampleGlyph]:
         char, file = spec.split("=", 1)
         from .engine.glyphs.svg_import import load_svg
 
-        outline = load_svg(file)
+        outline = load_svg(file, char=char)
         return [ExampleGlyph(char, outline, f"{file} ({char})")]
     if ":" in spec:
         path, chars = spec.rsplit(":", 1)

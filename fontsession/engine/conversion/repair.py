@@ -67,6 +67,11 @@ STUB_THICKNESS = 0.8
 #: Boundary sampling used to measure gaps, in stroke widths.
 _PROBE = 0.05
 
+#: At most this many more pieces than the model are bridged one by one (the most a
+#: glyph of the templates or the corpus has is 13 contours, counters included): past
+#: it the glyph is a texture (a letter of 3,000 dots) and the search would take minutes.
+MAX_BRIDGES = 16
+
 
 @dataclass
 class Repaired:
@@ -211,18 +216,19 @@ def _ink(pts: np.ndarray, polys: list[np.ndarray]) -> np.ndarray:
     return points_inside(pts, polys)
 
 
-def _slots(polys: list[np.ndarray], width: float, spacing: float):
+def _slots(polys: list[np.ndarray], width: float, spacing: float, most: int | None = None):
     """Narrow slots of background between two stretches of one contour, narrowest first.
 
     Yields ``(gap, a, b)``: points ``a`` and ``b`` of the same contour, fewer
     than :data:`COUNTER_GAP` stroke widths apart but at least
     :data:`MIN_LOOP` apart along the contour either way, with background
     (not ink) all along the segment between them; slots closer than a stroke
-    width to a narrower one are the same slot and are skipped.
+    width to a narrower one are the same slot and are skipped; at most ``most`` of them
+    (the search stops there: a comb of teeth has a slot at every pair of points).
     """
     from scipy.spatial import cKDTree   # on demand: 0.3 s of every start
 
-    found = []
+    cands = []   # (gap, a, b) of every pair of points close across and far along, in order
     for poly in polys:
         pts = _dense(poly, spacing)
         if len(pts) < 8:
@@ -238,22 +244,30 @@ def _slots(polys: list[np.ndarray], width: float, spacing: float):
         along = np.minimum(along, total - along)
         keep = along >= MIN_LOOP * width
         i, j = i[keep], j[keep]
-        if not len(i):
-            continue
-        d = np.linalg.norm(pts[i] - pts[j], axis=1)
-        # Background along the chord (its inner three quarters).
-        t = np.linspace(0.125, 0.875, 7)
-        chord = pts[i][:, None, :] * (1 - t)[None, :, None] + pts[j][:, None, :] * t[None, :, None]
-        ink = _ink(chord.reshape(-1, 2), polys).reshape(len(i), len(t))
-        open_ = ~ink.any(axis=1)
-        for k in np.flatnonzero(open_):
-            found.append((float(d[k]), pts[i[k]], pts[j[k]]))
-    found.sort(key=lambda f: f[0])
+        if len(i):
+            cands.append((np.linalg.norm(pts[i] - pts[j], axis=1), pts[i], pts[j]))
+    if not cands:
+        return []
+    d = np.concatenate([c[0] for c in cands])
+    pa = np.concatenate([c[1] for c in cands])
+    pb = np.concatenate([c[2] for c in cands])
+    order = np.argsort(d, kind="stable")    # narrowest first, ties in the order found
+    # Background along the chord (its inner three quarters), tested a block of pairs at a
+    # time in that order, so that the search ends as soon as ``most`` slots are kept.
+    t = np.linspace(0.125, 0.875, 7)
     kept = []
-    for gap, a, b in found:
-        mid = 0.5 * (a + b)
-        if all(np.linalg.norm(mid - 0.5 * (ka + kb)) > width for _, ka, kb in kept):
-            kept.append((gap, a, b))
+    block = 512
+    for start in range(0, len(order), block):
+        idx = order[start:start + block]
+        chord = pa[idx][:, None, :] * (1 - t)[None, :, None] + pb[idx][:, None, :] * t[None, :, None]
+        ink = _ink(chord.reshape(-1, 2), polys).reshape(len(idx), len(t))
+        for k in idx[~ink.any(axis=1)]:
+            a, b = pa[k], pb[k]
+            mid = 0.5 * (a + b)
+            if all(np.linalg.norm(mid - 0.5 * (ka + kb)) > width for _, ka, kb in kept):
+                kept.append((float(d[k]), a, b))
+                if most is not None and len(kept) >= most:
+                    return kept
     return kept
 
 
@@ -272,7 +286,7 @@ def close_counter(polys: list[np.ndarray], width: float):
 
     spacing = max(_PROBE * width, 1e-4)
     have = count_counters(polys)
-    for gap, a, b in _slots(polys, width, spacing)[:6]:
+    for gap, a, b in _slots(polys, width, spacing, most=6):
         mid = 0.5 * (a + b)
         r = BRIDGE_RADIUS * width + 0.5 * gap
         near = np.concatenate([pts[np.linalg.norm(pts - mid, axis=1) <= r]
@@ -370,13 +384,20 @@ def _join_pieces(out: Repaired, n_pieces: int, width: float) -> str | None:
         out.set_aside.extend(out.polys[i] for i in sorted(drop))
         out.polys = [p for i, p in enumerate(out.polys) if i not in drop]
         out.notes.append("a mark inside the counter is decoration")
+    from scipy.spatial import cKDTree
+
     while count_pieces(out.polys) > n_pieces:
         groups = pieces(out.polys)
+        if len(groups) - n_pieces > MAX_BRIDGES:   # a texture, not a broken glyph: O(pieces³) otherwise
+            return (f"the glyph has {len(groups)} separate pieces, the model {n_pieces} "
+                    f"(at most {MAX_BRIDGES} more are bridged)")
         spacing = max(_PROBE * width, 1e-4)
+        dense = [np.concatenate([_dense(out.polys[i], spacing) for i in g]) for g in groups]
+        trees = [cKDTree(d) for d in dense]
         best = None
         for x in range(len(groups)):
             for y in range(x + 1, len(groups)):
-                gap = piece_gap(out.polys, groups[x], groups[y], spacing)[0]
+                gap = float(trees[y].query(dense[x])[0].min())   # piece_gap's gap, each piece sampled once
                 if best is None or gap < best[0]:
                     best = (gap, x, y)
         gap, x, y = best

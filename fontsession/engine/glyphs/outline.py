@@ -37,6 +37,7 @@ from fontTools.pens.basePen import BasePen
 from fontTools.pens.boundsPen import BoundsPen
 from fontTools.pens.recordingPen import DecomposingRecordingPen, RecordingPen
 
+from fontsession.engine.glyphs import limits
 from fontsession.errors import FontFileError, GlyphError
 
 __all__ = [
@@ -444,6 +445,8 @@ class FontSource:
             ) from None
         if not _has_contours(rec.value):
             raise GlyphError(f"the glyph of {char!r} is empty (no contours)", where=self._where())
+        where = f"{Path(self.path).name}:{char}"
+        limits.check(rec.value, where)           # bounded work: nothing huge reaches pathops
         try:
             commands = _remove_overlaps(rec.value)
         except Exception as exc:
@@ -454,7 +457,9 @@ class FontSource:
             raise GlyphError(
                 f"the glyph of {char!r} has no area (degenerate contours)", where=self._where()
             )
+        limits.check(commands, where, with_crossings=False, after="after overlap removal")
         result = Outline(commands=_scaled(commands, self.scale), advance=adv * self.scale)
+        limits.check_length(result.commands, where)
         outlines[char] = result
         return result
 

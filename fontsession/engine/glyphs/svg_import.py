@@ -39,6 +39,7 @@ from fontTools.pens.recordingPen import RecordingPen
 from fontTools.pens.transformPen import TransformPen
 from fontTools.svgLib.path import parse_path
 
+from fontsession.engine.glyphs import limits
 from fontsession.engine.glyphs.outline import Outline, _remove_overlaps
 from fontsession.errors import FontFileError, GlyphError
 
@@ -480,14 +481,17 @@ def _viewport(root) -> tuple[float, float, float]:
     return 0.0, 0.0, EM  # user units taken as em units
 
 
-def load_svg(path: str | Path, cap_height: float | None = None) -> Outline:
+def load_svg(path: str | Path, cap_height: float | None = None, *, char: str | None = None) -> Outline:
     """The filled outline drawn in the SVG at ``path``, in cap-height units.
 
     ``cap_height`` is in units of the 1000-unit em the viewBox is mapped
     onto; ``None`` takes the ink's height. See the module docstring.
+    ``char``: the character it is drawn for, named in errors (``g=file.svg: …``).
+    A drawing larger than a glyph can be (:mod:`.limits`) is refused before
+    any overlap removal.
     """
     path = Path(path)
-    where = str(path)
+    where = f"{char}={path}" if char else str(path)
     if cap_height is not None:
         try:
             cap_height = float(cap_height)
@@ -514,7 +518,7 @@ def load_svg(path: str | Path, cap_height: float | None = None) -> Outline:
             where=where,
         )
     try:
-        commands, ink = _collect(root)
+        commands, ink = _collect(root, where)
     except _Fail as exc:
         raise GlyphError(str(exc), where=where) from None
     except RecursionError:
@@ -532,10 +536,11 @@ def load_svg(path: str | Path, cap_height: float | None = None) -> Outline:
     advance = (1 + 2 * SIDE_BEARING) * width / cap
     if not math.isfinite(advance):
         raise GlyphError("the drawing has non-finite coordinates", where=where)
+    limits.check_length(result, where)
     return Outline(commands=tuple(result), advance=advance)
 
 
-def _collect(root) -> tuple[list, tuple[float, float, float, float]]:
+def _collect(root, where: str = "") -> tuple[list, tuple[float, float, float, float]]:
     minx, miny, vb_h = _viewport(root)
     s = EM / vb_h
     # user space → em: x' = (x - minx) s, y' = (miny + vb_h - y) s
@@ -546,6 +551,9 @@ def _collect(root) -> tuple[list, tuple[float, float, float, float]]:
         if col.seen_shape:
             raise _Fail("no filled path: every shape has fill none (strokes are ignored)")
         raise _Fail("no filled path in the drawing")
+    # every shape together, before any overlap removal: the counts, then the crossings
+    # (between shapes too: the final union has to resolve those)
+    limits.check([c for _, _, commands in col.shapes for c in commands], where)
     merged: list = []
     for what, rule, commands in col.shapes:
         try:
@@ -554,10 +562,12 @@ def _collect(root) -> tuple[list, tuple[float, float, float, float]]:
             raise _Fail(f"{what}: cannot remove overlaps ({type(exc).__name__}: {exc})")
     if not any(op in ("lineTo", "curveTo", "qCurveTo") for op, _ in merged):
         raise _Fail("no filled path: the filled shapes have no area")
+    limits.check(merged, where, with_crossings=False, after="after overlap removal")
     try:
         merged = _remove_overlaps(merged)
     except Exception as exc:
         raise _Fail(f"cannot remove overlaps ({type(exc).__name__}: {exc})")
+    limits.check(merged, where, with_crossings=False, after="after overlap removal")
     pen = BoundsPen(None)
     for op, pts in merged:
         getattr(pen, op)(*pts)
