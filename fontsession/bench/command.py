@@ -19,7 +19,7 @@ from .speed import print_speed, run_speed
 def add_arguments(p: argparse.ArgumentParser) -> argparse.ArgumentParser:
     """The options of ``fontsession bench`` (the CLI's ``bench`` command)."""
     p.add_argument("which", choices=("quality", "consistency", "speed", "sheet", "examples", "spacing",
-                                      "session", "tui"), help="what to measure")
+                                      "session", "tui", "fuzz"), help="what to measure")
     p.add_argument("--templates", metavar="DIR", help="template font directory (default: the bundled one)")
     p.add_argument("--cache", metavar="FILE",
                    help="template cache file (default: $FONTSESSION_CACHE or ~/.cache/fontsession/templates.sqlite)")
@@ -34,6 +34,8 @@ def add_arguments(p: argparse.ArgumentParser) -> argparse.ArgumentParser:
                         "(no Roboto Thin and Black to rebuild Roboto Regular)")
     p.add_argument("-o", "--output", metavar="OUT.png",
                    help="the sheet's output file (sheet; quality --corpus: the worst glyphs)")
+    p.add_argument("--n", type=int, default=100, metavar="N", help="fuzz: how many inputs (default 100)")
+    p.add_argument("--seed", type=int, default=0, metavar="S", help="fuzz: which inputs (default 0)")
     from .examples import add_arguments as examples_arguments  # --corpus, --jobs
 
     examples_arguments(p)
@@ -61,6 +63,15 @@ def run(args) -> int:
 
         rep = session.run(args.cache)
         print(json.dumps(rep)) if args.json else session.print_report(rep)
+        return 0
+    if args.which == "fuzz":  # broken and runaway inputs, each in a process of its own (bench/fuzz.py)
+        from .fuzz import print_report
+        from .fuzz import run as run_fuzz
+
+        if args.n < 1:
+            raise SpecError("--n must be at least 1")
+        rep = run_fuzz(args.n, seed=args.seed, jobs=args.jobs or 2, cache=args.cache)
+        print(json.dumps(rep)) if args.json else print_report(rep)
         return 0
     if args.which == "tui":  # the terminal app, driven headless (bench/tui.py)
         from .tui import print_bench, run_bench
