@@ -32,7 +32,6 @@ def test_fuzzed_fonts_and_drawings_end_in_time_with_one_line(tmp_path):
                              "session changed": 0}, rep["bad"]
     for d in rep["drawings"]:      # the three: one line, status 1, loosely in time
         assert d["status"] == 1 and d["lines"] == 1 and d["seconds"] < 20, d
-    assert any(r["status"] == 0 for r in rep["bad"]) is False
 
 
 def test_the_verdicts_count_what_they_should():

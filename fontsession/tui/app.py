@@ -81,8 +81,8 @@ class FontsessionApp(App):
         def opened(_result):
             recent.remember(path)
 
-        self.runner.submit(f"open {path.name}", opener, view="now", then=opened)
-        self.runner.submit("load the template database", load_templates, view=False)
+        self.runner.submit(f"open {path.name}", opener, view="now", then=opened, cancellable=False)
+        self.runner.submit("load the template database", load_templates, view=False, cancellable=False)
 
     def on_start_screen_chosen(self, message: StartScreen.Chosen) -> None:
         self.open_session(message.path)
@@ -134,6 +134,20 @@ class FontsessionApp(App):
                 self.main = None  # the session did not open: back to the start screen
                 self.switch_screen(StartScreen())
             elif message.view is not None and self.main is not None and self.main.is_attached:
+                self.main.apply(message.view)
+            elif self.main is not None and self.main.is_attached:
+                self.main.busy(None)
+        finally:
+            self.runner.finished()
+            self._show_idle()
+
+    def on_session_runner_cancelled(self, message: SessionRunner.Cancelled) -> None:
+        try:
+            if message.note:
+                self.notify(f"{message.label}: {message.note}", title="cancelled", severity="warning", timeout=10)
+            else:
+                self.notify(f"{message.label} — the session is as it was", title="cancelled")
+            if message.view is not None and self.main is not None and self.main.is_attached:
                 self.main.apply(message.view)
             elif self.main is not None and self.main.is_attached:
                 self.main.busy(None)

@@ -10,6 +10,8 @@ from textual.command import DiscoveryHit, Hit, Hits, Provider
 COMMANDS = (
     ("Import key characters", "a font's characters (FONTFILE:CHARS) or a drawing (CHAR=FILE.svg)", "import", "a"),
     ("Export", "a revision as OTF, TTF, UFO, PNG or SVG, or every revision into a folder", "export", "e"),
+    ("Cancel the running job", "stop an import or re-estimation that takes long; the session stays as it was",
+     "cancel", "escape"),
     ("Undo", "go back one revision", "undo", "ctrl+z"),
     ("Redo", "go forward one revision", "redo", "ctrl+y"),
     ("Transform key character", "scale, slant, stroke weight", "transform", "t"),

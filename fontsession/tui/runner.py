@@ -9,14 +9,29 @@ only the last job of a burst reads the session back for the screen (the
 reads in between would be stale at once).
 
 Results come back as messages (:class:`SessionRunner.Done`, ``Failed``,
-``Progress``, ``Busy``) posted to the app and handled on the UI thread.  A
-failure is a message with one readable line, never a traceback.
+``Cancelled``, ``Progress``, ``Busy``) posted to the app and handled on the UI
+thread.  A failure is a message with one readable line, never a traceback.
+
+**Cancelling** (issue 25; Escape or the palette): :meth:`SessionRunner.cancel`
+raises :class:`JobCancelled` inside the worker thread, in the running job, at
+its next Python step (``PyThreadState_SetAsyncExc``).  No step in C runs long
+— the engine's limits (:mod:`fontsession.engine.glyphs.limits`) bound overlap
+removal and conversion — so the job ends within a few seconds and the worker
+takes the next one.  A job stopped before its revision was committed leaves
+the session as it was: the session file writes each revision in one SQLite
+transaction, rolled back on any exception, and the in-memory caches a
+cancelled job filled are keyed by content.  A job stopped after its commit
+(the last moments of an add or an edit) is undone by checking out the revision
+that was current before it, and the message says so.
 """
 
 from __future__ import annotations
 
 import asyncio
+import contextlib
+import ctypes
 import queue
+import threading
 import time
 import traceback
 from dataclasses import dataclass, field
@@ -64,12 +79,25 @@ def describe_error(exc: BaseException) -> str:
     return f"{type(exc).__name__}: {exc}"
 
 
+class JobCancelled(BaseException):
+    """Raised in the worker thread to stop the running job (a BaseException: ``except
+    Exception`` in the engine does not swallow it; SQLite transactions roll back on it)."""
+
+
+def _raise_in_thread(thread_id: int, exc_type: type[BaseException] | None) -> None:
+    """Schedule ``exc_type`` in thread ``thread_id`` at its next Python step (None: unschedule)."""
+    ctypes.pythonapi.PyThreadState_SetAsyncExc(ctypes.c_ulong(thread_id),
+                                               ctypes.py_object(exc_type) if exc_type is not None else None)
+
+
 @dataclass
 class _Job:
     label: str
     fn: Callable[[Any], Any]
     view: bool | str
     then: Callable[[Any], None] | None
+    cancellable: bool = True
+    cancel_requested: bool = False
 
 
 class SessionRunner:
@@ -94,6 +122,12 @@ class SessionRunner:
         view: SessionView | None = None
 
     @dataclass
+    class Cancelled(Message):
+        label: str
+        note: str = ""            # what became of the session, when it is not "as it was"
+        view: SessionView | None = None
+
+    @dataclass
     class Progress(Message):
         done: int
         total: int
@@ -107,6 +141,9 @@ class SessionRunner:
         self._idle: asyncio.Event | None = None
         self._worker = None
         self._last_progress = 0.0
+        self._lock = threading.Lock()
+        self._running: _Job | None = None
+        self._thread_id: int | None = None
 
     # -- UI thread ----------------------------------------------------------------------
 
@@ -117,16 +154,38 @@ class SessionRunner:
                                            exclusive=True, exit_on_error=False)
 
     def submit(self, label: str, fn: Callable[[Any], Any], *, view: bool | str = True,
-               then: Callable[[Any], None] | None = None) -> None:
+               then: Callable[[Any], None] | None = None, cancellable: bool = True) -> None:
         """Run ``fn(session)`` after every job already queued; ``then(result)`` on the UI thread.
 
         ``view``: read the session back for the screen once no other job waits
         (True), right after this job whatever waits (``"now"``), or not (False).
+        ``cancellable``: whether :meth:`cancel` may stop it (not opening a session).
         """
         self.pending += 1
         if self._idle is not None:
             self._idle.clear()
-        self._queue.put(_Job(label, fn, view, then))
+        self._queue.put(_Job(label, fn, view, then, cancellable))
+
+    def cancel(self) -> str | None:
+        """Stop the running job (UI thread): its label, or None when nothing can be cancelled.
+
+        The job ends at its next Python step with :class:`JobCancelled`; a
+        ``Cancelled`` message follows (instead of ``Done`` or ``Failed``).
+        Jobs still queued behind it run as usual.
+        """
+        with self._lock:
+            job = self._running
+            if job is None or not job.cancellable or job.cancel_requested or self._thread_id is None:
+                return None
+            job.cancel_requested = True
+            _raise_in_thread(self._thread_id, JobCancelled)
+            return job.label
+
+    @property
+    def running(self) -> str | None:
+        """The label of the job the worker is running, if any."""
+        job = self._running
+        return job.label if job is not None else None
 
     def finished(self) -> None:
         """A Done or Failed message was handled (UI thread)."""
@@ -163,6 +222,7 @@ class SessionRunner:
         from textual.worker import get_current_worker
 
         worker = get_current_worker()
+        self._thread_id = threading.get_ident()
         stale = False  # a job changed the session and nobody has read it back yet
         while True:
             try:
@@ -176,11 +236,33 @@ class SessionRunner:
             self.app.post_message(self.Busy(job.label))
             t0 = time.perf_counter()
             result, error, view = None, None, None
+            before = _state(self.session) if job.cancellable else None
+            cancelled = False
             try:
-                result = job.fn(self.session)
-            except Exception as exc:  # every failure becomes a notification
-                self.app.log.error(traceback.format_exc())
-                error = describe_error(exc)
+                with self._lock:
+                    self._running = job
+                try:
+                    result = job.fn(self.session)
+                except Exception as exc:  # every failure becomes a notification
+                    self.app.log.error(traceback.format_exc())
+                    error = describe_error(exc)
+                with self._lock:
+                    self._running = None
+                    _raise_in_thread(self._thread_id, None)   # a cancel that came too late
+            except JobCancelled:
+                cancelled = True
+                with self._lock:
+                    self._running = None
+                    _raise_in_thread(self._thread_id, None)
+            if cancelled or job.cancel_requested:
+                note = _restore(self.session, before) if before is not None else ""
+                try:
+                    view = read_view(self.session) if self.session is not None else None
+                except Exception:
+                    self.app.log.error(traceback.format_exc())
+                stale = False
+                self.app.post_message(self.Cancelled(job.label, note, view))
+                continue
             stale = stale or bool(job.view)
             if stale and (self._queue.empty() or job.view == "now") and self.session is not None:
                 try:
@@ -198,3 +280,35 @@ class SessionRunner:
             except Exception:
                 pass
             self.session = None
+
+
+def _state(session) -> tuple[int | None, int] | None:
+    """(current revision, number of revisions): what a cancelled job must leave as it was."""
+    if session is None:
+        return None
+    try:
+        return session.current, len(session.revisions())
+    except Exception:
+        return None
+
+
+def _restore(session, before) -> str:
+    """After a cancelled job: no transaction left open, and the revision current before it current
+    again.  Returns a note when the session is not exactly as it was ("" when it is)."""
+    if session is None or before is None:
+        return ""
+    conn = getattr(getattr(getattr(session, "file", None), "db", None), "conn", None)
+    with contextlib.suppress(Exception):
+        if conn is not None and conn.in_transaction:   # stopped between BEGIN and its try
+            conn.rollback()
+    after = _state(session)
+    if after is None or after == before:
+        return ""
+    current, _ = before
+    if current is None:
+        return f"too late: revision {after[0]} was already made"
+    try:
+        session.checkout(current)
+    except Exception as exc:
+        return f"too late: revision {after[0]} was already made ({describe_error(exc)})"
+    return f"too late to stop revision {after[0]}; revision {current} is current again"

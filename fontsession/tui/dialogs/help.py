@@ -38,7 +38,7 @@ Every change is one revision, saved in the session file at once.
 | `w` | next skeleton edge |
 | click, then shift-click (or ctrl-click) | select a stretch of outline |
 | `s` | assign the stretch to the chosen vertex or edge |
-| `escape` | clear the selection |
+| `escape` | stop the running import or re-estimation (the session stays as it was); else clear the selection |
 
 Colours: the outline is coloured by correspondence, as `fontsession inspect`
 draws it — blue–green where it belongs to a skeleton vertex (serifs,

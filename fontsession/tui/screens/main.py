@@ -42,6 +42,8 @@ class MainScreen(Screen):
         Binding("t", "transform", "Transform", id="main.transform", show=False),
         Binding("delete", "remove", "Remove char", id="main.remove", show=False),
         Binding("z", "zoom_preview", "Preview", id="main.zoom", show=False),
+        # before the canvas's escape (clear the selection): a running job is stopped first
+        Binding("escape", "cancel", "Cancel", id="main.cancel", priority=True, show=False),
         Binding("question_mark", "app.help", "Help", id="main.help"),
         Binding("q", "app.quit", "Quit", id="main.quit"),
     ]
@@ -249,6 +251,17 @@ class MainScreen(Screen):
             self.runner.submit(f"export revision {req.revision}",
                                lambda s: s.export(req.path, revision=req.revision), view=False,
                                then=lambda p: self.notify(f"revision {req.revision} written to {p}"))
+
+    def action_cancel(self) -> None:
+        """Stop the running import, edit or re-estimation (the session stays as it was); with
+        nothing running, Escape clears the canvas's selection as it always has."""
+        label = self.runner.cancel()
+        if label is not None:
+            self.sub_title = f"cancelling {label}…"
+            return
+        canvas = self.query_one(GlyphCanvas)
+        if self.focused is canvas:
+            canvas.action_clear()
 
     def action_undo(self) -> None:
         if self.view is not None and not self.view.can_undo:
