@@ -7,10 +7,11 @@ from __future__ import annotations
 import threading
 import time
 
-from fontsession import pipeline
-from fontsession.session import Session
 from test_app import SIZE, _session_with
 from tui_fixtures import LORA, ROBOTO, open_app, settle
+
+from fontsession import pipeline
+from fontsession.session import Session
 
 
 def _slow(real, seconds=60.0):
