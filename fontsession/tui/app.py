@@ -71,6 +71,7 @@ class FontsessionApp(App):
                 runner.session = Session.open(path, cache=cache, progress=runner.progress)
             else:
                 runner.session = Session.create(path, templates=templates, cache=cache, progress=runner.progress)
+            runner.reopen = lambda: Session.open(path, cache=cache, progress=runner.progress)
             return str(path)
 
         def load_templates(_s):

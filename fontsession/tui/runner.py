@@ -20,7 +20,8 @@ removal and conversion — so the job ends within a few seconds and the worker
 takes the next one.  A job stopped before its revision was committed leaves
 the session as it was: the session file writes each revision in one SQLite
 transaction, rolled back on any exception, and the in-memory caches a
-cancelled job filled are keyed by content.  A job stopped after its commit
+cancelled job may have left half filled are dropped with the Session object,
+which is opened again from the file.  A job stopped after its commit
 (the last moments of an add or an edit) is undone by checking out the revision
 that was current before it, and the message says so.
 """
@@ -144,6 +145,8 @@ class SessionRunner:
         self._lock = threading.Lock()
         self._running: _Job | None = None
         self._thread_id: int | None = None
+        #: Opens the session again from its file (set by whoever opened it; used after a cancel).
+        self.reopen: Callable[[], Any] | None = None
 
     # -- UI thread ----------------------------------------------------------------------
 
@@ -180,6 +183,28 @@ class SessionRunner:
             job.cancel_requested = True
             _raise_in_thread(self._thread_id, JobCancelled)
             return job.label
+
+    def _fresh_session(self) -> str:
+        """After a cancel (worker thread): the Session object is dropped and the session opened again.
+
+        The job may have been stopped halfway through filling one of the
+        session's in-memory caches (the template set's solvers, a row
+        stack): a later estimate would then fail on arrays of different
+        sizes.  What is in the file is whole (SQLite), so a Session read
+        from it afresh is too; its templates are loaded again at once.
+        """
+        if self.reopen is None or self.session is None:
+            return ""
+        with contextlib.suppress(Exception):
+            self.session.close()
+        self.session = None
+        try:
+            self.session = self.reopen()
+            getattr(self.session, "templates", None)
+        except Exception as exc:
+            self.app.log.error(traceback.format_exc())
+            return f"could not open the session again: {describe_error(exc)}"
+        return ""
 
     @property
     def running(self) -> str | None:
@@ -255,7 +280,8 @@ class SessionRunner:
                     self._running = None
                     _raise_in_thread(self._thread_id, None)
             if cancelled or job.cancel_requested:
-                note = _restore(self.session, before) if before is not None else ""
+                note = self._fresh_session()
+                note = note or (_restore(self.session, before) if before is not None else "")
                 try:
                     view = read_view(self.session) if self.session is not None else None
                 except Exception:

@@ -77,6 +77,11 @@ async def test_the_palette_cancels_a_long_re_estimation(session_path, tui_env, m
         assert [n.title for n in app._notifications][-1] == "cancelled"
         assert _state(session_path, tui_env) == before
         assert app.main.view.current == before[0]
+        # a stop halfway through an estimate must not leave the session's caches half built
+        monkeypatch.undo()
+        app.main._imported([f"{LORA}:o"])
+        await settle(pilot)
+        assert app.main.view.current == 3, [n.message for n in app._notifications][-1]
 
 
 async def test_a_job_stopped_after_its_commit_puts_the_old_revision_back(session_path, tui_env):
@@ -121,3 +126,25 @@ async def test_escape_with_nothing_running_still_clears_the_selection(session_pa
         await pilot.pause()
         assert canvas.selection is None
         assert app.runner.cancel() is None
+
+
+async def test_a_cancel_in_the_middle_of_real_work_leaves_nothing_half_built(session_path, tui_env):
+    """No slowed step here: a real import of many characters, stopped wherever it is after a
+    moment; the next import then works (a Session whose caches were stopped halfway through
+    being filled failed its next estimate on arrays of different sizes, before the runner
+    opened the session afresh after a cancel)."""
+    await _session_with(session_path, tui_env, f"{LORA}:A")
+    before = _state(session_path, tui_env)
+    app = open_app(session_path, tui_env)
+    async with app.run_test(size=SIZE) as pilot:
+        await settle(pilot)
+        app.main._imported([f"{ROBOTO}:BCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz"])
+        await _until_running(pilot)
+        await pilot.pause(1.0)
+        cancelled = app.runner.cancel() is not None
+        await settle(pilot)
+        if cancelled:
+            assert _state(session_path, tui_env) == before
+        app.main._imported([f"{ROBOTO}:R"])
+        await settle(pilot)
+        assert "R" in {k.char for k in app.main.view.key_chars}, [n.message for n in app._notifications][-1]
