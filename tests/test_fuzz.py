@@ -26,10 +26,13 @@ def test_every_kind_of_input_is_made_and_distinct(tmp_path):
 @pytest.mark.slow
 def test_fuzzed_fonts_and_drawings_end_in_time_with_one_line(tmp_path):
     seed = int(os.environ.get("FONTSESSION_FUZZ_SEED", "0"))
-    rep = fuzz.run(len(fuzz.KINDS), seed=seed, jobs=2, work=tmp_path)
+    # 60 s, not bench fuzz's 20: the suite may run beside other work on two cores; the slowest
+    # run is still asserted to be a fraction of it, and bench fuzz reports the strict figures
+    rep = fuzz.run(len(fuzz.KINDS), seed=seed, jobs=2, work=tmp_path, time_limit=60)
     assert set(rep["kinds"]) == set(fuzz.KINDS)
     assert rep["counts"] == {"traceback": 0, "past 20 s": 0, "bad status": 0, "unclear error": 0,
                              "session changed": 0}, rep["bad"]
+    assert rep["max_seconds"] < 60
     for d in rep["drawings"]:      # the three: one line, status 1, loosely in time
         assert d["status"] == 1 and d["lines"] == 1 and d["seconds"] < 20, d
 

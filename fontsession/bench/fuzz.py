@@ -334,8 +334,8 @@ ISSUE_DRAWINGS = _issue_drawings()
 TIME_LIMIT = 20.0      # seconds: a run past it counts (and is stopped)
 
 
-def _cli(args: list[str], timeout: float = TIME_LIMIT + 10) -> tuple[int | None, str, float]:
-    """``fontsession ARGS`` in a process of its own: (status or None past ``TIME_LIMIT``, stderr, seconds)."""
+def _cli(args: list[str], timeout: float = TIME_LIMIT) -> tuple[int | None, str, float]:
+    """``fontsession ARGS`` in a process of its own: (status or None past ``timeout``, stderr, seconds)."""
     import os
     import subprocess
     import sys
@@ -346,7 +346,7 @@ def _cli(args: list[str], timeout: float = TIME_LIMIT + 10) -> tuple[int | None,
     t0 = time.perf_counter()
     try:
         p = subprocess.run([sys.executable, "-m", "fontsession.cli", *args], capture_output=True, text=True,
-                           timeout=TIME_LIMIT, env=env, stdin=subprocess.DEVNULL)
+                           timeout=timeout, env=env, stdin=subprocess.DEVNULL)
     except subprocess.TimeoutExpired as exc:
         err = exc.stderr.decode(errors="replace") if isinstance(exc.stderr, bytes) else (exc.stderr or "")
         return None, err, time.perf_counter() - t0
@@ -369,7 +369,7 @@ def _verdicts(status, err: str, seconds: float) -> list[str]:
     if "Traceback" in err or "internal error" in err:
         out.append("traceback")
     if status is None:
-        out.append("past 20 s")
+        out.append("past 20 s")      # (or the time limit the run was given)
     elif status not in (0, 1):
         out.append("bad status")
     lines = [ln for ln in err.strip().splitlines() if ln.strip()]
@@ -378,9 +378,11 @@ def _verdicts(status, err: str, seconds: float) -> list[str]:
     return out
 
 
-def run(n: int, seed: int = 0, jobs: int = 2, cache=None, work: Path | None = None, progress=None) -> dict:
+def run(n: int, seed: int = 0, jobs: int = 2, cache=None, work: Path | None = None, progress=None,
+        time_limit: float = TIME_LIMIT) -> dict:
     """Make ``n`` inputs and run each through ``generate`` or ``add`` (every other one) in a process of
-    its own; count what should never happen.  Returns the report (see :func:`print_report`)."""
+    its own; count what should never happen.  Returns the report (see :func:`print_report`).
+    ``time_limit``: a run past it is stopped and counted (20 s; a test on a loaded machine may allow more)."""
     import shutil
     import tempfile
     import time
@@ -410,11 +412,12 @@ def run(n: int, seed: int = 0, jobs: int = 2, cache=None, work: Path | None = No
                 session = folder / "s.fontsession"
                 shutil.copy(base_session, session)
                 before = _dump(session)
-                status, err, sec = _cli(["add", str(session), spec])
+                status, err, sec = _cli(["add", str(session), spec], time_limit)
                 changed = status != 0 and _dump(session) != before
                 command = "add"
             else:
-                status, err, sec = _cli(["generate", "-o", str(folder / "out.otf"), "--example", spec, *extra])
+                status, err, sec = _cli(["generate", "-o", str(folder / "out.otf"), "--example", spec, *extra],
+                                        time_limit)
                 changed, command = False, "generate"
             bad = _verdicts(status, err, sec) + (["session changed"] if changed else [])
             shutil.rmtree(folder, ignore_errors=True)
