@@ -76,6 +76,13 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
+    import logging
+    import os
+
+    if not os.environ.get("FONTSESSION_DEBUG"):
+        # fontTools logs what it repairs while reading a damaged font ("too much 'hmtx' table
+        # data", ...) on stderr: the one line of our error says what matters
+        logging.getLogger("fontTools").setLevel(logging.CRITICAL)
     parser = build_parser()
     args = parser.parse_args(argv)
     run = getattr(args, "run", None)

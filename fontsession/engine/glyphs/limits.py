@@ -39,7 +39,7 @@ class Size:
     points: int      # every point of the pen calls (on- and off-curve)
     segments: int    # lines and curve segments (a quadratic spline of k off-curve points: k)
     contours: int
-    crossings: int   # proper crossings of the control polygons' pieces (an estimate past EXACT_PAIRS)
+    crossings: int   # crossings and collinear overlaps of the control polygons' pieces (estimated past EXACT_PAIRS)
     exact: bool = True
     length: float = 0.0   # of the control polygons, in cap heights (conversion samples the boundary by it)
     widths: float = 0.0   # that length in stroke widths (2 · area / length): length² / (2 · area)
@@ -48,10 +48,10 @@ class Size:
 #: The largest of each measure over the bundled templates and the held-out corpus
 #: (``fontsession bench fuzz --measure`` prints them again; tests/engine/glyphs/test_limits.py
 #: checks that no glyph of either reaches a limit).
-MEASURED = Size(points=291, segments=206, contours=13, crossings=28, length=13.8, widths=302)
+MEASURED = Size(points=291, segments=206, contours=13, crossings=57, length=13.8, widths=302)
 
 #: The limits: generous multiples of :data:`MEASURED` (points and segments ×10, contours ×7.7,
-#: crossings ×18), round numbers.  At these sizes overlap removal and conversion take at
+#: crossings ×8.8), round numbers.  At these sizes overlap removal and conversion take at
 #: most a few seconds (tests/engine/glyphs/test_limits.py times the worst cases).
 LIMITS = Size(points=3000, segments=2000, contours=100, crossings=500, length=60.0, widths=1500)
 
@@ -117,17 +117,28 @@ def _pieces(commands) -> np.ndarray:
 
 
 def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Whether pieces a (k,4) and b (k,4) cross properly (touching at an end does not count)."""
+    """Whether pieces a (k,4) and b (k,4) cross properly or overlap along a line (touching at an
+    end does not count)."""
     def orient(px, py, qx, qy, rx, ry):
         return np.sign((qx - px) * (ry - py) - (qy - py) * (rx - px))
 
     ax0, ay0, ax1, ay1 = a.T
     bx0, by0, bx1, by1 = b.T
-    d1 = orient(ax0, ay0, ax1, ay1, bx0, by0)
-    d2 = orient(ax0, ay0, ax1, ay1, bx1, by1)
-    d3 = orient(bx0, by0, bx1, by1, ax0, ay0)
-    d4 = orient(bx0, by0, bx1, by1, ax1, ay1)
-    return (d1 * d2 < 0) & (d3 * d4 < 0)
+    with np.errstate(all="ignore"):   # coordinates of 1e308 overflow: such a pair is not counted
+        d1 = orient(ax0, ay0, ax1, ay1, bx0, by0)
+        d2 = orient(ax0, ay0, ax1, ay1, bx1, by1)
+        d3 = orient(bx0, by0, bx1, by1, ax0, ay0)
+        d4 = orient(bx0, by0, bx1, by1, ax1, ay1)
+        proper = (d1 * d2 < 0) & (d3 * d4 < 0)
+        # collinear pieces that overlap (a stretch of edge drawn twice) cost overlap removal as
+        # much as crossings do: a hundred copies of one square kept pathops busy for a minute
+        flat = (d1 == 0) & (d2 == 0)
+        along_x = np.abs(ax1 - ax0) >= np.abs(ay1 - ay0)
+        a_lo = np.where(along_x, np.minimum(ax0, ax1), np.minimum(ay0, ay1))
+        a_hi = np.where(along_x, np.maximum(ax0, ax1), np.maximum(ay0, ay1))
+        b_lo = np.where(along_x, np.minimum(bx0, bx1), np.minimum(by0, by1))
+        b_hi = np.where(along_x, np.maximum(bx0, bx1), np.maximum(by0, by1))
+        return proper | (flat & (np.maximum(a_lo, b_lo) < np.minimum(a_hi, b_hi)))
 
 
 def crossings(commands) -> tuple[int, bool]:
@@ -170,7 +181,8 @@ def crossings(commands) -> tuple[int, bool]:
 def length(commands) -> float:
     """The length of the closed control polygons (at least that of the curves they hold)."""
     p = _pieces(commands)
-    return float(np.hypot(p[:, 2] - p[:, 0], p[:, 3] - p[:, 1]).sum()) if len(p) else 0.0
+    with np.errstate(all="ignore"):
+        return float(np.hypot(p[:, 2] - p[:, 0], p[:, 3] - p[:, 1]).sum()) if len(p) else 0.0
 
 
 def widths(commands) -> float:
@@ -180,8 +192,9 @@ def widths(commands) -> float:
     p = _pieces(commands)
     if not len(p):
         return 0.0
-    k = float(np.hypot(p[:, 2] - p[:, 0], p[:, 3] - p[:, 1]).sum())
-    area = abs(0.5 * float((p[:, 0] * p[:, 3] - p[:, 2] * p[:, 1]).sum()))
+    with np.errstate(all="ignore"):
+        k = float(np.hypot(p[:, 2] - p[:, 0], p[:, 3] - p[:, 1]).sum())
+        area = abs(0.5 * float((p[:, 0] * p[:, 3] - p[:, 2] * p[:, 1]).sum()))
     return k * k / (2 * area) if area > 0 else math.inf
 
 
@@ -227,12 +240,12 @@ def check(commands, where: str, *, with_crossings: bool = True, after: str = "")
     """
     points, segments, contours = _count(commands)
     over = points > LIMITS.points or segments > LIMITS.segments or contours > LIMITS.contours
-    k, exact = crossings(commands) if with_crossings else (0, True)
     stage = f" {after}" if after else ""
     tail = "a glyph outline has at most"
     if contours > LIMITS.contours:      # a dotted texture: the count says it best
         raise GlyphError(f"{_n(contours)} contours{stage}; {tail} {_n(LIMITS.contours)} "
                          f"(real fonts: up to {MEASURED.contours})", where=where)
+    k, exact = crossings(commands) if with_crossings else (0, True)
     if k > LIMITS.crossings:
         about = "" if exact else "~"
         raise GlyphError(f"{_n(segments)} segments crossing {about}{_n(k, exact)} times{stage}; {tail} "

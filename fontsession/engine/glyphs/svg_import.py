@@ -348,6 +348,8 @@ class _Collector:
                 counts[tag] = counts.get(tag, 0) + 1
                 self.numbers[id(el)] = counts[tag]
         self.shapes: list[tuple[str, str, list]] = []  # (what, fill rule, commands)
+        self.subpaths = 0   # counted in the path data, before parsing it
+        self.path_numbers = 0
         self.seen_shape = False
 
     def walk(self, el, ctm: Transform, style: dict, depth: int = 0, top: bool = False) -> None:
@@ -393,6 +395,17 @@ class _Collector:
         d = _shape_path(el, tag, what)
         if d is None:
             return
+        # before parsing: the subpaths and numbers so far (entity expansion can make megabytes of
+        # path data, which would take seconds to parse only to be refused by the limits)
+        if len(d) > 20_000:   # (small shapes are counted after parsing, all together)
+            self.subpaths += d.count("M") + d.count("m")
+            self.path_numbers += len(_NUM_RE.findall(d))
+            if self.subpaths > limits.LIMITS.contours:
+                raise _Fail(f"{self.subpaths:,} contours; a glyph outline has at most "
+                            f"{limits.LIMITS.contours} (real fonts: up to {limits.MEASURED.contours})")
+            if self.path_numbers > 10 * limits.LIMITS.points:
+                raise _Fail(f"{self.path_numbers:,} numbers of path data; a glyph outline has at most "
+                            f"{limits.LIMITS.points:,} points (real fonts: up to {limits.MEASURED.points})")
         rec = RecordingPen()
         try:
             parse_path(d, rec)  # element coordinates, as the user wrote them

@@ -68,6 +68,25 @@ def test_the_crossing_estimate_is_close_and_exact_when_small():
     assert limits.crossings(bowtie) == (1, True)
 
 
+def test_copies_of_one_square_count_as_crossings(tmp_path):
+    """Coincident edges cost pathops as much as crossings: a hundred copies of one square (what an
+    entity expansion makes) took a minute; now they are refused at once."""
+    d = "M350,150 h10 v10 h-10 Z " * 100
+    f = _svg(tmp_path, "copies.svg", f'<path d="{d}"/>')
+    t0 = time.perf_counter()
+    with pytest.raises(GlyphError, match="crossing 19,800 times"):
+        load_svg(f, char="o")
+    assert time.perf_counter() - t0 < 20
+
+
+def test_megabytes_of_path_data_are_refused_before_parsing(tmp_path):
+    f = _svg(tmp_path, "huge.svg", '<path d="' + "M350,150 h10 v10 h-10 Z " * 100_000 + '"/>')
+    t0 = time.perf_counter()
+    with pytest.raises(GlyphError, match="100,000 contours"):
+        load_svg(f, char="o")
+    assert time.perf_counter() - t0 < 20
+
+
 def test_a_thin_long_comb_is_refused_before_conversion(tmp_path):
     pts = []
     n = 30
