@@ -39,6 +39,7 @@ from fontTools.pens.recordingPen import RecordingPen
 from fontTools.pens.transformPen import TransformPen
 from fontTools.svgLib.path import parse_path
 
+from fontsession.engine.glyphs import limits
 from fontsession.engine.glyphs.outline import Outline, _remove_overlaps
 from fontsession.errors import FontFileError, GlyphError
 
@@ -347,6 +348,8 @@ class _Collector:
                 counts[tag] = counts.get(tag, 0) + 1
                 self.numbers[id(el)] = counts[tag]
         self.shapes: list[tuple[str, str, list]] = []  # (what, fill rule, commands)
+        self.subpaths = 0   # counted in the path data, before parsing it
+        self.path_numbers = 0
         self.seen_shape = False
 
     def walk(self, el, ctm: Transform, style: dict, depth: int = 0, top: bool = False) -> None:
@@ -392,6 +395,17 @@ class _Collector:
         d = _shape_path(el, tag, what)
         if d is None:
             return
+        # before parsing: the subpaths and numbers so far (entity expansion can make megabytes of
+        # path data, which would take seconds to parse only to be refused by the limits)
+        if len(d) > 20_000:   # (small shapes are counted after parsing, all together)
+            self.subpaths += d.count("M") + d.count("m")
+            self.path_numbers += len(_NUM_RE.findall(d))
+            if self.subpaths > limits.LIMITS.contours:
+                raise _Fail(f"{self.subpaths:,} contours; a glyph outline has at most "
+                            f"{limits.LIMITS.contours} (real fonts: up to {limits.MEASURED.contours})")
+            if self.path_numbers > 10 * limits.LIMITS.points:
+                raise _Fail(f"{self.path_numbers:,} numbers of path data; a glyph outline has at most "
+                            f"{limits.LIMITS.points:,} points (real fonts: up to {limits.MEASURED.points})")
         rec = RecordingPen()
         try:
             parse_path(d, rec)  # element coordinates, as the user wrote them
@@ -480,14 +494,17 @@ def _viewport(root) -> tuple[float, float, float]:
     return 0.0, 0.0, EM  # user units taken as em units
 
 
-def load_svg(path: str | Path, cap_height: float | None = None) -> Outline:
+def load_svg(path: str | Path, cap_height: float | None = None, *, char: str | None = None) -> Outline:
     """The filled outline drawn in the SVG at ``path``, in cap-height units.
 
     ``cap_height`` is in units of the 1000-unit em the viewBox is mapped
     onto; ``None`` takes the ink's height. See the module docstring.
+    ``char``: the character it is drawn for, named in errors (``g=file.svg: …``).
+    A drawing larger than a glyph can be (:mod:`.limits`) is refused before
+    any overlap removal.
     """
     path = Path(path)
-    where = str(path)
+    where = f"{char}={path}" if char else str(path)
     if cap_height is not None:
         try:
             cap_height = float(cap_height)
@@ -514,7 +531,7 @@ def load_svg(path: str | Path, cap_height: float | None = None) -> Outline:
             where=where,
         )
     try:
-        commands, ink = _collect(root)
+        commands, ink = _collect(root, where)
     except _Fail as exc:
         raise GlyphError(str(exc), where=where) from None
     except RecursionError:
@@ -532,10 +549,11 @@ def load_svg(path: str | Path, cap_height: float | None = None) -> Outline:
     advance = (1 + 2 * SIDE_BEARING) * width / cap
     if not math.isfinite(advance):
         raise GlyphError("the drawing has non-finite coordinates", where=where)
+    limits.check_length(result, where)
     return Outline(commands=tuple(result), advance=advance)
 
 
-def _collect(root) -> tuple[list, tuple[float, float, float, float]]:
+def _collect(root, where: str = "") -> tuple[list, tuple[float, float, float, float]]:
     minx, miny, vb_h = _viewport(root)
     s = EM / vb_h
     # user space → em: x' = (x - minx) s, y' = (miny + vb_h - y) s
@@ -546,6 +564,9 @@ def _collect(root) -> tuple[list, tuple[float, float, float, float]]:
         if col.seen_shape:
             raise _Fail("no filled path: every shape has fill none (strokes are ignored)")
         raise _Fail("no filled path in the drawing")
+    # every shape together, before any overlap removal: the counts, then the crossings
+    # (between shapes too: the final union has to resolve those)
+    limits.check([c for _, _, commands in col.shapes for c in commands], where)
     merged: list = []
     for what, rule, commands in col.shapes:
         try:
@@ -554,10 +575,12 @@ def _collect(root) -> tuple[list, tuple[float, float, float, float]]:
             raise _Fail(f"{what}: cannot remove overlaps ({type(exc).__name__}: {exc})")
     if not any(op in ("lineTo", "curveTo", "qCurveTo") for op, _ in merged):
         raise _Fail("no filled path: the filled shapes have no area")
+    limits.check(merged, where, with_crossings=False, after="after overlap removal")
     try:
         merged = _remove_overlaps(merged)
     except Exception as exc:
         raise _Fail(f"cannot remove overlaps ({type(exc).__name__}: {exc})")
+    limits.check(merged, where, with_crossings=False, after="after overlap removal")
     pen = BoundsPen(None)
     for op, pts in merged:
         getattr(pen, op)(*pts)
