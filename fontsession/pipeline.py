@@ -17,17 +17,17 @@ from pathlib import Path
 
 import numpy as np
 
-from .engine.glyphs.casing import lowercase_is_capitals
-from .engine.glyphs.catalog import TemplateFont
-from .engine.conversion.convert import GlyphModel
-from .engine.blending.structure import structural_mask
-from .engine.blending.estimate import Estimate, EstimateError, Problem, estimate, example_rows, simplex_lsq_gram
 from .engine.blending import adjust
 from .engine.blending.adjust import estimate_adjusted
+from .engine.blending.estimate import Estimate, EstimateError, Problem, estimate, example_rows, simplex_lsq_gram
 from .engine.blending.morph import TemplateSet, build_template_set
-from .engine.glyphs.outline import Outline, map_points, open_font, polygons
+from .engine.blending.structure import structural_mask
 from .engine.blending.synthesis import SynthGlyph, synthesize
+from .engine.conversion.convert import GlyphModel
 from .engine.conversion.templates import CHARSET, OUTPUT_CHARSET, convert_outline, modelled_chars, models
+from .engine.glyphs.casing import lowercase_is_capitals
+from .engine.glyphs.catalog import TemplateFont
+from .engine.glyphs.outline import Outline, map_points, open_font, polygons
 from .errors import FontsessionError, GlyphError, SpecError
 
 

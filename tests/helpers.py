@@ -19,9 +19,9 @@ from pathlib import Path
 import numpy as np
 
 from fontsession.engine.blending.morph import TemplateSet, build_template_set
-from fontsession.engine.glyphs.outline import open_font, resample
 from fontsession.engine.conversion.skeleton_model import ModelVertex, SkeletonModel
 from fontsession.engine.conversion.templates import convert_char, models
+from fontsession.engine.glyphs.outline import open_font, resample
 
 ROOT = Path(__file__).resolve().parents[1]
 FONTS = ROOT / "templates" / "fonts"
@@ -133,13 +133,13 @@ SMALL_SET_IDS = (
 SMALL_SET_CHARS = "AKMgHo"
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def template_font(tid: str):
     """The open template font ``templates/fonts/<tid>.woff2``."""
     return open_font(FONTS / f"{tid}.woff2")
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def template_glyph(tid: str, ch: str) -> list:
     """The GlyphModel of every variant of ``ch`` in template ``tid``."""
     return [c.model for c in convert_char(template_font(tid), ch, models()[ch])]

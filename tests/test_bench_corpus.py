@@ -6,11 +6,11 @@ import math
 
 import numpy as np
 import pytest
+from helpers import ROOT
 
 from fontsession.bench.corpus import CATEGORIES, load_corpus, summarise
 from fontsession.cli import main
 from fontsession.engine.blending.blobs import glyph_turning, total_turning
-from helpers import ROOT
 
 
 def test_the_corpus_has_every_category_and_no_template_family():

@@ -13,13 +13,12 @@ import pytest
 from fontTools.pens.areaPen import AreaPen
 from fontTools.pens.boundsPen import BoundsPen
 from fontTools.ttLib import TTFont
+from helpers import FONTS, capitals_font, shaped_kerning
 
 from fontsession import pipeline
 from fontsession.engine.output.export import KERN_CLASS_TOLERANCE, write_fonts
 from fontsession.session import Session
 from fontsession.store.cache import TemplateCache
-
-from helpers import FONTS, capitals_font, shaped_kerning
 
 SMALL = 0.78
 ROBOTO = FONTS / "roboto-latin-400-normal.woff2"
@@ -89,7 +88,7 @@ def test_a_real_lowercase_example_keeps_the_lowercase(templates, fonts):
     exs = pipeline.parse_spec(f"{fonts['caps']}:a") + pipeline.parse_spec(f"{ROBOTO}:n")
     gen = pipeline.generate(exs, templates)
     assert gen.lowercase_capitals is None
-    b, B = gen.glyphs["b"], gen.glyphs["B"]
+    b = gen.glyphs["b"]
     assert max(c[:, 1].max() for c in b.contours) > 1.02     # b's ascender rises above the caps
 
 
@@ -108,7 +107,8 @@ def test_a_session_keeps_a_capital_form_across_reopening(fonts, small_templates,
         v = s._version(s._key_versions()["e"])
         assert v.capital_form and v.model.char == "E"
         after = s.glyphs()
-        h = lambda g: max(c[:, 1].max() for c in g) - min(c[:, 1].min() for c in g)
+        def h(g):
+            return max(c[:, 1].max() for c in g) - min(c[:, 1].min() for c in g)
         assert h(after["x"]) == pytest.approx(h(before["x"]))
         assert h(after["x"]) == pytest.approx(SMALL * h(after["X"]), rel=0.02)
 

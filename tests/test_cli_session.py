@@ -210,7 +210,7 @@ def test_two_writers_both_commit(small_templates, tmp_path):
     with Session.open(s, cache=cache) as session:
         revs = session.revisions()
         assert session.file.db.execute("PRAGMA integrity_check").fetchone()[0] == "ok"
-        for rc, out, err in results:
+        for rc, _out, err in results:
             assert rc == 0 or (rc == 1 and "busy" in err and len(err.splitlines()) == 1), err
         committed = [out for rc, out, _ in results if rc == 0]
         assert len(revs) == len(committed) >= 1

@@ -19,14 +19,13 @@ import pytest
 from fontTools.pens.areaPen import AreaPen
 from fontTools.pens.recordingPen import DecomposingRecordingPen, RecordingPen
 from fontTools.ttLib import TTFont
+from helpers import ROOT
 
 from fontsession import pipeline
 from fontsession.engine.blending.synthesis import SynthGlyph
 from fontsession.engine.conversion.templates import CHARSET
 from fontsession.engine.glyphs.catalog import load_catalog
 from fontsession.engine.glyphs.outline import polygons
-
-from helpers import ROOT
 
 TEMPLATES = load_catalog(ROOT / "templates")
 

@@ -166,8 +166,8 @@ def test_ufo(env):
     assert set(CHARS) <= have
     blank = {0x20, 0xA0}
     assert all(len(ufo[name].contours) + len(ufo[name].components) > 0
-               for name in ufo.keys() if ufo[name].unicodes and ufo[name].unicodes[0] not in blank)
-    assert all(len(ufo[name].contours) > 0 for name in ufo.keys() if name in set(CHARS))
+               for name in ufo if ufo[name].unicodes and ufo[name].unicodes[0] not in blank)
+    assert all(len(ufo[name].contours) > 0 for name in ufo if name in set(CHARS))
 
 
 def test_examples_from_fonts_of_different_units_per_em(env):

@@ -13,12 +13,11 @@ import numpy as np
 import pytest
 from fontTools.pens.boundsPen import BoundsPen
 from fontTools.ttLib import TTFont
+from helpers import FONTS, template_font
 
 from fontsession import pipeline
 from fontsession.engine.output.export import FontSpec, GlyphShape, fixed_pitch, write_fonts
 from fontsession.session import Session
-
-from helpers import FONTS, template_font
 
 MONO = FONTS / "roboto-mono-latin-400-normal.woff2"
 COURIER = FONTS / "courier-prime-latin-400-normal.woff2"

@@ -10,13 +10,12 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from helpers import FONTS, svg, template_set
 
 from fontsession.engine.blending.morph import TemplateSet
 from fontsession.engine.glyphs.outline import open_font
 from fontsession.errors import FontFileError, FontsessionError, GlyphError, SpecError
 from fontsession.pipeline import ExampleGlyph, convert_example, parse_spec
-
-from helpers import FONTS, svg, template_set
 
 ROBOTO = FONTS / "roboto-latin-400-normal.woff2"
 ROBOTO_ITALIC = FONTS / "roboto-latin-400-italic.woff2"

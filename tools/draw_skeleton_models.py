@@ -23,7 +23,7 @@ from PIL import Image, ImageChops, ImageDraw, ImageFont
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from fontsession.engine.conversion.skeleton_model import SkeletonModel, load_models  # noqa: E402
+from fontsession.engine.conversion.skeleton_model import SkeletonModel, load_models
 
 WIDTH = 0.7          # cap units the ink box is drawn across
 SCALE = 210          # pixels per cap unit
@@ -60,7 +60,7 @@ class GlyphSource:
         self.font = TTFont(str(path))
         self.glyphs = self.font.getGlyphSet()
         self.cmap = self.font.getBestCmap()
-        os2 = self.font["OS/2"] if "OS/2" in self.font else None
+        os2 = self.font.get("OS/2", None)
         cap = getattr(os2, "sCapHeight", 0) if os2 is not None else 0
         if not cap and "H" in self.cmap:
             cap = self._bounds(self._contours("H"))[3]

@@ -32,6 +32,7 @@ The corpus is for measuring: never fit a constant to it.
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import math
 import os
@@ -455,10 +456,8 @@ def draw_worst(bench: Bench, fonts: dict[str, CorpusFont], worst, out: Path, px:
         draw.text((cx, cy), f"{fid.split('-400')[0]} {g['char']} from {g['examples']}: {x:.2f}",
                   fill=(90, 90, 90), font=font)
         shapes = [([np.asarray(c) for c in g["contours"]], (20, 20, 20))]
-        try:
+        with contextlib.suppress(Exception):
             shapes.append((polygons(open_font(fonts[fid].path).outline(g["char"])), (30, 70, 160)))
-        except Exception:  # noqa: BLE001 - a missing true glyph only leaves its slot empty
-            pass
         if g.get("main"):
             got = bench.real_contours(g["main"], g.get("ref", g["char"]))
             if got is not None:

@@ -186,7 +186,7 @@ def _attempt(examples, tmp: Path, stem: str) -> dict:
             stage = "generate"    # converted; the estimation refused it
         source = examples[0].source if len(examples) == 1 else ""
         return {"status": "fail", "stage": stage, "reason": _reason(exc, source)}
-    except Exception as exc:   # noqa: BLE001 - every other exception is a bug to report
+    except Exception as exc:
         if stage == "convert" and any(ex.model is not None for ex in examples):
             stage = "generate"
         return {"status": "crash", "stage": stage, "reason": crash_line(exc)}
@@ -207,7 +207,7 @@ def _read_examples(path: Path, chars: str) -> tuple[dict, dict]:
             got[ch] = pipeline.parse_spec(f"{path}:{ch}")[0]
         except FontsessionError as exc:
             failed[ch] = {"status": "fail", "stage": "read", "reason": _reason(exc, str(path))}
-        except Exception as exc:  # noqa: BLE001
+        except Exception as exc:
             failed[ch] = {"status": "crash", "stage": "read", "reason": crash_line(exc)}
     return got, failed
 

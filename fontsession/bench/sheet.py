@@ -83,7 +83,7 @@ def run_sheet(bench: Bench, out: Path, *, limit=None, solver="fast", paper_time=
     draw.text((20, 6), f"fontsession bench sheet: held-out templates, generated above, truth below "
                        f"({px:g} px per cap)", fill=(0, 0, 0), font=font)
     y = 30.0
-    for tid, lines in blocks:
+    for _tid, lines in blocks:
         for label, glyphs in lines:
             draw.text((20, y), label, fill=(90, 90, 90), font=font)
             y += label_h

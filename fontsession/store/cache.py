@@ -23,7 +23,7 @@ import sqlite3
 from collections.abc import Iterable, Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass
-from datetime import datetime, timezone
+from datetime import UTC, datetime
 from pathlib import Path
 
 from sqlite_utils import Database, Migrations
@@ -254,7 +254,7 @@ class TemplateCache:
 
     def put_many(self, items: Iterable[tuple[CacheKey, bytes, dict]]) -> None:
         """Store (or replace) many results in one transaction."""
-        created = datetime.now(timezone.utc).isoformat(timespec="seconds")
+        created = datetime.now(UTC).isoformat(timespec="seconds")
         # Encode everything first: a bad item must not leave half a batch.
         rows = [
             (*key.astuple(), _payload(payload), _meta(meta), created)

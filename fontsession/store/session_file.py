@@ -39,7 +39,7 @@ import sqlite3
 import zlib
 from collections.abc import Iterator
 from contextlib import contextmanager
-from datetime import datetime, timezone
+from datetime import UTC, datetime
 from pathlib import Path
 
 from sqlite_utils import Database, Migrations
@@ -61,7 +61,7 @@ class SessionBusy(StoreError):
 
 
 def now() -> str:
-    return datetime.now(timezone.utc).isoformat(timespec="milliseconds")
+    return datetime.now(UTC).isoformat(timespec="milliseconds")
 
 
 def pack(obj) -> bytes:
@@ -220,7 +220,7 @@ class SessionFile:
             raise StoreError(_describe(exc), where=self.where) from None
 
     @contextmanager
-    def write(self) -> Iterator["SessionFile"]:
+    def write(self) -> Iterator[SessionFile]:
         """One user-visible change: a BEGIN IMMEDIATE transaction (waits for other writers)."""
         with self._errors(), immediate(self.db):
             yield self

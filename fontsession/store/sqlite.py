@@ -47,9 +47,8 @@ def check_identity(db: Database, application: str, migrations: Migrations, what:
     bookkeeping = Migrations.migrations_table
     if not tables:
         return False
-    if tables == {bookkeeping}:
-        if db.execute(f"SELECT 1 FROM [{bookkeeping}] LIMIT 1").fetchone() is None:
-            return False
+    if tables == {bookkeeping} and db.execute(f"SELECT 1 FROM [{bookkeeping}] LIMIT 1").fetchone() is None:
+        return False
     raise StoreError(f"not a {what} (an SQLite database of another application)", where=where)
 
 

@@ -10,21 +10,20 @@ cached the same way, read by a job of the same pool.
 
 from __future__ import annotations
 
+import json
 import os
 import sys
 import time
 from collections.abc import Callable, Mapping
 from concurrent.futures import ProcessPoolExecutor, as_completed
-import json
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from ..engine.glyphs.catalog import TemplateFont, load_catalog
-from ..engine.conversion.convert import GlyphModel
-from ..engine.conversion.convert import CONVERTER_VERSION
-from ..engine.glyphs.outline import file_sha256
+from ..engine.conversion.convert import CONVERTER_VERSION, GlyphModel
 from ..engine.conversion.templates import convert_font, font_extras, model_version, modelled_chars, models
+from ..engine.glyphs.catalog import TemplateFont, load_catalog
 from ..engine.glyphs.font_facts import FACTS_VERSION
+from ..engine.glyphs.outline import file_sha256
 from .cache import CacheKey, TemplateCache
 
 Progress = Callable[[int, int], None]
@@ -80,7 +79,7 @@ def load_template_glyphs(
         hits = cache.get_many(keys.values())
         glyphs: dict[tuple[str, str], list[GlyphModel]] = {}
         missing: dict[str, str] = {}
-        for (fid, ch, var), key in keys.items():
+        for (fid, ch, _var), key in keys.items():
             got = hits.get(key)
             if got is None:
                 if ch not in missing.get(fid, ""):

@@ -8,6 +8,7 @@ the Session API — so quitting at any moment loses nothing.
 
 from __future__ import annotations
 
+import contextlib
 import inspect
 import traceback
 from pathlib import Path
@@ -169,10 +170,8 @@ class FontsessionApp(App):
         self.runner.stop()
         worker = self.runner.worker
         if worker is not None:
-            try:
+            with contextlib.suppress(Exception):  # a failed worker has nothing left to finish
                 await worker.wait()
-            except Exception:  # a failed worker has nothing left to finish
-                pass
         self.exit()
 
 

@@ -18,14 +18,13 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from fontTools.pens.recordingPen import RecordingPen
 from textual import events
 from textual.binding import Binding
 from textual.message import Message
-from fontTools.pens.recordingPen import RecordingPen
 from textual_hires_canvas import Canvas, HiResMode
 
 from fontsession.engine.glyphs.outline import flatten_commands
-
 from fontsession.engine.output.drawing import owner_color
 from fontsession.tui.raster import Dots, View
 
@@ -86,7 +85,7 @@ class GlyphCanvas(Canvas):
     class MoveRequested(Message):
         """Move a vertex (``selection.kind == "vertex"``) or a point by (dx, dy) font units."""
 
-        canvas: "GlyphCanvas"
+        canvas: GlyphCanvas
         char: str
         selection: Selection
         dx: float
@@ -96,7 +95,7 @@ class GlyphCanvas(Canvas):
     class AssignRequested(Message):
         """Give the outline stretch ``contour[start..end]`` to skeleton ``element``."""
 
-        canvas: "GlyphCanvas"
+        canvas: GlyphCanvas
         char: str
         contour: int
         start: int
@@ -105,7 +104,7 @@ class GlyphCanvas(Canvas):
 
     @dataclass
     class SelectionChanged(Message):
-        canvas: "GlyphCanvas"
+        canvas: GlyphCanvas
         text: str
 
     def __init__(self, *, id: str | None = None, classes: str | None = None):

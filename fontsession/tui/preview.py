@@ -19,11 +19,11 @@ from textual_hires_canvas import Canvas, HiResMode
 from fontsession.tui.raster import Dots, text_image, text_mask
 
 try:  # the import asks the terminal what it can show: it must happen before the app starts
+    from textual_image._terminal import get_cell_size as _cell_size
     from textual_image.renderable import Image as _AutoRenderable
     from textual_image.renderable.sixel import Image as _Sixel
     from textual_image.renderable.tgp import Image as _TGP
     from textual_image.widget import Image as _ImageWidget
-    from textual_image._terminal import get_cell_size as _cell_size
 
     GRAPHICS = _AutoRenderable in (_Sixel, _TGP)
 except Exception:  # no terminal at all (a closed stdout): dots only

@@ -35,8 +35,9 @@ import queue
 import threading
 import time
 import traceback
+from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Any, Callable
+from typing import Any
 
 from textual.message import Message
 
@@ -301,10 +302,8 @@ class SessionRunner:
             else:
                 self.app.post_message(self.Done(job.label, result, view, job.then, time.perf_counter() - t0))
         if self.session is not None:
-            try:
+            with contextlib.suppress(Exception):
                 self.session.close()
-            except Exception:
-                pass
             self.session = None
 
 

@@ -34,11 +34,10 @@ def test_a_new_file_is_a_wal_session_with_its_schema(tmp_path):
 
 def test_write_is_one_transaction(tmp_path):
     f = SessionFile(tmp_path / "s.fontsession", create=True)
-    with pytest.raises(RuntimeError):
-        with f.write():
-            f.set("solver", "fast")
-            f.move(1, "new")
-            raise RuntimeError("half way")
+    with pytest.raises(RuntimeError), f.write():
+        f.set("solver", "fast")
+        f.move(1, "new")
+        raise RuntimeError("half way")
     assert f.get("solver") is None and f.current is None
     assert f.db.execute("SELECT count(*) FROM moves").fetchone()[0] == 0
     f.close()

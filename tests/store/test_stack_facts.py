@@ -6,13 +6,12 @@ import shutil
 
 import numpy as np
 import pytest
+from helpers import FONTS
 
 from fontsession import pipeline
 from fontsession.engine.blending import stack_facts
 from fontsession.store.cache import TemplateCache
 from fontsession.store.template_db import prime_stack_facts
-
-from helpers import FONTS
 
 
 @pytest.fixture
@@ -44,7 +43,7 @@ def test_a_second_load_reads_every_stack_fact_from_the_cache(cache_copy, monkeyp
     with TemplateCache(path) as c:
         ts = pipeline.load_templates(folder, c).set
     assert len(ts.stacks) > 50
-    for (ch, variant), stack in ts.stacks.items():
+    for (_ch, _variant), stack in ts.stacks.items():
         assert set(stack.facts) == {"turns", "glyph_turning", "noise"}
         assert stack.facts["turns"].shape == stack.skins.shape[:2]
     monkeypatch.undo()

@@ -34,7 +34,7 @@ def tui_env(tmp_path_factory):
     from fontsession.session import Session
 
     with Session.create(root / "warm.fontsession", templates=tdir, cache=cache) as s:
-        s.templates
+        assert s.templates.set.n > 0       # loaded (and cached) once for every test
     return {"templates": tdir, "cache": cache}
 
 

@@ -11,10 +11,10 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from helpers import template_font
 
 from fontsession.engine.conversion.convert import best
 from fontsession.engine.conversion.templates import convert_char, models
-from helpers import template_font
 
 
 @dataclass(frozen=True)

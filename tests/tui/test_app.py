@@ -14,6 +14,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 from fontTools.ttLib import TTFont
+from helpers import svg
+from tui_fixtures import LORA, ROBOTO, open_app, settle
 
 from fontsession.session import Session
 from fontsession.tui.app import FontsessionApp
@@ -22,8 +24,6 @@ from fontsession.tui.dialogs.export_dialog import ExportDialog
 from fontsession.tui.dialogs.import_dialog import ImportDialog
 from fontsession.tui.panels import HistoryList, KeyCharList, WeightsPanel
 from fontsession.tui.preview import FontPreview, GlyphLines
-from helpers import svg
-from tui_fixtures import LORA, ROBOTO, open_app, settle
 
 SIZE = (100, 32)
 

@@ -11,9 +11,9 @@ import tempfile
 from pathlib import Path
 
 import pytest
+from tui_fixtures import LORA, ROBOTO, open_app, settle
 
 from fontsession.session import Session
-from tui_fixtures import LORA, ROBOTO, open_app, settle
 
 SIZES = [(80, 24), (120, 40)]
 

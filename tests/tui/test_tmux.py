@@ -15,7 +15,6 @@ import uuid
 from pathlib import Path
 
 import pytest
-
 from tui_fixtures import LORA
 
 FONTSESSION = Path(sys.executable).with_name("fontsession")

@@ -1,13 +1,12 @@
 """The widgets on their own, with plain data: canvas, preview, panels."""
 
-import numpy as np
 import pytest
+from keychar_data import key_char_from_template
 from textual.app import App
 
 from fontsession.tui.canvas import GlyphCanvas, Selection
 from fontsession.tui.panels import HistoryList, KeyCharList, WeightsPanel, bar
 from fontsession.tui.preview import GlyphLines
-from keychar_data import key_char_from_template
 
 
 @pytest.fixture(scope="module")
@@ -46,7 +45,7 @@ async def test_canvas_colours_outline_by_owner(key_a):
         from fontsession.engine.output.drawing import owner_color
         n = len(key_a.vertices)
         # every owner colour that owns a good share of the outline shows up on screen
-        for i, name in enumerate(key_a.vertices):
+        for i in range(len(key_a.vertices)):
             assert "rgb({},{},{})".format(*owner_color(i, n)) in styles
         # the vertex names are written next to their markers
         text = "".join(c.get_pixel(x, y)[0] for y in range(c.size.height) for x in range(c.size.width))
@@ -121,8 +120,9 @@ class PreviewApp(App):
 
 
 async def test_preview_draws_the_glyphs():
-    from fontsession.engine.glyphs.outline import open_font, polygons
     from helpers import FONTS
+
+    from fontsession.engine.glyphs.outline import open_font, polygons
     f = open_font(FONTS / "lora-latin-400-normal.woff2")
     chars = "ABCabc012"
     glyphs = {ch: [p * 700 for p in polygons(f.outline(ch))] for ch in chars}

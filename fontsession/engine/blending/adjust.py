@@ -28,13 +28,19 @@ applies the adjustments to every generated character, after the transfer.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, fields as _dc_fields, replace
+from dataclasses import dataclass, replace
+from dataclasses import fields as _dc_fields
 
 import numpy as np
 from scipy.optimize import nnls
 
 from fontsession.engine.blending.estimate import (
-    SKELETON_PRIOR, Estimate, Problem, estimate, refine, simplex_lsq,
+    SKELETON_PRIOR,
+    Estimate,
+    Problem,
+    estimate,
+    refine,
+    simplex_lsq,
 )
 from fontsession.engine.conversion.convert import GlyphModel
 from fontsession.engine.conversion.correspondence import layout
@@ -281,7 +287,7 @@ def _without_loops(contours: tuple[np.ndarray, ...], speck: float = 0.0) -> tupl
         commands.append(("closePath", ()))
     try:
         out = polygons(_remove_overlaps(commands))
-    except Exception:  # noqa: BLE001 - pathops could not cope: keep the offset outline as it is
+    except Exception:
         return contours
     out = [c for c in out if abs(_area(c)) >= speck]
     return tuple(out) if out else contours
@@ -575,8 +581,9 @@ def with_posterior(problem: Problem, est: Estimate, examples: list[GlyphModel], 
     blurred (`A K M g`, leave one family out, 0.7188 → 0.7154 at τ = 0.2 in the letter's
     noise), so several examples do without.
     """
-    from fontsession.engine.blending.posterior import TEMPERATURE, posterior_mean
     import time
+
+    from fontsession.engine.blending.posterior import TEMPERATURE, posterior_mean
 
     tau = TEMPERATURE if temperature is None else temperature
     if tau <= 0 or not est.adjustments or est.solver != "fast":

@@ -32,9 +32,9 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.optimize import minimize, nnls
 
+from fontsession.engine.blending.morph import TemplateSet
 from fontsession.engine.conversion.convert import GlyphModel
 from fontsession.engine.conversion.correspondence import layout
-from fontsession.engine.blending.morph import TemplateSet
 from fontsession.engine.conversion.skeleton_model import SkeletonModel
 
 #: D is scaled so that a mean distance of 1% of the cap height costs 1 ...
@@ -65,7 +65,7 @@ class ExampleRows:
     skin_b: np.ndarray
     tangents: np.ndarray   # (n, P, 2) template tangents
     target_tangents: np.ndarray  # (P, 2)
-    skin_gram: "Gram | None" = None   # normal equations of the skin rows (computed once)
+    skin_gram: Gram | None = None   # normal equations of the skin rows (computed once)
     #: the stack the rows come from, whose :func:`letter_noise` gives :attr:`precision`
     stack: object = field(default=None, repr=False, compare=False)
     _precision: float | None = field(default=None, repr=False)
@@ -108,20 +108,20 @@ class Gram:
     m: int
 
     @classmethod
-    def of(cls, A: np.ndarray, b: np.ndarray) -> "Gram":
+    def of(cls, A: np.ndarray, b: np.ndarray) -> Gram:
         return cls(A.T @ A, A.T @ b, float(b @ b), len(b))
 
-    def scaled(self, f: float) -> "Gram":
+    def scaled(self, f: float) -> Gram:
         """The Gram of the rows multiplied by ``f``."""
         f2 = f * f
         return Gram(self.G * f2, self.h * f2, self.c * f2, self.m)
 
     @staticmethod
-    def total(grams: list["Gram"]) -> "Gram":
+    def total(grams: list[Gram]) -> Gram:
         return Gram(sum(g.G for g in grams), sum(g.h for g in grams), sum(g.c for g in grams),
                     sum(g.m for g in grams))
 
-    def shifted(self, A: np.ndarray, b: np.ndarray, d: np.ndarray) -> "Gram":
+    def shifted(self, A: np.ndarray, b: np.ndarray, d: np.ndarray) -> Gram:
         """The Gram of ``A`` and ``b − d`` (one product over the rows, not two)."""
         return Gram(self.G, self.h - A.T @ d, float(self.c - 2.0 * (b @ d) + d @ d), self.m)
 
@@ -238,7 +238,7 @@ class Problem:
         return np.arange(self.n) if self.allowed is None else np.flatnonzero(self.allowed)
 
     @classmethod
-    def from_rows(cls, rows: list[ExampleRows], allowed: np.ndarray | None = None) -> "Problem":
+    def from_rows(cls, rows: list[ExampleRows], allowed: np.ndarray | None = None) -> Problem:
         if not rows:
             raise EstimateError("no examples")
         n = rows[0].skel_A.shape[1]

@@ -144,6 +144,7 @@ def fair(skin: np.ndarray, stack, weights: np.ndarray, sizes) -> np.ndarray:
     if not bad.any():
         return skin
     loop = skin.copy()
+    mv = p = q = np.empty(0, dtype=np.int64)   # the points the last step moved (none yet)
     for step in range(STEPS):
         if step % CHECK == 0:
             if step:

@@ -78,7 +78,7 @@ class TemplateSet:
     def stack(self, char: str, variant: str) -> VariantStack | None:
         return self.stacks.get((char, variant))
 
-    def without(self, *template_ids: str) -> "TemplateSet":
+    def without(self, *template_ids: str) -> TemplateSet:
         """The same database with these templates left out (leave-one-out benchmarks)."""
         drop = set(template_ids)
         keep = [i for i, t in enumerate(self.ids) if t not in drop]

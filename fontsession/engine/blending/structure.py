@@ -92,7 +92,6 @@ def structural_mask(ts: TemplateSet, examples: list[tuple[SkeletonModel, object]
     want, other = (base & serif, base & ~serif) if score > 0 else (base & ~serif, base & serif)
     if not want.any():
         return allowed
-    if fit is not None and want.sum() >= min_templates and other.sum() >= min_templates:
-        if fit(other) < fit(want):
-            return allowed
+    if fit is not None and want.sum() >= min_templates and other.sum() >= min_templates and fit(other) < fit(want):
+        return allowed
     return want

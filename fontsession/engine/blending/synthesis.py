@@ -12,12 +12,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from fontsession.engine.conversion.correspondence import layout
 from fontsession.engine.blending.estimate import Estimate
 from fontsession.engine.blending.fairing import fair
 from fontsession.engine.blending.morph import TemplateSet
-from fontsession.engine.conversion.skeleton_model import SkeletonModel
 from fontsession.engine.blending.transfer import transfer
+from fontsession.engine.conversion.correspondence import layout
+from fontsession.engine.conversion.skeleton_model import SkeletonModel
 
 
 @dataclass(frozen=True)

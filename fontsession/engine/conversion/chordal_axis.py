@@ -25,7 +25,6 @@ import numpy as np
 
 from fontsession.engine.conversion.triangulation import Triangulation
 
-
 #: Branches shorter than this (significance) that share a junction are the
 #: corners of one square stroke end (see :meth:`ChordalAxis.prune_to`).
 FORK_SIGNIFICANCE = 3.0
@@ -287,7 +286,7 @@ class ChordalAxis:
         return [b for end, group in by_end.items()
                 if len(group) >= 2 and len(self.adj[end]) == 3 for b in group]
 
-    def snapshot(self) -> "ChordalAxis":
+    def snapshot(self) -> ChordalAxis:
         other = object.__new__(ChordalAxis)
         other.tri = self.tri
         other.centroids = self.centroids

@@ -15,14 +15,14 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from fontsession.errors import GlyphError
 from fontsession.engine.conversion.chordal_axis import ChordalAxis
 from fontsession.engine.conversion.correspondence import label_triangles, match_faces, resample_skin, segment_labels
 from fontsession.engine.conversion.fitting import GUIDED_RETRY_COST, Fit, FitError, Frame, fit
-from fontsession.engine.glyphs.outline import resample
 from fontsession.engine.conversion.repair import Repaired, repair
 from fontsession.engine.conversion.skeleton_model import SkeletonModel
 from fontsession.engine.conversion.triangulation import Triangulation, triangulate
+from fontsession.engine.glyphs.outline import resample
+from fontsession.errors import GlyphError
 
 #: Bump when a change to conversion changes its results: cached conversions
 #: of other versions are ignored (and pruned).
@@ -72,7 +72,7 @@ class GlyphModel:
         return b"".join([len(head).to_bytes(4, "little"), head, *(a.tobytes() for a in arrays)])
 
     @classmethod
-    def from_bytes(cls, data: bytes) -> "GlyphModel":
+    def from_bytes(cls, data: bytes) -> GlyphModel:
         n = int.from_bytes(data[:4], "little")
         meta = json.loads(data[4:4 + n])
         shapes = meta.pop("shapes", None)
@@ -188,7 +188,7 @@ class Guides:
     painted: tuple[tuple[np.ndarray, int], ...] = ()
     by_variant: dict | None = None      # variant -> Guides (set on the top-level object)
 
-    def for_model(self, m: SkeletonModel) -> "Guides | None":
+    def for_model(self, m: SkeletonModel) -> Guides | None:
         if self.by_variant is None:
             return self
         return self.by_variant.get(m.variant)
@@ -233,7 +233,7 @@ def _paint(tri: Triangulation, seg: np.ndarray, painted) -> np.ndarray:
         bwd = [(i1 + k) % n for k in range((i0 - i1) % n)]
         mid = 0.5 * (pts[lo:hi] + np.roll(pts[lo:hi], -1, axis=0))
 
-        def off(run):
+        def off(run, mid=mid, poly=poly):
             return float(_near_polyline(mid[run], poly).mean()) if run else float("inf")
 
         run = fwd if off(fwd) <= off(bwd) else bwd

@@ -44,15 +44,15 @@ class Corrections:
     def __bool__(self) -> bool:
         return bool(self.vertices or self.assignments)
 
-    def pin(self, name: str, x: float, y: float) -> "Corrections":
+    def pin(self, name: str, x: float, y: float) -> Corrections:
         """The same corrections with ``name`` pinned at (x, y) (replacing an earlier pin)."""
         kept = tuple(v for v in self.vertices if v[0] != name)
         return Corrections(kept + ((name, float(x), float(y)),), self.assignments)
 
-    def assign(self, contour: int, start: int, end: int, element: str) -> "Corrections":
+    def assign(self, contour: int, start: int, end: int, element: str) -> Corrections:
         return Corrections(self.vertices, self.assignments + ((int(contour), int(start), int(end), element),))
 
-    def scaled(self, s: float) -> "Corrections":
+    def scaled(self, s: float) -> Corrections:
         """The same corrections for the outline scaled by ``s`` about the origin
         (pins move with it; assignments name points, which do not change)."""
         if s == 1.0:
@@ -64,7 +64,7 @@ class Corrections:
                            "assignments": [list(a) for a in self.assignments]})
 
     @classmethod
-    def from_json(cls, text: str | None) -> "Corrections":
+    def from_json(cls, text: str | None) -> Corrections:
         if not text:
             return cls()
         d = json.loads(text)
@@ -114,7 +114,7 @@ def guides_for(model: SkeletonModel, outline, corrections: Corrections) -> Guide
 def validate(corrections: Corrections, outline, variants: tuple[SkeletonModel, ...]) -> None:
     """Raise GlyphError (one line) for a correction no variant can honour."""
     counts = [len(p) for p, _ in outline_points(outline)]
-    for c, s, e, el in corrections.assignments:
+    for c, s, e, _el in corrections.assignments:
         if not 0 <= c < len(counts):
             raise GlyphError(f"there is no contour {c} (the outline has {len(counts)})")
         for i in (s, e):

@@ -146,7 +146,7 @@ def piece_gap(polys, a: list[int], b: list[int], spacing: float):
     boundary within ``gap`` + 2 spacings of the other (a stretch where the
     pieces run side by side, or a single point where they touch).
     """
-    from scipy.spatial import cKDTree   # on demand: 0.3 s of every start
+    from scipy.spatial import cKDTree  # on demand: 0.3 s of every start
 
     pa = np.concatenate([_dense(polys[i], spacing) for i in a])
     pb = np.concatenate([_dense(polys[i], spacing) for i in b])
@@ -180,7 +180,7 @@ def bridge(polys: list[np.ndarray], a: list[int], b: list[int], width: float):
     Returns ``(new_polys, hull, gap)``: the contours of the joined piece
     replace those of ``a`` and ``b``, every other contour is kept as it is.
     """
-    from scipy.spatial import ConvexHull   # on demand: 0.3 s of every start
+    from scipy.spatial import ConvexHull  # on demand: 0.3 s of every start
 
     spacing = max(_PROBE * width, 1e-4)
     gap, pa, pb = piece_gap(polys, a, b, spacing)
@@ -226,7 +226,7 @@ def _slots(polys: list[np.ndarray], width: float, spacing: float, most: int | No
     width to a narrower one are the same slot and are skipped; at most ``most`` of them
     (the search stops there: a comb of teeth has a slot at every pair of points).
     """
-    from scipy.spatial import cKDTree   # on demand: 0.3 s of every start
+    from scipy.spatial import cKDTree  # on demand: 0.3 s of every start
 
     cands = []   # (gap, a, b) of every pair of points close across and far along, in order
     for poly in polys:
@@ -282,7 +282,7 @@ def _small_counter(polys: list[np.ndarray], width: float) -> int | None:
 
 def close_counter(polys: list[np.ndarray], width: float):
     """Bridge the narrowest slot that closes a counter: ``(new_polys, hull, gap)`` or None."""
-    from scipy.spatial import ConvexHull   # on demand: 0.3 s of every start
+    from scipy.spatial import ConvexHull  # on demand: 0.3 s of every start
 
     spacing = max(_PROBE * width, 1e-4)
     have = count_counters(polys)

@@ -314,7 +314,7 @@ def validate(model: SkeletonModel) -> list[str]:
                     )
 
     # Components and counters.
-    for ci, comp in enumerate(model.components()):
+    for _ci, comp in enumerate(model.components()):
         kinds = {model.vertices[v].kind for v in comp}
         if "dot" in kinds and len(comp) > 1:
             problems.append("a dot must be a component of its own")

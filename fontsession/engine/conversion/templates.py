@@ -13,11 +13,11 @@ import threading
 from collections import OrderedDict
 from pathlib import Path
 
-from fontsession.errors import FontsessionError
 from fontsession.engine.conversion.convert import CONVERTER_VERSION, GlyphModel, convert_polygons
+from fontsession.engine.conversion.skeleton_model import SkeletonModel, load_models
 from fontsession.engine.glyphs.font_facts import borrowed_chars, borrowed_outlines, decoded_sfnt, read_font_facts
 from fontsession.engine.glyphs.outline import FontSource, file_sha256, open_font, polygons
-from fontsession.engine.conversion.skeleton_model import SkeletonModel, load_models
+from fontsession.errors import FontsessionError
 
 #: The characters that have standard skeleton models.
 CHARSET = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789"

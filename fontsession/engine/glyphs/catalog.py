@@ -245,11 +245,11 @@ def _describe(path: Path) -> tuple[str, int, str]:
 
     try:
         with TTFont(path, lazy=True) as font:
-            name = font["name"] if "name" in font else None
+            name = font.get("name", None)
             family = None
             if name is not None:
                 family = name.getDebugName(16) or name.getDebugName(1)
-            os2 = font["OS/2"] if "OS/2" in font else None
+            os2 = font.get("OS/2", None)
             weight = int(os2.usWeightClass) if os2 is not None else 400
             italic = bool(os2.fsSelection & 1) if os2 is not None else False
             if not italic and "head" in font:

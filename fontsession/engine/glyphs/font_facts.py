@@ -391,8 +391,8 @@ def read_font_facts(path, chars: str, cap_height: float, font: TTFont | None = N
         name = cmap.get(ord(ch))
         if name is not None:
             chars_of.setdefault(name, []).append(ch)
-    os2 = font["OS/2"] if "OS/2" in font else None
-    post = font["post"] if "post" in font else None
+    os2 = font.get("OS/2", None)
+    post = font.get("post", None)
     return {
         "chars": "".join(ch for ch in chars if ord(ch) in cmap),
         "kerning": _kerning(font, chars_of, scale),

@@ -27,9 +27,10 @@ import io
 import math
 import struct
 import zlib
+from collections.abc import Iterable
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Iterable
+from typing import Any
 
 import numpy as np
 from fontTools.pens.areaPen import AreaPen
@@ -197,8 +198,8 @@ class _SfntBackend:
         self.units_per_em = int(head.unitsPerEm)
         if self.units_per_em <= 0:
             raise FontFileError("unitsPerEm is not positive", where=str(path))
-        os2 = self.font["OS/2"] if "OS/2" in self.font else None
-        hhea = self.font["hhea"] if "hhea" in self.font else None
+        os2 = self.font.get("OS/2", None)
+        hhea = self.font.get("hhea", None)
         self.os2_cap = getattr(os2, "sCapHeight", 0) if os2 is not None else 0
         self.os2_x = getattr(os2, "sxHeight", 0) if os2 is not None else 0
         if hhea is not None and (hhea.ascent or hhea.descent):
@@ -209,7 +210,7 @@ class _SfntBackend:
         else:
             self.ascender, self.descender = 0.8 * self.units_per_em, -0.2 * self.units_per_em
         self.family = self._family() or path.stem
-        post = self.font["post"] if "post" in self.font else None
+        post = self.font.get("post", None)
         self.italic = bool((post is not None and post.italicAngle) or (os2 is not None and os2.fsSelection & 1))
 
     def _family(self) -> str | None:

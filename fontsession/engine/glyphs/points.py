@@ -172,9 +172,8 @@ def _segments(c: _Contour) -> list[tuple[str, tuple[int, ...]]]:
         elif op in kinds:
             segs.append((kinds[op], (cur,) + idx))
             cur = idx[-1]
-        elif op in ("closePath", "endPath"):
-            if cur is not None and cur != 0:
-                segs.append(("line", (cur, 0)))     # the closing line
+        elif op in ("closePath", "endPath") and cur is not None and cur != 0:
+            segs.append(("line", (cur, 0)))     # the closing line
     return segs
 
 

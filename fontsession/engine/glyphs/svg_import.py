@@ -243,9 +243,7 @@ def _filled(style: dict[str, str]) -> bool:
             return False
     if _opacity(style.get("fill-opacity")) <= 0:
         return False
-    if style.get("visibility", "visible").lower() in ("hidden", "collapse"):
-        return False
-    return True
+    return style.get("visibility", "visible").lower() not in ("hidden", "collapse")
 
 
 # --------------------------------------------------------------------------
@@ -411,7 +409,7 @@ class _Collector:
             parse_path(d, rec)  # element coordinates, as the user wrote them
         except (ValueError, IndexError, ZeroDivisionError, OverflowError) as exc:
             text = str(exc).strip().splitlines()
-            raise _Fail(f"{what}: cannot read the path data ({text[0][:80] if text else exc})")
+            raise _Fail(f"{what}: cannot read the path data ({text[0][:80] if text else exc})") from None
         local = _close_contours(rec.value, what, tag)
         if local:
             em = RecordingPen()
@@ -572,14 +570,14 @@ def _collect(root, where: str = "") -> tuple[list, tuple[float, float, float, fl
         try:
             merged.extend(_simplify(commands, rule == "evenodd"))
         except Exception as exc:  # pathops could not cope
-            raise _Fail(f"{what}: cannot remove overlaps ({type(exc).__name__}: {exc})")
+            raise _Fail(f"{what}: cannot remove overlaps ({type(exc).__name__}: {exc})") from None
     if not any(op in ("lineTo", "curveTo", "qCurveTo") for op, _ in merged):
         raise _Fail("no filled path: the filled shapes have no area")
     limits.check(merged, where, with_crossings=False, after="after overlap removal")
     try:
         merged = _remove_overlaps(merged)
     except Exception as exc:
-        raise _Fail(f"cannot remove overlaps ({type(exc).__name__}: {exc})")
+        raise _Fail(f"cannot remove overlaps ({type(exc).__name__}: {exc})") from None
     limits.check(merged, where, with_crossings=False, after="after overlap removal")
     pen = BoundsPen(None)
     for op, pts in merged:

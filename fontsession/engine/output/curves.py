@@ -46,7 +46,7 @@ nor the TUI.
 from __future__ import annotations
 
 import math
-from typing import Iterable
+from collections.abc import Iterable
 
 import numpy as np
 
@@ -663,10 +663,10 @@ def fit_contour(
         if run_end.get(s) == e or len(d) == 2:
             segments.append(("lineTo", (end_pt,)))
             continue
-        if kinds[s] != _SMOOTH and kinds[e % n] != _SMOOTH:
-            if _segment_distance(d[1:-1], d[0], d[-1]).max() <= tol:
-                segments.append(("lineTo", (end_pt,)))
-                continue
+        if (kinds[s] != _SMOOTH and kinds[e % n] != _SMOOTH
+                and _segment_distance(d[1:-1], d[0], d[-1]).max() <= tol):
+            segments.append(("lineTo", (end_pt,)))
+            continue
         t1 = _piece_tangent(d, kinds[s], line_at.get(s), tangents.get(s), forward=True)
         t2 = _piece_tangent(
             d[::-1], kinds[e % n], line_at.get(e % n), tangents.get(e % n), forward=False

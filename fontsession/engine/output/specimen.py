@@ -152,8 +152,8 @@ def _open_sfnt(path: Path) -> _Face:
     upem = float(font["head"].unitsPerEm)
     hmtx = font["hmtx"].metrics
     advances = {name: float(adv) for name, (adv, _) in hmtx.items()}
-    os2 = font["OS/2"] if "OS/2" in font else None
-    hhea = font["hhea"] if "hhea" in font else None
+    os2 = font.get("OS/2", None)
+    hhea = font.get("hhea", None)
     if hhea is not None and (hhea.ascent or hhea.descent):
         asc, desc = float(hhea.ascent), float(hhea.descent)
     elif os2 is not None:

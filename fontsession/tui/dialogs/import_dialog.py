@@ -21,7 +21,7 @@ from textual.screen import ModalScreen
 from textual.widgets import Button, Input, Label, Static
 from textual_fspicker import FileOpen, Filters
 
-from fontsession.tui.dialogs.paths import DRAWING_SUFFIXES, FONT_SUFFIXES, SpecSuggester, split_spec
+from fontsession.tui.dialogs.paths import DRAWING_SUFFIXES, FONT_SUFFIXES, SpecSuggester
 
 
 def check_spec(spec: str) -> str | None:

@@ -13,15 +13,20 @@ from dataclasses import replace
 
 import numpy as np
 import pytest
+from helpers import SMALL_SET_CHARS, SMALL_SET_IDS, cheapest_compatible, rect, shoelace, template_glyph, template_set
 
 from fontsession.engine.blending.adjust import (
-    CoherentProblem, apply_glyph, estimate_adjusted, normals, shape_distances, with_consensus,
+    CoherentProblem,
+    apply_glyph,
+    estimate_adjusted,
+    normals,
+    shape_distances,
+    with_consensus,
 )
 from fontsession.engine.blending.estimate import Problem, example_rows
 from fontsession.engine.blending.morph import TemplateSet
 from fontsession.engine.blending.synthesis import SynthGlyph, synthesize
 from fontsession.engine.conversion.templates import models
-from helpers import SMALL_SET_CHARS, SMALL_SET_IDS, cheapest_compatible, rect, shoelace, template_glyph, template_set
 
 IDS = list(SMALL_SET_IDS)
 
@@ -198,7 +203,8 @@ def test_coherence_pulls_the_blend_towards_fewer_templates(ts):
     args = ([g for g, _ in mixed], [m for _, m in mixed], ts.metrics[:, 2])
     free = estimate_adjusted(p, *args, which=(), ts=ts, coherence=0.0)
     tight = estimate_adjusted(p, *args, which=(), ts=ts, coherence=5.0)
-    spread = lambda w: float(w @ shape_distances(ts) @ w)
+    def spread(w):
+        return float(w @ shape_distances(ts) @ w)
     assert free.skin_weights[1] == pytest.approx(0.35, abs=0.05)
     assert spread(tight.skin_weights) < 0.8 * spread(free.skin_weights)
     assert tight.skin_weights[0] > free.skin_weights[0]      # towards the template that carries the style
@@ -337,10 +343,10 @@ def test_the_consensus_moves_the_joint_weights_towards_each_examples_own(ts):
 
 
 def test_generation_from_several_examples_is_half_joint_half_consensus(ts, monkeypatch):
+    from helpers import FONTS
+
     from fontsession import pipeline
     from fontsession.engine.blending import adjust
-
-    from helpers import FONTS
 
     templates = pipeline.Templates([], ts, 0.0, 0)
 
@@ -356,9 +362,10 @@ def test_generation_from_several_examples_is_half_joint_half_consensus(ts, monke
 
 
 def test_each_examples_own_estimate_is_made_once_and_kept_with_its_rows(ts, monkeypatch):
+    from helpers import FONTS
+
     from fontsession import pipeline
     from fontsession.engine.blending import adjust
-    from helpers import FONTS
 
     templates = pipeline.Templates([], ts, 0.0, 0)
     monkeypatch.setattr(pipeline, "STRUCTURAL", False)      # the same templates may blend each time
@@ -432,9 +439,10 @@ def test_a_templates_own_glyph_keeps_a_sharp_posterior(ts):
 
 
 def test_generation_takes_the_posterior_from_one_example_and_the_consensus_from_several(ts, monkeypatch):
+    from helpers import FONTS
+
     from fontsession import pipeline
     from fontsession.engine.blending import posterior
-    from helpers import FONTS
 
     templates = pipeline.Templates([], ts, 0.0, 0)
 

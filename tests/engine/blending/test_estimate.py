@@ -18,6 +18,13 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from helpers import (
+    SMALL_SET_CHARS,
+    SMALL_SET_IDS,
+    cheapest_compatible,
+    template_glyph,
+    template_set,
+)
 from scipy.optimize import minimize
 
 from fontsession.engine.blending.estimate import (
@@ -32,14 +39,6 @@ from fontsession.engine.blending.estimate import (
 )
 from fontsession.engine.blending.morph import TemplateSet
 from fontsession.engine.conversion.templates import models
-
-from helpers import (
-    SMALL_SET_CHARS,
-    SMALL_SET_IDS,
-    cheapest_compatible,
-    template_glyph,
-    template_set,
-)
 
 IDS = list(SMALL_SET_IDS)
 CHARS = SMALL_SET_CHARS
@@ -283,7 +282,8 @@ def test_letter_noise_is_the_leave_one_out_residual():
     skins = np.stack([base - bump, base, base + bump])
     stack = VariantStack("H", "default", np.arange(3), skins, np.zeros((3, 1, 2)), np.ones(3), 3)
     # each glyph is compared centred on its own centroid, as the estimate compares them
-    c = lambda s: (s - s.mean(axis=0)).ravel()
+    def c(s):
+        return (s - s.mean(axis=0)).ravel()
     outer = np.sum((c(skins[0]) - c(skins[1])) ** 2) / 4
     expected = (outer + 0.0 + outer) / 3
     assert letter_noise(stack) == pytest.approx(max(expected, NOISE_FLOOR), rel=1e-6)

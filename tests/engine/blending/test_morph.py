@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from helpers import TEMPLATE_METRICS, cheapest_compatible, template_glyph, template_glyphs, template_set
 
 from fontsession.engine.blending.morph import (
     TemplateSet,
@@ -20,8 +21,6 @@ from fontsession.engine.blending.morph import (
     build_template_set,
     template_distances,
 )
-
-from helpers import TEMPLATE_METRICS, cheapest_compatible, template_glyph, template_glyphs, template_set
 
 IDS = [
     "roboto-latin-400-normal",

@@ -13,13 +13,16 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from helpers import cheapest_compatible, template_set
 
 from fontsession.engine.blending.structure import (
-    DECISIVE, serif_score, serif_templates, structural_mask,
+    DECISIVE,
+    serif_score,
+    serif_templates,
+    structural_mask,
 )
 from fontsession.engine.conversion.templates import convert_char, models
 from fontsession.engine.glyphs.outline import open_font
-from helpers import cheapest_compatible, template_set
 
 CORPUS = Path(__file__).resolve().parents[2] / "corpus" / "fonts"
 SERIFS = ("lora-latin-400-normal", "pt-serif-latin-400-normal", "eb-garamond-latin-400-normal",

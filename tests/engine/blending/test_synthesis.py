@@ -10,13 +10,6 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-
-from fontsession.engine.blending.estimate import Estimate
-from fontsession.engine.blending.morph import TemplateSet, blend_skeleton, build_template_set
-from fontsession.engine.glyphs.outline import polygons, signed_area
-from fontsession.engine.blending.synthesis import contours_of, synthesize
-from fontsession.engine.conversion.templates import models
-
 from helpers import (
     SMALL_SET_CHARS,
     SMALL_SET_IDS,
@@ -27,6 +20,12 @@ from helpers import (
     template_glyphs,
     template_set,
 )
+
+from fontsession.engine.blending.estimate import Estimate
+from fontsession.engine.blending.morph import TemplateSet, blend_skeleton, build_template_set
+from fontsession.engine.blending.synthesis import contours_of, synthesize
+from fontsession.engine.conversion.templates import models
+from fontsession.engine.glyphs.outline import polygons, signed_area
 
 IDS = list(SMALL_SET_IDS)
 CHARS = SMALL_SET_CHARS

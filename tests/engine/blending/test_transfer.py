@@ -20,12 +20,11 @@ import functools
 
 import numpy as np
 import pytest
+from helpers import template_font
 
 from fontsession.engine.blending import transfer as tr
 from fontsession.engine.conversion.correspondence import layout
 from fontsession.engine.conversion.templates import convert_char, models
-
-from helpers import template_font
 
 FONT_IDS = {
     "roboto": "roboto-latin-400-normal",
@@ -34,7 +33,7 @@ FONT_IDS = {
 CASES = [(f, ch) for f in FONT_IDS for ch in "HAoK"]
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def converted(name: str, ch: str):
     """(GlyphModel, SkeletonModel) of the best compatible variant."""
     convs = [c for c in convert_char(template_font(FONT_IDS[name]), ch, models()[ch])

@@ -10,16 +10,15 @@ from __future__ import annotations
 
 import functools
 
+import helpers
 import numpy as np
 import pytest
+from helpers import dense, even_odd_inside, template_font, tri_polys
 
 from fontsession.engine.conversion.chordal_axis import ChordalAxis, merge_junctions
 from fontsession.engine.conversion.convert import prepare
-from fontsession.engine.glyphs.outline import polygons
 from fontsession.engine.conversion.triangulation import triangulate
-
-import helpers
-from helpers import dense, even_odd_inside, template_font, tri_polys
+from fontsession.engine.glyphs.outline import polygons
 
 # -- shapes (tests/helpers.py), densely resampled -------------------------------------
 
@@ -51,7 +50,7 @@ def round_ring(n=120):
     return [outer, inner]
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def _glyph_tri(font: str, char: str):
     return prepare(polygons(template_font(font).outline(char)))
 

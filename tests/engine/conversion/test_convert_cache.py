@@ -16,9 +16,9 @@ import pytest
 from fontsession.engine.conversion import convert as convert_mod
 from fontsession.engine.conversion import templates as templates_mod
 from fontsession.engine.conversion.convert import GlyphModel
-from fontsession.engine.glyphs.outline import open_font
 from fontsession.engine.conversion.skeleton_model import validate
 from fontsession.engine.conversion.templates import convert_char, model_version, models
+from fontsession.engine.glyphs.outline import open_font
 from fontsession.store.cache import TemplateCache
 from fontsession.store.template_db import load_template_glyphs
 

@@ -2,16 +2,20 @@
 
 import numpy as np
 import pytest
+from helpers import FONTS
 
 from fontsession.engine.conversion.convert import best
 from fontsession.engine.conversion.corrections import (
-    Corrections, convert_corrected, element_label, element_names, point_owners,
+    Corrections,
+    convert_corrected,
+    element_label,
+    element_names,
+    point_owners,
 )
 from fontsession.engine.conversion.templates import convert_outline, models
 from fontsession.engine.glyphs.outline import open_font
 from fontsession.engine.glyphs.points import outline_points
 from fontsession.errors import GlyphError
-from helpers import FONTS
 
 
 @pytest.fixture(scope="module")

@@ -15,14 +15,13 @@ from collections import Counter
 
 import numpy as np
 import pytest
+from helpers import PLUS_MODEL, bar, ell, plus, ring, tee, template_font, tri_polys
 
 from fontsession.engine.conversion import correspondence as corr
 from fontsession.engine.conversion.convert import convert_polygons
 from fontsession.engine.conversion.fitting import FitError
 from fontsession.engine.conversion.skeleton_model import ModelVertex, SkeletonModel, rotation
 from fontsession.engine.conversion.templates import convert_char, models
-
-from helpers import PLUS_MODEL, bar, ell, plus, ring, tee, template_font, tri_polys
 
 # -- models (shapes and the hand-built plus model are in tests/helpers.py) ---------------------
 

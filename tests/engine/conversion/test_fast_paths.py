@@ -12,14 +12,13 @@ import shutil
 
 import numpy as np
 import pytest
+from helpers import dense, ring
 
 from fontsession.engine.conversion import templates
 from fontsession.engine.conversion.chordal_axis import ChordalAxis, max_distance
 from fontsession.engine.conversion.fitting import FitError, _place_corners, _running_max
 from fontsession.engine.conversion.triangulation import Triangulation, triangulate, winding_numbers
 from fontsession.errors import GlyphError
-
-from helpers import dense, ring
 
 # -- straightforward versions ------------------------------------------------------
 

@@ -14,14 +14,13 @@ import functools
 
 import numpy as np
 import pytest
+from helpers import PLUS_MODEL, bar, boundary_distance, ell, even_odd_inside, plus, ring, tee, template_font, tri_polys
 
 from fontsession.engine.conversion.chordal_axis import ChordalAxis
 from fontsession.engine.conversion.convert import prepare
 from fontsession.engine.conversion.fitting import Fit, FitError, Frame, fit
 from fontsession.engine.conversion.skeleton_model import SkeletonModel, validate
 from fontsession.engine.conversion.templates import convert_char, models
-
-from helpers import boundary_distance, PLUS_MODEL, bar, ell, even_odd_inside, plus, ring, tee, template_font, tri_polys
 
 # -- independent geometry (ray casting in tests/helpers.py) -----------------------------
 
@@ -156,7 +155,7 @@ FIT_FONTS = [
 FIT_CHARS = "AHKxOegi"
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def conversions(font: str, char: str):
     return tuple(convert_char(template_font(font), char, models()[char]))
 
@@ -229,7 +228,7 @@ def test_two_separate_bars_fit_the_two_strokes_of_an_equals_sign():
         assert l[0] < 0.2 and r[0] > 0.5
     # every edge has its own run of triangles, within its own bar
     cent = tri.centroids()
-    for e, (a, b) in enumerate(m.edges):
+    for e, (a, _b) in enumerate(m.edges):
         run = f.runs[e].triangles
         y = pos[m.vertices[a].name][1]
         assert len(run) > 3 and np.abs(cent[run][:, 1] - y).max() < 0.07

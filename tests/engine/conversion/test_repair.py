@@ -15,17 +15,23 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from helpers import boundary_distance, even_odd_inside, rect, shoelace, template_font
 
 from fontsession.engine.conversion.chordal_axis import ChordalAxis
 from fontsession.engine.conversion.convert import REPAIR_COST, convert_polygons, prepare
 from fontsession.engine.conversion.correspondence import label_triangles
 from fontsession.engine.conversion.fitting import SHORT_STROKE_COST, FitError, Frame, fit
-from fontsession.engine.conversion.repair import (BRIDGE_GAP, COUNTER_GAP, MAX_LOOP, count_pieces, pieces, repair,
-                                                 stroke_width)
+from fontsession.engine.conversion.repair import (
+    BRIDGE_GAP,
+    COUNTER_GAP,
+    MAX_LOOP,
+    count_pieces,
+    pieces,
+    repair,
+    stroke_width,
+)
 from fontsession.engine.conversion.templates import convert_char, models
 from fontsession.engine.glyphs.outline import polygons
-
-from helpers import boundary_distance, even_odd_inside, rect, shoelace, template_font
 
 
 def ccw(p) -> np.ndarray:
@@ -79,7 +85,7 @@ def test_nearly_touching_pieces_are_bridged_into_one():
 
 def test_pieces_a_stroke_width_apart_are_not_bridged():
     polys = detached_k(0.12)
-    assert 0.12 > BRIDGE_GAP * stroke_width(polys)
+    assert BRIDGE_GAP * stroke_width(polys) < 0.12
     reason = repair(polys, 1)
     assert isinstance(reason, str) and "stroke widths apart" in reason
     conv = one(convert_polygons(polys, "K", models()["K"]))
@@ -257,7 +263,7 @@ def slotted_ring(gap: float) -> list[np.ndarray]:
 def test_a_counter_open_by_a_narrow_slot_is_closed_for_fitting():
     polys = slotted_ring(0.04)
     width = stroke_width(polys)
-    assert 0.04 < COUNTER_GAP * width
+    assert COUNTER_GAP * width > 0.04
     rep = repair(polys, 1, 1)
     assert not isinstance(rep, str)
     assert any("counter open by" in n for n in rep.notes)
@@ -280,7 +286,7 @@ def test_the_o_of_a_slotted_ring_converts_and_a_wide_slot_stays_open():
     off = boundary_distance(slotted_ring(0.04), conv.model.skin) > 1e-5
     assert off.mean() < 0.05
     wide = slotted_ring(0.3)
-    assert 0.3 > COUNTER_GAP * stroke_width(wide)
+    assert COUNTER_GAP * stroke_width(wide) < 0.3
     gm = one(convert_polygons(wide, "O", models()["O"])).model
     assert not gm.compatible and "0 counters" in gm.reason
 
@@ -295,14 +301,14 @@ def bar_with_hole(side: float) -> list[np.ndarray]:
 def test_a_small_loop_the_model_lacks_is_filled_and_a_large_counter_is_not():
     small = bar_with_hole(0.05)
     width = stroke_width(small)
-    assert 0.05 ** 2 <= MAX_LOOP * width ** 2
+    assert MAX_LOOP * width ** 2 >= 0.05 ** 2
     rep = repair(small, 1, 0)
     assert not isinstance(rep, str) and any("loop" in n for n in rep.notes)
     assert len(rep.polys) == 1 and shoelace(rep.polys[0]) == pytest.approx(0.5)
     conv = one(convert_polygons(small, "l", models()["l"]))
     assert conv.model.compatible, conv.model.reason
     big = bar_with_hole(0.35)
-    assert 0.35 ** 2 > MAX_LOOP * stroke_width(big) ** 2
+    assert MAX_LOOP * stroke_width(big) ** 2 < 0.35 ** 2
     rep = repair(big, 1, 0)
     assert not isinstance(rep, str) and len(rep.polys) == 2 and not rep.notes
 

@@ -8,7 +8,6 @@ from pathlib import Path
 
 import pytest
 
-from fontsession.errors import TemplateError
 from fontsession.engine.conversion.skeleton_model import (
     MIN_ANGLE_DEG,
     ModelVertex,
@@ -18,6 +17,7 @@ from fontsession.engine.conversion.skeleton_model import (
     rotation,
     validate,
 )
+from fontsession.errors import TemplateError
 
 CHARS = string.ascii_uppercase + string.ascii_lowercase + string.digits
 #: Punctuation and spacing accents with models (the output set's strokes).
@@ -124,7 +124,7 @@ def test_crossings_are_degree_four(models):
 
 
 def test_variant_names(models):
-    for char, variants in models.items():
+    for _char, variants in models.items():
         names = [m.variant for m in variants]
         assert len(set(names)) == len(names)
         if len(variants) == 1:

@@ -19,17 +19,16 @@ from collections import Counter
 
 import numpy as np
 import pytest
+from helpers import bar, dense, ell, even_odd_inside, plus, ring, shoelace, template_font
 
 from fontsession.engine.conversion.convert import sample_spacing
-from fontsession.engine.glyphs.outline import polygons, resample
 from fontsession.engine.conversion.triangulation import Triangulation, triangulate
-
-from helpers import bar, dense, ell, even_odd_inside, plus, ring, shoelace, template_font
+from fontsession.engine.glyphs.outline import polygons, resample
 
 # -- real glyphs ------------------------------------------------------------------
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def _glyph_polys(font: str, char: str, resampled: bool) -> tuple[np.ndarray, ...]:
     polys = polygons(template_font(font).outline(char))
     if resampled:

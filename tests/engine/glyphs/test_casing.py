@@ -3,11 +3,10 @@
 from __future__ import annotations
 
 import pytest
+from helpers import capitals_font, template_font
 
 from fontsession.engine.glyphs.casing import THRESHOLD, lowercase_is_capitals, similarity
 from fontsession.engine.glyphs.outline import open_font
-
-from helpers import capitals_font, template_font
 
 
 def test_an_outline_is_its_own_capital_and_a_lowercase_a_is_not_an_a():

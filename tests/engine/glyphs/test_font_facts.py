@@ -156,5 +156,5 @@ def test_a_collection_is_not_read_through_its_open_font(tmp_path):
     collection.save(path)
     src = open_font(path)                    # the first font of the collection
     assert src.has("A") and decoded_sfnt(src) is None
-    with pytest.raises(Exception):           # as before: a collection has no facts
+    with pytest.raises(Exception):  # noqa: B017 -- as before: a collection has no facts, whatever fontTools raises
         read_font_facts(path, "A", src.cap_height)

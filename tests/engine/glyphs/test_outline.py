@@ -120,8 +120,8 @@ def _draw_glyphs(outline_pen_factory, with_quads: bool):
 
 def _build_ttf(path: Path, flavor: str | None = None) -> Path:
     from fontTools.fontBuilder import FontBuilder
-    from fontTools.pens.ttGlyphPen import TTGlyphPen
     from fontTools.pens.cu2quPen import Cu2QuPen
+    from fontTools.pens.ttGlyphPen import TTGlyphPen
 
     draws = _draw_glyphs(None, True)
     glyph_order = [".notdef", "space", "H", "O", "L", "I", "x", "o", "Q", "cross", "X", "C", "J"]

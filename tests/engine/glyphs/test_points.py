@@ -3,11 +3,11 @@
 import numpy as np
 import pytest
 from fontTools.pens.areaPen import AreaPen
+from helpers import FONTS
 
 from fontsession.engine.glyphs.outline import Outline, open_font
 from fontsession.engine.glyphs.points import contour_polyline, outline_points, with_points
 from fontsession.errors import GlyphError
-from helpers import FONTS
 
 SQUARE = [("moveTo", ((0, 0),)), ("lineTo", ((1, 0),)), ("lineTo", ((1, 1),)), ("lineTo", ((0, 1),)),
           ("closePath", ())]

@@ -15,11 +15,11 @@ try:  # the package may not be installed into the venv
 except ImportError:  # pragma: no cover
     sys.path.insert(0, str(ROOT))
 
+from helpers import svg  # noqa: E402
+
 from fontsession.engine.glyphs.outline import Outline, polygons, signed_area  # noqa: E402
 from fontsession.engine.glyphs.svg_import import load_svg  # noqa: E402
 from fontsession.errors import FontFileError, FontsessionError, GlyphError  # noqa: E402
-
-from helpers import svg  # noqa: E402
 
 
 def approx_bounds(o: Outline, expected, tol=1e-6):

@@ -12,12 +12,10 @@ import time
 import numpy as np
 import pytest
 from fontTools.pens.recordingPen import RecordingPen
+from helpers import FONTS, shoelace
 
 from fontsession.engine.output import curves
 from fontsession.engine.output.curves import detect_corners, draw_contours, fit_contour
-
-from helpers import FONTS, shoelace
-
 
 # -- independent geometry ------------------------------------------------------------
 
@@ -161,7 +159,7 @@ def test_circle_is_split_at_extremes_with_axis_tangents():
     assert len(pts) == len({tuple(p) for p in pts}) + 1  # start repeated at the end
     for p in pts:
         assert min(abs(p[0]), abs(p[1])) < 1e-6 and abs(np.hypot(*p) - 300) < 1e-6
-    for inc, out, p in joins(segs):
+    for inc, _out, p in joins(segs):
         axis = 1 if abs(p[0]) > abs(p[1]) else 0  # x extreme -> vertical tangent
         assert abs(inc[axis]) == pytest.approx(1.0)
 

@@ -17,11 +17,10 @@ from fontTools.pens.areaPen import AreaPen
 from fontTools.pens.boundsPen import BoundsPen
 from fontTools.pens.recordingPen import RecordingPen
 from fontTools.ttLib import TTFont
+from helpers import shaped_kerning
 
 from fontsession.engine.output.export import FontSpec, GlyphShape, build_outlines, glyph_name, write_font
 from fontsession.errors import FontsessionError, GlyphError
-
-from helpers import shaped_kerning
 
 # -- shapes -------------------------------------------------------------------------------
 
@@ -455,7 +454,7 @@ def test_otf_font_box_and_extents_match_a_recalculation(rich, tmp_path):
               [tt["hhea"].advanceWidthMax, tt["hhea"].minLeftSideBearing,
                tt["hhea"].minRightSideBearing, tt["hhea"].xMaxExtent])
     fresh = TTFont(rich[".otf"])              # recalcBBoxes is on when reading
-    for tag in fresh.keys():
+    for tag in fresh:
         fresh[tag]                            # decompiled tables are compiled, and recalculated, again
     fresh.save(tmp_path / "again.otf")
     again = TTFont(tmp_path / "again.otf")

@@ -18,8 +18,8 @@ except ImportError:  # pragma: no cover
 from fontTools.fontBuilder import FontBuilder  # noqa: E402
 from fontTools.pens.boundsPen import BoundsPen  # noqa: E402
 from fontTools.pens.recordingPen import RecordingPen  # noqa: E402
-from fontTools.svgLib.path import parse_path  # noqa: E402
 from fontTools.pens.ttGlyphPen import TTGlyphPen  # noqa: E402
+from fontTools.svgLib.path import parse_path  # noqa: E402
 from PIL import Image  # noqa: E402
 
 from fontsession.engine.output import specimen as sp  # noqa: E402
@@ -323,8 +323,9 @@ def test_ufo_source(tmp_path):
 def test_typeset_specimen_adds_kerned_lines_and_advance_ticks(tmp_path):
     """With typeset=True: the typeset lines and the spacing words, set with
     the font's pair kerning, every advance marked by a tick."""
-    from fontsession.engine.output.export import FontSpec, GlyphShape, write_font
     import numpy as np
+
+    from fontsession.engine.output.export import FontSpec, GlyphShape, write_font
 
     def box(x0, x1, y1=700):
         return np.array([[x0, 0], [x1, 0], [x1, y1], [x0, y1]], float)

@@ -8,8 +8,15 @@ import pytest
 
 from fontsession.engine.output.export import GlyphShape
 from fontsession.engine.output.typesetting import (
-    blend_kerning, blend_marks, blend_style, composites, dotless, shape_bounds, style_name,
+    blend_kerning,
+    blend_marks,
+    blend_style,
+    composites,
+    dotless,
+    shape_bounds,
+    style_name,
 )
+
 
 def kern(*triples):
     return {"left": "".join(t[0] for t in triples), "right": "".join(t[1] for t in triples),
