@@ -39,7 +39,7 @@ class Templates:
     set: TemplateSet
     seconds: float
     computed: int
-    facts: Mapping[str, dict] = field(default_factory=dict)   # template id -> font_facts (decoded when read)
+    facts: Mapping[str, dict] = field(default_factory=dict)  # template id -> font_facts (decoded when read)
 
 
 def load_templates(templates: Path | None = None, cache=None, progress=None) -> Templates:
@@ -54,8 +54,13 @@ def load_templates(templates: Path | None = None, cache=None, progress=None) -> 
     try:
         db = load_template_glyphs(templates, cache, progress=progress)
         ids = [f.id for f in db.fonts]
-        ts = build_template_set(ids, db.glyphs, db.metrics, {f.id: f.tags for f in db.fonts},
-                                {f.id: f.style.lower() == "italic" for f in db.fonts})
+        ts = build_template_set(
+            ids,
+            db.glyphs,
+            db.metrics,
+            {f.id: f.tags for f in db.fonts},
+            {f.id: f.style.lower() == "italic" for f in db.fonts},
+        )
         prime_stack_facts(ts, cache)
     finally:
         if own:
@@ -72,16 +77,16 @@ class ExampleGlyph:
 
     char: str
     outline: Outline
-    source: str                       # where it came from (for messages)
+    source: str  # where it came from (for messages)
     units_per_em: float = 1000.0
-    cap_height: float = 700.0         # font units of its source
+    cap_height: float = 700.0  # font units of its source
     ascender: float | None = None
     descender: float | None = None
     family: str | None = None
-    italic: bool | None = None        # known from its font; None for a drawing
-    model: GlyphModel | None = None   # its conversion (best compatible variant)
-    capital_form: bool = False        # a lowercase letter of a font whose lowercase is capitals
-    monospaced: bool = False          # from a font whose letters all set on one advance
+    italic: bool | None = None  # known from its font; None for a drawing
+    model: GlyphModel | None = None  # its conversion (best compatible variant)
+    capital_form: bool = False  # a lowercase letter of a font whose lowercase is capitals
+    monospaced: bool = False  # from a font whose letters all set on one advance
 
 
 def parse_spec(spec: str) -> list[ExampleGlyph]:
@@ -99,12 +104,21 @@ def parse_spec(spec: str) -> list[ExampleGlyph]:
             out = []
             for ch in chars:
                 outline = font.outline(ch)
-                out.append(ExampleGlyph(
-                    ch, outline, f"{Path(path).name}:{ch}", font.units_per_em, font.cap_height,
-                    font.ascender, font.descender, font.family, font.italic,
-                    capital_form=ch.islower() and lowercase_is_capitals(font),
-                    monospaced=font.monospaced,
-                ))
+                out.append(
+                    ExampleGlyph(
+                        ch,
+                        outline,
+                        f"{Path(path).name}:{ch}",
+                        font.units_per_em,
+                        font.cap_height,
+                        font.ascender,
+                        font.descender,
+                        font.family,
+                        font.italic,
+                        capital_form=ch.islower() and lowercase_is_capitals(font),
+                        monospaced=font.monospaced,
+                    )
+                )
             return out
     raise SpecError(f"{spec!r} is neither FONTFILE:CHARS nor CHAR=FILE.svg")
 
@@ -114,8 +128,10 @@ def variants_of(char: str, where: str = ""):
     variants = models().get(char)
     if not variants:
         marks = "".join(c for c in models() if not c.isalnum())
-        raise GlyphError(f"{where + ': ' if where else ''}there is no skeleton model for {char!r}; "
-                         f"examples can be A–Z, a–z, 0–9 and {marks}")
+        raise GlyphError(
+            f"{where + ': ' if where else ''}there is no skeleton model for {char!r}; "
+            f"examples can be A–Z, a–z, 0–9 and {marks}"
+        )
     return variants
 
 
@@ -138,8 +154,11 @@ def conversion_input(ex: ExampleGlyph) -> tuple[Outline, str, float]:
         box = ex.outline.bounds()
         if box is not None and box[3] > 0:
             s = 1.0 / box[3]
-            return (Outline(map_points(ex.outline.commands, lambda p: (p[0] * s, p[1] * s)), ex.outline.advance * s),
-                    upper, s)
+            return (
+                Outline(map_points(ex.outline.commands, lambda p: (p[0] * s, p[1] * s)), ex.outline.advance * s),
+                upper,
+                s,
+            )
     return ex.outline, ex.char, 1.0
 
 
@@ -166,6 +185,7 @@ def pick_conversion(ex: ExampleGlyph, ts: TemplateSet, convs: list, scale: float
         raise GlyphError(f"{ex.source}: {what} does not fit its skeleton model ({reasons})")
     if len(usable) == 1:
         return usable[0]
+
     # Several variants fit (a double-storey g may pass as an open one): keep
     # the one the templates can reproduce best, not the one that converted
     # most neatly.
@@ -215,14 +235,19 @@ class Generated:
         return [(self.templates.set.ids[i], float(w[i])) for i in order if w[i] > 1e-4]
 
 
-def generate(examples: list[ExampleGlyph], templates: Templates, solver: str = "fast",
-             chars: str | None = None, paper_time_limit: float = 10.0,
-             adjustments: tuple[str, ...] | None = None) -> Generated:
+def generate(
+    examples: list[ExampleGlyph],
+    templates: Templates,
+    solver: str = "fast",
+    chars: str | None = None,
+    paper_time_limit: float = 10.0,
+    adjustments: tuple[str, ...] | None = None,
+) -> Generated:
     if not examples:
         raise SpecError("give at least one example")
     seen = {}
     for ex in examples:
-        seen[ex.char] = ex      # a later example of the same char replaces an earlier one
+        seen[ex.char] = ex  # a later example of the same char replaces an earlier one
     examples = list(seen.values())
     ts = templates.set
     t0 = time.perf_counter()
@@ -230,13 +255,30 @@ def generate(examples: list[ExampleGlyph], templates: Templates, solver: str = "
     for ex in examples:
         ex.model = convert_example(ex, ts)
         rows.append(rows_of(ex, ts))
-    return assemble(examples, rows, templates, solver, chars, paper_time_limit,
-                    seconds={"convert": time.perf_counter() - t0}, adjustments=adjustments)
+    return assemble(
+        examples,
+        rows,
+        templates,
+        solver,
+        chars,
+        paper_time_limit,
+        seconds={"convert": time.perf_counter() - t0},
+        adjustments=adjustments,
+    )
 
 
-def assemble(examples: list[ExampleGlyph], rows: list, templates: Templates, solver: str = "fast",
-             chars: str | None = None, paper_time_limit: float = 10.0, *, start: np.ndarray | None = None,
-             seconds: dict | None = None, adjustments: tuple[str, ...] | None = None) -> Generated:
+def assemble(
+    examples: list[ExampleGlyph],
+    rows: list,
+    templates: Templates,
+    solver: str = "fast",
+    chars: str | None = None,
+    paper_time_limit: float = 10.0,
+    *,
+    start: np.ndarray | None = None,
+    seconds: dict | None = None,
+    adjustments: tuple[str, ...] | None = None,
+) -> Generated:
     """Converted examples and their rows → weights (and global adjustments) → every glyph.
 
     The one estimation path of ``generate`` and the sessions.  ``start``
@@ -247,11 +289,11 @@ def assemble(examples: list[ExampleGlyph], rows: list, templates: Templates, sol
     """
     ts = templates.set
     table = models()
-    if chars is None:   # every character of the output set that has a skeleton model
+    if chars is None:  # every character of the output set that has a skeleton model
         chars = modelled_chars()
     which = adjust.DEFAULT if adjustments is None else tuple(adjustments)
 
-    solved: dict = {}       # the structural class's fit and the final estimate are the same solve
+    solved: dict = {}  # the structural class's fit and the final estimate are the same solve
     problems: dict = {}
     adjusted = bool(which) and solver == "fast"
     gms = [ex.model for ex in examples]
@@ -262,8 +304,9 @@ def assemble(examples: list[ExampleGlyph], rows: list, templates: Templates, sol
         if key not in solved:
             problem = problems[key] = Problem.from_rows(rows, mask)
             if adjusted:
-                solved[key] = estimate_adjusted(problem, gms, sms, ts.metrics[:, 2], solver, which,
-                                                paper_time_limit=paper_time_limit, ts=ts)
+                solved[key] = estimate_adjusted(
+                    problem, gms, sms, ts.metrics[:, 2], solver, which, paper_time_limit=paper_time_limit, ts=ts
+                )
             else:
                 solved[key] = estimate(problem, solver, start=start, paper_time_limit=paper_time_limit)
         return solved[key]
@@ -274,19 +317,32 @@ def assemble(examples: list[ExampleGlyph], rows: list, templates: Templates, sol
         `A K M g`: 0.7188 against 0.7180) at a tenth of the time."""
         key = (_mask_key(mask), which, solver)
         if key not in rows[k].solo:
-            rows[k].solo[key] = estimate_adjusted(Problem.from_rows([rows[k]], mask), [gms[k]], [sms[k]],
-                                                  ts.metrics[:, 2], solver, which, ts=ts, angular=False)
+            rows[k].solo[key] = estimate_adjusted(
+                Problem.from_rows([rows[k]], mask),
+                [gms[k]],
+                [sms[k]],
+                ts.metrics[:, 2],
+                solver,
+                which,
+                ts=ts,
+                angular=False,
+            )
         return rows[k].solo[key]
 
     mask = template_mask(examples, ts)
     if STRUCTURAL:
-        mask = structural_mask(ts, list(zip(sms, gms)), mask,
-                               fit=lambda m: solve(m).penalty)
+        mask = structural_mask(ts, list(zip(sms, gms)), mask, fit=lambda m: solve(m).penalty)
     est = solve(mask)
     if adjusted and len(examples) > 1:
-        est = adjust.with_consensus(problems[_mask_key(mask)], est,
-                                    [alone(k, mask) for k in range(len(examples))],
-                                    [r.precision for r in rows], gms, sms, ts.metrics[:, 2])
+        est = adjust.with_consensus(
+            problems[_mask_key(mask)],
+            est,
+            [alone(k, mask) for k in range(len(examples))],
+            [r.precision for r in rows],
+            gms,
+            sms,
+            ts.metrics[:, 2],
+        )
     elif adjusted:
         est = adjust.with_posterior(problems[_mask_key(mask)], est, gms, sms, ts.metrics[:, 2])
     t2 = time.perf_counter()
@@ -311,11 +367,20 @@ def assemble(examples: list[ExampleGlyph], rows: list, templates: Templates, sol
         xh = small_caps / (1.0 + est.adjustments.get("xheight", 0.0))
     seconds = {**(seconds or {}), **est.seconds, "generate": t3 - t2}
     return Generated(
-        glyphs, failed, est, examples, templates, seconds,
-        units_per_em=first.units_per_em, cap_height=first.cap_height,
-        ascender=float(asc) * first.cap_height, descender=float(desc) * first.cap_height,
+        glyphs,
+        failed,
+        est,
+        examples,
+        templates,
+        seconds,
+        units_per_em=first.units_per_em,
+        cap_height=first.cap_height,
+        ascender=float(asc) * first.cap_height,
+        descender=float(desc) * first.cap_height,
         x_height=float(xh) * (1.0 + est.adjustments.get("xheight", 0.0)) * first.cap_height,
-        family=_family_name(first), lowercase_capitals=small_caps, cell=cell,
+        family=_family_name(first),
+        lowercase_capitals=small_caps,
+        cell=cell,
     )
 
 
@@ -338,8 +403,14 @@ def lowercase_as_capitals(examples: list[ExampleGlyph], glyphs: dict[str, SynthG
         cap = glyphs.get(ch.upper())
         if not ch.islower() or cap is None or (ch in glyphs and glyphs[ch].example):
             continue
-        glyphs[ch] = SynthGlyph(ch, cap.variant, tuple(np.asarray(c) * r for c in cap.contours), cap.advance * r,
-                                False, None if cap.skeleton is None else cap.skeleton * r)
+        glyphs[ch] = SynthGlyph(
+            ch,
+            cap.variant,
+            tuple(np.asarray(c) * r for c in cap.contours),
+            cap.advance * r,
+            False,
+            None if cap.skeleton is None else cap.skeleton * r,
+        )
     return r
 
 
@@ -363,8 +434,12 @@ def _on_cell(g: SynthGlyph, cell: float) -> SynthGlyph:
     allp = np.vstack(pts)
     dx = centring_shift((float(allp[:, 0].min()), 0.0, float(allp[:, 0].max()), 0.0), cell)
     d = np.array([dx, 0.0])
-    return replace(g, contours=tuple(np.asarray(c) + d for c in g.contours), advance=cell,
-                   skeleton=None if g.skeleton is None else g.skeleton + d)
+    return replace(
+        g,
+        contours=tuple(np.asarray(c) + d for c in g.contours),
+        advance=cell,
+        skeleton=None if g.skeleton is None else g.skeleton + d,
+    )
 
 
 def _model_of(table, ex: ExampleGlyph):
@@ -421,9 +496,9 @@ def template_mask(examples: list[ExampleGlyph], ts: TemplateSet) -> np.ndarray |
         if all(ex.monospaced for ex in examples):
             want = mono
         elif all(ex.family is not None and not ex.monospaced for ex in examples):
-            want = ~mono        # examples from proportional fonts: no monospaced proportions
+            want = ~mono  # examples from proportional fonts: no monospaced proportions
         else:
-            want = None         # a drawing's spacing is unknown
+            want = None  # a drawing's spacing is unknown
         if want is not None:
             both = want if mask is None else (mask & want)
             if both.sum() >= MIN_POSTURE_TEMPLATES:
@@ -487,14 +562,22 @@ def font_spec(gen: Generated, revision: int | None = None):
             pen = TransformPen(rec := RecordingPen(), (scale, 0, 0, scale, 0, 0))
             given[ch].draw(pen)
             outline = tuple(rec.value)
-        shapes.append(GlyphShape(ch, tuple(np.asarray(c) * scale for c in g.contours),
-                                 float(g.advance * scale), outline=outline))
-    return complete_font(gen, FontSpec(
-        family=gen.family, units_per_em=int(round(gen.units_per_em)),
-        ascender=int(round(gen.ascender)), descender=int(round(gen.descender)),
-        cap_height=int(round(gen.cap_height)), x_height=int(round(gen.x_height)),
-        glyphs=tuple(shapes), revision=revision,
-    ))
+        shapes.append(
+            GlyphShape(ch, tuple(np.asarray(c) * scale for c in g.contours), float(g.advance * scale), outline=outline)
+        )
+    return complete_font(
+        gen,
+        FontSpec(
+            family=gen.family,
+            units_per_em=int(round(gen.units_per_em)),
+            ascender=int(round(gen.ascender)),
+            descender=int(round(gen.descender)),
+            cap_height=int(round(gen.cap_height)),
+            x_height=int(round(gen.x_height)),
+            glyphs=tuple(shapes),
+            revision=revision,
+        ),
+    )
 
 
 def complete_font(gen: Generated, spec):
@@ -532,30 +615,38 @@ def complete_font(gen: Generated, spec):
             if shape is not None:
                 shapes[ch] = shape
 
-    shapes.update(ts_.repeated(shapes, facts, w, cap))          # " “ ” „ « » …
-    borrow([c for c in wanted if c not in shapes and ts_.decompose(c) is None])   # unmodelled symbols
-    shapes.update(ts_.math_widths(shapes))                      # + < = > ¬ ± × ÷ on one advance
+    shapes.update(ts_.repeated(shapes, facts, w, cap))  # " “ ” „ « » …
+    borrow([c for c in wanted if c not in shapes and ts_.decompose(c) is None])  # unmodelled symbols
+    shapes.update(ts_.math_widths(shapes))  # + < = > ¬ ± × ÷ on one advance
     shapes.update(ts_.composites(shapes, ts_.blend_marks(facts, w), "".join(wanted), cap))
-    borrow([c for c in wanted if c not in shapes])              # letters that could not be composed
+    borrow([c for c in wanted if c not in shapes])  # letters that could not be composed
     pairs = ts_.blend_kerning(facts, w)
-    if gen.lowercase_capitals is not None:      # all caps: the lowercase kerns as its capitals
+    if gen.lowercase_capitals is not None:  # all caps: the lowercase kerns as its capitals
         pairs = ts_.kerning_as_capitals(pairs, gen.lowercase_capitals)
     kerning = tuple((a, b, v * cap) for (a, b), v in pairs.items() if a in shapes and b in shapes)
     weight, width, angle = ts_.blend_style(facts, w)
-    italic = any(ex.italic for ex in gen.examples) if any(ex.italic is not None for ex in gen.examples) \
-        else angle < -0.5
+    italic = (
+        any(ex.italic for ex in gen.examples) if any(ex.italic is not None for ex in gen.examples) else angle < -0.5
+    )
     if gen.lowercase_capitals is not None:
         shapes.update(_capitals_for_lowercase(shapes, gen.lowercase_capitals, set(gen.glyphs)))
-    if gen.cell is not None:       # monospaced: one advance, no kerning
+    if gen.cell is not None:  # monospaced: one advance, no kerning
         examples = {ex.char for ex in gen.examples}
-        shapes.update(ts_.monospaced({c: g for c, g in shapes.items() if c not in examples}, gen.cell * cap,
-                                     shapes))
+        shapes.update(ts_.monospaced({c: g for c, g in shapes.items() if c not in examples}, gen.cell * cap, shapes))
         kerning = ()
     rank = {c: i for i, c in enumerate(OUTPUT_CHARSET)}
     glyphs = tuple(sorted(shapes.values(), key=lambda g: rank.get(g.char, len(rank) + ord(g.char))))
     style = ts_.style_name(weight, italic)
-    return replace(spec, family=_unique_family(spec.family, gen, style), glyphs=glyphs, kerning=kerning,
-                   weight_class=weight, width_class=width, italic_angle=angle if italic else 0.0, style=style)
+    return replace(
+        spec,
+        family=_unique_family(spec.family, gen, style),
+        glyphs=glyphs,
+        kerning=kerning,
+        weight_class=weight,
+        width_class=width,
+        italic_angle=angle if italic else 0.0,
+        style=style,
+    )
 
 
 def _capitals_for_lowercase(shapes: dict, r: float, done: set) -> dict:
@@ -571,10 +662,13 @@ def _capitals_for_lowercase(shapes: dict, r: float, done: set) -> dict:
         if not ch.islower() or ch in done or g.components or up is None or up.components:
             continue
         out[ch] = replace(
-            up, char=ch, advance=up.advance * r,
+            up,
+            char=ch,
+            advance=up.advance * r,
             contours=tuple(np.asarray(c) * r for c in up.contours),
             corners=up.corners,
-            outline=None if up.outline is None else map_points(up.outline, lambda p: (p[0] * r, p[1] * r)))
+            outline=None if up.outline is None else map_points(up.outline, lambda p: (p[0] * r, p[1] * r)),
+        )
     return out
 
 
@@ -591,9 +685,13 @@ def _unique_family(family: str, gen: Generated, style: str = "Regular") -> str:
     import hashlib
 
     est = gen.estimate
-    key = repr(([ex.source for ex in gen.examples],
-                None if est is None else np.round(est.skin_weights, 4).tolist(),
-                None if est is None else np.round(est.skeleton_weights, 4).tolist()))
+    key = repr(
+        (
+            [ex.source for ex in gen.examples],
+            None if est is None else np.round(est.skin_weights, 4).tolist(),
+            None if est is None else np.round(est.skeleton_weights, 4).tolist(),
+        )
+    )
     tag = hashlib.sha1(key.encode()).hexdigest()[:4].upper()
     ribbi = style in ("Regular", "Bold", "Italic", "Bold Italic")
     room = MAX_FAMILY_NAME - len(tag) - 1 - (0 if ribbi else len(style) + 1)
@@ -602,7 +700,7 @@ def _unique_family(family: str, gen: Generated, style: str = "Regular") -> str:
         words.pop()
     if len(" ".join(words)) > room and words[0] == "Fontsession":
         words = ["FS"]
-    return f"{' '.join(words)[:max(room, 1)]} {tag}"
+    return f"{' '.join(words)[: max(room, 1)]} {tag}"
 
 
 def _template_glyph(ch, order, by_id, opened, cap, facts):
@@ -616,15 +714,16 @@ def _template_glyph(ch, order, by_id, opened, cap, facts):
     from .engine.output.export import GlyphShape
 
     seen = set()
-    for tid in order:                  # lazily: each template's facts are decoded when reached
+    for tid in order:  # lazily: each template's facts are decoded when reached
         if tid in seen:
             continue
         seen.add(tid)
         cached = ((facts.get(tid) or {}).get("outlines") or {}).get(ch)
         if cached is not None:
             advance, calls = cached
-            return GlyphShape(ch, (), float(advance) * cap,
-                              outline=map_points(calls, lambda p: (p[0] * cap, p[1] * cap)))
+            return GlyphShape(
+                ch, (), float(advance) * cap, outline=map_points(calls, lambda p: (p[0] * cap, p[1] * cap))
+            )
         font = by_id.get(tid)
         if font is None:
             continue

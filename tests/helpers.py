@@ -54,7 +54,7 @@ def even_odd_inside(polys, pts) -> np.ndarray:
 def tri_polys(tri) -> list[np.ndarray]:
     """The contours of a triangulation, as the polygons it was built from."""
     cs = tri.contour_start
-    return [tri.points[cs[i]:cs[i + 1]] for i in range(len(cs) - 1)]
+    return [tri.points[cs[i] : cs[i + 1]] for i in range(len(cs) - 1)]
 
 
 # -- synthetic shapes (unit square, ink counter-clockwise, holes clockwise) ---------------
@@ -73,8 +73,7 @@ def ell():
 
 
 def tee():
-    return [np.array([[0.43, 0], [0.57, 0], [0.57, 0.86], [1, 0.86], [1, 1], [0, 1],
-                      [0, 0.86], [0.43, 0.86]], float)]
+    return [np.array([[0.43, 0], [0.57, 0], [0.57, 0.86], [1, 0.86], [1, 1], [0, 1], [0, 0.86], [0.43, 0.86]], float)]
 
 
 def ring():
@@ -83,8 +82,11 @@ def ring():
 
 def plus():
     a, b = 0.43, 0.57
-    return [np.array([[a, 0], [b, 0], [b, a], [1, a], [1, b], [b, b], [b, 1], [a, 1],
-                      [a, b], [0, b], [0, a], [a, a]], float)]
+    return [
+        np.array(
+            [[a, 0], [b, 0], [b, a], [1, a], [1, b], [b, b], [b, 1], [a, 1], [a, b], [0, b], [0, a], [a, a]], float
+        )
+    ]
 
 
 def dense(polys, spacing=0.02):
@@ -93,7 +95,8 @@ def dense(polys, spacing=0.02):
 
 
 PLUS_MODEL = SkeletonModel(
-    "+", "default",
+    "+",
+    "default",
     (
         ModelVertex("top", "terminal", (0.5, 0.98)),
         ModelVertex("right", "terminal", (0.98, 0.5)),
@@ -109,8 +112,7 @@ PLUS_MODEL = SkeletonModel(
 # -- SVG drawings -------------------------------------------------------------------------
 
 
-def svg(tmp_path: Path, body: str, *, attrs: str = 'viewBox="0 0 100 100"',
-        name: str = "glyph.svg") -> Path:
+def svg(tmp_path: Path, body: str, *, attrs: str = 'viewBox="0 0 100 100"', name: str = "glyph.svg") -> Path:
     """An SVG file ``name`` in ``tmp_path`` holding ``body``."""
     p = tmp_path / name
     p.write_text(f'<?xml version="1.0"?>\n<svg {NS} {attrs}>{body}</svg>\n', encoding="utf-8")
@@ -152,8 +154,7 @@ def template_glyphs(ids, chars: str) -> dict:
 
 def template_set(ids, chars: str, **kwargs) -> TemplateSet:
     """The TemplateSet of ``ids`` × ``chars``; ``kwargs`` go to build_template_set."""
-    return build_template_set(list(ids), template_glyphs(ids, chars),
-                              {t: TEMPLATE_METRICS for t in ids}, **kwargs)
+    return build_template_set(list(ids), template_glyphs(ids, chars), {t: TEMPLATE_METRICS for t in ids}, **kwargs)
 
 
 def cheapest_compatible(gms):

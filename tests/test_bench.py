@@ -16,7 +16,7 @@ def rect(x0, y0, x1, y1, ccw=True):
 def test_raster_shape_and_area():
     r = raster([rect(0, 0, 0.5, 1.0)])
     assert r.dtype == bool
-    assert r.shape == (128, 142)          # 2.0 × 2.2 cap at 64 px/cap, rounded up to even
+    assert r.shape == (128, 142)  # 2.0 × 2.2 cap at 64 px/cap, rounded up to even
     assert r.sum() == pytest.approx(0.5 * PX_PER_CAP * PX_PER_CAP, rel=0.02)
 
 
@@ -34,8 +34,8 @@ def test_raster_row_zero_is_the_top():
     r = raster(shape)
     rows, cols = np.nonzero(r)
     top, bottom = rows.min(), rows.max()
-    assert r[bottom, cols.max()]           # the foot reaches right at the bottom
-    assert not r[top, cols.max()]          # but not at the top
+    assert r[bottom, cols.max()]  # the foot reaches right at the bottom
+    assert not r[top, cols.max()]  # but not at the top
 
 
 def test_empty():
@@ -67,13 +67,14 @@ def test_ring_hole_is_empty():
     ring = raster([rect(0, 0, 1, 1), rect(0.25, 0.25, 0.75, 0.75, ccw=False)])
     h, w = ring.shape
     assert not ring[h // 2, w // 2]
-    assert ring.sum() == pytest.approx(0.75 * PX_PER_CAP ** 2, rel=0.03)
-    assert iou([rect(0, 0, 1, 1), rect(0.25, 0.25, 0.75, 0.75, ccw=False)], [rect(0, 0, 1, 1)]) == \
-        pytest.approx(0.75, abs=0.02)
+    assert ring.sum() == pytest.approx(0.75 * PX_PER_CAP**2, rel=0.03)
+    assert iou([rect(0, 0, 1, 1), rect(0.25, 0.25, 0.75, 0.75, ccw=False)], [rect(0, 0, 1, 1)]) == pytest.approx(
+        0.75, abs=0.02
+    )
 
 
 def test_overlapping_same_direction_squares_fill_as_union():
-    two = [rect(0, 0, 1, 1), rect(0.5, 0, 1.5, 1)]          # overlap has winding 2: filled (nonzero)
+    two = [rect(0, 0, 1, 1), rect(0.5, 0, 1.5, 1)]  # overlap has winding 2: filled (nonzero)
     union = [rect(0, 0, 1.5, 1)]
     assert iou(two, union) == 1.0
 
@@ -94,15 +95,25 @@ def test_leaving_a_family_out_takes_every_weight_of_it():
 
     from fontsession.bench.common import Bench
 
-    fonts = [SimpleNamespace(id=i, family=f) for i, f in [
-        ("roboto-400-normal", "Roboto"), ("roboto-100-normal", "Roboto"), ("lora-400-normal", "Lora"),
-        ("roboto-slab-400-normal", "Roboto Slab"), ("roboto-900-normal", "Roboto")]]
+    fonts = [
+        SimpleNamespace(id=i, family=f)
+        for i, f in [
+            ("roboto-400-normal", "Roboto"),
+            ("roboto-100-normal", "Roboto"),
+            ("lora-400-normal", "Lora"),
+            ("roboto-slab-400-normal", "Roboto Slab"),
+            ("roboto-900-normal", "Roboto"),
+        ]
+    ]
     bench = Bench.__new__(Bench)
     bench.templates = SimpleNamespace(fonts=fonts)
     bench.fonts = {f.id: f for f in fonts}
     assert bench.left_out("roboto-400-normal") == ["roboto-400-normal"]
     assert bench.left_out("roboto-400-normal", family=True) == [
-        "roboto-400-normal", "roboto-100-normal", "roboto-900-normal"]
+        "roboto-400-normal",
+        "roboto-100-normal",
+        "roboto-900-normal",
+    ]
     assert bench.left_out("lora-400-normal", family=True) == ["lora-400-normal"]
     assert bench.left_out("roboto-slab-400-normal", family=True) == ["roboto-slab-400-normal"]
 

@@ -32,15 +32,30 @@ def test_a_bad_corpus_is_one_line_and_exit_1(tmp_path, capsys):
 
 
 def _row(font, cat, iou, near, orac):
-    return {"font": font, "category": cat, "consistency": {"mean": 0.8},
-            "sets": {"A": {"iou": iou, "nearest": {"iou": near}, "oracle": {"iou": orac},
-                           "excess_turning": {"mean": 1.0, "share_ok": 1.0, "max": 1.1},
-                           "estimation_seconds": 0.1, "synthesis_seconds": 0.2}}}
+    return {
+        "font": font,
+        "category": cat,
+        "consistency": {"mean": 0.8},
+        "sets": {
+            "A": {
+                "iou": iou,
+                "nearest": {"iou": near},
+                "oracle": {"iou": orac},
+                "excess_turning": {"mean": 1.0, "share_ok": 1.0, "max": 1.1},
+                "estimation_seconds": 0.1,
+                "synthesis_seconds": 0.2,
+            }
+        },
+    }
 
 
 def test_summary_per_category_and_failures():
-    rows = [_row("a", "sans", 0.8, 0.7, 0.9), _row("b", "sans", 0.6, 0.7, 0.7), _row("c", "serif", 0.5, 0.4, 0.6),
-            {"font": "d", "category": "serif", "sets": {"A": {"error": "no K"}}}]
+    rows = [
+        _row("a", "sans", 0.8, 0.7, 0.9),
+        _row("b", "sans", 0.6, 0.7, 0.7),
+        _row("c", "serif", 0.5, 0.4, 0.6),
+        {"font": "d", "category": "serif", "sets": {"A": {"error": "no K"}}},
+    ]
     sm = summarise(rows, ("A",))
     assert sm["A"]["fonts"] == 3 and sm["A"]["failed"] == ["d"]
     assert sm["A"]["fontsession"] == pytest.approx((0.8 + 0.6 + 0.5) / 3, abs=1e-4)
@@ -58,10 +73,16 @@ def test_the_right_variant_is_counted_per_letter_and_summed():
 
     from fontsession.bench.corpus import _variant_agreement
 
-    gen = SimpleNamespace(glyphs={"g": SimpleNamespace(variant="single"), "a": SimpleNamespace(variant="double"),
-                                  "l": SimpleNamespace(variant="tail"), "A": SimpleNamespace(variant="default")})
+    gen = SimpleNamespace(
+        glyphs={
+            "g": SimpleNamespace(variant="single"),
+            "a": SimpleNamespace(variant="double"),
+            "l": SimpleNamespace(variant="tail"),
+            "A": SimpleNamespace(variant="default"),
+        }
+    )
     truth = {"g": "double", "a": "double", "l": "stem", "Q": "attached"}
-    got = _variant_agreement(truth, gen, ["g", "a", "l", "Q", "H"])      # Q not generated, H one variant
+    got = _variant_agreement(truth, gen, ["g", "a", "l", "Q", "H"])  # Q not generated, H one variant
     assert got == {"right": 1, "of": 3, "wrong": {"g": ["single", "double"], "l": ["tail", "stem"]}}
     rows = [_row("a", "sans", 0.8, 0.7, 0.9), _row("b", "serif", 0.6, 0.7, 0.7)]
     rows[0]["sets"]["A"]["variants"] = got
@@ -88,7 +109,7 @@ def test_a_convex_contour_turns_once_and_repeats_do_not_count():
 def test_a_knot_and_a_notch_add_turning():
     c = _circle()
     notched = c.copy()
-    notched[50] *= 0.8                         # a dent
+    notched[50] *= 0.8  # a dent
     assert total_turning(notched) > total_turning(c) + 1.0
     # a figure-eight-like knot: a small loop spliced into the circle
     loop = c[100] + _circle(40, 0.02)[::-1] + np.array([0.02, 0.0])

@@ -76,8 +76,9 @@ def setup(tmp_path_factory):
         'file = "fonts/disc.ttf"\n'
     )
     cache = root / "cache.sqlite"
-    report = bench_examples.run_examples(corpus=corpus, jobs=1, templates=str(db), cache=str(cache),
-                                         chars=CHARS, log=lambda msg: None)
+    report = bench_examples.run_examples(
+        corpus=corpus, jobs=1, templates=str(db), cache=str(cache), chars=CHARS, log=lambda msg: None
+    )
     return {"db": db, "corpus": corpus, "cache": cache, "report": report}
 
 
@@ -92,8 +93,14 @@ def test_counts_conversions_and_failures(setup):
     assert rep["categories"]["display"]["letters_converted"] == 0
     assert rep["crashes"] == []
     fails = {(f["font"], f["char"], f["mode"]): f for f in rep["failures"]}
-    assert set(fails) == {("inter", "&", "alone"), ("disc", "A", "alone"), ("disc", "o", "alone"),
-                          ("disc", "0", "alone"), ("disc", "&", "alone"), ("disc", "", "all")}
+    assert set(fails) == {
+        ("inter", "&", "alone"),
+        ("disc", "A", "alone"),
+        ("disc", "o", "alone"),
+        ("disc", "0", "alone"),
+        ("disc", "&", "alone"),
+        ("disc", "", "all"),
+    }
     assert "no skeleton model" in fails[("inter", "&", "alone")]["reason"]
     assert fails[("inter", "&", "alone")]["stage"] == "convert"
     assert fails[("disc", "A", "alone")]["stage"] == "read" and "'A'" in fails[("disc", "A", "alone")]["reason"]
@@ -110,14 +117,21 @@ def test_a_crash_is_reported_in_one_line(setup, monkeypatch):
 
     def buggy(examples, templates, *args, **kwargs):
         if any(ex.char == "o" for ex in examples):
-            return {}["no such key"]      # a bug, not a FontsessionError
+            return {}["no such key"]  # a bug, not a FontsessionError
         return real(examples, templates, *args, **kwargs)
 
     monkeypatch.setattr(pipeline, "generate", buggy)
-    rep = bench_examples.run_examples(corpus=setup["corpus"], jobs=1, templates=str(setup["db"]),
-                                      cache=str(setup["cache"]), chars="Ao", limit=1, log=lambda m: None)
+    rep = bench_examples.run_examples(
+        corpus=setup["corpus"],
+        jobs=1,
+        templates=str(setup["db"]),
+        cache=str(setup["cache"]),
+        chars="Ao",
+        limit=1,
+        log=lambda m: None,
+    )
     crashes = {(c["char"], c["mode"]): c for c in rep["crashes"]}
-    assert set(crashes) == {("o", "alone")}      # all at once: only A, which converted alone
+    assert set(crashes) == {("o", "alone")}  # all at once: only A, which converted alone
     line = crashes[("o", "alone")]["reason"]
     assert line.startswith("KeyError: 'no such key'") and "test_bench_examples.py:" in line
     assert "bench/examples.py:" in line and "\n" not in line
@@ -126,15 +140,52 @@ def test_a_crash_is_reported_in_one_line(setup, monkeypatch):
 
 def test_the_command_runs_workers_and_prints_json(setup, tmp_path):
     env = dict(os.environ, FONTSESSION_CACHE=str(setup["cache"]))
-    out = subprocess.run([sys.executable, "-m", "fontsession.cli", "bench", "examples", "--corpus", setup["corpus"],
-                          "--templates", setup["db"], "--chars", "o0", "--jobs", "2", "--json"],
-                         capture_output=True, text=True, env=env, timeout=600)
+    out = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "fontsession.cli",
+            "bench",
+            "examples",
+            "--corpus",
+            setup["corpus"],
+            "--templates",
+            setup["db"],
+            "--chars",
+            "o0",
+            "--jobs",
+            "2",
+            "--json",
+        ],
+        capture_output=True,
+        text=True,
+        env=env,
+        timeout=600,
+    )
     assert out.returncode == 0, out.stderr
     rep = json.loads(out.stdout)
     assert rep["jobs"] == 2 and rep["fonts"] == 2
     assert (rep["letters"], rep["letters_converted"], rep["digits_converted"]) == (2, 1, 1)
-    text = subprocess.run([sys.executable, "-m", "fontsession.cli", "bench", "examples", "--corpus", setup["corpus"],
-                           "--templates", setup["db"], "--chars", "o", "--jobs", "1"],
-                          capture_output=True, text=True, env=env, timeout=600)
+    text = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "fontsession.cli",
+            "bench",
+            "examples",
+            "--corpus",
+            setup["corpus"],
+            "--templates",
+            setup["db"],
+            "--chars",
+            "o",
+            "--jobs",
+            "1",
+        ],
+        capture_output=True,
+        text=True,
+        env=env,
+        timeout=600,
+    )
     assert text.returncode == 0, text.stderr
     assert "FAIL disc o [convert]:" in text.stdout and text.stdout.rstrip().endswith("crashes: 0")

@@ -26,9 +26,15 @@ def test_metrics_of_a_box():
 
 
 def test_summary_counts_fonts_where_the_blend_wins():
-    fonts = [{"chars": {"B": {"generated": [0.1, 0, 0], "nearest": [0.2, 0, 0]}}},
-             {"chars": {"B": {"generated": [0.3, 0, 0], "nearest": [0.1, 0, 0]},
-                        ",": {"generated": [9, 9, 9], "nearest": [0, 0, 0]}}}]
+    fonts = [
+        {"chars": {"B": {"generated": [0.1, 0, 0], "nearest": [0.2, 0, 0]}}},
+        {
+            "chars": {
+                "B": {"generated": [0.3, 0, 0], "nearest": [0.1, 0, 0]},
+                ",": {"generated": [9, 9, 9], "nearest": [0, 0, 0]},
+            }
+        },
+    ]
     s = _summary(fonts, {"B"})
     assert s["glyphs"] == 2 and s["fonts"] == 2 and s["fonts_better"] == 1
     assert s["advance"] == {"generated": 0.2, "nearest": 0.15}
@@ -42,15 +48,31 @@ def test_bench_spacing_end_to_end(tmp_path):
     corpus.mkdir()
     for name in ("lora", "roboto"):
         shutil.copy(FONTS / f"{name}-latin-400-normal.woff2", templates)
-    shutil.copy(FONTS / "pt-serif-latin-400-normal.woff2", corpus)   # a font the database lacks
+    shutil.copy(FONTS / "pt-serif-latin-400-normal.woff2", corpus)  # a font the database lacks
     env = dict(os.environ, FONTSESSION_CACHE=str(tmp_path / "cache.sqlite"))
-    res = subprocess.run([sys.executable, "-m", "fontsession.cli", "bench", "spacing", "--templates", templates,
-                          "--corpus", corpus, "--json"], capture_output=True, text=True, env=env, timeout=600)
+    res = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "fontsession.cli",
+            "bench",
+            "spacing",
+            "--templates",
+            templates,
+            "--corpus",
+            corpus,
+            "--json",
+        ],
+        capture_output=True,
+        text=True,
+        env=env,
+        timeout=600,
+    )
     assert res.returncode == 0, res.stderr
     rep = json.loads(res.stdout)
     (font,) = rep["fonts"]
     assert font["nearest"] in ("lora-latin-400-normal", "roboto-latin-400-normal")
-    assert "A" not in font["chars"] and len(font["chars"]) > 50     # every other letter and digit
+    assert "A" not in font["chars"] and len(font["chars"]) > 50  # every other letter and digit
     s = rep["letters_digits"]
     assert s["fonts"] == 1 and 0 < s["advance"]["generated"] < 0.3 and 0 < s["advance"]["nearest"] < 0.3
     assert rep["punctuation"]["glyphs"] > 10

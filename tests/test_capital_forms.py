@@ -74,14 +74,13 @@ def test_small_caps_examples_make_a_small_caps_font(templates, fonts, tmp_path):
     with TTFont(otf) as font:
         assert font["OS/2"].sxHeight == pytest.approx(SMALL * font["OS/2"].sCapHeight, rel=0.03)
         r = gen.lowercase_capitals
-        for lc in "bgkqz\u0131\u00e6":            # generated, and composed or borrowed ones
+        for lc in "bgkqz\u0131\u00e6":  # generated, and composed or borrowed ones
             h, area = measure(font, lc)
             H, AREA = measure(font, lc.upper() if lc != "\u0131" else "I")
             assert h == pytest.approx(r * H, rel=0.01), lc
             assert area == pytest.approx(r * r * AREA, rel=0.02), lc
         # the examples are written as given
-        assert measure(font, "a")[0] == pytest.approx(
-            SMALL * measure(font, "A")[0], rel=0.05)
+        assert measure(font, "a")[0] == pytest.approx(SMALL * measure(font, "A")[0], rel=0.05)
 
 
 def test_a_real_lowercase_example_keeps_the_lowercase(templates, fonts):
@@ -89,7 +88,7 @@ def test_a_real_lowercase_example_keeps_the_lowercase(templates, fonts):
     gen = pipeline.generate(exs, templates)
     assert gen.lowercase_capitals is None
     b = gen.glyphs["b"]
-    assert max(c[:, 1].max() for c in b.contours) > 1.02     # b's ascender rises above the caps
+    assert max(c[:, 1].max() for c in b.contours) > 1.02  # b's ascender rises above the caps
 
 
 def test_a_session_keeps_a_capital_form_across_reopening(fonts, small_templates, tmp_path):
@@ -107,8 +106,10 @@ def test_a_session_keeps_a_capital_form_across_reopening(fonts, small_templates,
         v = s._version(s._key_versions()["e"])
         assert v.capital_form and v.model.char == "E"
         after = s.glyphs()
+
         def h(g):
             return max(c[:, 1].max() for c in g) - min(c[:, 1].min() for c in g)
+
         assert h(after["x"]) == pytest.approx(h(before["x"]))
         assert h(after["x"]) == pytest.approx(SMALL * h(after["X"]), rel=0.02)
 
@@ -163,7 +164,7 @@ def test_the_blob_measure_skips_lowercase_that_is_an_example_capital(templates, 
     assert gen.lowercase_capitals is not None and gen.glyphs["H"].example
     measured = glyph_blobs(gen)
     assert "h" not in measured and "H" not in measured and "g" not in measured
-    assert {"n", "N", "o"} <= set(measured)           # the blends are measured, lowercase as capitals
+    assert {"n", "N", "o"} <= set(measured)  # the blends are measured, lowercase as capitals
     assert measured["n"] == pytest.approx(measured["N"], rel=1e-6)
 
 
@@ -175,8 +176,9 @@ def test_the_blob_measure_uses_the_templates_a_font_was_generated_from(templates
     from fontsession.bench.corpus import glyph_blobs
 
     drop = templates.set.ids[0]
-    held = dataclasses.replace(templates, fonts=[f for f in templates.fonts if f.id != drop],
-                               set=templates.set.without(drop))
+    held = dataclasses.replace(
+        templates, fonts=[f for f in templates.fonts if f.id != drop], set=templates.set.without(drop)
+    )
     gen = pipeline.generate(pipeline.parse_spec(f"{fonts['caps']}:Hg"), held)
     assert gen.templates.set.n == templates.set.n - 1
     measured = glyph_blobs(gen)

@@ -98,8 +98,7 @@ def test_broken_catalog_raises_template_error(tmp_path):
 
 def test_catalog_with_missing_font_file_raises(tmp_path):
     (tmp_path / "catalog.toml").write_text(
-        '[[font]]\nid = "x"\nfamily = "X"\nweight = 400\nstyle = "normal"\n'
-        'tags = ["sans"]\nfile = "fonts/x.woff2"\n'
+        '[[font]]\nid = "x"\nfamily = "X"\nweight = 400\nstyle = "normal"\ntags = ["sans"]\nfile = "fonts/x.woff2"\n'
     )
     with pytest.raises(TemplateError, match="not found"):
         load_catalog(tmp_path)
@@ -121,7 +120,10 @@ def test_no_textual_or_rich_import():
         "print(sorted(m for m in sys.modules if m.split('.')[0] in ('textual', 'rich')))"
     )
     result = subprocess.run(
-        [sys.executable, "-c", code], capture_output=True, text=True, check=True,
+        [sys.executable, "-c", code],
+        capture_output=True,
+        text=True,
+        check=True,
         cwd=Path(__file__).resolve().parents[1],
     )
     assert result.stdout.strip() == "[]"
@@ -151,12 +153,9 @@ def test_corpus_is_66_non_template_fonts_with_licenses(bundled):
 def test_category_must_be_a_known_tag(tmp_path):
     shutil.copy(CHECKOUT_TEMPLATES / "fonts" / "roboto-latin-400-normal.woff2", tmp_path / "r.woff2")
     (tmp_path / "corpus.toml").write_text(
-        '[[font]]\nid = "r"\nfamily = "R"\nweight = 400\nstyle = "normal"\n'
-        'file = "r.woff2"\ncategory = "gothic"\n'
+        '[[font]]\nid = "r"\nfamily = "R"\nweight = 400\nstyle = "normal"\nfile = "r.woff2"\ncategory = "gothic"\n'
     )
     with pytest.raises(TemplateError, match="category"):
         load_catalog(tmp_path, name="corpus.toml")
-    (tmp_path / "corpus.toml").write_text(
-        (tmp_path / "corpus.toml").read_text().replace("gothic", "sans")
-    )
+    (tmp_path / "corpus.toml").write_text((tmp_path / "corpus.toml").read_text().replace("gothic", "sans"))
     assert load_catalog(tmp_path, name="corpus.toml")[0].category == "sans"

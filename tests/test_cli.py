@@ -18,8 +18,9 @@ LORA = templates_dir() / "fonts" / "lora-latin-400-normal.woff2"
 
 def run(*args, cache: Path, check_rc: int | None = None):
     env = dict(os.environ, FONTSESSION_CACHE=str(cache))
-    out = subprocess.run([sys.executable, "-m", "fontsession.cli", *map(str, args)],
-                         capture_output=True, text=True, env=env, timeout=600)
+    out = subprocess.run(
+        [sys.executable, "-m", "fontsession.cli", *map(str, args)], capture_output=True, text=True, env=env, timeout=600
+    )
     if check_rc is not None:
         assert out.returncode == check_rc, out.stderr
     return out
@@ -81,7 +82,7 @@ def test_inspect_svg(tmp_path, cache):
     out = tmp_path / "sheet.svg"
     run("inspect", f"{LORA}:o", "-o", out, cache=cache, check_rc=0)
     text = out.read_text()
-    assert text.startswith("<svg") and text.count("<circle") >= 4     # o's four corner vertices
+    assert text.startswith("<svg") and text.count("<circle") >= 4  # o's four corner vertices
 
 
 def test_templates_check_on_a_folder_of_fonts(tmp_path, cache):
@@ -110,7 +111,7 @@ def test_cache_that_is_not_ours(tmp_path):
     bogus = tmp_path / "cache.sqlite"
     bogus.write_bytes(b"definitely not sqlite" * 10)
     before = bogus.read_bytes()
-    assert run("templates", "list", cache=bogus).returncode == 0   # list needs no cache
+    assert run("templates", "list", cache=bogus).returncode == 0  # list needs no cache
     out = run("templates", "check", "--templates", tmp_path / "nowhere", cache=bogus)
     assert_one_line_error(out)
     folder = tmp_path / "t"
@@ -141,10 +142,11 @@ def bad_inputs(tmp_path: Path) -> dict[str, Path]:
     cut = tmp_path / "cut.woff2"
     cut.write_bytes(LORA.read_bytes()[:3000])
     empty_svg = tmp_path / "empty.svg"
-    empty_svg.write_text('<svg xmlns="http://www.w3.org/2000/svg" viewBox="0 0 100 100">'
-                         '<path d="M10 10 L90 10" stroke="black" fill="none"/></svg>')
-    return {"missing": tmp_path / "missing.ttf", "folder": folder, "junk": junk, "cut": cut,
-            "empty_svg": empty_svg}
+    empty_svg.write_text(
+        '<svg xmlns="http://www.w3.org/2000/svg" viewBox="0 0 100 100">'
+        '<path d="M10 10 L90 10" stroke="black" fill="none"/></svg>'
+    )
+    return {"missing": tmp_path / "missing.ttf", "folder": folder, "junk": junk, "cut": cut, "empty_svg": empty_svg}
 
 
 @pytest.mark.parametrize("case", ["missing", "folder", "junk", "cut"])
@@ -176,19 +178,20 @@ def test_inspect_a_character_with_no_model(tmp_path, cache):
 
 
 def test_inspect_an_unknown_variant(tmp_path, cache):
-    line = assert_one_line_error(run("inspect", f"{LORA}:A", "--variant", "nosuch", "-o",
-                                     tmp_path / "x.png", cache=cache))
+    line = assert_one_line_error(
+        run("inspect", f"{LORA}:A", "--variant", "nosuch", "-o", tmp_path / "x.png", cache=cache)
+    )
     assert "'nosuch'" in line and "default" in line
     assert not (tmp_path / "x.png").exists()
 
 
 def test_generate_an_svg_with_no_outline(tmp_path, cache):
     svg_file = bad_inputs(tmp_path)["empty_svg"]
-    line = assert_one_line_error(run("generate", "-o", tmp_path / "x.otf", "--example", f"A={svg_file}",
-                                     cache=cache))
+    line = assert_one_line_error(run("generate", "-o", tmp_path / "x.otf", "--example", f"A={svg_file}", cache=cache))
     assert svg_file.name in line
-    line = assert_one_line_error(run("generate", "-o", tmp_path / "x.otf", "--example",
-                                     f"A={tmp_path / 'none.svg'}", cache=cache))
+    line = assert_one_line_error(
+        run("generate", "-o", tmp_path / "x.otf", "--example", f"A={tmp_path / 'none.svg'}", cache=cache)
+    )
     assert "none.svg" in line
 
 
@@ -198,9 +201,11 @@ def test_output_in_a_missing_folder_or_onto_a_folder(tmp_path, cache, command):
     (tmp_path / "taken.otf").mkdir()
     (tmp_path / "file").write_text("x")
     ext = ".otf" if command == "generate" else ".png"
-    for out, says in ((tmp_path / "nowhere" / f"x{ext}", "does not exist"),
-                      (tmp_path / f"taken{ext}", "is a folder"),
-                      (tmp_path / "file" / f"x{ext}", "is not a folder")):
+    for out, says in (
+        (tmp_path / "nowhere" / f"x{ext}", "does not exist"),
+        (tmp_path / f"taken{ext}", "is a folder"),
+        (tmp_path / "file" / f"x{ext}", "is not a folder"),
+    ):
         if command == "generate":
             res = run("generate", "-o", out, "--example", f"{LORA}:A", cache=cache)
         else:
@@ -208,7 +213,7 @@ def test_output_in_a_missing_folder_or_onto_a_folder(tmp_path, cache, command):
         line = assert_one_line_error(res)
         assert str(out) in line and says in line and "-o" in line
     assert not (tmp_path / "nowhere").exists()
-    assert not cache.exists()          # it failed before the templates were even loaded
+    assert not cache.exists()  # it failed before the templates were even loaded
 
 
 @pytest.mark.skipif(not Path("/proc/self").is_dir(), reason="needs a path nobody can write (/proc)")
@@ -225,11 +230,16 @@ def test_bad_templates_folder(tmp_path, cache, command):
     broken = tmp_path / "broken"
     broken.mkdir()
     shutil.copy(bad["cut"], broken / "cut.woff2")
-    for templates, names in ((tmp_path / "nowhere", "nowhere"), (bad["junk"], "junk.ttf"),
-                             (empty, "empty"), (broken, "cut.woff2")):
+    for templates, names in (
+        (tmp_path / "nowhere", "nowhere"),
+        (bad["junk"], "junk.ttf"),
+        (empty, "empty"),
+        (broken, "cut.woff2"),
+    ):
         if command == "generate":
-            res = run("generate", "-o", tmp_path / "x.otf", "--example", f"{LORA}:A",
-                      "--templates", templates, cache=cache)
+            res = run(
+                "generate", "-o", tmp_path / "x.otf", "--example", f"{LORA}:A", "--templates", templates, cache=cache
+            )
         else:
             res = run("templates", "check", "--templates", templates, cache=cache)
         line = assert_one_line_error(res)
@@ -251,12 +261,16 @@ def one_template(tmp_path_factory):
 @pytest.mark.slow
 def test_generate_errors_after_the_templates_load(tmp_path, one_template):
     db, db_cache = one_template
-    line = assert_one_line_error(run("generate", "-o", tmp_path / "x.otf", "--example", f"{LORA}:&",
-                                     "--templates", db, cache=db_cache))
+    line = assert_one_line_error(
+        run("generate", "-o", tmp_path / "x.otf", "--example", f"{LORA}:&", "--templates", db, cache=db_cache)
+    )
     assert LORA.name in line and "'&'" in line and "A–Z" in line
     if Path("/proc/self").is_dir():
-        line = assert_one_line_error(run("generate", "-o", "/proc/fontsession-x.otf", "--example",
-                                         f"{LORA}:A", "--templates", db, cache=db_cache))
+        line = assert_one_line_error(
+            run(
+                "generate", "-o", "/proc/fontsession-x.otf", "--example", f"{LORA}:A", "--templates", db, cache=db_cache
+            )
+        )
         assert "/proc/fontsession-x.otf" in line and "cannot write" in line
 
 

@@ -89,15 +89,32 @@ def test_a_session_from_the_command_line(fs, tmp_path):
     assert rc == 0 and len(out) == 1 and log["current"] == 5
     assert [(r["id"], r["parent"]) for r in log["revisions"]] == [(1, None), (2, 1), (3, 2), (4, 3), (5, 2)]
     for r in log["revisions"]:
-        assert set(r) >= {"id", "parent", "time", "message", "key_chars", "skin_weights", "skeleton_weights",
-                          "top_templates", "penalty"}
+        assert set(r) >= {
+            "id",
+            "parent",
+            "time",
+            "message",
+            "key_chars",
+            "skin_weights",
+            "skeleton_weights",
+            "top_templates",
+            "penalty",
+        }
     rc, out, _ = fs("log", s)
     assert len(out) == 5 and out[4].startswith("*   5")
 
     rc, out, _ = fs("show", s, "--revision", 2, "--json")
     show = json.loads(out[0])
-    assert set(show) >= {"revision", "templates", "solver", "penalty", "skin_weights", "skeleton_weights",
-                         "top_templates", "key_chars"}
+    assert set(show) >= {
+        "revision",
+        "templates",
+        "solver",
+        "penalty",
+        "skin_weights",
+        "skeleton_weights",
+        "top_templates",
+        "key_chars",
+    }
     assert show["revision"] == 2 and [k["char"] for k in show["key_chars"]] == ["R", "g"]
     for k in show["key_chars"]:
         assert set(k) >= {"char", "source", "state", "reason", "variant", "vertices", "contours"}
@@ -114,7 +131,9 @@ def test_a_session_from_the_command_line(fs, tmp_path):
 def test_show_says_why_a_key_char_is_not_used(fs, tmp_path):
     s = tmp_path / "s.fontsession"
     disc = tmp_path / "disc.svg"
-    disc.write_text('<svg xmlns="http://www.w3.org/2000/svg" viewBox="0 0 100 100"><circle cx="50" cy="50" r="40"/></svg>')
+    disc.write_text(
+        '<svg xmlns="http://www.w3.org/2000/svg" viewBox="0 0 100 100"><circle cx="50" cy="50" r="40"/></svg>'
+    )
     fs("new", s)
     rc, out, _ = fs("add", s, f"O={disc}")
     assert rc == 0 and "none usable: no font" in out[0] and "O needs correction" in out[0]
@@ -140,11 +159,20 @@ def test_new_refuses_an_existing_session_unless_forced(fs, tmp_path):
     assert json.loads(out[0])["revisions"] == []
 
 
-@pytest.mark.parametrize("args", [
-    ["add", "{s}", f"{PT}:A"], ["remove", "{s}", "A"], ["edit", "{s}", "A", "move-vertex", "apex", "1", "1"],
-    ["undo", "{s}"], ["redo", "{s}"], ["checkout", "{s}", "1"], ["log", "{s}"], ["show", "{s}"],
-    ["export", "{s}", "-o", "x.otf"],
-])
+@pytest.mark.parametrize(
+    "args",
+    [
+        ["add", "{s}", f"{PT}:A"],
+        ["remove", "{s}", "A"],
+        ["edit", "{s}", "A", "move-vertex", "apex", "1", "1"],
+        ["undo", "{s}"],
+        ["redo", "{s}"],
+        ["checkout", "{s}", "1"],
+        ["log", "{s}"],
+        ["show", "{s}"],
+        ["export", "{s}", "-o", "x.otf"],
+    ],
+)
 def test_a_missing_session_is_one_line(fs, tmp_path, args):
     s = tmp_path / "nowhere.fontsession"
     line = one_error(fs(*[a.format(s=s) for a in args]))
@@ -200,9 +228,16 @@ def test_two_writers_both_commit(small_templates, tmp_path):
     folder, cache = small_templates
     s = tmp_path / "s.fontsession"
     Session.create(s, templates=folder, cache=cache).close()
-    procs = [subprocess.Popen([sys.executable, "-m", "fontsession.cli", "add", str(s), spec],
-                              stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=_env(cache))
-             for spec in (f"{PT}:R", f"{BITTER}:g")]
+    procs = [
+        subprocess.Popen(
+            [sys.executable, "-m", "fontsession.cli", "add", str(s), spec],
+            stdout=subprocess.PIPE,
+            stderr=subprocess.PIPE,
+            text=True,
+            env=_env(cache),
+        )
+        for spec in (f"{PT}:R", f"{BITTER}:g")
+    ]
     results = [(p.wait(timeout=120), p.stdout.read(), p.stderr.read()) for p in procs]
     for p in procs:
         p.stdout.close()
@@ -223,7 +258,7 @@ def test_two_writers_both_commit(small_templates, tmp_path):
 def _work(path, cache, out, report, fonts):
     """What the killed process does, over and over: add, edit, undo, export."""
     s = Session.open(path, cache=cache)
-    s.prepare()                                   # templates and rows loaded: the work starts now
+    s.prepare()  # templates and rows loaded: the work starts now
     os.write(report, b"ready\n")
     step = s.current or 0
     while True:
@@ -286,7 +321,7 @@ def test_kill_at_random_loses_nothing(small_templates, tmp_path):
     for kill in range(50):
         read, write = os.pipe()
         pid = os.fork()
-        if pid == 0:                                   # the child: work until killed
+        if pid == 0:  # the child: work until killed
             os.close(read)
             try:
                 _work(path, cache, out, write, fonts)
@@ -307,7 +342,7 @@ def test_kill_at_random_loses_nothing(small_templates, tmp_path):
             assert s.file.db.execute("PRAGMA integrity_check").fetchone()[0] == "ok"
             ids = {r.id for r in s.revisions()}
             assert committed <= ids
-            if out.exists():                      # an export is whole or absent, never half written
+            if out.exists():  # an export is whole or absent, never half written
                 assert len(TTFont(out).getBestCmap()) > 60
             # exporting a revision reproduces its snapshot (the newest this round, else any)
             rid = max(new) if new else rng.choice(sorted(ids)) if ids else None
@@ -328,5 +363,5 @@ def _assert_export_matches_snapshot(s: Session, rid: int, out):
         gs[cmap[ord(ch)]].draw(pen)
         pts = np.concatenate(contours)
         want = (*pts.min(axis=0), *pts.max(axis=0))
-        assert pen.bounds == pytest.approx(want, abs=3.0), ch    # curve fitting stays within a unit or two
+        assert pen.bounds == pytest.approx(want, abs=3.0), ch  # curve fitting stays within a unit or two
     out.unlink()

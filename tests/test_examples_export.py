@@ -33,12 +33,22 @@ TEMPLATES = load_catalog(ROOT / "templates")
 def examples_only(examples) -> pipeline.Generated:
     """What generate() returns when every character is an example."""
     first = examples[0]
-    glyphs = {ex.char: SynthGlyph(ex.char, "example", tuple(polygons(ex.outline)), ex.outline.advance, True)
-              for ex in examples}
+    glyphs = {
+        ex.char: SynthGlyph(ex.char, "example", tuple(polygons(ex.outline)), ex.outline.advance, True)
+        for ex in examples
+    }
     return pipeline.Generated(
-        glyphs, [], None, examples, None, units_per_em=first.units_per_em, cap_height=first.cap_height,
-        ascender=(first.ascender or 0.9 * first.cap_height), descender=(first.descender or 0.0),
-        x_height=0.7 * first.cap_height, family=pipeline._family_name(first),
+        glyphs,
+        [],
+        None,
+        examples,
+        None,
+        units_per_em=first.units_per_em,
+        cap_height=first.cap_height,
+        ascender=(first.ascender or 0.9 * first.cap_height),
+        descender=(first.descender or 0.0),
+        x_height=0.7 * first.cap_height,
+        family=pipeline._family_name(first),
     )
 
 

@@ -20,7 +20,8 @@ def test_every_kind_of_input_is_made_and_distinct(tmp_path):
     again = fuzz.make_input(0, 3, tmp_path / "again", base)
     first = (tmp_path / "3").iterdir().__next__().read_bytes()
     assert (tmp_path / "again").iterdir().__next__().read_bytes() == first and again[0] == fuzz.make_input(
-        0, 3, tmp_path / "x", base)[0]       # seeded: the same index gives the same input
+        0, 3, tmp_path / "x", base
+    )[0]  # seeded: the same index gives the same input
 
 
 @pytest.mark.slow
@@ -30,17 +31,21 @@ def test_fuzzed_fonts_and_drawings_end_in_time_with_one_line(tmp_path):
     # run is still asserted to be a fraction of it, and bench fuzz reports the strict figures
     rep = fuzz.run(len(fuzz.KINDS), seed=seed, jobs=2, work=tmp_path, time_limit=60)
     assert set(rep["kinds"]) == set(fuzz.KINDS)
-    assert rep["counts"] == {"traceback": 0, "past 20 s": 0, "bad status": 0, "unclear error": 0,
-                             "session changed": 0}, rep["bad"]
+    assert rep["counts"] == {
+        "traceback": 0,
+        "past 20 s": 0,
+        "bad status": 0,
+        "unclear error": 0,
+        "session changed": 0,
+    }, rep["bad"]
     assert rep["max_seconds"] < 60
-    for d in rep["drawings"]:      # the three: one line, status 1, loosely in time
+    for d in rep["drawings"]:  # the three: one line, status 1, loosely in time
         assert d["status"] == 1 and d["lines"] == 1 and d["seconds"] < 20, d
 
 
 def test_the_verdicts_count_what_they_should():
     assert fuzz._verdicts(1, "fontsession: x.svg: no filled path\n", 1.0) == []
-    assert fuzz._verdicts(1, "Traceback (most recent call last):\n a\n b\n c\n", 1.0) == ["traceback",
-                                                                                         "unclear error"]
+    assert fuzz._verdicts(1, "Traceback (most recent call last):\n a\n b\n c\n", 1.0) == ["traceback", "unclear error"]
     assert fuzz._verdicts(None, "", 20.0) == ["past 20 s"]
     assert fuzz._verdicts(2, "usage: ...\n", 1.0) == ["bad status"]
     assert fuzz._verdicts(1, "", 1.0) == ["unclear error"]

@@ -38,8 +38,9 @@ def env(tmp_path_factory):
 
 def run(env, *args):
     e = dict(os.environ, FONTSESSION_CACHE=str(env["cache"]))
-    return subprocess.run([sys.executable, "-m", "fontsession.cli", *map(str, args)],
-                          capture_output=True, text=True, env=e, timeout=900)
+    return subprocess.run(
+        [sys.executable, "-m", "fontsession.cli", *map(str, args)], capture_output=True, text=True, env=e, timeout=900
+    )
 
 
 def generate(env, out, *examples, extra=()):
@@ -64,7 +65,7 @@ def glyph_paths(font: TTFont):
     out = {}
     for code, name in cmap.items():
         path = pathops.Path()
-        rec = DecomposingRecordingPen(gs)   # accented letters are composites
+        rec = DecomposingRecordingPen(gs)  # accented letters are composites
         gs[name].draw(rec)
         rec.replay(path.getPen())
         out[chr(code)] = path
@@ -113,7 +114,7 @@ def test_otf_has_every_glyph_closed_oriented_and_sane(otf):
         assert p.clockwise is False, f"{ch}: CFF outer contours run counter-clockwise"
         xmin, ymin, xmax, ymax = p.bounds
         assert -0.4 * cap < ymin and ymax < 1.5 * cap, f"{ch} is out of the line"
-        assert font["hmtx"][cmap[ord(ch)]][0] > 0.85 * (xmax - xmin) > 0   # A, V, f overhang a little, as in Lora
+        assert font["hmtx"][cmap[ord(ch)]][0] > 0.85 * (xmax - xmin) > 0  # A, V, f overhang a little, as in Lora
     # capitals stand on the baseline and reach the cap height
     assert paths["H"].bounds[1] == pytest.approx(0, abs=0.03 * cap)
     assert paths["H"].bounds[3] == pytest.approx(cap, abs=0.05 * cap)
@@ -127,10 +128,12 @@ def test_the_example_is_kept_as_given(otf):
     path, _ = otf
     font = TTFont(path)
     src = TTFont(LORA)
+
     def bounds(f, ch):
         pen = BoundsPen(f.getGlyphSet())
         f.getGlyphSet()[f.getBestCmap()[ord(ch)]].draw(pen)
         return np.array(pen.bounds)
+
     assert np.allclose(bounds(font, "A"), bounds(src, "A"), atol=2.0)
     a = pathops.Path()
     font.getGlyphSet()[font.getBestCmap()[65]].draw(a.getPen())
@@ -165,8 +168,11 @@ def test_ufo(env):
     have = {chr(g.unicodes[0]) for g in ufo if g.unicodes}
     assert set(CHARS) <= have
     blank = {0x20, 0xA0}
-    assert all(len(ufo[name].contours) + len(ufo[name].components) > 0
-               for name in ufo if ufo[name].unicodes and ufo[name].unicodes[0] not in blank)
+    assert all(
+        len(ufo[name].contours) + len(ufo[name].components) > 0
+        for name in ufo
+        if ufo[name].unicodes and ufo[name].unicodes[0] not in blank
+    )
     assert all(len(ufo[name].contours) > 0 for name in ufo if name in set(CHARS))
 
 
@@ -210,13 +216,16 @@ def test_svg_example(env):
     assert set(CHARS) <= set(report["generated"])
     font = TTFont(out)
     o = glyph_paths(font)["o"]
-    assert o.area == pytest.approx((80 * 80 - 40 * 40) * (o.bounds[3] - o.bounds[1]) ** 2 / 80 ** 2, rel=0.02)
+    assert o.area == pytest.approx((80 * 80 - 40 * 40) * (o.bounds[3] - o.bounds[1]) ** 2 / 80**2, rel=0.02)
 
 
-@pytest.mark.parametrize("example, words", [
-    (f"{LORA}:é", ["é"]),
-    ("é=missing.svg", ["missing.svg"]),
-])
+@pytest.mark.parametrize(
+    "example, words",
+    [
+        (f"{LORA}:é", ["é"]),
+        ("é=missing.svg", ["missing.svg"]),
+    ],
+)
 def test_bad_examples(env, example, words):
     res = run(env, "generate", "-o", env["root"] / "bad.otf", "--templates", env["db"], "--example", example)
     assert res.returncode != 0 and "Traceback" not in res.stderr
@@ -227,7 +236,9 @@ def test_bad_examples(env, example, words):
 
 def test_svg_without_a_filled_path_and_open_path(env):
     empty = env["root"] / "empty.svg"
-    empty.write_text('<svg xmlns="http://www.w3.org/2000/svg" viewBox="0 0 10 10"><path fill="none" d="M0 0 L5 5"/></svg>')
+    empty.write_text(
+        '<svg xmlns="http://www.w3.org/2000/svg" viewBox="0 0 10 10"><path fill="none" d="M0 0 L5 5"/></svg>'
+    )
     opened = env["root"] / "open.svg"
     opened.write_text('<svg xmlns="http://www.w3.org/2000/svg" viewBox="0 0 10 10"><path d="M1 1 L9 1 L9 9"/></svg>')
     for path, word in ((empty, "no filled"), (opened, "open")):
@@ -297,9 +308,11 @@ def test_a_font_people_can_type_with(env, ext):
     pairs = kerning_pairs(read_font_facts(path, OUTPUT_CHARSET, cap)["kerning"])
     assert len(pairs) >= 300
     top = max(report["skin_weights"], key=report["skin_weights"].get)
-    top_font = env["db"] / f"{top}.woff2"     # a folder of fonts: ids are the file names
-    theirs = {(a, b): v for a, b, v in
-              kerning_pairs(read_font_facts(top_font, "AVToyLT", open_font(top_font).cap_height)["kerning"])}
+    top_font = env["db"] / f"{top}.woff2"  # a folder of fonts: ids are the file names
+    theirs = {
+        (a, b): v
+        for a, b, v in kerning_pairs(read_font_facts(top_font, "AVToyLT", open_font(top_font).cap_height)["kerning"])
+    }
     ours = {(a, b): v for a, b, v in pairs}
     for pair in [("A", "V"), ("T", "o"), ("L", "T")]:
         if theirs.get(pair, 0) < -0.02:

@@ -21,8 +21,12 @@ def _lint_imports() -> list[str]:
 
 
 def test_the_layers_contract_is_kept():
-    out = subprocess.run([*_lint_imports(), "--config", str(ROOT / "pyproject.toml"), "--no-cache"],
-                         capture_output=True, text=True, cwd=ROOT)
+    out = subprocess.run(
+        [*_lint_imports(), "--config", str(ROOT / "pyproject.toml"), "--no-cache"],
+        capture_output=True,
+        text=True,
+        cwd=ROOT,
+    )
     assert out.returncode == 0, out.stdout[-3000:] + out.stderr[-2000:]
     assert "0 broken" in out.stdout
 
@@ -92,8 +96,15 @@ def _modules(*packages: str) -> list[str]:
     return out
 
 
-CORE = _modules("fontsession.engine", "fontsession.store", "fontsession.pipeline", "fontsession.session",
-                "fontsession.cli", "fontsession.bench.quality", "fontsession.bench.corpus")
+CORE = _modules(
+    "fontsession.engine",
+    "fontsession.store",
+    "fontsession.pipeline",
+    "fontsession.session",
+    "fontsession.cli",
+    "fontsession.bench.quality",
+    "fontsession.bench.corpus",
+)
 
 
 def test_every_module_below_the_app_is_found():
@@ -118,6 +129,14 @@ def test_importing_the_core_loads_no_textual(package):
 def test_engine_sources_never_mention_the_tui_or_store():
     for path in Path(fontsession.__file__).parent.joinpath("engine").rglob("*.py"):
         text = path.read_text()
-        for forbidden in ("import textual", "from textual", "fontsession.tui", "fontsession.store",
-                          "from ..tui", "from ..store", "from ...tui", "from ...store"):
+        for forbidden in (
+            "import textual",
+            "from textual",
+            "fontsession.tui",
+            "fontsession.store",
+            "from ..tui",
+            "from ..store",
+            "from ...tui",
+            "from ...store",
+        ):
             assert forbidden not in text, f"{path.name} mentions {forbidden!r}"

@@ -52,7 +52,7 @@ def test_a_monospaced_example_blends_monospaced_templates_on_its_own_advance(tem
         g = gen.glyphs[ch]
         assert g.advance == pytest.approx(gen.cell)
         xs = np.concatenate([c[:, 0] for c in g.contours])
-        assert xs.min() == pytest.approx(gen.cell - xs.max(), abs=1e-6)    # centred
+        assert xs.min() == pytest.approx(gen.cell - xs.max(), abs=1e-6)  # centred
     otf, ttf = write_fonts(pipeline.font_spec(gen), [tmp_path / "m.otf", tmp_path / "m.ttf"])
     for path in (otf, ttf):
         with TTFont(path) as font:
@@ -85,14 +85,13 @@ def test_proportional_examples_stay_proportional(templates, tmp_path):
     # every template may blend
     mixed = pipeline.parse_spec(f"{MONO}:A") + pipeline.parse_spec(f"{ROBOTO}:g")
     assert pipeline.generate(mixed, templates).cell is None
-    m = pipeline.template_mask(mixed, templates.set)     # the posture rule still applies
+    m = pipeline.template_mask(mixed, templates.set)  # the posture rule still applies
     assert m is None or (m[mono].all() and m[~mono & ~templates.set.italic].all())
 
 
 def test_fixed_pitch_is_one_advance_for_every_glyph_with_a_width():
     sq = (np.array([[0.0, 0.0], [100.0, 0.0], [100.0, 100.0]]),)
-    same = FontSpec("T", glyphs=(GlyphShape("a", sq, 600), GlyphShape("b", sq, 600),
-                                 GlyphShape("\u0301", sq, 0)))
+    same = FontSpec("T", glyphs=(GlyphShape("a", sq, 600), GlyphShape("b", sq, 600), GlyphShape("\u0301", sq, 0)))
     assert fixed_pitch(same) == 600
     other = FontSpec("T", glyphs=(GlyphShape("a", sq, 600), GlyphShape("b", sq, 500)))
     assert fixed_pitch(other) is None

@@ -72,17 +72,27 @@ def test_svg_spec_gives_one_example(tmp_path):
     assert len(exs) == 1
     e = exs[0]
     assert e.char == "o"
-    assert e.italic is None               # a drawing's posture is not known
+    assert e.italic is None  # a drawing's posture is not known
     assert str(p) in e.source and "o" in e.source
     assert e.outline.contour_count == 2
     xmin, ymin, xmax, ymax = e.outline.bounds()
     assert ymin == pytest.approx(0.0, abs=1e-9) and ymax == pytest.approx(1.0, abs=1e-9)
-    assert e.outline.area() == pytest.approx(1.0 - 0.25, rel=1e-6)   # (80² - 40²) / 80²
+    assert e.outline.area() == pytest.approx(1.0 - 0.25, rel=1e-6)  # (80² - 40²) / 80²
 
 
-@pytest.mark.parametrize("spec", [
-    "hello", "", "AB", "ABC=x.svg", "=x.svg", f"{ROBOTO}:", ":ABC", "just some words",
-])
+@pytest.mark.parametrize(
+    "spec",
+    [
+        "hello",
+        "",
+        "AB",
+        "ABC=x.svg",
+        "=x.svg",
+        f"{ROBOTO}:",
+        ":ABC",
+        "just some words",
+    ],
+)
 def test_nonsense_specs_raise_spec_error(spec):
     with pytest.raises(SpecError) as info:
         parse_spec(spec)
@@ -132,19 +142,22 @@ def test_a_font_example_converts_into_a_variant_the_templates_have(ts):
         assert ts.stack(ch, gm.variant) is not None
 
 
-@pytest.mark.parametrize("char,body,why", [
-    ("A", SQUARE, "counter"),      # A has a counter, a plain square none
-    ("H", RING, "counter"),        # H has none, a ring one
-    ("o", SQUARE, "counter"),
-])
+@pytest.mark.parametrize(
+    "char,body,why",
+    [
+        ("A", SQUARE, "counter"),  # A has a counter, a plain square none
+        ("H", RING, "counter"),  # H has none, a ring one
+        ("o", SQUARE, "counter"),
+    ],
+)
 def test_a_glyph_that_cannot_fit_raises_glyph_error(tmp_path, ts, char, body, why):
     ex = parse_spec(f"{char}={svg(tmp_path, body)}")[0]
     with pytest.raises(GlyphError) as info:
         convert_example(ex, ts)
     msg = str(info.value)
-    assert f"'{char}'" in msg                   # names the character
-    assert why in msg                           # and says why
-    assert "glyph.svg" in msg                   # and where it came from
+    assert f"'{char}'" in msg  # names the character
+    assert why in msg  # and says why
+    assert "glyph.svg" in msg  # and where it came from
     assert "\n" not in msg
 
 
@@ -164,9 +177,9 @@ def test_a_fitting_glyph_no_template_has_raises_glyph_error(tmp_path):
 
 
 def test_message_says_when_the_fitting_variant_has_no_template():
-    lora_only = template_set(["lora-latin-400-normal"], "g")   # double-storey g only
+    lora_only = template_set(["lora-latin-400-normal"], "g")  # double-storey g only
     assert [s.variant for s in lora_only.variants("g")] == ["double"]
-    ex = parse_spec(f"{ROBOTO}:g")[0]                          # single-storey g
+    ex = parse_spec(f"{ROBOTO}:g")[0]  # single-storey g
     with pytest.raises(GlyphError) as info:
         convert_example(ex, lora_only)
     msg = str(info.value)
@@ -174,9 +187,11 @@ def test_message_says_when_the_fitting_variant_has_no_template():
 
 
 def test_errors_are_fontsession_errors(tmp_path, ts):
-    for call in (lambda: parse_spec("nonsense"),
-                 lambda: parse_spec(f"{tmp_path / 'x.otf'}:A"),
-                 lambda: convert_example(parse_spec(f"A={svg(tmp_path, SQUARE)}")[0], ts)):
+    for call in (
+        lambda: parse_spec("nonsense"),
+        lambda: parse_spec(f"{tmp_path / 'x.otf'}:A"),
+        lambda: convert_example(parse_spec(f"A={svg(tmp_path, SQUARE)}")[0], ts),
+    ):
         with pytest.raises(FontsessionError):
             call()
 
@@ -188,8 +203,10 @@ def test_family_names_are_unique_per_export_and_fit_31_characters():
 
     def gen(sources, w):
         w = np.asarray(w, float)
-        return SimpleNamespace(examples=[SimpleNamespace(source=s) for s in sources],
-                               estimate=SimpleNamespace(skin_weights=w, skeleton_weights=w))
+        return SimpleNamespace(
+            examples=[SimpleNamespace(source=s) for s in sources],
+            estimate=SimpleNamespace(skin_weights=w, skeleton_weights=w),
+        )
 
     a = _unique_family("Fontsession Roboto Slab", gen(["roboto.woff2:A"], [0.5, 0.5]))
     assert a == _unique_family("Fontsession Roboto Slab", gen(["roboto.woff2:A"], [0.5, 0.5]))

@@ -51,8 +51,11 @@ def reopen(s: Session) -> Session:
 
 def state(s: Session):
     """Everything a failed change must leave as it was."""
-    return s.current, [(r.id, r.parent, r.message) for r in s.revisions()], \
-        s.file.db.execute("SELECT count(*) FROM key_chars").fetchone()[0]
+    return (
+        s.current,
+        [(r.id, r.parent, r.message) for r in s.revisions()],
+        s.file.db.execute("SELECT count(*) FROM key_chars").fetchone()[0],
+    )
 
 
 def disc_svg(tmp_path):
@@ -83,7 +86,7 @@ def test_each_change_is_one_revision_and_undo_redo_move_the_pointer(make):
     assert [(r.id, r.parent) for r in s.revisions()] == [(1, None), (2, 1), (3, 1)]
     s.checkout(2)
     s.checkout(1)
-    assert s.redo().id == 2          # 2 was current after 3
+    assert s.redo().id == 2  # 2 was current after 3
     s.checkout(1)
     s.checkout(3)
     s.undo()
@@ -101,7 +104,7 @@ def test_adding_a_char_again_replaces_it_and_keeps_the_old_version(make):
     second = s.add([f"{BITTER}:R"]).key_chars["R"]
     assert second != first
     assert s.key_char("R").source.startswith("bitter-latin-400-normal.woff2")
-    assert s.key_char("R", revision=1).version == first     # the old version stays in history
+    assert s.key_char("R", revision=1).version == first  # the old version stays in history
     assert s.key_char("R", revision=1).source.startswith("pt-serif")
 
 
@@ -154,7 +157,7 @@ def test_a_char_that_does_not_convert_is_kept_and_left_out(make, tmp_path):
     rev = s.add([f"O={disc_svg(tmp_path)}"])
     kc = s.key_char("O")
     assert kc.state == "needs correction" and "O" in kc.reason and kc.variant is None
-    assert rev.penalty is None and rev.skin_weights == {}      # no usable key char: no font
+    assert rev.penalty is None and rev.skin_weights == {}  # no usable key char: no font
     assert s.glyphs() == {}
     rev = s.add([f"{PT}:R"])
     assert rev.penalty is not None and set(rev.key_chars) == {"O", "R"}
@@ -308,17 +311,20 @@ def test_assign_and_transform(make):
     assert abs(heavier.value) > abs(scaled.value) * 1.05
 
 
-@pytest.mark.parametrize("bad, message", [
-    (lambda s: s.move_vertex("R", "no_such_vertex", 1, 1), "no skeleton vertex 'no_such_vertex'"),
-    (lambda s: s.move_point("R", 0, 10_000, 1, 1), "contour 0 has no point 10000"),
-    (lambda s: s.move_point("R", 7, 0, 1, 1), "there is no contour 7"),
-    (lambda s: s.assign("R", 0, 1, 4, ""), "empty assignment"),
-    (lambda s: s.assign("R", 0, 1, 9999, "top_l"), "END 9999 is out of range"),
-    (lambda s: s.assign("R", 0, 1, 4, "nowhere"), "no skeleton vertex or edge 'nowhere'"),
-    (lambda s: s.transform("R", scale=(0.0, 1.0)), "collapses"),
-    (lambda s: s.transform("R", weight=-400), "nothing of the outline|no area"),
-    (lambda s: s.move_vertex("Q", "top", 1, 1), "'Q' is not a key character"),
-])
+@pytest.mark.parametrize(
+    "bad, message",
+    [
+        (lambda s: s.move_vertex("R", "no_such_vertex", 1, 1), "no skeleton vertex 'no_such_vertex'"),
+        (lambda s: s.move_point("R", 0, 10_000, 1, 1), "contour 0 has no point 10000"),
+        (lambda s: s.move_point("R", 7, 0, 1, 1), "there is no contour 7"),
+        (lambda s: s.assign("R", 0, 1, 4, ""), "empty assignment"),
+        (lambda s: s.assign("R", 0, 1, 9999, "top_l"), "END 9999 is out of range"),
+        (lambda s: s.assign("R", 0, 1, 4, "nowhere"), "no skeleton vertex or edge 'nowhere'"),
+        (lambda s: s.transform("R", scale=(0.0, 1.0)), "collapses"),
+        (lambda s: s.transform("R", weight=-400), "nothing of the outline|no area"),
+        (lambda s: s.move_vertex("Q", "top", 1, 1), "'Q' is not a key character"),
+    ],
+)
 def test_bad_edits_name_what_is_wrong_and_change_nothing(make, bad, message):
     s = make()
     s.add([f"{PT}:R"])
@@ -370,11 +376,11 @@ def test_changed_template_database_warns_and_past_revisions_export_as_they_were(
         a.getGlyphSet()[name].draw(ra)
         b.getGlyphSet()[name].draw(rb)
         assert ra.value == rb.value, name
-    s.add([f"{BITTER}:g"])             # goes on with what is there
+    s.add([f"{BITTER}:g"])  # goes on with what is there
     assert set(s.revision().skin_weights) <= {"lora-latin-400-normal", "roboto-slab-latin-400-normal"}
     s.close()
     s = Session.open(tmp_path / "s.fontsession", cache=cache)
-    assert s.warnings == []            # the session now records the database it was computed with
+    assert s.warnings == []  # the session now records the database it was computed with
     s.close()
 
 
@@ -412,7 +418,7 @@ def test_unwritable_export_path_changes_nothing(make, tmp_path):
     try:
         import os
 
-        if os.access(locked, os.W_OK):   # running as root: a read-only folder is still writable
+        if os.access(locked, os.W_OK):  # running as root: a read-only folder is still writable
             target = tmp_path / "a-file"
             target.write_text("x")
             bad = target / "x.otf"

@@ -25,8 +25,8 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from fontsession.engine.conversion.skeleton_model import SkeletonModel, load_models
 
-WIDTH = 0.7          # cap units the ink box is drawn across
-SCALE = 210          # pixels per cap unit
+WIDTH = 0.7  # cap units the ink box is drawn across
+SCALE = 210  # pixels per cap unit
 Y_TOP, Y_BOT = 1.14, -0.32
 MARGIN_X = 62
 CELL_W = int(WIDTH * SCALE) + 2 * MARGIN_X
@@ -82,9 +82,12 @@ class GlyphSource:
                 for i in range(1, 13):
                     t = i / 12
                     s = 1 - t
-                    pen.cur.append(tuple(
-                        s**3 * a + 3 * s * s * t * b + 3 * s * t * t * c + t**3 * d
-                        for a, b, c, d in zip(p0, p1, p2, p3)))
+                    pen.cur.append(
+                        tuple(
+                            s**3 * a + 3 * s * s * t * b + 3 * s * t * t * c + t**3 * d
+                            for a, b, c, d in zip(p0, p1, p2, p3)
+                        )
+                    )
 
             def _closePath(pen):
                 if len(pen.cur) > 2:
@@ -158,16 +161,23 @@ def draw_cell(sheet: Image.Image, ox: int, oy: int, model: SkeletonModel, glyphs
     if glyphs is not None:
         _draw_backdrop(sheet, ox, oy, glyphs.contours(model.char))
     # Guides: ink box sides and the usual heights.
-    for y, colour in ((0.0, (150, 150, 150)), (0.7, (215, 215, 215)), (1.0, (215, 215, 215)),
-                      (-0.25, (230, 230, 230)), (1.05, (235, 235, 235))):
+    for y, colour in (
+        (0.0, (150, 150, 150)),
+        (0.7, (215, 215, 215)),
+        (1.0, (215, 215, 215)),
+        (-0.25, (230, 230, 230)),
+        (1.05, (235, 235, 235)),
+    ):
         a, b = _to_px(ox, oy, -0.15, y), _to_px(ox, oy, 1.15, y)
         d.line([a, b], fill=colour, width=1)
     for u in (0.0, 1.0):
-        d.line([_to_px(ox, oy, u, Y_BOT + 0.04), _to_px(ox, oy, u, Y_TOP - 0.04)],
-               fill=(232, 232, 232), width=1)
+        d.line([_to_px(ox, oy, u, Y_BOT + 0.04), _to_px(ox, oy, u, Y_TOP - 0.04)], fill=(232, 232, 232), width=1)
     for a, b in model.edges:
-        d.line([_to_px(ox, oy, *model.vertices[a].prior), _to_px(ox, oy, *model.vertices[b].prior)],
-               fill=(40, 40, 40), width=3)
+        d.line(
+            [_to_px(ox, oy, *model.vertices[a].prior), _to_px(ox, oy, *model.vertices[b].prior)],
+            fill=(40, 40, 40),
+            width=3,
+        )
     for v, vert in enumerate(model.vertices):
         x, y = _to_px(ox, oy, *vert.prior)
         colour = COLOURS.get(vert.kind, (0, 0, 0))

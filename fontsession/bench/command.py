@@ -17,22 +17,56 @@ from .speed import print_speed, run_speed
 
 def add_arguments(p: argparse.ArgumentParser) -> argparse.ArgumentParser:
     """The options of ``fontsession bench`` (the CLI's ``bench`` command)."""
-    p.add_argument("which", choices=("quality", "fidelity", "consistency", "speed", "sheet", "examples", "spacing",
-                                      "session", "tui", "fuzz"), help="what to measure")
+    p.add_argument(
+        "which",
+        choices=(
+            "quality",
+            "fidelity",
+            "consistency",
+            "speed",
+            "sheet",
+            "examples",
+            "spacing",
+            "session",
+            "tui",
+            "fuzz",
+        ),
+        help="what to measure",
+    )
     p.add_argument("--templates", metavar="DIR", help="template font directory (default: the bundled one)")
-    p.add_argument("--cache", metavar="FILE",
-                   help="template cache file (default: $FONTSESSION_CACHE or ~/.cache/fontsession/templates.sqlite)")
+    p.add_argument(
+        "--cache",
+        metavar="FILE",
+        help="template cache file (default: $FONTSESSION_CACHE or ~/.cache/fontsession/templates.sqlite)",
+    )
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.add_argument("--limit", type=int, default=None, metavar="N", help="only the first N templates")
-    p.add_argument("--solver", choices=("fast", "paper", "both"), default=None,
-                   help="estimation solver(s) (default: fast; speed: both)")
-    p.add_argument("--paper-time", type=float, default=DEFAULT_PAPER_TIME, metavar="SECONDS",
-                   help=f"time limit of the paper's style search (default {DEFAULT_PAPER_TIME:g})")
-    p.add_argument("--hold-out", choices=("template", "family"), default="template",
-                   help="quality: leave one template out (default) or its whole family "
-                        "(no Roboto Thin and Black to rebuild Roboto Regular)")
-    p.add_argument("-o", "--output", metavar="OUT.png",
-                   help="the sheet's output file (sheet; quality --corpus: the worst glyphs; fidelity: the worst stem ends)")
+    p.add_argument(
+        "--solver",
+        choices=("fast", "paper", "both"),
+        default=None,
+        help="estimation solver(s) (default: fast; speed: both)",
+    )
+    p.add_argument(
+        "--paper-time",
+        type=float,
+        default=DEFAULT_PAPER_TIME,
+        metavar="SECONDS",
+        help=f"time limit of the paper's style search (default {DEFAULT_PAPER_TIME:g})",
+    )
+    p.add_argument(
+        "--hold-out",
+        choices=("template", "family"),
+        default="template",
+        help="quality: leave one template out (default) or its whole family "
+        "(no Roboto Thin and Black to rebuild Roboto Regular)",
+    )
+    p.add_argument(
+        "-o",
+        "--output",
+        metavar="OUT.png",
+        help="the sheet's output file (sheet; quality --corpus: the worst glyphs; fidelity: the worst stem ends)",
+    )
     p.add_argument("--n", type=int, default=100, metavar="N", help="fuzz: how many inputs (default 100)")
     p.add_argument("--seed", type=int, default=0, metavar="S", help="fuzz: which inputs (default 0)")
     from .examples import add_arguments as examples_arguments  # --corpus, --jobs
@@ -49,7 +83,7 @@ def run(args) -> int:
         from .examples import run as run_examples
 
         return run_examples(args)
-    if args.which == "spacing":   # bench/spacing.py: advances and side bearings (--chars: the examples)
+    if args.which == "spacing":  # bench/spacing.py: advances and side bearings (--chars: the examples)
         from .spacing import run as run_spacing
 
         return run_spacing(args)
@@ -57,7 +91,7 @@ def run(args) -> int:
         raise SpecError("bench sheet needs -o OUT.png")
     if args.limit is not None and args.limit < 1:
         raise SpecError("--limit must be at least 1")
-    if args.which == "session":   # sessions: bench/session.py
+    if args.which == "session":  # sessions: bench/session.py
         from . import session
 
         rep = session.run(args.cache)
@@ -86,21 +120,27 @@ def run(args) -> int:
 
         if args.which not in ("quality", "fidelity"):
             raise SpecError("--corpus goes with bench quality and bench fidelity")
-        load_corpus(args.corpus)            # a bad corpus fails before the templates load
+        load_corpus(args.corpus)  # a bad corpus fails before the templates load
     bench = Bench(args.templates, args.cache)
-    if args.which == "fidelity":   # bench/fidelity.py: typographic parameters on unseen fonts
+    if args.which == "fidelity":  # bench/fidelity.py: typographic parameters on unseen fonts
         from .fidelity import run as run_fidelity
 
         rep, printer = run_fidelity(args, bench)
     elif args.which == "quality" and getattr(args, "corpus", None):
         rep, printer = run_corpus(args, bench)
     elif args.which == "quality":
-        rep = run_quality(bench, limit=args.limit, solvers=solver_list(args.solver, "fast"), paper_time=args.paper_time,
-                          family=args.hold_out == "family")
+        rep = run_quality(
+            bench,
+            limit=args.limit,
+            solvers=solver_list(args.solver, "fast"),
+            paper_time=args.paper_time,
+            family=args.hold_out == "family",
+        )
         printer = print_quality
     elif args.which == "consistency":
-        rep = run_consistency(bench, limit=args.limit, solvers=solver_list(args.solver, "fast"),
-                              paper_time=args.paper_time)
+        rep = run_consistency(
+            bench, limit=args.limit, solvers=solver_list(args.solver, "fast"), paper_time=args.paper_time
+        )
         printer = print_consistency
     elif args.which == "speed":
         rep = run_speed(bench, limit=args.limit, solvers=solver_list(args.solver, "both"), paper_time=args.paper_time)
@@ -110,13 +150,13 @@ def run(args) -> int:
         rep = run_sheet(bench, Path(args.output), limit=args.limit, solver=solver, paper_time=args.paper_time)
 
         def printer(r):
-            print(f"{r['output']}: {r['size'][0]}×{r['size'][1]} px, {len(r['templates'])} held-out templates "
-                  f"({', '.join(r['templates'])}) from {' and '.join(r['examples'])}")
+            print(
+                f"{r['output']}: {r['size'][0]}×{r['size'][1]} px, {len(r['templates'])} held-out templates "
+                f"({', '.join(r['templates'])}) from {' and '.join(r['examples'])}"
+            )
+
     if args.json:
         print(json.dumps(rep))
     else:
         printer(rep)
     return 0
-
-
-

@@ -23,15 +23,24 @@ from pathlib import Path
 
 LETTERS = string.ascii_uppercase + string.ascii_lowercase
 PX_PER_CAP = 64
-CANVAS = (2.2, 2.0)            # cap units: width, height, around the glyph's bbox centre
+CANVAS = (2.2, 2.0)  # cap units: width, height, around the glyph's bbox centre
 EXAMPLE_SETS = ("A", "AKMg")
-CONSISTENCY_TEMPLATES = ("lora-400-normal", "roboto-400-normal", "roboto-slab-400-normal",
-                         "nunito-400-normal", "playfair-display-400-normal")
+CONSISTENCY_TEMPLATES = (
+    "lora-400-normal",
+    "roboto-400-normal",
+    "roboto-slab-400-normal",
+    "nunito-400-normal",
+    "playfair-display-400-normal",
+)
 CONSISTENCY_CHARS = "AMFK"
-SPEED_TEMPLATES = ("roboto-400-normal", "lora-400-normal", "playfair-display-400-normal",
-                   "roboto-slab-400-normal", "nunito-400-normal")
-SHEET_TEMPLATES = ("roboto-400-normal", "lora-400-normal", "roboto-slab-400-normal",
-                   "playfair-display-400-normal")
+SPEED_TEMPLATES = (
+    "roboto-400-normal",
+    "lora-400-normal",
+    "playfair-display-400-normal",
+    "roboto-slab-400-normal",
+    "nunito-400-normal",
+)
+SHEET_TEMPLATES = ("roboto-400-normal", "lora-400-normal", "roboto-slab-400-normal", "playfair-display-400-normal")
 PAPER_FIGURES = {"skeleton_match": "1-1.4 s", "style_match": "5.6-9.5 s", "whole_font": "63-70 s"}
 DEFAULT_PAPER_TIME = 10.0
 
@@ -86,8 +95,7 @@ def raster(contours, px: float = PX_PER_CAP, canvas: tuple[float, float] = CANVA
     pts = np.concatenate(cs)
     cx, cy = (pts.min(axis=0) + pts.max(axis=0)) / 2.0
     pen = contour_pen(cs)
-    arr = pen.array(width=w, height=h, transform=(px, 0, 0, px, w / 2.0 - cx * px, h / 2.0 - cy * px),
-                    contain=False)
+    arr = pen.array(width=w, height=h, transform=(px, 0, 0, px, w / 2.0 - cx * px, h / 2.0 - cy * px), contain=False)
     return np.asarray(arr) >= 0.5
 
 
@@ -129,14 +137,17 @@ class Bench:
             cache = TemplateCache(cache_path)
         t0 = time.perf_counter()
         try:
-            self.templates = pipeline.load_templates(Path(templates_dir) if templates_dir else None, cache,
-                                                     progress=stderr_progress())
+            self.templates = pipeline.load_templates(
+                Path(templates_dir) if templates_dir else None, cache, progress=stderr_progress()
+            )
         finally:
             if cache is not None:
                 cache.close()
         self.load_seconds = time.perf_counter() - t0
-        log_line(f"templates: {len(self.templates.fonts)} loaded in {self.load_seconds:.1f} s "
-             f"({self.templates.computed} conversions computed)")
+        log_line(
+            f"templates: {len(self.templates.fonts)} loaded in {self.load_seconds:.1f} s "
+            f"({self.templates.computed} conversions computed)"
+        )
         self.ids = list(self.templates.set.ids)
         self.fonts = {f.id: f for f in self.templates.fonts}
         self._sources: dict = {}
@@ -216,8 +227,7 @@ class Bench:
     def held_out(self, tid: str, family: bool = False):
         out = set(self.left_out(tid, family))
         ts = self.templates.set.without(*out)
-        return dataclasses.replace(self.templates, fonts=[f for f in self.templates.fonts if f.id not in out],
-                                   set=ts)
+        return dataclasses.replace(self.templates, fonts=[f for f in self.templates.fonts if f.id not in out], set=ts)
 
     def examples(self, tid: str, chars: str):
         from .. import pipeline
@@ -267,8 +277,6 @@ def pick(bench: Bench, ids: list[str], limit: int | None, preferred=None) -> lis
     return chosen[:limit] if limit else chosen
 
 
-
-
 def glyph_image(contours, px: float, top: float, bottom: float):
     """(mask as a PIL 'L' image, x offset in px of its left edge from the glyph origin)."""
     import numpy as np
@@ -283,4 +291,3 @@ def glyph_image(contours, px: float, top: float, bottom: float):
     w, h = max(1, x1 - x0), int(round((top - bottom) * px))
     arr = contour_pen(cs).array(width=w, height=h, transform=(px, 0, 0, px, -x0, -bottom * px), contain=False)
     return Image.fromarray((np.clip(arr, 0, 1) * 255).astype(np.uint8), "L"), x0
-

@@ -68,8 +68,10 @@ def load_corpus(directory: str | Path) -> list[CorpusFont]:
     root = Path(directory).expanduser()
     if not root.is_dir():
         raise SpecError(f"{root}: corpus directory not found")
-    return [CorpusFont(f.id, f.family, f.category or (f.tags[0] if f.tags else "unknown"), f.path)
-            for f in load_catalog(root, name=CORPUS_NAME)]
+    return [
+        CorpusFont(f.id, f.family, f.category or (f.tags[0] if f.tags else "unknown"), f.path)
+        for f in load_catalog(root, name=CORPUS_NAME)
+    ]
 
 
 # -- one font (runs in a worker process) ------------------------------------------------------------
@@ -174,9 +176,11 @@ def _variant_agreement(truth: dict[str, str], gen, letters) -> dict:
 
 def excess_summary(blobs: dict[str, float]) -> dict:
     """Mean, share within :data:`EXCESS_LIMIT` and maximum of one generation's excess turning."""
-    return {"mean": rounded(mean_of(blobs.values())),
-            "share_ok": rounded(sum(x <= EXCESS_LIMIT for x in blobs.values()) / max(len(blobs), 1)),
-            "max": rounded(max(blobs.values(), default=float("nan")))}
+    return {
+        "mean": rounded(mean_of(blobs.values())),
+        "share_ok": rounded(sum(x <= EXCESS_LIMIT for x in blobs.values()) / max(len(blobs), 1)),
+        "max": rounded(max(blobs.values(), default=float("nan"))),
+    }
 
 
 def run_font(index: int) -> dict:
@@ -238,7 +242,8 @@ def run_font(index: int) -> dict:
             ref = ch.upper() if gen.lowercase_capitals is not None and ch.islower() else ch
             worst.append((x, chars, ch, [c.tolist() for c in gen.glyphs[ch].contours], main, ref))
         row["sets"][chars] = {
-            "iou": rounded(mean_of(scores.values())), "scored": len(scores),
+            "iou": rounded(mean_of(scores.values())),
+            "scored": len(scores),
             "missing_in_generated": [ch for ch in letters if ch not in gen.glyphs],
             "nearest": {"template": bench.ids[near], "iou": rounded(all_score[near])},
             "oracle": {"template": bench.ids[orac], "iou": rounded(all_score[orac])},
@@ -258,11 +263,16 @@ def run_font(index: int) -> dict:
         for a, b in combinations(list(masks), 2):
             common = [ch for ch in letters if ch in masks[a] and ch in masks[b]]
             pairs[a + b] = rounded(mean_of([iou_masks(masks[a][ch], masks[b][ch]) for ch in common]))
-        row["consistency"] = {"mean": rounded(mean_of(pairs.values())), "pairs": pairs,
-                              "failed": [c for c in CONSISTENCY_CHARS if c not in single]}
+        row["consistency"] = {
+            "mean": rounded(mean_of(pairs.values())),
+            "pairs": pairs,
+            "failed": [c for c in CONSISTENCY_CHARS if c not in single],
+        }
     worst.sort(key=lambda t: -t[0])
-    row["worst_glyphs"] = [{"excess": rounded(x, 3), "examples": chars, "char": ch, "contours": cs, "main": main,
-                            "ref": ref} for x, chars, ch, cs, main, ref in worst[:WORST]]
+    row["worst_glyphs"] = [
+        {"excess": rounded(x, 3), "examples": chars, "char": ch, "contours": cs, "main": main, "ref": ref}
+        for x, chars, ch, cs, main, ref in worst[:WORST]
+    ]
     row["seconds"] = rounded(time.perf_counter() - t0, 2)
     return row
 
@@ -270,9 +280,17 @@ def run_font(index: int) -> dict:
 # -- the whole corpus -------------------------------------------------------------------------------
 
 
-def run_corpus(bench: Bench, corpus: list[CorpusFont], *, jobs: int | None = None, limit: int | None = None,
-               solver: str = "fast", example_sets=CORPUS_SETS, consistency: bool = True,
-               sheet: Path | None = None) -> dict:
+def run_corpus(
+    bench: Bench,
+    corpus: list[CorpusFont],
+    *,
+    jobs: int | None = None,
+    limit: int | None = None,
+    solver: str = "fast",
+    example_sets=CORPUS_SETS,
+    consistency: bool = True,
+    sheet: Path | None = None,
+) -> dict:
     t_start = time.perf_counter()
     fonts = corpus[:limit] if limit else list(corpus)
     log_line(f"corpus: {len(fonts)} fonts; caching the real glyphs of every template …")
@@ -303,13 +321,22 @@ def run_corpus(bench: Bench, corpus: list[CorpusFont], *, jobs: int | None = Non
                 _progress(row, len(rows), len(fonts))
     order = {f.id: i for i, f in enumerate(fonts)}
     rows.sort(key=lambda r: order[r["font"]])
-    rep = {"measure": "quality-corpus", "solver": solver, "examples": list(example_sets),
-           "fonts": len(fonts), "templates": len(bench.ids), "jobs": jobs,
-           "summary": summarise(rows, example_sets), "rows": rows}
-    worst = sorted(((g["excess"], r["font"], g) for r in rows for g in r.get("worst_glyphs", [])),
-                   key=lambda t: -t[0])[:WORST]
-    rep["worst_glyphs"] = [{"font": f, "examples": g["examples"], "char": g["char"], "excess": x,
-                            "main": g["main"]} for x, f, g in worst]
+    rep = {
+        "measure": "quality-corpus",
+        "solver": solver,
+        "examples": list(example_sets),
+        "fonts": len(fonts),
+        "templates": len(bench.ids),
+        "jobs": jobs,
+        "summary": summarise(rows, example_sets),
+        "rows": rows,
+    }
+    worst = sorted(((g["excess"], r["font"], g) for r in rows for g in r.get("worst_glyphs", [])), key=lambda t: -t[0])[
+        :WORST
+    ]
+    rep["worst_glyphs"] = [
+        {"font": f, "examples": g["examples"], "char": g["char"], "excess": x, "main": g["main"]} for x, f, g in worst
+    ]
     if sheet is not None:
         rep["sheet"] = draw_worst(bench, {f.id: f for f in fonts}, worst, Path(sheet))
     for r in rows:
@@ -325,12 +352,14 @@ def _progress(row: dict, k: int, total: int) -> None:
 
 def _group(rows, chars):
     ok = [r["sets"][chars] for r in rows if "iou" in r["sets"].get(chars, {}) and r["sets"][chars]["iou"] is not None]
-    return {"fonts": len(ok),
-            "fontsession": rounded(mean_of([s["iou"] for s in ok])),
-            "nearest": rounded(mean_of([s["nearest"]["iou"] for s in ok])),
-            "oracle": rounded(mean_of([s["oracle"]["iou"] for s in ok])),
-            "beats_nearest": sum(s["iou"] > s["nearest"]["iou"] for s in ok),
-            "beats_oracle": sum(s["iou"] > s["oracle"]["iou"] for s in ok)}
+    return {
+        "fonts": len(ok),
+        "fontsession": rounded(mean_of([s["iou"] for s in ok])),
+        "nearest": rounded(mean_of([s["nearest"]["iou"] for s in ok])),
+        "oracle": rounded(mean_of([s["oracle"]["iou"] for s in ok])),
+        "beats_nearest": sum(s["iou"] > s["nearest"]["iou"] for s in ok),
+        "beats_oracle": sum(s["iou"] > s["oracle"]["iou"] for s in ok),
+    }
 
 
 def summarise(rows: list[dict], example_sets) -> dict:
@@ -349,8 +378,10 @@ def summarise(rows: list[dict], example_sets) -> dict:
     out["excess_turning"] = {
         "mean_share_ok": rounded(mean_of([b["share_ok"] for b in blobs])),
         "min_share_ok": rounded(min((b["share_ok"] for b in blobs), default=float("nan"))),
-        "runs_95": sum(b["share_ok"] >= 0.95 for b in blobs), "runs": len(blobs),
-        "mean": rounded(mean_of([b["mean"] for b in blobs]))}
+        "runs_95": sum(b["share_ok"] >= 0.95 for b in blobs),
+        "runs": len(blobs),
+        "mean": rounded(mean_of([b["mean"] for b in blobs])),
+    }
     out["variants"] = {}
     for chars in example_sets:
         vs = [r["sets"][chars]["variants"] for r in rows if "variants" in r["sets"].get(chars, {})]
@@ -359,33 +390,55 @@ def summarise(rows: list[dict], example_sets) -> dict:
             for ch, (got, want) in v["wrong"].items():
                 per.setdefault(ch, {}).setdefault(f"{want}->{got}", 0)
                 per[ch][f"{want}->{got}"] += 1
-        out["variants"][chars] = {"right": sum(v["right"] for v in vs), "of": sum(v["of"] for v in vs),
-                                  "wrong_by_letter": dict(sorted(per.items()))}
+        out["variants"][chars] = {
+            "right": sum(v["right"] for v in vs),
+            "of": sum(v["of"] for v in vs),
+            "wrong_by_letter": dict(sorted(per.items())),
+        }
     cons = [r["consistency"]["mean"] for r in rows if r.get("consistency")]
-    out["consistency"] = {"mean": rounded(mean_of(cons)), "fonts": len(cons),
-                          "by_category": {c: rounded(mean_of([r["consistency"]["mean"] for r in rows
-                                                       if r["category"] == c and r.get("consistency")]))
-                                          for c in cats}}
-    est = [s["estimation_seconds"] + s["synthesis_seconds"] for r in rows for s in r["sets"].values()
-           if "estimation_seconds" in s]
-    out["estimation_plus_synthesis_seconds"] = {"mean": rounded(mean_of(est), 3), "max": rounded(max(est, default=float("nan")), 3)}
+    out["consistency"] = {
+        "mean": rounded(mean_of(cons)),
+        "fonts": len(cons),
+        "by_category": {
+            c: rounded(mean_of([r["consistency"]["mean"] for r in rows if r["category"] == c and r.get("consistency")]))
+            for c in cats
+        },
+    }
+    est = [
+        s["estimation_seconds"] + s["synthesis_seconds"]
+        for r in rows
+        for s in r["sets"].values()
+        if "estimation_seconds" in s
+    ]
+    out["estimation_plus_synthesis_seconds"] = {
+        "mean": rounded(mean_of(est), 3),
+        "max": rounded(max(est, default=float("nan")), 3),
+    }
     return out
 
 
 def print_corpus(rep: dict) -> None:
     sm = rep["summary"]
-    print(f"Quality on {rep['fonts']} unseen fonts ({rep['templates']} templates, solver {rep['solver']}): "
-          f"IoU of filled areas, mean over fonts of the mean over the other letters")
-    print(f"{'examples':<10} {'fonts':>5}  {'fontsession':>11}  {'nearest':>7}  {'oracle':>6}  "
-          f"{'>nearest':>8}  {'>oracle':>7}")
+    print(
+        f"Quality on {rep['fonts']} unseen fonts ({rep['templates']} templates, solver {rep['solver']}): "
+        f"IoU of filled areas, mean over fonts of the mean over the other letters"
+    )
+    print(
+        f"{'examples':<10} {'fonts':>5}  {'fontsession':>11}  {'nearest':>7}  {'oracle':>6}  "
+        f"{'>nearest':>8}  {'>oracle':>7}"
+    )
     for chars in rep["examples"]:
         e = sm[chars]
-        print(f"{chars:<10} {e['fonts']:>5}  {fmt(e['fontsession'], 4):>11}  {fmt(e['nearest'], 4):>7}  "
-              f"{fmt(e['oracle'], 4):>6}  {e['beats_nearest']:>4}/{e['fonts']:<3}  {e['beats_oracle']:>3}/{e['fonts']:<3}"
-              + (f"  failed: {', '.join(e['failed'])}" if e["failed"] else ""))
+        print(
+            f"{chars:<10} {e['fonts']:>5}  {fmt(e['fontsession'], 4):>11}  {fmt(e['nearest'], 4):>7}  "
+            f"{fmt(e['oracle'], 4):>6}  {e['beats_nearest']:>4}/{e['fonts']:<3}  {e['beats_oracle']:>3}/{e['fonts']:<3}"
+            + (f"  failed: {', '.join(e['failed'])}" if e["failed"] else "")
+        )
     c = sm["common"]
-    print(f"on the {c['fonts']} fonts where every set generated: "
-          + "  ".join(f"{k} {fmt(c[k]['fontsession'], 4)}" for k in rep["examples"]))
+    print(
+        f"on the {c['fonts']} fonts where every set generated: "
+        + "  ".join(f"{k} {fmt(c[k]['fontsession'], 4)}" for k in rep["examples"])
+    )
     print()
     print("Per category (fontsession / nearest / oracle):")
     cats = list(sm[rep["examples"][0]]["by_category"])
@@ -395,23 +448,40 @@ def print_corpus(rep: dict) -> None:
         for k in rep["examples"]:
             g = sm[k]["by_category"][cat]
             cells.append(f"{g['fonts']:>2} {fmt(g['fontsession'])}/{fmt(g['nearest'])}/{fmt(g['oracle'])}")
-        print(f"{cat:<9} " + "  ".join(f"{x:>22}" for x in cells)
-              + f"  {fmt(sm['consistency']['by_category'].get(cat))}")
+        print(
+            f"{cat:<9} " + "  ".join(f"{x:>22}" for x in cells) + f"  {fmt(sm['consistency']['by_category'].get(cat))}"
+        )
     b = sm["excess_turning"]
-    print(f"\nexcess turning: mean {fmt(b['mean'])}; share of glyphs ≤ {EXCESS_LIMIT}: mean {fmt(b['mean_share_ok'])}, "
-          f"worst run {fmt(b['min_share_ok'])}; runs with ≥ 95%: {b['runs_95']}/{b['runs']}")
+    print(
+        f"\nexcess turning: mean {fmt(b['mean'])}; share of glyphs ≤ {EXCESS_LIMIT}: mean {fmt(b['mean_share_ok'])}, "
+        f"worst run {fmt(b['min_share_ok'])}; runs with ≥ 95%: {b['runs_95']}/{b['runs']}"
+    )
     print(f"consistency (A, M, F, K alone): {fmt(sm['consistency']['mean'])} over {sm['consistency']['fonts']} fonts")
     v = sm.get("variants", {})
-    print("the font's own variant (letters the templates draw more than one way): "
-          + "  ".join(f"{k} {v[k]['right']}/{v[k]['of']}" for k in rep["examples"] if k in v)
-          + ("; most often wrong: " + ", ".join(
-              f"{ch} {sum(c.values())}" for ch, c in sorted(v[rep['examples'][0]]['wrong_by_letter'].items(),
-                                                           key=lambda t: -sum(t[1].values()))[:5])
-             if rep["examples"] and rep["examples"][0] in v else ""))
+    print(
+        "the font's own variant (letters the templates draw more than one way): "
+        + "  ".join(f"{k} {v[k]['right']}/{v[k]['of']}" for k in rep["examples"] if k in v)
+        + (
+            "; most often wrong: "
+            + ", ".join(
+                f"{ch} {sum(c.values())}"
+                for ch, c in sorted(
+                    v[rep["examples"][0]]["wrong_by_letter"].items(), key=lambda t: -sum(t[1].values())
+                )[:5]
+            )
+            if rep["examples"] and rep["examples"][0] in v
+            else ""
+        )
+    )
     s = sm["estimation_plus_synthesis_seconds"]
     print(f"estimation + synthesis: mean {fmt(s['mean'])} s, max {fmt(s['max'])} s")
-    print("worst glyphs: " + ", ".join(f"{g['font'].split('-400')[0]}:{g['char']} ({g['examples']}) {g['excess']:.2f}"
-                                       for g in rep["worst_glyphs"][:10]))
+    print(
+        "worst glyphs: "
+        + ", ".join(
+            f"{g['font'].split('-400')[0]}:{g['char']} ({g['examples']}) {g['excess']:.2f}"
+            for g in rep["worst_glyphs"][:10]
+        )
+    )
     print()
     print("Per font:")
     w = max((len(r["font"]) for r in rep["rows"]), default=8)
@@ -419,12 +489,18 @@ def print_corpus(rep: dict) -> None:
         cells = []
         for k in rep["examples"]:
             s = r["sets"].get(k, {})
-            cells.append(f"{k} {fmt(s.get('iou'))}/{fmt((s.get('nearest') or {}).get('iou'))}/"
-                         f"{fmt((s.get('oracle') or {}).get('iou'))}" if "iou" in s else f"{k} FAILED")
+            cells.append(
+                f"{k} {fmt(s.get('iou'))}/{fmt((s.get('nearest') or {}).get('iou'))}/"
+                f"{fmt((s.get('oracle') or {}).get('iou'))}"
+                if "iou" in s
+                else f"{k} FAILED"
+            )
         cons = (r.get("consistency") or {}).get("mean")
         print(f"  {r['font']:<{w}} {r['category']:<7} " + "  ".join(cells) + f"  cons {fmt(cons)}")
-    print(f"\n{rep['seconds']:.0f} s with {rep['jobs']} processes"
-          + (f"; sheet {rep['sheet']['output']}" if rep.get("sheet") else ""))
+    print(
+        f"\n{rep['seconds']:.0f} s with {rep['jobs']} processes"
+        + (f"; sheet {rep['sheet']['output']}" if rep.get("sheet") else "")
+    )
 
 
 # -- the sheet of the worst glyphs -------------------------------------------------------------------
@@ -449,12 +525,17 @@ def draw_worst(bench: Bench, fonts: dict[str, CorpusFont], worst, out: Path, px:
         font = ImageFont.load_default(size=12)
     except TypeError:
         font = ImageFont.load_default()
-    draw.text((10, 8), f"worst {len(worst)} glyphs by excess turning: generated (black), true font (blue), "
-                       f"main template (grey)", fill=(0, 0, 0), font=font)
+    draw.text(
+        (10, 8),
+        f"worst {len(worst)} glyphs by excess turning: generated (black), true font (blue), main template (grey)",
+        fill=(0, 0, 0),
+        font=font,
+    )
     for k, (x, fid, g) in enumerate(worst):
         cx, cy = 10 + (k % cols) * cell_w, 30 + (k // cols) * cell_h
-        draw.text((cx, cy), f"{fid.split('-400')[0]} {g['char']} from {g['examples']}: {x:.2f}",
-                  fill=(90, 90, 90), font=font)
+        draw.text(
+            (cx, cy), f"{fid.split('-400')[0]} {g['char']} from {g['examples']}: {x:.2f}", fill=(90, 90, 90), font=font
+        )
         shapes = [([np.asarray(c) for c in g["contours"]], (20, 20, 20))]
         with contextlib.suppress(Exception):
             shapes.append((polygons(open_font(fonts[fid].path).outline(g["char"])), (30, 70, 160)))
@@ -477,8 +558,9 @@ def run(args, bench: Bench):
     """``bench quality --corpus DIR`` from parsed arguments: (report, printer)."""
     corpus = load_corpus(args.corpus)
     solver = (args.solver or "fast") if (args.solver or "fast") != "both" else "fast"
-    rep = run_corpus(bench, corpus, jobs=args.jobs, limit=args.limit, solver=solver,
-                     sheet=Path(args.output) if args.output else None)
+    rep = run_corpus(
+        bench, corpus, jobs=args.jobs, limit=args.limit, solver=solver, sheet=Path(args.output) if args.output else None
+    )
     return rep, print_corpus
 
 

@@ -50,10 +50,12 @@ FORMATS = (".otf", ".ttf")
 
 def add_arguments(p) -> None:
     """The options only ``bench examples`` uses (``--limit`` and ``--json`` are shared)."""
-    p.add_argument("--corpus", metavar="DIR",
-                   help="examples: folder with corpus.toml or font files (default: tests/corpus)")
-    p.add_argument("--jobs", type=int, default=None, metavar="N",
-                   help="examples: worker processes (default: all cores)")
+    p.add_argument(
+        "--corpus", metavar="DIR", help="examples: folder with corpus.toml or font files (default: tests/corpus)"
+    )
+    p.add_argument(
+        "--jobs", type=int, default=None, metavar="N", help="examples: worker processes (default: all cores)"
+    )
     p.add_argument("--chars", metavar="CHARS", help="examples: only these characters (default: all 62)")
 
 
@@ -62,8 +64,14 @@ def run(args) -> int:
         raise SpecError("--limit must be at least 1")
     if args.jobs is not None and args.jobs < 1:
         raise SpecError("--jobs must be at least 1")
-    rep = run_examples(corpus=args.corpus, limit=args.limit, jobs=args.jobs,
-                       templates=args.templates, cache=args.cache, chars=args.chars or None)
+    rep = run_examples(
+        corpus=args.corpus,
+        limit=args.limit,
+        jobs=args.jobs,
+        templates=args.templates,
+        cache=args.cache,
+        chars=args.chars or None,
+    )
     if args.json:
         print(json.dumps(rep))
     else:
@@ -82,8 +90,7 @@ def load_corpus(corpus: str | Path | None = None):
     if corpus:
         root = Path(corpus).expanduser().resolve()
     else:
-        root = next((d for d in (DEFAULT_CORPUS, Path.cwd() / "tests" / "corpus") if d.is_dir()),
-                    DEFAULT_CORPUS)
+        root = next((d for d in (DEFAULT_CORPUS, Path.cwd() / "tests" / "corpus") if d.is_dir()), DEFAULT_CORPUS)
     if not root.is_dir():
         raise SpecError(f"{root}: the corpus folder does not exist (give --corpus DIR)")
     name = CORPUS_CATALOG if (root / CORPUS_CATALOG).is_file() else CATALOG_NAME
@@ -92,8 +99,8 @@ def load_corpus(corpus: str | Path | None = None):
 
 # -- one font, in a worker ---------------------------------------------------------------------
 
-_TEMPLATES: dict = {}                      # (templates dir, cache file) -> pipeline.Templates
-_TEMPLATE_ARGS: tuple = (None, None)       # what this process benches against
+_TEMPLATES: dict = {}  # (templates dir, cache file) -> pipeline.Templates
+_TEMPLATE_ARGS: tuple = (None, None)  # what this process benches against
 
 
 def _load_templates(progress=None):
@@ -106,7 +113,8 @@ def _load_templates(progress=None):
         cache = TemplateCache(cache_path) if cache_path else None
         try:
             _TEMPLATES[_TEMPLATE_ARGS] = pipeline.load_templates(
-                Path(templates) if templates else None, cache, progress=progress)
+                Path(templates) if templates else None, cache, progress=progress
+            )
         finally:
             if cache is not None:
                 cache.close()
@@ -146,7 +154,7 @@ def crash_line(exc: BaseException) -> str:
 def _reason(exc: FontsessionError, source: str) -> str:
     text = " ".join(str(exc).split())
     prefix = f"{source}: "
-    return text[len(prefix):] if text.startswith(prefix) else text
+    return text[len(prefix) :] if text.startswith(prefix) else text
 
 
 def _check_font(path: Path, chars, examples) -> None:
@@ -183,7 +191,7 @@ def _attempt(examples, tmp: Path, stem: str) -> dict:
             path.unlink()
     except FontsessionError as exc:
         if stage == "convert" and any(ex.model is not None for ex in examples):
-            stage = "generate"    # converted; the estimation refused it
+            stage = "generate"  # converted; the estimation refused it
         source = examples[0].source if len(examples) == 1 else ""
         return {"status": "fail", "stage": stage, "reason": _reason(exc, source)}
     except Exception as exc:
@@ -225,23 +233,27 @@ def bench_font(entry: dict, chars: str | None = None) -> dict:
         for ch in chars:
             if ch in examples:
                 singles[ch] = _attempt([dataclasses.replace(examples[ch], model=None)], Path(tmp), "one")
-        converted = [ch for ch in chars if singles[ch]["status"] == "ok" or singles[ch]["stage"] not in
-                     ("read", "convert")]
+        converted = [
+            ch for ch in chars if singles[ch]["status"] == "ok" or singles[ch]["stage"] not in ("read", "convert")
+        ]
         together = [dataclasses.replace(examples[ch], model=None) for ch in converted]
         if together:
             every = _attempt(together, Path(tmp), "all")
         else:
             every = {"status": "fail", "stage": "convert", "reason": "no character converted"}
     every["chars"] = "".join(converted)
-    return {**entry, "singles": {ch: singles[ch] for ch in chars}, "all": every,
-            "seconds": round(time.perf_counter() - t0, 2)}
+    return {
+        **entry,
+        "singles": {ch: singles[ch] for ch in chars},
+        "all": every,
+        "seconds": round(time.perf_counter() - t0, 2),
+    }
 
 
 # -- the whole corpus ----------------------------------------------------------------------------
 
 
-def run_examples(corpus=None, limit=None, jobs=None, templates=None, cache=None, chars=None,
-                 log=None) -> dict:
+def run_examples(corpus=None, limit=None, jobs=None, templates=None, cache=None, chars=None, log=None) -> dict:
     """Bench every corpus font (see the module doc); returns the report dict."""
     global _TEMPLATE_ARGS
     from ..store.template_db import stderr_progress
@@ -249,8 +261,16 @@ def run_examples(corpus=None, limit=None, jobs=None, templates=None, cache=None,
     log = log or (lambda msg: print(msg, file=sys.stderr, flush=True))
     t0 = time.perf_counter()
     fonts = load_corpus(corpus)[:limit] if limit else load_corpus(corpus)
-    entries = [{"id": f.id, "family": f.family, "category": f.category or (f.tags[0] if f.tags else ""),
-                "path": str(f.path), "version": f.version} for f in fonts]
+    entries = [
+        {
+            "id": f.id,
+            "family": f.family,
+            "category": f.category or (f.tags[0] if f.tags else ""),
+            "path": str(f.path),
+            "version": f.version,
+        }
+        for f in fonts
+    ]
     # Convert what the template cache lacks once, here, before the workers read it.
     _TEMPLATE_ARGS = (templates, cache)
     _load_templates(progress=stderr_progress())
@@ -291,8 +311,10 @@ def _bench_entry(args):
 
 def _progress_line(res: dict, done: int, total: int) -> str:
     bad = sum(r["status"] != "ok" for r in res["singles"].values())
-    return (f"[{done}/{total}] {res['id']}: {len(res['singles']) - bad}/{len(res['singles'])} ok, "
-            f"all at once {res['all']['status']}, {res['seconds']:.0f} s")
+    return (
+        f"[{done}/{total}] {res['id']}: {len(res['singles']) - bad}/{len(res['singles'])} ok, "
+        f"all at once {res['all']['status']}, {res['seconds']:.0f} s"
+    )
 
 
 def _rate(ok: int, n: int) -> float | None:
@@ -309,9 +331,12 @@ def reason_group(reason: str) -> str:
         return re.sub(r"'.'", "'…'", reason)
     parts = set()
     for part in m.group(1).split("; "):
-        part = re.sub(r"^[\w-]+: ", "", part)          # the variant's name
-        part = re.sub(r"contour \d+ visits .*: not in the order of the model",
-                      "a contour visits the owners out of the model's order", part)
+        part = re.sub(r"^[\w-]+: ", "", part)  # the variant's name
+        part = re.sub(
+            r"contour \d+ visits .*: not in the order of the model",
+            "a contour visits the owners out of the model's order",
+            part,
+        )
         parts.add(part)
     return " / ".join(sorted(parts))
 
@@ -331,14 +356,26 @@ def summarise(results: list[dict], seconds: float, jobs: int) -> dict:
                 c[f"{kind}_converted"] += converted
                 c[f"{kind}_ok"] += r["status"] == "ok"
             if r["status"] != "ok":
-                item = {"font": res["id"], "category": res["category"], "char": ch, "mode": "alone",
-                        "stage": r["stage"], "reason": r["reason"]}
+                item = {
+                    "font": res["id"],
+                    "category": res["category"],
+                    "char": ch,
+                    "mode": "alone",
+                    "stage": r["stage"],
+                    "reason": r["reason"],
+                }
                 (crashes if r["status"] == "crash" else failures).append(item)
         a = res["all"]
         counts["all"]["fonts_all_ok"] += a["status"] == "ok"
         if a["status"] != "ok":
-            item = {"font": res["id"], "category": res["category"], "char": a["chars"], "mode": "all",
-                    "stage": a["stage"], "reason": a["reason"]}
+            item = {
+                "font": res["id"],
+                "category": res["category"],
+                "char": a["chars"],
+                "mode": "all",
+                "stage": a["stage"],
+                "reason": a["reason"],
+            }
             (crashes if a["status"] == "crash" else failures).append(item)
 
     def rates(c: Counter) -> dict:
@@ -361,11 +398,12 @@ def summarise(results: list[dict], seconds: float, jobs: int) -> dict:
         "all_at_once_ok": counts["all"]["fonts_all_ok"],
         "categories": {k: rates(v) for k, v in sorted(counts.items()) if k != "all"},
         "failures": failures,
-        "failure_groups": [{"stage": s, "reason": r, "count": len(v), "glyphs": v}
-                           for (s, r), v in sorted(groups.items(), key=lambda kv: -len(kv[1]))],
+        "failure_groups": [
+            {"stage": s, "reason": r, "count": len(v), "glyphs": v}
+            for (s, r), v in sorted(groups.items(), key=lambda kv: -len(kv[1]))
+        ],
         "crashes": crashes,
-        "not_generated": {r["id"]: r["all"].get("not_generated", "") for r in results
-                          if r["all"].get("not_generated")},
+        "not_generated": {r["id"]: r["all"].get("not_generated", "") for r in results if r["all"].get("not_generated")},
         "jobs": jobs,
         "seconds": round(seconds, 1),
     }
@@ -388,12 +426,18 @@ def print_examples(rep: dict) -> None:
             print(f"  {g['count']:4d}  [{g['stage']}] {g['reason']}")
     print("per category (examples that convert: letters, digits):")
     for cat, c in rep["categories"].items():
-        print(f"  {cat:<8} letters {_pct(c['letters_converted'], c['letters'])}, "
-              f"digits {_pct(c['digits_converted'], c['digits'])}")
-    print(f"{rep['fonts']} fonts, {rep['generations']} generations (each char alone, then all at once), "
-          f"{rep['jobs']} jobs, {rep['seconds']:.0f} s")
-    print(f"examples convert: letters {_pct(rep['letters_converted'], rep['letters'])}, "
-          f"digits {_pct(rep['digits_converted'], rep['digits'])}; "
-          f"written as OTF+TTF: letters {rep['letters_written']}, digits {rep['digits_written']}; "
-          f"all at once: {rep['all_at_once_ok']}/{rep['fonts']} fonts")
+        print(
+            f"  {cat:<8} letters {_pct(c['letters_converted'], c['letters'])}, "
+            f"digits {_pct(c['digits_converted'], c['digits'])}"
+        )
+    print(
+        f"{rep['fonts']} fonts, {rep['generations']} generations (each char alone, then all at once), "
+        f"{rep['jobs']} jobs, {rep['seconds']:.0f} s"
+    )
+    print(
+        f"examples convert: letters {_pct(rep['letters_converted'], rep['letters'])}, "
+        f"digits {_pct(rep['digits_converted'], rep['digits'])}; "
+        f"written as OTF+TTF: letters {rep['letters_written']}, digits {rep['digits_written']}; "
+        f"all at once: {rep['all_at_once_ok']}/{rep['fonts']} fonts"
+    )
     print(f"crashes: {len(rep['crashes'])}")

@@ -112,7 +112,9 @@ def run_font(index: int) -> dict:
             "errors": {p: rounded(v) for p, v in errors(got, truth).items()},
             "nearest": {"template": near, "errors": {p: rounded(v) for p, v in t_err[near].items()}},
             "best": {p: rounded(v) for p, v in best.items()},
-            "iou": rounded(iou), "nearest_iou": rounded(near_iou), "regret": rounded(iou - near_iou),
+            "iou": rounded(iou),
+            "nearest_iou": rounded(near_iou),
+            "regret": rounded(iou - near_iou),
             "params": {p: {k: rounded(v) for k, v in got[p].items()} for p in PARAMETERS},
             "top_templates": [[t, rounded(w, 3)] for t, w in gen.top_templates(3)],
             "sheet": {ch: [c.tolist() for c in gen.glyphs[ch].contours] for ch in SHEET_CHARS if ch in gen.glyphs},
@@ -129,14 +131,17 @@ def _summary(rows: list[dict], chars: str) -> dict:
         g = [s["errors"][p] for s in ok]
         near = [s["nearest"]["errors"][p] for s in ok]
         out["parameters"][p] = {
-            "fontsession": rounded(_median(g)), "nearest": rounded(_median(near)),
+            "fontsession": rounded(_median(g)),
+            "nearest": rounded(_median(near)),
             "best": rounded(_median([s["best"][p] for s in ok])),
             "beats_nearest": sum(a is not None and b is not None and a < b for a, b in zip(g, near, strict=True)),
         }
     regrets = [s["regret"] for s in ok if s["regret"] is not None]
-    out["regret"] = {"mean": rounded(sum(regrets) / len(regrets)) if regrets else None,
-                     "worst": rounded(min(regrets, default=float("nan"))),
-                     "below_0.02": sum(x < -0.02 for x in regrets)}
+    out["regret"] = {
+        "mean": rounded(sum(regrets) / len(regrets)) if regrets else None,
+        "worst": rounded(min(regrets, default=float("nan"))),
+        "below_0.02": sum(x < -0.02 for x in regrets),
+    }
     return out
 
 
@@ -149,14 +154,27 @@ def summarise(rows: list[dict], example_sets) -> dict:
         e["by_category"] = {c: _summary([r for r in rows if r["category"] == c], chars) for c in cats}
         e["failed"] = [r["font"] for r in rows if "errors" not in r["sets"].get(chars, {})]
         e["worst_regret"] = sorted(
-            ([r["font"], r["sets"][chars]["regret"], r["sets"][chars]["nearest"]["template"]]
-             for r in rows if r["sets"].get(chars, {}).get("regret") is not None), key=lambda t: t[1])[:5]
+            (
+                [r["font"], r["sets"][chars]["regret"], r["sets"][chars]["nearest"]["template"]]
+                for r in rows
+                if r["sets"].get(chars, {}).get("regret") is not None
+            ),
+            key=lambda t: t[1],
+        )[:5]
         out[chars] = e
     return out
 
 
-def run_fidelity(bench: Bench, corpus: list[CorpusFont], *, jobs: int | None = None, limit: int | None = None,
-                 solver: str = "fast", example_sets=FIDELITY_SETS, sheet: Path | None = None) -> dict:
+def run_fidelity(
+    bench: Bench,
+    corpus: list[CorpusFont],
+    *,
+    jobs: int | None = None,
+    limit: int | None = None,
+    solver: str = "fast",
+    example_sets=FIDELITY_SETS,
+    sheet: Path | None = None,
+) -> dict:
     t_start = time.perf_counter()
     fonts = corpus[:limit] if limit else list(corpus)
     log_line(f"fidelity: {len(fonts)} fonts; measuring the templates …")
@@ -185,9 +203,17 @@ def run_fidelity(bench: Bench, corpus: list[CorpusFont], *, jobs: int | None = N
                 _progress(row, len(rows), len(fonts))
     order = {f.id: i for i, f in enumerate(fonts)}
     rows.sort(key=lambda r: order[r["font"]])
-    rep = {"measure": "fidelity-corpus", "solver": solver, "examples": list(example_sets), "fonts": len(fonts),
-           "templates": len(bench.ids), "jobs": jobs, "parameters": list(PARAMETERS),
-           "summary": summarise(rows, example_sets), "rows": rows}
+    rep = {
+        "measure": "fidelity-corpus",
+        "solver": solver,
+        "examples": list(example_sets),
+        "fonts": len(fonts),
+        "templates": len(bench.ids),
+        "jobs": jobs,
+        "parameters": list(PARAMETERS),
+        "summary": summarise(rows, example_sets),
+        "rows": rows,
+    }
     if sheet is not None:
         rep["sheet"] = draw_stem_ends(bench, {f.id: f for f in fonts}, rows, example_sets[0], Path(sheet))
     for r in rows:
@@ -198,38 +224,51 @@ def run_fidelity(bench: Bench, corpus: list[CorpusFont], *, jobs: int | None = N
 
 
 def _progress(row: dict, k: int, total: int) -> None:
-    cells = "  ".join(f"{c} " + (f"regret {fmt(s['regret'])} ends {fmt(s['errors']['stem_ends'])}"
-                                 if "errors" in s else "FAILED") for c, s in row["sets"].items())
+    cells = "  ".join(
+        f"{c} " + (f"regret {fmt(s['regret'])} ends {fmt(s['errors']['stem_ends'])}" if "errors" in s else "FAILED")
+        for c, s in row["sets"].items()
+    )
     log_line(f"[{k}/{total}] {row['font']} ({row['category']}): {cells}  ({row.get('seconds', 0):.0f} s)")
 
 
 def print_fidelity(rep: dict) -> None:
     sm = rep["summary"]
-    print(f"Fidelity on {rep['fonts']} unseen fonts ({rep['templates']} templates, solver {rep['solver']}): "
-          "median over fonts of |log(measured / true)| (slant: degrees), on rasters of the glyphs")
+    print(
+        f"Fidelity on {rep['fonts']} unseen fonts ({rep['templates']} templates, solver {rep['solver']}): "
+        "median over fonts of |log(measured / true)| (slant: degrees), on rasters of the glyphs"
+    )
     for chars in rep["examples"]:
         e = sm[chars]
         print(f"\nfrom {chars} ({e['fonts']} fonts{'; failed: ' + ', '.join(e['failed']) if e['failed'] else ''})")
         print(f"  {'parameter':<10} {'fontsession':>11} {'nearest':>8} {'best':>6}  {'<nearest':>9}")
         for p in rep["parameters"]:
             q = e["parameters"][p]
-            print(f"  {p:<10} {fmt(q['fontsession']):>11} {fmt(q['nearest']):>8} {fmt(q['best']):>6}  "
-                  f"{q['beats_nearest']:>4}/{e['fonts']:<4}")
+            print(
+                f"  {p:<10} {fmt(q['fontsession']):>11} {fmt(q['nearest']):>8} {fmt(q['best']):>6}  "
+                f"{q['beats_nearest']:>4}/{e['fonts']:<4}"
+            )
         g = e["regret"]
-        print(f"  regret (IoU − nearest template's): mean {fmt(g['mean'])}, worst {fmt(g['worst'])}, "
-              f"{g['below_0.02']} font(s) more than 0.02 below; worst: "
-              + ", ".join(f"{f.split('-400')[0]} {fmt(x)} ({t.split('-400')[0]})" for f, x, t in e["worst_regret"]))
+        print(
+            f"  regret (IoU − nearest template's): mean {fmt(g['mean'])}, worst {fmt(g['worst'])}, "
+            f"{g['below_0.02']} font(s) more than 0.02 below; worst: "
+            + ", ".join(f"{f.split('-400')[0]} {fmt(x)} ({t.split('-400')[0]})" for f, x, t in e["worst_regret"])
+        )
         print("  per category (fontsession / nearest), stem_ends · contrast · regret:")
         for cat, c in e["by_category"].items():
             se, co = c["parameters"]["stem_ends"], c["parameters"]["contrast"]
-            print(f"    {cat:<8} {c['fonts']:>2}  {fmt(se['fontsession'])}/{fmt(se['nearest'])}  "
-                  f"{fmt(co['fontsession'])}/{fmt(co['nearest'])}  {fmt(c['regret']['mean'])}")
-    print(f"\n{rep['seconds']:.0f} s with {rep['jobs']} processes"
-          + (f"; sheet {rep['sheet']['output']}" if rep.get("sheet") else ""))
+            print(
+                f"    {cat:<8} {c['fonts']:>2}  {fmt(se['fontsession'])}/{fmt(se['nearest'])}  "
+                f"{fmt(co['fontsession'])}/{fmt(co['nearest'])}  {fmt(c['regret']['mean'])}"
+            )
+    print(
+        f"\n{rep['seconds']:.0f} s with {rep['jobs']} processes"
+        + (f"; sheet {rep['sheet']['output']}" if rep.get("sheet") else "")
+    )
 
 
-def draw_stem_ends(bench: Bench, fonts: dict[str, CorpusFont], rows: list[dict], chars: str, out: Path,
-                   px: float = 56.0) -> dict:
+def draw_stem_ends(
+    bench: Bench, fonts: dict[str, CorpusFont], rows: list[dict], chars: str, out: Path, px: float = 56.0
+) -> dict:
     """The fonts whose stem ends are furthest from the truth: ``I l n i`` generated (black),
     true (blue), nearest template (grey), one font a line."""
     from PIL import Image, ImageDraw, ImageFont
@@ -255,15 +294,22 @@ def draw_stem_ends(bench: Bench, fonts: dict[str, CorpusFont], rows: list[dict],
     for k, r in enumerate(worst):
         s = r["sets"][chars]
         y0 = 10 + k * line_h
-        draw.text((10, y0), f"{r['font']} ({r['category']}) from {chars}: stem ends error "
-                            f"{s['errors']['stem_ends']:.3f}, nearest {s['nearest']['template']} "
-                            f"{s['nearest']['errors']['stem_ends']:.3f}", fill="black", font=font)
+        draw.text(
+            (10, y0),
+            f"{r['font']} ({r['category']}) from {chars}: stem ends error "
+            f"{s['errors']['stem_ends']:.3f}, nearest {s['nearest']['template']} "
+            f"{s['nearest']['errors']['stem_ends']:.3f}",
+            fill="black",
+            font=font,
+        )
         base = y0 + 14 + top * px
         x = 10.0
         near_path = bench.fonts[s["nearest"]["template"]].path
-        lines = (((0, 0, 0), [s["sheet"].get(ch, []) for ch in SHEET_CHARS]),
-                 ((20, 70, 200), [real_of(fonts[r["font"]].path, ch) for ch in SHEET_CHARS]),
-                 ((150, 150, 150), [real_of(near_path, ch) for ch in SHEET_CHARS]))
+        lines = (
+            ((0, 0, 0), [s["sheet"].get(ch, []) for ch in SHEET_CHARS]),
+            ((20, 70, 200), [real_of(fonts[r["font"]].path, ch) for ch in SHEET_CHARS]),
+            ((150, 150, 150), [real_of(near_path, ch) for ch in SHEET_CHARS]),
+        )
         for colour, glyphs in lines:
             for contours in glyphs:
                 mask, off = glyph_image(contours, px, top, bottom)
@@ -281,7 +327,12 @@ def run(args, bench: Bench) -> tuple[dict, object]:
     from .examples import DEFAULT_CORPUS
 
     corpus = load_corpus(args.corpus or DEFAULT_CORPUS)
-    rep = run_fidelity(bench, corpus, jobs=args.jobs, limit=args.limit,
-                       solver=(args.solver if args.solver in ("fast", "paper") else "fast"),
-                       sheet=Path(args.output) if args.output else None)
+    rep = run_fidelity(
+        bench,
+        corpus,
+        jobs=args.jobs,
+        limit=args.limit,
+        solver=(args.solver if args.solver in ("fast", "paper") else "fast"),
+        sheet=Path(args.output) if args.output else None,
+    )
     return rep, print_fidelity

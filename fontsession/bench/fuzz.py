@@ -1,5 +1,4 @@
-"""``fontsession bench fuzz``: fonts and drawings a person can make by accident, and what becomes of them.
-"""
+"""``fontsession bench fuzz``: fonts and drawings a person can make by accident, and what becomes of them."""
 
 from __future__ import annotations
 
@@ -30,11 +29,14 @@ def measure_fonts(paths) -> dict[str, tuple[float, str]]:
             merged = _remove_overlaps(rec.value)
             after = limits.measure(merged, with_crossings=False)
             label = f"{Path(path).name}:{chr(code)}"
-            for key, v in (("points", max(size.points, after.points)),
-                           ("segments", max(size.segments, after.segments)),
-                           ("contours", max(size.contours, after.contours)), ("crossings", size.crossings),
-                           ("length", limits.length(_scaled(merged, src.scale))),
-                           ("widths", limits.widths(merged))):
+            for key, v in (
+                ("points", max(size.points, after.points)),
+                ("segments", max(size.segments, after.segments)),
+                ("contours", max(size.contours, after.contours)),
+                ("crossings", size.crossings),
+                ("length", limits.length(_scaled(merged, src.scale))),
+                ("widths", limits.widths(merged)),
+            ):
                 if v > best.get(key, (-1, ""))[0]:
                     best[key] = (v, label)
     return best
@@ -44,8 +46,9 @@ def default_fonts() -> list[Path]:
     """The bundled templates and the held-out corpus (when the checkout has it)."""
     root = Path(__file__).resolve().parents[2]
     dirs = [root / "templates" / "fonts", root / "tests" / "corpus" / "fonts"]
-    return sorted(f for d in dirs if d.is_dir() for f in d.iterdir()
-                  if f.suffix.lower() in (".woff2", ".woff", ".ttf", ".otf"))
+    return sorted(
+        f for d in dirs if d.is_dir() for f in d.iterdir() if f.suffix.lower() in (".woff2", ".woff", ".ttf", ".otf")
+    )
 
 
 # -- the inputs ---------------------------------------------------------------------------------
@@ -59,11 +62,13 @@ def default_fonts() -> list[Path]:
 # font).
 
 _BASE_FONT = "roboto-latin-400-normal.woff2"
-_G = ('<path d="M350,150 C480,150 560,240 560,370 C560,500 480,590 350,590 C220,590 140,500 140,370 '
-      'C140,240 220,150 350,150 Z M350,230 C270,230 230,290 230,370 C230,450 270,510 350,510 '
-      'C430,510 470,450 470,370 C470,290 430,230 350,230 Z"/>'
-      '<path d="M470,160 L560,160 L560,780 C560,900 470,960 350,960 C250,960 170,920 140,850 '
-      'L220,820 C240,860 290,885 350,885 C430,885 470,840 470,770 Z"/>')
+_G = (
+    '<path d="M350,150 C480,150 560,240 560,370 C560,500 480,590 350,590 C220,590 140,500 140,370 '
+    "C140,240 220,150 350,150 Z M350,230 C270,230 230,290 230,370 C230,450 270,510 350,510 "
+    'C430,510 470,450 470,370 C470,290 430,230 350,230 Z"/>'
+    '<path d="M470,160 L560,160 L560,780 C560,900 470,960 350,960 C250,960 170,920 140,850 '
+    'L220,820 C240,860 290,885 350,885 C430,885 470,840 470,770 Z"/>'
+)
 
 
 def _svg(body: str, extra: str = "") -> str:
@@ -81,14 +86,19 @@ def _svg_scribble(r):
 
 def _svg_dots(r):
     n = r.choice([120, 3000, r.randint(50, 5000)])
-    return _svg("".join(f'<rect x="{r.uniform(100, 600):.1f}" y="{r.uniform(100, 900):.1f}" width="6" height="6"/>'
-                        for _ in range(n)))
+    return _svg(
+        "".join(
+            f'<rect x="{r.uniform(100, 600):.1f}" y="{r.uniform(100, 900):.1f}" width="6" height="6"/>'
+            for _ in range(n)
+        )
+    )
 
 
-def _svg_pieces(r):   # thousands of pieces in one path
+def _svg_pieces(r):  # thousands of pieces in one path
     n = r.choice([200, 2000, r.randint(50, 6000)])
-    d = " ".join(f"M{x:.1f},{y:.1f} h4 v4 h-4 Z" for x, y in
-                 ((r.uniform(100, 600), r.uniform(100, 900)) for _ in range(n)))
+    d = " ".join(
+        f"M{x:.1f},{y:.1f} h4 v4 h-4 Z" for x, y in ((r.uniform(100, 600), r.uniform(100, 900)) for _ in range(n))
+    )
     return _svg(f'<path d="{d}"/>')
 
 
@@ -122,7 +132,8 @@ def _svg_nesting(r):
 def _svg_entities(r):
     levels = r.randint(3, 10)
     ents = '<!ENTITY e0 "M350,150 h10 v10 h-10 Z ">' + "".join(
-        f'<!ENTITY e{i} "{f"&e{i - 1};" * 10}">' for i in range(1, levels))
+        f'<!ENTITY e{i} "{f"&e{i - 1};" * 10}">' for i in range(1, levels)
+    )
     return _svg(f'<path d="&e{levels - 1};"/>', extra=f"<!DOCTYPE svg [{ents}]>")
 
 
@@ -139,9 +150,16 @@ def _svg_truncated(r):
 
 
 _SVG_KINDS = {
-    "svg-scribble": _svg_scribble, "svg-dots": _svg_dots, "svg-pieces": _svg_pieces, "svg-comb": _svg_comb,
-    "svg-bowtie": _svg_bowtie, "svg-numbers": _svg_numbers, "svg-nesting": _svg_nesting,
-    "svg-entities": _svg_entities, "svg-flipped": _svg_flipped, "svg-truncated": _svg_truncated,
+    "svg-scribble": _svg_scribble,
+    "svg-dots": _svg_dots,
+    "svg-pieces": _svg_pieces,
+    "svg-comb": _svg_comb,
+    "svg-bowtie": _svg_bowtie,
+    "svg-numbers": _svg_numbers,
+    "svg-nesting": _svg_nesting,
+    "svg-entities": _svg_entities,
+    "svg-flipped": _svg_flipped,
+    "svg-truncated": _svg_truncated,
 }
 
 
@@ -152,7 +170,7 @@ def _base_ttf() -> bytes:
 
     root = Path(__file__).resolve().parents[2]
     path = root / "templates" / "fonts" / _BASE_FONT
-    if not path.exists():   # installed: the templates are the package fontsession.templates
+    if not path.exists():  # installed: the templates are the package fontsession.templates
         from importlib.resources import files
 
         path = Path(str(files("fontsession.templates"))) / "fonts" / _BASE_FONT
@@ -199,7 +217,7 @@ def _tables(base):
     import struct
 
     n = struct.unpack(">H", base[4:6])[0]
-    return [(base[12 + 16 * i: 16 + 16 * i], 12 + 16 * i) for i in range(n)]
+    return [(base[12 + 16 * i : 16 + 16 * i], 12 + 16 * i) for i in range(n)]
 
 
 def _font_dropped(r, base):
@@ -214,10 +232,10 @@ def _font_dropped(r, base):
     out = io.BytesIO()
     try:
         font.save(out)
-    except Exception:   # a table the others need to be written: drop its directory entry instead
+    except Exception:  # a table the others need to be written: drop its directory entry instead
         data = bytearray(base)
         _, at = r.choice(_tables(base))
-        data[at: at + 4] = b"zzzz"
+        data[at : at + 4] = b"zzzz"
         return bytes(data)
     return out.getvalue()
 
@@ -226,13 +244,13 @@ def _font_swapped(r, base):
     """Two table directory entries exchange their offsets and lengths."""
     data = bytearray(base)
     (_, a), (_, b) = r.sample(_tables(base), 2)
-    ea, eb = bytes(data[a + 8: a + 16]), bytes(data[b + 8: b + 16])
-    data[a + 8: a + 16], data[b + 8: b + 16] = eb, ea
+    ea, eb = bytes(data[a + 8 : a + 16]), bytes(data[b + 8 : b + 16])
+    data[a + 8 : a + 16], data[b + 8 : b + 16] = eb, ea
     return bytes(data)
 
 
 def _font_huge(r, base):
-    big = r.choice([16000, 5000])    # a delta between points is a 16-bit number
+    big = r.choice([16000, 5000])  # a delta between points is a 16-bit number
     pts = [(r.randint(-big, big), r.randint(-big, big)) for _ in range(r.randint(3, 40))]
     return _with_glyph(base, "g", [pts])
 
@@ -241,18 +259,22 @@ def _font_bowtie(r, base):
     return _with_glyph(base, "g", [[(0, 0), (1000, 1400), (1000, 0), (0, 1400)]] * r.randint(1, 40))
 
 
-def _font_points(r, base):   # a 10,000-point glyph
+def _font_points(r, base):  # a 10,000-point glyph
     import math
 
     n = r.choice([3000, 10_000, 20_000])
-    k = r.choice([1, 7, 50])   # a wavy ring
-    pts = [(round(600 + (400 + 30 * math.sin(k * 2 * math.pi * i / n)) * math.cos(2 * math.pi * i / n)),
-            round(500 + (400 + 30 * math.sin(k * 2 * math.pi * i / n)) * math.sin(2 * math.pi * i / n)))
-           for i in range(n)]
+    k = r.choice([1, 7, 50])  # a wavy ring
+    pts = [
+        (
+            round(600 + (400 + 30 * math.sin(k * 2 * math.pi * i / n)) * math.cos(2 * math.pi * i / n)),
+            round(500 + (400 + 30 * math.sin(k * 2 * math.pi * i / n)) * math.sin(2 * math.pi * i / n)),
+        )
+        for i in range(n)
+    ]
     return _with_glyph(base, "g", [pts])
 
 
-def _font_pieces(r, base):   # thousands of pieces
+def _font_pieces(r, base):  # thousands of pieces
     n = r.choice([150, 3000])
     cs = []
     for _ in range(n):
@@ -262,9 +284,14 @@ def _font_pieces(r, base):   # thousands of pieces
 
 
 _FONT_KINDS = {
-    "font-flipped": _font_flipped, "font-truncated": _font_truncated, "font-dropped": _font_dropped,
-    "font-swapped": _font_swapped, "font-huge": _font_huge, "font-bowtie": _font_bowtie,
-    "font-points": _font_points, "font-pieces": _font_pieces,
+    "font-flipped": _font_flipped,
+    "font-truncated": _font_truncated,
+    "font-dropped": _font_dropped,
+    "font-swapped": _font_swapped,
+    "font-huge": _font_huge,
+    "font-bowtie": _font_bowtie,
+    "font-points": _font_points,
+    "font-pieces": _font_pieces,
 }
 
 
@@ -275,18 +302,22 @@ def _ufo_numbers(r, folder: Path) -> Path:
     (ufo / "glyphs").mkdir(parents=True)
     (ufo / "metainfo.plist").write_text(
         '<?xml version="1.0"?><plist version="1.0"><dict><key>creator</key><string>fuzz</string>'
-        '<key>formatVersion</key><integer>3</integer></dict></plist>')
+        "<key>formatVersion</key><integer>3</integer></dict></plist>"
+    )
     (ufo / "fontinfo.plist").write_text(
         '<?xml version="1.0"?><plist version="1.0"><dict><key>unitsPerEm</key><integer>1000</integer>'
-        '<key>capHeight</key><integer>700</integer><key>familyName</key><string>Fuzz</string></dict></plist>')
+        "<key>capHeight</key><integer>700</integer><key>familyName</key><string>Fuzz</string></dict></plist>"
+    )
     (ufo / "glyphs" / "contents.plist").write_text(
-        '<?xml version="1.0"?><plist version="1.0"><dict><key>g</key><string>g.glif</string></dict></plist>')
+        '<?xml version="1.0"?><plist version="1.0"><dict><key>g</key><string>g.glif</string></dict></plist>'
+    )
     xs = ["100", "500", bad, "100"]
     r.shuffle(xs)
     pts = "".join(f'<point x="{x}" y="{y}" type="line"/>' for x, y in zip(xs, ["0", "0", "500", "500"], strict=True))
     (ufo / "glyphs" / "g.glif").write_text(
         f'<?xml version="1.0"?><glyph name="g" format="2"><advance width="600"/><unicode hex="0067"/>'
-        f'<outline><contour>{pts}</contour></outline></glyph>')
+        f"<outline><contour>{pts}</contour></outline></glyph>"
+    )
     return ufo
 
 
@@ -320,8 +351,12 @@ def _issue_drawings():
     def scribble(n):
         return _svg(_path([(r.uniform(100, 600), r.uniform(100, 900)) for _ in range(n)]))
 
-    dots = _svg("".join(f'<rect x="{r.uniform(100, 600):.1f}" y="{r.uniform(100, 900):.1f}" width="6" height="6"/>'
-                        for _ in range(3000)))
+    dots = _svg(
+        "".join(
+            f'<rect x="{r.uniform(100, 600):.1f}" y="{r.uniform(100, 900):.1f}" width="6" height="6"/>'
+            for _ in range(3000)
+        )
+    )
     return (("scribble-5000.svg", scribble(5000)), ("scribble-1500.svg", scribble(1500)), ("dots-3000.svg", dots))
 
 
@@ -331,7 +366,7 @@ ISSUE_DRAWINGS = _issue_drawings()
 
 # -- running them ------------------------------------------------------------------------------
 
-TIME_LIMIT = 20.0      # seconds: a run past it counts (and is stopped)
+TIME_LIMIT = 20.0  # seconds: a run past it counts (and is stopped)
 
 
 def _cli(args: list[str], timeout: float = TIME_LIMIT) -> tuple[int | None, str, float]:
@@ -345,8 +380,14 @@ def _cli(args: list[str], timeout: float = TIME_LIMIT) -> tuple[int | None, str,
     env.pop("FONTSESSION_DEBUG", None)
     t0 = time.perf_counter()
     try:
-        p = subprocess.run([sys.executable, "-m", "fontsession.cli", *args], capture_output=True, text=True,
-                           timeout=timeout, env=env, stdin=subprocess.DEVNULL)
+        p = subprocess.run(
+            [sys.executable, "-m", "fontsession.cli", *args],
+            capture_output=True,
+            text=True,
+            timeout=timeout,
+            env=env,
+            stdin=subprocess.DEVNULL,
+        )
     except subprocess.TimeoutExpired as exc:
         err = exc.stderr.decode(errors="replace") if isinstance(exc.stderr, bytes) else (exc.stderr or "")
         return None, err, time.perf_counter() - t0
@@ -369,7 +410,7 @@ def _verdicts(status, err: str, seconds: float) -> list[str]:
     if "Traceback" in err or "internal error" in err:
         out.append("traceback")
     if status is None:
-        out.append("past 20 s")      # (or the time limit the run was given)
+        out.append("past 20 s")  # (or the time limit the run was given)
     elif status not in (0, 1):
         out.append("bad status")
     lines = [ln for ln in err.strip().splitlines() if ln.strip()]
@@ -378,8 +419,15 @@ def _verdicts(status, err: str, seconds: float) -> list[str]:
     return out
 
 
-def run(n: int, seed: int = 0, jobs: int = 2, cache=None, work: Path | None = None, progress=None,
-        time_limit: float = TIME_LIMIT) -> dict:
+def run(
+    n: int,
+    seed: int = 0,
+    jobs: int = 2,
+    cache=None,
+    work: Path | None = None,
+    progress=None,
+    time_limit: float = TIME_LIMIT,
+) -> dict:
     """Make ``n`` inputs and run each through ``generate`` or ``add`` (every other one) in a process of
     its own; count what should never happen.  Returns the report (see :func:`print_report`).
     ``time_limit``: a run past it is stopped and counted (20 s; a test on a loaded machine may allow more)."""
@@ -416,13 +464,21 @@ def run(n: int, seed: int = 0, jobs: int = 2, cache=None, work: Path | None = No
                 changed = status != 0 and _dump(session) != before
                 command = "add"
             else:
-                status, err, sec = _cli(["generate", "-o", str(folder / "out.otf"), "--example", spec, *extra],
-                                        time_limit)
+                status, err, sec = _cli(
+                    ["generate", "-o", str(folder / "out.otf"), "--example", spec, *extra], time_limit
+                )
                 changed, command = False, "generate"
             bad = _verdicts(status, err, sec) + (["session changed"] if changed else [])
             shutil.rmtree(folder, ignore_errors=True)
-            rec = {"index": i, "kind": kind, "command": command, "status": status, "seconds": round(sec, 2),
-                   "bad": bad, "error": err.strip().splitlines()[-1][:300] if err.strip() else ""}
+            rec = {
+                "index": i,
+                "kind": kind,
+                "command": command,
+                "status": status,
+                "seconds": round(sec, 2),
+                "bad": bad,
+                "error": err.strip().splitlines()[-1][:300] if err.strip() else "",
+            }
             if progress is not None:
                 progress(rec)
             return rec
@@ -432,38 +488,56 @@ def run(n: int, seed: int = 0, jobs: int = 2, cache=None, work: Path | None = No
             f = work / name
             f.write_text(body)
             status, err, sec = _cli(["generate", "-o", str(work / "out.otf"), "--example", f"g={f}", *extra])
-            drawings.append({"drawing": name, "status": status, "seconds": round(sec, 2),
-                             "lines": len(err.strip().splitlines()), "error": err.strip()[:300]})
+            drawings.append(
+                {
+                    "drawing": name,
+                    "status": status,
+                    "seconds": round(sec, 2),
+                    "lines": len(err.strip().splitlines()),
+                    "error": err.strip()[:300],
+                }
+            )
         with ThreadPoolExecutor(max(1, jobs)) as pool:
             runs = list(pool.map(one, range(n)))
     finally:
         if own:
             shutil.rmtree(work, ignore_errors=True)
-    counts = {k: sum(k in r["bad"] for r in runs)
-              for k in ("traceback", "past 20 s", "bad status", "unclear error", "session changed")}
+    counts = {
+        k: sum(k in r["bad"] for r in runs)
+        for k in ("traceback", "past 20 s", "bad status", "unclear error", "session changed")
+    }
     by_kind: dict[str, dict] = {}
     for r in runs:
         k = by_kind.setdefault(r["kind"], {"runs": 0, "ok": 0, "max_seconds": 0.0})
         k["runs"] += 1
         k["ok"] += r["status"] == 0
         k["max_seconds"] = max(k["max_seconds"], r["seconds"])
-    return {"n": n, "seed": seed, "counts": counts, "statuses": {str(s): sum(r["status"] == s for r in runs)
-                                                                  for s in sorted({r["status"] for r in runs},
-                                                                                  key=str)},
-            "max_seconds": max((r["seconds"] for r in runs), default=0.0), "kinds": by_kind,
-            "bad": [r for r in runs if r["bad"]], "drawings": drawings,
-            "seconds": round(time.perf_counter() - t0, 1)}
+    return {
+        "n": n,
+        "seed": seed,
+        "counts": counts,
+        "statuses": {str(s): sum(r["status"] == s for r in runs) for s in sorted({r["status"] for r in runs}, key=str)},
+        "max_seconds": max((r["seconds"] for r in runs), default=0.0),
+        "kinds": by_kind,
+        "bad": [r for r in runs if r["bad"]],
+        "drawings": drawings,
+        "seconds": round(time.perf_counter() - t0, 1),
+    }
 
 
 def print_report(rep: dict) -> None:
     c = rep["counts"]
-    print(f"fuzz: {rep['n']} inputs (seed {rep['seed']}) in {rep['seconds']:.0f} s; "
-          f"{c['traceback']} tracebacks, {c['past 20 s']} runs past 20 s, {c['bad status']} other exit statuses, "
-          f"{c['unclear error']} unclear errors, {c['session changed']} sessions changed by a failed add; "
-          f"slowest {rep['max_seconds']:.1f} s")
+    print(
+        f"fuzz: {rep['n']} inputs (seed {rep['seed']}) in {rep['seconds']:.0f} s; "
+        f"{c['traceback']} tracebacks, {c['past 20 s']} runs past 20 s, {c['bad status']} other exit statuses, "
+        f"{c['unclear error']} unclear errors, {c['session changed']} sessions changed by a failed add; "
+        f"slowest {rep['max_seconds']:.1f} s"
+    )
     for d in rep["drawings"]:
         print(f"  issue drawing {d['drawing']}: {d['seconds']:.1f} s, status {d['status']}: {d['error']}")
     for kind, k in sorted(rep["kinds"].items()):
-        print(f"  {kind:16s} {k['runs']:5d} runs, {k['ok']:4d} made a font or revision, slowest {k['max_seconds']:.1f} s")
+        print(
+            f"  {kind:16s} {k['runs']:5d} runs, {k['ok']:4d} made a font or revision, slowest {k['max_seconds']:.1f} s"
+        )
     for r in rep["bad"][:20]:
         print(f"  BAD #{r['index']} {r['kind']} ({r['command']}): {', '.join(r['bad'])}: {r['error']}")

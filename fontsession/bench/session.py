@@ -28,11 +28,18 @@ import time
 from pathlib import Path
 
 #: Ten key characters, from two fonts, so that the blend is a real one.
-KEY_CHARS = [("pt-serif-latin-400-normal", "R"), ("bitter-latin-400-normal", "g"),
-             ("pt-serif-latin-400-normal", "a"), ("bitter-latin-400-normal", "K"),
-             ("pt-serif-latin-400-normal", "e"), ("bitter-latin-400-normal", "M"),
-             ("pt-serif-latin-400-normal", "n"), ("bitter-latin-400-normal", "o"),
-             ("pt-serif-latin-400-normal", "S"), ("bitter-latin-400-normal", "t")]
+KEY_CHARS = [
+    ("pt-serif-latin-400-normal", "R"),
+    ("bitter-latin-400-normal", "g"),
+    ("pt-serif-latin-400-normal", "a"),
+    ("bitter-latin-400-normal", "K"),
+    ("pt-serif-latin-400-normal", "e"),
+    ("bitter-latin-400-normal", "M"),
+    ("pt-serif-latin-400-normal", "n"),
+    ("bitter-latin-400-normal", "o"),
+    ("pt-serif-latin-400-normal", "S"),
+    ("bitter-latin-400-normal", "t"),
+]
 ADDED = ("pt-serif-latin-400-normal", "h")
 REVISIONS = 50
 TARGETS = {"open": 0.5, "add_total": 0.3, "add_estimate": 0.05, "cli_add": 1.5, "size_mb": 5.0}
@@ -77,12 +84,13 @@ def run(cache=None) -> dict:
         base = tmp / "ten.fontsession"
         t0 = time.perf_counter()
         build(base, cache)
-        log_line(f"built a {len(KEY_CHARS)}-key-character, {REVISIONS}-revision session in "
-             f"{time.perf_counter() - t0:.1f} s")
+        log_line(
+            f"built a {len(KEY_CHARS)}-key-character, {REVISIONS}-revision session in {time.perf_counter() - t0:.1f} s"
+        )
         report["size_mb"] = round(base.stat().st_size / 1e6, 3)
 
         # -- open (warm cache) --
-        Session.open(base, cache=cache).close()        # warm the OS file cache as a user's second open would
+        Session.open(base, cache=cache).close()  # warm the OS file cache as a user's second open would
         t0, c0 = time.perf_counter(), time.process_time()
         s = Session.open(base, cache=cache)
         t1 = time.perf_counter()
@@ -93,9 +101,15 @@ def run(cache=None) -> dict:
         glyphs = s.glyphs()
         t3, c3 = time.perf_counter(), time.process_time()
         s.close()
-        report["open"] = {"cpu": round(c3 - c0, 4), "file": round(t1 - t0, 4), "templates": round(t2 - t1, 4),
-                          "rows_and_current_revision": round(t3 - t2, 4), "total": round(t3 - t0, 4),
-                          "key_chars": len(kcs), "glyphs": len(glyphs)}
+        report["open"] = {
+            "cpu": round(c3 - c0, 4),
+            "file": round(t1 - t0, 4),
+            "templates": round(t2 - t1, 4),
+            "rows_and_current_revision": round(t3 - t2, 4),
+            "total": round(t3 - t0, 4),
+            "key_chars": len(kcs),
+            "glyphs": len(glyphs),
+        }
 
         # -- add one key char to sessions of 1, 5, 10 --
         adds = []
@@ -120,19 +134,34 @@ def run(cache=None) -> dict:
 
                 snapshot.encode(pipeline.font_spec(gen))
                 t3, c3 = time.perf_counter(), time.process_time()
-                scratch = {"cpu": c3 - c0, "read": t1 - t0, "convert": gen.seconds["convert"],
-                           "style_match": gen.seconds["style_match"],
-                           "skeleton_match": gen.seconds["skeleton_match"],
-                           "generate": gen.seconds["generate"], "snapshot": t3 - t2, "total": t3 - t0}
-                same = all(abs(rev.skin_weights.get(t, 0.0) - float(w)) < 1e-6
-                           for t, w in zip(s.templates.set.ids, gen.estimate.skin_weights))
-                adds.append({"key_chars_before": n, "incremental": incremental,
-                             "from_scratch": {k: round(v, 4) for k, v in scratch.items()},
-                             "estimate_incremental": round(incremental["rows"] + incremental["style_match"]
-                                                           + incremental["skeleton_match"], 4),
-                             "estimate_from_scratch": round(scratch["convert"] + scratch["style_match"]
-                                                            + scratch["skeleton_match"], 4),
-                             "same_weights": same})
+                scratch = {
+                    "cpu": c3 - c0,
+                    "read": t1 - t0,
+                    "convert": gen.seconds["convert"],
+                    "style_match": gen.seconds["style_match"],
+                    "skeleton_match": gen.seconds["skeleton_match"],
+                    "generate": gen.seconds["generate"],
+                    "snapshot": t3 - t2,
+                    "total": t3 - t0,
+                }
+                same = all(
+                    abs(rev.skin_weights.get(t, 0.0) - float(w)) < 1e-6
+                    for t, w in zip(s.templates.set.ids, gen.estimate.skin_weights)
+                )
+                adds.append(
+                    {
+                        "key_chars_before": n,
+                        "incremental": incremental,
+                        "from_scratch": {k: round(v, 4) for k, v in scratch.items()},
+                        "estimate_incremental": round(
+                            incremental["rows"] + incremental["style_match"] + incremental["skeleton_match"], 4
+                        ),
+                        "estimate_from_scratch": round(
+                            scratch["convert"] + scratch["style_match"] + scratch["skeleton_match"], 4
+                        ),
+                        "same_weights": same,
+                    }
+                )
         report["add"] = adds
 
         # -- the CLI, a new process --
@@ -142,33 +171,43 @@ def run(cache=None) -> dict:
         if cache is not None:
             env["FONTSESSION_CACHE"] = str(cache)
         cmd = [sys.executable, "-m", "fontsession.cli", "add", str(copy), _spec("bitter-latin-400-normal", "h")]
-        subprocess.run(cmd, capture_output=True, env=env)          # once to warm the OS caches
+        subprocess.run(cmd, capture_output=True, env=env)  # once to warm the OS caches
         t0 = time.perf_counter()
         r0 = os.times()
         out = subprocess.run(cmd, capture_output=True, text=True, env=env)
         r1 = os.times()
         report["cli_add"] = round(time.perf_counter() - t0, 3)
-        report["cli_add_cpu"] = round((r1.children_user - r0.children_user) + (r1.children_system - r0.children_system), 3)
+        report["cli_add_cpu"] = round(
+            (r1.children_user - r0.children_user) + (r1.children_system - r0.children_system), 3
+        )
         report["cli_add_ok"] = out.returncode == 0
     return report
 
 
 def print_report(rep: dict) -> None:
     o = rep["open"]
-    print(f"open a {o['key_chars']}-key-character, {REVISIONS}-revision session: {o['total']:.3f} s "
-          f"(cpu {o['cpu']:.3f}) "
-          f"(file {o['file']:.3f}, templates {o['templates']:.3f}, rows + current revision "
-          f"{o['rows_and_current_revision']:.3f}); target ≤ {TARGETS['open']} s")
+    print(
+        f"open a {o['key_chars']}-key-character, {REVISIONS}-revision session: {o['total']:.3f} s "
+        f"(cpu {o['cpu']:.3f}) "
+        f"(file {o['file']:.3f}, templates {o['templates']:.3f}, rows + current revision "
+        f"{o['rows_and_current_revision']:.3f}); target ≤ {TARGETS['open']} s"
+    )
     stages = ("read", "convert", "rows", "style_match", "skeleton_match", "generate", "snapshot", "store")
     print("add one key character (s):  " + "  ".join(f"{k:>8}" for k in (*stages, "total", "cpu")))
     for a in rep["add"]:
         for how in ("incremental", "from_scratch"):
             row = a[how]
-            print(f"  {a['key_chars_before']:>2} → {a['key_chars_before'] + 1:<2} {how:<12}  "
-                  + "  ".join(f"{row.get(k, 0.0):8.3f}" if k in row else f"{'':>8}" for k in (*stages, "total", "cpu")))
-        print(f"          re-estimation {a['estimate_incremental']:.3f} s incremental vs "
-              f"{a['estimate_from_scratch']:.3f} s from scratch; same weights: {a['same_weights']}")
+            print(
+                f"  {a['key_chars_before']:>2} → {a['key_chars_before'] + 1:<2} {how:<12}  "
+                + "  ".join(f"{row.get(k, 0.0):8.3f}" if k in row else f"{'':>8}" for k in (*stages, "total", "cpu"))
+            )
+        print(
+            f"          re-estimation {a['estimate_incremental']:.3f} s incremental vs "
+            f"{a['estimate_from_scratch']:.3f} s from scratch; same weights: {a['same_weights']}"
+        )
     print(f"  targets: add total ≤ {TARGETS['add_total']} s, re-estimation ≤ {TARGETS['add_estimate']} s")
-    print(f"fontsession add (new process, end to end): {rep['cli_add']:.2f} s (cpu {rep['cli_add_cpu']:.2f}) "
-          f"({'ok' if rep['cli_add_ok'] else 'FAILED'}); target ≤ {TARGETS['cli_add']} s")
+    print(
+        f"fontsession add (new process, end to end): {rep['cli_add']:.2f} s (cpu {rep['cli_add_cpu']:.2f}) "
+        f"({'ok' if rep['cli_add_ok'] else 'FAILED'}); target ≤ {TARGETS['cli_add']} s"
+    )
     print(f"session file after {REVISIONS} revisions: {rep['size_mb']:.2f} MB; target ≤ {TARGETS['size_mb']} MB")

@@ -18,8 +18,7 @@ from .common import (
 )
 
 
-def _draw_line(img, draw, glyphs, x: float, baseline: float, px: float, top: float, bottom: float,
-               gap: float = 0.08):
+def _draw_line(img, draw, glyphs, x: float, baseline: float, px: float, top: float, bottom: float, gap: float = 0.08):
     """Draw (contours, advance, colour) glyphs left to right; returns the x reached."""
     from PIL import Image
 
@@ -32,8 +31,16 @@ def _draw_line(img, draw, glyphs, x: float, baseline: float, px: float, top: flo
     return x
 
 
-def run_sheet(bench: Bench, out: Path, *, limit=None, solver="fast", paper_time=DEFAULT_PAPER_TIME,
-              example_sets=EXAMPLE_SETS, px: float = 30.0) -> dict:
+def run_sheet(
+    bench: Bench,
+    out: Path,
+    *,
+    limit=None,
+    solver="fast",
+    paper_time=DEFAULT_PAPER_TIME,
+    example_sets=EXAMPLE_SETS,
+    px: float = 30.0,
+) -> dict:
     from PIL import Image, ImageDraw, ImageFont
 
     from ..errors import FontsessionError
@@ -80,8 +87,12 @@ def run_sheet(bench: Bench, out: Path, *, limit=None, solver="fast", paper_time=
         font = ImageFont.load_default(size=13)
     except TypeError:
         font = ImageFont.load_default()
-    draw.text((20, 6), f"fontsession bench sheet: held-out templates, generated above, truth below "
-                       f"({px:g} px per cap)", fill=(0, 0, 0), font=font)
+    draw.text(
+        (20, 6),
+        f"fontsession bench sheet: held-out templates, generated above, truth below ({px:g} px per cap)",
+        fill=(0, 0, 0),
+        font=font,
+    )
     y = 30.0
     for _tid, lines in blocks:
         for label, glyphs in lines:
@@ -98,7 +109,11 @@ def run_sheet(bench: Bench, out: Path, *, limit=None, solver="fast", paper_time=
     out = Path(out)
     out.parent.mkdir(parents=True, exist_ok=True)
     img.save(out)
-    return {"measure": "sheet", "output": str(out), "templates": ids, "examples": list(example_sets),
-            "solver": solver, "size": [width, height]}
-
-
+    return {
+        "measure": "sheet",
+        "output": str(out),
+        "templates": ids,
+        "examples": list(example_sets),
+        "solver": solver,
+        "size": [width, height],
+    }

@@ -94,8 +94,12 @@ def spacing_font(bench, font, examples: str, chars: str) -> dict:
         if ours is None or theirs is None:
             continue
         per_char[ch] = {"generated": [round(v, 5) for v in ours], "nearest": [round(v, 5) for v in theirs]}
-    return {"id": font.id, "category": font.category or (font.tags[0] if font.tags else ""),
-            "nearest": nearest, "chars": per_char}
+    return {
+        "id": font.id,
+        "category": font.category or (font.tags[0] if font.tags else ""),
+        "nearest": nearest,
+        "chars": per_char,
+    }
 
 
 def _summary(fonts: list[dict], subset) -> dict:
@@ -109,8 +113,10 @@ def _summary(fonts: list[dict], subset) -> dict:
             continue
         counted += 1
         wins += np.mean([r["generated"][0] for r in rows]) < np.mean([r["nearest"][0] for r in rows])
+
     def mean(a, k):
         return round(float(a[:, k].mean()), 4) if len(a) else None
+
     return {
         "glyphs": int(len(gen)),
         "advance": {"generated": mean(gen, 0), "nearest": mean(near, 0)},
@@ -147,8 +153,9 @@ def run_spacing(corpus=None, examples: str = DEFAULT_EXAMPLES, limit=None, templ
         "examples": examples,
         "letters_digits": _summary(results, set(LETTERS_DIGITS)),
         "punctuation": _summary(results, set(punctuation)),
-        "per_category": {c: _summary([r for r in results if r["category"] == c], set(LETTERS_DIGITS))
-                         for c in categories},
+        "per_category": {
+            c: _summary([r for r in results if r["category"] == c], set(LETTERS_DIGITS)) for c in categories
+        },
         "skipped": skipped,
         "fonts": results,
         "seconds": round(time.perf_counter() - t0, 1),
@@ -160,9 +167,11 @@ def print_spacing(rep: dict) -> None:
         a, l, r = s["advance"], s["lsb"], s["rsb"]
         if not s["glyphs"]:
             return f"{label:<16} (none)"
-        return (f"{label:<16} advance {a['generated']:.4f} vs {a['nearest']:.4f}   "
-                f"lsb {l['generated']:.4f} vs {l['nearest']:.4f}   rsb {r['generated']:.4f} vs {r['nearest']:.4f}   "
-                f"better for {s['fonts_better']}/{s['fonts']} fonts ({s['glyphs']} glyphs)")
+        return (
+            f"{label:<16} advance {a['generated']:.4f} vs {a['nearest']:.4f}   "
+            f"lsb {l['generated']:.4f} vs {l['nearest']:.4f}   rsb {r['generated']:.4f} vs {r['nearest']:.4f}   "
+            f"better for {s['fonts_better']}/{s['fonts']} fonts ({s['glyphs']} glyphs)"
+        )
 
     print(f"mean absolute error in cap heights, generated from {rep['examples']!r} vs the nearest template:")
     print(line("letters, digits", rep["letters_digits"]))
@@ -177,8 +186,13 @@ def print_spacing(rep: dict) -> None:
 def run(args) -> int:
     if args.limit is not None and args.limit < 1:
         raise SpecError("--limit must be at least 1")
-    rep = run_spacing(corpus=args.corpus, examples=args.chars or DEFAULT_EXAMPLES, limit=args.limit,
-                      templates=args.templates, cache=args.cache)
+    rep = run_spacing(
+        corpus=args.corpus,
+        examples=args.chars or DEFAULT_EXAMPLES,
+        limit=args.limit,
+        templates=args.templates,
+        cache=args.cache,
+    )
     if args.json:
         print(json.dumps(rep))
     else:

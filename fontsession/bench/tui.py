@@ -122,20 +122,39 @@ def run_bench(templates=None, cache=None, repeats: int = 5) -> dict:
     med = statistics.median
     return {
         "setup_seconds": round(setup, 2),
-        "edit_key_to_preview": {"median": round(med(edits["key"]), 3), "max": round(max(edits["key"]), 3),
-                                "runs": len(edits["key"]), "key_chars": 5, "target": 0.3},
-        "edit_release_to_preview": {"median": round(med(edits["mouse"]), 3), "max": round(max(edits["mouse"]), 3),
-                                    "runs": len(edits["mouse"]), "key_chars": 5, "target": 0.3},
-        "open_to_first_screen": {"median": round(med(opens), 3), "max": round(max(opens), 3), "runs": len(opens),
-                                 "key_chars": 10, "target": 1.5},
+        "edit_key_to_preview": {
+            "median": round(med(edits["key"]), 3),
+            "max": round(max(edits["key"]), 3),
+            "runs": len(edits["key"]),
+            "key_chars": 5,
+            "target": 0.3,
+        },
+        "edit_release_to_preview": {
+            "median": round(med(edits["mouse"]), 3),
+            "max": round(max(edits["mouse"]), 3),
+            "runs": len(edits["mouse"]),
+            "key_chars": 5,
+            "target": 0.3,
+        },
+        "open_to_first_screen": {
+            "median": round(med(opens), 3),
+            "max": round(max(opens), 3),
+            "runs": len(opens),
+            "key_chars": 10,
+            "target": 1.5,
+        },
     }
 
 
 def print_bench(rep: dict) -> None:
-    for name, title in (("edit_key_to_preview", "key press → preview (nudge)"),
-                        ("edit_release_to_preview", "mouse release → preview (drag)"),
-                        ("open_to_first_screen", "open → first complete screen")):
+    for name, title in (
+        ("edit_key_to_preview", "key press → preview (nudge)"),
+        ("edit_release_to_preview", "mouse release → preview (drag)"),
+        ("open_to_first_screen", "open → first complete screen"),
+    ):
         r = rep[name]
         ok = "ok" if r["median"] <= r["target"] else "OVER"
-        print(f"{title:34} median {r['median']:.3f} s, max {r['max']:.3f} s over {r['runs']} runs "
-              f"({r['key_chars']} key chars; target ≤ {r['target']} s: {ok})")
+        print(
+            f"{title:34} median {r['median']:.3f} s, max {r['max']:.3f} s over {r['runs']} runs "
+            f"({r['key_chars']} key chars; target ≤ {r['target']} s: {ok})"
+        )

@@ -35,12 +35,22 @@ import numpy as np
 
 from .common import clean_contours, contour_pen
 
-PX = 160.0                 # pixels per cap height
-MARGIN = 4                 # pixels around the ink
-END_BAND = 0.08            # cap units: how far from a stem's end its foot or head is read
-TERMINAL_SHARE = 0.12      # of the ink width: the columns a terminal is read in
-PARAMETERS = ("stem", "thin", "contrast", "xheight", "ascender", "descender", "width", "stem_ends",
-              "terminals", "slant")
+PX = 160.0  # pixels per cap height
+MARGIN = 4  # pixels around the ink
+END_BAND = 0.08  # cap units: how far from a stem's end its foot or head is read
+TERMINAL_SHARE = 0.12  # of the ink width: the columns a terminal is read in
+PARAMETERS = (
+    "stem",
+    "thin",
+    "contrast",
+    "xheight",
+    "ascender",
+    "descender",
+    "width",
+    "stem_ends",
+    "terminals",
+    "slant",
+)
 
 
 class GlyphRaster:
@@ -55,12 +65,13 @@ class GlyphRaster:
         pts = np.concatenate(cs)
         x0, y0 = pts.min(axis=0)
         x1, y1 = pts.max(axis=0)
-        self.left = math.floor(x0 * px) - MARGIN      # pixel column 0's left edge, in px
-        self.top = math.ceil(y1 * px) + MARGIN        # pixel row 0's top edge, in px
+        self.left = math.floor(x0 * px) - MARGIN  # pixel column 0's left edge, in px
+        self.top = math.ceil(y1 * px) + MARGIN  # pixel row 0's top edge, in px
         w = math.ceil(x1 * px) + MARGIN - self.left
         h = self.top - (math.floor(y0 * px) - MARGIN)
-        arr = contour_pen(cs).array(width=w, height=h, transform=(px, 0, 0, px, -self.left, h - self.top),
-                                    contain=False)
+        arr = contour_pen(cs).array(
+            width=w, height=h, transform=(px, 0, 0, px, -self.left, h - self.top), contain=False
+        )
         self.cov = np.clip(np.asarray(arr, dtype=np.float64), 0.0, 1.0)
 
     @property
@@ -100,7 +111,7 @@ def runs(line: np.ndarray) -> list[tuple[int, int, float]]:
         return out
     edges = np.diff(np.concatenate([[0], on.astype(np.int8), [0]]))
     for a, b in zip(np.nonzero(edges == 1)[0], np.nonzero(edges == -1)[0] - 1, strict=True):
-        seg = line[a:b + 1]
+        seg = line[a : b + 1]
         if seg.max() >= 0.5:
             out.append((int(a), int(b), float(seg.sum())))
     return out
@@ -144,7 +155,7 @@ def stem_angle(g: GlyphRaster, y0: float, y1: float, which: str = "left") -> flo
     # pixel grid does not read as a slant of a pixel over the span (about a degree)
     xs = []
     for a, b, _, r in got:
-        w = g.cov[r, a:b + 1]
+        w = g.cov[r, a : b + 1]
         xs.append(g.x(float((w * np.arange(a, b + 1)).sum() / w.sum())))
     xs = np.array(xs)
     slope = np.polyfit(ys, xs, 1)[0]
@@ -276,8 +287,7 @@ def font_params(glyphs: dict[str, object], px: float = PX) -> dict[str, dict[str
     if "H" in ras:
         g = ras["H"]
         a, b = g.ink_cols()
-        col = [s for s in runs(g.cov[:, (a + b) // 2])
-               if 0.2 < g.y((s[0] + s[1]) / 2.0) < 0.8]
+        col = [s for s in runs(g.cov[:, (a + b) // 2]) if 0.2 < g.y((s[0] + s[1]) / 2.0) < 0.8]
         if col:
             put("thin", "H.bar", col[0][2] / g.px)
     for ch in "oO":
@@ -290,8 +300,12 @@ def font_params(glyphs: dict[str, object], px: float = PX) -> dict[str, dict[str
     # terminals, over the lowercase stem
     stem_lc = stems.get("n") or stems.get("l")
     if stem_lc and xh:
-        for ch, side, above in (("a", "left", 0.55 * xh), ("c", "right", 0.5 * xh), ("r", "right", 0.5 * xh),
-                                ("f", "right", xh)):
+        for ch, side, above in (
+            ("a", "left", 0.55 * xh),
+            ("c", "right", 0.5 * xh),
+            ("r", "right", 0.5 * xh),
+            ("f", "right", xh),
+        ):
             if ch in ras:
                 v = terminal_ink(ras[ch], side, above)
                 if v:

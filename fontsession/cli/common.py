@@ -9,8 +9,11 @@ from dataclasses import dataclass
 
 def add_template_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--templates", metavar="DIR", help="template font directory (default: the bundled one)")
-    p.add_argument("--cache", metavar="FILE",
-                   help="template cache file (default: $FONTSESSION_CACHE or ~/.cache/fontsession/templates.sqlite)")
+    p.add_argument(
+        "--cache",
+        metavar="FILE",
+        help="template cache file (default: $FONTSESSION_CACHE or ~/.cache/fontsession/templates.sqlite)",
+    )
 
 
 @dataclass(frozen=True)
@@ -27,4 +30,3 @@ def open_cache(args):
     from ..store.cache import TemplateCache
 
     return TemplateCache(args.cache) if getattr(args, "cache", None) else TemplateCache()
-

@@ -27,8 +27,14 @@ def templates_arguments(p: argparse.ArgumentParser) -> None:
 
 def generate_arguments(gen: argparse.ArgumentParser) -> None:
     gen.add_argument("-o", "--output", required=True, metavar="OUT", help="OUT.otf, .ttf, .ufo, .png or .svg")
-    gen.add_argument("--example", "-e", action="append", required=True, metavar="SPEC",
-                     help="FONTFILE:CHARS or CHAR=FILE.svg (repeatable)")
+    gen.add_argument(
+        "--example",
+        "-e",
+        action="append",
+        required=True,
+        metavar="SPEC",
+        help="FONTFILE:CHARS or CHAR=FILE.svg (repeatable)",
+    )
     add_template_arguments(gen)
     gen.add_argument("--solver", choices=("fast", "paper"), default="fast", help="weight estimation (default: fast)")
     gen.add_argument("--json", action="store_true", help="print one JSON object")
@@ -46,15 +52,33 @@ def cmd_templates_list(args) -> int:
 
     fonts = load_catalog(Path(args.templates) if args.templates else None)
     if args.json:
-        print(json.dumps({"templates": [
-            {"id": f.id, "family": f.family, "weight": f.weight, "style": f.style, "tags": list(f.tags),
-             "file": str(f.path), "package": f.package, "version": f.version, "license": f.license}
-            for f in fonts]}))
+        print(
+            json.dumps(
+                {
+                    "templates": [
+                        {
+                            "id": f.id,
+                            "family": f.family,
+                            "weight": f.weight,
+                            "style": f.style,
+                            "tags": list(f.tags),
+                            "file": str(f.path),
+                            "package": f.package,
+                            "version": f.version,
+                            "license": f.license,
+                        }
+                        for f in fonts
+                    ]
+                }
+            )
+        )
         return 0
     width = max(len(f.id) for f in fonts) if fonts else 2
     for f in fonts:
-        print(f"{f.id:<{width}}  {f.family} {f.weight} {f.style}  [{', '.join(f.tags)}]  "
-              f"{f.package or ''} {f.version or ''}  {f.license or ''}".rstrip())
+        print(
+            f"{f.id:<{width}}  {f.family} {f.weight} {f.style}  [{', '.join(f.tags)}]  "
+            f"{f.package or ''} {f.version or ''}  {f.license or ''}".rstrip()
+        )
     print(f"{len(fonts)} templates")
     return 0
 
@@ -66,8 +90,10 @@ def cmd_templates_check(args) -> int:
     t0 = time.perf_counter()
     with open_cache(args) as cache:
         db = load_template_glyphs(
-            Path(args.templates) if args.templates else None, cache,
-            progress=stderr_progress(), jobs=args.jobs,
+            Path(args.templates) if args.templates else None,
+            cache,
+            progress=stderr_progress(),
+            jobs=args.jobs,
         )
     failures = []
     compatible = 0
@@ -76,7 +102,7 @@ def cmd_templates_check(args) -> int:
     from ..engine.conversion.templates import CHARSET
 
     for (fid, ch), gms in sorted(db.glyphs.items()):
-        if ch not in CHARSET:   # the check reports on letters and digits, as it always has
+        if ch not in CHARSET:  # the check reports on letters and digits, as it always has
             continue
         g = best(gms)
         if ch.isalpha():
@@ -108,9 +134,11 @@ def cmd_templates_check(args) -> int:
     else:
         for f in failures:
             print(f"FAIL {f['template']} {f['char']}: {f['reason']}")
-        print(f"{len(db.fonts)} templates, {total} glyphs: {compatible} compatible ({100 * report['rate']:.1f}%), "
-              f"letters {letters_ok}/{letters} ({100 * report['letters_rate']:.1f}%); "
-              f"{db.computed} converted, {seconds:.1f} s")
+        print(
+            f"{len(db.fonts)} templates, {total} glyphs: {compatible} compatible ({100 * report['rate']:.1f}%), "
+            f"letters {letters_ok}/{letters} ({100 * report['letters_rate']:.1f}%); "
+            f"{db.computed} converted, {seconds:.1f} s"
+        )
     return 0
 
 
@@ -138,8 +166,9 @@ def cmd_generate(args) -> int:
     _check_output(out)
     examples = [ex for spec in args.example for ex in pipeline.parse_spec(spec)]
     with open_cache(args) as cache:
-        templates = pipeline.load_templates(Path(args.templates) if args.templates else None, cache,
-                                            progress=stderr_progress())
+        templates = pipeline.load_templates(
+            Path(args.templates) if args.templates else None, cache, progress=stderr_progress()
+        )
     t1 = time.perf_counter()
     gen = pipeline.generate(examples, templates, args.solver)
     t2 = time.perf_counter()
@@ -156,12 +185,14 @@ def cmd_generate(args) -> int:
         "solver": args.solver,
         "examples": [ex.source for ex in gen.examples],
         "skin_weights": {ids[i]: round(float(w), 6) for i, w in enumerate(gen.estimate.skin_weights) if w > 1e-6},
-        "skeleton_weights": {ids[i]: round(float(w), 6) for i, w in enumerate(gen.estimate.skeleton_weights) if w > 1e-6},
+        "skeleton_weights": {
+            ids[i]: round(float(w), 6) for i, w in enumerate(gen.estimate.skeleton_weights) if w > 1e-6
+        },
         "top_templates": [t for t, _ in gen.top_templates(3)],
         "penalty": gen.estimate.penalty,
         "skeleton_penalty": gen.estimate.skeleton_penalty,
         "seconds": seconds,
-        "characters": len({g.char for g in spec.glyphs} | {" ", "\u00a0"}),   # the writer adds both spaces
+        "characters": len({g.char for g in spec.glyphs} | {" ", "\u00a0"}),  # the writer adds both spaces
         "generated": "".join(sorted(gen.glyphs, key=_charset_order)),
         "failed": "".join(gen.failed),
     }
@@ -169,7 +200,9 @@ def cmd_generate(args) -> int:
         print(json.dumps(report))
     else:
         top = ", ".join(f"{t} {w:.2f}" for t, w in gen.top_templates(3))
-        print(f"{out}: {report['characters']} characters ({len(gen.glyphs)} blended) from {', '.join(report['examples'])}")
+        print(
+            f"{out}: {report['characters']} characters ({len(gen.glyphs)} blended) from {', '.join(report['examples'])}"
+        )
         print(f"  style: {top}; penalty J = {gen.estimate.penalty:.3f} ({args.solver})")
         if gen.failed:
             print(f"  not generated: {report['failed']}")
@@ -212,12 +245,12 @@ def cmd_inspect(args) -> int:
     convs = []
     for ch in chars:
         if not font.has(ch):
-            raise FontsessionError(f"{path.name}: the font has no character {ch!r} (U+{ord(ch):04X}); "
-                                   f"choose one it has")
+            raise FontsessionError(
+                f"{path.name}: the font has no character {ch!r} (U+{ord(ch):04X}); choose one it has"
+            )
         variants = table.get(ch)
         if not variants:
-            raise SpecError(f"{path.name}: there is no skeleton model for {ch!r}; "
-                            f"inspect draws A–Z, a–z and 0–9")
+            raise SpecError(f"{path.name}: there is no skeleton model for {ch!r}; inspect draws A–Z, a–z and 0–9")
         if args.variant and args.variant not in {m.variant for m in variants}:
             continue
         cs = convert_char(font, ch, variants)
@@ -228,10 +261,11 @@ def cmd_inspect(args) -> int:
         else:
             pick = best([c.model for c in cs])
             convs.append(next(c for c in cs if c.model is pick))
-    if not convs:   # only --variant can leave nothing to draw
+    if not convs:  # only --variant can leave nothing to draw
         known = sorted({m.variant for ch in chars for m in table[ch]})
-        raise SpecError(f"{path.name}: no character of {chars!r} has a variant {args.variant!r} "
-                        f"(theirs: {', '.join(known)})")
+        raise SpecError(
+            f"{path.name}: no character of {chars!r} has a variant {args.variant!r} (theirs: {', '.join(known)})"
+        )
     try:
         contact_sheet(convs, out, title=f"{path.name}")
     except OSError as exc:
@@ -239,4 +273,3 @@ def cmd_inspect(args) -> int:
     ok = sum(c.model.compatible for c in convs)
     print(f"{out}: {len(convs)} glyphs, {ok} compatible")
     return 0
-

@@ -40,10 +40,12 @@ def commands() -> list[Command]:
         Command("generate", "generate a whole font from example characters", generate_arguments, cmd_generate),
         *SESSION_COMMANDS,
         Command("templates", "the template font database", templates_arguments),
-        Command("inspect", "draw a glyph's skin, chordal axis, skeleton and correspondence",
-                inspect_arguments, cmd_inspect),
-        Command("bench", "measure quality, consistency, speed and sessions (DESIGN.md §6)",
-                _bench_arguments, cmd_bench),
+        Command(
+            "inspect", "draw a glyph's skin, chordal axis, skeleton and correspondence", inspect_arguments, cmd_inspect
+        ),
+        Command(
+            "bench", "measure quality, consistency, speed and sessions (DESIGN.md §6)", _bench_arguments, cmd_bench
+        ),
         Command("tui", "the terminal app: import, see, correct and refine key characters", _tui_arguments, cmd_tui),
     ]
 
@@ -109,11 +111,13 @@ def main(argv: list[str] | None = None) -> int:
         if os.environ.get("FONTSESSION_DEBUG"):
             raise
         frame = traceback.extract_tb(exc.__traceback__)[-1]
-        print(f"fontsession: internal error: {type(exc).__name__}: {exc} "
-              f"(at {Path(frame.filename).name}:{frame.lineno}; FONTSESSION_DEBUG=1 shows the traceback; "
-              f"please report it)", file=sys.stderr)
+        print(
+            f"fontsession: internal error: {type(exc).__name__}: {exc} "
+            f"(at {Path(frame.filename).name}:{frame.lineno}; FONTSESSION_DEBUG=1 shows the traceback; "
+            f"please report it)",
+            file=sys.stderr,
+        )
         return 1
 
 
 # -- templates ------------------------------------------------------------------------
-

@@ -27,8 +27,15 @@ def _session(args, create: bool = False):
 
     cache = getattr(args, "cache", None)
     if create:
-        s = Session.create(args.session, templates=args.templates, solver=args.solver,
-                           snapshots=args.snapshots, force=args.force, cache=cache, progress=progress)
+        s = Session.create(
+            args.session,
+            templates=args.templates,
+            solver=args.solver,
+            snapshots=args.snapshots,
+            force=args.force,
+            cache=cache,
+            progress=progress,
+        )
     else:
         s = Session.open(args.session, cache=cache, progress=progress)
     shown = 0
@@ -185,8 +192,10 @@ def cmd_log(args) -> int:
             mark = "*" if r.id == s.current else " "
             parent = f"← {r.parent}" if r.parent is not None else "root"
             j = f"J = {r.penalty:.3f}" if r.penalty is not None else "no font"
-            print(f"{mark} {r.id:>3}  {parent:<6} {r.time[:19].replace('T', ' ')}  {''.join(r.key_chars) or '-':<10} "
-                  f"{j:<12} {r.message}")
+            print(
+                f"{mark} {r.id:>3}  {parent:<6} {r.time[:19].replace('T', ' ')}  {''.join(r.key_chars) or '-':<10} "
+                f"{j:<12} {r.message}"
+            )
         if not revs:
             print(f"{s.path}: no revisions yet")
     return 0
@@ -203,14 +212,25 @@ def cmd_show(args) -> int:
         rev = s.revision(args.revision)
         kcs = s.key_chars(rev.id)
         if args.json:
-            print(json.dumps({
-                "revision": rev.id, "parent": rev.parent, "message": rev.message,
-                "templates": {"dir": str(s.templates_dir) if s.templates_dir else "bundled",
-                              "count": len(s._fingerprint)},
-                "solver": s.solver, "penalty": rev.penalty, "skin_weights": rev.skin_weights,
-                "skeleton_weights": rev.skeleton_weights, "top_templates": rev.top_templates,
-                "key_chars": [k.to_json() for k in kcs],
-            }))
+            print(
+                json.dumps(
+                    {
+                        "revision": rev.id,
+                        "parent": rev.parent,
+                        "message": rev.message,
+                        "templates": {
+                            "dir": str(s.templates_dir) if s.templates_dir else "bundled",
+                            "count": len(s._fingerprint),
+                        },
+                        "solver": s.solver,
+                        "penalty": rev.penalty,
+                        "skin_weights": rev.skin_weights,
+                        "skeleton_weights": rev.skeleton_weights,
+                        "top_templates": rev.top_templates,
+                        "key_chars": [k.to_json() for k in kcs],
+                    }
+                )
+            )
             return 0
         print(_summary(s, rev))
         for k in kcs:
@@ -226,8 +246,12 @@ def _export_arguments(p):
     out.add_argument("-o", "--output", metavar="OUT", help="OUT.otf, .ttf, .ufo, .png or .svg")
     out.add_argument("--all", metavar="DIR", help="every revision into DIR as rev-0001.otf, ...")
     p.add_argument("--revision", type=int, metavar="N", help="the revision to export (default: the current one)")
-    p.add_argument("--format", choices=("otf", "ttf", "ufo", "png", "svg"), default="otf",
-                   help="with --all: the format (default: otf)")
+    p.add_argument(
+        "--format",
+        choices=("otf", "ttf", "ufo", "png", "svg"),
+        default="otf",
+        help="with --all: the format (default: otf)",
+    )
 
 
 def cmd_export(args) -> int:

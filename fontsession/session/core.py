@@ -53,8 +53,9 @@ class Session:
     # -- opening ---------------------------------------------------------------------------------
 
     @classmethod
-    def create(cls, path, templates=None, solver: str = "fast", snapshots=None, force: bool = False,
-               cache=None, progress=None) -> Session:
+    def create(
+        cls, path, templates=None, solver: str = "fast", snapshots=None, force: bool = False, cache=None, progress=None
+    ) -> Session:
         if solver not in ("fast", "paper"):
             raise SpecError(f"unknown solver {solver!r} (use 'fast' or 'paper')")
         tdir = Path(templates).resolve() if templates else None
@@ -79,8 +80,7 @@ class Session:
         file = SessionFile(path)
         try:
             if file.get("solver") is None:
-                raise StoreError("not a fontsession session (it was never finished being made)",
-                                 where=str(path))
+                raise StoreError("not a fontsession session (it was never finished being made)", where=str(path))
             return cls(file, cache, progress)
         except BaseException:
             file.close()
@@ -116,10 +116,19 @@ class Session:
         added = len(set(now) - set(recorded))
         removed = len(set(recorded) - set(now))
         changed = sum(1 for k in set(now) & set(recorded) if now[k] != recorded[k])
-        parts = [p for p in (f"+{added}" if added else "", f"−{removed}" if removed else "",
-                             f"{changed} changed" if changed else "") if p]
-        self.warnings.append("the template database changed since this session was made: "
-                             f"{' '.join(parts)} templates (past revisions still export as they were)")
+        parts = [
+            p
+            for p in (
+                f"+{added}" if added else "",
+                f"−{removed}" if removed else "",
+                f"{changed} changed" if changed else "",
+            )
+            if p
+        ]
+        self.warnings.append(
+            "the template database changed since this session was made: "
+            f"{' '.join(parts)} templates (past revisions still export as they were)"
+        )
 
     @property
     def templates(self) -> pipeline.Templates:
@@ -129,10 +138,12 @@ class Session:
 
             progress = None
             if self._progress is not None:
+
                 def progress(done, total):
                     self._progress(done, total, "converting templates")
+
             if self._cache is None or isinstance(self._cache, (str, Path)):
-                with (TemplateCache(self._cache) if self._cache else TemplateCache()) as cache:
+                with TemplateCache(self._cache) if self._cache else TemplateCache() as cache:
                     self._templates = pipeline.load_templates(self.templates_dir, cache, progress)
             else:
                 self._templates = pipeline.load_templates(self.templates_dir, self._cache, progress)
@@ -218,7 +229,7 @@ class Session:
         t0 = time.perf_counter()
         with self.file.write():
             t_lock = time.perf_counter()
-            parent = self.file.current   # re-read under the lock: another process may have moved it
+            parent = self.file.current  # re-read under the lock: another process may have moved it
             keys = dict(self._key_versions(parent)) if parent is not None else {}
             keys = change(keys)
             row, spec = self._estimate(keys, parent)
@@ -241,23 +252,30 @@ class Session:
         usable = [v for v in versions if v.state == OK]
         rows = [self._keys.rows_of(v) for v in usable]
         t1 = time.perf_counter()
-        base = {"key_chars": json.dumps(keys), "used": json.dumps([v.char for v in usable]),
-                "solver": self.solver}
+        base = {"key_chars": json.dumps(keys), "used": json.dumps([v.char for v in usable]), "solver": self.solver}
         if not usable:
-            return dict(base, skin_weights="{}", skeleton_weights="{}", top_templates="[]",
-                        penalty=None, skeleton_penalty=None, snapshot=None,
-                        seconds={"rows": t1 - t0}), None
+            return dict(
+                base,
+                skin_weights="{}",
+                skeleton_weights="{}",
+                top_templates="[]",
+                penalty=None,
+                skeleton_penalty=None,
+                snapshot=None,
+                seconds={"rows": t1 - t0},
+            ), None
         ts = self.templates.set
         start = None
         if parent is not None:
             prev = self.revision(parent).skin_weights
             if prev:
                 start = np.array([prev.get(t, 0.0) for t in ts.ids])
-        gen = pipeline.assemble([v.example() for v in usable], rows, self.templates, self.solver,
-                                start=start, seconds={"rows": t1 - t0})
+        gen = pipeline.assemble(
+            [v.example() for v in usable], rows, self.templates, self.solver, start=start, seconds={"rows": t1 - t0}
+        )
         t2 = time.perf_counter()
         blob = snapshot_codec.encode(pipeline.font_spec(gen))
-        spec = snapshot_codec.decode(blob)     # what is stored is what every export writes
+        spec = snapshot_codec.decode(blob)  # what is stored is what every export writes
         seconds = dict(gen.seconds, snapshot=time.perf_counter() - t2)
         ids = ts.ids
         est = gen.estimate
@@ -266,8 +284,10 @@ class Session:
             skin_weights=json.dumps({ids[i]: float(w) for i, w in enumerate(est.skin_weights) if w > 1e-9}),
             skeleton_weights=json.dumps({ids[i]: float(w) for i, w in enumerate(est.skeleton_weights) if w > 1e-9}),
             top_templates=json.dumps([t for t, _ in gen.top_templates(3)]),
-            penalty=float(est.penalty), skeleton_penalty=float(est.skeleton_penalty),
-            snapshot=blob, seconds=seconds,
+            penalty=float(est.penalty),
+            skeleton_penalty=float(est.skeleton_penalty),
+            snapshot=blob,
+            seconds=seconds,
         ), spec
 
     # -- changing: the operations --------------------------------------------------------------------

@@ -36,12 +36,20 @@ class Edits:
         current = self.keys.graph.key_versions()
         old = self.keys.version(current[char]) if char in current else None
         if old is None:
-            self.keys.key_char(char)   # raises the readable error
+            self.keys.key_char(char)  # raises the readable error
         t0 = time.perf_counter()
         outline, corrections, entry = make(old)
-        v = self.keys.new_version(char, source=old.source, sha256=old.sha256, given=old.given, outline=outline,
-                                  frame=old.frame, corrections=corrections, edits=old.edits + [entry],
-                                  parent=old.id)
+        v = self.keys.new_version(
+            char,
+            source=old.source,
+            sha256=old.sha256,
+            given=old.given,
+            outline=outline,
+            frame=old.frame,
+            corrections=corrections,
+            edits=old.edits + [entry],
+            parent=old.id,
+        )
 
         def change(keys):
             keys[char] = self.keys.store(v)
@@ -95,11 +103,11 @@ class Edits:
                     raise GlyphError(f"{what} {i} is out of range: contour {contour} has points 0–{n - 1}")
             names = _element_names(char, old.variant)
             if element not in names:
-                raise GlyphError(f"{char!r} has no skeleton vertex or edge {element!r} "
-                                 f"(its elements: {', '.join(names)})")
+                raise GlyphError(
+                    f"{char!r} has no skeleton vertex or edge {element!r} (its elements: {', '.join(names)})"
+                )
             rest = tuple(a for a in old.corrections.assignments if tuple(a[:3]) != (contour, start, end))
-            corr = Corrections(vertices=old.corrections.vertices,
-                               assignments=rest + ((contour, start, end, element),))
+            corr = Corrections(vertices=old.corrections.vertices, assignments=rest + ((contour, start, end, element),))
             return old.outline, corr, ["assign", contour, start, end, element]
 
         return self._edit(char, f"edit {char}: assign {contour}/{start}–{end} to {element}", make)
@@ -118,11 +126,17 @@ class Edits:
             pins = tuple((n, sx * x + t * sy * y, sy * y) for n, x, y in old.corrections.vertices)
             # an offset rewrites the outline's points: stretch assignments no longer apply
             assignments = () if weight else old.corrections.assignments
-            return outline, Corrections(vertices=pins, assignments=assignments), \
-                ["transform", [sx, sy], float(slant), float(weight)]
+            return (
+                outline,
+                Corrections(vertices=pins, assignments=assignments),
+                ["transform", [sx, sy], float(slant), float(weight)],
+            )
 
-        parts = [f"scale {sx:g},{sy:g}" if (sx, sy) != (1.0, 1.0) else "",
-                 f"slant {slant:g}°" if slant else "", f"weight {weight:+g}" if weight else ""]
+        parts = [
+            f"scale {sx:g},{sy:g}" if (sx, sy) != (1.0, 1.0) else "",
+            f"slant {slant:g}°" if slant else "",
+            f"weight {weight:+g}" if weight else "",
+        ]
         return self._edit(char, f"edit {char}: transform ({', '.join(p for p in parts if p)})", make)
 
 

@@ -62,13 +62,21 @@ class KeyChar:
         self.outline.draw(pen)
 
     def to_json(self) -> dict:
-        return {"char": self.char, "version": self.version, "source": self.source, "state": self.state,
-                "reason": self.reason, "variant": self.variant, "drawn_as": self.drawn_as,
-                "units_per_em": self.units_per_em, "cap_height": self.cap_height,
-                "vertices": {k: [round(v[0], 3), round(v[1], 3)] for k, v in self.vertices.items()},
-                "edges": [list(e) for e in self.edges],
-                "contours": [[[round(float(x), 3), round(float(y), 3)] for x, y in c] for c in self.contours],
-                "on_curve": [[bool(b) for b in m] for m in self.on_curve]}
+        return {
+            "char": self.char,
+            "version": self.version,
+            "source": self.source,
+            "state": self.state,
+            "reason": self.reason,
+            "variant": self.variant,
+            "drawn_as": self.drawn_as,
+            "units_per_em": self.units_per_em,
+            "cap_height": self.cap_height,
+            "vertices": {k: [round(v[0], 3), round(v[1], 3)] for k, v in self.vertices.items()},
+            "edges": [list(e) for e in self.edges],
+            "contours": [[[round(float(x), 3), round(float(y), 3)] for x, y in c] for c in self.contours],
+            "on_curve": [[bool(b) for b in m] for m in self.on_curve],
+        }
 
 
 # -- one key-character version, decoded ---------------------------------------------------------
@@ -81,8 +89,8 @@ class Version:
     parent: int | None
     source: str
     sha256: str
-    given: Outline           # font units, exactly as given
-    outline: Outline         # font units, edited
+    given: Outline  # font units, exactly as given
+    outline: Outline  # font units, edited
     units_per_em: float
     cap_height: float
     ascender: float | None
@@ -97,7 +105,7 @@ class Version:
     model: GlyphModel | None  # the stored conversion (cap units)
     owners: list
     capital_form: bool = False  # its font draws the lowercase as capitals
-    monospaced: bool = False    # its font sets every letter on one advance
+    monospaced: bool = False  # its font sets every letter on one advance
 
     @property
     def label(self) -> str:
@@ -106,28 +114,47 @@ class Version:
     @property
     def frame(self) -> dict:
         """Its font's units, metrics and style: what a new version of it keeps."""
-        return {"units_per_em": self.units_per_em, "cap_height": self.cap_height,
-                "ascender": self.ascender, "descender": self.descender,
-                "family": self.family, "italic": self.italic,
-                "capital_form": self.capital_form, "monospaced": self.monospaced}
+        return {
+            "units_per_em": self.units_per_em,
+            "cap_height": self.cap_height,
+            "ascender": self.ascender,
+            "descender": self.descender,
+            "family": self.family,
+            "italic": self.italic,
+            "capital_form": self.capital_form,
+            "monospaced": self.monospaced,
+        }
 
     def example(self) -> pipeline.ExampleGlyph:
         ex = pipeline.ExampleGlyph(
-            self.char, _scaled(self.outline, 1.0 / self.cap_height), self.label, self.units_per_em,
-            self.cap_height, self.ascender, self.descender, self.family, self.italic,
-            capital_form=self.capital_form, monospaced=self.monospaced)
+            self.char,
+            _scaled(self.outline, 1.0 / self.cap_height),
+            self.label,
+            self.units_per_em,
+            self.cap_height,
+            self.ascender,
+            self.descender,
+            self.family,
+            self.italic,
+            capital_form=self.capital_form,
+            monospaced=self.monospaced,
+        )
         ex.model = self.model
         return ex
 
 
 def _outline_json(outline: Outline) -> dict:
-    return {"advance": outline.advance,
-            "commands": [[op, [None if p is None else [p[0], p[1]] for p in pts]] for op, pts in outline.commands]}
+    return {
+        "advance": outline.advance,
+        "commands": [[op, [None if p is None else [p[0], p[1]] for p in pts]] for op, pts in outline.commands],
+    }
 
 
 def _outline_from(obj: dict) -> Outline:
-    return Outline(tuple((op, tuple(None if p is None else (p[0], p[1]) for p in pts))
-                         for op, pts in obj["commands"]), obj["advance"])
+    return Outline(
+        tuple((op, tuple(None if p is None else (p[0], p[1]) for p in pts)) for op, pts in obj["commands"]),
+        obj["advance"],
+    )
 
 
 def _scaled(outline: Outline, s: float) -> Outline:
@@ -160,15 +187,28 @@ class KeyChars:
         if v is None:
             r = self.file.key_char(vid)
             v = Version(
-                r["id"], r["char"], r["parent"], r["source"], r["sha256"],
-                _outline_from(unpack(r["given"])), _outline_from(unpack(r["outline"])),
-                r["units_per_em"], r["cap_height"], r["ascender"], r["descender"], r["family"],
+                r["id"],
+                r["char"],
+                r["parent"],
+                r["source"],
+                r["sha256"],
+                _outline_from(unpack(r["given"])),
+                _outline_from(unpack(r["outline"])),
+                r["units_per_em"],
+                r["cap_height"],
+                r["ascender"],
+                r["descender"],
+                r["family"],
                 None if r["italic"] is None else bool(r["italic"]),
-                Corrections.from_json(r["corrections"]), json.loads(r["edits"]),
-                r["state"], r["reason"] or "", r["variant"],
+                Corrections.from_json(r["corrections"]),
+                json.loads(r["edits"]),
+                r["state"],
+                r["reason"] or "",
+                r["variant"],
                 GlyphModel.from_bytes(bytes(r["conversion"])) if r["conversion"] is not None else None,
                 unpack(r["owners"]) if r["owners"] is not None else [],
-                bool(r.get("capital_form")), bool(r.get("monospaced")),
+                bool(r.get("capital_form")),
+                bool(r.get("monospaced")),
             )
             self.versions[vid] = v
         return v
@@ -187,8 +227,11 @@ class KeyChars:
         """What the command line and the app are shown of a version."""
         pts = outline_points(v.outline)
         # A capital form was converted with its capital's model, scaled.
-        model_char = v.model.char if v.model is not None else (
-            v.char.upper() if v.capital_form and len(v.char.upper()) == 1 else v.char)
+        model_char = (
+            v.model.char
+            if v.model is not None
+            else (v.char.upper() if v.capital_form and len(v.char.upper()) == 1 else v.char)
+        )
         unit = v.cap_height / (v.model.scale if v.model is not None else 1.0)
         variants = models().get(model_char, ())
         model = next((m for m in variants if m.variant == v.variant), variants[0] if variants else None)
@@ -208,10 +251,23 @@ class KeyChars:
                 for name in names:
                     vertices.setdefault(name, prior_position(model_char, v, name))
         owners = v.owners if v.owners else [[""] * len(p) for p, _ in pts]
-        return KeyChar(v.char, v.id, _source_text(v), v.state, v.reason, v.variant,
-                       v.units_per_em, v.cap_height, [p for p, _ in pts], [m for _, m in pts],
-                       vertices, edges, owners, v.outline,
-                       model_char if model_char != v.char else None)
+        return KeyChar(
+            v.char,
+            v.id,
+            _source_text(v),
+            v.state,
+            v.reason,
+            v.variant,
+            v.units_per_em,
+            v.cap_height,
+            [p for p, _ in pts],
+            [m for _, m in pts],
+            vertices,
+            edges,
+            owners,
+            v.outline,
+            model_char if model_char != v.char else None,
+        )
 
     def rows_of(self, v: Version):
         rows = self.rows.get(v.id)
@@ -221,14 +277,44 @@ class KeyChars:
 
     # -- new versions ------------------------------------------------------------------------------
 
-    def new_version(self, char: str, *, source: str, sha256: str, given: Outline, outline: Outline,
-                    frame: dict, corrections: Corrections, edits: list, parent: int | None) -> Version:
+    def new_version(
+        self,
+        char: str,
+        *,
+        source: str,
+        sha256: str,
+        given: Outline,
+        outline: Outline,
+        frame: dict,
+        corrections: Corrections,
+        edits: list,
+        parent: int | None,
+    ) -> Version:
         """A key-character version (not yet stored), converted."""
-        v = Version(0, char, parent, source, sha256, given, outline, frame["units_per_em"],
-                    frame["cap_height"], frame.get("ascender"), frame.get("descender"),
-                    frame.get("family"), frame.get("italic"), corrections, edits,
-                    NEEDS_CORRECTION, "", None, None, [], bool(frame.get("capital_form")),
-                    bool(frame.get("monospaced")))
+        v = Version(
+            0,
+            char,
+            parent,
+            source,
+            sha256,
+            given,
+            outline,
+            frame["units_per_em"],
+            frame["cap_height"],
+            frame.get("ascender"),
+            frame.get("descender"),
+            frame.get("family"),
+            frame.get("italic"),
+            corrections,
+            edits,
+            NEEDS_CORRECTION,
+            "",
+            None,
+            None,
+            [],
+            bool(frame.get("capital_form")),
+            bool(frame.get("monospaced")),
+        )
         ex = v.example()
         outline_in, model_char, scale = pipeline.conversion_input(ex)
         variants = pipeline.variants_of(model_char, f"{source}:{char}" if sha256 != "drawn" else "drawn")
@@ -256,18 +342,32 @@ class KeyChars:
 
     def store(self, v: Version) -> int:
         """Insert ``v`` (inside the caller's ``file.write()``); its id."""
-        vid = self.file.insert_key_char({
-            "char": v.char, "parent": v.parent, "source": v.source, "sha256": v.sha256,
-            "given": pack(_outline_json(v.given)), "outline": pack(_outline_json(v.outline)),
-            "units_per_em": v.units_per_em, "cap_height": v.cap_height,
-            "ascender": v.ascender, "descender": v.descender, "family": v.family,
-            "italic": None if v.italic is None else int(v.italic),
-            "corrections": v.corrections.to_json(), "edits": json.dumps(v.edits),
-            "state": v.state, "reason": v.reason, "variant": v.variant,
-            "conversion": v.model.to_bytes() if v.model is not None else None,
-            "owners": pack(v.owners) if v.owners else None, "converter": CONVERTER_VERSION,
-            "capital_form": int(v.capital_form), "monospaced": int(v.monospaced),
-        })
+        vid = self.file.insert_key_char(
+            {
+                "char": v.char,
+                "parent": v.parent,
+                "source": v.source,
+                "sha256": v.sha256,
+                "given": pack(_outline_json(v.given)),
+                "outline": pack(_outline_json(v.outline)),
+                "units_per_em": v.units_per_em,
+                "cap_height": v.cap_height,
+                "ascender": v.ascender,
+                "descender": v.descender,
+                "family": v.family,
+                "italic": None if v.italic is None else int(v.italic),
+                "corrections": v.corrections.to_json(),
+                "edits": json.dumps(v.edits),
+                "state": v.state,
+                "reason": v.reason,
+                "variant": v.variant,
+                "conversion": v.model.to_bytes() if v.model is not None else None,
+                "owners": pack(v.owners) if v.owners else None,
+                "converter": CONVERTER_VERSION,
+                "capital_form": int(v.capital_form),
+                "monospaced": int(v.monospaced),
+            }
+        )
         v.id = vid
         self.versions[vid] = v
         return vid
@@ -281,14 +381,32 @@ def read_specs(specs: list[str]) -> list[tuple[str, dict]]:
         examples = pipeline.parse_spec(spec)
         sha = file_sha256(path)
         for ex in examples:
-            pipeline.variants_of(ex.char, ex.source)   # refuse a char with no model up front
+            pipeline.variants_of(ex.char, ex.source)  # refuse a char with no model up front
             fu = _scaled(ex.outline, ex.cap_height)
-            frame = {"units_per_em": ex.units_per_em, "cap_height": ex.cap_height,
-                     "ascender": ex.ascender, "descender": ex.descender, "family": ex.family,
-                     "italic": ex.italic, "capital_form": ex.capital_form,
-                     "monospaced": ex.monospaced}
-            new.append((ex.char, dict(source=path.name, sha256=sha, given=fu, outline=fu, frame=frame,
-                                      corrections=Corrections(), edits=[])))
+            frame = {
+                "units_per_em": ex.units_per_em,
+                "cap_height": ex.cap_height,
+                "ascender": ex.ascender,
+                "descender": ex.descender,
+                "family": ex.family,
+                "italic": ex.italic,
+                "capital_form": ex.capital_form,
+                "monospaced": ex.monospaced,
+            }
+            new.append(
+                (
+                    ex.char,
+                    dict(
+                        source=path.name,
+                        sha256=sha,
+                        given=fu,
+                        outline=fu,
+                        frame=frame,
+                        corrections=Corrections(),
+                        edits=[],
+                    ),
+                )
+            )
     return new
 
 

@@ -26,7 +26,7 @@ class Revision:
     parent: int | None
     time: str
     message: str
-    key_chars: dict[str, int]           # char -> key-char version used
+    key_chars: dict[str, int]  # char -> key-char version used
     skin_weights: dict[str, float]
     skeleton_weights: dict[str, float]
     top_templates: list[str]
@@ -34,16 +34,32 @@ class Revision:
     seconds: dict[str, float]
 
     def to_json(self) -> dict:
-        return {"id": self.id, "parent": self.parent, "time": self.time, "message": self.message,
-                "key_chars": self.key_chars, "skin_weights": self.skin_weights,
-                "skeleton_weights": self.skeleton_weights, "top_templates": self.top_templates,
-                "penalty": self.penalty}
+        return {
+            "id": self.id,
+            "parent": self.parent,
+            "time": self.time,
+            "message": self.message,
+            "key_chars": self.key_chars,
+            "skin_weights": self.skin_weights,
+            "skeleton_weights": self.skeleton_weights,
+            "top_templates": self.top_templates,
+            "penalty": self.penalty,
+        }
 
 
 def _row_revision(row: dict) -> Revision:
-    return Revision(row["id"], row["parent"], row["time"], row["message"], json.loads(row["key_chars"]),
-                    json.loads(row["skin_weights"]), json.loads(row["skeleton_weights"]),
-                    json.loads(row["top_templates"]), row["penalty"], json.loads(row["seconds"]))
+    return Revision(
+        row["id"],
+        row["parent"],
+        row["time"],
+        row["message"],
+        json.loads(row["key_chars"]),
+        json.loads(row["skin_weights"]),
+        json.loads(row["skeleton_weights"]),
+        json.loads(row["top_templates"]),
+        row["penalty"],
+        json.loads(row["seconds"]),
+    )
 
 
 class RevisionGraph:
@@ -105,8 +121,9 @@ class RevisionGraph:
     def undo(self) -> Revision:
         cur = self.current
         if cur is None or self.revision(cur).parent is None:
-            raise StoreError("nothing to undo" + (f" (revision {cur} is the first)" if cur else ""),
-                             where=str(self.file.path))
+            raise StoreError(
+                "nothing to undo" + (f" (revision {cur} is the first)" if cur else ""), where=str(self.file.path)
+            )
         return self._move(self.revision(cur).parent, "undo")
 
     def redo(self) -> Revision:

@@ -56,8 +56,9 @@ class Snapshots:
         if spec is None:
             blob = self.file.snapshot(rev.id)
             if blob is None:
-                raise StoreError(f"revision {rev.id} has no font (none of its key characters is usable)",
-                                 where=str(self.file.path))
+                raise StoreError(
+                    f"revision {rev.id} has no font (none of its key characters is usable)", where=str(self.file.path)
+                )
             spec = self._specs[rev.id] = snapshot_codec.decode(blob)
         return spec
 
@@ -71,24 +72,33 @@ class Snapshots:
         out: dict[str, list[np.ndarray]] = {}
 
         def contours(g, depth=0) -> list[np.ndarray]:
-            if g.components and depth < 4:      # an accented letter: its base and mark, shifted
-                return [c + (dx, dy) for ch, dx, dy in g.components if ch in by_char
-                        for c in contours(by_char[ch], depth + 1)]
+            if g.components and depth < 4:  # an accented letter: its base and mark, shifted
+                return [
+                    c + (dx, dy)
+                    for ch, dx, dy in g.components
+                    if ch in by_char
+                    for c in contours(by_char[ch], depth + 1)
+                ]
             if g.outline is not None:
                 return flatten_commands(g.outline, tolerance=0.5)
             return [np.asarray(c) for c in g.contours]
 
         for g in spec.glyphs:
             got = contours(g)
-            if got:                             # a space has nothing to show
+            if got:  # a space has nothing to show
                 out[g.char] = got
         return out
 
     def font_metrics(self, revision: int | None = None) -> dict:
         spec = self.spec(revision)
-        return {"units_per_em": spec.units_per_em, "ascender": spec.ascender, "descender": spec.descender,
-                "cap_height": spec.cap_height, "x_height": spec.x_height,
-                "advances": {g.char: float(g.advance) for g in spec.glyphs}}
+        return {
+            "units_per_em": spec.units_per_em,
+            "ascender": spec.ascender,
+            "descender": spec.descender,
+            "cap_height": spec.cap_height,
+            "x_height": spec.x_height,
+            "advances": {g.char: float(g.advance) for g in spec.glyphs},
+        }
 
     # -- writing -----------------------------------------------------------------------------------
 
@@ -142,7 +152,7 @@ class Snapshots:
                 rev = write_atomically(spec, folder / f"rev-{rid:04d}.otf")
                 tmp = folder / f".latest.otf.{os.getpid()}"
                 shutil.copyfile(rev, tmp)
-                os.replace(tmp, folder / "latest.otf")   # a reader sees the old font or the new one
+                os.replace(tmp, folder / "latest.otf")  # a reader sees the old font or the new one
             except (FontsessionError, OSError) as exc:
                 self.warnings.append(f"could not write the snapshot font of revision {rid}: {exc}")
 

@@ -147,9 +147,7 @@ class TemplateCache:
                 self.path.parent.mkdir(parents=True, exist_ok=True)
                 conn = sqlite3.connect(str(self.path), timeout=BUSY_TIMEOUT)
             except (OSError, sqlite3.Error) as exc:
-                raise StoreError(
-                    f"cannot open template cache: {exc}", where=self._where
-                ) from None
+                raise StoreError(f"cannot open template cache: {exc}", where=self._where) from None
         try:
             db = Database(conn)
             # Decide whether the file is ours before anything writes to it, so
@@ -170,8 +168,14 @@ class TemplateCache:
         return db
 
     def _check_identity(self, db: Database) -> None:
-        check_identity(db, APPLICATION, MIGRATIONS, "fontsession template cache", self._where,
-                       "; delete it or set FONTSESSION_CACHE elsewhere")
+        check_identity(
+            db,
+            APPLICATION,
+            MIGRATIONS,
+            "fontsession template cache",
+            self._where,
+            "; delete it or set FONTSESSION_CACHE elsewhere",
+        )
 
     def _migrate(self, db: Database) -> None:
         migrate(db, MIGRATIONS)
@@ -240,8 +244,7 @@ class TemplateCache:
             ).fetchone()
             converters = dict(
                 self.db.execute(
-                    "SELECT converter, count(*) FROM conversions "
-                    "GROUP BY converter ORDER BY converter"
+                    "SELECT converter, count(*) FROM conversions GROUP BY converter ORDER BY converter"
                 ).fetchall()
             )
         return {"path": self._where, "rows": rows, "bytes": size, "converters": converters}
@@ -256,10 +259,7 @@ class TemplateCache:
         """Store (or replace) many results in one transaction."""
         created = datetime.now(UTC).isoformat(timespec="seconds")
         # Encode everything first: a bad item must not leave half a batch.
-        rows = [
-            (*key.astuple(), _payload(payload), _meta(meta), created)
-            for key, payload, meta in items
-        ]
+        rows = [(*key.astuple(), _payload(payload), _meta(meta), created) for key, payload, meta in items]
         if not rows:
             return
         with self._errors(), self.db.atomic():

@@ -86,38 +86,84 @@ def _m001_meta(db: Database) -> None:
 
 @MIGRATIONS(name="m002_session")
 def _m002_session(db: Database) -> None:
-    db["templates"].create({"id": str, "sha256": str, "converter": str}, pk="id",
-                           not_null={"sha256", "converter"})
+    db["templates"].create({"id": str, "sha256": str, "converter": str}, pk="id", not_null={"sha256", "converter"})
     db["key_chars"].create(
         {
-            "id": int, "char": str, "parent": int, "created": str,
-            "source": str, "sha256": str,
-            "given": bytes, "outline": bytes,
-            "units_per_em": float, "cap_height": float, "ascender": float, "descender": float,
-            "family": str, "italic": int,
-            "corrections": str, "edits": str,
-            "state": str, "reason": str, "variant": str,
-            "conversion": bytes, "owners": bytes, "converter": str,
+            "id": int,
+            "char": str,
+            "parent": int,
+            "created": str,
+            "source": str,
+            "sha256": str,
+            "given": bytes,
+            "outline": bytes,
+            "units_per_em": float,
+            "cap_height": float,
+            "ascender": float,
+            "descender": float,
+            "family": str,
+            "italic": int,
+            "corrections": str,
+            "edits": str,
+            "state": str,
+            "reason": str,
+            "variant": str,
+            "conversion": bytes,
+            "owners": bytes,
+            "converter": str,
         },
-        pk="id", not_null={"char", "created", "source", "given", "outline", "units_per_em",
-                           "cap_height", "state", "corrections", "edits"},
+        pk="id",
+        not_null={
+            "char",
+            "created",
+            "source",
+            "given",
+            "outline",
+            "units_per_em",
+            "cap_height",
+            "state",
+            "corrections",
+            "edits",
+        },
     )
     db["revisions"].create(
         {
-            "id": int, "parent": int, "time": str, "message": str,
-            "key_chars": str, "used": str, "solver": str,
-            "skin_weights": str, "skeleton_weights": str, "top_templates": str,
-            "penalty": float, "skeleton_penalty": float, "seconds": str,
+            "id": int,
+            "parent": int,
+            "time": str,
+            "message": str,
+            "key_chars": str,
+            "used": str,
+            "solver": str,
+            "skin_weights": str,
+            "skeleton_weights": str,
+            "top_templates": str,
+            "penalty": float,
+            "skeleton_penalty": float,
+            "seconds": str,
             "snapshot": bytes,
         },
-        pk="id", not_null={"time", "message", "key_chars", "used", "skin_weights",
-                           "skeleton_weights", "top_templates", "seconds"},
+        pk="id",
+        not_null={
+            "time",
+            "message",
+            "key_chars",
+            "used",
+            "skin_weights",
+            "skeleton_weights",
+            "top_templates",
+            "seconds",
+        },
     )
-    db["moves"].create({"id": int, "revision": int, "time": str, "op": str}, pk="id",
-                       not_null={"revision", "time", "op"})
+    db["moves"].create(
+        {"id": int, "revision": int, "time": str, "op": str}, pk="id", not_null={"revision", "time", "op"}
+    )
     db["moves"].create_index(["revision"])
-    db["exports"].create({"id": int, "revision": int, "format": str, "path": str, "time": str},
-                         pk="id", not_null={"revision", "format", "path", "time"})
+    db["exports"].create(
+        {"id": int, "revision": int, "format": str, "path": str, "time": str},
+        pk="id",
+        not_null={"revision", "format", "path", "time"},
+    )
 
 
 @MIGRATIONS(name="m003_font_kind")
@@ -162,14 +208,12 @@ class SessionFile:
             db = Database(conn)
             ours = check_identity(db, APPLICATION, MIGRATIONS, "fontsession session", self.where)
             if not ours and not create:
-                raise StoreError("not a fontsession session (an empty SQLite database)",
-                                 where=self.where)
+                raise StoreError("not a fontsession session (an empty SQLite database)", where=self.where)
             if ours:
                 # A truncated or damaged file must be refused, not half read.
                 row = db.execute("PRAGMA quick_check").fetchone()
                 if row is None or row[0] != "ok":
-                    raise StoreError("the session file is damaged (SQLite integrity check failed)",
-                                     where=self.where)
+                    raise StoreError("the session file is damaged (SQLite integrity check failed)", where=self.where)
                 self._check_tables(db)
             db.enable_wal()  # outside any transaction
             db.execute("PRAGMA synchronous = NORMAL")  # WAL: durable against a killed process
@@ -180,8 +224,9 @@ class SessionFile:
         except sqlite3.OperationalError as exc:
             conn.close()
             if "locked" in str(exc) or "busy" in str(exc):
-                raise SessionBusy("the session is busy (another fontsession is writing to it)",
-                                  where=self.where) from None
+                raise SessionBusy(
+                    "the session is busy (another fontsession is writing to it)", where=self.where
+                ) from None
             raise StoreError(_describe(exc), where=self.where) from None
         except sqlite3.DatabaseError as exc:
             conn.close()
@@ -196,8 +241,7 @@ class SessionFile:
         if "m002_session" in applied:
             missing = {"templates", "key_chars", "revisions", "moves", "exports"} - set(db.table_names())
             if missing:
-                raise StoreError(f"the session file is damaged (no {sorted(missing)[0]} table)",
-                                 where=self.where)
+                raise StoreError(f"the session file is damaged (no {sorted(missing)[0]} table)", where=self.where)
 
     # -- plumbing ------------------------------------------------------------------
 
@@ -213,8 +257,9 @@ class SessionFile:
             yield
         except sqlite3.OperationalError as exc:
             if "locked" in str(exc) or "busy" in str(exc):
-                raise SessionBusy("the session is busy (another fontsession is writing to it)",
-                                  where=self.where) from None
+                raise SessionBusy(
+                    "the session is busy (another fontsession is writing to it)", where=self.where
+                ) from None
             raise StoreError(_describe(exc), where=self.where) from None
         except sqlite3.Error as exc:
             raise StoreError(_describe(exc), where=self.where) from None
@@ -253,8 +298,7 @@ class SessionFile:
         """Point ``current`` at ``revision`` and remember the move (inside :meth:`write`)."""
         self.set("current", str(int(revision)))
         with self._errors():
-            self.db.execute("INSERT INTO moves (revision, time, op) VALUES (?, ?, ?)",
-                            [int(revision), now(), op])
+            self.db.execute("INSERT INTO moves (revision, time, op) VALUES (?, ?, ?)", [int(revision), now(), op])
 
     def last_current(self, revisions: list[int]) -> int | None:
         """Of ``revisions``, the one the pointer was at most recently (None: never)."""
@@ -263,8 +307,8 @@ class SessionFile:
         marks = ",".join("?" * len(revisions))
         with self._errors():
             row = self.db.execute(
-                f"SELECT revision FROM moves WHERE revision IN ({marks}) ORDER BY id DESC LIMIT 1",
-                revisions).fetchone()
+                f"SELECT revision FROM moves WHERE revision IN ({marks}) ORDER BY id DESC LIMIT 1", revisions
+            ).fetchone()
         return None if row is None else int(row[0])
 
     # -- templates ---------------------------------------------------------------------
@@ -277,8 +321,10 @@ class SessionFile:
     def set_templates(self, fingerprint: dict[str, tuple[str, str]]) -> None:
         with self._errors():
             self.db.execute("DELETE FROM templates")
-            self.db.conn.executemany("INSERT INTO templates (id, sha256, converter) VALUES (?, ?, ?)",
-                                     [(k, *v) for k, v in sorted(fingerprint.items())])
+            self.db.conn.executemany(
+                "INSERT INTO templates (id, sha256, converter) VALUES (?, ?, ?)",
+                [(k, *v) for k, v in sorted(fingerprint.items())],
+            )
 
     # -- key characters ----------------------------------------------------------------
 
@@ -297,8 +343,21 @@ class SessionFile:
 
     # -- revisions ---------------------------------------------------------------------
 
-    _REV_COLUMNS = ("id", "parent", "time", "message", "key_chars", "used", "solver", "skin_weights",
-                    "skeleton_weights", "top_templates", "penalty", "skeleton_penalty", "seconds")
+    _REV_COLUMNS = (
+        "id",
+        "parent",
+        "time",
+        "message",
+        "key_chars",
+        "used",
+        "solver",
+        "skin_weights",
+        "skeleton_weights",
+        "top_templates",
+        "penalty",
+        "skeleton_penalty",
+        "seconds",
+    )
 
     def insert_revision(self, row: dict) -> int:
         row = dict(row, time=now())
@@ -320,8 +379,7 @@ class SessionFile:
 
     def children(self, rid: int) -> list[int]:
         with self._errors():
-            return [r[0] for r in self.db.execute("SELECT id FROM revisions WHERE parent = ? ORDER BY id",
-                                                  [int(rid)])]
+            return [r[0] for r in self.db.execute("SELECT id FROM revisions WHERE parent = ? ORDER BY id", [int(rid)])]
 
     def snapshot(self, rid: int) -> bytes | None:
         with self._errors():
@@ -332,8 +390,10 @@ class SessionFile:
 
     def record_export(self, revision: int, fmt: str, path: str) -> None:
         with self._errors():
-            self.db.execute("INSERT INTO exports (revision, format, path, time) VALUES (?, ?, ?, ?)",
-                            [int(revision), fmt, path, now()])
+            self.db.execute(
+                "INSERT INTO exports (revision, format, path, time) VALUES (?, ?, ?, ?)",
+                [int(revision), fmt, path, now()],
+            )
 
     def exports(self) -> list[dict]:
         with self._errors():

@@ -43,20 +43,31 @@ def encode(spec: FontSpec) -> bytes:
                 d = np.diff(q, axis=0, prepend=np.zeros((1, 2), np.int64))
                 coords.append(np.diff(d, axis=0, prepend=np.zeros((1, 2), np.int64)).ravel())
                 sizes.append(len(q))
-        glyphs.append({
-            "char": g.char, "advance": float(g.advance), "sizes": sizes,
-            "outline": None if g.outline is None else [[op, [list(p) if p is not None else None for p in pts]]
-                                                         for op, pts in g.outline],
-        })
+        glyphs.append(
+            {
+                "char": g.char,
+                "advance": float(g.advance),
+                "sizes": sizes,
+                "outline": None
+                if g.outline is None
+                else [[op, [list(p) if p is not None else None for p in pts]] for op, pts in g.outline],
+            }
+        )
     head = {
-        "family": spec.family, "style": spec.style, "units_per_em": spec.units_per_em,
-        "ascender": spec.ascender, "descender": spec.descender, "cap_height": spec.cap_height,
-        "x_height": spec.x_height, "version": spec.version, "tolerance": spec.tolerance,
+        "family": spec.family,
+        "style": spec.style,
+        "units_per_em": spec.units_per_em,
+        "ascender": spec.ascender,
+        "descender": spec.descender,
+        "cap_height": spec.cap_height,
+        "x_height": spec.x_height,
+        "version": spec.version,
+        "tolerance": spec.tolerance,
         "glyphs": glyphs,
     }
     head_z = zlib.compress(json.dumps(head, separators=(",", ":")).encode(), 6)
     flat = np.concatenate(coords) if coords else np.zeros(0, np.int64)
-    if flat.size and np.abs(flat).max() >= 2 ** 31:
+    if flat.size and np.abs(flat).max() >= 2**31:
         raise StoreError("a generated glyph is too large to store")
     body_z = zlib.compress(_varints(flat), 6)
     return _MAGIC + len(head_z).to_bytes(4, "little") + head_z + body_z
@@ -104,8 +115,8 @@ def decode(data: bytes) -> FontSpec:
         raise StoreError("the revision's snapshot is not in a known format")
     try:
         n = int.from_bytes(data[4:8], "little")
-        head = json.loads(zlib.decompress(data[8:8 + n]))
-        body = zlib.decompress(data[8 + n:])
+        head = json.loads(zlib.decompress(data[8 : 8 + n]))
+        body = zlib.decompress(data[8 + n :])
         if magic == _MAGIC_V1:
             planes = np.frombuffer(body, dtype=np.uint8).reshape(4, -1)
             flat = np.ascontiguousarray(planes.T).view("<i4").ravel().astype(np.int64)
@@ -120,19 +131,24 @@ def decode(data: bytes) -> FontSpec:
     for g in head["glyphs"]:
         contours = []
         for size in g["sizes"]:
-            d = flat[pos:pos + 2 * size].reshape(size, 2)
+            d = flat[pos : pos + 2 * size].reshape(size, 2)
             pos += 2 * size
             if second:
                 d = np.cumsum(d, axis=0)
             contours.append(np.cumsum(d, axis=0) / QUANTUM)
         outline = None
         if g["outline"] is not None:
-            outline = tuple((op, tuple(tuple(p) if p is not None else None for p in pts))
-                            for op, pts in g["outline"])
+            outline = tuple((op, tuple(tuple(p) if p is not None else None for p in pts)) for op, pts in g["outline"])
         shapes.append(GlyphShape(g["char"], tuple(contours), g["advance"], outline=outline))
     return FontSpec(
-        family=head["family"], style=head["style"], units_per_em=head["units_per_em"],
-        ascender=head["ascender"], descender=head["descender"], cap_height=head["cap_height"],
-        x_height=head["x_height"], glyphs=tuple(shapes), version=head["version"],
+        family=head["family"],
+        style=head["style"],
+        units_per_em=head["units_per_em"],
+        ascender=head["ascender"],
+        descender=head["descender"],
+        cap_height=head["cap_height"],
+        x_height=head["x_height"],
+        glyphs=tuple(shapes),
+        version=head["version"],
         tolerance=head["tolerance"],
     )

@@ -18,8 +18,9 @@ from sqlite_utils import Database, Migrations
 from fontsession.errors import StoreError
 
 
-def check_identity(db: Database, application: str, migrations: Migrations, what: str,
-                   where: str, newer_hint: str = "") -> bool:
+def check_identity(
+    db: Database, application: str, migrations: Migrations, what: str, where: str, newer_hint: str = ""
+) -> bool:
     """Raise StoreError unless ``db`` is empty or an ``application`` file we can read.
 
     Returns True when the file already is ours, False when it is new (empty,
@@ -37,8 +38,7 @@ def check_identity(db: Database, application: str, migrations: Migrations, what:
             unknown = applied - {m.name for m in migrations._migrations}
             if unknown:
                 raise StoreError(
-                    f"{what} was written by a newer fontsession "
-                    f"(unknown migration {sorted(unknown)[0]}){newer_hint}",
+                    f"{what} was written by a newer fontsession (unknown migration {sorted(unknown)[0]}){newer_hint}",
                     where=where,
                 )
             return True

@@ -35,7 +35,7 @@ class TemplateGlyphs:
 
     fonts: list[TemplateFont]
     glyphs: dict[tuple[str, str], list[GlyphModel]]
-    computed: int          # conversions computed in this call (not from the cache)
+    computed: int  # conversions computed in this call (not from the cache)
     seconds: float
     metrics: dict[str, tuple[float, float, float, float]] = field(default_factory=dict)
     """template id -> (ascender, descender, x-height, cap height), in cap-height units."""
@@ -99,7 +99,7 @@ def load_template_glyphs(
                 jobs_list.append((f.id, None))
             chs = missing.get(f.id, "")
             for i in range(0, len(chs), 8):
-                jobs_list.append((f.id, chs[i:i + 8]))
+                jobs_list.append((f.id, chs[i : i + 8]))
         computed = 0
         if jobs_list:
             by_id = {f.id: f for f in fonts}
@@ -147,8 +147,10 @@ def _run(jobs_list, by_id, n_workers: int):
     """``((font id, chars), result)`` of every job, as they finish: the
     chars converted by :func:`convert_font`, or (chars None) the font's
     :func:`font_extras`; in a pool of ``n_workers`` processes, or here when 1."""
-    calls = [((fid, chs), (font_extras, str(by_id[fid].path)) if chs is None
-              else (convert_font, str(by_id[fid].path), chs)) for fid, chs in jobs_list]
+    calls = [
+        ((fid, chs), (font_extras, str(by_id[fid].path)) if chs is None else (convert_font, str(by_id[fid].path), chs))
+        for fid, chs in jobs_list
+    ]
     if n_workers == 1:
         for job, (fn, *args) in calls:
             yield job, fn(*args)
@@ -167,8 +169,13 @@ def _cached_extras(fonts, shas, cache):
     vertical metrics (ascender, descender, x-height, cap height in cap
     units) and facts (:mod:`~fontsession.engine.glyphs.font_facts`), by
     template id, and the keys both are stored under."""
-    keys = {f.id: (CacheKey(shas[f.id], "", "font-metrics", _METRICS_VERSION),
-                   CacheKey(shas[f.id], "", "font-facts", FACTS_VERSION)) for f in fonts}
+    keys = {
+        f.id: (
+            CacheKey(shas[f.id], "", "font-metrics", _METRICS_VERSION),
+            CacheKey(shas[f.id], "", "font-facts", FACTS_VERSION),
+        )
+        for f in fonts
+    }
     hits = cache.get_many(k for pair in keys.values() for k in pair)
     metrics, facts = {}, {}
     for fid, (metrics_key, facts_key) in keys.items():
@@ -187,7 +194,7 @@ class LazyFacts(Mapping):
     all 41 on every load (a quarter of a second) would be wasted."""
 
     def __init__(self, raw: dict):
-        self._raw = dict(raw)          # id -> bytes (not decoded yet) or the facts
+        self._raw = dict(raw)  # id -> bytes (not decoded yet) or the facts
 
     def __getitem__(self, key):
         value = self._raw[key]
@@ -259,7 +266,7 @@ def prime_stack_facts(ts, cache: TemplateCache) -> int:
                 stack_facts.prime(stack, stack_facts.decode(got[0]))
                 continue
             except (ValueError, KeyError, TypeError):
-                pass                  # unreadable: computed again and replaced below
+                pass  # unreadable: computed again and replaced below
         items.append((key, stack_facts.encode(stack_facts.compute(stack, model)), {}))
     cache.put_many(items)
     return len(items)

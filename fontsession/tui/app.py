@@ -33,8 +33,9 @@ class FontsessionApp(App):
         Binding("q", "quit", "Quit", id="app.quit"),
     ]
 
-    def __init__(self, path: str | Path | None = None, *, templates: str | Path | None = None,
-                 cache: str | Path | None = None):
+    def __init__(
+        self, path: str | Path | None = None, *, templates: str | Path | None = None, cache: str | Path | None = None
+    ):
         super().__init__()
         self.path = Path(path) if path is not None else None
         self.templates = templates

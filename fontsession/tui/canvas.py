@@ -122,7 +122,7 @@ class GlyphCanvas(Canvas):
 
     def show(self, key_char) -> None:
         """Draw ``key_char`` (or nothing); keep the selection when the same char comes back."""
-        same = (self.key_char is not None and key_char is not None and self.key_char.char == key_char.char)
+        same = self.key_char is not None and key_char is not None and self.key_char.char == key_char.char
         self.key_char = key_char
         if not same:
             self.selection, self.stretch, self.element = None, None, None
@@ -273,7 +273,9 @@ class GlyphCanvas(Canvas):
             if a not in kc.vertices or b not in kc.vertices:
                 continue
             pa, pb = view.to_dots(self._vertex_pos(a)), view.to_dots(self._vertex_pos(b))
-            style = SELECT if (sel is not None and sel.kind == "edge" and sel.name == e) or self.element == e else SKELETON
+            style = (
+                SELECT if (sel is not None and sel.kind == "edge" and sel.name == e) or self.element == e else SKELETON
+            )
             dots.segments(pa, pb, style)
         index, nv = self._labels()
         for name in kc.vertices:
@@ -371,8 +373,11 @@ class GlyphCanvas(Canvas):
         by = self._drag_by
         moved = self._view is not None and float(np.hypot(*by)) >= 0.5 / self._view.scale
         if moved:
-            self.post_message(self.MoveRequested(self, self.key_char.char, self.selection,
-                                                 round(float(by[0]), 1), round(float(by[1]), 1)))
+            self.post_message(
+                self.MoveRequested(
+                    self, self.key_char.char, self.selection, round(float(by[0]), 1), round(float(by[1]), 1)
+                )
+            )
             # keep drawing the moved element where it was dropped until the revision is back
             self._drag_from = None
             return
@@ -415,8 +420,10 @@ class GlyphCanvas(Canvas):
         if self.key_char is None:
             return
         if self.stretch is None:
-            self.notify("Select a stretch first: click an outline point, then shift-click (or ctrl-click) another.",
-                        severity="warning")
+            self.notify(
+                "Select a stretch first: click an outline point, then shift-click (or ctrl-click) another.",
+                severity="warning",
+            )
             return
         if self.element is None:
             self.notify("Choose the skeleton element: tab (vertices), w (edges), or click it.", severity="warning")

@@ -10,8 +10,12 @@ from textual.command import DiscoveryHit, Hit, Hits, Provider
 COMMANDS = (
     ("Import key characters", "a font's characters (FONTFILE:CHARS) or a drawing (CHAR=FILE.svg)", "import", "a"),
     ("Export", "a revision as OTF, TTF, UFO, PNG or SVG, or every revision into a folder", "export", "e"),
-    ("Cancel the running job", "stop an import or re-estimation that takes long; the session stays as it was",
-     "cancel", "escape"),
+    (
+        "Cancel the running job",
+        "stop an import or re-estimation that takes long; the session stays as it was",
+        "cancel",
+        "escape",
+    ),
     ("Undo", "go back one revision", "undo", "ctrl+z"),
     ("Redo", "go forward one revision", "redo", "ctrl+y"),
     ("Transform key character", "scale, slant, stroke weight", "transform", "t"),
@@ -19,8 +23,12 @@ COMMANDS = (
     ("Preview full screen", "show the generated font large (again: back)", "zoom_preview", "z"),
     ("Next skeleton vertex", "select the next vertex on the canvas", "focus_canvas_then('cycle(1)')", "tab"),
     ("Next skeleton edge", "choose the next edge on the canvas", "focus_canvas_then('cycle_edge')", "w"),
-    ("Assign stretch", "give the selected stretch of outline to the chosen vertex or edge",
-     "focus_canvas_then('assign')", "s"),
+    (
+        "Assign stretch",
+        "give the selected stretch of outline to the chosen vertex or edge",
+        "focus_canvas_then('assign')",
+        "s",
+    ),
     ("Help", "the keys and the mouse", "app.help", "?"),
     ("Quit", "the session is saved as you go", "app.quit", "q"),
 )

@@ -42,8 +42,9 @@ class KeyCharList(OptionList):
                 prompt = Text.assemble((f" {kc.char} ", "bold"), (used, "green"))
             else:
                 reason = kc.reason or "needs correction"
-                prompt = Text.assemble((f" {kc.char} ", "bold"), ("⚠ needs correction", "yellow"),
-                                       "\n   ", (reason, "dim yellow"))
+                prompt = Text.assemble(
+                    (f" {kc.char} ", "bold"), ("⚠ needs correction", "yellow"), "\n   ", (reason, "dim yellow")
+                )
             self.add_option(Option(prompt, id=f"kc-{ord(kc.char)}"))
         if key_chars:
             chars = [k.char for k in key_chars]

@@ -177,8 +177,12 @@ class Dots:
 PREVIEW_LINES = (
     ("ABCDEFGHIJKLMNOPQRSTUVWXYZ", "abcdefghijklmnopqrstuvwxyz", "0123456789  The quick brown fox"),
     ("ABCDEFGHIJKLM", "NOPQRSTUVWXYZ", "abcdefghijklm", "nopqrstuvwxyz", "0123456789"),
-    ("ABCDEFGHIJKLMNOPQRSTUVWXYZ", "abcdefghijklmnopqrstuvwxyz", "0123456789",
-     "The quick brown fox jumps over the lazy dog"),
+    (
+        "ABCDEFGHIJKLMNOPQRSTUVWXYZ",
+        "abcdefghijklmnopqrstuvwxyz",
+        "0123456789",
+        "The quick brown fox jumps over the lazy dog",
+    ),
 )
 
 
@@ -216,8 +220,9 @@ COVERAGE = 0.3  # the share of a pixel's samples inside the glyph that lights it
 _MAX_POINTS = 20000
 
 
-def _coverage(glyphs: dict, layout: Layout, s: float, dx: float, dy_top: float,
-              width_px: int, height_px: int) -> np.ndarray:
+def _coverage(
+    glyphs: dict, layout: Layout, s: float, dx: float, dy_top: float, width_px: int, height_px: int
+) -> np.ndarray:
     """FreeType coverage (0..1, nonzero rule) of the laid-out glyphs on a (height_px, width_px) bitmap."""
     from fontTools.pens.freetypePen import FreeTypePen
 
@@ -337,8 +342,15 @@ def text_mask(glyphs: dict, metrics: dict, width_px: int, height_px: int, choice
     return fine.reshape(height_px, k, width_px, k).sum(axis=(1, 3)) >= COVERAGE * k * k
 
 
-def text_image(glyphs: dict, metrics: dict, width_px: int, height_px: int, ink=(20, 20, 20),
-               paper=(250, 250, 247), choices=PREVIEW_LINES):
+def text_image(
+    glyphs: dict,
+    metrics: dict,
+    width_px: int,
+    height_px: int,
+    ink=(20, 20, 20),
+    paper=(250, 250, 247),
+    choices=PREVIEW_LINES,
+):
     """The preview lines as an anti-aliased Pillow image (for terminals that show pictures)."""
     from PIL import Image
 

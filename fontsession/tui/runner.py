@@ -63,13 +63,15 @@ class SessionView:
 def read_view(s) -> SessionView:
     cur = s.current
     return SessionView(
-        path=str(s.path), current=cur,
+        path=str(s.path),
+        current=cur,
         revision=s.revision() if cur is not None else None,
         revisions=list(s.revisions()),
         key_chars=list(s.key_chars()) if cur is not None else [],
         glyphs=s.glyphs() if cur is not None else {},
         metrics=s.font_metrics() if cur is not None else {},
-        can_undo=bool(s.can_undo), can_redo=bool(s.can_redo),
+        can_undo=bool(s.can_undo),
+        can_redo=bool(s.can_redo),
         warnings=list(getattr(s, "warnings", []) or []),
     )
 
@@ -88,8 +90,9 @@ class JobCancelled(BaseException):
 
 def _raise_in_thread(thread_id: int, exc_type: type[BaseException] | None) -> None:
     """Schedule ``exc_type`` in thread ``thread_id`` at its next Python step (None: unschedule)."""
-    ctypes.pythonapi.PyThreadState_SetAsyncExc(ctypes.c_ulong(thread_id),
-                                               ctypes.py_object(exc_type) if exc_type is not None else None)
+    ctypes.pythonapi.PyThreadState_SetAsyncExc(
+        ctypes.c_ulong(thread_id), ctypes.py_object(exc_type) if exc_type is not None else None
+    )
 
 
 @dataclass
@@ -126,7 +129,7 @@ class SessionRunner:
     @dataclass
     class Cancelled(Message):
         label: str
-        note: str = ""            # what became of the session, when it is not "as it was"
+        note: str = ""  # what became of the session, when it is not "as it was"
         view: SessionView | None = None
 
     @dataclass
@@ -154,11 +157,19 @@ class SessionRunner:
     def start(self) -> None:
         self._idle = asyncio.Event()
         self._idle.set()
-        self._worker = self.app.run_worker(self._loop, name="session", group="session", thread=True,
-                                           exclusive=True, exit_on_error=False)
+        self._worker = self.app.run_worker(
+            self._loop, name="session", group="session", thread=True, exclusive=True, exit_on_error=False
+        )
 
-    def submit(self, label: str, fn: Callable[[Any], Any], *, view: bool | str = True,
-               then: Callable[[Any], None] | None = None, cancellable: bool = True) -> None:
+    def submit(
+        self,
+        label: str,
+        fn: Callable[[Any], Any],
+        *,
+        view: bool | str = True,
+        then: Callable[[Any], None] | None = None,
+        cancellable: bool = True,
+    ) -> None:
         """Run ``fn(session)`` after every job already queued; ``then(result)`` on the UI thread.
 
         ``view``: read the session back for the screen once no other job waits
@@ -274,7 +285,7 @@ class SessionRunner:
                     error = describe_error(exc)
                 with self._lock:
                     self._running = None
-                    _raise_in_thread(self._thread_id, None)   # a cancel that came too late
+                    _raise_in_thread(self._thread_id, None)  # a cancel that came too late
             except JobCancelled:
                 cancelled = True
                 with self._lock:
@@ -324,7 +335,7 @@ def _restore(session, before) -> str:
         return ""
     conn = getattr(getattr(getattr(session, "file", None), "db", None), "conn", None)
     with contextlib.suppress(Exception):
-        if conn is not None and conn.in_transaction:   # stopped between BEGIN and its try
+        if conn is not None and conn.in_transaction:  # stopped between BEGIN and its try
             conn.rollback()
     after = _state(session)
     if after is None or after == before:

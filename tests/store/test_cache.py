@@ -207,22 +207,40 @@ def assert_refused(path: Path, original: bytes) -> None:
     assert sidecars(path) == []
 
 
-@pytest.mark.parametrize("name,original", [
-    ("garbage.sqlite", bytes((i * 7919 + 13) % 256 for i in range(8192))),
-    ("notes.txt", b"these are my notes, not a database\n" * 20),
-], ids=["garbage", "text"])
+@pytest.mark.parametrize(
+    "name,original",
+    [
+        ("garbage.sqlite", bytes((i * 7919 + 13) % 256 for i in range(8192))),
+        ("notes.txt", b"these are my notes, not a database\n" * 20),
+    ],
+    ids=["garbage", "text"],
+)
 def test_non_database_file_is_refused_and_untouched(tmp_path: Path, name: str, original: bytes):
     path = tmp_path / name
     path.write_bytes(original)
     assert_refused(path, original)
 
 
-@pytest.mark.parametrize("name,statements", [
-    ("other.db", ["CREATE TABLE invoices (id INTEGER PRIMARY KEY, total REAL)",
-                  "INSERT INTO invoices (total) VALUES (12.5)"]),
-    ("session.sqlite", ["CREATE TABLE meta (key TEXT PRIMARY KEY, value TEXT)",
-                        "INSERT INTO meta VALUES ('application', 'fontsession-session')"]),
-], ids=["foreign-db", "foreign-db-with-a-meta-table"])
+@pytest.mark.parametrize(
+    "name,statements",
+    [
+        (
+            "other.db",
+            [
+                "CREATE TABLE invoices (id INTEGER PRIMARY KEY, total REAL)",
+                "INSERT INTO invoices (total) VALUES (12.5)",
+            ],
+        ),
+        (
+            "session.sqlite",
+            [
+                "CREATE TABLE meta (key TEXT PRIMARY KEY, value TEXT)",
+                "INSERT INTO meta VALUES ('application', 'fontsession-session')",
+            ],
+        ),
+    ],
+    ids=["foreign-db", "foreign-db-with-a-meta-table"],
+)
 def test_foreign_sqlite_db_is_refused_and_untouched(tmp_path: Path, name: str, statements: list[str]):
     path = tmp_path / name
     conn = sqlite3.connect(path)

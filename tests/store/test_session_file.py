@@ -93,8 +93,9 @@ def _truncated(tmp_path):
     f = SessionFile(p, create=True)
     with f.write():
         for i in range(200):
-            f.db.execute("INSERT INTO exports (revision, format, path, time) VALUES (?, ?, ?, ?)",
-                         [i, "otf", "x" * 500, "now"])
+            f.db.execute(
+                "INSERT INTO exports (revision, format, path, time) VALUES (?, ?, ?, ?)", [i, "otf", "x" * 500, "now"]
+            )
     f.close()
     data = p.read_bytes()
     p.write_bytes(data[: len(data) // 2])
@@ -104,20 +105,25 @@ def _truncated(tmp_path):
 def _newer(tmp_path):
     p = tmp_path / "newer.fontsession"
     f = SessionFile(p, create=True)
-    f.db.execute("INSERT INTO _sqlite_migrations (migration_set, name, applied_at) VALUES (?, ?, ?)",
-                 [APPLICATION, "m999_from_the_future", "2030-01-01"])
+    f.db.execute(
+        "INSERT INTO _sqlite_migrations (migration_set, name, applied_at) VALUES (?, ?, ?)",
+        [APPLICATION, "m999_from_the_future", "2030-01-01"],
+    )
     f.close()
     return p
 
 
-@pytest.mark.parametrize("make, message", [
-    (_random_bytes, "not an SQLite database"),
-    (_a_font, "not an SQLite database"),
-    (_template_cache, "it is a fontsession template cache"),
-    (_other_sqlite, "another application"),
-    (_truncated, "damaged|malformed"),
-    (_newer, "newer fontsession"),
-])
+@pytest.mark.parametrize(
+    "make, message",
+    [
+        (_random_bytes, "not an SQLite database"),
+        (_a_font, "not an SQLite database"),
+        (_template_cache, "it is a fontsession template cache"),
+        (_other_sqlite, "another application"),
+        (_truncated, "damaged|malformed"),
+        (_newer, "newer fontsession"),
+    ],
+)
 def test_bad_files_are_refused_and_left_unchanged(tmp_path, make, message):
     path = make(tmp_path)
     before = digest(path)
@@ -126,7 +132,7 @@ def test_bad_files_are_refused_and_left_unchanged(tmp_path, make, message):
     assert "\n" not in str(err.value) and str(path) in str(err.value)
     assert digest(path) == before
     with pytest.raises(StoreError):
-        SessionFile(path)       # and refused again: nothing was "repaired"
+        SessionFile(path)  # and refused again: nothing was "repaired"
     assert digest(path) == before
 
 
@@ -134,9 +140,12 @@ def test_the_reflog_remembers_where_the_pointer_was(tmp_path):
     f = SessionFile(tmp_path / "s.fontsession", create=True)
     with f.write():
         for rid in (1, 2, 3):
-            f.db.execute("INSERT INTO revisions (id, parent, time, message, key_chars, used, skin_weights,"
-                         " skeleton_weights, top_templates, seconds) VALUES (?, ?, 't', 'm', '{}', '[]', '{}',"
-                         " '{}', '[]', '{}')", [rid, 1 if rid > 1 else None])
+            f.db.execute(
+                "INSERT INTO revisions (id, parent, time, message, key_chars, used, skin_weights,"
+                " skeleton_weights, top_templates, seconds) VALUES (?, ?, 't', 'm', '{}', '[]', '{}',"
+                " '{}', '[]', '{}')",
+                [rid, 1 if rid > 1 else None],
+            )
         f.move(1, "new")
         f.move(2, "new")
         f.move(1, "undo")

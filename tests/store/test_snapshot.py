@@ -17,15 +17,28 @@ from fontsession.store import snapshot
 
 def _spec() -> FontSpec:
     t = np.linspace(0, 2 * np.pi, 400, endpoint=False)
-    ring = np.stack([300 + 250 * np.cos(t), 350 + 340 * np.sin(t)], axis=1)      # a dense 'O'
+    ring = np.stack([300 + 250 * np.cos(t), 350 + 340 * np.sin(t)], axis=1)  # a dense 'O'
     hole = ring[::-1] * 0.6 + 120
     bar = np.array([[0.0, 0.0], [80.03125, 0.0], [80.03125, 700.0], [0.0, 700.0]])
-    far = np.array([[-90000.0, -5.0], [90000.0, 3.0], [0.0, 120000.0]])          # long jumps
+    far = np.array([[-90000.0, -5.0], [90000.0, 3.0], [0.0, 120000.0]])  # long jumps
     key = (("moveTo", ((0.0, 0.0),)), ("lineTo", ((10.0, 700.0),)), ("closePath", ()))
-    return FontSpec(family="T", style="Regular", units_per_em=1000, ascender=900, descender=-250,
-                    cap_height=700, x_height=500, version="1.000", tolerance=1.0,
-                    glyphs=(GlyphShape("O", (ring, hole), 600.0), GlyphShape("I", (bar,), 120.0),
-                            GlyphShape("x", (far,), 500.0), GlyphShape("l", (), 100.0, outline=key)))
+    return FontSpec(
+        family="T",
+        style="Regular",
+        units_per_em=1000,
+        ascender=900,
+        descender=-250,
+        cap_height=700,
+        x_height=500,
+        version="1.000",
+        tolerance=1.0,
+        glyphs=(
+            GlyphShape("O", (ring, hole), 600.0),
+            GlyphShape("I", (bar,), 120.0),
+            GlyphShape("x", (far,), 500.0),
+            GlyphShape("l", (), 100.0, outline=key),
+        ),
+    )
 
 
 def _same(a: FontSpec, b: FontSpec, tol: float) -> None:
@@ -48,11 +61,11 @@ def test_round_trip_to_a_sixteenth_of_a_unit():
 
 
 def test_varints_round_trip_at_every_length():
-    edges = [0, 1, -1, 63, -64, 64, -65, 8191, -8192, 8192, 2 ** 20, -(2 ** 27), 2 ** 31 - 1, -(2 ** 31)]
-    x = np.array(edges + list(np.random.default_rng(0).integers(-(2 ** 31), 2 ** 31, 1000)), dtype=np.int64)
+    edges = [0, 1, -1, 63, -64, 64, -65, 8191, -8192, 8192, 2**20, -(2**27), 2**31 - 1, -(2**31)]
+    x = np.array(edges + list(np.random.default_rng(0).integers(-(2**31), 2**31, 1000)), dtype=np.int64)
     assert np.array_equal(snapshot._unvarints(snapshot._varints(x)), x)
-    assert len(snapshot._varints(np.array([63, -64], dtype=np.int64))) == 2       # one byte each
-    assert len(snapshot._varints(np.array([2 ** 31 - 1], dtype=np.int64))) == 5
+    assert len(snapshot._varints(np.array([63, -64], dtype=np.int64))) == 2  # one byte each
+    assert len(snapshot._varints(np.array([2**31 - 1], dtype=np.int64))) == 5
 
 
 def _encode_v1(spec: FontSpec) -> bytes:
@@ -66,12 +79,26 @@ def _encode_v1(spec: FontSpec) -> bytes:
                 q = np.rint(np.asarray(c) * 16).astype(np.int64)
                 coords.append(np.diff(q, axis=0, prepend=np.zeros((1, 2), np.int64)).ravel())
                 sizes.append(len(q))
-        glyphs.append({"char": g.char, "advance": g.advance, "sizes": sizes,
-                       "outline": None if g.outline is None else [[op, [list(p) for p in pts]]
-                                                                  for op, pts in g.outline]})
-    head = {"family": spec.family, "style": spec.style, "units_per_em": spec.units_per_em,
-            "ascender": spec.ascender, "descender": spec.descender, "cap_height": spec.cap_height,
-            "x_height": spec.x_height, "version": spec.version, "tolerance": spec.tolerance, "glyphs": glyphs}
+        glyphs.append(
+            {
+                "char": g.char,
+                "advance": g.advance,
+                "sizes": sizes,
+                "outline": None if g.outline is None else [[op, [list(p) for p in pts]] for op, pts in g.outline],
+            }
+        )
+    head = {
+        "family": spec.family,
+        "style": spec.style,
+        "units_per_em": spec.units_per_em,
+        "ascender": spec.ascender,
+        "descender": spec.descender,
+        "cap_height": spec.cap_height,
+        "x_height": spec.x_height,
+        "version": spec.version,
+        "tolerance": spec.tolerance,
+        "glyphs": glyphs,
+    }
     head_z = zlib.compress(json.dumps(head).encode())
     planes = np.concatenate(coords).astype("<i4").view(np.uint8).reshape(-1, 4).T.tobytes()
     return b"FSS1" + len(head_z).to_bytes(4, "little") + head_z + zlib.compress(planes)
@@ -81,7 +108,7 @@ def test_a_snapshot_of_the_first_format_still_reads():
     spec = _spec()
     old = snapshot.decode(_encode_v1(spec))
     _same(spec, old, 1 / 32 + 1e-12)
-    _same(old, snapshot.decode(snapshot.encode(old)), 0.0)      # re-encoded, nothing moves
+    _same(old, snapshot.decode(snapshot.encode(old)), 0.0)  # re-encoded, nothing moves
 
 
 def test_the_new_format_is_smaller_on_dense_outlines():
@@ -93,14 +120,14 @@ def test_the_new_format_is_smaller_on_dense_outlines():
 def test_damage_is_a_store_error(damage):
     data = bytearray(snapshot.encode(_spec()))
     n = int.from_bytes(data[4:8], "little")
-    head, body = bytes(data[8:8 + n]), zlib.decompress(bytes(data[8 + n:]))
+    head, body = bytes(data[8 : 8 + n]), zlib.decompress(bytes(data[8 + n :]))
     if damage == "magic":
         bad = b"FSS9" + bytes(data[4:])
-    elif damage == "truncated":       # the coordinates stop inside a number
+    elif damage == "truncated":  # the coordinates stop inside a number
         bad = b"FSS2" + bytes(data[4:8]) + head + zlib.compress(body[:-1] + b"\x80")
-    elif damage == "extra":           # more coordinates than the glyphs have points
+    elif damage == "extra":  # more coordinates than the glyphs have points
         bad = b"FSS2" + bytes(data[4:8]) + head + zlib.compress(body + b"\x02\x02")
     else:
-        bad = bytes(data[:8 + n]) + b"not zlib at all"
+        bad = bytes(data[: 8 + n]) + b"not zlib at all"
     with pytest.raises(StoreError):
         snapshot.decode(bad)

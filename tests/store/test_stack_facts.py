@@ -70,14 +70,15 @@ def test_facts_of_a_changed_stack_are_never_read(cache_copy):
         assert not np.array_equal(stack.facts["glyph_turning"], old)
         fresh = fresh_facts(stack, model_of(stack.char, stack.variant))
         assert np.array_equal(fresh["glyph_turning"], stack.facts["glyph_turning"])
-        assert prime_stack_facts(ts, c) == 0          # and now it is stored too
+        assert prime_stack_facts(ts, c) == 0  # and now it is stored too
 
 
 def test_an_unreadable_stored_fact_is_computed_again_and_replaced(cache_copy):
     folder, path = cache_copy
     with TemplateCache(path) as c:
-        n = c.db.execute("UPDATE conversions SET payload = x'7b7d0a00' WHERE converter = ? AND char = 'A'",
-                         [stack_facts.VERSION]).rowcount
+        n = c.db.execute(
+            "UPDATE conversions SET payload = x'7b7d0a00' WHERE converter = ? AND char = 'A'", [stack_facts.VERSION]
+        ).rowcount
         assert n >= 1
     with TemplateCache(path) as c:
         ts = pipeline.load_templates(folder, c).set

@@ -18,8 +18,12 @@ if _HERE not in sys.path:
 
 from helpers import FONTS  # noqa: E402
 
-TEMPLATE_IDS = ("roboto-latin-400-normal", "lora-latin-400-normal", "roboto-latin-900-normal",
-                "abril-fatface-latin-400-normal")
+TEMPLATE_IDS = (
+    "roboto-latin-400-normal",
+    "lora-latin-400-normal",
+    "roboto-latin-900-normal",
+    "abril-fatface-latin-400-normal",
+)
 
 
 @pytest.fixture(scope="session")
@@ -34,7 +38,7 @@ def tui_env(tmp_path_factory):
     from fontsession.session import Session
 
     with Session.create(root / "warm.fontsession", templates=tdir, cache=cache) as s:
-        assert s.templates.set.n > 0       # loaded (and cached) once for every test
+        assert s.templates.set.n > 0  # loaded (and cached) once for every test
     return {"templates": tdir, "cache": cache}
 
 

@@ -47,12 +47,11 @@ def key_char_from_template(tid: str, ch: str, cap: float = 700.0) -> PlainKeyCha
     cs = tri.contour_start
     contours, owners, on = [], [], []
     for c in range(len(cs) - 1):
-        pts = tri.points[cs[c]:cs[c + 1]] * cap
-        labels = conv.segment_labels[cs[c]:cs[c + 1]]
+        pts = tri.points[cs[c] : cs[c + 1]] * cap
+        labels = conv.segment_labels[cs[c] : cs[c + 1]]
         contours.append(pts)
         on.append(np.ones(len(pts), bool))
-        owners.append([names[int(lab)] if lab < V else edge_names[int(lab) - V] if lab >= 0 else ""
-                       for lab in labels])
+        owners.append([names[int(lab)] if lab < V else edge_names[int(lab) - V] if lab >= 0 else "" for lab in labels])
     vertices = {names[i]: tuple(map(float, conv.fit.positions[i] * cap)) for i in range(V)}
     edges = [(edge_names[e], names[a], names[b]) for e, (a, b) in enumerate(m.edges)]
     return PlainKeyChar(ch, contours, on, owners, vertices, edges, 1000.0, cap, variant=gm.variant)

@@ -155,8 +155,9 @@ async def test_assign_a_stretch_of_outline(session_path, tui_env):
         kc = canvas.key_char
 
         def clickable(c, i):  # a click on the point's cell selects that very point
-            return canvas.hit(*_cell(canvas, kc.contours[c][i]), points_only=True) == \
-                Selection("point", contour=c, index=i)
+            return canvas.hit(*_cell(canvas, kc.contours[c][i]), points_only=True) == Selection(
+                "point", contour=c, index=i
+            )
 
         # grow the apex's main feature by the few points after it (a plausible correction)
         c = next(c for c, owners in enumerate(kc.owners) if "apex" in owners)

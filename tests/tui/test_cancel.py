@@ -17,9 +17,10 @@ from fontsession.session import Session
 def _slow(real, seconds=60.0):
     def slow(*args, **kwargs):
         end = time.monotonic() + seconds
-        while time.monotonic() < end:   # Python steps, where the cancel lands
+        while time.monotonic() < end:  # Python steps, where the cancel lands
             pass
         return real(*args, **kwargs)
+
     return slow
 
 
@@ -66,12 +67,12 @@ async def test_the_palette_cancels_a_long_re_estimation(session_path, tui_env, m
     async with app.run_test(size=SIZE) as pilot:
         await settle(pilot)
         monkeypatch.setattr(pipeline, "assemble", _slow(pipeline.assemble))
-        app.main.action_remove()                 # one key char fewer: the weights are estimated again
+        app.main.action_remove()  # one key char fewer: the weights are estimated again
         await _until_running(pilot)
         await pilot.press("ctrl+p")
         await pilot.pause()
         await pilot.press(*"Cancel the running")
-        await pilot.pause(0.3)                   # the palette searches in its own worker
+        await pilot.pause(0.3)  # the palette searches in its own worker
         await pilot.press("enter")
         await settle(pilot)
         assert [n.title for n in app._notifications][-1] == "cancelled"
@@ -93,9 +94,9 @@ async def test_a_job_stopped_after_its_commit_puts_the_old_revision_back(session
         committed = threading.Event()
 
         def job(s):
-            s.remove(["R"])                      # revision 3 is made ...
+            s.remove(["R"])  # revision 3 is made ...
             committed.set()
-            _slow(lambda: None)()                # ... and then the job runs on
+            _slow(lambda: None)()  # ... and then the job runs on
 
         app.runner.submit("job that commits early", job)
         await _until_running(pilot)
@@ -104,7 +105,7 @@ async def test_a_job_stopped_after_its_commit_puts_the_old_revision_back(session
             assert time.monotonic() < end
             await pilot.pause(0.05)
         assert app.runner.cancel() == "job that commits early"
-        assert app.runner.cancel() is None       # once only
+        assert app.runner.cancel() is None  # once only
         await settle(pilot)
         note = [n.message for n in app._notifications][-1]
         assert "too late" in note and "revision 2 is current again" in note

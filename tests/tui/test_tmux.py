@@ -18,8 +18,9 @@ import pytest
 from tui_fixtures import LORA
 
 FONTSESSION = Path(sys.executable).with_name("fontsession")
-pytestmark = pytest.mark.skipif(shutil.which("tmux") is None or not FONTSESSION.exists(),
-                                reason="needs tmux and the installed fontsession command")
+pytestmark = pytest.mark.skipif(
+    shutil.which("tmux") is None or not FONTSESSION.exists(), reason="needs tmux and the installed fontsession command"
+)
 
 
 def _screen(name: str) -> str:
@@ -44,8 +45,10 @@ def test_the_installed_command_in_tmux(tmp_path, tui_env):
     session = tmp_path / "smoke.fontsession"
     name = f"fontsession-{uuid.uuid4().hex[:8]}"
     env = dict(os.environ, XDG_STATE_HOME=str(tmp_path / "state"), TERM="xterm-256color")
-    cmd = (f"{FONTSESSION} tui {session} --templates {tui_env['templates']} --cache {tui_env['cache']}; "
-           f"echo exited $?; sleep 30")
+    cmd = (
+        f"{FONTSESSION} tui {session} --templates {tui_env['templates']} --cache {tui_env['cache']}; "
+        f"echo exited $?; sleep 30"
+    )
     subprocess.run(["tmux", "new-session", "-d", "-s", name, "-x", "100", "-y", "30", cmd], check=True, env=env)
     try:
         _wait_for(name, "empty session")

@@ -43,6 +43,7 @@ async def test_canvas_colours_outline_by_owner(key_a):
         await pilot.pause()
         styles = {c.get_pixel(x, y)[1] for y in range(c.size.height) for x in range(c.size.width)}
         from fontsession.engine.output.drawing import owner_color
+
         n = len(key_a.vertices)
         # every owner colour that owns a good share of the outline shows up on screen
         for i in range(len(key_a.vertices)):
@@ -123,11 +124,16 @@ async def test_preview_draws_the_glyphs():
     from helpers import FONTS
 
     from fontsession.engine.glyphs.outline import open_font, polygons
+
     f = open_font(FONTS / "lora-latin-400-normal.woff2")
     chars = "ABCabc012"
     glyphs = {ch: [p * 700 for p in polygons(f.outline(ch))] for ch in chars}
-    metrics = {"units_per_em": 1000, "ascender": 900, "descender": -250,
-               "advances": {ch: f.glyph_metrics(ch)[0] * 700 for ch in chars}}
+    metrics = {
+        "units_per_em": 1000,
+        "ascender": 900,
+        "descender": -250,
+        "advances": {ch: f.glyph_metrics(ch)[0] * 700 for ch in chars},
+    }
     app = PreviewApp()
     async with app.run_test(size=(80, 10)) as pilot:
         p = app.query_one(GlyphLines)
@@ -165,9 +171,17 @@ async def test_panels_show_state_weights_and_history(key_a):
         key_chars: dict = field(default_factory=dict)
 
     bad = replace(key_a, char="g", state="needs correction", reason="the glyph has 1 counters, the model 2")
-    revs = [Rev(1, "add A", {"lora-latin-400-normal": 1.0}, {"lora-latin-400-normal": 1.0}, ["lora-latin-400-normal"], 1.5),
-            Rev(2, "add g", {"lora-latin-400-normal": 0.7, "roboto-latin-400-normal": 0.3},
-                {"roboto-latin-400-normal": 1.0}, ["lora-latin-400-normal"], 2.25)]
+    revs = [
+        Rev(1, "add A", {"lora-latin-400-normal": 1.0}, {"lora-latin-400-normal": 1.0}, ["lora-latin-400-normal"], 1.5),
+        Rev(
+            2,
+            "add g",
+            {"lora-latin-400-normal": 0.7, "roboto-latin-400-normal": 0.3},
+            {"roboto-latin-400-normal": 1.0},
+            ["lora-latin-400-normal"],
+            2.25,
+        ),
+    ]
     app = PanelsApp()
     async with app.run_test(size=(60, 30)) as pilot:
         k, w, h = app.query_one(KeyCharList), app.query_one(WeightsPanel), app.query_one(HistoryList)

@@ -82,14 +82,14 @@ def _loop_normals(loop: np.ndarray, smooth: float | None = None, eps: float = 1e
     count = int(step.sum())
     if count < 3:
         return np.zeros_like(p)
-    run = np.cumsum(step) - 1                  # index of each point's distinct position
+    run = np.cumsum(step) - 1  # index of each point's distinct position
     run = (run - run[int(np.argmax(step))]) % count
     uniq = np.zeros((count, 2))
     uniq[run] = p
     e = np.roll(uniq, -1, axis=0) - uniq
     length = np.linalg.norm(e, axis=1)
     perp = np.stack([e[:, 1], -e[:, 0]], axis=1) / np.maximum(length, 1e-12)[:, None]
-    nrm = np.roll(perp, 1, axis=0) + perp      # bisector at each point
+    nrm = np.roll(perp, 1, axis=0) + perp  # bisector at each point
     sigma = SMOOTH if smooth is None else smooth
     total = float(length.sum())
     if sigma > 0 and total > 0:
@@ -102,10 +102,10 @@ def _loop_normals(loop: np.ndarray, smooth: float | None = None, eps: float = 1e
         band = max(0, min(band, (count - 1) // 2))
         acc = nrm.copy()
         for k in range(1, band + 1):
-            ahead = (np.roll(s, -k) - s) % total           # arc length to the k-th next point
+            ahead = (np.roll(s, -k) - s) % total  # arc length to the k-th next point
             w = np.exp(-0.5 * (np.minimum(ahead, total - ahead) / sigma) ** 2)[:, None]
             acc += w * np.roll(nrm, -k, axis=0)
-            acc += np.roll(w, k, axis=0) * np.roll(nrm, k, axis=0)   # the same pair, seen from the other end
+            acc += np.roll(w, k, axis=0) * np.roll(nrm, k, axis=0)  # the same pair, seen from the other end
         nrm = acc
         size = np.linalg.norm(nrm, axis=1, keepdims=True)
         return np.where(size > 1e-9, nrm / np.maximum(size, 1e-12), 0.0)[run]
@@ -127,13 +127,14 @@ def normals(model: SkeletonModel, skin: np.ndarray) -> np.ndarray:
     out = np.zeros_like(skin)
     start = 0
     for size in layout(model).face_sizes():
-        out[start:start + size] = _loop_normals(skin[start:start + size], 0.0)
+        out[start : start + size] = _loop_normals(skin[start : start + size], 0.0)
         start += size
     return out
 
 
-def fields(points: np.ndarray, nrm: np.ndarray, char: str, x_height: float,
-           which=ADJUSTMENTS, centre: np.ndarray | None = None) -> np.ndarray:
+def fields(
+    points: np.ndarray, nrm: np.ndarray, char: str, x_height: float, which=ADJUSTMENTS, centre: np.ndarray | None = None
+) -> np.ndarray:
     """(P, 2, K) displacement of every point per unit of each adjustment."""
     c = points.mean(axis=0) if centre is None else centre
     out = np.zeros((len(points), 2, len(which)))
@@ -154,8 +155,7 @@ def fields(points: np.ndarray, nrm: np.ndarray, char: str, x_height: float,
     return out
 
 
-def apply_points(points: np.ndarray, nrm: np.ndarray, char: str, x_height: float,
-                 adj: dict[str, float]) -> np.ndarray:
+def apply_points(points: np.ndarray, nrm: np.ndarray, char: str, x_height: float, adj: dict[str, float]) -> np.ndarray:
     """The points with every adjustment applied (synthesis frame: about the origin)."""
     which = tuple(k for k, v in adj.items() if v)
     if not which:
@@ -187,8 +187,10 @@ def apply_glyph(glyph, adj: dict[str, float], x_height: float):
     contrast = adj.get("contrast", 0.0)
     if contrast:
         sigma = max(SMOOTH, abs(contrast))
-        contours = tuple(c + fields(c, _loop_normals(c, sigma), glyph.char, x_height, ("contrast",))[:, :, 0] * contrast
-                         for c in contours)
+        contours = tuple(
+            c + fields(c, _loop_normals(c, sigma), glyph.char, x_height, ("contrast",))[:, :, 0] * contrast
+            for c in contours
+        )
         contours = _without_loops(contours, max(1e-5, 0.25 * contrast * contrast))
     affine = {k: v for k, v in adj.items() if k in ("width", "slant", "xheight")}
     if affine:
@@ -234,11 +236,10 @@ def offset(contours: tuple[np.ndarray, ...], d: float) -> tuple[np.ndarray, ...]
     # spacing, since the curve fitter (engine.output.curves) reads a long
     # two-point edge as part of a curve (sampling them as densely as the glyph
     # would store a third more points in every session snapshot)
-    sides = np.concatenate([np.linalg.norm(np.diff(c, axis=0, append=c[:1]), axis=1)
-                            for c in contours if len(c) >= 3])
+    sides = np.concatenate([np.linalg.norm(np.diff(c, axis=0, append=c[:1]), axis=1) for c in contours if len(c) >= 3])
     step = float(np.median(sides[sides > 1e-9])) if np.any(sides > 1e-9) else 0.0
     for k in range(OFFSET_TRIES):
-        grown = area.buffer(d * 0.5 ** k, join_style="mitre", mitre_limit=MITRE_LIMIT)
+        grown = area.buffer(d * 0.5**k, join_style="mitre", mitre_limit=MITRE_LIMIT)
         if _topology(grown) == want:
             if step > 0:
                 grown = shapely.segmentize(grown, SIDE_STEP * step)
@@ -323,15 +324,15 @@ def _simplex_lsq_free(A, G, b, ridge, cols, gram=None):
     gram = Gram.of(A, b) if gram is None else gram
     n, k = A.shape[1], G.shape[1]
     c = len(cols)
-    AG = A[:, cols].T @ G                         # (c, k): the one product over every point
+    AG = A[:, cols].T @ G  # (c, k): the one product over every point
     GG = G.T @ G
     Gb = G.T @ b
     N = np.zeros((c + 2 * k, c + 2 * k))
     N[:c, :c] = gram.G[np.ix_(cols, cols)]
-    N[:c, c:c + k], N[:c, c + k:] = AG, -AG
-    N[c:c + k, :c], N[c + k:, :c] = AG.T, -AG.T
-    N[c:c + k, c:c + k] = N[c + k:, c + k:] = GG + np.diag(ridge)
-    N[c:c + k, c + k:] = N[c + k:, c:c + k] = -GG
+    N[:c, c : c + k], N[:c, c + k :] = AG, -AG
+    N[c : c + k, :c], N[c + k :, :c] = AG.T, -AG.T
+    N[c : c + k, c : c + k] = N[c + k :, c + k :] = GG + np.diag(ridge)
+    N[c : c + k, c + k :] = N[c + k :, c : c + k] = -GG
     N[:c, :c] += 1e-12 * max(float(np.trace(N[:c, :c])) / max(c, 1), 1e-300) * np.eye(c)
     r = np.linalg.cholesky(N).T
     qb = np.linalg.solve(r.T, np.concatenate([gram.h[cols], Gb, -Gb]))
@@ -342,7 +343,7 @@ def _simplex_lsq_free(A, G, b, ridge, cols, gram=None):
     sub, _ = nnls(R, y, maxiter=50 * (c + 2 * k))
     w = np.zeros(n)
     w[cols] = sub[:c]
-    a = sub[c:c + k] - sub[c + k:]
+    a = sub[c : c + k] - sub[c + k :]
     s = w.sum()
     w = w / s if s > 0 else np.where(np.isin(np.arange(n), cols), 1.0 / c, 0.0)
     return w, a
@@ -364,7 +365,7 @@ def shape_distances(ts) -> np.ndarray:
     total = np.zeros((n, n))
     count = np.zeros((n, n))
     for st in ts.stacks.values():
-        full = st.full("skins")                     # substitutes included: what a blend really mixes
+        full = st.full("skins")  # substitutes included: what a blend really mixes
         x = (full - full.mean(axis=1, keepdims=True)).reshape(n, -1)
         sq = (x * x).sum(axis=1)
         d = (sq[:, None] + sq[None, :] - 2.0 * x @ x.T) / (x.shape[1] / 2)
@@ -380,7 +381,7 @@ def shape_distances(ts) -> np.ndarray:
 class CoherentProblem(Problem):
     """J plus γ·α·½·wᵀ·Dist·w: blending templates that disagree costs what a misfit would."""
 
-    coherence: np.ndarray | None = None     # γ·α·½·Dist
+    coherence: np.ndarray | None = None  # γ·α·½·Dist
 
     def J(self, w: np.ndarray) -> float:
         base = super().J(w)
@@ -394,10 +395,20 @@ class CoherentProblem(Problem):
         return f + float(w @ cw), g + 2.0 * cw
 
 
-def estimate_adjusted(problem: Problem, examples: list[GlyphModel], models: list[SkeletonModel],
-                      x_heights: np.ndarray, solver: str = "fast", which=DEFAULT, *,
-                      prior: float = PRIOR, paper_time_limit: float = 10.0, ts=None,
-                      coherence: float | None = None, angular: bool = True) -> Estimate:
+def estimate_adjusted(
+    problem: Problem,
+    examples: list[GlyphModel],
+    models: list[SkeletonModel],
+    x_heights: np.ndarray,
+    solver: str = "fast",
+    which=DEFAULT,
+    *,
+    prior: float = PRIOR,
+    paper_time_limit: float = 10.0,
+    ts=None,
+    coherence: float | None = None,
+    angular: bool = True,
+) -> Estimate:
     """Weights and global adjustments together (fast solver; the paper's search stays pure).
 
     ``examples`` and ``models`` are in the order their rows were stacked in
@@ -414,8 +425,10 @@ def estimate_adjusted(problem: Problem, examples: list[GlyphModel], models: list
     if gamma and ts is not None:
         from fontsession.engine.blending.estimate import ALPHA
 
-        problem = CoherentProblem(**{f.name: getattr(problem, f.name) for f in _dc_fields(Problem)},
-                                  coherence=gamma * ALPHA * 0.5 * shape_distances(ts))
+        problem = CoherentProblem(
+            **{f.name: getattr(problem, f.name) for f in _dc_fields(Problem)},
+            coherence=gamma * ALPHA * 0.5 * shape_distances(ts),
+        )
     cols = problem.allowed_index()
     if not which:
         return estimate(problem, solver)
@@ -438,8 +451,17 @@ def _ridge(problem: Problem, which, prior: float = PRIOR) -> np.ndarray:
     return (len(problem.skin_b) / 2) * (prior / sigma) ** 2
 
 
-def _settled(problem: Problem, examples, G: np.ndarray, ridge: np.ndarray, xh: float, which,
-             ws: np.ndarray, t0: float, solver: str) -> Estimate:
+def _settled(
+    problem: Problem,
+    examples,
+    G: np.ndarray,
+    ridge: np.ndarray,
+    xh: float,
+    which,
+    ws: np.ndarray,
+    t0: float,
+    solver: str,
+) -> Estimate:
     """The estimate with style weights ``ws``: the adjustments once more for them (closed
     form), then the skeleton weights against the examples' skeletons with the affine
     adjustments undone (so they are not counted twice)."""
@@ -452,13 +474,19 @@ def _settled(problem: Problem, examples, G: np.ndarray, ridge: np.ndarray, xh: f
     skel_b = _skeleton_targets(examples, xh, adj)
     root = np.sqrt(SKELETON_PRIOR)
     cols = problem.allowed_index()
-    wt = simplex_lsq(np.vstack([problem.skel_A, root * np.eye(problem.n)]),
-                     np.concatenate([skel_b, root * ws]), cols)
+    wt = simplex_lsq(np.vstack([problem.skel_A, root * np.eye(problem.n)]), np.concatenate([skel_b, root * ws]), cols)
     t2 = time.perf_counter()
     skel_problem = replace(shifted, skel_b=skel_b)
-    return Estimate(ws, wt, shifted.J(ws), skel_problem.I_near(wt, ws),
-                    {"style_match": t1 - t0, "skeleton_match": t2 - t1}, solver, problem.evaluations,
-                    adjustments=adj)
+    return Estimate(
+        ws,
+        wt,
+        shifted.J(ws),
+        skel_problem.I_near(wt, ws),
+        {"style_match": t1 - t0, "skeleton_match": t2 - t1},
+        solver,
+        problem.evaluations,
+        adjustments=adj,
+    )
 
 
 def _closed_form(G: np.ndarray, ridge: np.ndarray, r: np.ndarray, which) -> np.ndarray:
@@ -482,23 +510,29 @@ def _field_matrix(problem: Problem, examples, models, xh: float, which) -> np.nd
     """The adjustments' displacement fields of every example (columns in the order of
     ``which``), their rows weighed as :meth:`Problem.from_rows` weighed the examples' and
     centred per example (moving a whole glyph is free)."""
-    G = np.concatenate([
-        fk * fields(ex.skin, normals(m, ex.skin), ex.char, xh, which).reshape(-1, len(which))
-        for ex, m, fk in zip(examples, models, problem.scales)])
+    G = np.concatenate(
+        [
+            fk * fields(ex.skin, normals(m, ex.skin), ex.char, xh, which).reshape(-1, len(which))
+            for ex, m, fk in zip(examples, models, problem.scales)
+        ]
+    )
     start = 0
     for ex in examples:
         rows = 2 * len(ex.skin)
-        block = G[start:start + rows].reshape(len(ex.skin), 2, -1)
+        block = G[start : start + rows].reshape(len(ex.skin), 2, -1)
         block -= block.mean(axis=0, keepdims=True)
-        G[start:start + rows] = block.reshape(rows, -1)
+        G[start : start + rows] = block.reshape(rows, -1)
         start += rows
     return G
 
 
 def _shifted(problem: Problem, G: np.ndarray, a: np.ndarray) -> Problem:
     """``problem`` with the adjustments ``a`` moved onto its target."""
-    return replace(problem, skin_b=problem.skin_b - G @ a,
-                   skin_gram=problem.skin_gram.shifted(problem.skin_A, problem.skin_b, G @ a))
+    return replace(
+        problem,
+        skin_b=problem.skin_b - G @ a,
+        skin_gram=problem.skin_gram.shifted(problem.skin_A, problem.skin_b, G @ a),
+    )
 
 
 def _skeleton_targets(examples, xh: float, adj: dict) -> np.ndarray:
@@ -519,9 +553,16 @@ def _skeleton_targets(examples, xh: float, adj: dict) -> np.ndarray:
 CONSENSUS = 0.5
 
 
-def with_consensus(problem: Problem, joint: Estimate, solos: list[Estimate], precision,
-                   examples: list[GlyphModel], models: list[SkeletonModel], x_heights: np.ndarray,
-                   share: float | None = None) -> Estimate:
+def with_consensus(
+    problem: Problem,
+    joint: Estimate,
+    solos: list[Estimate],
+    precision,
+    examples: list[GlyphModel],
+    models: list[SkeletonModel],
+    x_heights: np.ndarray,
+    share: float | None = None,
+) -> Estimate:
     """The joint estimate of several examples (``problem``, ``joint``), its weights moved
     ``share`` of the way to the examples' consensus: the mean of ``solos`` (each example's
     estimate alone, in the order of ``examples``) weighed by ``precision``.
@@ -547,14 +588,21 @@ def with_consensus(problem: Problem, joint: Estimate, solos: list[Estimate], pre
     which = tuple(adj)
     if which:
         xh = float(np.median(np.asarray(x_heights)[problem.allowed_index()]))
-        shifted = _shifted(problem, _field_matrix(problem, examples, models, xh, which),
-                           np.array([adj[k] for k in which]))
+        shifted = _shifted(
+            problem, _field_matrix(problem, examples, models, xh, which), np.array([adj[k] for k in which])
+        )
         skel_problem = replace(shifted, skel_b=_skeleton_targets(examples, xh, adj))
     else:
         shifted = skel_problem = problem
-    return replace(joint, skin_weights=ws, skeleton_weights=wt, penalty=shifted.J(ws),
-                   skeleton_penalty=skel_problem.I_near(wt, ws), seconds=_seconds(joint, *solos),
-                   optimum=joint.optimum_penalty)
+    return replace(
+        joint,
+        skin_weights=ws,
+        skeleton_weights=wt,
+        penalty=shifted.J(ws),
+        skeleton_penalty=skel_problem.I_near(wt, ws),
+        seconds=_seconds(joint, *solos),
+        optimum=joint.optimum_penalty,
+    )
 
 
 def _seconds(*estimates: Estimate) -> dict[str, float]:
@@ -566,8 +614,14 @@ def _seconds(*estimates: Estimate) -> dict[str, float]:
     return out
 
 
-def with_posterior(problem: Problem, est: Estimate, examples: list[GlyphModel], models: list[SkeletonModel],
-                   x_heights: np.ndarray, temperature: float | None = None) -> Estimate:
+def with_posterior(
+    problem: Problem,
+    est: Estimate,
+    examples: list[GlyphModel],
+    models: list[SkeletonModel],
+    x_heights: np.ndarray,
+    temperature: float | None = None,
+) -> Estimate:
     """The estimate of one example (``problem``, ``est``, fast solver) with its style weights
     replaced by their posterior mean (:mod:`.posterior`), the adjustments held at ``est``'s
     while it is sampled and solved once more for the mean; nothing changes without
@@ -596,9 +650,7 @@ def with_posterior(problem: Problem, est: Estimate, examples: list[GlyphModel], 
     shifted = _shifted(problem, G, np.array([est.adjustments[k] for k in which]))
     # the example's noise, estimated as a regression's is: from what its best fit leaves
     mean = posterior_mean(shifted.skin_gram, cols, est.skin_weights, tau * shifted.D(est.skin_weights))
-    if mean is est.skin_weights:        # an exact fit, or a single template allowed: nothing moves
+    if mean is est.skin_weights:  # an exact fit, or a single template allowed: nothing moves
         return est
     out = _settled(problem, examples, G, _ridge(problem, which), xh, which, mean, t0, est.solver)
-    return replace(out, seconds=_seconds(est, out), evaluations=est.evaluations,
-                   optimum=est.optimum_penalty)
-
+    return replace(out, seconds=_seconds(est, out), evaluations=est.evaluations, optimum=est.optimum_penalty)

@@ -39,13 +39,13 @@ def skins_turning(skins: np.ndarray, sizes, eps: float = 1e-6) -> np.ndarray:
     out = np.zeros(k)
     start = 0
     for n in sizes:
-        face = skins[:, start:start + n]
+        face = skins[:, start : start + n]
         start += n
-        seg = np.roll(face, -1, axis=1) - face                   # (k, n, 2)
+        seg = np.roll(face, -1, axis=1) - face  # (k, n, 2)
         keep = np.linalg.norm(seg, axis=2) > eps
         # the previous kept segment of each segment, cyclically (the face read twice over)
         idx = np.where(np.concatenate([keep, keep], axis=1), np.arange(2 * n), -1)
-        last = np.maximum.accumulate(idx, axis=1)[:, n - 1:2 * n - 1]   # last kept at or before j-1
+        last = np.maximum.accumulate(idx, axis=1)[:, n - 1 : 2 * n - 1]  # last kept at or before j-1
         prev = np.take_along_axis(np.concatenate([seg, seg], axis=1), last[:, :, None].clip(0), axis=1)
         cross = prev[..., 0] * seg[..., 1] - prev[..., 1] * seg[..., 0]
         dot = (prev * seg).sum(axis=2)
@@ -70,8 +70,9 @@ def glyph_turning(contours) -> float:
     return float(sum(total_turning(c) for c in contours))
 
 
-def excess_turning(ts, models: dict[str, tuple[SkeletonModel, ...]], glyph, weights: np.ndarray,
-                   min_weight: float = 1e-3) -> float | None:
+def excess_turning(
+    ts, models: dict[str, tuple[SkeletonModel, ...]], glyph, weights: np.ndarray, min_weight: float = 1e-3
+) -> float | None:
     """Turning of ``glyph``'s contours over the weighted mean of its templates' (None if unknown)."""
     stack = ts.stack(glyph.char, glyph.variant)
     if stack is None or glyph.char not in models:

@@ -38,9 +38,9 @@ from fontsession.engine.conversion.correspondence import layout
 from fontsession.engine.conversion.skeleton_model import SkeletonModel
 
 #: D is scaled so that a mean distance of 1% of the cap height costs 1 ...
-ALPHA = 1.0 / 0.01 ** 2
+ALPHA = 1.0 / 0.01**2
 #: ... and A so that a mean angle of 0.1 rad costs 1.
-BETA = 1.0 / 0.1 ** 2
+BETA = 1.0 / 0.1**2
 #: μ: how strongly the skeleton weights are pulled towards the style weights
 #: (per skeleton coordinate, in squared cap units per unit of weight²).
 SKELETON_PRIOR = 1
@@ -59,13 +59,13 @@ class ExampleRows:
 
     char: str
     variant: str
-    skel_A: np.ndarray     # (rows, n)
-    skel_b: np.ndarray     # (rows,)
-    skin_A: np.ndarray     # (rows, n)
+    skel_A: np.ndarray  # (rows, n)
+    skel_b: np.ndarray  # (rows,)
+    skin_A: np.ndarray  # (rows, n)
     skin_b: np.ndarray
-    tangents: np.ndarray   # (n, P, 2) template tangents
+    tangents: np.ndarray  # (n, P, 2) template tangents
     target_tangents: np.ndarray  # (P, 2)
-    skin_gram: Gram | None = None   # normal equations of the skin rows (computed once)
+    skin_gram: Gram | None = None  # normal equations of the skin rows (computed once)
     #: the stack the rows come from, whose :func:`letter_noise` gives :attr:`precision`
     stack: object = field(default=None, repr=False, compare=False)
     _precision: float | None = field(default=None, repr=False)
@@ -118,8 +118,7 @@ class Gram:
 
     @staticmethod
     def total(grams: list[Gram]) -> Gram:
-        return Gram(sum(g.G for g in grams), sum(g.h for g in grams), sum(g.c for g in grams),
-                    sum(g.m for g in grams))
+        return Gram(sum(g.G for g in grams), sum(g.h for g in grams), sum(g.c for g in grams), sum(g.m for g in grams))
 
     def shifted(self, A: np.ndarray, b: np.ndarray, d: np.ndarray) -> Gram:
         """The Gram of ``A`` and ``b − d`` (one product over the rows, not two)."""
@@ -135,8 +134,8 @@ def _tangents(model: SkeletonModel, skin: np.ndarray) -> np.ndarray:
     out = np.empty_like(skin)
     start = 0
     for size in layout(model).face_sizes():
-        loop = skin[start:start + size]
-        out[start:start + size] = np.roll(loop, -1, axis=0) - np.roll(loop, 1, axis=0)
+        loop = skin[start : start + size]
+        out[start : start + size] = np.roll(loop, -1, axis=0) - np.roll(loop, 1, axis=0)
         start += size
     return out
 
@@ -145,12 +144,10 @@ def example_rows(ts: TemplateSet, model: SkeletonModel, example: GlyphModel) -> 
     """Rows of I and D (and the tangents of A) for one example glyph."""
     stack = ts.stack(example.char, example.variant)
     if stack is None:
-        raise EstimateError(
-            f"no template has a compatible {example.char!r} of the {example.variant!r} kind"
-        )
+        raise EstimateError(f"no template has a compatible {example.char!r} of the {example.variant!r} kind")
     skins = stack.full("skins")
     skels = stack.full("skeletons")
-    centres = skins.mean(axis=1, keepdims=True)                # (n, 1, 2)
+    centres = skins.mean(axis=1, keepdims=True)  # (n, 1, 2)
     skins_c = skins - centres
     skels_c = skels - centres
     ex_centre = example.skin.mean(axis=0, keepdims=True)
@@ -159,10 +156,15 @@ def example_rows(ts: TemplateSet, model: SkeletonModel, example: GlyphModel) -> 
     n = ts.n
     tangents = np.stack([_tangents(model, s) for s in skins])
     return ExampleRows(
-        example.char, example.variant,
-        skels_c.reshape(n, -1).T.copy(), ex_skel.ravel(),
-        skins_c.reshape(n, -1).T.copy(), ex_skin.ravel(),
-        tangents, _tangents(model, example.skin), stack=stack,
+        example.char,
+        example.variant,
+        skels_c.reshape(n, -1).T.copy(),
+        ex_skel.ravel(),
+        skins_c.reshape(n, -1).T.copy(),
+        ex_skin.ravel(),
+        tangents,
+        _tangents(model, example.skin),
+        stack=stack,
     )
 
 
@@ -182,8 +184,8 @@ def letter_noise(stack) -> float:
         return cached
     full = stack.full("skins")
     full = (full - full.mean(axis=1, keepdims=True)).reshape(stack.n_templates, -1)
-    owner = stack.members[stack.substitutes()]      # whose glyph each template's column really is
-    G = full @ full.T                               # template t's glyph is column t: Xᵀy = G[:, t]
+    owner = stack.members[stack.substitutes()]  # whose glyph each template's column really is
+    G = full @ full.T  # template t's glyph is column t: Xᵀy = G[:, t]
     res = []
     for t in stack.members:
         others = np.flatnonzero(owner != t)
@@ -206,7 +208,7 @@ def example_scales(rows: list[ExampleRows]) -> np.ndarray:
     """The factor on each example's skin rows: every example counts once, however many points
     its layout has, times the square root of its precision relative to the others' (so a
     single example is weighed as it is)."""
-    if len(rows) == 1:          # weighed as it is (its precision is not even needed)
+    if len(rows) == 1:  # weighed as it is (its precision is not even needed)
         return np.ones(1)
     sizes = np.array([len(r.skin_b) for r in rows], dtype=np.float64)
     precision = np.array([r.precision for r in rows], dtype=np.float64)
@@ -222,13 +224,13 @@ class Problem:
     skel_b: np.ndarray
     skin_A: np.ndarray
     skin_b: np.ndarray
-    tangents: np.ndarray        # (n, P, 2)
-    target: np.ndarray          # (P, 2)
-    mask: np.ndarray            # (P,) points whose example tangent is defined
-    allowed: np.ndarray | None = None   # (n,) templates the blend may use (None: all)
+    tangents: np.ndarray  # (n, P, 2)
+    target: np.ndarray  # (P, 2)
+    mask: np.ndarray  # (P,) points whose example tangent is defined
+    allowed: np.ndarray | None = None  # (n,) templates the blend may use (None: all)
     evaluations: int = 0
-    skin_gram: Gram | None = None       # normal equations of skin_A, skin_b
-    scales: np.ndarray | None = None    # (examples,) the factor each example's skin rows carry
+    skin_gram: Gram | None = None  # normal equations of skin_A, skin_b
+    scales: np.ndarray | None = None  # (examples,) the factor each example's skin rows carry
 
     def __post_init__(self) -> None:
         if self.skin_gram is None:
@@ -242,23 +244,41 @@ class Problem:
         if not rows:
             raise EstimateError("no examples")
         n = rows[0].skel_A.shape[1]
-        f = example_scales(rows)    # each example counts once, times its relative precision
+        f = example_scales(rows)  # each example counts once, times its relative precision
         skin_gram = Gram.total([r.skin_gram.scaled(fk) for r, fk in zip(rows, f)])
         if SPREAD:
-            skin_gram = Gram(skin_gram.G + SPREAD ** 2 * (skin_gram.m / 2) * np.eye(n),
-                             skin_gram.h, skin_gram.c, skin_gram.m)
-        rows = [ExampleRows(r.char, r.variant, r.skel_A, r.skel_b, r.skin_A * fk, r.skin_b * fk,
-                            r.tangents, r.target_tangents, r.skin_gram) for r, fk in zip(rows, f)]
+            skin_gram = Gram(
+                skin_gram.G + SPREAD**2 * (skin_gram.m / 2) * np.eye(n), skin_gram.h, skin_gram.c, skin_gram.m
+            )
+        rows = [
+            ExampleRows(
+                r.char,
+                r.variant,
+                r.skel_A,
+                r.skel_b,
+                r.skin_A * fk,
+                r.skin_b * fk,
+                r.tangents,
+                r.target_tangents,
+                r.skin_gram,
+            )
+            for r, fk in zip(rows, f)
+        ]
         target = np.concatenate([r.target_tangents for r in rows])
         norm = np.linalg.norm(target, axis=1)
         scale = np.median(norm[norm > 0]) if np.any(norm > 0) else 1.0
         return cls(
             n,
-            np.concatenate([r.skel_A for r in rows]), np.concatenate([r.skel_b for r in rows]),
-            np.concatenate([r.skin_A for r in rows]), np.concatenate([r.skin_b for r in rows]),
-            np.concatenate([r.tangents for r in rows], axis=1), target, norm > 1e-3 * scale,
+            np.concatenate([r.skel_A for r in rows]),
+            np.concatenate([r.skel_b for r in rows]),
+            np.concatenate([r.skin_A for r in rows]),
+            np.concatenate([r.skin_b for r in rows]),
+            np.concatenate([r.tangents for r in rows], axis=1),
+            target,
+            norm > 1e-3 * scale,
             None if allowed is None or not np.any(allowed) else np.asarray(allowed, dtype=bool),
-            skin_gram=skin_gram, scales=f,
+            skin_gram=skin_gram,
+            scales=f,
         )
 
     # -- penalties ------------------------------------------------------------------
@@ -278,7 +298,7 @@ class Problem:
         return g.sq(w) / (g.m / 2)
 
     def _angles(self, w: np.ndarray):
-        t = np.tensordot(w, self.tangents, axes=1)            # (P, 2)
+        t = np.tensordot(w, self.tangents, axes=1)  # (P, 2)
         e = self.target
         cross = e[:, 0] * t[:, 1] - e[:, 1] * t[:, 0]
         dot = (e * t).sum(axis=1)
@@ -287,7 +307,7 @@ class Problem:
 
     def A(self, w: np.ndarray) -> float:
         _, theta = self._angles(w)
-        return float(np.sum(theta ** 2) / max(self.mask.sum(), 1))
+        return float(np.sum(theta**2) / max(self.mask.sum(), 1))
 
     def J(self, w: np.ndarray) -> float:
         self.evaluations += 1
@@ -301,9 +321,9 @@ class Problem:
         gd = 2.0 * (g.G @ w - g.h) / m
         t, theta = self._angles(w)
         k = max(self.mask.sum(), 1)
-        a = float(np.sum(theta ** 2) / k)
-        tt = np.maximum((t ** 2).sum(axis=1), 1e-18)
-        dtheta = np.stack([-t[:, 1] / tt, t[:, 0] / tt], axis=1)     # (P, 2)
+        a = float(np.sum(theta**2) / k)
+        tt = np.maximum((t**2).sum(axis=1), 1e-18)
+        dtheta = np.stack([-t[:, 1] / tt, t[:, 0] / tt], axis=1)  # (P, 2)
         coef = (2.0 * theta / k)[:, None] * dtheta
         ga = np.einsum("npc,pc->n", self.tangents, coef)
         return ALPHA * d + BETA * a, ALPHA * gd + BETA * ga
@@ -320,8 +340,9 @@ def _columns(n: int, allowed: np.ndarray | None) -> np.ndarray:
     return np.flatnonzero(allowed) if allowed.dtype == bool else allowed.astype(np.int64)
 
 
-def simplex_lsq(A: np.ndarray, b: np.ndarray, allowed: np.ndarray | None = None,
-                start: np.ndarray | None = None) -> np.ndarray:
+def simplex_lsq(
+    A: np.ndarray, b: np.ndarray, allowed: np.ndarray | None = None, start: np.ndarray | None = None
+) -> np.ndarray:
     """argmin ||A w − b||² subject to w ≥ 0, Σ w = 1 (exact, via NNLS).
 
     A is first reduced to its n×n triangular factor, so the cost does not
@@ -337,8 +358,7 @@ def simplex_lsq(A: np.ndarray, b: np.ndarray, allowed: np.ndarray | None = None,
     return simplex_lsq_gram(Gram.of(A, b), allowed, start)
 
 
-def simplex_lsq_gram(gram: Gram, allowed: np.ndarray | None = None,
-                     start: np.ndarray | None = None) -> np.ndarray:
+def simplex_lsq_gram(gram: Gram, allowed: np.ndarray | None = None, start: np.ndarray | None = None) -> np.ndarray:
     """:func:`simplex_lsq` from the normal equations (``||A w − b||²`` = ``||R w − R⁻ᵀh||²`` + const
     with ``RᵀR = G``); a tiny ridge keeps R defined when templates coincide."""
     n = len(gram.h)
@@ -387,7 +407,10 @@ def refine(problem: Problem, w0: np.ndarray) -> np.ndarray:
     ok = np.zeros(n, dtype=bool)
     ok[problem.allowed_index()] = True
     res = minimize(
-        problem.J_grad, w0, jac=True, method="SLSQP",
+        problem.J_grad,
+        w0,
+        jac=True,
+        method="SLSQP",
         bounds=[(0.0, 1.0) if ok[i] else (0.0, 0.0) for i in range(n)],
         constraints=[{"type": "eq", "fun": lambda w: w.sum() - 1.0, "jac": lambda w: np.ones(n)}],
         options={"maxiter": 100, "ftol": 1e-10},
@@ -398,8 +421,14 @@ def refine(problem: Problem, w0: np.ndarray) -> np.ndarray:
 
 
 def paper_search(
-    f, n: int, *, starts: int = 5, rho: float = 0.05, threshold: float = 1e-4,
-    time_limit: float = 10.0, allowed: np.ndarray | None = None,
+    f,
+    n: int,
+    *,
+    starts: int = 5,
+    rho: float = 0.05,
+    threshold: float = 1e-4,
+    time_limit: float = 10.0,
+    allowed: np.ndarray | None = None,
 ) -> tuple[np.ndarray, int]:
     """The paper's search: best-first expansion by ±ρ on one template at a time.
 
@@ -448,12 +477,12 @@ def paper_search(
 class Estimate:
     skin_weights: np.ndarray
     skeleton_weights: np.ndarray
-    penalty: float          # final J
+    penalty: float  # final J
     skeleton_penalty: float  # final I
     seconds: dict[str, float] = field(default_factory=dict)
     solver: str = "fast"
     evaluations: int = 0
-    adjustments: dict[str, float] = field(default_factory=dict)   # global adjustments (blending.adjust)
+    adjustments: dict[str, float] = field(default_factory=dict)  # global adjustments (blending.adjust)
     #: J at the solver's optimum, before a consensus or a posterior mean moved the weights
     #: off it (None: the weights are the optimum, ``penalty`` is it)
     optimum: float | None = None
@@ -464,8 +493,14 @@ class Estimate:
         return self.penalty if self.optimum is None else self.optimum
 
 
-def estimate(problem: Problem, solver: str = "fast", *, warm: Estimate | None = None,
-             start: np.ndarray | None = None, paper_time_limit: float = 10.0) -> Estimate:
+def estimate(
+    problem: Problem,
+    solver: str = "fast",
+    *,
+    warm: Estimate | None = None,
+    start: np.ndarray | None = None,
+    paper_time_limit: float = 10.0,
+) -> Estimate:
     """Style weights minimising J, then skeleton weights minimising I near them.
 
     The skeleton of one letter has a handful of vertices and says little about
@@ -486,15 +521,24 @@ def estimate(problem: Problem, solver: str = "fast", *, warm: Estimate | None = 
             ws = refine(problem, warm.skin_weights)
         t1 = time.perf_counter()
         root = np.sqrt(SKELETON_PRIOR)
-        wt = simplex_lsq(np.vstack([problem.skel_A, root * np.eye(problem.n)]),
-                         np.concatenate([problem.skel_b, root * ws]), cols)
+        wt = simplex_lsq(
+            np.vstack([problem.skel_A, root * np.eye(problem.n)]), np.concatenate([problem.skel_b, root * ws]), cols
+        )
     elif solver == "paper":
         ws, _ = paper_search(problem.J, problem.n, time_limit=paper_time_limit, allowed=cols)
         t1 = time.perf_counter()
-        wt, _ = paper_search(lambda w: problem.I_near(w, ws), problem.n,
-                             time_limit=paper_time_limit * 0.2, allowed=cols)
+        wt, _ = paper_search(
+            lambda w: problem.I_near(w, ws), problem.n, time_limit=paper_time_limit * 0.2, allowed=cols
+        )
     else:
         raise EstimateError(f"unknown solver {solver!r} (use 'fast' or 'paper')")
     t2 = time.perf_counter()
-    return Estimate(ws, wt, problem.J(ws), problem.I_near(wt, ws),
-                    {"style_match": t1 - t0, "skeleton_match": t2 - t1}, solver, problem.evaluations)
+    return Estimate(
+        ws,
+        wt,
+        problem.J(ws),
+        problem.I_near(wt, ws),
+        {"style_match": t1 - t0, "skeleton_match": t2 - t1},
+        solver,
+        problem.evaluations,
+    )

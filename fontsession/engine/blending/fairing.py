@@ -135,7 +135,7 @@ def fair(skin: np.ndarray, stack, weights: np.ndarray, sizes) -> np.ndarray:
     """``skin`` (the blend of ``stack``'s member skins with member ``weights``), faired."""
     sizes = tuple(sizes)
     prev, nxt, win, valid = _neighbours(sizes)
-    used = [int(k) for k in np.flatnonzero(weights > 0)]      # only the blended templates' turning counts
+    used = [int(k) for k in np.flatnonzero(weights > 0)]  # only the blended templates' turning counts
     budget = EXCESS * np.tensordot(member_turns(stack, sizes, used), weights[used], axes=([1], [0]))
     budget += np.array([[SLACK], [WIGGLE_SLACK]])
 
@@ -144,7 +144,7 @@ def fair(skin: np.ndarray, stack, weights: np.ndarray, sizes) -> np.ndarray:
     if not bad.any():
         return skin
     loop = skin.copy()
-    mv = p = q = np.empty(0, dtype=np.int64)   # the points the last step moved (none yet)
+    mv = p = q = np.empty(0, dtype=np.int64)  # the points the last step moved (none yet)
     for step in range(STEPS):
         if step % CHECK == 0:
             if step:
@@ -158,8 +158,7 @@ def fair(skin: np.ndarray, stack, weights: np.ndarray, sizes) -> np.ndarray:
                 bad[near] = ((np.stack([total, wiggle]) > budget[:, near]).any(axis=0)) & valid[near]
                 if not bad.any():
                     break
-            mv = np.flatnonzero(bad[win].any(axis=1))      # every point within WINDOW of a flagged one
+            mv = np.flatnonzero(bad[win].any(axis=1))  # every point within WINDOW of a flagged one
             p, q = prev[mv], nxt[mv]
         loop[mv] += RATE * (0.5 * (loop[p] + loop[q]) - loop[mv])
     return loop
-

@@ -56,7 +56,7 @@ def end_kind(model: SkeletonModel, v: int) -> str | None:
     (e,) = model.incident(v)
     (u0, y), (u1, y1) = model.vertices[v].prior, model.vertices[model.other(e, v)].prior
     if abs(y1 - y) < U_WIDTH * abs(u1 - u0):
-        return None         # an open end of a stroke that runs across: c e s, the arm of r
+        return None  # an open end of a stroke that runs across: c e s, the arm of r
     if y < TAIL_BELOW:
         return "tail"
     if y < FOOT_BELOW:
@@ -93,7 +93,7 @@ def _smooth(r: np.ndarray, sigma: float = SMOOTH) -> np.ndarray:
     g /= g.sum()
     n = len(r)
     pad = len(k) // 2
-    ext = np.concatenate([-r[pad:0:-1], r, -r[-2:-pad - 2:-1]])
+    ext = np.concatenate([-r[pad:0:-1], r, -r[-2 : -pad - 2 : -1]])
     out = np.stack([np.convolve(ext[:, d], g, mode="valid") for d in range(r.shape[1])], axis=1)
     out[0] = out[-1] = 0.0
     return out[:n]

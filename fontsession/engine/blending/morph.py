@@ -28,12 +28,12 @@ class VariantStack:
 
     char: str
     variant: str
-    members: np.ndarray        # (k,) template indices that have this variant
-    skins: np.ndarray          # (k, N, 2)
-    skeletons: np.ndarray      # (k, V, 2)
-    advances: np.ndarray       # (k,)
+    members: np.ndarray  # (k,) template indices that have this variant
+    skins: np.ndarray  # (k, N, 2)
+    skeletons: np.ndarray  # (k, V, 2)
+    advances: np.ndarray  # (k,)
     n_templates: int
-    substitute: np.ndarray | None = None   # (n_templates,) index into members
+    substitute: np.ndarray | None = None  # (n_templates,) index into members
     #: what the members are, whatever the weights (:mod:`~fontsession.engine.blending.stack_facts`)
     facts: dict = field(default_factory=dict, repr=False, compare=False)
 
@@ -63,10 +63,10 @@ class TemplateSet:
 
     ids: list[str]
     stacks: dict[tuple[str, str], VariantStack]
-    metrics: np.ndarray                      # (n, 4): ascender, descender, x-height, cap height (cap units)
+    metrics: np.ndarray  # (n, 4): ascender, descender, x-height, cap height (cap units)
     tags: list[tuple[str, ...]] = field(default_factory=list)
-    distances: np.ndarray | None = None      # (n, n) mean squared distance of common glyphs
-    italic: np.ndarray | None = None         # (n,) bool: italic templates
+    distances: np.ndarray | None = None  # (n, n) mean squared distance of common glyphs
+    italic: np.ndarray | None = None  # (n,) bool: italic templates
 
     @property
     def n(self) -> int:
@@ -89,11 +89,17 @@ class TemplateSet:
             sel = np.flatnonzero(remap[s.members] >= 0)
             if len(sel) == 0:
                 continue
-            stacks[key] = VariantStack(s.char, s.variant, remap[s.members[sel]], s.skins[sel],
-                                       s.skeletons[sel], s.advances[sel], len(keep))
+            stacks[key] = VariantStack(
+                s.char, s.variant, remap[s.members[sel]], s.skins[sel], s.skeletons[sel], s.advances[sel], len(keep)
+            )
         tags = [self.tags[i] for i in keep] if self.tags else []
-        out = TemplateSet([self.ids[i] for i in keep], stacks, self.metrics[keep], tags,
-                          italic=None if self.italic is None else self.italic[keep])
+        out = TemplateSet(
+            [self.ids[i] for i in keep],
+            stacks,
+            self.metrics[keep],
+            tags,
+            italic=None if self.italic is None else self.italic[keep],
+        )
         assign_substitutes(out, self.distances[np.ix_(keep, keep)] if self.distances is not None else None)
         return out
 
@@ -107,8 +113,10 @@ class TemplateSet:
         small weights share does not win by a whisker.
         """
         margin = VARIANT_MARGIN if margin is None else margin
-        scored = [(float(weights[s.members].sum()), float(weights[s.members].max(initial=0.0)), k, s)
-                  for k, s in enumerate(self.variants(char))]
+        scored = [
+            (float(weights[s.members].sum()), float(weights[s.members].max(initial=0.0)), k, s)
+            for k, s in enumerate(self.variants(char))
+        ]
         if not scored:
             return None
         scored.sort(key=lambda t: (-t[0], t[2]))
@@ -140,8 +148,8 @@ def build_template_set(
     variant (:func:`_contrary`).
     """
     index = {t: i for i, t in enumerate(ids)}
-    rejected: set[tuple[str, str, str]] = set()         # (template, char, variant) that runs against the rest
-    for _ in range(3):          # a fallback variant is checked in its own bucket too (twice more at most)
+    rejected: set[tuple[str, str, str]] = set()  # (template, char, variant) that runs against the rest
+    for _ in range(3):  # a fallback variant is checked in its own bucket too (twice more at most)
         buckets: dict[tuple[str, str], list[tuple[int, GlyphModel]]] = {}
         for (tid, ch), gms in glyphs.items():
             if tid not in index:
@@ -159,7 +167,8 @@ def build_template_set(
     for key in sorted(buckets):
         items = sorted(buckets[key], key=lambda x: x[0])
         stacks[key] = VariantStack(
-            key[0], key[1],
+            key[0],
+            key[1],
             np.array([i for i, _ in items], dtype=np.int64),
             np.stack([g.skin for _, g in items]),
             np.stack([g.skeleton for _, g in items]),
@@ -167,8 +176,13 @@ def build_template_set(
             len(ids),
         )
     m = np.array([metrics[t] for t in ids], dtype=np.float64).reshape(len(ids), 4)
-    ts = TemplateSet(list(ids), stacks, m, [tuple((tags or {}).get(t, ())) for t in ids],
-                     italic=np.array([bool((italic or {}).get(t, False)) for t in ids], dtype=bool))
+    ts = TemplateSet(
+        list(ids),
+        stacks,
+        m,
+        [tuple((tags or {}).get(t, ())) for t in ids],
+        italic=np.array([bool((italic or {}).get(t, False)) for t in ids], dtype=bool),
+    )
     assign_substitutes(ts, template_distances(ts))
     return ts
 
@@ -234,7 +248,7 @@ def template_distances(ts: TemplateSet) -> np.ndarray:
     scale = float(np.median(finite)) if len(finite) else 1.0
     ref = float(np.median(weight)) if len(weight) else 1.0
     dw = (weight[:, None] - weight[None, :]) / max(ref, 1e-9)
-    return shape / max(scale, 1e-12) + WEIGHT_DISTANCE * dw ** 2
+    return shape / max(scale, 1e-12) + WEIGHT_DISTANCE * dw**2
 
 
 #: How much a difference in stroke weight (relative to the median) counts

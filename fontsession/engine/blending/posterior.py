@@ -48,8 +48,16 @@ STEPS = 200
 SEED = 20100614
 
 
-def posterior_mean(gram: Gram, cols: np.ndarray, start: np.ndarray, temperature: float,
-                   *, chains: int = CHAINS, steps: int = STEPS, seed: int = SEED) -> np.ndarray:
+def posterior_mean(
+    gram: Gram,
+    cols: np.ndarray,
+    start: np.ndarray,
+    temperature: float,
+    *,
+    chains: int = CHAINS,
+    steps: int = STEPS,
+    seed: int = SEED,
+) -> np.ndarray:
     """E[w] under ``exp(−‖A w − b‖² / (m·temperature))`` on the simplex over ``cols``
     (``m`` the number of points: ‖·‖²/m is D), from chains that start at ``start``."""
     n = len(gram.h)
@@ -59,10 +67,10 @@ def posterior_mean(gram: Gram, cols: np.ndarray, start: np.ndarray, temperature:
         return start
     G = gram.G[np.ix_(cols, cols)]
     h = gram.h[cols]
-    scale = (gram.m / 2) * temperature        # energy = (wᵀGw − 2hᵀw) / scale
+    scale = (gram.m / 2) * temperature  # energy = (wᵀGw − 2hᵀw) / scale
     rng = np.random.default_rng(seed)
     W = np.tile(np.asarray(start, dtype=np.float64)[cols], (chains, 1))
-    R = W @ G - h                              # (Gw − h) per chain
+    R = W @ G - h  # (Gw − h) per chain
     diag = np.diag(G)
     rows = np.arange(chains)
     total = np.zeros(k)
@@ -91,7 +99,7 @@ def _truncated(mu, sd, lo, hi, u):
     """Draws of N(mu, sd²) cut to [lo, hi] by the inverse CDF, on the side of the
     mean nearer the interval (so that a far tail does not round to one)."""
     a, b = (lo - mu) / sd, (hi - mu) / sd
-    flip = a > 0                               # the interval lies above the mean: mirror it
+    flip = a > 0  # the interval lies above the mean: mirror it
     a2 = np.where(flip, -b, a)
     b2 = np.where(flip, -a, b)
     pa, pb = ndtr(a2), ndtr(b2)

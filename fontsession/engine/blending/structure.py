@@ -71,8 +71,13 @@ def serif_score(ts: TemplateSet, examples: list[tuple[SkeletonModel, object]]) -
     return float(np.mean(scores)) if scores else None
 
 
-def structural_mask(ts: TemplateSet, examples: list[tuple[SkeletonModel, object]],
-                    allowed: np.ndarray | None = None, fit=None, min_templates: int = 3) -> np.ndarray | None:
+def structural_mask(
+    ts: TemplateSet,
+    examples: list[tuple[SkeletonModel, object]],
+    allowed: np.ndarray | None = None,
+    fit=None,
+    min_templates: int = 3,
+) -> np.ndarray | None:
     """The templates of the examples' class within ``allowed`` (None: all).
 
     ``allowed`` comes back unchanged when the examples' outlines do not

@@ -26,7 +26,7 @@ class SynthGlyph:
 
     char: str
     variant: str
-    contours: tuple[np.ndarray, ...]     # closed polygons, outer CCW, holes CW
+    contours: tuple[np.ndarray, ...]  # closed polygons, outer CCW, holes CW
     advance: float
     example: bool = False
     skeleton: np.ndarray | None = None
@@ -55,7 +55,7 @@ def _dedupe(loop: np.ndarray, eps: float = 1e-6) -> np.ndarray:
 def contours_of(model: SkeletonModel, skin: np.ndarray) -> tuple[np.ndarray, ...]:
     out, start = [], 0
     for size in layout(model).face_sizes():
-        loop = _dedupe(skin[start:start + size])
+        loop = _dedupe(skin[start : start + size])
         if len(loop) >= 3:
             out.append(loop)
         start += size
@@ -87,8 +87,9 @@ def _blend(stack, model: SkeletonModel, skin_w: np.ndarray, skel_w: np.ndarray, 
     return contours_of(model, moved), float(skel_w @ stack.advances), target
 
 
-def synthesize_char(ts: TemplateSet, models: dict[str, tuple[SkeletonModel, ...]], char: str,
-                    est: Estimate, features=None) -> SynthGlyph | None:
+def synthesize_char(
+    ts: TemplateSet, models: dict[str, tuple[SkeletonModel, ...]], char: str, est: Estimate, features=None
+) -> SynthGlyph | None:
     stack = ts.pick_variant(char, est.skin_weights)
     if stack is None:
         return None
@@ -121,8 +122,9 @@ def synthesize_char(ts: TemplateSet, models: dict[str, tuple[SkeletonModel, ...]
     return SynthGlyph(char, stack.variant, contours, advance, False, target)
 
 
-def synthesize(ts: TemplateSet, models: dict[str, tuple[SkeletonModel, ...]], chars: str,
-               est: Estimate, features=None) -> tuple[dict[str, SynthGlyph], list[str]]:
+def synthesize(
+    ts: TemplateSet, models: dict[str, tuple[SkeletonModel, ...]], chars: str, est: Estimate, features=None
+) -> tuple[dict[str, SynthGlyph], list[str]]:
     out: dict[str, SynthGlyph] = {}
     failed: list[str] = []
     if est.adjustments:

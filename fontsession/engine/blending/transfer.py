@@ -49,8 +49,8 @@ def laplacian_weights(lay: Layout) -> np.ndarray:
                 out.append(np.full(el.count, W_INTERNAL))
             else:
                 t = (np.arange(el.count) + 0.5) / el.count
-                ramp = np.abs(2.0 * t - 1.0)                # 0 at the middle, 1 at the ends
-                out.append(W_MAIN + (W_INTERNAL - W_MAIN) * ramp ** 2)
+                ramp = np.abs(2.0 * t - 1.0)  # 0 at the middle, 1 at the ends
+                out.append(W_MAIN + (W_INTERNAL - W_MAIN) * ramp**2)
     return np.concatenate(out)
 
 
@@ -63,15 +63,20 @@ class _Solver:
         n = len(prev)
         i = np.arange(n)
         # L: row i is  v_i -> ½(v_prev + v_next) − v_i  (the uniform Laplacian of each loop)
-        self.L = sp.csr_matrix((np.concatenate([-np.ones(n), np.full(n, 0.5), np.full(n, 0.5)]),
-                                (np.tile(i, 3), np.concatenate([i, nxt, prev]))), shape=(n, n))
+        self.L = sp.csr_matrix(
+            (
+                np.concatenate([-np.ones(n), np.full(n, 0.5), np.full(n, 0.5)]),
+                (np.tile(i, 3), np.concatenate([i, nxt, prev])),
+            ),
+            shape=(n, n),
+        )
         wl2 = laplacian_weights(lay) ** 2
         self.WL2 = sp.diags(wl2)
         # Lᵀ·WL²·L + W_P²·I, entry by entry: row i of L (−1 at i, ½ at its neighbours) adds
         # wl²_i times the outer product of that row with itself
         cols = [i, prev, nxt]
         vals = [-1.0, 0.5, 0.5]
-        rows_, cols_, data = [i], [i], [np.full(n, W_POSITION ** 2)]
+        rows_, cols_, data = [i], [i], [np.full(n, W_POSITION**2)]
         for a, va in zip(cols, vals):
             for b, vb in zip(cols, vals):
                 rows_.append(a)
@@ -81,7 +86,7 @@ class _Solver:
         self.lu = splu(A)
 
     def solve(self, delta: np.ndarray, targets: np.ndarray) -> np.ndarray:
-        rhs = self.L.T @ (self.WL2 @ delta) + W_POSITION ** 2 * targets
+        rhs = self.L.T @ (self.WL2 @ delta) + W_POSITION**2 * targets
         return np.stack([self.lu.solve(rhs[:, 0]), self.lu.solve(rhs[:, 1])], axis=1)
 
 
@@ -136,10 +141,10 @@ def _keep_coincident(moved: np.ndarray, skin: np.ndarray, sizes, eps: float = 1e
     out = moved.copy()
     start = 0
     for n in sizes:
-        face = skin[start:start + n]
-        same = np.linalg.norm(face - np.roll(face, 1, axis=0), axis=1) <= eps   # same as the previous point
+        face = skin[start : start + n]
+        same = np.linalg.norm(face - np.roll(face, 1, axis=0), axis=1) <= eps  # same as the previous point
         if same.any() and not same.all():
-            first = int(np.argmin(same))                      # a run starts here; roll so no run wraps
+            first = int(np.argmin(same))  # a run starts here; roll so no run wraps
             order = (np.arange(n) + first) % n
             run = np.cumsum(~same[order]) - 1
             counts = np.bincount(run)

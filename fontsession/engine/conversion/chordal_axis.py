@@ -35,9 +35,9 @@ STUB_GUIDE = 1.0
 
 @dataclass
 class Branch:
-    tip: int                 # terminal triangle
-    path: list[int]          # tip ... last sleeve before `end`
-    end: int                 # junction triangle (or the far terminal of a bare path)
+    tip: int  # terminal triangle
+    path: list[int]  # tip ... last sleeve before `end`
+    end: int  # junction triangle (or the far terminal of a bare path)
     significance: float
 
 
@@ -63,9 +63,9 @@ class Chain:
 class Node:
     """A terminal or junction of the pruned axis (junctions may be merged)."""
 
-    triangles: list[int]     # one triangle, or a merged junction's run
+    triangles: list[int]  # one triangle, or a merged junction's run
     degree: int
-    kind: str                # "terminal" | "junction"
+    kind: str  # "terminal" | "junction"
 
 
 @dataclass
@@ -74,7 +74,7 @@ class AxisGraph:
 
     tri: Triangulation
     component: int
-    members: np.ndarray                      # triangle ids of the component
+    members: np.ndarray  # triangle ids of the component
     nodes: list[Node] = field(default_factory=list)
     chains: list[Chain] = field(default_factory=list)
     pruned: list[float] = field(default_factory=list)  # significances, in pruning order
@@ -271,8 +271,11 @@ class ChordalAxis:
                 if keep is not None:
                     # Lone stubs no model stroke end is expected near (the
                     # outer corner of a square turn) go with the forks.
-                    first += [b for b in candidates if b not in first
-                              and b.significance < FORK_SIGNIFICANCE and keep(b) < STUB_GUIDE]
+                    first += [
+                        b
+                        for b in candidates
+                        if b not in first and b.significance < FORK_SIGNIFICANCE and keep(b) < STUB_GUIDE
+                    ]
                 if first:
                     candidates = first
             self.prune(min(candidates, key=lambda b: b.significance + bonus(b)))
@@ -283,8 +286,7 @@ class ChordalAxis:
         for b in branches:
             if b.significance < FORK_SIGNIFICANCE:
                 by_end.setdefault(b.end, []).append(b)
-        return [b for end, group in by_end.items()
-                if len(group) >= 2 and len(self.adj[end]) == 3 for b in group]
+        return [b for end, group in by_end.items() if len(group) >= 2 and len(self.adj[end]) == 3 for b in group]
 
     def snapshot(self) -> ChordalAxis:
         other = object.__new__(ChordalAxis)

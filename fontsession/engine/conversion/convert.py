@@ -60,13 +60,19 @@ class GlyphModel:
 
     def to_bytes(self) -> bytes:
         """A compact encoding: a JSON header line, then the float64 arrays."""
-        meta = dict(char=self.char, variant=self.variant, compatible=self.compatible,
-                    reason=self.reason, cost=self.cost, advance=self.advance, lsb=self.lsb,
-                    scale=self.scale)
+        meta = dict(
+            char=self.char,
+            variant=self.variant,
+            compatible=self.compatible,
+            reason=self.reason,
+            cost=self.cost,
+            advance=self.advance,
+            lsb=self.lsb,
+            scale=self.scale,
+        )
         arrays = []
         if self.skin is not None:
-            arrays = [np.ascontiguousarray(self.skin, dtype="<f8"),
-                      np.ascontiguousarray(self.skeleton, dtype="<f8")]
+            arrays = [np.ascontiguousarray(self.skin, dtype="<f8"), np.ascontiguousarray(self.skeleton, dtype="<f8")]
             meta["shapes"] = [list(a.shape) for a in arrays]
         head = json.dumps(meta).encode()
         return b"".join([len(head).to_bytes(4, "little"), head, *(a.tobytes() for a in arrays)])
@@ -74,7 +80,7 @@ class GlyphModel:
     @classmethod
     def from_bytes(cls, data: bytes) -> GlyphModel:
         n = int.from_bytes(data[:4], "little")
-        meta = json.loads(data[4:4 + n])
+        meta = json.loads(data[4 : 4 + n])
         shapes = meta.pop("shapes", None)
         skin = skel = None
         if shapes:
@@ -186,7 +192,7 @@ class Guides:
 
     pins: tuple[tuple[int, float, float], ...] = ()
     painted: tuple[tuple[np.ndarray, int], ...] = ()
-    by_variant: dict | None = None      # variant -> Guides (set on the top-level object)
+    by_variant: dict | None = None  # variant -> Guides (set on the top-level object)
 
     def for_model(self, m: SkeletonModel) -> Guides | None:
         if self.by_variant is None:
@@ -227,9 +233,9 @@ def _paint(tri: Triangulation, seg: np.ndarray, painted) -> np.ndarray:
         i0 = int(np.argmin(d0[lo:hi]))
         i1 = int(np.argmin(d1[lo:hi]))
         if i0 == i1 and len(poly) > 2 and np.linalg.norm(poly[0] - poly[-1]) < 1e-9:
-            seg[lo:hi] = lab                     # the whole contour
+            seg[lo:hi] = lab  # the whole contour
             continue
-        fwd = [(i0 + k) % n for k in range((i1 - i0) % n)]        # segments i -> i+1
+        fwd = [(i0 + k) % n for k in range((i1 - i0) % n)]  # segments i -> i+1
         bwd = [(i1 + k) % n for k in range((i0 - i1) % n)]
         mid = 0.5 * (pts[lo:hi] + np.roll(pts[lo:hi], -1, axis=0))
 
@@ -247,7 +253,7 @@ def _near_polyline(p: np.ndarray, poly: np.ndarray) -> np.ndarray:
         return np.linalg.norm(p - poly[0], axis=1)
     a, b = poly[:-1], poly[1:]
     ab = b - a
-    L2 = np.maximum((ab ** 2).sum(axis=1), 1e-18)
+    L2 = np.maximum((ab**2).sum(axis=1), 1e-18)
     t = np.clip(((p[:, None, :] - a[None]) * ab[None]).sum(axis=2) / L2[None], 0.0, 1.0)
     proj = a[None] + t[..., None] * ab[None]
     return np.linalg.norm(p[:, None, :] - proj, axis=2).min(axis=1)
@@ -291,10 +297,23 @@ def _rescue(polys, tri, base, frame, char, variants, out, advance, lsb, guides=N
         # knows where the model expects every stroke end).
         best_conv = None
         for guided in (False, True):
-            conv = _convert_variant(t, ax, fr, m, char, advance, lsb, guided=guided, lenient=True,
-                                    guides=guides.for_model(m) if guides else None)
-            if (best_conv is None or not best_conv.model.compatible
-                    or (conv.model.compatible and conv.model.cost < best_conv.model.cost)):
+            conv = _convert_variant(
+                t,
+                ax,
+                fr,
+                m,
+                char,
+                advance,
+                lsb,
+                guided=guided,
+                lenient=True,
+                guides=guides.for_model(m) if guides else None,
+            )
+            if (
+                best_conv is None
+                or not best_conv.model.compatible
+                or (conv.model.compatible and conv.model.cost < best_conv.model.cost)
+            ):
                 best_conv = conv
         conv = best_conv
         notes = list(rep.notes)
@@ -308,12 +327,22 @@ def _rescue(polys, tri, base, frame, char, variants, out, advance, lsb, guides=N
             if not notes:
                 notes.append("fitted leniently (serif and corner pairs pruned first, stub strokes allowed)")
             gm = conv.model
-            conv.model = GlyphModel(gm.char, gm.variant, True, "", gm.skin, gm.skeleton,
-                                    gm.cost + REPAIR_COST * len(notes), gm.advance, gm.lsb)
+            conv.model = GlyphModel(
+                gm.char,
+                gm.variant,
+                True,
+                "",
+                gm.skin,
+                gm.skeleton,
+                gm.cost + REPAIR_COST * len(notes),
+                gm.advance,
+                gm.lsb,
+            )
         elif rep.notes:
             gm = conv.model
-            conv.model = GlyphModel(gm.char, gm.variant, False, f"{'; '.join(rep.notes)}, but then {gm.reason}",
-                                    advance=advance, lsb=lsb)
+            conv.model = GlyphModel(
+                gm.char, gm.variant, False, f"{'; '.join(rep.notes)}, but then {gm.reason}", advance=advance, lsb=lsb
+            )
         conv.repairs, conv.set_aside, conv.bridges = notes, rep.set_aside, rep.bridges
         result[i] = conv
     return result
@@ -336,8 +365,18 @@ def _with_stub(polys, lacking, m: SkeletonModel, char: str, advance: float, lsb:
     ax, fr = ChordalAxis(t), Frame(t.points)
     best_conv = None
     for guided in (False, True):
-        c = _convert_variant(t, ax, fr, m, char, advance, lsb, guided=guided, lenient=True,
-                             guides=guides.for_model(m) if guides else None)
+        c = _convert_variant(
+            t,
+            ax,
+            fr,
+            m,
+            char,
+            advance,
+            lsb,
+            guided=guided,
+            lenient=True,
+            guides=guides.for_model(m) if guides else None,
+        )
         if c.model.compatible and (best_conv is None or c.model.cost < best_conv.model.cost):
             best_conv = c
     if best_conv is None:
@@ -345,9 +384,18 @@ def _with_stub(polys, lacking, m: SkeletonModel, char: str, advance: float, lsb:
     return best_conv, f"a stub stands in for the stroke toward {name}, which the glyph lacks", hull
 
 
-def _convert_variant(tri, base: ChordalAxis, frame: Frame, m: SkeletonModel, char: str,
-                     advance: float, lsb: float, guided: bool, guides: Guides | None = None,
-                     lenient: bool = False) -> Conversion:
+def _convert_variant(
+    tri,
+    base: ChordalAxis,
+    frame: Frame,
+    m: SkeletonModel,
+    char: str,
+    advance: float,
+    lsb: float,
+    guided: bool,
+    guides: Guides | None = None,
+    lenient: bool = False,
+) -> Conversion:
     conv = Conversion(GlyphModel(char, m.variant, False, ""), m, tri=tri)
     axis = base.snapshot()
     conv.axis = axis
@@ -368,14 +416,15 @@ def _convert_variant(tri, base: ChordalAxis, frame: Frame, m: SkeletonModel, cha
         conv.segment_labels = seg
         stretches = match_faces(tri, seg, m, lenient=lenient)
         skin = resample_skin(tri, m, stretches)
-        conv.model = GlyphModel(char, m.variant, True, "", skin, f.positions.copy(),
-                                float(f.cost), advance, lsb)
+        conv.model = GlyphModel(char, m.variant, True, "", skin, f.positions.copy(), float(f.cost), advance, lsb)
     except FitError as exc:
         conv.model = GlyphModel(char, m.variant, False, str(exc), advance=advance, lsb=lsb)
         if exc.missing and exc.frame is not None:
             fr = exc.frame
-            conv.lacking = [(m.vertices[v].name, np.array([fr.xmin + m.vertices[v].prior[0] * fr.width,
-                                                          m.vertices[v].prior[1]])) for v in exc.missing]
+            conv.lacking = [
+                (m.vertices[v].name, np.array([fr.xmin + m.vertices[v].prior[0] * fr.width, m.vertices[v].prior[1]]))
+                for v in exc.missing
+            ]
     return conv
 
 

@@ -32,8 +32,7 @@ from fontsession.engine.conversion.skeleton_model import SkeletonModel
 from fontsession.engine.glyphs.points import contour_polyline, outline_points
 from fontsession.errors import GlyphError
 
-__all__ = ["Corrections", "convert_corrected", "element_label", "element_names", "outline_points",
-           "point_owners"]
+__all__ = ["Corrections", "convert_corrected", "element_label", "element_names", "outline_points", "point_owners"]
 
 
 @dataclass(frozen=True)
@@ -60,16 +59,19 @@ class Corrections:
         return Corrections(tuple((n, x * s, y * s) for n, x, y in self.vertices), self.assignments)
 
     def to_json(self) -> str:
-        return json.dumps({"vertices": [list(v) for v in self.vertices],
-                           "assignments": [list(a) for a in self.assignments]})
+        return json.dumps(
+            {"vertices": [list(v) for v in self.vertices], "assignments": [list(a) for a in self.assignments]}
+        )
 
     @classmethod
     def from_json(cls, text: str | None) -> Corrections:
         if not text:
             return cls()
         d = json.loads(text)
-        return cls(tuple((str(n), float(x), float(y)) for n, x, y in d.get("vertices", ())),
-                   tuple((int(c), int(s), int(e), str(el)) for c, s, e, el in d.get("assignments", ())))
+        return cls(
+            tuple((str(n), float(x), float(y)) for n, x, y in d.get("vertices", ())),
+            tuple((int(c), int(s), int(e), str(el)) for c, s, e, el in d.get("assignments", ())),
+        )
 
 
 def element_names(model: SkeletonModel) -> list[str]:
@@ -90,8 +92,9 @@ def element_label(model: SkeletonModel, name: str) -> int:
         rev = f"{b}-{a}"
         if rev in names:
             return names.index(rev)
-    raise GlyphError(f"{model.char!r} ({model.variant}) has no skeleton element {name!r}; "
-                     f"its elements: {', '.join(names)}")
+    raise GlyphError(
+        f"{model.char!r} ({model.variant}) has no skeleton element {name!r}; its elements: {', '.join(names)}"
+    )
 
 
 def guides_for(model: SkeletonModel, outline, corrections: Corrections) -> Guides | None:
@@ -100,8 +103,9 @@ def guides_for(model: SkeletonModel, outline, corrections: Corrections) -> Guide
     index = {v.name: i for i, v in enumerate(model.vertices)}
     try:
         pins = tuple((index[n], x, y) for n, x, y in corrections.vertices)
-        painted = tuple((contour_polyline(outline, c, s, e), element_label(model, el))
-                        for c, s, e, el in corrections.assignments)
+        painted = tuple(
+            (contour_polyline(outline, c, s, e), element_label(model, el)) for c, s, e, el in corrections.assignments
+        )
     except KeyError:
         return None
     except GlyphError as exc:
@@ -127,8 +131,9 @@ def validate(corrections: Corrections, outline, variants: tuple[SkeletonModel, .
     raise GlyphError(f"no skeleton model of {variants[0].char!r} has all of {', '.join(sorted(names))}")
 
 
-def convert_corrected(outline, char: str, variants: tuple[SkeletonModel, ...],
-                      corrections: Corrections | None = None, lsb: float = 0.0) -> list[Conversion]:
+def convert_corrected(
+    outline, char: str, variants: tuple[SkeletonModel, ...], corrections: Corrections | None = None, lsb: float = 0.0
+) -> list[Conversion]:
     """Like :func:`templates.convert_outline`, honouring the user's corrections."""
     from fontsession.engine.conversion.templates import convert_outline
 

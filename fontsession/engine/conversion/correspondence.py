@@ -35,21 +35,21 @@ from fontsession.engine.conversion.skeleton_model import SkeletonModel, rotation
 from fontsession.engine.conversion.triangulation import Triangulation
 
 #: Points per element of the layout.
-N_CAP = 24       # corner of a terminal: the stroke end with its serif
-N_CORNER = 12     # corner of a junction or a corner vertex
-N_SIDE = 40      # one side of an edge
-N_DOT = 48       # an isolated dot
+N_CAP = 24  # corner of a terminal: the stroke end with its serif
+N_CORNER = 12  # corner of a junction or a corner vertex
+N_SIDE = 40  # one side of an edge
+N_DOT = 48  # an isolated dot
 
 
 @dataclass(frozen=True)
 class Element:
     """One stretch of skin in the layout."""
 
-    kind: str        # "corner" | "side" | "dot"
-    vertex: int      # the vertex a corner belongs to, or the dart's start
-    edge: int        # the dart's edge (-1 for dots)
-    forward: bool    # dart runs along the edge's direction
-    count: int       # resampled points
+    kind: str  # "corner" | "side" | "dot"
+    vertex: int  # the vertex a corner belongs to, or the dart's start
+    edge: int  # the dart's edge (-1 for dots)
+    forward: bool  # dart runs along the edge's direction
+    count: int  # resampled points
 
 
 @dataclass(frozen=True)
@@ -134,14 +134,14 @@ def label_triangles(tri: Triangulation, adjacency, fit: Fit) -> np.ndarray:
     for e, run in fit.runs.items():
         tris = run.triangles
         n = len(tris) - 1
-        ja = run.k_start            # chord between tris[ja-1] and tris[ja]... see below
+        ja = run.k_start  # chord between tris[ja-1] and tris[ja]... see below
         jb = n - run.k_end
         # the start vertex owns tris[0 .. ka], the end vertex tris[n-kb .. n]
         blocked.add((tris[ja], tris[ja + 1]))
         blocked.add((tris[ja + 1], tris[ja]))
         blocked.add((tris[jb - 1], tris[jb]))
         blocked.add((tris[jb], tris[jb - 1]))
-        for t in tris[ja + 1: jb]:
+        for t in tris[ja + 1 : jb]:
             seeds.append((t, V + e))
         a, b = model.edges[e]
         for t in tris[: ja + 1]:
@@ -219,8 +219,8 @@ class Stretch:
     """Where an element of the layout lies on the outline."""
 
     contour: int
-    start: int     # point index (global) where the stretch starts
-    end: int       # point index where it ends (== start for an empty corner)
+    start: int  # point index (global) where the stretch starts
+    end: int  # point index where it ends (== start for an empty corner)
 
 
 def _runs(seg: np.ndarray, lo: int, hi: int) -> list[tuple[int, int, int]]:
@@ -229,7 +229,7 @@ def _runs(seg: np.ndarray, lo: int, hi: int) -> list[tuple[int, int, int]]:
     n = hi - lo
     change = np.flatnonzero(labs != np.roll(labs, 1))
     if len(change) == 0:
-        return [(int(labs[0]), lo, lo)]   # whole contour, one owner
+        return [(int(labs[0]), lo, lo)]  # whole contour, one owner
     runs = []
     for i, s in enumerate(change):
         e = change[(i + 1) % len(change)]
@@ -237,8 +237,9 @@ def _runs(seg: np.ndarray, lo: int, hi: int) -> list[tuple[int, int, int]]:
     return runs
 
 
-def match_faces(tri: Triangulation, seg: np.ndarray, model: SkeletonModel,
-                lenient: bool = False) -> dict[tuple[int, int], Stretch]:
+def match_faces(
+    tri: Triangulation, seg: np.ndarray, model: SkeletonModel, lenient: bool = False
+) -> dict[tuple[int, int], Stretch]:
     """Map every layout element (face, position) to its stretch of outline.
 
     Raises FitError naming the first contour whose owners are out of order.
@@ -276,8 +277,9 @@ def match_faces(tri: Triangulation, seg: np.ndarray, model: SkeletonModel,
         if el.kind == "side":
             sides[el.edge] = sides.get(el.edge, 0) + (st.start != st.end)
     for e, n in sides.items():
-        if n == 0 and not (lenient and "terminal" in (model.vertices[model.edges[e][0]].kind,
-                                                       model.vertices[model.edges[e][1]].kind)):
+        if n == 0 and not (
+            lenient and "terminal" in (model.vertices[model.edges[e][0]].kind, model.vertices[model.edges[e][1]].kind)
+        ):
             raise FitError(f"the stroke {_owner_name(model, V + e)} has no outline on either side")
     return out
 
@@ -347,7 +349,7 @@ def _resample_open(poly: np.ndarray, count: int) -> np.ndarray:
     step = poly[1:] - poly[:-1]
     s = np.empty(len(poly))
     s[0] = 0.0
-    np.cumsum(np.sqrt((step * step).sum(axis=1)), out=s[1:])   # arc length (np.linalg.norm's arithmetic)
+    np.cumsum(np.sqrt((step * step).sum(axis=1)), out=s[1:])  # arc length (np.linalg.norm's arithmetic)
     if s[-1] <= 0:
         return np.repeat(poly[:1], count, axis=0)
     t = np.arange(count) / count * s[-1]
@@ -358,8 +360,8 @@ def _resample_open(poly: np.ndarray, count: int) -> np.ndarray:
 
 
 def _resample_closed(poly: np.ndarray, count: int) -> np.ndarray:
-    start = int(np.lexsort((poly[:, 0], poly[:, 1]))[0])   # lowest, then leftmost
-    ring = np.concatenate([poly[start:], poly[:start], poly[start:start + 1]])
+    start = int(np.lexsort((poly[:, 0], poly[:, 1]))[0])  # lowest, then leftmost
+    ring = np.concatenate([poly[start:], poly[:start], poly[start : start + 1]])
     return _resample_open(ring, count)
 
 

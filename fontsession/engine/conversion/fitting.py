@@ -60,17 +60,17 @@ class EdgeRun:
     """The triangles a model edge follows, from its first to its second vertex."""
 
     triangles: list[int]
-    k_start: int = 0      # chords owned by the start vertex's region
-    k_end: int = 0        # chords owned by the end vertex's region
-    short: bool = False   # shorter than its ends' regions (lenient fits only)
+    k_start: int = 0  # chords owned by the start vertex's region
+    k_end: int = 0  # chords owned by the end vertex's region
+    short: bool = False  # shorter than its ends' regions (lenient fits only)
 
 
 @dataclass
 class Fit:
     model: SkeletonModel
-    positions: np.ndarray                     # (V, 2) model vertex positions
-    vertex_triangles: list[list[int]]         # region seeds of every vertex
-    runs: dict[int, EdgeRun]                  # model edge id -> run
+    positions: np.ndarray  # (V, 2) model vertex positions
+    vertex_triangles: list[list[int]]  # region seeds of every vertex
+    runs: dict[int, EdgeRun]  # model edge id -> run
     cost: float
     components: list[int] = field(default_factory=list)  # model component -> axis component
     axis_graphs: list[AxisGraph] = field(default_factory=list)
@@ -84,8 +84,8 @@ class Fit:
 class SuperEdge:
     """A path of the model through corners between two non-corner vertices."""
 
-    vertices: list[int]       # a, c1, ..., ck, b  (a == b for loops; pure loops: corners only, closed)
-    edges: list[int]          # len(vertices) - 1 edges
+    vertices: list[int]  # a, c1, ..., ck, b  (a == b for loops; pure loops: corners only, closed)
+    edges: list[int]  # len(vertices) - 1 edges
 
 
 def super_edges(model: SkeletonModel, comp: tuple[int, ...]) -> list[SuperEdge]:
@@ -168,11 +168,11 @@ def _place_corners(scores: np.ndarray, lo: int, hi: int) -> tuple[float, list[in
     neg = -np.inf
     best = np.full((k, n), neg)
     arg = np.zeros((k, n), dtype=np.int64)
-    best[0, lo:hi + 1] = scores[0, lo:hi + 1]
+    best[0, lo : hi + 1] = scores[0, lo : hi + 1]
     for j in range(1, k):
         # best[j, i] = max(best[j-1, lo .. i-gap]) + scores[j, i], arg the
         # first index of that maximum (running max over a strict ">").
-        prev = best[j - 1, lo:hi + 1 - gap]
+        prev = best[j - 1, lo : hi + 1 - gap]
         if not len(prev):
             continue
         run_val, run_arg = _running_max(prev)
@@ -225,7 +225,7 @@ def _cap_options(axis: ChordalAxis, run: list[int], former: dict[int, float]) ->
         t = run[i]
         if t in former:
             # All ink hanging on the run from its tip up to t.
-            extent = max_distance(axis.hanging_points(run[:i + 1]), axis.centroids[t])
+            extent = max_distance(axis.hanging_points(run[: i + 1]), axis.centroids[t])
             if (extent - axis.radius(t)) / axis.stroke_radius < RETRACT_SIGNIFICANCE:
                 starts.append(i)
     return [(i0, _teddy_depth(axis, run, i0)) for i0 in starts]
@@ -256,7 +256,7 @@ def _region_depth(axis: ChordalAxis, run: list[int], centre: np.ndarray, radius:
     k = 0
     for j in range(len(run) - 1):
         d = axis.chord_midpoint(run[j], run[j + 1]) - centre
-        if math.sqrt(d.dot(d)) < radius:         # np.linalg.norm(d), without its overhead
+        if math.sqrt(d.dot(d)) < radius:  # np.linalg.norm(d), without its overhead
             k = j + 1
         else:
             break
@@ -277,9 +277,7 @@ def _match_components(model, comps, axis, frame) -> list[int]:
     """Assign axis components to model components (by holes and priors)."""
     n_axis = axis.n_components
     if n_axis != len(comps):
-        raise FitError(
-            f"the glyph has {n_axis} separate pieces, the model {len(comps)}"
-        )
+        raise FitError(f"the glyph has {n_axis} separate pieces, the model {len(comps)}")
     if n_axis == 1:
         return [0]
     cent, holes = [], []
@@ -328,8 +326,7 @@ GUIDE_BONUS = 3.0
 GUIDE_WIDTH = 0.15
 
 
-def fit(model: SkeletonModel, axis: ChordalAxis, frame: Frame, guided: bool = False,
-        lenient: bool = False) -> Fit:
+def fit(model: SkeletonModel, axis: ChordalAxis, frame: Frame, guided: bool = False, lenient: bool = False) -> Fit:
     """Fit ``model`` to a (fresh or snapshot) chordal axis; raises FitError.
 
     Pruning follows significance alone unless ``guided``: then branches whose
@@ -385,8 +382,7 @@ def fit(model: SkeletonModel, axis: ChordalAxis, frame: Frame, guided: bool = Fa
         gdegs = sorted(n.degree for n in g.nodes if n.kind == "junction")
         if gdegs != jdegs:
             raise FitError(
-                f"the glyph's strokes meet in junctions of degree {gdegs or 'none'}, "
-                f"the model's in {jdegs or 'none'}"
+                f"the glyph's strokes meet in junctions of degree {gdegs or 'none'}, the model's in {jdegs or 'none'}"
             )
         graphs.append(g)
         cost += _fit_component(model, comp, axis, g, frame, positions, vertex_tris, runs, lenient)
@@ -416,7 +412,7 @@ def _guide(model: SkeletonModel, comp, axis: ChordalAxis, frame: Frame):
     def keep(branch) -> float:
         tip = frame.norm(axis.centroids[branch.tip])
         d2 = np.sum((priors - tip) ** 2, axis=1).min()
-        return GUIDE_BONUS * float(np.exp(-d2 / (2 * GUIDE_WIDTH ** 2)))
+        return GUIDE_BONUS * float(np.exp(-d2 / (2 * GUIDE_WIDTH**2)))
 
     return keep
 
@@ -426,8 +422,9 @@ def _node_position(axis: ChordalAxis, node) -> np.ndarray:
     return axis.centroids[tris[len(tris) // 2]]
 
 
-def _fit_component(model, comp, axis, g: AxisGraph, frame, positions, vertex_tris, runs,
-                   lenient: bool = False) -> float:
+def _fit_component(
+    model, comp, axis, g: AxisGraph, frame, positions, vertex_tris, runs, lenient: bool = False
+) -> float:
     sedges = super_edges(model, comp)
     mnodes = [v for v in comp if model.vertices[v].kind in ("terminal", "junction")]
     former = axis.former
@@ -446,10 +443,12 @@ def _fit_component(model, comp, axis, g: AxisGraph, frame, positions, vertex_tri
         if node.kind == "terminal":
             ch = next(c for c in g.chains if c.a == ni or c.b == ni)
             run = ch.triangles if ch.a == ni else ch.triangles[::-1]
-            options.append([
-                ((i0, k), axis.chord_midpoint(run[i0 + k - 1], run[i0 + k]))
-                for i0, k in _cap_options(axis, run, former)
-            ])
+            options.append(
+                [
+                    ((i0, k), axis.chord_midpoint(run[i0 + k - 1], run[i0 + k]))
+                    for i0, k in _cap_options(axis, run, former)
+                ]
+            )
         else:
             options.append([((0, 0), _node_position(axis, node))])
 
@@ -462,13 +461,14 @@ def _fit_component(model, comp, axis, g: AxisGraph, frame, positions, vertex_tri
         pv = np.asarray(model.vertices[v].prior)
         # Options run from the tip inward; each level of retraction earns a
         # bonus, so serif halves hang on the cap unless the prior objects.
-        costs = [float(np.sum((frame.norm(p) - pv) ** 2)) - RETRACT_BONUS * level
-                 for level, (_, p) in enumerate(options[ni])]
+        costs = [
+            float(np.sum((frame.norm(p) - pv) ** 2)) - RETRACT_BONUS * level for level, (_, p) in enumerate(options[ni])
+        ]
         j = int(np.argmin(costs))
         got = memo[v, ni] = (costs[j], j)
         return got
 
-    caps: dict[int, tuple[int, int]] = {}   # terminal node -> (i0, k) along its chain
+    caps: dict[int, tuple[int, int]] = {}  # terminal node -> (i0, k) along its chain
     npos = np.zeros((len(g.nodes), 2))
 
     # Match model nodes to axis nodes: degree classes, edge multiplicities, priors.
@@ -536,7 +536,7 @@ def _fit_component(model, comp, axis, g: AxisGraph, frame, positions, vertex_tri
         if node.kind == "terminal":
             ch = next(c for c in g.chains if c.a == ni or c.b == ni)
             run = ch.triangles if ch.a == ni else ch.triangles[::-1]
-            vertex_tris[v] = [run[0]]   # the tip: the cap grows from it up to its chord
+            vertex_tris[v] = [run[0]]  # the tip: the cap grows from it up to its chord
         else:
             vertex_tris[v] = list(node.triangles)
 
@@ -628,8 +628,7 @@ def _end_depth(axis, tris, ch: Chain, caps, g: AxisGraph, forward: bool) -> int:
     return _region_depth(axis, seq, centre, REGION_RADIUS * axis.radius(seq[0]))
 
 
-def _corner_plan(model, s: SuperEdge, axis, tris, frame, lo: int = 2, hi: int | None = None,
-                 lenient: bool = False):
+def _corner_plan(model, s: SuperEdge, axis, tris, frame, lo: int = 2, hi: int | None = None, lenient: bool = False):
     corners = s.vertices[1:-1]
     n = len(tris)
     if not corners:
@@ -654,7 +653,7 @@ def _realise(model, s: SuperEdge, axis, tris, idx, positions, vertex_tris, runs)
         positions[c] = axis.centroids[t]
         vertex_tris[c] = [t]
     for j, e in enumerate(s.edges):
-        part = tris[cuts[j]: cuts[j + 1] + 1]
+        part = tris[cuts[j] : cuts[j + 1] + 1]
         a = s.vertices[j]
         if model.edges[e][0] != a:
             part = part[::-1]
@@ -689,7 +688,7 @@ def _fit_pure_loop(model, s: SuperEdge, axis, chain: Chain, frame, positions, ve
         positions[c] = axis.centroids[t]
         vertex_tris[c] = [t]
     for j, e in enumerate(s.edges):
-        part = full[cut_idx[j]: cut_idx[j + 1] + 1]
+        part = full[cut_idx[j] : cut_idx[j + 1] + 1]
         if model.edges[e][0] != s.vertices[j]:
             part = part[::-1]
         runs[e] = EdgeRun(list(part))
@@ -726,14 +725,14 @@ def _set_depths(model, e, run: EdgeRun, axis, positions, assign, caps, lenient: 
     """
     a, b = model.edges[e]
     tris = run.triangles
-    n = len(tris) - 1   # chords
+    n = len(tris) - 1  # chords
     if lenient and _has_terminal(model, a, b) and n < 4:
         run.k_start = run.k_end = 0
         return
 
     def depth(v, seq):
         if model.vertices[v].kind == "terminal":
-            i0, k = caps[assign[v]]        # the run starts at the terminal's tip triangle
+            i0, k = caps[assign[v]]  # the run starts at the terminal's tip triangle
             return i0 + k
         return _region_depth(axis, seq, positions[v], REGION_RADIUS * axis.radius(seq[0]))
 
@@ -755,6 +754,7 @@ def _set_depths(model, e, run: EdgeRun, axis, positions, assign, caps, lenient: 
         if ka_new + kb_new > n - 2:
             raise FitError(f"the stroke {name} is too short")
         ka, kb = ka_new, kb_new
+
     # Both sides of the edge need some outline: the two bounding chords must
     # not share an endpoint (a fan of chords around one outline point).
     def ends(j):

@@ -79,8 +79,8 @@ class Repaired:
 
     polys: list[np.ndarray]
     notes: list[str] = field(default_factory=list)
-    set_aside: list[np.ndarray] = field(default_factory=list)   # decorations, not fitted
-    bridges: list[np.ndarray] = field(default_factory=list)     # the hulls that were united
+    set_aside: list[np.ndarray] = field(default_factory=list)  # decorations, not fitted
+    bridges: list[np.ndarray] = field(default_factory=list)  # the hulls that were united
 
 
 def stroke_width(polys: list[np.ndarray]) -> float:
@@ -129,8 +129,13 @@ def _counter_marks(polys: list[np.ndarray], groups: list[list[int]]) -> list[int
     out = []
     for k, g in enumerate(groups):
         outer = polys[g[0]]
-        if any(signed_area(polys[h]) < 0 and abs(signed_area(polys[h])) > signed_area(outer)
-               and _inside(outer[0], polys[h]) for h in holes if h not in g):
+        if any(
+            signed_area(polys[h]) < 0
+            and abs(signed_area(polys[h])) > signed_area(outer)
+            and _inside(outer[0], polys[h])
+            for h in holes
+            if h not in g
+        ):
             out.append(k)
     return out
 
@@ -198,7 +203,7 @@ def bridge(polys: list[np.ndarray], a: list[int], b: list[int], width: float):
         return None
     try:
         hull = near[ConvexHull(near).vertices]
-    except Exception:   # degenerate (collinear) neighbourhood
+    except Exception:  # degenerate (collinear) neighbourhood
         return None
     joined = _union([polys[i] for i in a + b] + [hull])
     rest = [p for i, p in enumerate(polys) if i not in a and i not in b]
@@ -228,7 +233,7 @@ def _slots(polys: list[np.ndarray], width: float, spacing: float, most: int | No
     """
     from scipy.spatial import cKDTree  # on demand: 0.3 s of every start
 
-    cands = []   # (gap, a, b) of every pair of points close across and far along, in order
+    cands = []  # (gap, a, b) of every pair of points close across and far along, in order
     for poly in polys:
         pts = _dense(poly, spacing)
         if len(pts) < 8:
@@ -251,14 +256,14 @@ def _slots(polys: list[np.ndarray], width: float, spacing: float, most: int | No
     d = np.concatenate([c[0] for c in cands])
     pa = np.concatenate([c[1] for c in cands])
     pb = np.concatenate([c[2] for c in cands])
-    order = np.argsort(d, kind="stable")    # narrowest first, ties in the order found
+    order = np.argsort(d, kind="stable")  # narrowest first, ties in the order found
     # Background along the chord (its inner three quarters), tested a block of pairs at a
     # time in that order, so that the search ends as soon as ``most`` slots are kept.
     t = np.linspace(0.125, 0.875, 7)
     kept = []
     block = 512
     for start in range(0, len(order), block):
-        idx = order[start:start + block]
+        idx = order[start : start + block]
         chord = pa[idx][:, None, :] * (1 - t)[None, :, None] + pb[idx][:, None, :] * t[None, :, None]
         ink = _ink(chord.reshape(-1, 2), polys).reshape(len(idx), len(t))
         for k in idx[~ink.any(axis=1)]:
@@ -277,7 +282,7 @@ def _small_counter(polys: list[np.ndarray], width: float) -> int | None:
     if not holes:
         return None
     area, i = min(holes)
-    return i if area <= MAX_LOOP * width ** 2 else None
+    return i if area <= MAX_LOOP * width**2 else None
 
 
 def close_counter(polys: list[np.ndarray], width: float):
@@ -289,19 +294,20 @@ def close_counter(polys: list[np.ndarray], width: float):
     for gap, a, b in _slots(polys, width, spacing, most=6):
         mid = 0.5 * (a + b)
         r = BRIDGE_RADIUS * width + 0.5 * gap
-        near = np.concatenate([pts[np.linalg.norm(pts - mid, axis=1) <= r]
-                               for pts in (_dense(p, spacing) for p in polys)])
+        near = np.concatenate(
+            [pts[np.linalg.norm(pts - mid, axis=1) <= r] for pts in (_dense(p, spacing) for p in polys)]
+        )
         if len(near) < 3:
             continue
         try:
             hull = near[ConvexHull(near).vertices]
-        except Exception:   # degenerate (collinear) neighbourhood
+        except Exception:  # degenerate (collinear) neighbourhood
             continue
         joined = _union(list(polys) + [hull])
         holes = [p for p in joined if signed_area(p) < 0]
         if len(holes) <= have or count_pieces(joined) != count_pieces(polys):
             continue
-        if min(abs(signed_area(h)) for h in holes) < MIN_COUNTER * width ** 2:
+        if min(abs(signed_area(h)) for h in holes) < MIN_COUNTER * width**2:
             continue
         return joined, hull, gap
     return None
@@ -328,7 +334,7 @@ def stub(polys: list[np.ndarray], at: np.ndarray, width: float):
     _, pts, i = best
     t = pts[(i + 1) % len(pts)] - pts[i - 1]
     t = t / max(float(np.linalg.norm(t)), 1e-12)
-    n = np.array([t[1], -t[0]])          # the ink is left of the contour: outward is right
+    n = np.array([t[1], -t[0]])  # the ink is left of the contour: outward is right
     p, h = pts[i], 0.5 * STUB_THICKNESS * width * t
     a, b = p - 0.25 * width * n, p + STUB_LENGTH * width * n
     rect = np.array([a - h, b - h, b + h, a + h])
@@ -364,7 +370,7 @@ def repair(polys: list[np.ndarray], n_pieces: int, n_counters: int | None = None
     while n_counters is not None and count_counters(out.polys) < n_counters:
         got = close_counter(out.polys, width)
         if got is None:
-            break     # the fit will say how many counters it found
+            break  # the fit will say how many counters it found
         out.polys, hull, gap = got
         out.bridges.append(hull)
         out.notes.append(f"a counter open by {gap / width:.2f} stroke widths is closed")
@@ -388,24 +394,28 @@ def _join_pieces(out: Repaired, n_pieces: int, width: float) -> str | None:
 
     while count_pieces(out.polys) > n_pieces:
         groups = pieces(out.polys)
-        if len(groups) - n_pieces > MAX_BRIDGES:   # a texture, not a broken glyph: O(pieces³) otherwise
-            return (f"the glyph has {len(groups)} separate pieces, the model {n_pieces} "
-                    f"(at most {MAX_BRIDGES} more are bridged)")
+        if len(groups) - n_pieces > MAX_BRIDGES:  # a texture, not a broken glyph: O(pieces³) otherwise
+            return (
+                f"the glyph has {len(groups)} separate pieces, the model {n_pieces} "
+                f"(at most {MAX_BRIDGES} more are bridged)"
+            )
         spacing = max(_PROBE * width, 1e-4)
         dense = [np.concatenate([_dense(out.polys[i], spacing) for i in g]) for g in groups]
         trees = [cKDTree(d) for d in dense]
         best = None
         for x in range(len(groups)):
             for y in range(x + 1, len(groups)):
-                gap = float(trees[y].query(dense[x])[0].min())   # piece_gap's gap, each piece sampled once
+                gap = float(trees[y].query(dense[x])[0].min())  # piece_gap's gap, each piece sampled once
                 if best is None or gap < best[0]:
                     best = (gap, x, y)
         gap, x, y = best
         got = bridge(out.polys, groups[x], groups[y], width)
         if got is None:
-            return (f"the glyph has {count_pieces(out.polys)} separate pieces, the model {n_pieces} "
-                    f"(the nearest two are {gap / width:.1f} stroke widths apart; "
-                    f"pieces closer than {BRIDGE_GAP} are joined)")
+            return (
+                f"the glyph has {count_pieces(out.polys)} separate pieces, the model {n_pieces} "
+                f"(the nearest two are {gap / width:.1f} stroke widths apart; "
+                f"pieces closer than {BRIDGE_GAP} are joined)"
+            )
         out.polys, hull, gap = got
         out.bridges.append(hull)
         out.notes.append(f"two pieces {gap / width:.2f} stroke widths apart are bridged")

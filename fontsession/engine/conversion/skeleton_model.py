@@ -72,8 +72,8 @@ class ModelVertex:
     """One vertex of a skeleton model."""
 
     name: str
-    kind: str                                # "terminal" | "junction" | "corner" | "dot"
-    prior: tuple[float, float]               # (u, y): u across the ink box, y in cap units
+    kind: str  # "terminal" | "junction" | "corner" | "dot"
+    prior: tuple[float, float]  # (u, y): u across the ink box, y in cap units
     toward: tuple[float, float] | None = None  # corners only: direction of the extreme
 
 
@@ -84,9 +84,9 @@ class SkeletonModel:
     char: str
     variant: str
     vertices: tuple[ModelVertex, ...]
-    edges: tuple[tuple[int, int], ...]       # vertex indices; edge id = position
+    edges: tuple[tuple[int, int], ...]  # vertex indices; edge id = position
     note: str = ""
-    holes: int | None = None                 # expected counters (None: not declared)
+    holes: int | None = None  # expected counters (None: not declared)
     _incident: tuple[tuple[int, ...], ...] = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
@@ -180,10 +180,7 @@ def _segments_cross(p1, p2, q1, q2) -> bool:
         (d3 > _EPS and d4 < -_EPS) or (d3 < -_EPS and d4 > _EPS)
     ):
         return True
-    return (
-        _on_segment(p1, q1, q2) or _on_segment(p2, q1, q2)
-        or _on_segment(q1, p1, p2) or _on_segment(q2, p1, p2)
-    )
+    return _on_segment(p1, q1, q2) or _on_segment(p2, q1, q2) or _on_segment(q1, p1, p2) or _on_segment(q2, p1, p2)
 
 
 def _point_segment_distance(p, a, b) -> float:
@@ -278,9 +275,7 @@ def validate(model: SkeletonModel) -> list[str]:
             w = model.vertices[model.other(e, v)]
             ws = (tx * w.prior[0] + ty * w.prior[1]) / n
             if score < ws + CORNER_MARGIN:
-                problems.append(
-                    f"{vert.name}: not more extreme toward {list(vert.toward)} than its neighbour {w.name}"
-                )
+                problems.append(f"{vert.name}: not more extreme toward {list(vert.toward)} than its neighbour {w.name}")
 
     # Planar straight-line drawing.
     P = [v.prior for v in model.vertices]
@@ -298,7 +293,7 @@ def validate(model: SkeletonModel) -> list[str]:
             c, d = model.edges[f]
             shared = {a, b} & {c, d}
             if shared:
-                continue   # edges at one vertex: judged by their angle below
+                continue  # edges at one vertex: judged by their angle below
             if _segments_cross(P[a], P[b], P[c], P[d]):
                 problems.append(f"edges {names[a]}–{names[b]} and {names[c]}–{names[d]} cross")
     for v in range(V):
@@ -309,9 +304,7 @@ def validate(model: SkeletonModel) -> list[str]:
                 if math.degrees(_angle_gap(angs[i], angs[j])) < MIN_ANGLE_DEG:
                     wi = names[model.other(inc[i], v)]
                     wj = names[model.other(inc[j], v)]
-                    problems.append(
-                        f"{names[v]}: edges to {wi} and {wj} leave in nearly the same direction"
-                    )
+                    problems.append(f"{names[v]}: edges to {wi} and {wj} leave in nearly the same direction")
 
     # Components and counters.
     for _ci, comp in enumerate(model.components()):
@@ -355,7 +348,8 @@ def default_path() -> Path:
 
 def _pair(value, what: str, where: str) -> tuple[float, float]:
     if (
-        not isinstance(value, list) or len(value) != 2
+        not isinstance(value, list)
+        or len(value) != 2
         or not all(isinstance(c, (int, float)) and not isinstance(c, bool) for c in value)
     ):
         raise TemplateError(f"{what} must be two numbers, not {value!r}", where=where)
@@ -439,9 +433,9 @@ def parse_models(text: str, where: str = FILE_NAME) -> dict[str, tuple[SkeletonM
     for char, variants in out.items():
         names = [m.variant for m in variants]
         if len(variants) == 1 and names != ["default"]:
-            raise TemplateError(f"the only model of {char!r} must be variant \"default\"", where=where)
+            raise TemplateError(f'the only model of {char!r} must be variant "default"', where=where)
         if len(variants) > 1 and "default" in names:
-            raise TemplateError(f"{char!r} has several variants: name each, none \"default\"", where=where)
+            raise TemplateError(f'{char!r} has several variants: name each, none "default"', where=where)
     return {c: tuple(v) for c, v in out.items()}
 
 

@@ -37,6 +37,7 @@ OUTPUT_CHARSET = (
     + "\u0152\u0153\u0131\u02c6\u02dc\u02da"
 )
 
+
 def modelled_chars() -> str:
     """The characters of :data:`OUTPUT_CHARSET` that have skeleton models:
     what the template database converts and the synthesizer generates."""
@@ -64,8 +65,7 @@ def model_version(model: SkeletonModel) -> str:
     return f"{CONVERTER_VERSION}-{hashlib.sha1(text.encode()).hexdigest()[:10]}"
 
 
-def convert_outline(outline, char: str, variants: tuple[SkeletonModel, ...], lsb: float = 0.0,
-                    guides=None) -> list:
+def convert_outline(outline, char: str, variants: tuple[SkeletonModel, ...], lsb: float = 0.0, guides=None) -> list:
     """Conversions (with debug data) of one outline into every variant.
 
     ``guides``: a user's corrections as geometry (:mod:`.corrections` builds

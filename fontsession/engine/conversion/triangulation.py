@@ -66,9 +66,9 @@ class Triangulation:
         """The chord between neighbouring triangles ``t`` and ``u``."""
         nb, tri = self._lists
         try:
-            k = nb[t].index(u)           # the first corner whose neighbour is u
+            k = nb[t].index(u)  # the first corner whose neighbour is u
         except ValueError:
-            k = int(np.flatnonzero(self.neighbors[t] == u)[0])   # raises as it always has
+            k = int(np.flatnonzero(self.neighbors[t] == u)[0])  # raises as it always has
         corners = tri[t]
         return corners[(k + 1) % 3], corners[(k + 2) % 3]
 

@@ -91,9 +91,7 @@ def templates_dir(override: str | Path | None = None) -> Path:
     return (Path(__file__).resolve().parents[3] / "templates").resolve()
 
 
-def load_catalog(
-    templates: str | Path | None = None, name: str = CATALOG_NAME
-) -> list[TemplateFont]:
+def load_catalog(templates: str | Path | None = None, name: str = CATALOG_NAME) -> list[TemplateFont]:
     """Read the template fonts of *templates* (default: :func:`templates_dir`).
 
     *name* is the catalog's file name in that directory (the held-out corpus
@@ -104,8 +102,7 @@ def load_catalog(
     """
     root = templates_dir(templates)
     if root.is_file():
-        raise TemplateError("is a file; --templates takes a folder of fonts (or with a catalog.toml)",
-                            where=str(root))
+        raise TemplateError("is a file; --templates takes a folder of fonts (or with a catalog.toml)", where=str(root))
     if not root.is_dir():
         raise TemplateError("template directory not found", where=str(root))
     catalog = root / name
@@ -114,8 +111,7 @@ def load_catalog(
     fonts = _scan_fonts(root)
     if not fonts:
         raise TemplateError(
-            f"no {CATALOG_NAME} and no font files "
-            f"({', '.join(FONT_SUFFIXES)}) in the template directory",
+            f"no {CATALOG_NAME} and no font files ({', '.join(FONT_SUFFIXES)}) in the template directory",
             where=str(root),
         )
     return fonts

@@ -47,8 +47,9 @@ def move_point(outline: Outline, contour: int, index: int, dx: float, dy: float)
     return _checked(with_points(outline, contours))
 
 
-def transform(outline: Outline, scale: tuple[float, float] = (1.0, 1.0), slant: float = 0.0,
-              weight: float = 0.0) -> Outline:
+def transform(
+    outline: Outline, scale: tuple[float, float] = (1.0, 1.0), slant: float = 0.0, weight: float = 0.0
+) -> Outline:
     """Scale and slant about the origin, then change the stroke weight by ``weight``.
 
     The advance width scales with x.  ``weight`` is in the outline's units:

@@ -45,15 +45,25 @@ from fontTools.pens.boundsPen import BoundsPen
 from fontTools.pens.recordingPen import DecomposingRecordingPen
 from fontTools.ttLib import TTFont
 
-__all__ = ["ACCENT_MARKS", "BELOW", "PIECES", "FACTS_VERSION", "borrowed_chars", "borrowed_outlines",
-           "decoded_sfnt", "decompose", "kerning_pairs", "read_font_facts"]
+__all__ = [
+    "ACCENT_MARKS",
+    "BELOW",
+    "PIECES",
+    "FACTS_VERSION",
+    "borrowed_chars",
+    "borrowed_outlines",
+    "decoded_sfnt",
+    "decompose",
+    "kerning_pairs",
+    "read_font_facts",
+]
 
 #: Bumped whenever what :func:`read_font_facts` returns changes (cache key).
 FACTS_VERSION = "facts-7"
 
 #: Combining mark → the spacing mark the output font draws it with.
 ACCENT_MARKS = {
-    "\u0300": "`",       # grave
+    "\u0300": "`",  # grave
     "\u0301": "\u00b4",  # acute
     "\u0302": "\u02c6",  # circumflex
     "\u0303": "\u02dc",  # tilde
@@ -66,8 +76,13 @@ ACCENT_MARKS = {
 
 #: Characters drawn as one piece repeated: char → (piece, count).
 PIECES = {
-    '"': ("'", 2), "\u201c": ("\u2018", 2), "\u201d": ("\u2019", 2), "\u201e": ("\u201a", 2),
-    "\u00ab": ("\u2039", 2), "\u00bb": ("\u203a", 2), "\u2026": (".", 3),
+    '"': ("'", 2),
+    "\u201c": ("\u2018", 2),
+    "\u201d": ("\u2019", 2),
+    "\u201e": ("\u201a", 2),
+    "\u00ab": ("\u2039", 2),
+    "\u00bb": ("\u203a", 2),
+    "\u2026": (".", 3),
 }
 
 #: Spacing marks that hang below their base.
@@ -103,8 +118,9 @@ def _pair_subtables(font: TTFont):
     table = font["GPOS"].table
     if table.FeatureList is None or table.LookupList is None:
         return []
-    indices = sorted({i for fr in table.FeatureList.FeatureRecord if fr.FeatureTag == "kern"
-                      for i in fr.Feature.LookupListIndex})
+    indices = sorted(
+        {i for fr in table.FeatureList.FeatureRecord if fr.FeatureTag == "kern" for i in fr.Feature.LookupListIndex}
+    )
     out = []
     for i in indices:
         lookup = table.LookupList.Lookup[i]
@@ -134,8 +150,8 @@ def _class_kerning(st, wanted: set[str], seen: dict, total: dict) -> None:
     by_class2: dict[int, list[str]] = {}
     for g in wanted:
         by_class2.setdefault(cd2.get(g, 0), []).append(g)
-    covered: dict[int, frozenset[str]] = {}     # row length -> the second glyphs it reaches
-    rows: dict[int, tuple] = {}                 # first class -> (row length, [(seconds, value)])
+    covered: dict[int, frozenset[str]] = {}  # row length -> the second glyphs it reaches
+    rows: dict[int, tuple] = {}  # first class -> (row length, [(seconds, value)])
     for first in st.Coverage.glyphs:
         if first not in wanted:
             continue
@@ -144,8 +160,7 @@ def _class_kerning(st, wanted: set[str], seen: dict, total: dict) -> None:
         if got is None:
             row = st.Class1Record[c1].Class2Record
             values = [_value(rec.Value1) for rec in row]
-            got = rows[c1] = (len(row), [(by_class2[c2], v) for c2, v in enumerate(values)
-                                         if v and c2 in by_class2])
+            got = rows[c1] = (len(row), [(by_class2[c2], v) for c2, v in enumerate(values) if v and c2 in by_class2])
         n, nonzero = got
         reach = covered.get(n)
         if reach is None:
@@ -181,7 +196,7 @@ def _kerning(font: TTFont, chars_of: dict[str, list[str]], scale: float) -> dict
                     if first not in wanted:
                         continue
                     done = seen.get(first)
-                    if not isinstance(done, set):    # none yet, or a class subtable's (shared)
+                    if not isinstance(done, set):  # none yet, or a class subtable's (shared)
                         done = seen[first] = set(done or ())
                     for rec in pset.PairValueRecord:
                         second = rec.SecondGlyph
@@ -194,7 +209,7 @@ def _kerning(font: TTFont, chars_of: dict[str, list[str]], scale: float) -> dict
             elif st.Format == 2:
                 _class_kerning(st, wanted, seen, total)
     left, right, value = [], [], []
-    scaled: dict[int, float] = {}       # a font has a few hundred distinct values
+    scaled: dict[int, float] = {}  # a font has a few hundred distinct values
     for (a, b), v in sorted(total.items()):
         if v:
             x = scaled.get(v)
@@ -242,8 +257,7 @@ def _mark_contours_bounds(glyph_set, name: str, base, below: bool, eps: float):
         mark = [b for b in boxes if b[1] > base[3] - eps]
     if not mark or len(mark) == len(boxes):
         return None
-    return (min(b[0] for b in mark), min(b[1] for b in mark),
-            max(b[2] for b in mark), max(b[3] for b in mark))
+    return (min(b[0] for b in mark), min(b[1] for b in mark), max(b[2] for b in mark), max(b[3] for b in mark))
 
 
 def _marks(font: TTFont, cmap: dict[int, str], chars: str, scale: float) -> dict:
@@ -315,7 +329,7 @@ class _BoxesPen(BasePen):
 
 def _contour_boxes(glyph_set, name: str) -> list[tuple]:
     rec = DecomposingRecordingPen(glyph_set)
-    glyph_set[name].draw(rec)       # components drawn out
+    glyph_set[name].draw(rec)  # components drawn out
     pen = _BoxesPen()
     rec.replay(pen)
     pen._flush()
@@ -340,8 +354,9 @@ def _pieces(font: TTFont, cmap: dict[int, str], scale: float) -> dict:
 def borrowed_chars(charset: str, modelled) -> str:
     """The characters of ``charset`` that are neither modelled, nor accented
     letters, nor repeated pieces, nor blank: the ones a font borrows."""
-    return "".join(c for c in charset if c not in modelled and decompose(c) is None
-                   and c not in PIECES and c not in " \u00a0")
+    return "".join(
+        c for c in charset if c not in modelled and decompose(c) is None and c not in PIECES and c not in " \u00a0"
+    )
 
 
 def borrowed_outlines(source, chars: str) -> dict:
@@ -359,8 +374,10 @@ def borrowed_outlines(source, chars: str) -> dict:
             outline = source.outline(ch)
         except FontsessionError:
             continue
-        calls = [[op, list(pts)] for op, pts in
-                 map_points(outline.commands, lambda p: [round(float(p[0]), 5), round(float(p[1]), 5)])]
+        calls = [
+            [op, list(pts)]
+            for op, pts in map_points(outline.commands, lambda p: [round(float(p[0]), 5), round(float(p[1]), 5)])
+        ]
         out[ch] = [round(float(outline.advance), 5), calls]
     return out
 

@@ -36,13 +36,13 @@ __all__ = ["Size", "measure", "crossings", "length", "widths", "check", "check_l
 class Size:
     """What :func:`check` looks at in one outline."""
 
-    points: int      # every point of the pen calls (on- and off-curve)
-    segments: int    # lines and curve segments (a quadratic spline of k off-curve points: k)
+    points: int  # every point of the pen calls (on- and off-curve)
+    segments: int  # lines and curve segments (a quadratic spline of k off-curve points: k)
     contours: int
-    crossings: int   # crossings and collinear overlaps of the control polygons' pieces (estimated past EXACT_PAIRS)
+    crossings: int  # crossings and collinear overlaps of the control polygons' pieces (estimated past EXACT_PAIRS)
     exact: bool = True
-    length: float = 0.0   # of the control polygons, in cap heights (conversion samples the boundary by it)
-    widths: float = 0.0   # that length in stroke widths (2 · area / length): length² / (2 · area)
+    length: float = 0.0  # of the control polygons, in cap heights (conversion samples the boundary by it)
+    widths: float = 0.0  # that length in stroke widths (2 · area / length): length² / (2 · area)
 
 
 #: The largest of each measure over the bundled templates and the held-out corpus
@@ -93,9 +93,9 @@ def _count(commands) -> tuple[int, int, int]:
         if op == "lineTo":
             segments += 1
         elif op == "curveTo":
-            segments += max(1, len(pts) - 2)       # a super-bézier of n points: n - 2 cubics
+            segments += max(1, len(pts) - 2)  # a super-bézier of n points: n - 2 cubics
         elif op == "qCurveTo":
-            segments += max(1, len(pts) - 1)       # k off-curve points: k quadratics
+            segments += max(1, len(pts) - 1)  # k off-curve points: k quadratics
         elif op in ("closePath", "endPath"):
             contours += 1
     return points, segments, contours
@@ -119,12 +119,13 @@ def _pieces(commands) -> np.ndarray:
 def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """Whether pieces a (k,4) and b (k,4) cross properly or overlap along a line (touching at an
     end does not count)."""
+
     def orient(px, py, qx, qy, rx, ry):
         return np.sign((qx - px) * (ry - py) - (qy - py) * (rx - px))
 
     ax0, ay0, ax1, ay1 = a.T
     bx0, by0, bx1, by1 = b.T
-    with np.errstate(all="ignore"):   # coordinates of 1e308 overflow: such a pair is not counted
+    with np.errstate(all="ignore"):  # coordinates of 1e308 overflow: such a pair is not counted
         d1 = orient(ax0, ay0, ax1, ay1, bx0, by0)
         d2 = orient(ax0, ay0, ax1, ay1, bx1, by1)
         d3 = orient(bx0, by0, bx1, by1, ax0, ay0)
@@ -163,8 +164,12 @@ def crossings(commands) -> tuple[int, bool]:
         for s in range(0, n, step):
             i = np.arange(s, min(s + step, n))
             # boxes overlap, and j > i only
-            m = ((lo[i, None, 0] <= hi[None, :, 0]) & (lo[None, :, 0] <= hi[i, None, 0])
-                 & (lo[i, None, 1] <= hi[None, :, 1]) & (lo[None, :, 1] <= hi[i, None, 1]))
+            m = (
+                (lo[i, None, 0] <= hi[None, :, 0])
+                & (lo[None, :, 0] <= hi[i, None, 0])
+                & (lo[i, None, 1] <= hi[None, :, 1])
+                & (lo[None, :, 1] <= hi[i, None, 1])
+            )
             m &= np.arange(n)[None, :] > i[:, None]
             ii, jj = np.nonzero(m)
             if len(ii):
@@ -173,7 +178,7 @@ def crossings(commands) -> tuple[int, bool]:
     rng = np.random.default_rng(25)
     i = rng.integers(0, n, SAMPLE_PAIRS)
     j = rng.integers(0, n - 1, SAMPLE_PAIRS)
-    j = np.where(j >= i, j + 1, j)          # j != i, uniform over the others
+    j = np.where(j >= i, j + 1, j)  # j != i, uniform over the others
     hits = int(_cross(p[i], p[j]).sum())
     return int(round(hits / SAMPLE_PAIRS * pairs)), False
 
@@ -210,18 +215,23 @@ def check_length(commands, where: str) -> float:
     of a thousand teeth would be hundreds of thousands of points to triangulate."""
     k = length(commands)
     if k > LIMITS.length:
-        raise GlyphError(f"a boundary {k:,.0f} cap heights long; a glyph outline has at most {LIMITS.length:,.0f} "
-                         f"(real fonts: up to {MEASURED.length:.0f})", where=where)
+        raise GlyphError(
+            f"a boundary {k:,.0f} cap heights long; a glyph outline has at most {LIMITS.length:,.0f} "
+            f"(real fonts: up to {MEASURED.length:.0f})",
+            where=where,
+        )
     w = widths(commands)
     if w > LIMITS.widths:
-        raise GlyphError(f"a boundary {w:,.0f} stroke widths long (its strokes are that thin for their length); "
-                         f"a glyph outline has at most {LIMITS.widths:,.0f} (real fonts: up to {MEASURED.widths:.0f})",
-                         where=where)
+        raise GlyphError(
+            f"a boundary {w:,.0f} stroke widths long (its strokes are that thin for their length); "
+            f"a glyph outline has at most {LIMITS.widths:,.0f} (real fonts: up to {MEASURED.widths:.0f})",
+            where=where,
+        )
     return k
 
 
 def _n(x: int, exact: bool = True) -> str:
-    if not exact:   # an estimate: two significant figures
+    if not exact:  # an estimate: two significant figures
         x = int(float(f"{x:.2g}"))
     if x >= 1_000_000:
         return f"{x / 1e6:.1f}".removesuffix(".0") + " million"
@@ -242,19 +252,25 @@ def check(commands, where: str, *, with_crossings: bool = True, after: str = "")
     over = points > LIMITS.points or segments > LIMITS.segments or contours > LIMITS.contours
     stage = f" {after}" if after else ""
     tail = "a glyph outline has at most"
-    if contours > LIMITS.contours:      # a dotted texture: the count says it best
-        raise GlyphError(f"{_n(contours)} contours{stage}; {tail} {_n(LIMITS.contours)} "
-                         f"(real fonts: up to {MEASURED.contours})", where=where)
+    if contours > LIMITS.contours:  # a dotted texture: the count says it best
+        raise GlyphError(
+            f"{_n(contours)} contours{stage}; {tail} {_n(LIMITS.contours)} (real fonts: up to {MEASURED.contours})",
+            where=where,
+        )
     k, exact = crossings(commands) if with_crossings else (0, True)
     if k > LIMITS.crossings:
         about = "" if exact else "~"
-        raise GlyphError(f"{_n(segments)} segments crossing {about}{_n(k, exact)} times{stage}; {tail} "
-                         f"{_n(LIMITS.crossings)} crossings (real fonts: up to {MEASURED.crossings})",
-                         where=where)
+        raise GlyphError(
+            f"{_n(segments)} segments crossing {about}{_n(k, exact)} times{stage}; {tail} "
+            f"{_n(LIMITS.crossings)} crossings (real fonts: up to {MEASURED.crossings})",
+            where=where,
+        )
     if over:
         for name, value in (("segments", segments), ("points", points)):
             limit = getattr(LIMITS, name)
             if value > limit:
-                raise GlyphError(f"{_n(value)} {name}{stage}; {tail} {_n(limit)} "
-                                 f"(real fonts: up to {getattr(MEASURED, name)})", where=where)
+                raise GlyphError(
+                    f"{_n(value)} {name}{stage}; {tail} {_n(limit)} (real fonts: up to {getattr(MEASURED, name)})",
+                    where=where,
+                )
     return Size(points, segments, contours, k, exact)

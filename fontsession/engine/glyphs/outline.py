@@ -94,9 +94,7 @@ class Outline:
     advance: float  # advance width, cap units
 
     def __post_init__(self) -> None:
-        if not isinstance(self.commands, tuple) or any(
-            not isinstance(pts, tuple) for _, pts in self.commands
-        ):
+        if not isinstance(self.commands, tuple) or any(not isinstance(pts, tuple) for _, pts in self.commands):
             object.__setattr__(self, "commands", _freeze(self.commands))
 
     def draw(self, pen) -> None:
@@ -246,12 +244,8 @@ class _UfoBackend:
         self.units_per_em = int(info.unitsPerEm or 1000)
         self.os2_cap = info.capHeight or 0
         self.os2_x = info.xHeight or 0
-        self.ascender = float(
-            info.openTypeHheaAscender or info.ascender or 0.8 * self.units_per_em
-        )
-        self.descender = float(
-            info.openTypeHheaDescender or info.descender or -0.2 * self.units_per_em
-        )
+        self.ascender = float(info.openTypeHheaAscender or info.ascender or 0.8 * self.units_per_em)
+        self.descender = float(info.openTypeHheaDescender or info.descender or -0.2 * self.units_per_em)
         self.family = info.familyName or path.stem
         self.italic = bool(info.italicAngle) or (info.styleName or "").lower().find("italic") >= 0
 
@@ -301,8 +295,10 @@ def _describe(exc: BaseException) -> str:
     text = text[0] if text else ""
     kind = type(exc).__name__
     if isinstance(exc, (struct.error, EOFError, IndexError, zlib.error)):
-        return f"the file is truncated or damaged ({kind}: {text})" if text else (
-            f"the file is truncated or damaged ({kind})"
+        return (
+            f"the file is truncated or damaged ({kind}: {text})"
+            if text
+            else (f"the file is truncated or damaged ({kind})")
         )
     return f"{kind}: {text}" if text else kind
 
@@ -368,9 +364,7 @@ class FontSource:
             try:
                 digest, data = _sha256_path(path)
             except OSError as exc:
-                raise FontFileError(
-                    f"cannot read font: {exc.strerror or exc}", where=str(path)
-                ) from None
+                raise FontFileError(f"cannot read font: {exc.strerror or exc}", where=str(path)) from None
             if digest != self.sha256:
                 raise FontFileError("the file changed since it was opened", where=str(path))
             backend = _load_backend(path, data)
@@ -382,9 +376,7 @@ class FontSource:
             raise GlyphError(f"expected one character, got {char!r}", where=self._where())
         name = self._backend().cmap.get(ord(char))
         if name is None:
-            raise GlyphError(
-                f"the font has no character {char!r} (U+{ord(char):04X})", where=self._where()
-            )
+            raise GlyphError(f"the font has no character {char!r} (U+{ord(char):04X})", where=self._where())
         return name
 
     def _where(self) -> str:
@@ -410,8 +402,9 @@ class FontSource:
             import string
 
             backend = self._backend()
-            advances = {round(backend.hmtx(backend.cmap[ord(c)])[0])
-                        for c in string.ascii_letters if ord(c) in backend.cmap}
+            advances = {
+                round(backend.hmtx(backend.cmap[ord(c)])[0]) for c in string.ascii_letters if ord(c) in backend.cmap
+            }
             self._cache["monospaced"] = len(advances) == 1 and next(iter(advances)) > 0
         return self._cache["monospaced"]
 
@@ -421,9 +414,7 @@ class FontSource:
         try:
             adv, lsb = self._backend().hmtx(name)
         except Exception as exc:
-            raise GlyphError(
-                f"cannot read the metrics of {char!r}: {_describe(exc)}", where=self._where()
-            ) from None
+            raise GlyphError(f"cannot read the metrics of {char!r}: {_describe(exc)}", where=self._where()) from None
         return adv * self.scale, lsb * self.scale
 
     def outline(self, char: str) -> Outline:
@@ -435,29 +426,21 @@ class FontSource:
         name = self._glyph_name(char)
         backend = self._backend()
         try:
-            rec = DecomposingRecordingPen(
-                backend.glyph_set, skipMissingComponents=True, reverseFlipped=True
-            )
+            rec = DecomposingRecordingPen(backend.glyph_set, skipMissingComponents=True, reverseFlipped=True)
             backend.glyph_set[name].draw(rec)
             adv, _ = backend.hmtx(name)
         except Exception as exc:
-            raise GlyphError(
-                f"cannot read the outline of {char!r}: {_describe(exc)}", where=self._where()
-            ) from None
+            raise GlyphError(f"cannot read the outline of {char!r}: {_describe(exc)}", where=self._where()) from None
         if not _has_contours(rec.value):
             raise GlyphError(f"the glyph of {char!r} is empty (no contours)", where=self._where())
         where = f"{Path(self.path).name}:{char}"
-        limits.check(rec.value, where)           # bounded work: nothing huge reaches pathops
+        limits.check(rec.value, where)  # bounded work: nothing huge reaches pathops
         try:
             commands = _remove_overlaps(rec.value)
         except Exception as exc:
-            raise GlyphError(
-                f"cannot remove the overlaps of {char!r}: {_describe(exc)}", where=self._where()
-            ) from None
+            raise GlyphError(f"cannot remove the overlaps of {char!r}: {_describe(exc)}", where=self._where()) from None
         if not _has_contours(commands):
-            raise GlyphError(
-                f"the glyph of {char!r} has no area (degenerate contours)", where=self._where()
-            )
+            raise GlyphError(f"the glyph of {char!r} has no area (degenerate contours)", where=self._where())
         limits.check(commands, where, with_crossings=False, after="after overlap removal")
         result = Outline(commands=_scaled(commands, self.scale), advance=adv * self.scale)
         limits.check_length(result.commands, where)

@@ -29,9 +29,9 @@ from fontsession.errors import GlyphError
 
 @dataclass(frozen=True)
 class _Contour:
-    ops: tuple[tuple[str, tuple[int | None, ...]], ...]   # (op, point indices); None = implied
-    points: np.ndarray                                     # (N, 2)
-    on_curve: np.ndarray                                   # (N,) bool
+    ops: tuple[tuple[str, tuple[int | None, ...]], ...]  # (op, point indices); None = implied
+    points: np.ndarray  # (N, 2)
+    on_curve: np.ndarray  # (N,) bool
 
 
 def _parse(commands) -> list[_Contour]:
@@ -43,7 +43,7 @@ def _parse(commands) -> list[_Contour]:
     def add(p, is_on) -> int:
         p = (float(p[0]), float(p[1]))
         if is_on and pts and p == pts[0] and on[0]:
-            return 0          # ends on the start point: no repeat
+            return 0  # ends on the start point: no repeat
         pts.append(p)
         on.append(is_on)
         return len(pts) - 1
@@ -52,8 +52,9 @@ def _parse(commands) -> list[_Contour]:
         nonlocal ops, pts, on
         if ops:
             ops.append((op, ()))
-            contours.append(_Contour(tuple(ops), np.asarray(pts, dtype=np.float64).reshape(-1, 2),
-                                     np.asarray(on, dtype=bool)))
+            contours.append(
+                _Contour(tuple(ops), np.asarray(pts, dtype=np.float64).reshape(-1, 2), np.asarray(on, dtype=bool))
+            )
         ops, pts, on = [], [], []
 
     for op, args in commands:
@@ -70,7 +71,7 @@ def _parse(commands) -> list[_Contour]:
                 if p is None:
                     idx.append(None)
                     continue
-                idx.append(add(p, k == n - 1))   # only a segment's last point is on-curve
+                idx.append(add(p, k == n - 1))  # only a segment's last point is on-curve
             ops.append((op, tuple(idx)))
         elif op in ("closePath", "endPath"):
             close(op)
@@ -173,7 +174,7 @@ def _segments(c: _Contour) -> list[tuple[str, tuple[int, ...]]]:
             segs.append((kinds[op], (cur,) + idx))
             cur = idx[-1]
         elif op in ("closePath", "endPath") and cur is not None and cur != 0:
-            segs.append(("line", (cur, 0)))     # the closing line
+            segs.append(("line", (cur, 0)))  # the closing line
     return segs
 
 
@@ -188,7 +189,7 @@ def _pieces(points: np.ndarray, kind: str, idx: tuple[int, ...], samples: int):
     if kind == "line":
         return [(idx, ctrl[0] * (1 - t) + ctrl[1] * t)]
     if kind == "cubic":
-        b = [(1 - t) ** 3, 3 * (1 - t) ** 2 * t, 3 * (1 - t) * t ** 2, t ** 3]
+        b = [(1 - t) ** 3, 3 * (1 - t) ** 2 * t, 3 * (1 - t) * t**2, t**3]
         return [(idx, sum(bi * ci for bi, ci in zip(b, ctrl)))]
     if kind == "closed":
         off, offi = ctrl, idx
@@ -207,5 +208,5 @@ def _pieces(points: np.ndarray, kind: str, idx: tuple[int, ...], samples: int):
         deps = (offi[k],)
         if kind != "closed":
             deps = ((idx[0],) if k == 0 else ()) + deps + ((idx[-1],) if k == len(off) - 1 else ())
-        out.append((deps, (1 - t) ** 2 * starts[k] + 2 * (1 - t) * t * q + t ** 2 * ends[k]))
+        out.append((deps, (1 - t) ** 2 * starts[k] + 2 * (1 - t) * t * q + t**2 * ends[k]))
     return out

@@ -346,7 +346,7 @@ class _Collector:
                 counts[tag] = counts.get(tag, 0) + 1
                 self.numbers[id(el)] = counts[tag]
         self.shapes: list[tuple[str, str, list]] = []  # (what, fill rule, commands)
-        self.subpaths = 0   # counted in the path data, before parsing it
+        self.subpaths = 0  # counted in the path data, before parsing it
         self.path_numbers = 0
         self.seen_shape = False
 
@@ -395,15 +395,19 @@ class _Collector:
             return
         # before parsing: the subpaths and numbers so far (entity expansion can make megabytes of
         # path data, which would take seconds to parse only to be refused by the limits)
-        if len(d) > 20_000:   # (small shapes are counted after parsing, all together)
+        if len(d) > 20_000:  # (small shapes are counted after parsing, all together)
             self.subpaths += d.count("M") + d.count("m")
             self.path_numbers += len(_NUM_RE.findall(d))
             if self.subpaths > limits.LIMITS.contours:
-                raise _Fail(f"{self.subpaths:,} contours; a glyph outline has at most "
-                            f"{limits.LIMITS.contours} (real fonts: up to {limits.MEASURED.contours})")
+                raise _Fail(
+                    f"{self.subpaths:,} contours; a glyph outline has at most "
+                    f"{limits.LIMITS.contours} (real fonts: up to {limits.MEASURED.contours})"
+                )
             if self.path_numbers > 10 * limits.LIMITS.points:
-                raise _Fail(f"{self.path_numbers:,} numbers of path data; a glyph outline has at most "
-                            f"{limits.LIMITS.points:,} points (real fonts: up to {limits.MEASURED.points})")
+                raise _Fail(
+                    f"{self.path_numbers:,} numbers of path data; a glyph outline has at most "
+                    f"{limits.LIMITS.points:,} points (real fonts: up to {limits.MEASURED.points})"
+                )
         rec = RecordingPen()
         try:
             parse_path(d, rec)  # element coordinates, as the user wrote them
@@ -458,9 +462,7 @@ def _close_contours(commands: list, what: str, tag: str) -> list:
 
 
 def _same_point(a, b, eps: float = 1e-6) -> bool:
-    return abs(a[0] - b[0]) <= eps * max(1.0, abs(a[0])) and abs(a[1] - b[1]) <= eps * max(
-        1.0, abs(a[1])
-    )
+    return abs(a[0] - b[0]) <= eps * max(1.0, abs(a[0])) and abs(a[1] - b[1]) <= eps * max(1.0, abs(a[1]))
 
 
 # --------------------------------------------------------------------------

@@ -248,9 +248,7 @@ def _straight_runs(p2: np.ndarray, n: int, anchors: list[int], corner: np.ndarra
     k, sag = _douglas_peucker(d, line_tol, fixed, min_arc=min_len)
     chord = d[k[1:]] - d[k[:-1]]
     length2 = chord[:, 0] ** 2 + chord[:, 1] ** 2
-    straight = (np.diff(k) >= 2) & (
-        length2 >= 8.0 * LINE_RADIUS * tol * np.maximum(sag, 0.05 * tol)
-    )
+    straight = (np.diff(k) >= 2) & (length2 >= 8.0 * LINE_RADIUS * tol * np.maximum(sag, 0.05 * tol))
     runs = [(int(k[j]) + a0, int(k[j + 1]) + a0) for j in np.flatnonzero(straight)]
     if not runs:
         return runs
@@ -604,9 +602,7 @@ def _extreme_splits(p: np.ndarray) -> tuple[list[int], dict[int, np.ndarray]]:
     return sorted(i for i, _ in chosen), tangents
 
 
-def fit_contour(
-    points: np.ndarray, corners: np.ndarray | None = None, tolerance: float = 1.0
-) -> list[tuple]:
+def fit_contour(points: np.ndarray, corners: np.ndarray | None = None, tolerance: float = 1.0) -> list[tuple]:
     """Fit lines and cubics to the closed polygon ``points``.
 
     ``points`` is ``(N, 2)`` without a repeated closing point; ``corners`` an
@@ -663,14 +659,11 @@ def fit_contour(
         if run_end.get(s) == e or len(d) == 2:
             segments.append(("lineTo", (end_pt,)))
             continue
-        if (kinds[s] != _SMOOTH and kinds[e % n] != _SMOOTH
-                and _segment_distance(d[1:-1], d[0], d[-1]).max() <= tol):
+        if kinds[s] != _SMOOTH and kinds[e % n] != _SMOOTH and _segment_distance(d[1:-1], d[0], d[-1]).max() <= tol:
             segments.append(("lineTo", (end_pt,)))
             continue
         t1 = _piece_tangent(d, kinds[s], line_at.get(s), tangents.get(s), forward=True)
-        t2 = _piece_tangent(
-            d[::-1], kinds[e % n], line_at.get(e % n), tangents.get(e % n), forward=False
-        )
+        t2 = _piece_tangent(d[::-1], kinds[e % n], line_at.get(e % n), tangents.get(e % n), forward=False)
         cubics: list[np.ndarray] = []
         _fit_piece(d, t1, t2, tol, cubics)
         for k, bez in enumerate(cubics):

@@ -115,13 +115,14 @@ def draw_conversion(canvas, conv: Conversion, origin: tuple[float, float], scale
 
     gm = conv.model
     status = "ok" if gm.compatible else "FAIL"
-    canvas.text((ox, oy - 1.3 * scale), f"{title}{gm.char} / {gm.variant}  {status}",
-                INK if gm.compatible else FAIL, big=True)
+    canvas.text(
+        (ox, oy - 1.3 * scale), f"{title}{gm.char} / {gm.variant}  {status}", INK if gm.compatible else FAIL, big=True
+    )
     note, color = (gm.reason, FAIL) if not gm.compatible else ("; ".join(conv.repairs or ()), REPAIR)
     if note:
         import textwrap
 
-        per_line = max(24, int(1.7 * scale / 5.2))     # what fits in a cell of the small font
+        per_line = max(24, int(1.7 * scale / 5.2))  # what fits in a cell of the small font
         for k, line in enumerate(textwrap.wrap(note, per_line)[:3]):
             canvas.text((ox, oy - 1.3 * scale + 18 + 12 * k), line, color)
     tri = conv.tri
@@ -163,12 +164,16 @@ def draw_conversion(canvas, conv: Conversion, origin: tuple[float, float], scale
             canvas.polyline(tx(pts), SKELETON, 2)
         for v, vert in enumerate(model.vertices):
             p = tx(f.positions[v])
-            col = {"terminal": (0, 140, 0), "junction": (200, 0, 160), "corner": (0, 90, 220)}.get(vert.kind, (90, 90, 90))
+            col = {"terminal": (0, 140, 0), "junction": (200, 0, 160), "corner": (0, 90, 220)}.get(
+                vert.kind, (90, 90, 90)
+            )
             canvas.circle(p, 4, col)
             canvas.text((p[0] + 5, p[1] - 6), vert.name, col)
 
 
-def contact_sheet(convs: list[Conversion], path: str | Path, title: str = "", cell: int = 260, columns: int = 8) -> None:
+def contact_sheet(
+    convs: list[Conversion], path: str | Path, title: str = "", cell: int = 260, columns: int = 8
+) -> None:
     """Draw conversions in a grid; ``path``'s suffix (.png or .svg) picks the format."""
     path = Path(path)
     n = max(len(convs), 1)

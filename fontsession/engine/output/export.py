@@ -34,8 +34,16 @@ from fontsession.errors import FontsessionError
 # Only FORMATS, write_font and write_fonts live here; the rest live in the
 # modules above and are named here for the code that imports them from here.
 __all__ = [
-    "GlyphShape", "FontSpec", "build_outlines", "write_font", "write_fonts", "glyph_name", "FORMATS",
-    "fixed_pitch", "kern_feature", "KERN_CLASS_TOLERANCE",
+    "GlyphShape",
+    "FontSpec",
+    "build_outlines",
+    "write_font",
+    "write_fonts",
+    "glyph_name",
+    "FORMATS",
+    "fixed_pitch",
+    "kern_feature",
+    "KERN_CLASS_TOLERANCE",
 ]
 
 #: Extensions :func:`write_font` understands.
@@ -113,9 +121,7 @@ def write_fonts(spec: FontSpec, paths) -> list[Path]:
     for path in paths:
         if path.suffix.lower() not in FORMATS:
             shown = path.suffix.lower() or "no extension"
-            raise FontsessionError(
-                f"cannot write a font with {shown!s}; use .otf, .ttf or .ufo", where=str(path)
-            )
+            raise FontsessionError(f"cannot write a font with {shown!s}; use .otf, .ttf or .ufo", where=str(path))
     built = build_font(spec)
     for path in paths:
         try:

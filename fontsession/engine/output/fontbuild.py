@@ -53,7 +53,7 @@ class Built:
     bounds: dict[str, tuple | None]
     metrics: dict[str, int]
     components: dict[str, list[tuple[str, int, int]]]  # glyph name -> (glyph name, dx, dy)
-    kerning: dict[tuple[str, str], int]                # (left, right) glyph names -> value
+    kerning: dict[tuple[str, str], int]  # (left, right) glyph names -> value
 
     def kern_feature(self) -> str:
         """The ``kern`` feature of :attr:`kerning`, classes grouped at
@@ -113,9 +113,7 @@ def build_font(spec: FontSpec) -> Built:
         if g.char in seen:
             raise GlyphError("the character is given twice", where=repr(g.char))
         if not (math.isfinite(float(g.advance)) and 0 <= float(g.advance) <= 65535):
-            raise GlyphError(
-                f"advance {g.advance!r} is not a width in 0–65535", where=repr(g.char)
-            )
+            raise GlyphError(f"advance {g.advance!r} is not a width in 0–65535", where=repr(g.char))
         seen.add(g.char)
 
     by_char = build_outlines(spec)
@@ -127,7 +125,7 @@ def build_font(spec: FontSpec) -> Built:
     cmap: dict[int, str] = {}
     by_shape = {g.char: g for g in spec.glyphs}
     space_advance = otRound(float(by_shape[" "].advance)) if " " in seen else (cell or _space_advance(spec))
-    for char in (" ", "\u00a0"):   # every font needs both (FontBakery's whitespace check)
+    for char in (" ", "\u00a0"):  # every font needs both (FontBakery's whitespace check)
         if char not in seen:
             name = glyph_name(char)
             order.append(name)
@@ -197,15 +195,18 @@ def build_ttfont(built: Built, ttf: bool):
     fb.setupHorizontalMetrics({name: (built.advances[name], lsb[name]) for name in built.order})
     rise, run = caret_slope(m["italic_angle"], m["upm"])
     fb.setupHorizontalHeader(
-        ascent=m["win_ascent"], descent=-m["win_descent"], lineGap=m["hhea_gap"],
-        caretSlopeRise=rise, caretSlopeRun=run,
+        ascent=m["win_ascent"],
+        descent=-m["win_descent"],
+        lineGap=m["hhea_gap"],
+        caretSlopeRise=rise,
+        caretSlopeRun=run,
     )
     # Windows names only: Mac (platform 1) names are obsolete and FontBakery
     # fails fonts that carry them.
     fb.setupNameTable(built.names.name_strings(), mac=False)
     fb.setupOS2(**os2_values(built.names, m))
     fb.font["OS/2"].recalcCodePageRanges(fb.font)
-    if m["fixed_pitch"]:     # PANOSE: Latin Text, monospaced
+    if m["fixed_pitch"]:  # PANOSE: Latin Text, monospaced
         fb.font["OS/2"].panose.bFamilyType, fb.font["OS/2"].panose.bProportion = 2, 9
     upm = m["upm"]
     fb.setupPost(
@@ -230,8 +231,12 @@ def _set_cff_bounds(font, built: Built, lsb: dict[str, int]) -> None:
     boxes = {name: b for name, b in built.bounds.items() if b is not None}
     font.recalcBBoxes = False
     if boxes:
-        box = [math.floor(min(b[0] for b in boxes.values())), math.floor(min(b[1] for b in boxes.values())),
-               math.ceil(max(b[2] for b in boxes.values())), math.ceil(max(b[3] for b in boxes.values()))]
+        box = [
+            math.floor(min(b[0] for b in boxes.values())),
+            math.floor(min(b[1] for b in boxes.values())),
+            math.ceil(max(b[2] for b in boxes.values())),
+            math.ceil(max(b[3] for b in boxes.values())),
+        ]
     else:
         box = [0, 0, 0, 0]
     font["CFF "].cff.topDictIndex[0].FontBBox = box
@@ -258,4 +263,3 @@ def _setup_smart_dropout(font) -> None:
     prep.program = ttProgram.Program()
     prep.program.fromAssembly(["PUSHW[ ]", "511", "SCANCTRL[ ]", "PUSHB[ ]", "4", "SCANTYPE[ ]"])
     font["prep"] = prep
-

@@ -26,8 +26,7 @@ def kerning_pairs(pairs, cmap: dict[int, str]) -> dict[tuple[str, str], int]:
             value = otRound(float(value))
         except (TypeError, ValueError):
             raise FontsessionError(f"kerning pair {pair!r} is not (left, right, value)") from None
-        pair_names = [cmap.get(ord(c)) if isinstance(c, str) and len(c) == 1 else None
-                      for c in (left, right)]
+        pair_names = [cmap.get(ord(c)) if isinstance(c, str) and len(c) == 1 else None for c in (left, right)]
         if value and None not in pair_names:
             kerning[(pair_names[0], pair_names[1])] = value
     return kerning
@@ -87,4 +86,3 @@ def kern_feature(kerning: dict[tuple[str, str], int], order: list[str], toleranc
 def kern_tolerance(upm: int) -> int:
     """:data:`KERN_CLASS_TOLERANCE` in the units of an em of ``upm``."""
     return int(round(KERN_CLASS_TOLERANCE * upm / 1000))
-

@@ -97,4 +97,3 @@ def caret_slope(angle: float, upm: int) -> tuple[int, int]:
     if not angle:
         return 1, 0
     return upm, otRound(-upm * math.tan(math.radians(angle)))
-

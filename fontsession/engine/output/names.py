@@ -122,4 +122,3 @@ class Names:
             strings["typographicFamily"] = self.family
             strings["typographicSubfamily"] = self.style
         return strings
-

@@ -77,16 +77,12 @@ def _oriented(shape: GlyphShape) -> list[tuple[np.ndarray, np.ndarray | None]]:
     holes clockwise by nesting depth, each with its corner mask."""
     masks = shape.corners
     if masks is not None and len(masks) != len(shape.contours):
-        raise GlyphError(
-            f"{len(masks)} corner masks for {len(shape.contours)} contours", where=repr(shape.char)
-        )
+        raise GlyphError(f"{len(masks)} corner masks for {len(shape.contours)} contours", where=repr(shape.char))
     polys, corner_masks, areas = [], [], []
     for k, contour in enumerate(shape.contours):
         p = np.asarray(contour, dtype=np.float64)
         if p.ndim != 2 or p.shape[1] != 2 or not np.isfinite(p).all():
-            raise GlyphError(
-                f"contour {k} is not a finite (N, 2) array of points", where=repr(shape.char)
-            )
+            raise GlyphError(f"contour {k} is not a finite (N, 2) array of points", where=repr(shape.char))
         m = None if masks is None else np.asarray(masks[k], dtype=bool)
         if m is not None and m.shape != (len(p),):
             raise GlyphError(f"corner mask {k} does not match its contour", where=repr(shape.char))
@@ -144,7 +140,7 @@ class _TidyPen(BasePen):
             return
         xs, ys = zip(self._cur, c1, c2, p, strict=True)
         if (c1 == self._cur and c2 == p) or (max(xs) - min(xs) <= 1 and max(ys) - min(ys) <= 1):
-            self._lineTo(p)   # a straight or a one-unit curve: a line
+            self._lineTo(p)  # a straight or a one-unit curve: a line
             return
         self._contour.append(("curveTo", (c1, c2, p)))
         self._cur = p
@@ -183,7 +179,7 @@ def _without_spikes(start, body: list) -> list:
         for i in range(len(body) - 1):
             a, b = body[i], body[i + 1]
             if a[0] == "lineTo" and b[0] == "lineTo" and b[1][0] == prev:
-                del body[i:i + 2]
+                del body[i : i + 2]
                 changed = True
                 break
             prev = a[1][-1]
@@ -230,8 +226,7 @@ def build_outlines(spec: FontSpec) -> dict[str, list]:
     if not spec.tolerance > 0:
         raise FontsessionError(f"curve tolerance must be positive, not {spec.tolerance!r}")
     speck = SPECK * float(spec.cap_height)
-    simple = {g.char: _outline(g, float(spec.tolerance), speck)
-              for g in spec.glyphs if g.components is None}
+    simple = {g.char: _outline(g, float(spec.tolerance), speck) for g in spec.glyphs if g.components is None}
     out = dict(simple)
     for g in spec.glyphs:
         if g.components is not None:
@@ -262,8 +257,7 @@ def validated_components(shape: GlyphShape, simple) -> list[tuple[str, int, int]
         except (TypeError, ValueError):
             raise GlyphError(f"component {comp!r} is not (char, dx, dy)", where=repr(shape.char)) from None
         if char not in simple:
-            raise GlyphError(f"component {char!r} is not a simple glyph of the font",
-                             where=repr(shape.char))
+            raise GlyphError(f"component {char!r} is not a simple glyph of the font", where=repr(shape.char))
         if not (math.isfinite(dx) and math.isfinite(dy)):
             raise GlyphError("component offsets must be finite", where=repr(shape.char))
         comps.append((char, otRound(dx), otRound(dy)))

@@ -249,8 +249,7 @@ def _read_kerning(face: _Face, text: str) -> None:
             face.kerning[(left, right)] = float(v)
 
 
-def _set_line(face: _Face, text: str, px_per_em: float, metrics: str = "font",
-              kern: bool = False) -> _Line:
+def _set_line(face: _Face, text: str, px_per_em: float, metrics: str = "font", kern: bool = False) -> _Line:
     """Place the glyphs of ``text``; the line box spans the font's ascender and
     descender (``metrics="font"``) or the ink, at least 1.15 cap heights above
     and 0.3 below the baseline (``"ink"``), reaching further if the ink does."""
@@ -478,8 +477,7 @@ def _write_svg(out: Path, size, items: list[_Item]) -> None:
     w, h = size
     parts = [
         '<?xml version="1.0" encoding="UTF-8"?>',
-        f'<svg xmlns="http://www.w3.org/2000/svg" width="{w}" height="{h}" '
-        f'viewBox="0 0 {w} {h}">',
+        f'<svg xmlns="http://www.w3.org/2000/svg" width="{w}" height="{h}" viewBox="0 0 {w} {h}">',
         f'<rect width="{w}" height="{h}" fill="#ffffff"/>',
     ]
     for it in items:

@@ -36,8 +36,18 @@ from fontsession.engine.output.curves import draw_contours
 from fontsession.engine.output.spec import GlyphShape
 
 __all__ = [
-    "KERN_MIN", "KERN_SUPPORT", "blend_kerning", "blend_marks", "blend_style",
-    "MATH_SIGNS", "composites", "decompose", "dotless", "math_widths", "repeated", "shape_bounds",
+    "KERN_MIN",
+    "KERN_SUPPORT",
+    "blend_kerning",
+    "blend_marks",
+    "blend_style",
+    "MATH_SIGNS",
+    "composites",
+    "decompose",
+    "dotless",
+    "math_widths",
+    "repeated",
+    "shape_bounds",
     "style_name",
 ]
 
@@ -51,8 +61,17 @@ WEIGHTED = 1e-4
 #: components: centred, this far (cap heights) from the base.
 DEFAULT_GAP = 0.06
 
-_WEIGHT_NAMES = {100: "Thin", 200: "ExtraLight", 300: "Light", 400: "Regular", 500: "Medium",
-                 600: "SemiBold", 700: "Bold", 800: "ExtraBold", 900: "Black"}
+_WEIGHT_NAMES = {
+    100: "Thin",
+    200: "ExtraLight",
+    300: "Light",
+    400: "Regular",
+    500: "Medium",
+    600: "SemiBold",
+    700: "Bold",
+    800: "ExtraBold",
+    900: "Black",
+}
 
 
 def _weighted(facts: Sequence[dict | None], weights) -> list[tuple[float, dict]]:
@@ -60,8 +79,9 @@ def _weighted(facts: Sequence[dict | None], weights) -> list[tuple[float, dict]]
     return [(float(w[i]), f) for i, f in enumerate(facts) if f and w[i] > WEIGHTED]
 
 
-def blend_kerning(facts: Sequence[dict | None], weights,
-                  min_value: float = KERN_MIN, support: float = KERN_SUPPORT) -> dict[tuple[str, str], float]:
+def blend_kerning(
+    facts: Sequence[dict | None], weights, min_value: float = KERN_MIN, support: float = KERN_SUPPORT
+) -> dict[tuple[str, str], float]:
     """(left, right) → kerning in cap heights, blended over the templates."""
     items = _weighted(facts, weights)
     total = sum(w for w, _ in items)
@@ -84,6 +104,7 @@ def kerning_as_capitals(pairs: dict[tuple[str, str], float], r: float) -> dict[t
     """Kerning for a font whose lowercase letters are its capitals scaled by
     ``r``: every pair with a lowercase letter is replaced by its capitals'
     pair, scaled by ``r`` (``av`` and ``Av`` kern as ``AV``)."""
+
     def capital(c: str) -> str:
         return c.upper() if c.islower() and len(c.upper()) == 1 else c
 
@@ -116,8 +137,9 @@ def blend_marks(facts: Sequence[dict | None], weights) -> dict[str, tuple[str, s
     return {ch: (a[0], a[1], a[2] / a[4], a[3] / a[4]) for ch, a in acc.items() if a[4] > 0}
 
 
-def repeated(shapes: dict[str, GlyphShape], facts: Sequence[dict | None], weights,
-             cap_height: float) -> dict[str, GlyphShape]:
+def repeated(
+    shapes: dict[str, GlyphShape], facts: Sequence[dict | None], weights, cap_height: float
+) -> dict[str, GlyphShape]:
     """``" “ ” „ « » …`` as their single piece repeated (components), the
     pieces as far apart as the weighted templates set theirs (their blended
     ink gap); the side bearings are the single piece's."""
@@ -171,7 +193,7 @@ def monospaced(change: dict[str, GlyphShape], cell: float, shapes: dict[str, Gly
     relative to each other (``shapes``: every glyph, for the components)."""
     from dataclasses import replace
 
-    moved: dict[str, float] = {}    # how far each drawn glyph moves
+    moved: dict[str, float] = {}  # how far each drawn glyph moves
     out = {}
     for ch, g in shapes.items():
         if g.components:
@@ -218,8 +240,11 @@ def blend_style(facts: Sequence[dict | None], weights) -> tuple[int, int, float]
     weight = sum(w * f["weight_class"] for w, f in items) / total
     width = sum(w * f.get("width_class", 5) for w, f in items) / total
     angle = sum(w * f.get("italic_angle", 0.0) for w, f in items) / total
-    return (int(min(900, max(100, round(weight / 100.0) * 100))), int(min(9, max(1, round(width)))),
-            round(float(angle), 2))
+    return (
+        int(min(900, max(100, round(weight / 100.0) * 100))),
+        int(min(9, max(1, round(width)))),
+        round(float(angle), 2),
+    )
 
 
 def style_name(weight_class: int, italic: bool) -> str:
@@ -229,8 +254,9 @@ def style_name(weight_class: int, italic: bool) -> str:
     return name
 
 
-def shape_bounds(shape: GlyphShape, shapes: dict[str, GlyphShape] | None = None
-                 ) -> tuple[float, float, float, float] | None:
+def shape_bounds(
+    shape: GlyphShape, shapes: dict[str, GlyphShape] | None = None
+) -> tuple[float, float, float, float] | None:
     """Ink box of a glyph shape (its outline, else its polygons; a composite's
     from its components in ``shapes``)."""
     if shape.components and shapes is not None:
@@ -270,8 +296,9 @@ def dotless(i: GlyphShape, char: str = "\u0131") -> GlyphShape | None:
     return GlyphShape(char, tuple(rest), i.advance, corners)
 
 
-def composites(shapes: dict[str, GlyphShape], placements: dict[str, tuple[str, str, float, float]],
-               chars: str, cap_height: float) -> dict[str, GlyphShape]:
+def composites(
+    shapes: dict[str, GlyphShape], placements: dict[str, tuple[str, str, float, float]], chars: str, cap_height: float
+) -> dict[str, GlyphShape]:
     """Accented letters of ``chars`` as components of their base and mark
     glyphs in ``shapes`` (font units), placed by ``placements`` (cap
     heights; :func:`blend_marks`) or, without one, centred

@@ -12,8 +12,13 @@ from textual.containers import Horizontal, Vertical
 from textual.screen import ModalScreen
 from textual.widgets import Button, Checkbox, Input, Label, Select, Static
 
-FORMATS = (("OpenType (CFF) .otf", "otf"), ("TrueType .ttf", "ttf"), ("UFO source .ufo", "ufo"),
-           ("PNG specimen .png", "png"), ("SVG specimen .svg", "svg"))
+FORMATS = (
+    ("OpenType (CFF) .otf", "otf"),
+    ("TrueType .ttf", "ttf"),
+    ("UFO source .ufo", "ufo"),
+    ("PNG specimen .png", "png"),
+    ("SVG specimen .svg", "svg"),
+)
 
 
 @dataclass(frozen=True)

@@ -55,7 +55,12 @@ class ImportDialog(ModalScreen[list[str] | None]):
         with Vertical(id="dialog"):
             yield Label("Import key characters", classes="dialog-title")
             yield Label("SPEC: FONTFILE:CHARS or CHAR=FILE.svg  (→ completes the file name)", classes="hint")
-            yield Input(placeholder="fonts/MyFont.otf:Rg   or   R=drawing.svg", id="spec", suggester=SpecSuggester(), compact=True)
+            yield Input(
+                placeholder="fonts/MyFont.otf:Rg   or   R=drawing.svg",
+                id="spec",
+                suggester=SpecSuggester(),
+                compact=True,
+            )
             yield Label("or pick a file and say which characters to take", classes="hint")
             with Horizontal(classes="row"):
                 yield Button("Browse…", id="browse", compact=True)
@@ -83,7 +88,11 @@ class ImportDialog(ModalScreen[list[str] | None]):
         if path is None:
             return
         self.picked = Path(path)
-        kind = "drawing: the character it draws" if self.picked.suffix.lower() == ".svg" else "font: the characters to take"
+        kind = (
+            "drawing: the character it draws"
+            if self.picked.suffix.lower() == ".svg"
+            else "font: the characters to take"
+        )
         self.query_one("#picked", Static).update(f"{self.picked}  ({kind})")
         self.query_one("#chars", Input).focus()
 

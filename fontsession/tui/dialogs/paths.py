@@ -40,7 +40,7 @@ def complete_path(partial: str) -> str | None:
         else:
             continue
         if partial.startswith("~"):
-            cand = "~" + cand[len(os.path.expanduser("~")):]
+            cand = "~" + cand[len(os.path.expanduser("~")) :]
         elif not os.path.isabs(partial) and str(parent) == ".":
             cand = cand[2:] if cand.startswith("./") else cand
         return cand

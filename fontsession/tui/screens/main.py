@@ -187,14 +187,14 @@ class MainScreen(Screen):
         if sel.kind == "vertex":
             self.runner.submit(f"move {sel.name}", lambda s: s.move_vertex(ch, sel.name, dx, dy))
         else:
-            self.runner.submit(f"move point {sel.contour}:{sel.index}",
-                               lambda s: s.move_point(ch, sel.contour, sel.index, dx, dy))
+            self.runner.submit(
+                f"move point {sel.contour}:{sel.index}", lambda s: s.move_point(ch, sel.contour, sel.index, dx, dy)
+            )
 
     @on(GlyphCanvas.AssignRequested)
     def _assign(self, event: GlyphCanvas.AssignRequested) -> None:
         e = event
-        self.runner.submit(f"assign to {e.element}",
-                           lambda s: s.assign(e.char, e.contour, e.start, e.end, e.element))
+        self.runner.submit(f"assign to {e.element}", lambda s: s.assign(e.char, e.contour, e.start, e.end, e.element))
 
     @on(GlyphCanvas.SelectionChanged)
     def _selection(self, event: GlyphCanvas.SelectionChanged) -> None:
@@ -225,8 +225,11 @@ class MainScreen(Screen):
                 self.query_one(KeyCharList).show(view.key_chars, self.char)
                 self._show_char()
             if fix:
-                self.notify(f"{pick.char} needs correction: {pick.reason} — fix it on the canvas.",
-                            severity="warning", timeout=8)
+                self.notify(
+                    f"{pick.char} needs correction: {pick.reason} — fix it on the canvas.",
+                    severity="warning",
+                    timeout=8,
+                )
 
         self.runner.submit("import " + " ".join(specs), lambda s: s.add(list(specs)), then=choose)
 
@@ -237,20 +240,25 @@ class MainScreen(Screen):
             return
         hist = self.query_one(HistoryList)
         rev = HistoryList.revision_of(hist.highlighted_option.id) if hist.highlighted_option else None
-        self.app.push_screen(ExportDialog(view.path, rev or view.current, [r.id for r in view.revisions]),
-                             self._export)
+        self.app.push_screen(ExportDialog(view.path, rev or view.current, [r.id for r in view.revisions]), self._export)
 
     def _export(self, req: ExportRequest | None) -> None:
         if req is None:
             return
         if req.every_revision:
-            self.runner.submit(f"export every revision to {req.path}",
-                               lambda s: s.export_all(req.path, fmt=req.fmt), view=False,
-                               then=lambda paths: self.notify(f"{len(paths)} files written to {req.path}"))
+            self.runner.submit(
+                f"export every revision to {req.path}",
+                lambda s: s.export_all(req.path, fmt=req.fmt),
+                view=False,
+                then=lambda paths: self.notify(f"{len(paths)} files written to {req.path}"),
+            )
         else:
-            self.runner.submit(f"export revision {req.revision}",
-                               lambda s: s.export(req.path, revision=req.revision), view=False,
-                               then=lambda p: self.notify(f"revision {req.revision} written to {p}"))
+            self.runner.submit(
+                f"export revision {req.revision}",
+                lambda s: s.export(req.path, revision=req.revision),
+                view=False,
+                then=lambda p: self.notify(f"revision {req.revision} written to {p}"),
+            )
 
     def action_cancel(self) -> None:
         """Stop the running import, edit or re-estimation (the session stays as it was); with
@@ -284,8 +292,9 @@ class MainScreen(Screen):
 
         def done(req: TransformRequest | None):
             if req is not None:
-                self.runner.submit(f"transform {ch}", lambda s: s.transform(ch, scale=req.scale, slant=req.slant,
-                                                                            weight=req.weight))
+                self.runner.submit(
+                    f"transform {ch}", lambda s: s.transform(ch, scale=req.scale, slant=req.slant, weight=req.weight)
+                )
 
         self.app.push_screen(TransformDialog(ch), done)
 

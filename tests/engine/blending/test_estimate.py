@@ -51,8 +51,9 @@ def unspread(request, monkeypatch):
 
     if "spread" not in request.node.name:
         monkeypatch.setattr(est_module, "SPREAD", 0.0)
-HELD_OUT = ["oswald-latin-400-normal", "playfair-display-latin-400-normal",
-            "roboto-slab-latin-400-normal"]
+
+
+HELD_OUT = ["oswald-latin-400-normal", "playfair-display-latin-400-normal", "roboto-slab-latin-400-normal"]
 
 
 def best(tid: str, ch: str):
@@ -89,7 +90,7 @@ def test_simplex_lsq_recovers_weights_on_the_simplex(seed):
     A = rng.normal(size=(200, 6))
     w_true = rng.dirichlet(np.ones(6))
     if seed % 2:
-        w_true[rng.integers(6)] = 0.0          # on a face of the simplex
+        w_true[rng.integers(6)] = 0.0  # on a face of the simplex
         w_true /= w_true.sum()
     w = simplex_lsq(A, A @ w_true)
     assert np.abs(w - w_true).max() < 1e-6
@@ -100,8 +101,11 @@ def test_simplex_lsq_stays_on_the_simplex_and_is_optimal(seed):
     rng = np.random.default_rng(100 + seed)
     A = rng.normal(size=(200, 6))
     # far outside the cone of the columns (and on the wrong side of it)
-    b = 100.0 * rng.normal(size=200) - 50.0 * A @ np.ones(6) if seed % 2 else \
-        A @ rng.dirichlet(np.ones(6)) + 3.0 * rng.normal(size=200)
+    b = (
+        100.0 * rng.normal(size=200) - 50.0 * A @ np.ones(6)
+        if seed % 2
+        else A @ rng.dirichlet(np.ones(6)) + 3.0 * rng.normal(size=200)
+    )
     w = simplex_lsq(A, b)
     assert (w >= 0).all()
     assert w.sum() == pytest.approx(1.0, abs=1e-12)
@@ -116,10 +120,14 @@ def test_simplex_lsq_stays_on_the_simplex_and_is_optimal(seed):
     f = objective(A, b, w)
     for v in rng.dirichlet(np.ones(6), size=200):
         assert f <= objective(A, b, v) + 1e-9 * f
-    res = minimize(lambda x: objective(A, b, x), np.full(6, 1 / 6), method="SLSQP",
-                   bounds=[(0, 1)] * 6,
-                   constraints=[{"type": "eq", "fun": lambda x: x.sum() - 1}],
-                   options={"ftol": 1e-14, "maxiter": 500})
+    res = minimize(
+        lambda x: objective(A, b, x),
+        np.full(6, 1 / 6),
+        method="SLSQP",
+        bounds=[(0, 1)] * 6,
+        constraints=[{"type": "eq", "fun": lambda x: x.sum() - 1}],
+        options={"ftol": 1e-14, "maxiter": 500},
+    )
     assert f <= objective(A, b, res.x) + 1e-7 * f
 
 
@@ -127,7 +135,7 @@ def test_simplex_lsq_respects_allowed():
     rng = np.random.default_rng(5)
     A = rng.normal(size=(200, 6))
     w_true = np.array([0.5, 0.0, 0.2, 0.0, 0.3, 0.0])
-    allowed = np.array([1, 3, 5])                    # none of the true ones
+    allowed = np.array([1, 3, 5])  # none of the true ones
     w = simplex_lsq(A, A @ w_true, allowed)
     assert np.array_equal(w[[0, 2, 4]], np.zeros(3))
     assert (w >= 0).all() and w.sum() == pytest.approx(1.0, abs=1e-12)
@@ -149,7 +157,7 @@ def test_simplex_lsq_accepts_a_boolean_mask_like_problem_allowed():
 
 
 def test_paper_search_accepts_a_boolean_mask_like_problem_allowed():
-    f = lambda w: float((w - np.eye(4)[3]) @ (w - np.eye(4)[3]))   # noqa: E731
+    f = lambda w: float((w - np.eye(4)[3]) @ (w - np.eye(4)[3]))  # noqa: E731
     w, _ = paper_search(f, 4, allowed=np.array([False, False, True, True]), time_limit=0.2)
     assert w[0] == 0.0 and w[1] == 0.0 and w[3] > 0.9
 
@@ -171,8 +179,7 @@ def test_fast_solver_recognises_a_templates_own_glyphs(ts, tid, chars):
     for w in (est.skin_weights, est.skeleton_weights):
         assert (w >= 0).all() and w.sum() == pytest.approx(1.0, abs=1e-9)
     assert est.penalty == pytest.approx(p.J(est.skin_weights), abs=1e-12)
-    assert est.skeleton_penalty == pytest.approx(p.I_near(est.skeleton_weights, est.skin_weights),
-                                                 abs=1e-12)
+    assert est.skeleton_penalty == pytest.approx(p.I_near(est.skeleton_weights, est.skin_weights), abs=1e-12)
     assert set(est.seconds) == {"style_match", "skeleton_match"}
 
 
@@ -278,12 +285,14 @@ def test_letter_noise_is_the_leave_one_out_residual():
     from fontsession.engine.blending.morph import VariantStack
 
     base = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]])
-    bump = np.array([[0.0, 0.0], [0.0, 0.0], [0.1, 0.0], [0.0, 0.0]])   # one point moves right
+    bump = np.array([[0.0, 0.0], [0.0, 0.0], [0.1, 0.0], [0.0, 0.0]])  # one point moves right
     skins = np.stack([base - bump, base, base + bump])
     stack = VariantStack("H", "default", np.arange(3), skins, np.zeros((3, 1, 2)), np.ones(3), 3)
+
     # each glyph is compared centred on its own centroid, as the estimate compares them
     def c(s):
         return (s - s.mean(axis=0)).ravel()
+
     outer = np.sum((c(skins[0]) - c(skins[1])) ** 2) / 4
     expected = (outer + 0.0 + outer) / 3
     assert letter_noise(stack) == pytest.approx(max(expected, NOISE_FLOOR), rel=1e-6)
@@ -306,8 +315,16 @@ def _toy_rows(char, skin_A, skin_b) -> ExampleRows:
     skin_A = np.asarray(skin_A, float)
     rows = len(skin_A)
     tang = np.tile([[1.0, 0.0]], (rows // 2, 1))
-    return ExampleRows(char, "default", np.zeros((2, 2)), np.zeros(2), skin_A,
-                       np.asarray(skin_b, float), np.stack([tang, tang]), tang.copy())
+    return ExampleRows(
+        char,
+        "default",
+        np.zeros((2, 2)),
+        np.zeros(2),
+        skin_A,
+        np.asarray(skin_b, float),
+        np.stack([tang, tang]),
+        tang.copy(),
+    )
 
 
 def test_joint_minimiser_is_not_the_average_of_single_fits():
@@ -316,8 +333,8 @@ def test_joint_minimiser_is_not_the_average_of_single_fits():
     Alone each picks its template; stacked, the rows pull on the same
     weights: (x - 1)²·2 + (2x)²·2 is least at x = 1/5 — not at the average 1/2.
     """
-    one = _toy_rows("A", [[1.0, 0.0]] * 2, [1.0] * 2)      # residual x - 1
-    two = _toy_rows("B", [[2.0, 0.0]] * 2, [0.0] * 2)      # residual 2x
+    one = _toy_rows("A", [[1.0, 0.0]] * 2, [1.0] * 2)  # residual x - 1
+    two = _toy_rows("B", [[2.0, 0.0]] * 2, [0.0] * 2)  # residual 2x
     w1 = estimate(Problem.from_rows([one])).skin_weights
     w2 = estimate(Problem.from_rows([two])).skin_weights
     assert np.allclose(w1, [1, 0], atol=1e-6) and np.allclose(w2, [0, 1], atol=1e-6)
@@ -397,7 +414,7 @@ def test_spread_keeps_a_templates_own_glyphs_leading_but_shares_weight(ts, tid, 
     monkeypatch.setattr(est_module, "SPREAD", 0.02)
     spread = estimate(Problem.from_rows(rows)).skin_weights
     assert alone[t] > 0.99
-    assert 0.6 < spread[t] < alone[t] - 0.05          # still the template that carries the style
+    assert 0.6 < spread[t] < alone[t] - 0.05  # still the template that carries the style
     assert (spread > 0.01).sum() > (alone > 0.01).sum()
     assert (spread >= 0).all() and spread.sum() == pytest.approx(1.0)
 
@@ -407,13 +424,13 @@ def test_spread_is_a_ridge_on_the_weights(monkeypatch):
     templates the minimum is the even split (|w|² least), not either template."""
     import fontsession.engine.blending.estimate as est_module
 
-    rows = _toy_rows("A", [[1.0, 1.0]] * 4, [1.0] * 4)     # both templates match exactly
+    rows = _toy_rows("A", [[1.0, 1.0]] * 4, [1.0] * 4)  # both templates match exactly
     monkeypatch.setattr(est_module, "SPREAD", 0.02)
     p = Problem.from_rows([rows])
     w = simplex_lsq_gram_of(p)
     assert np.allclose(w, [0.5, 0.5], atol=1e-6)
     plain = float(np.sum((p.skin_A @ w - p.skin_b) ** 2)) / (len(p.skin_b) / 2)
-    assert p.D(w) == pytest.approx(plain + 0.02 ** 2 * float(w @ w))
+    assert p.D(w) == pytest.approx(plain + 0.02**2 * float(w @ w))
 
 
 def simplex_lsq_gram_of(p: Problem) -> np.ndarray:

@@ -30,8 +30,14 @@ def stack_of(*skins):
 def square(notch: float = 0.0):
     """A unit square, 30 points a side; ``notch`` deep, a tooth cut into its bottom side (points 10–20)."""
     side = np.linspace(0, 1, 30, endpoint=False)
-    pts = np.concatenate([np.stack([side, 0 * side], 1), np.stack([1 + 0 * side, side], 1),
-                          np.stack([1 - side, 1 + 0 * side], 1), np.stack([0 * side, 1 - side], 1)])
+    pts = np.concatenate(
+        [
+            np.stack([side, 0 * side], 1),
+            np.stack([1 + 0 * side, side], 1),
+            np.stack([1 - side, 1 + 0 * side], 1),
+            np.stack([0 * side, 1 - side], 1),
+        ]
+    )
     tooth = np.interp(np.arange(10, 21), [10, 12, 18, 20], [0, 1, 1, 0])
     pts[10:21, 1] += notch * tooth
     return pts
@@ -53,7 +59,7 @@ def test_a_dent_no_template_has_is_smoothed_away_and_nothing_else_moves(bunched)
     a, b = bunched
     st, w = stack_of(a, b), np.array([0.5, 0.5])
     blend = 0.5 * (a + b)
-    assert _window_excess(blend, st, w).max() > 0                   # the blend folds there
+    assert _window_excess(blend, st, w).max() > 0  # the blend folds there
     before = total_turning(blend)
     out = fairing.fair(blend, st, w, [N])
     assert _window_excess(out, st, w).max() <= 1e-9
@@ -67,7 +73,7 @@ def test_a_dent_no_template_has_is_smoothed_away_and_nothing_else_moves(bunched)
 
 def test_templates_that_agree_point_by_point_are_blended_untouched():
     t = np.linspace(0, 2 * np.pi, N, endpoint=False)
-    ellipse = circle(t) * [2.0, 0.5] + [0.3, 0.1]                   # the same points, stretched and moved
+    ellipse = circle(t) * [2.0, 0.5] + [0.3, 0.1]  # the same points, stretched and moved
     st, w = stack_of(circle(t), ellipse), np.array([0.3, 0.7])
     blend = 0.3 * circle(t) + 0.7 * ellipse
     assert fairing.fair(blend, st, w, [N]) is blend
@@ -80,7 +86,7 @@ def test_member_turning_is_computed_once_per_stack(bunched, monkeypatch):
     monkeypatch.setattr(fairing, "_signed_turns", lambda loops, *a: calls.append(len(loops)) or turns(loops, *a))
     only = fairing.member_turns(st, [N], [1])
     first = fairing.member_turns(st, [N])
-    assert calls == [2]                           # both members' turning, once
+    assert calls == [2]  # both members' turning, once
     assert np.array_equal(fairing.member_turns(st, [N]), first) and calls == [2]
     assert np.array_equal(only[:, 0], first[:, 1])
     assert np.array_equal(first, fairing._windows(st.skins, (N,), fairing.REACH * fairing.WINDOW))
@@ -91,7 +97,7 @@ def test_member_turning_is_computed_once_per_stack(bunched, monkeypatch):
     assert first[0, 1].sum() == pytest.approx((2 * reach + 1) * 2 * np.pi)
     # it never turns back; the notched one does, about the notch only
     assert np.abs(first[1, 1]).max() < 1e-9
-    assert first[1, 0, 10 - reach - 2:21 + reach + 2].sum() == pytest.approx(first[1, 0].sum())
+    assert first[1, 0, 10 - reach - 2 : 21 + reach + 2].sum() == pytest.approx(first[1, 0].sum())
     assert first[1, 0].max() > 1.0
 
 
@@ -113,7 +119,7 @@ def test_a_blend_of_two_convex_shapes_that_wiggles_is_made_convex_again():
     st, w = stack_of(circle(t), sq), np.array([0.5, 0.5])
     blend = 0.5 * (circle(t) + sq)
     assert total_turning(circle(t)) == pytest.approx(2 * np.pi) and total_turning(sq) == pytest.approx(2 * np.pi)
-    assert total_turning(blend) > 2 * np.pi + 1.0                      # it turns back and forth
+    assert total_turning(blend) > 2 * np.pi + 1.0  # it turns back and forth
     out = fairing.fair(blend, st, w, [N])
     assert total_turning(out) < 2 * np.pi + 0.5
     # (the square turns all at once on its corners, so windows next to them keep some

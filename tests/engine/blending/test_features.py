@@ -42,10 +42,10 @@ def test_stroke_ends_are_of_a_kind_by_where_the_model_puts_them():
     assert set(_kinds("A").values()) == {"foot"}
     assert sorted(_kinds("H").values()) == ["foot", "foot", "head", "head"]
     assert _kinds("l", "stem") == {"top": "head", "foot": "foot"}
-    assert _kinds("l", "tail")["tail"] is None           # a tail curls across: not a foot
+    assert _kinds("l", "tail")["tail"] is None  # a tail curls across: not a foot
     assert "xhead" in _kinds("n").values() and "foot" in _kinds("n").values()
     assert "tail" in _kinds("p").values()
-    assert set(_kinds("c").values()) == {None}          # open ends do not read as one feature
+    assert set(_kinds("c").values()) == {None}  # open ends do not read as one feature
     assert _kinds("r", "plain")["arm"] is None and _kinds("r", "plain")["foot"] == "foot"
     assert all(end_kind(_model("o"), v) is None for v in range(len(_model("o").vertices)))
 
@@ -69,7 +69,7 @@ def _slab_feet(g, m, spread):
             cap = skin[sl]
             mid = cap[[0, -1]].mean(axis=0)
             t = np.linspace(0.0, 1.0, len(cap))
-            bump = np.sin(np.pi * t)             # the cap's two ends stay where the sides meet them
+            bump = np.sin(np.pi * t)  # the cap's two ends stay where the sides meet them
             cap[:, 0] += spread * (cap[:, 0] - mid[0]) * bump
             skin[sl] = cap
     return replace(g, skin=skin)
@@ -108,9 +108,11 @@ def test_wider_feet_of_the_example_widen_every_foot_and_nothing_else(ts):
     plain, _ = synthesize(ts, models(), "H", est)
     carried, _ = synthesize(ts, models(), "H", est, feats)
     assert _foot_width(carried["H"].contours) > 1.15 * _foot_width(plain["H"].contours)
+
     # the head of H is a stroke end of another kind: the A has none, so it stays the blend's
     def top(cs):
         return float(np.ptp([p[0] for c in cs for p in c if p[1] > 0.97 * np.concatenate(cs)[:, 1].max()]))
+
     assert top(carried["H"].contours) == pytest.approx(top(plain["H"].contours), rel=0.05)
     assert _stem_width(carried["H"].contours) == pytest.approx(_stem_width(plain["H"].contours), rel=0.03)
     # and a glyph with no foot of its own (o) is untouched

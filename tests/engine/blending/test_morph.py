@@ -84,7 +84,7 @@ def test_each_template_is_in_exactly_one_variant_per_char_its_best(ts):
     for ch in CHARS:
         stacks = ts.variants(ch)
         members = np.concatenate([s.members for s in stacks])
-        assert len(members) == len(set(members.tolist())), ch      # at most one variant
+        assert len(members) == len(set(members.tolist())), ch  # at most one variant
         for i, tid in enumerate(IDS):
             best = best_compatible(tid, ch)
             holding = [s.variant for s in stacks if i in s.members]
@@ -132,8 +132,7 @@ def test_half_half_blend_is_the_midpoint(ts):
         w = np.zeros(ts.n)
         w[s.members[:2]] = 0.5
         assert np.allclose(blend_skin(s, w), 0.5 * (s.skins[0] + s.skins[1]), rtol=0, atol=1e-12)
-        assert np.allclose(blend_skeleton(s, w), 0.5 * (s.skeletons[0] + s.skeletons[1]),
-                           rtol=0, atol=1e-12)
+        assert np.allclose(blend_skeleton(s, w), 0.5 * (s.skeletons[0] + s.skeletons[1]), rtol=0, atol=1e-12)
         assert blend_advance(s, w) == pytest.approx(0.5 * (s.advances[0] + s.advances[1]), abs=1e-12)
         checked += 1
     assert checked >= 4
@@ -154,7 +153,7 @@ def test_missing_template_lends_its_weight_to_the_nearest_member(ts):
             assert np.array_equal(mw, onehot(len(s.members), nearest))
             assert np.array_equal(blend_skin(s, onehot(ts.n, t)), s.skins[nearest])
             lent += 1
-    assert lent >= 3          # the g stacks lack most templates
+    assert lent >= 3  # the g stacks lack most templates
 
 
 def test_member_weights_sum_to_one_never_negative(ts):
@@ -292,9 +291,10 @@ def _w_crossed(ids, swap=None, rng=None):
         if tid == swap:
             a, b = names.index("bot_l"), names.index("top_l")
             sk[[a, b]] = sk[[b, a]]
-        out[(tid, "w")] = [GlyphModel("w", "crossed", True, skin=np.zeros((4, 2)), skeleton=sk, cost=1.0),
-                           GlyphModel("w", "zigzag", True, skin=np.zeros((6, 2)), skeleton=np.zeros((5, 2)),
-                                      cost=2.0)]
+        out[(tid, "w")] = [
+            GlyphModel("w", "crossed", True, skin=np.zeros((4, 2)), skeleton=sk, cost=1.0),
+            GlyphModel("w", "zigzag", True, skin=np.zeros((6, 2)), skeleton=np.zeros((5, 2)), cost=2.0),
+        ]
     return out
 
 
@@ -303,7 +303,7 @@ def test_a_conversion_whose_edge_runs_against_every_other_falls_back_to_its_next
     metrics = {t: (1.0, -0.25, 0.5, 1.0) for t in ids}
     ts = build_template_set(ids, _w_crossed(ids, swap="c"), metrics)
     assert [ids[i] for i in ts.stack("w", "crossed").members] == ["a", "b", "d", "e"]
-    assert [ids[i] for i in ts.stack("w", "zigzag").members] == ["c"]       # its next best conversion
+    assert [ids[i] for i in ts.stack("w", "zigzag").members] == ["c"]  # its next best conversion
     clean = build_template_set(ids, _w_crossed(ids), metrics)
     assert len(clean.stack("w", "crossed").members) == 5 and clean.stack("w", "zigzag") is None
 
@@ -316,8 +316,9 @@ def test_without_several_removes_each_of_them(ts):
     assert np.array_equal(out.distances, ts.distances[2:, 2:])
     for key, s in out.stacks.items():
         assert s.n_templates == out.n
-        assert np.array_equal(s.skins, ts.stacks[key].skins[[k for k, i in enumerate(ts.stacks[key].members)
-                                                             if IDS[i] not in drop]])
+        assert np.array_equal(
+            s.skins, ts.stacks[key].skins[[k for k, i in enumerate(ts.stacks[key].members) if IDS[i] not in drop]]
+        )
     # the same as leaving them out one at a time
     one_by_one = ts.without(drop[0]).without(drop[1])
     assert one_by_one.ids == out.ids

@@ -35,7 +35,7 @@ def test_two_templates_match_the_truncated_gaussian():
     d = A[:, 1] - A[:, 0]
     r0 = A[:, 0] - b
     m = len(b) / 2
-    curv = float(d @ d) / m / T            # energy = curv·t² + 2·lin·t + const
+    curv = float(d @ d) / m / T  # energy = curv·t² + 2·lin·t + const
     lin = float(d @ r0) / m / T
     mu, sd = -lin / curv, np.sqrt(0.5 / curv)
     exact = truncnorm.mean((0 - mu) / sd, (1 - mu) / sd, loc=mu, scale=sd)
@@ -68,9 +68,9 @@ def test_cold_is_the_optimum_and_hot_is_the_centre():
     cold = posterior_mean(gram, cols, best, 1e-7)
     np.testing.assert_allclose(cold, best, atol=0.01)
     hot = posterior_mean(gram, cols, best, 1e6)
-    np.testing.assert_allclose(hot[cols], 0.25, atol=0.02)      # the mean of a flat simplex
-    assert hot[[1, 4]].tolist() == [0.0, 0.0]                   # templates not allowed stay out
-    assert posterior_mean(gram, cols, best, 0.0) is best         # no temperature: the optimum itself
+    np.testing.assert_allclose(hot[cols], 0.25, atol=0.02)  # the mean of a flat simplex
+    assert hot[[1, 4]].tolist() == [0.0, 0.0]  # templates not allowed stay out
+    assert posterior_mean(gram, cols, best, 0.0) is best  # no temperature: the optimum itself
 
 
 def test_the_estimate_is_a_function_of_its_input():

@@ -25,10 +25,18 @@ from fontsession.engine.conversion.templates import convert_char, models
 from fontsession.engine.glyphs.outline import open_font
 
 CORPUS = Path(__file__).resolve().parents[2] / "corpus" / "fonts"
-SERIFS = ("lora-latin-400-normal", "pt-serif-latin-400-normal", "eb-garamond-latin-400-normal",
-          "merriweather-latin-400-normal")
-SANS = ("roboto-latin-400-normal", "open-sans-latin-400-normal", "lato-latin-400-normal",
-        "source-sans-3-latin-400-normal")
+SERIFS = (
+    "lora-latin-400-normal",
+    "pt-serif-latin-400-normal",
+    "eb-garamond-latin-400-normal",
+    "merriweather-latin-400-normal",
+)
+SANS = (
+    "roboto-latin-400-normal",
+    "open-sans-latin-400-normal",
+    "lato-latin-400-normal",
+    "source-sans-3-latin-400-normal",
+)
 IDS = SERIFS + SANS
 CHARS = "AKM"
 
@@ -75,7 +83,7 @@ def test_the_fit_can_veto_the_class(ts):
         asked.append(mask.copy())
         return 1.0 if mask[serif].any() else 0.5
 
-    assert structural_mask(ts, ex, fit=prefers_sans) is None            # disagreement: every template
+    assert structural_mask(ts, ex, fit=prefers_sans) is None  # disagreement: every template
     assert len(asked) == 2
     agrees = structural_mask(ts, ex, fit=lambda m: 0.5 if m[serif].any() else 1.0)
     assert agrees.tolist() == serif.tolist()

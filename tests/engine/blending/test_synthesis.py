@@ -111,7 +111,7 @@ def test_contours_are_closed_and_oriented(ts, tid):
             else:
                 assert a < 0, (ch, "hole not clockwise")
                 holes += 1
-    assert holes >= 2         # A and o at least
+    assert holes >= 2  # A and o at least
 
 
 def test_chars_without_models_or_templates_fail(ts):
@@ -158,8 +158,7 @@ def test_skeleton_weights_place_the_outline_and_the_advance(ts, monkeypatch):
         pts = np.vstack(g.contours)
         assert np.isfinite(pts).all()
         # the outline moved onto the other skeleton: not Lora's own glyph
-        own = np.vstack(contours_of(next(m for m in models()[ch] if m.variant == g.variant),
-                                    best(IDS[lora], ch).skin))
+        own = np.vstack(contours_of(next(m for m in models()[ch] if m.variant == g.variant), best(IDS[lora], ch).skin))
         assert pts.shape == own.shape
         assert np.abs(pts - own).max() > 0.02
 
@@ -238,4 +237,4 @@ def test_turning_of_a_whole_stack_at_once_is_each_glyphs_own(ts):
         got = skins_turning(stack.skins, layout(model).face_sizes())
         want = [glyph_turning(contours_of(model, s)) for s in stack.skins]
         assert got == pytest.approx(want, abs=1e-9)
-        assert (got >= 2 * np.pi - 1e-9).all()            # a closed outline turns at least once
+        assert (got >= 2 * np.pi - 1e-9).all()  # a closed outline turns at least once

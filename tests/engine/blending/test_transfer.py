@@ -36,8 +36,7 @@ CASES = [(f, ch) for f in FONT_IDS for ch in "HAoK"]
 @functools.cache
 def converted(name: str, ch: str):
     """(GlyphModel, SkeletonModel) of the best compatible variant."""
-    convs = [c for c in convert_char(template_font(FONT_IDS[name]), ch, models()[ch])
-             if c.model.compatible]
+    convs = [c for c in convert_char(template_font(FONT_IDS[name]), ch, models()[ch]) if c.model.compatible]
     assert convs, f"{name} {ch!r} did not convert"
     conv = min(convs, key=lambda c: c.model.cost)
     return conv.model, conv.skeleton_model
@@ -47,7 +46,7 @@ def vertex_index(model, name: str) -> int:
     return [v.name for v in model.vertices].index(name)
 
 
-CENTRE = np.array([0.3, 0.4])     # the skeleton is scaled about this point
+CENTRE = np.array([0.3, 0.4])  # the skeleton is scaled about this point
 
 
 def scaled_transfer(font: str, ch: str, s: float):
@@ -93,7 +92,7 @@ def test_scaled_skeleton_moves_sides_by_the_similarity(font, ch, s):
         if el.kind != "side":
             continue
         # the middle third of every side: away from the seams with the corners
-        mid = np.arange(sl.start, sl.stop)[el.count // 3: el.count - el.count // 3]
+        mid = np.arange(sl.start, sl.stop)[el.count // 3 : el.count - el.count // 3]
         want = CENTRE + s * (g.skin[mid] - CENTRE)
         err = np.linalg.norm(out[mid] - want, axis=1).max()
         # the stitching bends the sides a little near the corners (< 2e-3 at
@@ -134,7 +133,7 @@ def test_scaled_skeleton_keeps_the_shape_of_terminal_caps(font, ch, s):
     for el, sl in layout(m).element_slices():
         if el.kind != "corner" or m.degree(el.vertex) != 1:
             continue
-        idx = np.arange(sl.start, sl.stop)[el.count // 4: el.count - el.count // 4]
+        idx = np.arange(sl.start, sl.stop)[el.count // 4 : el.count - el.count // 4]
         before = g.skin[idx] - g.skin[idx[0]]
         after = out[idx] - out[idx[0]]
         err = np.linalg.norm(after - before, axis=1).max()
@@ -172,7 +171,7 @@ def test_moving_the_apex_moves_its_corners_and_leaves_the_feet(font):
         elif el.vertex in feet:
             assert np.linalg.norm(d, axis=1).max() < 1e-3
             seen_feet += 1
-    assert seen_apex == 2          # outside of the apex, and the top of the counter
+    assert seen_apex == 2  # outside of the apex, and the top of the counter
     assert seen_feet == 2
     # the sides of the two diagonals go up with the apex, about half way on average
     for el, sl in layout(m).element_slices():
@@ -199,7 +198,7 @@ def test_factorisation_is_built_once_per_layout():
     g, m = converted("lora", "K")
     target = g.skeleton + [0.01, 0.0]
     target[0] += [0.0, 0.02]
-    tr.transfer(m, g.skin, g.skeleton, target)           # built (or already cached)
+    tr.transfer(m, g.skin, g.skeleton, target)  # built (or already cached)
     before = tr._solver.cache_info()
     out1 = tr.transfer(m, g.skin, g.skeleton, target)
     after = tr._solver.cache_info()
@@ -238,12 +237,12 @@ def test_points_of_an_empty_corner_stay_on_one_spot_and_add_no_turning(font, ch)
 
     g, m = converted(font, ch)
     pairs = _coincident_runs(g.skin, layout(m).face_sizes())
-    assert pairs                                # these glyphs have empty corners
+    assert pairs  # these glyphs have empty corners
     rng = np.random.default_rng(3)
     jittered = g.skeleton + rng.normal(scale=0.01, size=g.skeleton.shape)
     for target in (CENTRE + 1.08 * (g.skeleton - CENTRE), jittered):
         out = tr.transfer(m, g.skin, g.skeleton, target)
-        assert np.linalg.norm(out - g.skin, axis=1).max() > 1e-3        # the skin did move
+        assert np.linalg.norm(out - g.skin, axis=1).max() > 1e-3  # the skin did move
         for a, b in pairs:
             assert np.linalg.norm(out[a] - out[b]) <= 1e-12, (a, b)
     # a skeleton 1% larger bends the outline a little where corners are moved,
@@ -254,7 +253,7 @@ def test_points_of_an_empty_corner_stay_on_one_spot_and_add_no_turning(font, ch)
 
 
 def test_coincident_runs_are_averaged_across_the_start_of_a_face():
-    skin = np.array([[0, 0], [1, 0], [1, 1], [0, 0], [0, 0.0]])      # points 3, 4 and 0 coincide
+    skin = np.array([[0, 0], [1, 0], [1, 1], [0, 0], [0, 0.0]])  # points 3, 4 and 0 coincide
     moved = skin + np.array([[0.3, 0], [0, 0], [0, 0], [0.0, 0], [0.0, 0.3]])
     out = tr._keep_coincident(moved, skin, [5])
     assert np.allclose(out[[0, 3, 4]], [0.1, 0.1])

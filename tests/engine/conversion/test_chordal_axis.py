@@ -85,7 +85,7 @@ def check_hang_partition(axis: ChordalAxis, component: int) -> None:
             assert seen == gset
         else:
             assert axis.hang[t] == []
-    assert sorted(hung) == sorted(members)     # every triangle exactly once
+    assert sorted(hung) == sorted(members)  # every triangle exactly once
 
 
 def fresh(polys) -> ChordalAxis:
@@ -138,7 +138,7 @@ def terminal_centroids(axis, c=0) -> np.ndarray:
 
 def test_bar_prunes_to_its_two_ends():
     axis = fresh(bar())
-    assert len(axis.terminals(0)) > 2          # the square ends start with two ears each
+    assert len(axis.terminals(0)) > 2  # the square ends start with two ears each
     assert axis.prune_to(0, 2)
     ends = terminal_centroids(axis)
     assert len(ends) == 2
@@ -188,9 +188,9 @@ def test_pruning_never_loses_triangles_along_the_way():
 def test_prune_to_reports_impossible_targets():
     axis = fresh(bar())
     have = len(axis.terminals(0))
-    assert axis.prune_to(0, have + 1) is False     # cannot add stroke ends
-    assert len(axis.terminals(0)) == have          # ... and nothing was pruned trying
-    assert axis.prune_to(0, 1) is False            # a bare stroke keeps both ends
+    assert axis.prune_to(0, have + 1) is False  # cannot add stroke ends
+    assert len(axis.terminals(0)) == have  # ... and nothing was pruned trying
+    assert axis.prune_to(0, 1) is False  # a bare stroke keeps both ends
     assert len(axis.terminals(0)) == 2
     check_hang_partition(axis, 0)
 
@@ -269,7 +269,7 @@ def test_T_has_one_junction_of_degree_three_at_the_top():
     assert abs(pos[0] - 0.5) < 0.08 and abs(pos[1] - 0.93) < 0.08
     assert len(g.chains) == 3
     check_chains(axis, g)
-    assert merge_junctions(axis, g, 1) is False      # nothing to merge
+    assert merge_junctions(axis, g, 1) is False  # nothing to merge
 
 
 def test_plus_merges_into_one_junction_of_degree_four():
@@ -297,8 +297,7 @@ def test_plus_merges_into_one_junction_of_degree_four():
     check_chains(axis, g)
 
 
-@pytest.mark.parametrize("font", ["lora-latin-400-normal", "roboto-latin-400-normal",
-                                  "courier-prime-latin-400-normal"])
+@pytest.mark.parametrize("font", ["lora-latin-400-normal", "roboto-latin-400-normal", "courier-prime-latin-400-normal"])
 def test_real_x_crosses_in_one_degree_four_junction(font):
     tri = _glyph_tri(font, "x")
     axis = ChordalAxis(tri)
@@ -311,5 +310,5 @@ def test_real_x_crosses_in_one_degree_four_junction(font):
     p = axis.centroids[j.triangles[len(j.triangles) // 2]]
     xs = tri.points[:, 0]
     u = (p[0] - xs.min()) / (xs.max() - xs.min())
-    assert 0.3 < u < 0.7 and 0.2 < p[1] < 0.5      # the crossing is mid-x-height
+    assert 0.3 < u < 0.7 and 0.2 < p[1] < 0.5  # the crossing is mid-x-height
     check_chains(axis, g)

@@ -71,8 +71,17 @@ def test_round_trip_of_an_incompatible_model(roboto_g):
 
 def test_round_trip_of_unusual_values():
     skin = np.array([[0.1, -2.5e-17], [1e300, -0.0], [np.pi, 1 / 3]])
-    gm = GlyphModel("§", "odd_one", False, "the stroke a–b is ‘too short’ ✓", skin, skin[:1] * 2,
-                    cost=float("inf"), advance=0.123456789012345, lsb=-0.0)
+    gm = GlyphModel(
+        "§",
+        "odd_one",
+        False,
+        "the stroke a–b is ‘too short’ ✓",
+        skin,
+        skin[:1] * 2,
+        cost=float("inf"),
+        advance=0.123456789012345,
+        lsb=-0.0,
+    )
     back = GlyphModel.from_bytes(gm.to_bytes())
     assert_same_model(gm, back)
     assert math.copysign(1.0, back.lsb) == -1.0
@@ -151,9 +160,9 @@ def test_a_new_converter_version_recomputes_everything(template_dir, tmp_path, m
         assert model_version(m) != before and model_version(m).startswith("test-bump")
         r2 = load(template_dir, cache)
         assert r2.computed == r1.computed == n_conversions(models())
-        assert_same_glyphs(r1, r2)            # same code, same results
+        assert_same_glyphs(r1, r2)  # same code, same results
         versions = glyph_versions(cache)
-        assert versions.isdisjoint(old_versions)   # the old rows were pruned
+        assert versions.isdisjoint(old_versions)  # the old rows were pruned
         assert glyph_rows(cache) == r1.computed
         r3 = load(template_dir, cache)
         assert r3.computed == 0
@@ -165,8 +174,7 @@ def test_editing_one_model_invalidates_only_that_character(template_dir, tmp_pat
     i = x_model.index("cross")
     cross = x_model.vertices[i]
     moved = dataclasses.replace(cross, prior=(cross.prior[0], cross.prior[1] + 0.01))
-    edited = dataclasses.replace(
-        x_model, vertices=x_model.vertices[:i] + (moved,) + x_model.vertices[i + 1:])
+    edited = dataclasses.replace(x_model, vertices=x_model.vertices[:i] + (moved,) + x_model.vertices[i + 1 :])
     assert validate(edited) == []
     assert model_version(edited) != model_version(x_model)
     with TemplateCache(tmp_path / "c.sqlite") as cache:
@@ -182,7 +190,7 @@ def test_editing_one_model_invalidates_only_that_character(template_dir, tmp_pat
         assert_same_glyphs(r1, r2, skip="x")
         fid = r1.fonts[0].id
         assert [m.variant for m in r2.glyphs[(fid, "x")]] == ["default"]
-        assert glyph_rows(cache) == r1.computed       # the stale 'x' row was pruned
+        assert glyph_rows(cache) == r1.computed  # the stale 'x' row was pruned
         r3 = load(template_dir, cache)
         assert r3.computed == 0
 
@@ -206,10 +214,10 @@ def test_metrics_and_facts_read_in_the_pool_equal_the_files(template_dir, tmp_pa
     metrics, facts = direct_extras(FONT)
     assert facts["kerning"]["value"] and facts["marks"] and facts["outlines"]
     with TemplateCache(tmp_path / "c.sqlite") as cache:
-        r1 = load_template_glyphs(template_dir, cache, chars=CHARS, jobs=2)   # worker processes
+        r1 = load_template_glyphs(template_dir, cache, chars=CHARS, jobs=2)  # worker processes
         fid = r1.fonts[0].id
         assert r1.metrics == {fid: metrics} and r1.facts == {fid: facts}
-        r2 = load(template_dir, cache)                                        # from the cache
+        r2 = load(template_dir, cache)  # from the cache
         # read from the cache, a template's facts stay JSON until something reads them
         assert isinstance(r2.facts.undecoded(fid), bytes)
         assert r2.facts.get(fid) == facts and r2.facts.undecoded(fid) is r2.facts[fid]
@@ -223,7 +231,7 @@ def test_missing_facts_alone_are_read_again(template_dir, tmp_path, monkeypatch)
         r1 = load(template_dir, cache)
         monkeypatch.setattr(template_db, "FACTS_VERSION", "facts-test-bump")
         r2 = load(template_dir, cache)
-        assert r2.computed == 0                  # the glyphs come from the cache
+        assert r2.computed == 0  # the glyphs come from the cache
         assert r2.facts == r1.facts == {r1.fonts[0].id: direct_extras(FONT)[1]}
         assert r2.metrics == r1.metrics
         assert cache.stats()["converters"]["facts-test-bump"] == 1

@@ -42,8 +42,7 @@ def all_models():
 def faces_from_rotation(model: SkeletonModel) -> list[list[tuple]]:
     """Every face as a cyclic list of (kind, vertex, edge, forward, count)."""
     rot = {v: rotation(model, v) for v in range(len(model.vertices))}
-    faces = [[("dot", v, -1, True, corr.N_DOT)]
-             for v, vert in enumerate(model.vertices) if vert.kind == "dot"]
+    faces = [[("dot", v, -1, True, corr.N_DOT)] for v, vert in enumerate(model.vertices) if vert.kind == "dot"]
     todo = {(v, e) for v in range(len(model.vertices)) for e in model.incident(v)}
     while todo:
         start = min(todo)
@@ -84,13 +83,11 @@ def owner_id(el_kind, vertex, edge, V) -> int:
 def test_layout_faces_follow_the_rotation_system(model):
     lay = corr.layout(model)
     mine = faces_from_rotation(model)
-    assert Counter(canonical(f) for f in mine) == Counter(
-        canonical([el_tuple(el) for el in f]) for f in lay.faces
-    )
+    assert Counter(canonical(f) for f in mine) == Counter(canonical([el_tuple(el) for el in f]) for f in lay.faces)
     # Euler for a planar embedding: F = E - V + 2C (each component its own outer face)
     V, E, C = len(model.vertices), len(model.edges), len(model.components())
     assert len(lay.faces) == E - V + 2 * C
-    assert len(lay.faces) == model.cycle_count() + C   # contours: one outer per piece + counters
+    assert len(lay.faces) == model.cycle_count() + C  # contours: one outer per piece + counters
 
 
 @pytest.mark.parametrize("model", all_models(), ids=lambda m: m.key)
@@ -122,12 +119,24 @@ def test_every_edge_twice_and_every_vertex_degree_times(model):
 
 
 def test_layout_is_not_shared_by_different_models_with_one_key():
-    m1 = SkeletonModel("¤", "default", (ModelVertex("a", "terminal", (0.5, 0.9)),
-                                         ModelVertex("b", "terminal", (0.5, 0.1))), ((0, 1),), holes=0)
-    m2 = SkeletonModel("¤", "default", (ModelVertex("a", "terminal", (0.1, 0.9)),
-                                         ModelVertex("c", "corner", (0.1, 0.1), (-1.0, -1.0)),
-                                         ModelVertex("b", "terminal", (0.9, 0.1))),
-                       ((0, 1), (1, 2)), holes=0)
+    m1 = SkeletonModel(
+        "¤",
+        "default",
+        (ModelVertex("a", "terminal", (0.5, 0.9)), ModelVertex("b", "terminal", (0.5, 0.1))),
+        ((0, 1),),
+        holes=0,
+    )
+    m2 = SkeletonModel(
+        "¤",
+        "default",
+        (
+            ModelVertex("a", "terminal", (0.1, 0.9)),
+            ModelVertex("c", "corner", (0.1, 0.1), (-1.0, -1.0)),
+            ModelVertex("b", "terminal", (0.9, 0.1)),
+        ),
+        ((0, 1), (1, 2)),
+        holes=0,
+    )
     corr.layout(m1)
     lay2 = corr.layout(m2)
     want = sum(el[4] for f in faces_from_rotation(m2) for el in f)
@@ -143,7 +152,7 @@ def project(poly: np.ndarray, pts: np.ndarray):
     ab = b - a
     L = np.linalg.norm(ab, axis=1)
     cum = np.concatenate([[0.0], np.cumsum(L)])
-    t = np.einsum("pij,ij->pi", pts[:, None] - a[None], ab) / np.maximum(L ** 2, 1e-300)
+    t = np.einsum("pij,ij->pi", pts[:, None] - a[None], ab) / np.maximum(L**2, 1e-300)
     t = np.clip(t, 0, 1)
     d = np.linalg.norm(pts[:, None] - (a[None] + t[..., None] * ab[None]), axis=2)
     i = np.argmin(d, axis=1)
@@ -200,7 +209,7 @@ def check_compatible(conv) -> None:
     # 1. every skin point is on the outline; each face runs once round one contour, in order
     face_contour = []
     for (fi, face), start in zip(enumerate(lay.faces), np.cumsum([0] + lay.face_sizes()[:-1])):
-        pts = gm.skin[start:start + sum(el.count for el in face)]
+        pts = gm.skin[start : start + sum(el.count for el in face)]
         hits = [c for c, poly in enumerate(polys) if project(poly, pts)[0].max() < 1e-7]
         assert len(hits) == 1, f"face {fi} is not on exactly one contour: {hits}"
         c = hits[0]
@@ -211,11 +220,11 @@ def check_compatible(conv) -> None:
     assert sorted(face_contour) == list(range(len(polys)))
 
     # 2. every non-empty element lies on outline segments labelled with its owner
-    succ = np.arange(1, len(tri.points) + 1)          # segment i runs from point i to succ[i]
+    succ = np.arange(1, len(tri.points) + 1)  # segment i runs from point i to succ[i]
     succ[tri.contour_start[1:] - 1] = tri.contour_start[:-1]
     for el, sl in lay.element_slices():
         pts = gm.skin[sl]
-        if np.ptp(pts, axis=0).max() == 0:       # an empty element: a single point
+        if np.ptp(pts, axis=0).max() == 0:  # an empty element: a single point
             continue
         owner = V + el.edge if el.kind == "side" else el.vertex
         idx = np.flatnonzero(seg == owner)
@@ -223,7 +232,7 @@ def check_compatible(conv) -> None:
         nxt = succ[idx]
         a, b = tri.points[idx], tri.points[nxt]
         ab = b - a
-        t = np.clip(np.einsum("pij,ij->pi", pts[:, None] - a[None], ab) / (ab ** 2).sum(1), 0, 1)
+        t = np.clip(np.einsum("pij,ij->pi", pts[:, None] - a[None], ab) / (ab**2).sum(1), 0, 1)
         d = np.linalg.norm(pts[:, None] - (a[None] + t[..., None] * ab[None]), axis=2).min(axis=1)
         assert d.max() < 1e-7, f"{el} strays off its own segments by {d.max()}"
 
@@ -236,11 +245,11 @@ def check_compatible(conv) -> None:
 
     # 4. each contour's label runs follow a face of the model, contours and faces one to one
     faces = faces_from_rotation(model)
-    runs = [cyclic_runs(seg[tri.contour_start[c]:tri.contour_start[c + 1]]) for c in range(len(polys))]
+    runs = [cyclic_runs(seg[tri.contour_start[c] : tri.contour_start[c + 1]]) for c in range(len(polys))]
     fits = [[runs_fit_face(r, f, V) for f in faces] for r in runs]
-    assert any(all(fits[c][p[c]] for c in range(len(runs)))
-               for p in itertools.permutations(range(len(faces)))), (
-        f"{model.key}: contour runs {runs} do not follow the faces")
+    assert any(all(fits[c][p[c]] for c in range(len(runs))) for p in itertools.permutations(range(len(faces)))), (
+        f"{model.key}: contour runs {runs} do not follow the faces"
+    )
 
 
 SYNTHETIC = {
@@ -260,8 +269,12 @@ def test_synthetic_conversion_is_compatible_and_faithful(name):
     check_compatible(conv)
 
 
-CORR_FONTS = ["lora-latin-400-normal", "roboto-latin-400-normal",
-              "courier-prime-latin-400-normal", "playfair-display-latin-900-normal"]
+CORR_FONTS = [
+    "lora-latin-400-normal",
+    "roboto-latin-400-normal",
+    "courier-prime-latin-400-normal",
+    "playfair-display-latin-900-normal",
+]
 CORR_CHARS = "ABHKOReagix"
 
 

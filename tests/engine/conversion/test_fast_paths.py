@@ -46,7 +46,7 @@ def _place_corners_scan(scores, lo, hi):
         raise FitError("a stroke is too short for its corners")
     best = np.full((k, n), -np.inf)
     arg = np.zeros((k, n), dtype=np.int64)
-    best[0, lo:hi + 1] = scores[0, lo:hi + 1]
+    best[0, lo : hi + 1] = scores[0, lo : hi + 1]
     for j in range(1, k):
         run_val, run_arg = -np.inf, -1
         for i in range(lo, hi + 1):
@@ -78,11 +78,11 @@ def test_winding_numbers_match_the_all_pairs_count(seed):
         for _ in range(rng.integers(1, 4)):
             n = int(rng.integers(3, 25))
             if trial % 2:
-                polys.append(rng.integers(0, 6, (n, 2)).astype(float))   # ties with the queries
+                polys.append(rng.integers(0, 6, (n, 2)).astype(float))  # ties with the queries
             else:
                 polys.append(rng.standard_normal((n, 2)))
         queries = rng.integers(0, 6, (150, 2)).astype(float) if trial % 3 else rng.standard_normal((150, 2))
-        queries = np.concatenate([queries, np.concatenate(polys)])      # queries on the outline
+        queries = np.concatenate([queries, np.concatenate(polys)])  # queries on the outline
         assert np.array_equal(winding_numbers(polys, queries), _winding_all_pairs(polys, queries))
 
 
@@ -96,10 +96,10 @@ def test_winding_numbers_of_a_ring():
 
 def test_coincident_points_still_raise():
     square = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]])
-    other = square * 0.5 + np.array([1.0, 1.0])        # shares the corner (1, 1)
+    other = square * 0.5 + np.array([1.0, 1.0])  # shares the corner (1, 1)
     with pytest.raises(GlyphError, match="coincident"):
         triangulate([square, other])
-    nearly = other + np.array([1e-11, 0.0])            # equal after rounding to 1e-9
+    nearly = other + np.array([1e-11, 0.0])  # equal after rounding to 1e-9
     with pytest.raises(GlyphError, match="coincident"):
         triangulate([square, nearly])
 
@@ -119,8 +119,9 @@ def test_shared_edge_is_the_edge_opposite_the_first_matching_corner():
 
 
 def test_shared_edge_of_non_neighbours_raises_as_before():
-    tri = Triangulation(np.zeros((4, 2)), np.array([0, 4]), np.array([[0, 1, 2], [0, 2, 3]]),
-                        np.array([[-1, -1, 1], [-1, 0, -1]]))
+    tri = Triangulation(
+        np.zeros((4, 2)), np.array([0, 4]), np.array([[0, 1, 2], [0, 2, 3]]), np.array([[-1, -1, 1], [-1, 0, -1]])
+    )
     assert tri.shared_edge(0, 1) == (0, 1)
     with pytest.raises(IndexError):
         tri.shared_edge(0, 0)
@@ -137,7 +138,7 @@ def test_axis_geometry_matches_the_plain_formulas():
             assert np.array_equal(axis.chord_midpoint(t, u), 0.5 * (tri.points[i] + tri.points[j]))
             assert axis.chord_length(t, u) == float(np.linalg.norm(tri.points[i] - tri.points[j]))
     with pytest.raises(ValueError):
-        axis.chord_midpoint(0, next(iter(axis.full_adj[0])))[0] = 0.0   # cached: read-only
+        axis.chord_midpoint(0, next(iter(axis.full_adj[0])))[0] = 0.0  # cached: read-only
 
 
 def test_max_distance_matches_the_norm():
@@ -163,7 +164,7 @@ def test_place_corners_matches_the_scan(seed):
     rng = np.random.default_rng(seed)
     for _ in range(400):
         k, n = int(rng.integers(1, 5)), int(rng.integers(3, 30))
-        scores = rng.integers(-3, 4, (k, n)).astype(float)         # many ties
+        scores = rng.integers(-3, 4, (k, n)).astype(float)  # many ties
         if rng.random() < 0.5:
             scores = rng.standard_normal((k, n))
         lo, hi = sorted(int(x) for x in rng.integers(0, n, 2))
@@ -186,7 +187,7 @@ def test_convert_font_reuses_the_open_font_until_the_file_changes(tmp_path, monk
     monkeypatch.setattr(templates, "_OPENED", templates.threading.local())
     first = templates._open_font(str(path))
     assert templates._open_font(str(path)) is first
-    shutil.copy(src[1], path)                       # another font under the same name
+    shutil.copy(src[1], path)  # another font under the same name
     second = templates._open_font(str(path))
     assert second is not first and second.sha256 != first.sha256
     for i in range(templates._OPEN_FONTS_MAX + 1):
@@ -194,7 +195,7 @@ def test_convert_font_reuses_the_open_font_until_the_file_changes(tmp_path, monk
         shutil.copy(src[0], other)
         templates._open_font(str(other))
     assert len(templates._open_fonts()) == templates._OPEN_FONTS_MAX
-    assert str(path) not in templates._open_fonts()   # the least recently used went first
+    assert str(path) not in templates._open_fonts()  # the least recently used went first
 
 
 def test_threads_do_not_share_open_fonts(tmp_path, monkeypatch):

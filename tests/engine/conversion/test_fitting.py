@@ -62,12 +62,12 @@ def check_structure(f: Fit) -> None:
             continue
         n_graphs += 1
         g = graphs[f.components[mi]]
-        want = sorted(model.degree(v) for v in comp
-                      if model.vertices[v].kind in ("terminal", "junction"))
+        want = sorted(model.degree(v) for v in comp if model.vertices[v].kind in ("terminal", "junction"))
         assert sorted(n.degree for n in g.nodes) == want
         kinds = sorted(n.kind for n in g.nodes)
-        assert kinds == sorted(model.vertices[v].kind for v in comp
-                               if model.vertices[v].kind in ("terminal", "junction"))
+        assert kinds == sorted(
+            model.vertices[v].kind for v in comp if model.vertices[v].kind in ("terminal", "junction")
+        )
     assert n_graphs == len(f.axis_graphs)
     assert sorted(f.components) == list(range(len(comps)))
     # every model edge follows a run of adjacent triangles
@@ -132,8 +132,13 @@ def test_T_fits_the_T_model():
 
 @pytest.mark.parametrize(
     "shape,char,reason_word",
-    [(ring, "L", "counters"), (bar, "O", "counters"), (ring, "H", "counters"),
-     (plus, "O", "counters"), (bar, "H", None)],   # a bar's square ends give 4 ears: too short
+    [
+        (ring, "L", "counters"),
+        (bar, "O", "counters"),
+        (ring, "H", "counters"),
+        (plus, "O", "counters"),
+        (bar, "H", None),
+    ],  # a bar's square ends give 4 ears: too short
 )
 def test_topology_mismatch_raises_fit_error(shape, char, reason_word):
     with pytest.raises(FitError, match=reason_word):

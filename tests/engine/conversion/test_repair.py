@@ -42,8 +42,9 @@ def ccw(p) -> np.ndarray:
 def detached_k(gap: float) -> list[np.ndarray]:
     """A stem and, ``gap`` to its right, an arm-and-leg chevron whose flat tip faces it."""
     x = 0.25 + gap
-    chevron = ccw([[x, 0.40], [x + 0.48, 0.0], [x + 0.66, 0.0], [x + 0.16, 0.47],
-                   [x + 0.66, 1.0], [x + 0.48, 1.0], [x, 0.54]])
+    chevron = ccw(
+        [[x, 0.40], [x + 0.48, 0.0], [x + 0.66, 0.0], [x + 0.16, 0.47], [x + 0.66, 1.0], [x + 0.48, 1.0], [x, 0.54]]
+    )
     return [rect(0.1, 0.0, 0.25, 1.0), chevron]
 
 
@@ -74,8 +75,8 @@ def test_nearly_touching_pieces_are_bridged_into_one():
     drawn = sum(shoelace(p) for p in polys)
     joined = sum(shoelace(p) for p in rep.polys)
     assert 0 < joined - drawn < 0.03 * drawn
-    assert even_odd_inside(rep.polys, [[0.255, 0.47]])[0]          # in the gap
-    assert not even_odd_inside(rep.polys, [[0.255, 0.2]])[0]       # the gap away from the weld
+    assert even_odd_inside(rep.polys, [[0.255, 0.47]])[0]  # in the gap
+    assert not even_odd_inside(rep.polys, [[0.255, 0.2]])[0]  # the gap away from the weld
     # far from the bridge the outline is the drawn one
     hull = rep.bridges[0]
     far = np.concatenate(rep.polys)
@@ -167,14 +168,28 @@ def test_a_plain_zero_still_converts_as_drawn():
 def square_n(spur: float = 0.0):
     """A square-cornered n: stems 0.15 wide, the arch 0.15 thick, the left stem ``spur`` higher."""
     top = 0.7
-    return [ccw([[0, 0], [0.15, 0], [0.15, 0.55], [0.7, 0.55], [0.7, 0], [0.85, 0], [0.85, top],
-                 [0.15, top], [0.15, top + spur], [0, top + spur]])]
+    return [
+        ccw(
+            [
+                [0, 0],
+                [0.15, 0],
+                [0.15, 0.55],
+                [0.7, 0.55],
+                [0.7, 0],
+                [0.85, 0],
+                [0.85, top],
+                [0.15, top],
+                [0.15, top + spur],
+                [0, top + spur],
+            ]
+        )
+    ]
 
 
 def test_fork_first_pruning_keeps_the_lone_stub_of_a_square_corner():
     tri = prepare(square_n())
     forks = ChordalAxis(tri)
-    assert forks.fork_branches(forks.branches(0))        # square feet: two corners each
+    assert forks.fork_branches(forks.branches(0))  # square feet: two corners each
     assert forks.prune_to(0, 3, forks_first=True)
 
     def tips(ax):
@@ -226,8 +241,22 @@ def test_square_foot_corners_are_no_foot_bar():
 
 
 def test_a_t_without_a_left_bar_converts_with_a_stub_where_the_bar_would_be():
-    t = [ccw([[0.1, 0.0], [0.8, 0.0], [0.8, 0.14], [0.25, 0.14], [0.25, 0.6], [0.7, 0.6],
-              [0.7, 0.72], [0.25, 0.72], [0.25, 1.0], [0.1, 1.0]])]
+    t = [
+        ccw(
+            [
+                [0.1, 0.0],
+                [0.8, 0.0],
+                [0.8, 0.14],
+                [0.25, 0.14],
+                [0.25, 0.6],
+                [0.7, 0.6],
+                [0.7, 0.72],
+                [0.25, 0.72],
+                [0.25, 1.0],
+                [0.1, 1.0],
+            ]
+        )
+    ]
     conv = one(convert_polygons(t, "t", models()["t"]))
     gm = conv.model
     assert gm.compatible, gm.reason
@@ -255,8 +284,20 @@ def test_a_t_lacking_two_stroke_ends_says_which():
 def slotted_ring(gap: float) -> list[np.ndarray]:
     """A square ring (stroke 0.12) whose left side is cut by a horizontal slot ``gap`` high."""
     y0, y1 = 0.5 - gap / 2, 0.5 + gap / 2
-    outline = [[0.0, 0.0], [0.7, 0.0], [0.7, 1.0], [0.0, 1.0], [0.0, y1], [0.12, y1], [0.12, 0.88],
-               [0.58, 0.88], [0.58, 0.12], [0.12, 0.12], [0.12, y0], [0.0, y0]]
+    outline = [
+        [0.0, 0.0],
+        [0.7, 0.0],
+        [0.7, 1.0],
+        [0.0, 1.0],
+        [0.0, y1],
+        [0.12, y1],
+        [0.12, 0.88],
+        [0.58, 0.88],
+        [0.58, 0.12],
+        [0.12, 0.12],
+        [0.12, y0],
+        [0.0, y0],
+    ]
     return [ccw(outline)]
 
 
@@ -274,8 +315,8 @@ def test_a_counter_open_by_a_narrow_slot_is_closed_for_fitting():
     drawn = sum(shoelace(p) for p in polys)
     joined = sum(shoelace(p) for p in rep.polys)
     assert 0 < joined - drawn < 0.12 * 0.04 * 1.5
-    assert even_odd_inside(rep.polys, [[0.06, 0.5]])[0]           # in the slot
-    assert not even_odd_inside(rep.polys, [[0.35, 0.5]])[0]       # the counter stays empty
+    assert even_odd_inside(rep.polys, [[0.06, 0.5]])[0]  # in the slot
+    assert not even_odd_inside(rep.polys, [[0.35, 0.5]])[0]  # the counter stays empty
 
 
 def test_the_o_of_a_slotted_ring_converts_and_a_wide_slot_stays_open():
@@ -301,14 +342,14 @@ def bar_with_hole(side: float) -> list[np.ndarray]:
 def test_a_small_loop_the_model_lacks_is_filled_and_a_large_counter_is_not():
     small = bar_with_hole(0.05)
     width = stroke_width(small)
-    assert MAX_LOOP * width ** 2 >= 0.05 ** 2
+    assert MAX_LOOP * width**2 >= 0.05**2
     rep = repair(small, 1, 0)
     assert not isinstance(rep, str) and any("loop" in n for n in rep.notes)
     assert len(rep.polys) == 1 and shoelace(rep.polys[0]) == pytest.approx(0.5)
     conv = one(convert_polygons(small, "l", models()["l"]))
     assert conv.model.compatible, conv.model.reason
     big = bar_with_hole(0.35)
-    assert MAX_LOOP * stroke_width(big) ** 2 < 0.35 ** 2
+    assert MAX_LOOP * stroke_width(big) ** 2 < 0.35**2
     rep = repair(big, 1, 0)
     assert not isinstance(rep, str) and len(rep.polys) == 2 and not rep.notes
 
@@ -325,5 +366,5 @@ def test_a_serif_fives_short_upright_is_a_short_stroke_near_the_priors():
     assert gm.cost <= SHORT_STROKE_COST + REPAIR_COST
     m = conv.skeleton_model
     pos = {v.name: gm.skeleton[i] for i, v in enumerate(m.vertices)}
-    assert pos["top_end"][0] > pos["top_l"][0]          # the bar runs right from the upright
+    assert pos["top_end"][0] > pos["top_l"][0]  # the bar runs right from the upright
     assert pos["top_l"][1] > 0.7 and pos["bot_end"][1] < 0.4

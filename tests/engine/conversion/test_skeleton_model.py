@@ -28,15 +28,42 @@ SYMBOLS = "={}#%\u00bf\u00a9"
 #: Counters of every (character, variant) as a reader of the glyph counts them.
 HOLES = {
     **{c: 0 for c in CHARS + PUNCTUATION + SYMBOLS},
-    "#": 1, "%": 2, "\u00a9": 1,
-    "\u02da": 1,                                  # the ring accent
-    "A": 1, "B": 2, "D": 1, "O": 1, "P": 1, "Q": 1, "R": 1,
-    "a": 1, "b": 1, "d": 1, "e": 1, "g": 1, "o": 1, "p": 1, "q": 1,
-    "0": 1, "4": 1, "6": 1, "8": 2, "9": 1,
+    "#": 1,
+    "%": 2,
+    "\u00a9": 1,
+    "\u02da": 1,  # the ring accent
+    "A": 1,
+    "B": 2,
+    "D": 1,
+    "O": 1,
+    "P": 1,
+    "Q": 1,
+    "R": 1,
+    "a": 1,
+    "b": 1,
+    "d": 1,
+    "e": 1,
+    "g": 1,
+    "o": 1,
+    "p": 1,
+    "q": 1,
+    "0": 1,
+    "4": 1,
+    "6": 1,
+    "8": 2,
+    "9": 1,
 }
 HOLES_BY_VARIANT = {
-    "g/double": 2, "g/double_open": 1, "4/open": 0, "4/open_flush": 0, "P/open": 0,
-    "6/open": 0, "9/open": 0, "0/slashed": 2, "Q/looped": 2, "k/looped": 1,
+    "g/double": 2,
+    "g/double_open": 1,
+    "4/open": 0,
+    "4/open_flush": 0,
+    "P/open": 0,
+    "6/open": 0,
+    "9/open": 0,
+    "0/slashed": 2,
+    "Q/looped": 2,
+    "k/looped": 1,
 }
 
 
@@ -101,8 +128,18 @@ def test_other_characters_are_one_piece_except_a_detached_tail(models):
             continue
         # punctuation of several pieces: a dot under a stroke, two dots; two
         # bars; two rings and a slash; a ring around a C
-        pieces = {":": 2, ";": 2, "!": 2, "\u00a1": 2, "?": 2, "\u00bf": 2, "\u00a8": 2, "=": 2, "%": 3,
-                  "\u00a9": 2}.get(m.char, 1)
+        pieces = {
+            ":": 2,
+            ";": 2,
+            "!": 2,
+            "\u00a1": 2,
+            "?": 2,
+            "\u00bf": 2,
+            "\u00a8": 2,
+            "=": 2,
+            "%": 3,
+            "\u00a9": 2,
+        }.get(m.char, 1)
         assert len(m.components()) == pieces, m.key
 
 
@@ -115,9 +152,23 @@ def test_kinds_and_degrees(models):
 
 
 def test_crossings_are_degree_four(models):
-    for key in ("X/default", "x/default", "K/default", "k/plain", "k/looped", "8/default", "t/default",
-                "f/default", "4/closed", "4/open", "Q/crossing", "Q/looped", "W/crossed", "w/crossed",
-                "R/leg_at_stem"):
+    for key in (
+        "X/default",
+        "x/default",
+        "K/default",
+        "k/plain",
+        "k/looped",
+        "8/default",
+        "t/default",
+        "f/default",
+        "4/closed",
+        "4/open",
+        "Q/crossing",
+        "Q/looped",
+        "W/crossed",
+        "w/crossed",
+        "R/leg_at_stem",
+    ):
         char, variant = key.split("/")
         m = next(x for x in models[char] if x.variant == variant)
         assert 4 in [m.degree(v) for v in range(len(m.vertices))], key
@@ -190,31 +241,54 @@ def _model(vertices, edges, holes=None) -> SkeletonModel:
 
 
 def test_validate_reports_crossing_edges():
-    m = _model([("a", "terminal", (0, 0), None), ("b", "terminal", (1, 1), None),
-                ("c", "terminal", (0, 1), None), ("d", "terminal", (1, 0), None)],
-               [(0, 1), (2, 3)], holes=0)
+    m = _model(
+        [
+            ("a", "terminal", (0, 0), None),
+            ("b", "terminal", (1, 1), None),
+            ("c", "terminal", (0, 1), None),
+            ("d", "terminal", (1, 0), None),
+        ],
+        [(0, 1), (2, 3)],
+        holes=0,
+    )
     assert any("cross" in p for p in validate(m))
 
 
 def test_validate_reports_close_directions():
-    m = _model([("a", "junction", (0, 0), None), ("b", "terminal", (1, 0), None),
-                ("c", "terminal", (1, 0.1), None), ("d", "terminal", (-1, 0), None)],
-               [(0, 1), (0, 2), (0, 3)], holes=0)
+    m = _model(
+        [
+            ("a", "junction", (0, 0), None),
+            ("b", "terminal", (1, 0), None),
+            ("c", "terminal", (1, 0.1), None),
+            ("d", "terminal", (-1, 0), None),
+        ],
+        [(0, 1), (0, 2), (0, 3)],
+        holes=0,
+    )
     assert any("same direction" in p for p in validate(m))
 
 
 def test_validate_reports_a_corner_that_is_no_extreme():
-    m = _model([("a", "terminal", (0, 0), None), ("b", "corner", (0.5, 0.5), (0.0, -1.0)),
-                ("c", "terminal", (1, 0), None)], [(0, 1), (1, 2)], holes=0)
+    m = _model(
+        [("a", "terminal", (0, 0), None), ("b", "corner", (0.5, 0.5), (0.0, -1.0)), ("c", "terminal", (1, 0), None)],
+        [(0, 1), (1, 2)],
+        holes=0,
+    )
     assert any("extreme" in p for p in validate(m))
-    ok = _model([("a", "terminal", (0, 0), None), ("b", "corner", (0.5, 0.5), (0.0, 1.0)),
-                 ("c", "terminal", (1, 0), None)], [(0, 1), (1, 2)], holes=0)
+    ok = _model(
+        [("a", "terminal", (0, 0), None), ("b", "corner", (0.5, 0.5), (0.0, 1.0)), ("c", "terminal", (1, 0), None)],
+        [(0, 1), (1, 2)],
+        holes=0,
+    )
     assert validate(ok) == []
 
 
 def test_validate_reports_wrong_holes_and_self_loops():
-    tri = [("a", "corner", (0, 1), (0.0, 1.0)), ("b", "corner", (-1, 0), (-1.0, 0.0)),
-           ("c", "corner", (1, 0), (1.0, 0.0))]
+    tri = [
+        ("a", "corner", (0, 1), (0.0, 1.0)),
+        ("b", "corner", (-1, 0), (-1.0, 0.0)),
+        ("c", "corner", (1, 0), (1.0, 0.0)),
+    ]
     assert validate(_model(tri, [(0, 1), (1, 2), (2, 0)], holes=1)) == []
     assert any("cycles" in p for p in validate(_model(tri, [(0, 1), (1, 2), (2, 0)], holes=0)))
     assert any("self-loop" in p for p in validate(_model(tri, [(0, 0)], holes=0)))
@@ -262,19 +336,24 @@ def test_loader_reads_a_good_file(tmp_path):
 
 
 def test_loader_rejects_kind_that_does_not_match_degree(tmp_path):
-    _rejects(tmp_path, GOOD.replace('"corner", kind = "corner"', '"corner", kind = "terminal"')
-             .replace(", toward = [-1.0, -1.0]", ""), "L/default", "corner", "degree")
+    _rejects(
+        tmp_path,
+        GOOD.replace('"corner", kind = "corner"', '"corner", kind = "terminal"').replace(", toward = [-1.0, -1.0]", ""),
+        "L/default",
+        "corner",
+        "degree",
+    )
 
 
 def test_loader_rejects_a_junction_of_degree_two(tmp_path):
-    text = GOOD.replace('kind = "corner",   at = [0.1, 0.04], toward = [-1.0, -1.0]',
-                        'kind = "junction", at = [0.1, 0.04]')
+    text = GOOD.replace(
+        'kind = "corner",   at = [0.1, 0.04], toward = [-1.0, -1.0]', 'kind = "junction", at = [0.1, 0.04]'
+    )
     _rejects(tmp_path, text, "L/default", "junction")
 
 
 def test_loader_rejects_unknown_kind(tmp_path):
-    _rejects(tmp_path, GOOD.replace('kind = "terminal", at = [0.1', 'kind = "stub", at = [0.1'),
-             "L/default", "stub")
+    _rejects(tmp_path, GOOD.replace('kind = "terminal", at = [0.1', 'kind = "stub", at = [0.1'), "L/default", "stub")
 
 
 def test_loader_rejects_corner_without_toward(tmp_path):
@@ -286,8 +365,10 @@ def test_loader_rejects_unknown_vertex_name(tmp_path):
 
 
 def test_loader_rejects_duplicate_edge(tmp_path):
-    text = GOOD.replace('edges = [["top", "corner"], ["corner", "end"]]',
-                        'edges = [["top", "corner"], ["corner", "end"], ["end", "corner"]]')
+    text = GOOD.replace(
+        'edges = [["top", "corner"], ["corner", "end"]]',
+        'edges = [["top", "corner"], ["corner", "end"], ["end", "corner"]]',
+    )
     _rejects(tmp_path, text, "L/default", "two edges")
 
 
@@ -343,10 +424,17 @@ def test_parse_models_names_the_model_by_number(tmp_path):
 
 def test_rotation_starts_at_the_smallest_angle():
     # Edges to the east (0°), north (90°), west (180°) and just south of east (350°).
-    m = _model([("c", "junction", (0.0, 0.0), None), ("s", "terminal", (1.0, -0.18), None),
-                ("w", "terminal", (-1.0, 0.0), None), ("n", "terminal", (0.0, 1.0), None),
-                ("e", "terminal", (1.0, 0.0), None)],
-               [(0, 1), (2, 0), (0, 3), (4, 0)], holes=0)
+    m = _model(
+        [
+            ("c", "junction", (0.0, 0.0), None),
+            ("s", "terminal", (1.0, -0.18), None),
+            ("w", "terminal", (-1.0, 0.0), None),
+            ("n", "terminal", (0.0, 1.0), None),
+            ("e", "terminal", (1.0, 0.0), None),
+        ],
+        [(0, 1), (2, 0), (0, 3), (4, 0)],
+        holes=0,
+    )
     assert [m.vertices[m.other(e, 0)].name for e in rotation(m, 0)] == ["e", "n", "w", "s"]
     assert rotation(m, 1) == (0,)
 

@@ -114,10 +114,11 @@ def test_points_are_exactly_the_outline_samples(case):
 
 def test_triangles_cover_exactly_the_ink_area(case):
     polys, tri, _, _ = case
-    ink = sum(shoelace(p) for p in polys)   # holes are clockwise: they subtract
+    ink = sum(shoelace(p) for p in polys)  # holes are clockwise: they subtract
     p = tri.points[tri.triangles]
-    signed = 0.5 * ((p[:, 1, 0] - p[:, 0, 0]) * (p[:, 2, 1] - p[:, 0, 1])
-                    - (p[:, 1, 1] - p[:, 0, 1]) * (p[:, 2, 0] - p[:, 0, 0]))
+    signed = 0.5 * (
+        (p[:, 1, 0] - p[:, 0, 0]) * (p[:, 2, 1] - p[:, 0, 1]) - (p[:, 1, 1] - p[:, 0, 1]) * (p[:, 2, 0] - p[:, 0, 0])
+    )
     assert ink > 0
     assert abs(signed.sum() - ink) < 1e-9
     assert abs(tri.area() - ink) < 1e-9
@@ -143,14 +144,16 @@ def test_every_outline_segment_is_the_edge_of_exactly_one_triangle(case):
         assert directed[(i, j)] == 1, (i, j)
     seg_set = {tuple(sorted(s)) for s in segs}
     boundary = {e for e, n in undirected.items() if n == 1}
-    assert boundary == seg_set          # no other edge lies on the boundary
+    assert boundary == seg_set  # no other edge lies on the boundary
     assert set(undirected.values()) <= {1, 2}
 
 
 def test_neighbours_share_the_opposite_edge(case):
     _, tri, _, _ = case
-    segs = {tuple(sorted(s)) for s in contour_segments([tri.points[a:b] for a, b in
-                                                          zip(tri.contour_start[:-1], tri.contour_start[1:])])}
+    segs = {
+        tuple(sorted(s))
+        for s in contour_segments([tri.points[a:b] for a, b in zip(tri.contour_start[:-1], tri.contour_start[1:])])
+    }
     for t in range(len(tri.triangles)):
         for k in range(3):
             edge = {int(tri.triangles[t][(k + 1) % 3]), int(tri.triangles[t][(k + 2) % 3])}
@@ -186,7 +189,7 @@ def test_dual_graph_has_one_cycle_per_counter(case):
     assert n_comp == pieces
     assert n_edges - m + n_comp == holes
     if pieces == 1 and holes == 0:
-        assert n_edges == m - 1     # a tree
+        assert n_edges == m - 1  # a tree
 
 
 def test_ring_dual_graph_is_a_single_cycle_with_trees():
@@ -250,7 +253,10 @@ _BAD_INPUT_SCRIPT = textwrap.dedent(
 @pytest.fixture(scope="module")
 def bad_input_results():
     proc = subprocess.run(
-        [sys.executable, "-c", _BAD_INPUT_SCRIPT], capture_output=True, text=True, timeout=120,
+        [sys.executable, "-c", _BAD_INPUT_SCRIPT],
+        capture_output=True,
+        text=True,
+        timeout=120,
     )
     results = dict(json.loads(line) for line in proc.stdout.splitlines() if line.startswith("["))
     return results, proc
@@ -258,12 +264,18 @@ def bad_input_results():
 
 @pytest.mark.parametrize(
     "name",
-    ["nan", "inf", "closing-duplicate", "duplicate-in-contour", "contours-touch",
-     "two-points", "no-contours", "self-crossing"],
+    [
+        "nan",
+        "inf",
+        "closing-duplicate",
+        "duplicate-in-contour",
+        "contours-touch",
+        "two-points",
+        "no-contours",
+        "self-crossing",
+    ],
 )
 def test_unusable_outlines_raise_glyph_error(bad_input_results, name):
     results, proc = bad_input_results
-    assert name in results, (
-        f"the subprocess died before {name!r} (exit {proc.returncode}): {proc.stderr[-2000:]}"
-    )
+    assert name in results, f"the subprocess died before {name!r} (exit {proc.returncode}): {proc.stderr[-2000:]}"
     assert results[name] == "GlyphError"

@@ -15,8 +15,16 @@ def test_an_outline_is_its_own_capital_and_a_lowercase_a_is_not_an_a():
     assert similarity(font.outline("a"), font.outline("A")) < 0.5
 
 
-@pytest.mark.parametrize("tid", ["roboto-latin-400-normal", "lora-latin-400-normal", "oswald-latin-400-normal",
-                                 "montserrat-latin-800-normal", "roboto-mono-latin-400-normal"])
+@pytest.mark.parametrize(
+    "tid",
+    [
+        "roboto-latin-400-normal",
+        "lora-latin-400-normal",
+        "oswald-latin-400-normal",
+        "montserrat-latin-800-normal",
+        "roboto-mono-latin-400-normal",
+    ],
+)
 def test_ordinary_templates_have_a_lowercase_of_their_own(tid):
     font = template_font(tid)
     assert not lowercase_is_capitals(font)

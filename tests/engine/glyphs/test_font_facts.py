@@ -23,7 +23,7 @@ def lora():
 
 def test_decompose():
     assert decompose("\u00c0") == ("A", "`")
-    assert decompose("\u00ed") == ("\u0131", "\u00b4")     # í: dotless i under the acute
+    assert decompose("\u00ed") == ("\u0131", "\u00b4")  # í: dotless i under the acute
     assert decompose("\u00e7") == ("c", "\u00b8")
     assert decompose("\u00c5") == ("A", "\u02da")
     assert decompose("A") is None and decompose("\u00c6") is None and decompose("\u00f8") is None
@@ -37,7 +37,7 @@ def test_kerning_matches_what_a_shaper_applies(lora):
 
     sfnt = io.BytesIO()
     tt = TTFont(LORA)
-    tt.flavor = None        # HarfBuzz reads sfnt, not WOFF2
+    tt.flavor = None  # HarfBuzz reads sfnt, not WOFF2
     tt.save(sfnt)
     font = uharfbuzz.Font(uharfbuzz.Face(uharfbuzz.Blob(sfnt.getvalue())))
     cap = open_font(LORA).cap_height
@@ -49,6 +49,7 @@ def test_kerning_matches_what_a_shaper_applies(lora):
             buf.guess_segment_properties()
             uharfbuzz.shape(font, buf, {"kern": on})
             return sum(p.x_advance for p in buf.glyph_positions)
+
         return width(True) - width(False)
 
     for pair in ["AV", "To", "LT", "Va", "\u00c0V", "T\u00f6", "r,", "AA", "oo"]:
@@ -58,9 +59,9 @@ def test_kerning_matches_what_a_shaper_applies(lora):
 
 def test_marks_sit_above_and_below_their_bases(lora):
     marks = lora["marks"]
-    base, mark, dx, dy = marks["\u00c9"]             # É
+    base, mark, dx, dy = marks["\u00c9"]  # É
     assert (base, mark) == ("E", "\u00b4") and dy > -0.05 and abs(dx) < 0.3
-    base, mark, _, dy = marks["\u00e7"]               # ç: the cedilla hangs below c
+    base, mark, _, dy = marks["\u00e7"]  # ç: the cedilla hangs below c
     assert mark == "\u00b8" and dy > -0.05
     assert marks["\u00ed"][0] == "\u0131"
     assert set(marks) <= {c for c in OUTPUT_CHARSET if decompose(c)}
@@ -70,7 +71,7 @@ def test_style_classes():
     italic = read_font_facts(LORA_ITALIC, "A", open_font(LORA_ITALIC).cap_height)
     assert italic["italic_angle"] < 0 and italic["weight_class"] == 400
     mono = read_font_facts(MONO, OUTPUT_CHARSET, open_font(MONO).cap_height)
-    assert kerning_pairs(mono["kerning"]) == []        # monospaced: nothing to kern
+    assert kerning_pairs(mono["kerning"]) == []  # monospaced: nothing to kern
     assert set("AZaz09!?") <= set(mono["chars"])
 
 
@@ -127,7 +128,7 @@ def test_kerning_equals_the_pair_by_pair_reading_for_every_template():
         got = _kerning(font, chars_of, 0.0015)
         assert got == _kerning_pair_by_pair(font, chars_of, 0.0015), f.id
         kerned += bool(got["value"])
-    assert kerned >= 30           # the others are monospaced or not kerned
+    assert kerned >= 30  # the others are monospaced or not kerned
 
 
 @pytest.mark.parametrize("path", [LORA, LORA_ITALIC, MONO])
@@ -138,7 +139,7 @@ def test_facts_of_the_open_font_equal_the_facts_of_the_file(path):
 
     src = open_font(path)
     font = decoded_sfnt(src)
-    assert font is src._backend().font           # the FontSource's own decode, not a new one
+    assert font is src._backend().font  # the FontSource's own decode, not a new one
     own = read_font_facts(path, OUTPUT_CHARSET, src.cap_height, font)
     assert json.dumps(own) == json.dumps(read_font_facts(path, OUTPUT_CHARSET, src.cap_height))
 
@@ -154,7 +155,7 @@ def test_a_collection_is_not_read_through_its_open_font(tmp_path):
     collection.fonts = [tt]
     path = tmp_path / "lora.ttc"
     collection.save(path)
-    src = open_font(path)                    # the first font of the collection
+    src = open_font(path)  # the first font of the collection
     assert src.has("A") and decoded_sfnt(src) is None
     with pytest.raises(Exception):  # noqa: B017 -- as before: a collection has no facts, whatever fontTools raises
         read_font_facts(path, "A", src.cap_height)

@@ -27,21 +27,25 @@ def _scribble(n, seed=1):
 
 def _dots(n, seed=1):
     r = random.Random(seed)
-    return "".join(f'<rect x="{r.uniform(100, 600):.1f}" y="{r.uniform(100, 900):.1f}" width="6" height="6"/>'
-                   for _ in range(n))
+    return "".join(
+        f'<rect x="{r.uniform(100, 600):.1f}" y="{r.uniform(100, 900):.1f}" width="6" height="6"/>' for _ in range(n)
+    )
 
 
-@pytest.mark.parametrize("name, body, says", [
-    ("scribble.svg", _scribble(5000), "5,000 segments crossing ~"),
-    ("scribble1500.svg", _scribble(1500), "1,500 segments crossing ~"),
-    ("dots.svg", _dots(3000), "3,000 contours"),
-])
+@pytest.mark.parametrize(
+    "name, body, says",
+    [
+        ("scribble.svg", _scribble(5000), "5,000 segments crossing ~"),
+        ("scribble1500.svg", _scribble(1500), "1,500 segments crossing ~"),
+        ("dots.svg", _dots(3000), "3,000 contours"),
+    ],
+)
 def test_the_issues_drawings_end_quickly_with_one_line(tmp_path, name, body, says):
     f = _svg(tmp_path, name, body)
     t0 = time.perf_counter()
     with pytest.raises(GlyphError) as err:
         load_svg(f, char="g")
-    assert time.perf_counter() - t0 < 20      # loose: the strict 5 s is bench fuzz's
+    assert time.perf_counter() - t0 < 20  # loose: the strict 5 s is bench fuzz's
     line = str(err.value)
     assert "\n" not in line
     assert line.startswith(f"g={f}: ") and says in line and "a glyph outline has at most" in line
@@ -55,15 +59,25 @@ def test_the_crossing_estimate_is_close_and_exact_when_small():
     assert is_exact and exact > 1000
     old = limits.EXACT_PAIRS
     try:
-        limits.EXACT_PAIRS = 10                # force the sampled estimate
+        limits.EXACT_PAIRS = 10  # force the sampled estimate
         est, is_exact = limits.crossings(cmds)
     finally:
         limits.EXACT_PAIRS = old
     assert not is_exact and abs(est - exact) < 0.1 * exact
-    square = [("moveTo", ((0, 0),)), ("lineTo", ((1, 0),)), ("lineTo", ((1, 1),)), ("lineTo", ((0, 1),)),
-              ("closePath", ())]
-    bowtie = [("moveTo", ((0, 0),)), ("lineTo", ((1, 1),)), ("lineTo", ((1, 0),)), ("lineTo", ((0, 1),)),
-              ("closePath", ())]
+    square = [
+        ("moveTo", ((0, 0),)),
+        ("lineTo", ((1, 0),)),
+        ("lineTo", ((1, 1),)),
+        ("lineTo", ((0, 1),)),
+        ("closePath", ()),
+    ]
+    bowtie = [
+        ("moveTo", ((0, 0),)),
+        ("lineTo", ((1, 1),)),
+        ("lineTo", ((1, 0),)),
+        ("lineTo", ((0, 1),)),
+        ("closePath", ()),
+    ]
     assert limits.crossings(square) == (0, True)
     assert limits.crossings(bowtie) == (1, True)
 
@@ -104,7 +118,7 @@ def test_no_template_and_no_corpus_glyph_reaches_a_limit():
     from fontsession.bench.fuzz import default_fonts, measure_fonts
 
     fonts = default_fonts()
-    assert len(fonts) >= 100           # the 41 templates and the 66 corpus fonts
+    assert len(fonts) >= 100  # the 41 templates and the 66 corpus fonts
     measured = measure_fonts(fonts)
     for key, (value, where) in measured.items():
         limit = getattr(limits.LIMITS, key)

@@ -79,9 +79,7 @@ def _circle_quad(pen, cx, cy, r, n=8):
     """A TrueType-style circle: n off-curve points, implied on-curves (CW)."""
     a = math.pi / n
     rr = r / math.cos(a)
-    offs = [
-        (cx + rr * math.cos(-2 * a * i), cy + rr * math.sin(-2 * a * i)) for i in range(n)
-    ]
+    offs = [(cx + rr * math.cos(-2 * a * i), cy + rr * math.sin(-2 * a * i)) for i in range(n)]
     pen.qCurveTo(*offs, None)
     pen.closePath()
 
@@ -293,20 +291,28 @@ def test_ring_has_outer_ccw_and_hole_cw(src):
     outer, hole = polys
     assert signed_area(outer) == pytest.approx(_area_rects(O_OUTER) / CAP**2, abs=1e-9)
     assert signed_area(hole) == pytest.approx(-_area_rects(O_INNER) / CAP**2, abs=1e-9)
-    assert ring.area() == pytest.approx(
-        (_area_rects(O_OUTER) - _area_rects(O_INNER)) / CAP**2, abs=1e-9
-    )
+    assert ring.area() == pytest.approx((_area_rects(O_OUTER) - _area_rects(O_INNER)) / CAP**2, abs=1e-9)
 
 
 def test_polygons_fix_orientation_of_a_badly_wound_outline():
     # outer clockwise, hole counter-clockwise, and a closing duplicate point
     cmds = [
-        ("moveTo", ((0, 0),)), ("lineTo", ((0, 1),)), ("lineTo", ((1, 1),)),
-        ("lineTo", ((1, 0),)), ("lineTo", ((0, 0),)), ("closePath", ()),
-        ("moveTo", ((0.25, 0.25),)), ("lineTo", ((0.75, 0.25),)), ("lineTo", ((0.75, 0.75),)),
-        ("lineTo", ((0.25, 0.75),)), ("closePath", ()),
+        ("moveTo", ((0, 0),)),
+        ("lineTo", ((0, 1),)),
+        ("lineTo", ((1, 1),)),
+        ("lineTo", ((1, 0),)),
+        ("lineTo", ((0, 0),)),
+        ("closePath", ()),
+        ("moveTo", ((0.25, 0.25),)),
+        ("lineTo", ((0.75, 0.25),)),
+        ("lineTo", ((0.75, 0.75),)),
+        ("lineTo", ((0.25, 0.75),)),
+        ("closePath", ()),
         # a sliver of zero area is dropped
-        ("moveTo", ((2, 0),)), ("lineTo", ((3, 0),)), ("lineTo", ((2.5, 1e-9),)), ("closePath", ()),
+        ("moveTo", ((2, 0),)),
+        ("lineTo", ((3, 0),)),
+        ("lineTo", ((2.5, 1e-9),)),
+        ("closePath", ()),
     ]
     polys = polygons(Outline(tuple(cmds), 1.0))
     assert len(polys) == 2
@@ -412,8 +418,10 @@ def test_ufo_source(tmp_path):
     font.info.unitsPerEm = 1000
     font.info.capHeight = 650
     font.info.familyName = "Ufo Test"
-    for name, draw in (("H", lambda p: [_rect(p, (50, 0, 150, CAP)), _rect(p, (50, 300, 500, 400))]),
-                       ("O", lambda p: [_rect(p, O_OUTER), _rect(p, O_INNER, clockwise=False)])):
+    for name, draw in (
+        ("H", lambda p: [_rect(p, (50, 0, 150, CAP)), _rect(p, (50, 300, 500, 400))]),
+        ("O", lambda p: [_rect(p, O_OUTER), _rect(p, O_INNER, clockwise=False)]),
+    ):
         g = font.newGlyph(name)
         g.unicodes = [ord(name)]
         g.width = 700
@@ -486,9 +494,7 @@ def test_open_font_on_garbage_and_missing(tmp_path, ttf_path):
 def _bezier(ctrl: np.ndarray, t: np.ndarray) -> np.ndarray:
     p0, p1, p2, p3 = ctrl
     t = t[:, None]
-    return (
-        (1 - t) ** 3 * p0 + 3 * (1 - t) ** 2 * t * p1 + 3 * (1 - t) * t**2 * p2 + t**3 * p3
-    )
+    return (1 - t) ** 3 * p0 + 3 * (1 - t) ** 2 * t * p1 + 3 * (1 - t) * t**2 * p2 + t**3 * p3
 
 
 def _dist_points_to_polygon(pts: np.ndarray, poly: np.ndarray) -> np.ndarray:
@@ -544,8 +550,7 @@ def test_flattening_is_adaptive():
     assert n_big > 3 * n_loose  # … and so does the tolerance
     # a straight "curve" needs no subdivision at all
     line = Outline(
-        (("moveTo", ((0, 0),)), ("curveTo", ((1, 0), (2, 0), (3, 0))),
-         ("lineTo", ((3, 1),)), ("closePath", ())),
+        (("moveTo", ((0, 0),)), ("curveTo", ((1, 0), (2, 0), (3, 0))), ("lineTo", ((3, 1),)), ("closePath", ())),
         1.0,
     )
     assert len(polygons(line)[0]) == 3

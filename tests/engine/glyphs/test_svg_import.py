@@ -74,11 +74,7 @@ def test_width_height_without_viewbox(tmp_path):
 
 
 def test_group_transform_applied(tmp_path):
-    body = (
-        '<g transform="translate(10,20) scale(2,3)">'
-        '<path d="M0 0 H10 V10 H0 Z"/></g>'
-        '<path d="M0 0 H10 V10 H0 Z"/>'
-    )
+    body = '<g transform="translate(10,20) scale(2,3)"><path d="M0 0 H10 V10 H0 Z"/></g><path d="M0 0 H10 V10 H0 Z"/>'
     o = load_svg(svg(tmp_path, body), cap_height=500)  # 1 SVG unit = 10 em
     # ink: x 0..30, y (SVG) 0..50 → 50 * 10 / 500 = 1 cap high
     b = o.bounds()
@@ -202,10 +198,7 @@ def test_fill_none_from_stylesheet(tmp_path):
 
 
 def test_use_element(tmp_path):
-    body = (
-        '<defs><rect id="b" width="10" height="10"/></defs>'
-        '<use href="#b"/><use href="#b" x="20"/>'
-    )
+    body = '<defs><rect id="b" width="10" height="10"/></defs><use href="#b"/><use href="#b" x="20"/>'
     o = load_svg(svg(tmp_path, body))
     assert o.contour_count == 2
     assert o.area() == pytest.approx(2.0)
@@ -245,10 +238,14 @@ def test_path_without_z_but_returning_to_start_is_closed(tmp_path):
     assert o.area() == pytest.approx(1.0)
 
 
-@pytest.mark.parametrize("body,name", [
-    ("", "empty.svg"),
-    ('<path d="M0 0 L10 10" fill="none" stroke="black"/>', "s.svg"),
-], ids=["empty", "only-strokes"])
+@pytest.mark.parametrize(
+    "body,name",
+    [
+        ("", "empty.svg"),
+        ('<path d="M0 0 L10 10" fill="none" stroke="black"/>', "s.svg"),
+    ],
+    ids=["empty", "only-strokes"],
+)
 def test_svg_without_filled_path_raises(tmp_path, body, name):
     p = svg(tmp_path, body, name=name)
     with pytest.raises(GlyphError) as info:
@@ -256,10 +253,14 @@ def test_svg_without_filled_path_raises(tmp_path, body, name):
     assert "no filled path" in one_line(info.value, p)
 
 
-@pytest.mark.parametrize("text,name", [
-    ("this is not a drawing\n", "notes.svg"),
-    ("<html><body/></html>", "page.svg"),
-], ids=["text-file", "xml-but-not-svg"])
+@pytest.mark.parametrize(
+    "text,name",
+    [
+        ("this is not a drawing\n", "notes.svg"),
+        ("<html><body/></html>", "page.svg"),
+    ],
+    ids=["text-file", "xml-but-not-svg"],
+)
 def test_file_that_is_not_svg_raises(tmp_path, text, name):
     p = tmp_path / name
     p.write_text(text, encoding="utf-8")

@@ -33,9 +33,7 @@ def evaluate(segments, samples: int = 200) -> np.ndarray:
             cur = q
         elif op == "curveTo":
             c1, c2, q = (np.array(p) for p in pts)
-            out.append(
-                (1 - t) ** 3 * cur + 3 * t * (1 - t) ** 2 * c1 + 3 * t * t * (1 - t) * c2 + t**3 * q
-            )
+            out.append((1 - t) ** 3 * cur + 3 * t * (1 - t) ** 2 * c1 + 3 * t * t * (1 - t) * c2 + t**3 * q)
             cur = q
     return np.vstack(out)
 
@@ -126,9 +124,7 @@ def rounded_rect(w=400.0, h=300.0, r=60.0, step=5.0) -> np.ndarray:
 
 
 SQUARE = np.array([[0.0, 0.0], [500.0, 0.0], [500.0, 500.0], [0.0, 500.0]])
-ELL = np.array(
-    [[0.0, 0.0], [400.0, 0.0], [400.0, 100.0], [100.0, 100.0], [100.0, 700.0], [0.0, 700.0]]
-)
+ELL = np.array([[0.0, 0.0], [400.0, 0.0], [400.0, 100.0], [100.0, 100.0], [100.0, 700.0], [0.0, 700.0]])
 
 
 # -- tests ------------------------------------------------------------------------------
@@ -320,8 +316,13 @@ def test_a_straight_run_with_tangents_along_it_stays_near_its_points():
     """Three nearly collinear points whose end tangents lie along the run make the
     least-squares system near-singular; the cubic must not shoot its handles off
     (a synthesized q once got control points 200 000 units away: the font writer crashed)."""
-    d = np.array([[56.86567115607068, 336.8352516548021], [52.44244642407096, 323.65503821101504],
-                  [48.91176982584592, 310.04906523276026]])
+    d = np.array(
+        [
+            [56.86567115607068, 336.8352516548021],
+            [52.44244642407096, 323.65503821101504],
+            [48.91176982584592, 310.04906523276026],
+        ]
+    )
     t1 = np.array([-0.21335144, -0.97697552])
     t2 = np.array([0.21334554, 0.97697681])
     out: list = []
@@ -345,8 +346,8 @@ def test_a_long_flat_side_between_rounded_corners_does_not_bow_out():
     Errors measured at the points alone let one cubic bow 3 units over it (seen in an export)."""
     t = np.linspace(0.0, np.pi / 2, 8)
     r = 8.0
-    right = np.stack([162.0 + r * np.cos(t), 712.0 + r * np.sin(t)], axis=1)          # (170,712) → (162,720)
-    left = np.stack([108.0 - r * np.sin(t), 712.0 + r * np.cos(t)], axis=1)           # (108,720) → (100,712)
+    right = np.stack([162.0 + r * np.cos(t), 712.0 + r * np.sin(t)], axis=1)  # (170,712) → (162,720)
+    left = np.stack([108.0 - r * np.sin(t), 712.0 + r * np.cos(t)], axis=1)  # (108,720) → (100,712)
     top = np.concatenate([right, left])
     outline = np.concatenate([[[170.0, 0.0]], top, [[100.0, 0.0]]])
     calls = fit_contour(outline, None, 1.0)

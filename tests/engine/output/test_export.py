@@ -249,7 +249,9 @@ def test_win_metrics_cover_the_glyphs(tmp_path):
     assert os2.usWinDescent >= 260 and os2.usWinAscent >= 880
     # one ascender and descender for every platform
     hhea = TTFont(path)["hhea"]
-    assert (hhea.ascent, hhea.descent) == (os2.sTypoAscender, os2.sTypoDescender) == (os2.usWinAscent, -os2.usWinDescent)
+    assert (
+        (hhea.ascent, hhea.descent) == (os2.sTypoAscender, os2.sTypoDescender) == (os2.usWinAscent, -os2.usWinDescent)
+    )
     assert ots.sanitize(str(path), capture_output=True).returncode == 0
 
 
@@ -312,8 +314,12 @@ def test_bad_glyphs_raise_glyph_errors(tmp_path):
 ACUTE = GlyphShape("\u00b4", (rect(0, 0, 60, 120),), 200)
 I_ACUTE = GlyphShape("\u00cd", (), 260, components=(("I", 0, 0), ("\u00b4", 100, 760)))
 RICH = FontSpec(
-    "Fontsession Rich", glyphs=GLYPHS + (ACUTE, I_ACUTE), revision=12,
-    weight_class=700, width_class=3, italic_angle=-8.0,
+    "Fontsession Rich",
+    glyphs=GLYPHS + (ACUTE, I_ACUTE),
+    revision=12,
+    weight_class=700,
+    width_class=3,
+    italic_angle=-8.0,
     kerning=(("L", "O", -40), ("I", "O", -10), ("X", "O", -10), ("O", "X", 25), ("L", "q", -99)),
 )
 
@@ -413,7 +419,8 @@ def test_kerning_reads_back_as_classes(rich):
     from fontsession.engine.glyphs.font_facts import kerning_pairs
 
     assert sorted(kerning_pairs(facts["kerning"])) == sorted(
-        [("L", "O", -40), ("I", "O", -10), ("X", "O", -10), ("O", "X", 25)])
+        [("L", "O", -40), ("I", "O", -10), ("X", "O", -10), ("O", "X", 25)]
+    )
     # I and X kern alike: one left class
     gpos = TTFont(path)["GPOS"].table
     sub = gpos.LookupList.Lookup[0].SubTable[0]
@@ -441,36 +448,55 @@ def test_blend_specks_are_dropped_from_fitted_glyphs_only(tmp_path):
         given.closePath()
     drawn = GlyphShape("p", (), 500, outline=tuple(given.value))
     out = build_outlines(FontSpec("T", glyphs=(fitted, drawn)))
-    assert len(split_contours(out["o"])) == 2       # outer and the counter
-    assert len(split_contours(out["p"])) == 2       # as the user drew it
+    assert len(split_contours(out["o"])) == 2  # outer and the counter
+    assert len(split_contours(out["p"])) == 2  # as the user drew it
 
 
 def test_otf_font_box_and_extents_match_a_recalculation(rich, tmp_path):
     """The OTF's head box, CFF FontBBox and hhea extents are set from the
     outlines' known bounds; fontTools' own recalculation must agree."""
     tt = TTFont(rich[".otf"])
-    stored = ([tt["head"].xMin, tt["head"].yMin, tt["head"].xMax, tt["head"].yMax],
-              list(tt["CFF "].cff.topDictIndex[0].FontBBox),
-              [tt["hhea"].advanceWidthMax, tt["hhea"].minLeftSideBearing,
-               tt["hhea"].minRightSideBearing, tt["hhea"].xMaxExtent])
-    fresh = TTFont(rich[".otf"])              # recalcBBoxes is on when reading
+    stored = (
+        [tt["head"].xMin, tt["head"].yMin, tt["head"].xMax, tt["head"].yMax],
+        list(tt["CFF "].cff.topDictIndex[0].FontBBox),
+        [
+            tt["hhea"].advanceWidthMax,
+            tt["hhea"].minLeftSideBearing,
+            tt["hhea"].minRightSideBearing,
+            tt["hhea"].xMaxExtent,
+        ],
+    )
+    fresh = TTFont(rich[".otf"])  # recalcBBoxes is on when reading
     for tag in fresh:
-        fresh[tag]                            # decompiled tables are compiled, and recalculated, again
+        fresh[tag]  # decompiled tables are compiled, and recalculated, again
     fresh.save(tmp_path / "again.otf")
     again = TTFont(tmp_path / "again.otf")
-    assert stored == ([again["head"].xMin, again["head"].yMin, again["head"].xMax, again["head"].yMax],
-                      list(again["CFF "].cff.topDictIndex[0].FontBBox),
-                      [again["hhea"].advanceWidthMax, again["hhea"].minLeftSideBearing,
-                       again["hhea"].minRightSideBearing, again["hhea"].xMaxExtent])
+    assert stored == (
+        [again["head"].xMin, again["head"].yMin, again["head"].xMax, again["head"].yMax],
+        list(again["CFF "].cff.topDictIndex[0].FontBBox),
+        [
+            again["hhea"].advanceWidthMax,
+            again["hhea"].minLeftSideBearing,
+            again["hhea"].minRightSideBearing,
+            again["hhea"].xMaxExtent,
+        ],
+    )
 
 
 def test_unit_wiggles_and_spikes_are_tidied_away():
     from fontsession.engine.output.outlines import _tidy
 
-    rec = [("moveTo", ((0, 0),)), ("lineTo", ((100, 0),)),
-           ("curveTo", ((100.4, 0.6), (100.6, 0.4), (101, 1))),   # a one-unit curve
-           ("lineTo", ((101, 50),)), ("lineTo", ((130, 50),)), ("lineTo", ((101, 50),)),  # a spike
-           ("lineTo", ((101, 100),)), ("lineTo", ((0, 100),)), ("closePath", ())]
+    rec = [
+        ("moveTo", ((0, 0),)),
+        ("lineTo", ((100, 0),)),
+        ("curveTo", ((100.4, 0.6), (100.6, 0.4), (101, 1))),  # a one-unit curve
+        ("lineTo", ((101, 50),)),
+        ("lineTo", ((130, 50),)),
+        ("lineTo", ((101, 50),)),  # a spike
+        ("lineTo", ((101, 100),)),
+        ("lineTo", ((0, 100),)),
+        ("closePath", ()),
+    ]
     out = _tidy(rec)
     assert [op for op, _ in out] == ["moveTo", "lineTo", "lineTo", "lineTo", "lineTo", "lineTo", "closePath"]
     assert (130, 50) not in [p for _, pts in out for p in pts]
@@ -480,8 +506,16 @@ def test_unit_wiggles_and_spikes_are_tidied_away():
 def test_kerning_classes_group_values_within_the_tolerance_and_move_none_further():
     from fontsession.engine.output.export import kern_feature
 
-    pairs = {("A", "V"): -50, ("A", "T"): -40, ("Agrave", "V"): -48, ("Agrave", "T"): -42,
-             ("L", "V"): -80, ("L", "T"): -70, ("A", "W"): -30, ("Agrave", "W"): -33}
+    pairs = {
+        ("A", "V"): -50,
+        ("A", "T"): -40,
+        ("Agrave", "V"): -48,
+        ("Agrave", "T"): -42,
+        ("L", "V"): -80,
+        ("L", "T"): -70,
+        ("A", "W"): -30,
+        ("Agrave", "W"): -33,
+    }
     order = ["A", "Agrave", "L", "T", "V", "W"]
     exact = kern_feature(pairs, order)
     loose = kern_feature(pairs, order, tolerance=5)

@@ -34,8 +34,7 @@ def quad_offs(cx, cy, r, n=8, clockwise=False):
     a = math.pi / n
     rr = r / math.cos(a)
     sign = -1.0 if clockwise else 1.0
-    return [(cx + rr * math.cos(sign * (2 * i + 1) * a), cy + rr * math.sin(sign * (2 * i + 1) * a))
-            for i in range(n)]
+    return [(cx + rr * math.cos(sign * (2 * i + 1) * a), cy + rr * math.sin(sign * (2 * i + 1) * a)) for i in range(n)]
 
 
 def all_off_circle(cx, cy, r, clockwise=False):
@@ -45,20 +44,21 @@ def all_off_circle(cx, cy, r, clockwise=False):
 def implied_circle(cx, cy, r, clockwise=False):
     """One on-curve point, then a run of off-curves with implied on-curves between them."""
     start = (cx + r, cy)
-    return [("moveTo", (start,)), ("qCurveTo", (*quad_offs(cx, cy, r, clockwise=clockwise), start)),
-            ("closePath", ())]
+    return [("moveTo", (start,)), ("qCurveTo", (*quad_offs(cx, cy, r, clockwise=clockwise), start)), ("closePath", ())]
 
 
 def cubic_circle(cx, cy, r, clockwise=False):
     k = K * r
-    segs = [((cx + r, cy + k), (cx + k, cy + r), (cx, cy + r)),
-            ((cx - k, cy + r), (cx - r, cy + k), (cx - r, cy)),
-            ((cx - r, cy - k), (cx - k, cy - r), (cx, cy - r)),
-            ((cx + k, cy - r), (cx + r, cy - k), (cx + r, cy))]
+    segs = [
+        ((cx + r, cy + k), (cx + k, cy + r), (cx, cy + r)),
+        ((cx - k, cy + r), (cx - r, cy + k), (cx - r, cy)),
+        ((cx - r, cy - k), (cx - k, cy - r), (cx, cy - r)),
+        ((cx + k, cy - r), (cx + r, cy - k), (cx + r, cy)),
+    ]
     if clockwise:
         pts = [(cx + r, cy)] + [p for s in segs for p in s]
         pts = pts[::-1]
-        segs = [tuple(pts[i + 1:i + 4]) for i in range(0, 12, 3)]
+        segs = [tuple(pts[i + 1 : i + 4]) for i in range(0, 12, 3)]
     out = [("moveTo", ((cx + r, cy),))]
     out += [("curveTo", s) for s in segs]
     return out + [("closePath", ())]
@@ -66,10 +66,14 @@ def cubic_circle(cx, cy, r, clockwise=False):
 
 def mixed_d(x0=80, y0=0, h=700):
     """A D: straight stem, a quadratic bowl top, a cubic bowl bottom."""
-    return [("moveTo", ((x0, y0),)), ("lineTo", ((x0, h),)), ("lineTo", ((x0 + 200, h),)),
-            ("qCurveTo", ((x0 + 420, h), (x0 + 520, h - 120), (x0 + 520, h / 2))),
-            ("curveTo", ((x0 + 520, 150), (x0 + 420, y0), (x0 + 200, y0))),
-            ("closePath", ())]
+    return [
+        ("moveTo", ((x0, y0),)),
+        ("lineTo", ((x0, h),)),
+        ("lineTo", ((x0 + 200, h),)),
+        ("qCurveTo", ((x0 + 420, h), (x0 + 520, h - 120), (x0 + 520, h / 2))),
+        ("curveTo", ((x0 + 520, 150), (x0 + 420, y0), (x0 + 200, y0))),
+        ("closePath", ()),
+    ]
 
 
 FORMS = {
@@ -104,7 +108,7 @@ def assert_same_shape(got, want, what):
     n0, area0, box0 = measure(want)
     assert n == n0, what
     assert area == pytest.approx(area0, rel=0.01), what
-    assert box == pytest.approx(box0, abs=2.0), what   # integer coordinates, TrueType quadratics
+    assert box == pytest.approx(box0, abs=2.0), what  # integer coordinates, TrueType quadratics
 
 
 @pytest.mark.parametrize("form", sorted(FORMS))
@@ -143,29 +147,29 @@ def composite_font(path):
     fb.setupCharacterMap({ord("H"): "H", ord("i"): "i", ord("o"): "o", ord("8"): "eight"})
     glyphs = {}
     for name in order:
-        pen = TTGlyphPen(glyphs)   # components come after the glyphs they reference
+        pen = TTGlyphPen(glyphs)  # components come after the glyphs they reference
         if name == "H":
             rect(pen, 50, 0, 150, 700), rect(pen, 450, 0, 550, 700), rect(pen, 150, 300, 450, 400)
         elif name == "stem":
             rect(pen, 100, 0, 200, 500)
         elif name == "dot":
             draw(pen, all_off_circle(150, 620, 60, clockwise=True))
-        elif name == "ring":   # TrueType: outer clockwise
+        elif name == "ring":  # TrueType: outer clockwise
             draw(pen, all_off_circle(300, 250, 250, clockwise=True))
             draw(pen, all_off_circle(300, 250, 150))
         elif name == "disc":
             draw(pen, all_off_circle(300, 250, 250, clockwise=True))
-        elif name == "hole":   # counter-clockwise: a mirrored reference makes it a counter
+        elif name == "hole":  # counter-clockwise: a mirrored reference makes it a counter
             draw(pen, implied_circle(0, 250, 150))
         elif name == "i":
             pen.addComponent("stem", (1, 0, 0, 1, 0, 0))
             pen.addComponent("dot", (1, 0, 0, 1, 0, 0))
-        elif name == "o":   # (a glyph cannot hold both points and references)
+        elif name == "o":  # (a glyph cannot hold both points and references)
             pen.addComponent("disc", (1, 0, 0, 1, 0, 0))
             pen.addComponent("hole", (-1, 0, 0, 1, 300, 0))
         elif name == "eight":
             pen.addComponent("ring", (0.8, 0, 0, 0.8, 60, 0))
-            pen.addComponent("ring", (0.8, 0, 0, 0.8, 60, 420))   # 20 units apart
+            pen.addComponent("ring", (0.8, 0, 0, 0.8, 60, 420))  # 20 units apart
         glyphs[name] = pen.glyph()
     fb.setupGlyf(glyphs)
     fb.setupHorizontalMetrics({name: (600, 0) for name in order})
@@ -183,8 +187,17 @@ def test_composites_are_decomposed_into_the_font(tmp_path):
     first = examples[0]
     gen = pipeline.Generated(
         {ex.char: SynthGlyph(ex.char, "example", (), ex.outline.advance, True) for ex in examples},
-        [], None, examples, None, units_per_em=first.units_per_em, cap_height=first.cap_height,
-        ascender=900, descender=-200, x_height=500, family="Composites Out")
+        [],
+        None,
+        examples,
+        None,
+        units_per_em=first.units_per_em,
+        cap_height=first.cap_height,
+        ascender=900,
+        descender=-200,
+        x_height=500,
+        family="Composites Out",
+    )
     dot = measure(all_off_circle(150, 620, 60))[1]
     ring = measure(all_off_circle(300, 250, 250))[1] - measure(all_off_circle(300, 250, 150))[1]
     want = {"i": (2, 100 * 500 + dot), "o": (2, ring), "8": (4, 2 * 0.64 * ring)}
@@ -200,8 +213,13 @@ def test_composites_are_decomposed_into_the_font(tmp_path):
 def test_write_fonts_writes_what_write_font_writes(tmp_path):
     from fontsession.engine.output.export import write_font
 
-    spec = FontSpec("Forms", glyphs=(GlyphShape("O", (), 800, outline=tuple(FORMS["cubic_ring"])),
-                                     GlyphShape("D", (), 700, outline=tuple(FORMS["mixed"]))))
+    spec = FontSpec(
+        "Forms",
+        glyphs=(
+            GlyphShape("O", (), 800, outline=tuple(FORMS["cubic_ring"])),
+            GlyphShape("D", (), 700, outline=tuple(FORMS["mixed"])),
+        ),
+    )
     both = write_fonts(spec, [tmp_path / "both.otf", tmp_path / "both.ttf"])
     for path in both:
         alone = write_font(spec, tmp_path / f"alone{path.suffix}")

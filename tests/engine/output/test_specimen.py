@@ -40,8 +40,10 @@ GLYPHS = {
     "H": (600, [BOX]),
     "O": (700, [RING_OUT, RING_IN]),
     "o": (500, [[(50, 0), (50, 400), (450, 400), (450, 0)]]),
-    "T": (600, [[(250, 0), (250, 600), (50, 600), (50, 700), (550, 700), (550, 600),
-                 (350, 600), (350, 0)]]),  # fmt: skip
+    "T": (
+        600,
+        [[(250, 0), (250, 600), (50, 600), (50, 700), (550, 700), (550, 600), (350, 600), (350, 0)]],
+    ),  # fmt: skip
 }
 DRAWN = set(GLYPHS)
 
@@ -337,11 +339,11 @@ def test_typeset_specimen_adds_kerned_lines_and_advance_ticks(tmp_path):
     assert not list(plain.iter(SVG_NS + "line"))
     ticks = [float(t.get("x1")) for t in typeset.iter(SVG_NS + "line")]
     drawn = [c for c in sp.SPACING_WORDS if c in "AVHNmniu"]
-    assert len(ticks) == len(drawn) + 1          # one per glyph and the end of the line
+    assert len(ticks) == len(drawn) + 1  # one per glyph and the end of the line
     # in HAVANA the V follows the A 300 units on (500 − 200), every other glyph 500
     s = sp.CAP_PX / 700
     gaps = np.diff(ticks)
     word = [c for c in "HAVANA"]
     start = len([c for c in "minimum" if c in "AVHNmniu"])
-    havana = gaps[start:start + len(word) - 1]
+    havana = gaps[start : start + len(word) - 1]
     assert havana == pytest.approx([500 * s, 300 * s, 500 * s, 500 * s, 500 * s], abs=0.05)

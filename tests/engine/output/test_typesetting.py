@@ -19,16 +19,27 @@ from fontsession.engine.output.typesetting import (
 
 
 def kern(*triples):
-    return {"left": "".join(t[0] for t in triples), "right": "".join(t[1] for t in triples),
-            "value": [t[2] for t in triples]}
+    return {
+        "left": "".join(t[0] for t in triples),
+        "right": "".join(t[1] for t in triples),
+        "value": [t[2] for t in triples],
+    }
 
 
-A = {"kerning": kern(["A", "V", -0.10], ["T", "o", -0.08], ["L", "T", -0.2]),
-     "marks": {"\u00c1": ["A", "\u00b4", 0.02, 0.06]}, "weight_class": 300, "width_class": 5,
-     "italic_angle": 0.0}
-B = {"kerning": kern(["A", "V", -0.06], ["T", "o", 0.04]),
-     "marks": {"\u00c1": ["A", "\u00b4", -0.02, 0.10]}, "weight_class": 700, "width_class": 3,
-     "italic_angle": -10.0}
+A = {
+    "kerning": kern(["A", "V", -0.10], ["T", "o", -0.08], ["L", "T", -0.2]),
+    "marks": {"\u00c1": ["A", "\u00b4", 0.02, 0.06]},
+    "weight_class": 300,
+    "width_class": 5,
+    "italic_angle": 0.0,
+}
+B = {
+    "kerning": kern(["A", "V", -0.06], ["T", "o", 0.04]),
+    "marks": {"\u00c1": ["A", "\u00b4", -0.02, 0.10]},
+    "weight_class": 700,
+    "width_class": 3,
+    "italic_angle": -10.0,
+}
 MONO = {"kerning": kern(), "marks": {}, "weight_class": 400, "width_class": 5, "italic_angle": 0.0}
 
 
@@ -43,8 +54,8 @@ def test_kerning_blends_linearly_over_the_templates_that_kern():
 
 def test_templates_without_kerning_do_not_vote_unless_they_carry_the_weight():
     k = blend_kerning([A, MONO], np.array([0.6, 0.4]))
-    assert k[("A", "V")] == pytest.approx(-0.10)          # as A alone
-    assert blend_kerning([A, MONO], np.array([0.3, 0.7])) == {}   # mostly monospaced: none
+    assert k[("A", "V")] == pytest.approx(-0.10)  # as A alone
+    assert blend_kerning([A, MONO], np.array([0.3, 0.7])) == {}  # mostly monospaced: none
     assert blend_kerning([A, None], np.array([0.0, 1.0])) == {}
 
 
@@ -84,7 +95,7 @@ def test_composites_place_the_mark_where_the_templates_do():
     }
     places = {"\u00c1": ("A", "\u00b4", 0.05, 0.1), "\u00e7": ("c", "\u00b8", 0.0, 0.02)}
     out = composites(shapes, places, "\u00c1\u00e7\u00c9", cap)
-    assert set(out) == {"\u00c1", "\u00e7"}          # no E: no É
+    assert set(out) == {"\u00c1", "\u00e7"}  # no E: no É
     (base, bx, by), (mark, tx, ty) = out["\u00c1"].components
     assert (base, bx, by) == ("A", 0.0, 0.0) and mark == "\u00b4"
     # mark centre = base centre + 0.05 cap; mark bottom = base top + 0.1 cap
@@ -101,34 +112,38 @@ def test_repeated_pieces_are_spaced_like_the_templates():
     from fontsession.engine.output.typesetting import repeated
 
     cap = 700.0
-    shapes = {".": GlyphShape(".", (box(40, 0, 120, 80),), 200),
-              "\u2019": GlyphShape("\u2019", (box(50, 500, 110, 700),), 180)}
+    shapes = {
+        ".": GlyphShape(".", (box(40, 0, 120, 80),), 200),
+        "\u2019": GlyphShape("\u2019", (box(50, 500, 110, 700),), 180),
+    }
     facts = [{"pieces": {"\u2026": 0.2, "\u201d": 0.05}}, {"pieces": {"\u2026": 0.1}}]
     out = repeated(shapes, facts, np.array([0.5, 0.5]), cap)
-    assert set(out) == {"\u2026", "\u201d"}          # no ‘ or ‹: no “ or «
+    assert set(out) == {"\u2026", "\u201d"}  # no ‘ or ‹: no “ or «
     dots = out["\u2026"].components
     assert [c[0] for c in dots] == ["."] * 3
-    pitch = 80 + 0.15 * cap                         # ink width + the blended gap
+    pitch = 80 + 0.15 * cap  # ink width + the blended gap
     assert [c[1] for c in dots] == pytest.approx([0, pitch, 2 * pitch])
     assert out["\u2026"].advance == pytest.approx(200 + 2 * pitch)
     quote = out["\u201d"].components
-    assert quote[1][1] == pytest.approx(60 + 0.05 * cap)   # only the first template has ”
+    assert quote[1][1] == pytest.approx(60 + 0.05 * cap)  # only the first template has ”
 
 
 def test_math_signs_share_one_advance_and_stay_centred():
     from fontsession.engine.output.typesetting import math_widths
 
-    shapes = {"+": GlyphShape("+", (box(50, 100, 450, 500),), 500),
-              "=": GlyphShape("=", (box(20, 200, 580, 400),), 600),
-              "<": GlyphShape("<", (box(60, 100, 460, 500),), 560),
-              "A": GlyphShape("A", (box(10, 0, 610, 700),), 620)}
+    shapes = {
+        "+": GlyphShape("+", (box(50, 100, 450, 500),), 500),
+        "=": GlyphShape("=", (box(20, 200, 580, 400),), 600),
+        "<": GlyphShape("<", (box(60, 100, 460, 500),), 560),
+        "A": GlyphShape("A", (box(10, 0, 610, 700),), 620),
+    }
     out = math_widths(shapes)
     assert set(out) == {"+", "=", "<"}
     assert {g.advance for g in out.values()} == {560.0}
     for c, g in out.items():
         x0, _, x1, _ = shape_bounds(g)
         assert x1 - x0 == pytest.approx(shape_bounds(shapes[c])[2] - shape_bounds(shapes[c])[0])
-        assert x0 == pytest.approx(560 - x1)          # equal side bearings
+        assert x0 == pytest.approx(560 - x1)  # equal side bearings
 
 
 def test_shifting_an_all_off_curve_contour_keeps_its_implied_point():
