@@ -300,27 +300,7 @@ def run_corpus(
     for ch in LETTERS:
         template_stack(bench, ch)
     _STATE.update(bench=bench, corpus=fonts, solver=solver, sets=tuple(example_sets), consistency=consistency)
-    # the libraries synthesis imports lazily (to keep a session's start fast) are imported
-    # once here, so that a font's estimation + synthesis time is computation, not the
-    # process's first import (0.1-0.25 s); caches built by computing are still paid per worker
-    import pathops  # noqa: F401
-    import shapely  # noqa: F401
-
-    jobs = max(1, jobs or os.cpu_count() or 1)
-    rows = []
-    if jobs == 1 or len(fonts) == 1:
-        for i in range(len(fonts)):
-            rows.append(run_font(i))
-            _progress(rows[-1], len(rows), len(fonts))
-    else:
-        import multiprocessing
-
-        with multiprocessing.get_context("fork").Pool(min(jobs, len(fonts))) as pool:
-            for row in pool.imap_unordered(run_font, range(len(fonts))):
-                rows.append(row)
-                _progress(row, len(rows), len(fonts))
-    order = {f.id: i for i, f in enumerate(fonts)}
-    rows.sort(key=lambda r: order[r["font"]])
+    rows, jobs = map_fonts(run_font, fonts, jobs, _progress)
     rep = {
         "measure": "quality-corpus",
         "solver": solver,
@@ -343,6 +323,34 @@ def run_corpus(
         r.pop("worst_glyphs", None)
     rep["seconds"] = rounded(time.perf_counter() - t_start, 2)
     return rep
+
+
+def map_fonts(job, fonts: list[CorpusFont], jobs: int | None, progress) -> tuple[list[dict], int]:
+    """``job(i)`` for every font, in ``jobs`` worker processes forked from this one (which holds
+    the templates and their rasters): the rows in the corpus's order, and the processes used.
+    ``progress(row, done, total)`` is called as each font finishes."""
+    # the libraries synthesis imports lazily (to keep a session's start fast) are imported
+    # once here, so that a font's estimation + synthesis time is computation, not the
+    # process's first import (0.1-0.25 s); caches built by computing are still paid per worker
+    import pathops  # noqa: F401
+    import shapely  # noqa: F401
+
+    jobs = max(1, jobs or os.cpu_count() or 1)
+    rows = []
+    if jobs == 1 or len(fonts) == 1:
+        for i in range(len(fonts)):
+            rows.append(job(i))
+            progress(rows[-1], len(rows), len(fonts))
+    else:
+        import multiprocessing
+
+        with multiprocessing.get_context("fork").Pool(min(jobs, len(fonts))) as pool:
+            for row in pool.imap_unordered(job, range(len(fonts))):
+                rows.append(row)
+                progress(row, len(rows), len(fonts))
+    order = {f.id: i for i, f in enumerate(fonts)}
+    rows.sort(key=lambda r: order[r["font"]])
+    return rows, jobs
 
 
 def _progress(row: dict, k: int, total: int) -> None:

@@ -24,12 +24,20 @@ The corpus is for measuring: never fit a constant to it.
 from __future__ import annotations
 
 import math
-import os
 import time
 from pathlib import Path
 
 from .common import LETTERS, Bench, fmt, iou_masks, log_line, raster, rounded
-from .corpus import CATEGORIES, CorpusFont, generate_from, load_corpus, nanmean_rows, template_stack, vs_templates
+from .corpus import (
+    CATEGORIES,
+    CorpusFont,
+    generate_from,
+    load_corpus,
+    map_fonts,
+    nanmean_rows,
+    template_stack,
+    vs_templates,
+)
 from .typometry import PARAMETERS, errors, font_params
 
 FIDELITY_SETS = ("A", "AKMg")
@@ -181,28 +189,8 @@ def run_fidelity(
     for ch in LETTERS:
         template_stack(bench, ch)
     tparams = template_params(bench)
-    from . import corpus as corpus_module
-
-    corpus_module._STATE.update(bench=bench)
     _STATE.update(bench=bench, corpus=fonts, solver=solver, sets=tuple(example_sets), template_params=tparams)
-    import pathops  # noqa: F401  (imported before the workers fork: see bench/corpus.py)
-    import shapely  # noqa: F401
-
-    jobs = max(1, jobs or os.cpu_count() or 1)
-    rows = []
-    if jobs == 1 or len(fonts) == 1:
-        for i in range(len(fonts)):
-            rows.append(run_font(i))
-            _progress(rows[-1], len(rows), len(fonts))
-    else:
-        import multiprocessing
-
-        with multiprocessing.get_context("fork").Pool(min(jobs, len(fonts))) as pool:
-            for row in pool.imap_unordered(run_font, range(len(fonts))):
-                rows.append(row)
-                _progress(row, len(rows), len(fonts))
-    order = {f.id: i for i, f in enumerate(fonts)}
-    rows.sort(key=lambda r: order[r["font"]])
+    rows, jobs = map_fonts(run_font, fonts, jobs, _progress)
     rep = {
         "measure": "fidelity-corpus",
         "solver": solver,
