@@ -170,10 +170,10 @@ def test_ufo(env):
     blank = {0x20, 0xA0}
     assert all(
         len(ufo[name].contours) + len(ufo[name].components) > 0
-        for name in ufo
+        for name in ufo.keys()  # noqa: SIM118 -- a ufoLib2 Font iterates over its glyphs, not their names
         if ufo[name].unicodes and ufo[name].unicodes[0] not in blank
     )
-    assert all(len(ufo[name].contours) > 0 for name in ufo if name in set(CHARS))
+    assert all(len(ufo[name].contours) > 0 for name in ufo.keys() if name in set(CHARS))  # noqa: SIM118
 
 
 def test_examples_from_fonts_of_different_units_per_em(env):

@@ -42,10 +42,13 @@ def measure_fonts(paths) -> dict[str, tuple[float, str]]:
     return best
 
 
-def default_fonts() -> list[Path]:
-    """The bundled templates and the held-out corpus (when the checkout has it)."""
-    root = Path(__file__).resolve().parents[2]
-    dirs = [root / "templates" / "fonts", root / "tests" / "corpus" / "fonts"]
+def default_fonts(corpus: Path | None = None) -> list[Path]:
+    """The bundled templates and a corpus of fonts (default: the checkout's held-out corpus, when
+    there is one)."""
+    from ..engine.glyphs.catalog import templates_dir
+    from .examples import DEFAULT_CORPUS
+
+    dirs = [templates_dir() / "fonts", Path(corpus or DEFAULT_CORPUS) / "fonts"]
     return sorted(
         f for d in dirs if d.is_dir() for f in d.iterdir() if f.suffix.lower() in (".woff2", ".woff", ".ttf", ".otf")
     )
@@ -168,12 +171,9 @@ def _base_ttf() -> bytes:
 
     from fontTools.ttLib import TTFont
 
-    root = Path(__file__).resolve().parents[2]
-    path = root / "templates" / "fonts" / _BASE_FONT
-    if not path.exists():  # installed: the templates are the package fontsession.templates
-        from importlib.resources import files
+    from ..engine.glyphs.catalog import templates_dir
 
-        path = Path(str(files("fontsession.templates"))) / "fonts" / _BASE_FONT
+    path = templates_dir() / "fonts" / _BASE_FONT
     font = TTFont(path)
     font.flavor = None
     out = io.BytesIO()

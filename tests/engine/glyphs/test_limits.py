@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import random
 import time
+from pathlib import Path
 
 import pytest
 
@@ -117,7 +118,7 @@ def test_a_thin_long_comb_is_refused_before_conversion(tmp_path):
 def test_no_template_and_no_corpus_glyph_reaches_a_limit():
     from fontsession.bench.fuzz import default_fonts, measure_fonts
 
-    fonts = default_fonts()
+    fonts = default_fonts(Path(__file__).resolve().parents[2] / "corpus")  # installed or not
     assert len(fonts) >= 100  # the 41 templates and the 66 corpus fonts
     measured = measure_fonts(fonts)
     for key, (value, where) in measured.items():

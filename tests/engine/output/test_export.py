@@ -467,7 +467,7 @@ def test_otf_font_box_and_extents_match_a_recalculation(rich, tmp_path):
         ],
     )
     fresh = TTFont(rich[".otf"])  # recalcBBoxes is on when reading
-    for tag in fresh:
+    for tag in fresh.keys():  # noqa: SIM118 -- a TTFont iterates over its tables' data, not their tags
         fresh[tag]  # decompiled tables are compiled, and recalculated, again
     fresh.save(tmp_path / "again.otf")
     again = TTFont(tmp_path / "again.otf")
