@@ -369,6 +369,10 @@ ISSUE_DRAWINGS = _issue_drawings()
 TIME_LIMIT = 20.0  # seconds: a run past it counts (and is stopped)
 
 
+#: Seconds the base session may take to make (a cold template cache converts the templates first).
+BASE_TIME_LIMIT = 600.0
+
+
 def _cli(args: list[str], timeout: float = TIME_LIMIT) -> tuple[int | None, str, float]:
     """``fontsession ARGS`` in a process of its own: (status or None past ``timeout``, stderr, seconds)."""
     import os
@@ -445,13 +449,16 @@ def run(
         base_font = work / "base.ttf"
         base_font.write_bytes(base)
         base_session = work / "base.fontsession"
-        status, err, _ = _cli(["new", str(base_session), *extra])
+        # the base session is not measured: on a cold template cache its first add converts the
+        # templates (20-60 s on two cores), which is no runaway
+        status, err, _ = _cli(["new", str(base_session), *extra], timeout=BASE_TIME_LIMIT)
         if status == 0:
-            status, err, _ = _cli(["add", str(base_session), f"{base_font}:R"])
+            status, err, _ = _cli(["add", str(base_session), f"{base_font}:R", *extra], timeout=BASE_TIME_LIMIT)
         if status != 0:
             from ..errors import FontsessionError
 
-            raise FontsessionError(f"bench fuzz: cannot make the base session: {err.strip()[:200]}")
+            last = (err.strip().splitlines() or ["timed out"])[-1]
+            raise FontsessionError(f"bench fuzz: cannot make the base session: {last[:200]}")
 
         def one(i: int) -> dict:
             folder = work / f"{i:05d}"
