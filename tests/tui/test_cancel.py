@@ -145,7 +145,12 @@ async def test_a_cancel_in_the_middle_of_real_work_leaves_nothing_half_built(ses
         cancelled = app.runner.cancel() is not None
         await settle(pilot)
         if cancelled:
-            assert _state(session_path, tui_env) == before
+            # stopped before its revision was saved, nothing is left of it; stopped after (the
+            # job was writing its snapshot), the revision stays in the append-only history and
+            # the previous one is current again: either way the session is as it was
+            cur, revs, keys = _state(session_path, tui_env)
+            assert (cur, keys) == (before[0], before[2])
+            assert revs[: len(before[1])] == before[1] and len(revs) - len(before[1]) <= 1
         app.main._imported([f"{ROBOTO}:R"])
         await settle(pilot)
         assert "R" in {k.char for k in app.main.view.key_chars}, [n.message for n in app._notifications][-1]
