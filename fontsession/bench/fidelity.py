@@ -262,6 +262,7 @@ def draw_stem_ends(
     from PIL import Image, ImageDraw, ImageFont
 
     from ..engine.glyphs.outline import open_font, polygons
+    from ..errors import FontsessionError
     from .common import glyph_image
 
     have = [r for r in rows if (r["sets"].get(chars, {}).get("errors") or {}).get("stem_ends") is not None]
@@ -273,10 +274,14 @@ def draw_stem_ends(
     draw = ImageDraw.Draw(img)
     font = ImageFont.load_default()
 
+    opened: dict = {}
+
     def real_of(path, ch):
         try:
-            return [c for c in polygons(open_font(path).outline(ch))]
-        except Exception:  # a glyph the font cannot give: drawn as nothing
+            if path not in opened:
+                opened[path] = open_font(path)
+            return polygons(opened[path].outline(ch))
+        except FontsessionError:  # a font or glyph that cannot be read: drawn as nothing
             return []
 
     for k, r in enumerate(worst):

@@ -92,7 +92,7 @@ def _foot_width(contours, band=0.03):
     return float(np.ptp(left[:, 0]))
 
 
-def _stem_width(contours, y=0.3):
+def _stem_width(contours):
     from fontsession.bench.typometry import font_params
 
     return font_params({"H": contours})["stem"]["H"]
