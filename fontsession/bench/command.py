@@ -69,6 +69,11 @@ def add_arguments(p: argparse.ArgumentParser) -> argparse.ArgumentParser:
     )
     p.add_argument("--n", type=int, default=100, metavar="N", help="fuzz: how many inputs (default 100)")
     p.add_argument("--seed", type=int, default=0, metavar="S", help="fuzz: which inputs (default 0)")
+    p.add_argument(
+        "--sets",
+        metavar="SETS",
+        help="fidelity: example sets, comma-separated (default: A,AKMg,AHMgonse,H,n,o,g)",
+    )
     from .examples import add_arguments as examples_arguments  # --corpus, --jobs
 
     examples_arguments(p)

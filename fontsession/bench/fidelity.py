@@ -40,10 +40,21 @@ from .corpus import (
 )
 from .typometry import PARAMETERS, errors, font_params
 
-FIDELITY_SETS = ("A", "AKMg")
+#: The example sets: one ``A`` (the paper's case), four and eight letters, and each of
+#: ``H n o g`` alone ("from any letter": with ``A``, five single letters of different structure).
+FIDELITY_SETS = ("A", "AKMg", "AHMgonse", "H", "n", "o", "g")
+SINGLE_LETTERS = ("A", "H", "n", "o", "g")
+#: A serif face is of high contrast when its thin strokes are under half its thick ones
+#: (the true ``contrast`` of ``o O``: top and bottom over the sides).
+HIGH_CONTRAST = 0.5
 SHEET_CHARS = "Ilni"
 SHEET_FONTS = 8
 _STATE: dict = {}
+
+
+def _mean(xs):
+    xs = [x for x in xs if x is not None and math.isfinite(x)]
+    return sum(xs) / len(xs) if xs else float("nan")
 
 
 def _median(xs):
@@ -145,6 +156,12 @@ def _summary(rows: list[dict], chars: str) -> dict:
             "beats_nearest": sum(a is not None and b is not None and a < b for a, b in zip(g, near, strict=True)),
         }
     regrets = [s["regret"] for s in ok if s["regret"] is not None]
+    ious = [s["iou"] for s in ok if s["iou"] is not None]
+    out["iou"] = {
+        "mean": rounded(sum(ious) / len(ious)) if ious else None,
+        "nearest": rounded(_mean([s["nearest_iou"] for s in ok])),
+        "beats_nearest": sum(x > 0 for x in regrets),
+    }
     out["regret"] = {
         "mean": rounded(sum(regrets) / len(regrets)) if regrets else None,
         "worst": rounded(min(regrets, default=float("nan"))),
@@ -171,6 +188,92 @@ def summarise(rows: list[dict], example_sets) -> dict:
         )[:5]
         out[chars] = e
     return out
+
+
+def high_contrast(row: dict) -> bool:
+    """A display face, or a serif whose thin strokes are under half its thick ones."""
+    if row["category"] == "display":
+        return True
+    got = [v for v in (row.get("truth", {}).get("contrast") or {}).values() if v is not None]
+    return row["category"] == "serif" and bool(got) and sum(got) / len(got) < HIGH_CONTRAST
+
+
+def targets(summary: dict, rows: list[dict]) -> list[dict]:
+    """Issue 19's targets that this measure decides, each with its figure and whether it is met
+    (a target whose example sets were not run is left out)."""
+    out: list[dict] = []
+
+    def put(name: str, figure: str, met: bool) -> None:
+        out.append({"target": name, "figure": figure, "met": bool(met)})
+
+    def par(chars, p, key="fontsession"):
+        return summary[chars]["parameters"][p][key]
+
+    for chars in ("A", "AKMg"):
+        if chars not in summary:
+            continue
+        g, n = par(chars, "stem_ends"), par(chars, "stem_ends", "nearest")
+        put(f"stem ends from {chars} ≤ ½ nearest", f"{fmt(g)} vs ½·{fmt(n)}", g is not None and g <= 0.5 * n)
+        c = par(chars, "contrast")
+        put(f"contrast from {chars} ≤ 0.03", fmt(c), c is not None and c <= 0.03)
+        hc = [
+            (r["sets"][chars]["errors"]["contrast"], r["font"])
+            for r in rows
+            if high_contrast(r) and (r["sets"].get(chars, {}).get("errors") or {}).get("contrast") is not None
+        ]
+        worst = max(hc, default=(None, ""))
+        put(
+            f"contrast from {chars} ≤ 0.10 on every display and high-contrast serif ({len(hc)})",
+            f"worst {fmt(worst[0])} ({worst[1].split('-latin')[0]})",
+            bool(hc) and worst[0] <= 0.10,
+        )
+    present = [c for c in ("A", "AKMg", "AHMgonse") if c in summary]
+    for a, b in zip(present, present[1:]):
+        ca, cb = par(a, "contrast"), par(b, "contrast")
+        put(f"contrast no worse from {b} than from {a}", f"{fmt(cb)} vs {fmt(ca)}", cb <= ca)
+    for chars in present:
+        r = summary[chars]["regret"]
+        put(
+            f"regret from {chars}: no font below −0.02",
+            f"{r['below_0.02']} font(s); worst {fmt(r['worst'])}",
+            r["below_0.02"] == 0,
+        )
+    if "AKMg" in summary and "AHMgonse" in summary:
+        four, eight = summary["AKMg"]["iou"]["mean"], summary["AHMgonse"]["iou"]["mean"]
+        put("IoU from eight > from four", f"{fmt(eight)} vs {fmt(four)}", eight > four)
+    for chars in present:
+        lost = [c for c, e in summary[chars]["by_category"].items() if not e["iou"]["mean"] > e["iou"]["nearest"]]
+        put(f"every category beats the nearest template from {chars}", "lost: " + (", ".join(lost) or "none"), not lost)
+    for chars in SINGLE_LETTERS:
+        if chars in summary:
+            e = summary[chars]
+            share = e["iou"]["beats_nearest"] / e["fonts"] if e["fonts"] else 0.0
+            put(
+                f"from {chars} alone: beats the nearest template on ≥ 90% of fonts",
+                f"{e['iou']['beats_nearest']}/{e['fonts']} ({100 * share:.0f}%)",
+                share >= 0.9,
+            )
+    return out
+
+
+def parse_sets(text: str | None) -> tuple[str, ...]:
+    """``--sets A,AKMg``: example sets of letters (A–Z a–z), each letter once."""
+    from ..errors import SpecError
+
+    if not text:
+        return FIDELITY_SETS
+    sets = tuple(t.strip() for t in text.split(",") if t.strip())
+    for chars in sets:
+        bad = sorted({c for c in chars if c not in LETTERS})
+        if bad:
+            raise SpecError(f"--sets: {''.join(bad)!r} in {chars!r} is not a letter A-Z a-z")
+        if len(set(chars)) != len(chars):
+            raise SpecError(f"--sets: {chars!r} names a letter twice")
+    if not sets:
+        raise SpecError("--sets names no example set")
+    if len(set(sets)) != len(sets):
+        raise SpecError("--sets names an example set twice")
+    return sets
 
 
 def run_fidelity(
@@ -202,6 +305,7 @@ def run_fidelity(
         "summary": summarise(rows, example_sets),
         "rows": rows,
     }
+    rep["targets"] = targets(rep["summary"], rows)
     if sheet is not None:
         rep["sheet"] = draw_stem_ends(bench, {f.id: f for f in fonts}, rows, example_sets[0], Path(sheet))
     for r in rows:
@@ -225,6 +329,22 @@ def print_fidelity(rep: dict) -> None:
         f"Fidelity on {rep['fonts']} unseen fonts ({rep['templates']} templates, solver {rep['solver']}): "
         "median over fonts of |log(measured / true)| (slant: degrees), on rasters of the glyphs"
     )
+    print("\nevery set: IoU (mean over the other letters) against the nearest template's; fontsession/nearest errors")
+    print(
+        f"  {'from':<9} {'fonts':>5} {'IoU':>6} {'nearest':>7} {'beats':>7} {'<-0.02':>6}  "
+        f"{'stem_ends':>11} {'contrast':>11} {'terminals':>11} {'stem':>11} {'width':>11}"
+    )
+    for chars in rep["examples"]:
+        e = sm[chars]
+        pq = e["parameters"]
+        cells = "  ".join(
+            f"{fmt(pq[p]['fontsession']):>5}/{fmt(pq[p]['nearest']):<5}"
+            for p in ("stem_ends", "contrast", "terminals", "stem", "width")
+        )
+        print(
+            f"  {chars:<9} {e['fonts']:>5} {fmt(e['iou']['mean']):>6} {fmt(e['iou']['nearest']):>7} "
+            f"{e['iou']['beats_nearest']:>3}/{e['fonts']:<3} {e['regret']['below_0.02']:>6}  {cells}"
+        )
     for chars in rep["examples"]:
         e = sm[chars]
         print(f"\nfrom {chars} ({e['fonts']} fonts{'; failed: ' + ', '.join(e['failed']) if e['failed'] else ''})")
@@ -248,6 +368,10 @@ def print_fidelity(rep: dict) -> None:
                 f"    {cat:<8} {c['fonts']:>2}  {fmt(se['fontsession'])}/{fmt(se['nearest'])}  "
                 f"{fmt(co['fontsession'])}/{fmt(co['nearest'])}  {fmt(c['regret']['mean'])}"
             )
+    if rep.get("targets"):
+        print("\ntargets (issue 19):")
+        for t in rep["targets"]:
+            print(f"  {'met    ' if t['met'] else 'NOT met'}  {t['target']}: {t['figure']}")
     print(
         f"\n{rep['seconds']:.0f} s with {rep['jobs']} processes"
         + (f"; sheet {rep['sheet']['output']}" if rep.get("sheet") else "")
@@ -326,6 +450,7 @@ def run(args, bench: Bench) -> tuple[dict, object]:
         jobs=args.jobs,
         limit=args.limit,
         solver=(args.solver if args.solver in ("fast", "paper") else "fast"),
+        example_sets=parse_sets(args.sets),
         sheet=Path(args.output) if args.output else None,
     )
     return rep, print_fidelity
