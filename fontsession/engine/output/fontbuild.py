@@ -24,7 +24,14 @@ from fontTools.misc.roundTools import otRound
 from fontTools.pens.boundsPen import BoundsPen
 
 from fontsession.engine.output.curves import draw_contours
-from fontsession.engine.output.kerning import kern_feature, kern_tolerance, kerning_pairs
+from fontsession.engine.output.kerning import (
+    KernClasses,
+    build_gpos,
+    kern_classes,
+    kern_feature,
+    kern_tolerance,
+    kerning_pairs,
+)
 from fontsession.engine.output.metrics import caret_slope, font_metrics, os2_values
 from fontsession.engine.output.names import Names
 from fontsession.engine.output.outlines import build_outlines, validated_components
@@ -56,9 +63,14 @@ class Built:
     kerning: dict[tuple[str, str], int]  # (left, right) glyph names -> value
 
     def kern_feature(self) -> str:
-        """The ``kern`` feature of :attr:`kerning`, classes grouped at
+        """The ``kern`` feature of :attr:`kerning` (a UFO's features.fea), classes grouped at
         :data:`~.kerning.KERN_CLASS_TOLERANCE`."""
         return kern_feature(self.kerning, self.order, kern_tolerance(self.metrics["upm"]))
+
+    def kern_classes(self) -> KernClasses:
+        """The classes of :attr:`kerning` the binary fonts' GPOS is built from (the same as
+        :meth:`kern_feature`'s)."""
+        return kern_classes(self.kerning, self.order, kern_tolerance(self.metrics["upm"]))
 
 
 def fixed_pitch(spec: FontSpec) -> int | None:
@@ -218,8 +230,8 @@ def build_ttfont(built: Built, ttf: bool):
     )
     if ttf:
         _setup_smart_dropout(fb.font)
-    if built.kerning:
-        fb.addOpenTypeFeatures(built.kern_feature())
+    if built.kerning:  # class pair adjustments built with otlLib, not parsed from feature text
+        fb.font["GPOS"] = build_gpos(built.kern_classes(), fb.font.getReverseGlyphMap())
     if not ttf:
         _set_cff_bounds(fb.font, built, lsb)
     return fb.font

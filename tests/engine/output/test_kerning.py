@@ -1,0 +1,178 @@
+"""Kerning in the binary fonts: class pair adjustments built with fontTools' otlLib
+(engine.output.kerning), reopened and read pair by pair.
+
+Lora's own kerning (9006 pairs of 161 × 165 characters, real values with classes that
+nearly agree) is put on a font of plain boxes, written as OTF and TTF and reopened: every
+pair of the two glyph sets — the kerned ones and the ones that must stay unkerned — is
+read from the GPOS as a shaper reads it (the first subtable whose coverage has the left
+glyph decides) and, for a sample, shaped by HarfBuzz.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from fontTools.ttLib import TTFont
+from helpers import shaped_kerning
+
+from fontsession.engine.conversion.templates import OUTPUT_CHARSET
+from fontsession.engine.glyphs.catalog import templates_dir
+from fontsession.engine.glyphs.font_facts import kerning_pairs, read_font_facts
+from fontsession.engine.output.export import FontSpec, GlyphShape, glyph_name, write_fonts
+from fontsession.engine.output.kerning import (
+    KERN_CLASS_TOLERANCE,
+    KernClasses,
+    kern_classes,
+    kern_feature,
+    subtable_rows,
+)
+
+LORA = templates_dir() / "fonts" / "lora-latin-400-normal.woff2"
+
+
+def box(width: float) -> np.ndarray:
+    return np.array([[40, 0], [width - 40, 0], [width - 40, 600], [40, 600]], float)
+
+
+@pytest.fixture(scope="module")
+def lora_kerning():
+    pairs = kerning_pairs(read_font_facts(LORA, OUTPUT_CHARSET, 1.0)["kerning"])
+    return [(a, b, v) for a, b, v in pairs if a != " " and b != " "]
+
+
+@pytest.fixture(scope="module")
+def kerned(lora_kerning, tmp_path_factory):
+    chars = sorted({c for a, b, _ in lora_kerning for c in (a, b)} | set("HOno"))
+    glyphs = tuple(GlyphShape(c, (box(500),), 500) for c in chars)
+    spec = FontSpec("Kern Test", glyphs=glyphs, kerning=tuple(lora_kerning))
+    out = tmp_path_factory.mktemp("kern")
+    otf, ttf = write_fonts(spec, [out / "k.otf", out / "k.ttf"])
+    return spec, {".otf": otf, ".ttf": ttf}
+
+
+def gpos_pairs(path) -> dict[tuple[str, str], int]:
+    """Every (left, right) glyph pair the font's kern lookups move, with the left
+    glyph's advance change, read as a shaper applies a pair positioning lookup: the
+    first subtable whose coverage holds the left glyph decides (format 2: by the
+    right glyph's class, class 0 for a glyph it does not list), a format 1
+    subtable without the pair passes on to the next."""
+    font = TTFont(path)
+    table = font["GPOS"].table
+    order = font.getGlyphOrder()
+    kern = [fr.Feature for fr in table.FeatureList.FeatureRecord if fr.FeatureTag == "kern"]
+    assert len(kern) == 1
+    out: dict[tuple[str, str], int] = {}
+    for index in kern[0].LookupListIndex:
+        lookup = table.LookupList.Lookup[index]
+        assert lookup.LookupType == 2
+        for left in order:
+            for right in order:
+                if (left, right) in out:
+                    continue
+                for st in lookup.SubTable:
+                    if left not in st.Coverage.glyphs:
+                        continue
+                    if st.Format == 1:
+                        pvr = st.PairSet[st.Coverage.glyphs.index(left)].PairValueRecord
+                        hit = [r for r in pvr if r.SecondGlyph == right]
+                        if not hit:
+                            continue
+                        value = getattr(hit[0].Value1, "XAdvance", 0) if hit[0].Value1 else 0
+                    else:
+                        c1 = st.ClassDef1.classDefs.get(left, 0)
+                        c2 = st.ClassDef2.classDefs.get(right, 0)
+                        rec = st.Class1Record[c1].Class2Record[c2]
+                        value = getattr(rec.Value1, "XAdvance", 0) if rec.Value1 else 0
+                    if value:
+                        out[(left, right)] = value
+                    break
+    return out
+
+
+@pytest.mark.parametrize("ext", [".otf", ".ttf"])
+def test_every_pair_kerns_as_the_spec_asks_within_the_class_tolerance(kerned, ext):
+    spec, paths = kerned
+    asked = {(glyph_name(a), glyph_name(b)): round(v) for a, b, v in spec.kerning if round(v)}
+    got = gpos_pairs(paths[ext])
+    assert len(asked) > 8000
+    assert set(got) == set(asked)  # no pair lost, none made up
+    assert max(abs(got[p] - v) for p, v in asked.items()) <= KERN_CLASS_TOLERANCE
+    # and exactly what the classes (and a UFO's features.fea) say
+    font = TTFont(paths[ext])
+    assert got == kern_classes(asked, font.getGlyphOrder(), KERN_CLASS_TOLERANCE).pairs()
+
+
+@pytest.mark.parametrize("ext", [".otf", ".ttf"])
+def test_harfbuzz_applies_the_pairs_the_gpos_holds(kerned, ext):
+    pytest.importorskip("uharfbuzz")
+    spec, paths = kerned
+    got = gpos_pairs(paths[ext])
+    cmap = {glyph_name(g.char): g.char for g in spec.glyphs}
+    rng = np.random.default_rng(7)
+    kerned_pairs = sorted(got)
+    sample = [kerned_pairs[i] for i in rng.choice(len(kerned_pairs), 150, replace=False)]
+    for a, b in sample:
+        assert shaped_kerning(paths[ext], cmap[a], cmap[b]) == got[(a, b)], (a, b)
+    # pairs of kerned glyphs that are not kerned stay so, and so do unkerned glyphs
+    lefts = sorted({a for a, _ in got})
+    rights = sorted({b for _, b in got})
+    unkerned = [(a, b) for a in lefts[:40] for b in rights[:40] if (a, b) not in got][:60]
+    assert len(unkerned) >= 20
+    for a, b in [*unkerned, ("H", "H"), ("o", "n")]:
+        assert shaped_kerning(paths[ext], cmap[a], cmap[b]) == 0, (a, b)
+
+
+def test_the_binary_fonts_kern_with_several_smaller_subtables(kerned):
+    spec, paths = kerned
+    table = TTFont(paths[".otf"])["GPOS"].table
+    (lookup,) = table.LookupList.Lookup
+    assert all(st.Format == 2 and st.ValueFormat1 == 4 and st.ValueFormat2 == 0 for st in lookup.SubTable)
+    cells = sum(st.Class1Count * st.Class2Count for st in lookup.SubTable)
+    classes = {g for st in lookup.SubTable for g in st.Coverage.glyphs}
+    left_classes = sum(st.Class1Count for st in lookup.SubTable)
+    right_classes = len({frozenset(v) for st in lookup.SubTable for v in _classes(st.ClassDef2)})
+    assert len(lookup.SubTable) > 1
+    assert cells < 0.6 * left_classes * (right_classes + 1)  # fewer cells than one matrix of all
+    # every left glyph is in exactly one subtable
+    assert sum(len(st.Coverage.glyphs) for st in lookup.SubTable) == len(classes)
+
+
+def _classes(class_def) -> list[set[str]]:
+    by: dict[int, set[str]] = {}
+    for g, c in class_def.classDefs.items():
+        by.setdefault(c, set()).add(g)
+    return list(by.values())
+
+
+def test_subtable_rows_partition_the_left_classes_and_merge_alike_rows():
+    # two blocks: eight capitals kern only with eight capitals, eight lowercase with eight lowercase
+    caps, lower = [[c] for c in "ABCDEFGH"], [[c] for c in "abcdefgh"]
+    values = np.zeros((16, 16), np.int64)
+    values[:8, :8] = -np.arange(1, 65).reshape(8, 8)
+    values[8:, 8:] = -np.arange(1, 65).reshape(8, 8) - 100
+    kc = KernClasses(caps + lower, caps + lower, values)
+    rows = subtable_rows(kc)
+    assert sorted(i for r in rows for i in r) == list(range(16))
+    assert sorted(map(sorted, rows)) == [list(range(8)), list(range(8, 16))]
+    # one dense row: a single subtable
+    assert subtable_rows(KernClasses([["A"], ["B"]], [["V"], ["W"]], np.array([[-5, -6], [-7, -8]]))) == [[0, 1]]
+
+
+def test_the_ufo_feature_text_names_the_same_classes_and_values(lora_kerning):
+    chars = sorted({c for a, b, _ in lora_kerning for c in (a, b)})
+    order = [glyph_name(c) for c in chars]
+    pairs = {(glyph_name(a), glyph_name(b)): round(v) for a, b, v in lora_kerning if round(v)}
+    kc = kern_classes(pairs, order, KERN_CLASS_TOLERANCE)
+    text = kern_feature(pairs, order, KERN_CLASS_TOLERANCE)
+    members = {
+        name: value.strip("[];").split()
+        for name, value in (line.split(" = ") for line in text.splitlines() if line.startswith("@k"))
+    }
+    from_text = {}
+    for line in text.splitlines():
+        if line.strip().startswith("pos "):
+            _, left, right, v = line.split()
+            for a in members[left]:
+                for b in members[right]:
+                    from_text[(a, b)] = int(v.rstrip(";"))
+    assert from_text == kc.pairs()
