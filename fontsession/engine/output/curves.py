@@ -53,6 +53,7 @@ import numpy as np
 __all__ = [
     "CORNER_ANGLE",
     "fit_contour",
+    "fit_contours",
     "draw_contours",
     "detect_corners",
 ]
@@ -365,17 +366,18 @@ def _snap_axis(t: np.ndarray, axis: int) -> np.ndarray:
 
 
 # --------------------------------------------------------------------------
-# Schneider's fitter
+# Schneider's fitter, for many polylines at once
 # --------------------------------------------------------------------------
-
-
-def _chord_params(d: np.ndarray) -> np.ndarray:
-    seg = _step_lengths(d)
-    u = np.concatenate(([0.0], np.cumsum(seg)))
-    total = u[-1]
-    if total <= 0:
-        return np.linspace(0.0, 1.0, len(d))
-    return u / total
+#
+# Every polyline to fit (a *job*) is an index range of one array of points;
+# the fitter works on all of them together, one recursion level at a time:
+# each round fits a cubic to every range still open, with one numpy call
+# per step for all of them (segment sums by ``np.add.reduceat``), keeps the
+# ranges that fit, runs the Newton rounds on those that nearly fit, and
+# splits the rest in two.  Every range is decided exactly as the recursive
+# algorithm decides it (only the order of floating-point sums differs), so
+# a whole font's curves take a few dozen rounds instead of thousands of
+# small numpy calls.
 
 
 def _basis(u: np.ndarray) -> np.ndarray:
@@ -389,125 +391,267 @@ def _basis(u: np.ndarray) -> np.ndarray:
     return b
 
 
-def _generate(d: np.ndarray, b: np.ndarray, t1: np.ndarray, t2: np.ndarray) -> np.ndarray:
-    """Least-squares cubic through ``d[0]`` and ``d[-1]`` with the end
-    tangents fixed; ``b`` is the Bernstein basis at the samples' parameters."""
-    p0, p3 = d[0], d[-1]
-    b1, b2 = b[:, 1], b[:, 2]
-    # A1 = b1·t1, A2 = b2·t2 per sample; C = [[A1·A1, A1·A2], [A1·A2, A2·A2]]
-    c00 = float(b1 @ b1) * float(t1 @ t1)
-    c01 = float(b1 @ b2) * float(t1 @ t2)
-    c11 = float(b2 @ b2) * float(t2 @ t2)
-    rest = d - (b[:, 0] + b1)[:, None] * p0 - (b2 + b[:, 3])[:, None] * p3
-    x0 = float(b1 @ (rest @ t1))
-    x1 = float(b2 @ (rest @ t2))
-    det = c00 * c11 - c01 * c01
-    chord = math.hypot(p3[0] - p0[0], p3[1] - p0[1])
-    eps = 1e-6 * chord
-    if abs(det) > 1e-12 * max(c00 * c11, 1e-300):
-        al = (x0 * c11 - x1 * c01) / det
-        ar = (c00 * x1 - c01 * x0) / det
-    else:
-        al = ar = 0.0
-    # Handles longer than the samples' whole arc come from a near-singular system
-    # (end tangents along one line: a straight run), not from a fair curve.
-    arc = float(np.sum(_step_lengths(d)))
-    if al < eps or ar < eps or not (math.isfinite(al) and math.isfinite(ar)) or max(al, ar) > 2.0 * arc:
-        al = ar = chord / 3.0  # Schneider's fallback
-    return np.array((p0, p0 + al * t1, p3 + ar * t2, p3))
+#: Parameters at which a fitted cubic is checked against the bounding box of its points.
+_BULGE_T = np.linspace(0.0, 1.0, 17)[1:-1]
+_BULGE_BASIS = _basis(_BULGE_T)
 
 
-def _reparameterize(d: np.ndarray, bez: np.ndarray, u: np.ndarray, q: np.ndarray) -> np.ndarray:
-    """One Newton step towards the closest curve point for every sample
-    (``q`` is the curve at ``u``)."""
-    v = 1.0 - u
-    d1 = 3.0 * (bez[1:] - bez[:-1])  # derivative control points (3, 2)
-    d2 = 2.0 * (d1[1:] - d1[:-1])  # (2, 2)
-    q1 = (v * v)[:, None] * d1[0] + (2.0 * u * v)[:, None] * d1[1] + (u * u)[:, None] * d1[2]
-    q2 = v[:, None] * d2[0] + u[:, None] * d2[1]
-    diff = q - d
-    num = diff[:, 0] * q1[:, 0] + diff[:, 1] * q1[:, 1]
-    den = q1[:, 0] ** 2 + q1[:, 1] ** 2 + diff[:, 0] * q2[:, 0] + diff[:, 1] * q2[:, 1]
-    step = np.divide(num, den, out=np.zeros_like(num), where=np.abs(den) > 1e-12)
-    out = np.clip(u - step, 0.0, 1.0)
-    out[0], out[-1] = 0.0, 1.0
+def _first_per_segment(hit: np.ndarray, seg: np.ndarray, offs: np.ndarray) -> np.ndarray:
+    """Local index, in each segment, of its first point where ``hit`` is true
+    (every segment has one)."""
+    where = np.flatnonzero(hit)
+    _, first = np.unique(seg[where], return_index=True)
+    return where[first] - offs
+
+
+def _units(v: np.ndarray) -> np.ndarray:
+    """Rows of ``v`` scaled to unit length (zero rows stay zero)."""
+    n = np.hypot(v[:, 0], v[:, 1])
+    out = np.zeros_like(v)
+    ok = n >= 1e-12
+    out[ok] = v[ok] / n[ok, None]
     return out
 
 
-def _fit_once(d: np.ndarray, u: np.ndarray, t1: np.ndarray, t2: np.ndarray):
-    """Cubic for parameters ``u``, its points there, max error and its index."""
-    b = _basis(u)
-    bez = _generate(d, b, t1, t2)
-    q = b @ bez
-    diff = q - d
-    err2 = diff[:, 0] ** 2 + diff[:, 1] ** 2
-    i = int(np.argmax(err2))
-    return bez, q, math.sqrt(float(err2[i])), i
+def _central_tangents(prev: np.ndarray, here: np.ndarray, nxt: np.ndarray) -> np.ndarray:
+    """:func:`_central_tangent` for rows of points."""
+    a = here - prev
+    b = nxt - here
+    h1 = np.hypot(a[:, 0], a[:, 1])
+    h2 = np.hypot(b[:, 0], b[:, 1])
+    flat = (h1 < 1e-12) | (h2 < 1e-12)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t = _units(b * (h1 / h2)[:, None] + a * (h2 / h1)[:, None])
+    fallback = flat | ~t.any(axis=1)
+    if fallback.any():
+        t[fallback] = _units(nxt[fallback] - prev[fallback])
+    return t
 
 
-#: Parameters at which a fitted cubic is checked against the bounding box of its points.
-_BULGE_T = np.linspace(0.0, 1.0, 17)[1:-1]
+class _Ranges:
+    """Index ranges ``[a, a + n)`` of the points ``P``, gathered into one flat array."""
+
+    def __init__(self, P: np.ndarray, a: np.ndarray, n: np.ndarray, t1: np.ndarray, t2: np.ndarray):
+        self.P, self.a, self.n, self.t1, self.t2 = P, a, n, t1, t2
+        self.offs = np.cumsum(n) - n
+        self.last = self.offs + n - 1
+        self.seg = np.repeat(np.arange(len(n)), n)
+        self.d = P[np.repeat(a - self.offs, n) + np.arange(int(n.sum()))]
+        step = np.zeros(len(self.d))
+        step[1:] = np.hypot(*(self.d[1:] - self.d[:-1]).T)
+        step[self.offs] = 0.0
+        cum = np.cumsum(step)
+        self.cum = cum - cum[self.offs][self.seg]
+        self.arc = self.cum[self.last]
+
+    def subset(self, keep: np.ndarray) -> _Ranges:
+        return _Ranges(self.P, self.a[keep], self.n[keep], self.t1[keep], self.t2[keep])
+
+    def points_of(self, keep: np.ndarray) -> np.ndarray:
+        return np.repeat(keep, self.n)
+
+    def chord_params(self) -> np.ndarray:
+        """Chord-length parameters (evenly spaced where a range has no length)."""
+        arc = self.arc[self.seg]
+        even = (np.arange(len(self.d)) - self.offs[self.seg]) / (self.n - 1)[self.seg]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            return np.where(arc > 0, self.cum / arc, even)
+
+    def _sum(self, x: np.ndarray) -> np.ndarray:
+        return np.add.reduceat(x, self.offs)
+
+    def fit_once(self, u: np.ndarray):
+        """Least-squares cubics through each range's ends with its end tangents
+        fixed (Schneider's ``generateBezier``), their points at ``u``, each
+        range's largest error and its index."""
+        b = _basis(u)
+        seg, t1, t2 = self.seg, self.t1, self.t2
+        p0, p3 = self.d[self.offs], self.d[self.last]
+        b1, b2 = b[:, 1], b[:, 2]
+        c00 = self._sum(b1 * b1) * np.einsum("ij,ij->i", t1, t1)
+        c01 = self._sum(b1 * b2) * np.einsum("ij,ij->i", t1, t2)
+        c11 = self._sum(b2 * b2) * np.einsum("ij,ij->i", t2, t2)
+        rest = self.d - (b[:, 0] + b1)[:, None] * p0[seg] - (b2 + b[:, 3])[:, None] * p3[seg]
+        x0 = self._sum(b1 * np.einsum("ij,ij->i", rest, t1[seg]))
+        x1 = self._sum(b2 * np.einsum("ij,ij->i", rest, t2[seg]))
+        det = c00 * c11 - c01 * c01
+        chord = np.hypot(*(p3 - p0).T)
+        solvable = np.abs(det) > 1e-12 * np.maximum(c00 * c11, 1e-300)
+        with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+            al = np.where(solvable, (x0 * c11 - x1 * c01) / det, 0.0)
+            ar = np.where(solvable, (c00 * x1 - c01 * x0) / det, 0.0)
+        eps = 1e-6 * chord
+        # Handles longer than the samples' whole arc come from a near-singular system
+        # (end tangents along one line: a straight run), not from a fair curve.
+        bad = ~(np.isfinite(al) & np.isfinite(ar))
+        al, ar = np.where(bad, 0.0, al), np.where(bad, 0.0, ar)
+        bad |= (al < eps) | (ar < eps) | (np.maximum(al, ar) > 2.0 * self.arc)
+        al = np.where(bad, chord / 3.0, al)  # Schneider's fallback
+        ar = np.where(bad, chord / 3.0, ar)
+        bez = np.stack((p0, p0 + al[:, None] * t1, p3 + ar[:, None] * t2, p3), axis=1)
+        q = np.einsum("nk,nkd->nd", b, bez[seg])
+        diff = q - self.d
+        err2 = diff[:, 0] ** 2 + diff[:, 1] ** 2
+        worst = np.maximum.reduceat(err2, self.offs)
+        split = _first_per_segment(err2 == worst[seg], seg, self.offs)
+        return bez, q, np.sqrt(worst), split
+
+    def reparameterize(self, bez: np.ndarray, u: np.ndarray, q: np.ndarray) -> np.ndarray:
+        """One Newton step towards the closest curve point for every sample
+        (``q`` is the curve at ``u``)."""
+        seg = self.seg
+        v = 1.0 - u
+        d1 = 3.0 * (bez[:, 1:] - bez[:, :-1])  # derivative control points (M, 3, 2)
+        d2 = 2.0 * (d1[:, 1:] - d1[:, :-1])  # (M, 2, 2)
+        q1 = (v * v)[:, None] * d1[seg, 0] + (2.0 * u * v)[:, None] * d1[seg, 1] + (u * u)[:, None] * d1[seg, 2]
+        q2 = v[:, None] * d2[seg, 0] + u[:, None] * d2[seg, 1]
+        diff = q - self.d
+        num = diff[:, 0] * q1[:, 0] + diff[:, 1] * q1[:, 1]
+        den = q1[:, 0] ** 2 + q1[:, 1] ** 2 + diff[:, 0] * q2[:, 0] + diff[:, 1] * q2[:, 1]
+        step = np.divide(num, den, out=np.zeros_like(num), where=np.abs(den) > 1e-12)
+        out = np.clip(u - step, 0.0, 1.0)
+        out[self.offs], out[self.last] = 0.0, 1.0
+        return out
+
+    def bulges(self, bez: np.ndarray, u: np.ndarray, tol: float) -> np.ndarray:
+        """Per range, -1 when its cubic stays within ``tol`` of the bounding box
+        of its points; else the index of the point (parameters ``u``) nearest to
+        where it bulges out furthest.
+
+        The fit's error is measured at the points only: across a long straight
+        side between two of them (a bar's flat top between its rounded corners)
+        a cubic can bow out by several times the tolerance and still pass."""
+        pts = np.einsum("tk,mkd->mtd", _BULGE_BASIS, bez)
+        lo = np.minimum.reduceat(self.d, self.offs)
+        hi = np.maximum.reduceat(self.d, self.offs)
+        excess = np.maximum(lo[:, None] - pts, pts - hi[:, None]).max(axis=2)
+        j = np.argmax(excess, axis=1)
+        out = np.full(len(bez), -1)
+        bulging = excess[np.arange(len(j)), j] > tol
+        if bulging.any():
+            gap = np.abs(u - _BULGE_T[j][self.seg])
+            nearest = _first_per_segment(gap == np.minimum.reduceat(gap, self.offs)[self.seg], self.seg, self.offs)
+            out[bulging] = nearest[bulging]
+        return out
 
 
-def _bulge(bez: np.ndarray, d: np.ndarray, u: np.ndarray, tol: float) -> int | None:
-    """None when the cubic ``bez`` stays within ``tol`` of the bounding box of the points ``d``
-    it was fitted to; else the index of the point (parameters ``u``) nearest to where it
-    bulges out furthest.
+def _fit_ranges(P: np.ndarray, jobs: list[tuple[int, int, np.ndarray, np.ndarray]], tol: float) -> list[list]:
+    """Cubics ``(p0, c1, c2, p3)`` fitting each job's open polyline
+    ``P[a..b]`` (``jobs``: ``(a, b, t1, t2)``, ``t1`` pointing into it at the
+    start and ``t2`` into it at the end), in order along it."""
+    if not jobs:
+        return []
+    leaf: dict[int, np.ndarray] = {}
+    kids: dict[int, tuple[int, int]] = {}
+    a = np.array([j[0] for j in jobs], dtype=np.int64)
+    b = np.array([j[1] for j in jobs], dtype=np.int64)
+    t1 = np.array([j[2] for j in jobs], dtype=np.float64).reshape(-1, 2)
+    t2 = np.array([j[3] for j in jobs], dtype=np.float64).reshape(-1, 2)
+    node = np.arange(len(jobs))
+    count = len(jobs)
+    while len(node):
+        n = b - a + 1
+        # two points: a cubic whose handles keep it within tol of the segment (its
+        # control points stand h·sin θ off the chord, the curve at most ¾ of that)
+        two = n == 2
+        if two.any():
+            p0, p1 = P[a[two]], P[b[two]]
+            chord = p1 - p0
+            length = np.hypot(chord[:, 0], chord[:, 1])
+            dist = length / 3.0
+            c = _units(chord)
+            off = np.maximum(
+                np.abs(t1[two, 0] * c[:, 1] - t1[two, 1] * c[:, 0]), np.abs(t2[two, 0] * c[:, 1] - t2[two, 1] * c[:, 0])
+            )
+            limit = (length > 0) & (off > 1e-12)
+            with np.errstate(divide="ignore"):
+                dist = np.where(limit, np.minimum(dist, tol / (0.75 * np.where(limit, off, 1.0))), dist)
+            bez = np.stack((p0, p0 + dist[:, None] * t1[two], p1 + dist[:, None] * t2[two], p1), axis=1)
+            for k, z in zip(node[two], bez, strict=True):
+                leaf[int(k)] = z
+        rest = ~two
+        if not rest.any():
+            break
+        r = _Ranges(P, a[rest], n[rest], t1[rest], t2[rest])
+        ids = node[rest]
+        split = _decide(r, tol, ids, leaf)
+        # split the ranges that did not fit, the tangent at the split shared by both halves
+        todo = split >= 0
+        s = np.clip(split[todo], 1, r.n[todo] - 2)
+        g = r.a[todo] + s
+        tc = _central_tangents(P[g - 1], P[g], P[g + 1])
+        parent = ids[todo]
+        left = np.arange(count, count + len(parent))
+        right = left + len(parent)
+        count += 2 * len(parent)
+        for p, lk, rk in zip(parent.tolist(), left.tolist(), right.tolist(), strict=True):
+            kids[p] = (lk, rk)
+        a = np.concatenate((r.a[todo], g))
+        b = np.concatenate((g, r.a[todo] + r.n[todo] - 1))
+        t1 = np.concatenate((r.t1[todo], tc))
+        t2 = np.concatenate((-tc, r.t2[todo]))
+        node = np.concatenate((left, right))
 
-    The fit's error is measured at the points only: across a long straight side between two
-    of them (a bar's flat top between its rounded corners) a cubic can bow out by several
-    times the tolerance and still pass."""
-    pts = _basis(_BULGE_T) @ bez
-    excess = np.maximum(d.min(axis=0) - pts, pts - d.max(axis=0)).max(axis=1)
-    j = int(np.argmax(excess))
-    if excess[j] <= tol:
-        return None
-    return int(np.argmin(np.abs(u - _BULGE_T[j])))
+    def walk(k: int, out: list) -> list:
+        while k in kids:
+            lk, k = kids[k]
+            walk(lk, out)
+        out.append(leaf[k])
+        return out
+
+    return [walk(k, []) for k in range(len(jobs))]
+
+
+def _decide(r: _Ranges, tol: float, ids: np.ndarray, leaf: dict) -> np.ndarray:
+    """One round of Schneider's algorithm for the ranges ``r``: the cubic of each
+    range that fits goes into ``leaf`` (by its id in ``ids``); returns per range
+    the index to split it at, -1 for the ranges that fit."""
+    u = r.chord_params()
+    bez, q, err, split = r.fit_once(u)
+    out = split.copy()
+    fits = err <= tol
+    if fits.any():
+        sub = r.subset(fits)
+        bulge = sub.bulges(bez[fits], u[r.points_of(fits)], tol)
+        out[fits] = bulge
+    near = (err > tol) & (err <= _NEWTON_RANGE * tol)
+    if near.any():
+        # Newton reparameterisation, for the ranges that nearly fit
+        idx = np.flatnonzero(near)
+        sub = r.subset(near)
+        uu, bb, qq, ee, ss = u[r.points_of(near)], bez[near], q[r.points_of(near)], err[near], split[near]
+        live = np.ones(len(idx), dtype=bool)
+        for _ in range(_MAX_NEWTON):
+            if not live.any():
+                break
+            cur = sub.subset(live)
+            pts = sub.points_of(live)
+            u2 = cur.reparameterize(bb[live], uu[pts], qq[pts])
+            bez2, q2, err2, split2 = cur.fit_once(u2)
+            li = np.flatnonzero(live)
+            ok = err2 <= tol
+            if ok.any():
+                bulge = cur.subset(ok).bulges(bez2[ok], u2[cur.points_of(ok)], tol)
+                ss[li[ok]] = bulge
+                bb[li[ok]] = bez2[ok]
+            stall = ~ok & (err2 >= ee[li] * 0.98)
+            go = ~ok & ~stall
+            gi = li[go]
+            bb[gi], ee[gi], ss[gi] = bez2[go], err2[go], split2[go]
+            uu[pts] = np.where(np.repeat(go, cur.n), u2, uu[pts])
+            qq[pts] = np.where(np.repeat(go, cur.n)[:, None], q2, qq[pts])
+            live[li[~go]] = False
+        out[idx] = ss
+        bez[idx] = bb
+    for k in np.flatnonzero(out < 0):
+        leaf[int(ids[k])] = bez[k]
+    return out
 
 
 def _fit_cubic(d: np.ndarray, t1: np.ndarray, t2: np.ndarray, tol: float, out: list) -> None:
     """Append cubics ``(p0, c1, c2, p3)`` fitting the open polyline ``d``;
     ``t1`` points into it at the start, ``t2`` into it at the end."""
-    n = len(d)
-    if n == 2:
-        chord = d[1] - d[0]
-        length = math.hypot(*chord)
-        dist = length / 3.0
-        if length > 0:
-            # handles short enough that the curve bows at most tol from the segment: its
-            # control points stand h·sin θ off the chord, the curve at most ¾ of that
-            c = chord / length
-            off = max(abs(t1[0] * c[1] - t1[1] * c[0]), abs(t2[0] * c[1] - t2[1] * c[0]))
-            if off > 1e-12:
-                dist = min(dist, tol / (0.75 * off))
-        out.append(np.array((d[0], d[0] + dist * t1, d[1] + dist * t2, d[1])))
-        return
-    u = _chord_params(d)
-    bez, q, err, split = _fit_once(d, u, t1, t2)
-    if err <= tol:
-        bulge = _bulge(bez, d, u, tol)
-        if bulge is None:
-            out.append(bez)
-            return
-        split = bulge
-    elif err <= _NEWTON_RANGE * tol:
-        for _ in range(_MAX_NEWTON):
-            u = _reparameterize(d, bez, u, q)
-            bez2, q2, err2, split2 = _fit_once(d, u, t1, t2)
-            if err2 <= tol:
-                bulge = _bulge(bez2, d, u, tol)
-                if bulge is None:
-                    out.append(bez2)
-                    return
-                split = bulge
-                break
-            if err2 >= err * 0.98:
-                break
-            bez, q, err, split = bez2, q2, err2, split2
-    split = min(max(split, 1), n - 2)
-    tc = _central_tangent(d[split - 1], d[split], d[split + 1])
-    _fit_cubic(d[: split + 1], t1, -tc, tol, out)
-    _fit_cubic(d[split:], tc, t2, tol, out)
+    out.extend(_fit_ranges(np.asarray(d, dtype=np.float64), [(0, len(d) - 1, t1, t2)], tol)[0])
 
 
 def _local_extrema(d: np.ndarray, tol: float) -> list[tuple[int, int]]:
@@ -561,15 +705,20 @@ def _local_extrema(d: np.ndarray, tol: float) -> list[tuple[int, int]]:
     return out
 
 
-def _fit_piece(d: np.ndarray, t1: np.ndarray, t2: np.ndarray, tol: float, out: list) -> None:
-    """Fit a curve piece: split at its local extrema (smooth joins with the
-    tangent snapped to the axis), then Schneider on each part."""
+def _piece_parts(
+    d: np.ndarray, t1: np.ndarray, t2: np.ndarray, tol: float
+) -> list[tuple[int, int, np.ndarray, np.ndarray]]:
+    """A curve piece split at its local extrema (smooth joins with the tangent
+    snapped to the axis): ``(start, end, t1, t2)`` per part, indices into ``d``,
+    each part for Schneider's fitter."""
+    parts = []
     start = 0
     for i, axis in _local_extrema(d, tol):
         t = _snap_axis(_central_tangent(d[i - 1], d[i], d[i + 1]), axis)
-        _fit_cubic(d[start : i + 1], t1, -t, tol, out)
+        parts.append((start, i, t1, -t))
         start, t1 = i, t
-    _fit_cubic(d[start:], t1, t2, tol, out)
+    parts.append((start, len(d) - 1, t1, t2))
+    return parts
 
 
 # --------------------------------------------------------------------------
@@ -613,13 +762,66 @@ def fit_contour(points: np.ndarray, corners: np.ndarray | None = None, tolerance
     segment ending on the start point; ``[]`` for fewer than 3 distinct
     points.
     """
+    return fit_contours([(points, corners)], tolerance)[0]
+
+
+def fit_contours(contours, tolerance: float = 1.0) -> list[list[tuple]]:
+    """:func:`fit_contour` for each ``(points, corners)`` of ``contours``, the
+    curves of all of them fitted together (see the fitter's notes): a whole
+    font's contours cost about as many numpy calls as one."""
     tol = float(tolerance)
     if not tol > 0:
         raise ValueError(f"tolerance must be positive, not {tolerance!r}")
+    plans = [_plan(points, corners, tol) for points, corners in contours]
+    arrays, jobs, offset = [], [], 0
+    for plan in plans:
+        if plan is None:
+            continue
+        p2, pieces = plan[0], plan[1]
+        for piece in pieces:
+            if piece[0] == "curve":
+                s, parts = piece[1], piece[2]
+                piece_jobs = []
+                for a, b, t1, t2 in parts:
+                    piece_jobs.append(len(jobs))
+                    jobs.append((offset + s + a, offset + s + b, t1, t2))
+                piece.append(piece_jobs)
+        arrays.append(p2)
+        offset += len(p2)
+    fitted = _fit_ranges(np.concatenate(arrays), jobs, tol) if jobs else []
+    out = []
+    for plan in plans:
+        if plan is None:
+            out.append([])
+            continue
+        _, pieces, start_pt = plan
+        segments: list[tuple] = [("moveTo", (start_pt,))]
+        for piece in pieces:
+            if piece[0] == "line":
+                segments.append(("lineTo", (piece[1],)))
+                continue
+            end_pt = piece[3]
+            cubics = [bez for j in piece[4] for bez in fitted[j]]
+            for k, bez in enumerate(cubics):
+                last = k + 1 == len(cubics)
+                pt = end_pt if last else (float(bez[3, 0]), float(bez[3, 1]))
+                segments.append(
+                    ("curveTo", ((float(bez[1, 0]), float(bez[1, 1])), (float(bez[2, 0]), float(bez[2, 1])), pt))
+                )
+        segments.append(("closePath", ()))
+        out.append(segments)
+    return out
+
+
+def _plan(points: np.ndarray, corners: np.ndarray | None, tol: float):
+    """Everything of one contour's fit but the curves: ``(p2, pieces, start
+    point)``, each piece ``["line", end point]`` or ``["curve", start index,
+    parts, end point]`` (parts as :func:`_piece_parts` gives them, indices into
+    ``p2`` from the start index); None for fewer than 3 distinct points."""
     p, given = _clean(points, corners, eps=tol * 1e-3)
     n = len(p)
     if n < 3:
-        return []
+        return None
     corner = given | detect_corners(p)
     p2 = np.concatenate((p, p))
 
@@ -650,29 +852,22 @@ def fit_contour(points: np.ndarray, corners: np.ndarray | None = None, tolerance
             kinds[i] = _SMOOTH
 
     breaks = sorted(kinds)
-    start = breaks[0]
-    segments: list[tuple] = [("moveTo", (tuple(map(float, p[start])),))]
+    pieces: list[list] = []
     for j, s in enumerate(breaks):
         e = breaks[j + 1] if j + 1 < len(breaks) else breaks[0] + n
-        end_pt = tuple(map(float, p2[e]))  # p2[start + n] is the start point
+        end_pt = (float(p2[e, 0]), float(p2[e, 1]))  # p2[start + n] is the start point
         d = p2[s : e + 1]
         if run_end.get(s) == e or len(d) == 2:
-            segments.append(("lineTo", (end_pt,)))
+            pieces.append(["line", end_pt])
             continue
         if kinds[s] != _SMOOTH and kinds[e % n] != _SMOOTH and _segment_distance(d[1:-1], d[0], d[-1]).max() <= tol:
-            segments.append(("lineTo", (end_pt,)))
+            pieces.append(["line", end_pt])
             continue
         t1 = _piece_tangent(d, kinds[s], line_at.get(s), tangents.get(s), forward=True)
         t2 = _piece_tangent(d[::-1], kinds[e % n], line_at.get(e % n), tangents.get(e % n), forward=False)
-        cubics: list[np.ndarray] = []
-        _fit_piece(d, t1, t2, tol, cubics)
-        for k, bez in enumerate(cubics):
-            last = k + 1 == len(cubics)
-            pt = end_pt if last else tuple(map(float, bez[3]))
-            c1, c2 = tuple(map(float, bez[1])), tuple(map(float, bez[2]))
-            segments.append(("curveTo", (c1, c2, pt)))
-    segments.append(("closePath", ()))
-    return segments
+        pieces.append(["curve", s, _piece_parts(d, t1, t2, tol), end_pt])
+    start = breaks[0]
+    return p2, pieces, (float(p[start, 0]), float(p[start, 1]))
 
 
 def _piece_tangent(

@@ -7,7 +7,8 @@
    up to 16 sample points lie inside (even–odd), so overlapping outer shapes
    (an ``X`` of two bars) stay outer shapes and are united.
 2. **Curves.**  Each contour is fitted with :func:`curves.fit_contour` at
-   ``spec.tolerance``, keeping the given corners.
+   ``spec.tolerance``, keeping the given corners (all the font's contours
+   at once, :func:`curves.fit_contours`).
 3. **Overlaps.**  skia-pathops ``simplify(fix_winding=True)`` removes
    overlaps and slight self-intersections under the nonzero rule and leaves
    outer contours counter-clockwise, as fontmake does.
@@ -29,7 +30,7 @@ from fontTools.pens.basePen import BasePen
 from fontTools.pens.recordingPen import RecordingPen
 from fontTools.pens.transformPen import TransformPen
 
-from fontsession.engine.output.curves import draw_contours, fit_contour
+from fontsession.engine.output.curves import draw_contours, fit_contours
 from fontsession.engine.output.spec import FontSpec, GlyphShape
 from fontsession.errors import FontsessionError, GlyphError
 
@@ -195,14 +196,15 @@ def _tidy(commands: list, min_area: float = MIN_CONTOUR_AREA) -> list:
     return pen.value
 
 
-def _outline(shape: GlyphShape, tolerance: float, speck: float = 0.0) -> list:
+def _outline(shape: GlyphShape, fitted: list | None, speck: float = 0.0) -> list:
+    """The final outline of ``shape``: its given outline, else its ``fitted`` contours."""
     path = pathops.Path()
     pen = path.getPen()
     if shape.outline is not None:
         draw_contours(list(shape.outline), pen)
     else:
-        for poly, mask in _oriented(shape):
-            draw_contours(fit_contour(poly, mask, tolerance), pen)
+        for segments in fitted:
+            draw_contours(segments, pen)
     path.simplify(fix_winding=True, keep_starting_points=True, clockwise=False)
     rec = RecordingPen()
     path.draw(rec)
@@ -226,7 +228,14 @@ def build_outlines(spec: FontSpec) -> dict[str, list]:
     if not spec.tolerance > 0:
         raise FontsessionError(f"curve tolerance must be positive, not {spec.tolerance!r}")
     speck = SPECK * float(spec.cap_height)
-    simple = {g.char: _outline(g, float(spec.tolerance), speck) for g in spec.glyphs if g.components is None}
+    drawn = [g for g in spec.glyphs if g.components is None]
+    # every glyph's contours fitted together: the fitter's rounds are shared by the whole font
+    contours = {g.char: _oriented(g) for g in drawn if g.outline is None}
+    flat = fit_contours([c for cs in contours.values() for c in cs], float(spec.tolerance))
+    fitted, k = {}, 0
+    for char, cs in contours.items():
+        fitted[char], k = flat[k : k + len(cs)], k + len(cs)
+    simple = {g.char: _outline(g, fitted.get(g.char), speck) for g in drawn}
     out = dict(simple)
     for g in spec.glyphs:
         if g.components is not None:
