@@ -464,3 +464,39 @@ def test_snapshot_roundtrip(make):
         assert a.outline == b.outline and a.advance == b.advance
         for ca, cb in zip(a.contours, b.contours):
             assert np.abs(np.asarray(ca) - cb).max() <= 1 / 32 + 1e-12
+
+
+def test_an_exported_revision_kerns_and_accents_as_the_font_generated_directly(make, tmp_path):
+    """The snapshot holds the kerning, the accented letters' components and the style
+    classes: a revision exports the font ``generate`` writes from the same key characters
+    (the snapshots of sessions before FSS3 held none of them: no GPOS, empty Á)."""
+    from fontTools.pens.boundsPen import BoundsPen as Bounds
+
+    s = make()
+    s.add([f"{PT}:R"])
+    out = s.export(tmp_path / "rev.otf")
+    gen = pipeline.generate(pipeline.parse_spec(f"{PT}:R"), s.templates, s.solver)
+    spec = pipeline.font_spec(gen)
+    assert spec.kerning and any(g.components for g in spec.glyphs)
+    direct = pipeline.write_output(gen, tmp_path / "direct.otf", spec=spec)
+    fonts = [TTFont(out), TTFont(direct)]
+    pairs = []
+    for font in fonts:
+        sub = font["GPOS"].table.LookupList.Lookup[0].SubTable
+        got = {}
+        for st in sub:
+            for left in st.Coverage.glyphs:
+                c1 = st.ClassDef1.classDefs.get(left, 0)
+                for right, c2 in st.ClassDef2.classDefs.items():
+                    v = st.Class1Record[c1].Class2Record[c2].Value1
+                    if v is not None and getattr(v, "XAdvance", 0):
+                        got[(left, right)] = v.XAdvance
+        pairs.append(got)
+    assert len(pairs[0]) > 100 and pairs[0] == pairs[1]
+    for font in fonts:
+        gs = font.getGlyphSet()
+        pen = Bounds(gs)
+        gs["Aacute"].draw(pen)
+        assert pen.bounds is not None and pen.bounds[3] > font["OS/2"].sCapHeight  # the base and the accent above it
+    assert fonts[0]["OS/2"].usWeightClass == fonts[1]["OS/2"].usWeightClass
+    assert fonts[0]["post"].italicAngle == fonts[1]["post"].italicAngle

@@ -8,11 +8,16 @@ its outline as the user gave it (pen calls).  Exporting a past revision
 writes its snapshot, so the font comes out as it was even after the
 templates change.
 
-Encoding (``FSS2``): one JSON header (zlib) and the polygon coordinates quantised to
+Encoding (``FSS3``): one JSON header (zlib) and the polygon coordinates quantised to
 1/16 font unit, per contour as second differences (a dense polygon along a curve steps
-almost evenly, so nearly all of them fit in seven bits), zigzag varints, zlib — about
-60 KB for the 207 glyphs of a whole font, where the first format (``FSS1``: first
-differences as int32 byte planes, still read) took 82 KB.
+almost evenly, so nearly all of them fit in seven bits), then the kerning values in
+whole font units (as the font is written), all as zigzag varints, zlib — about 60 KB for the 207 glyphs of a whole
+font, where the first format (``FSS1``: first differences as int32 byte planes) took
+82 KB.  Besides the glyphs the header holds everything else of the spec the font is
+written from: the accented letters' components, the kerning pairs' characters, the
+weight and width classes and the italic angle.  ``FSS2`` and ``FSS1`` snapshots (of
+sessions written before 2026-12-19) still read; they held none of that, so their
+fonts come out as they always did, without kerning or accented letters.
 """
 
 from __future__ import annotations
@@ -21,6 +26,7 @@ import json
 import zlib
 
 import numpy as np
+from fontTools.misc.roundTools import otRound
 
 from fontsession.engine.output.export import FontSpec, GlyphShape
 from fontsession.errors import StoreError
@@ -29,7 +35,8 @@ __all__ = ["encode", "decode"]
 
 #: Coordinates are stored in units of 1/QUANTUM font unit.
 QUANTUM = 16
-_MAGIC = b"FSS2"
+_MAGIC = b"FSS3"
+_MAGIC_V2 = b"FSS2"
 _MAGIC_V1 = b"FSS1"
 
 
@@ -51,8 +58,15 @@ def encode(spec: FontSpec) -> bytes:
                 "outline": None
                 if g.outline is None
                 else [[op, [list(p) if p is not None else None for p in pts]] for op, pts in g.outline],
+                "components": None
+                if g.components is None
+                else [[c, float(dx), float(dy)] for c, dx, dy in g.components],
+                "corners": None
+                if g.corners is None or g.outline is not None
+                else [np.flatnonzero(np.asarray(m, dtype=bool)).tolist() for m in g.corners],
             }
         )
+    kern = spec.kerning
     head = {
         "family": spec.family,
         "style": spec.style,
@@ -63,10 +77,22 @@ def encode(spec: FontSpec) -> bytes:
         "x_height": spec.x_height,
         "version": spec.version,
         "tolerance": spec.tolerance,
+        "weight_class": spec.weight_class,
+        "width_class": spec.width_class,
+        "italic_angle": float(spec.italic_angle),
+        "kern_left": "".join(a for a, _, _ in kern),
+        "kern_right": "".join(b for _, b, _ in kern),
         "glyphs": glyphs,
     }
+    if any(not (isinstance(a, str) and len(a) == 1 and isinstance(b, str) and len(b) == 1) for a, b, _ in kern):
+        raise StoreError("a kerning pair is not two characters")
     head_z = zlib.compress(json.dumps(head, separators=(",", ":")).encode(), 6)
-    flat = np.concatenate(coords) if coords else np.zeros(0, np.int64)
+    try:  # in whole font units, as the font is written (engine.output.kerning)
+        values = [otRound(float(v)) for _, _, v in kern]
+    except (TypeError, ValueError, OverflowError):
+        raise StoreError("a kerning value is not a number") from None
+    coords.append(np.array(values, dtype=np.int64))
+    flat = np.concatenate(coords)
     if flat.size and np.abs(flat).max() >= 2**31:
         raise StoreError("a generated glyph is too large to store")
     body_z = zlib.compress(_varints(flat), 6)
@@ -111,7 +137,7 @@ def _unvarints(data: bytes) -> np.ndarray:
 
 def decode(data: bytes) -> FontSpec:
     magic = data[:4]
-    if magic not in (_MAGIC, _MAGIC_V1):
+    if magic not in (_MAGIC, _MAGIC_V2, _MAGIC_V1):
         raise StoreError("the revision's snapshot is not in a known format")
     try:
         n = int.from_bytes(data[4:8], "little")
@@ -122,11 +148,37 @@ def decode(data: bytes) -> FontSpec:
             flat = np.ascontiguousarray(planes.T).view("<i4").ravel().astype(np.int64)
         else:
             flat = _unvarints(body)
-        if len(flat) != 2 * sum(sum(g["sizes"]) for g in head["glyphs"]):
+        n_kern = len(head.get("kern_left", ""))
+        if len(head.get("kern_right", "")) != n_kern:
+            raise ValueError("its kerning pairs do not match")
+        if len(flat) != 2 * sum(sum(g["sizes"]) for g in head["glyphs"]) + n_kern:
             raise ValueError("its coordinates do not match its glyphs")
     except (zlib.error, ValueError, KeyError, TypeError) as exc:
         raise StoreError(f"the revision's snapshot is damaged ({exc})") from None
-    second = magic == _MAGIC
+    try:
+        shapes, kerning = _glyphs(head, flat, magic != _MAGIC_V1)
+    except (ValueError, KeyError, TypeError, IndexError) as exc:
+        raise StoreError(f"the revision's snapshot is damaged ({exc})") from None
+    return FontSpec(
+        family=head["family"],
+        style=head["style"],
+        units_per_em=head["units_per_em"],
+        ascender=head["ascender"],
+        descender=head["descender"],
+        cap_height=head["cap_height"],
+        x_height=head["x_height"],
+        glyphs=shapes,
+        version=head["version"],
+        tolerance=head["tolerance"],
+        weight_class=head.get("weight_class"),
+        width_class=head.get("width_class", 5),
+        italic_angle=head.get("italic_angle", 0.0),
+        kerning=kerning,
+    )
+
+
+def _glyphs(head: dict, flat: np.ndarray, second: bool):
+    """The glyphs and kerning pairs of a decoded header and its numbers."""
     shapes, pos = [], 0
     for g in head["glyphs"]:
         contours = []
@@ -139,16 +191,21 @@ def decode(data: bytes) -> FontSpec:
         outline = None
         if g["outline"] is not None:
             outline = tuple((op, tuple(tuple(p) if p is not None else None for p in pts)) for op, pts in g["outline"])
-        shapes.append(GlyphShape(g["char"], tuple(contours), g["advance"], outline=outline))
-    return FontSpec(
-        family=head["family"],
-        style=head["style"],
-        units_per_em=head["units_per_em"],
-        ascender=head["ascender"],
-        descender=head["descender"],
-        cap_height=head["cap_height"],
-        x_height=head["x_height"],
-        glyphs=tuple(shapes),
-        version=head["version"],
-        tolerance=head["tolerance"],
-    )
+        components = g.get("components")
+        if components is not None:
+            components = tuple((c, dx, dy) for c, dx, dy in components)
+        corners = g.get("corners")
+        if corners is not None:
+            masks = []
+            for contour, marked in zip(contours, corners, strict=True):
+                m = np.zeros(len(contour), dtype=bool)
+                m[marked] = True
+                masks.append(m)
+            corners = tuple(masks)
+        shapes.append(
+            GlyphShape(
+                g["char"], tuple(contours), g["advance"], corners=corners, outline=outline, components=components
+            )
+        )
+    kerning = tuple(zip(head.get("kern_left", ""), head.get("kern_right", ""), flat[pos:].tolist(), strict=True))
+    return tuple(shapes), kerning

@@ -1,6 +1,7 @@
 """Revision snapshots as bytes (fontsession.store.snapshot): exact round trips of the
-second-difference varint format, files written in the first format still read, and damage
-reported as a StoreError instead of a wrong font."""
+second-difference varint format — glyphs, components, kerning and style classes —, files
+written in the two earlier formats still read, and damage reported as a StoreError instead
+of a wrong font."""
 
 from __future__ import annotations
 
@@ -37,7 +38,13 @@ def _spec() -> FontSpec:
             GlyphShape("I", (bar,), 120.0),
             GlyphShape("x", (far,), 500.0),
             GlyphShape("l", (), 100.0, outline=key),
+            GlyphShape("\u00cd", (), 120.0, components=(("I", 0.0, 0.0), ("\u00b4", 12.5, 640.0))),
+            GlyphShape("\u00b4", (bar * 0.1 + 20,), 150.0, corners=(np.array([True, False, True, False]),)),
         ),
+        kerning=(("O", "I", -12.4), ("I", "O", 30.6), ("x", "l", 0.2)),
+        weight_class=350,
+        width_class=4,
+        italic_angle=-7.25,
     )
 
 
@@ -50,12 +57,25 @@ def _same(a: FontSpec, b: FontSpec, tol: float) -> None:
             assert np.abs(np.asarray(ca) - cb).max() <= tol
 
 
+def _same_font(a: FontSpec, b: FontSpec) -> None:
+    """Everything besides the glyphs' shapes that the font is written from."""
+    for ga, gb in zip(a.glyphs, b.glyphs):
+        assert ga.components == gb.components
+        assert (ga.corners is None) == (gb.corners is None)
+        if ga.corners is not None:
+            assert all(np.array_equal(ma, mb) for ma, mb in zip(ga.corners, gb.corners))
+    # kerning in whole font units, as the font is written
+    assert b.kerning == tuple((l, r, round(v)) for l, r, v in a.kerning)
+    assert (b.weight_class, b.width_class, b.italic_angle) == (a.weight_class, a.width_class, a.italic_angle)
+
+
 def test_round_trip_to_a_sixteenth_of_a_unit():
     spec = _spec()
     data = snapshot.encode(spec)
-    assert data[:4] == b"FSS2"
+    assert data[:4] == b"FSS3"
     again = snapshot.decode(data)
     _same(spec, again, 1 / 32 + 1e-12)
+    _same_font(spec, again)
     # and a decoded snapshot encodes to the same bytes (the coordinates are already on the grid)
     assert snapshot.encode(again) == data
 
@@ -104,6 +124,31 @@ def _encode_v1(spec: FontSpec) -> bytes:
     return b"FSS1" + len(head_z).to_bytes(4, "little") + head_z + zlib.compress(planes)
 
 
+def _encode_v2(spec: FontSpec) -> bytes:
+    """The second format, as sessions written before FSS3 hold it: FSS3 without
+    components, corners, kerning or style classes."""
+    data = snapshot.encode(spec)
+    n = int.from_bytes(data[4:8], "little")
+    head = json.loads(zlib.decompress(data[8 : 8 + n]))
+    kern = len(head["kern_left"])
+    for key in ("weight_class", "width_class", "italic_angle", "kern_left", "kern_right"):
+        del head[key]
+    for g in head["glyphs"]:
+        del g["components"], g["corners"]
+    flat = snapshot._unvarints(zlib.decompress(data[8 + n :]))
+    head_z = zlib.compress(json.dumps(head).encode())
+    body = zlib.compress(snapshot._varints(flat[: len(flat) - kern]))
+    return b"FSS2" + len(head_z).to_bytes(4, "little") + head_z + body
+
+
+def test_a_snapshot_of_the_second_format_still_reads():
+    spec = _spec()
+    old = snapshot.decode(_encode_v2(spec))
+    _same(spec, old, 1 / 32 + 1e-12)
+    assert old.kerning == () and all(g.components is None for g in old.glyphs)
+    _same(old, snapshot.decode(snapshot.encode(old)), 0.0)
+
+
 def test_a_snapshot_of_the_first_format_still_reads():
     spec = _spec()
     old = snapshot.decode(_encode_v1(spec))
@@ -124,9 +169,9 @@ def test_damage_is_a_store_error(damage):
     if damage == "magic":
         bad = b"FSS9" + bytes(data[4:])
     elif damage == "truncated":  # the coordinates stop inside a number
-        bad = b"FSS2" + bytes(data[4:8]) + head + zlib.compress(body[:-1] + b"\x80")
+        bad = b"FSS3" + bytes(data[4:8]) + head + zlib.compress(body[:-1] + b"\x80")
     elif damage == "extra":  # more coordinates than the glyphs have points
-        bad = b"FSS2" + bytes(data[4:8]) + head + zlib.compress(body + b"\x02\x02")
+        bad = b"FSS3" + bytes(data[4:8]) + head + zlib.compress(body + b"\x02\x02")
     else:
         bad = bytes(data[: 8 + n]) + b"not zlib at all"
     with pytest.raises(StoreError):
