@@ -236,17 +236,42 @@ def _douglas_peucker(
         active = split[rid]
 
 
-def _straight_runs(p2: np.ndarray, n: int, anchors: list[int], corner: np.ndarray, tol: float):
+def _run_candidates(p2: np.ndarray, n: int, anchors: list[int]) -> tuple[np.ndarray, np.ndarray]:
+    """The closed polyline :func:`_straight_runs` simplifies (from the first
+    anchor round to it again) and the indices it keeps (the anchors)."""
+    a0 = anchors[0]
+    return p2[a0 : a0 + n + 1], np.array([a - a0 for a in anchors] + [n])
+
+
+def _simplified(polylines: list[tuple[np.ndarray, np.ndarray]], tol: float) -> list[tuple[np.ndarray, np.ndarray]]:
+    """:func:`_douglas_peucker` at half ``tol`` of every ``(d, fixed)`` of
+    ``polylines`` — all of them as one polyline whose fixed points hold each
+    apart, so one run of it decides every range of every contour."""
+    if not polylines:
+        return []
+    sizes = np.array([len(d) for d, _ in polylines])
+    offs = np.cumsum(sizes) - sizes
+    d = np.concatenate([d for d, _ in polylines])
+    fixed = np.concatenate([f + o for (_, f), o in zip(polylines, offs, strict=True)] + [offs, offs + sizes - 1])
+    # no edge shorter than this can pass the line test of _straight_runs
+    min_len = math.sqrt(8.0 * LINE_RADIUS * 0.05) * tol
+    k, sag = _douglas_peucker(d, 0.5 * tol, np.unique(fixed), min_arc=min_len)
+    out = []
+    for o, m in zip(offs, sizes, strict=True):
+        lo, hi = np.searchsorted(k, o), np.searchsorted(k, o + m)
+        out.append((k[lo:hi] - o, sag[lo : hi - 1]))
+    return out
+
+
+def _straight_runs(p2: np.ndarray, n: int, anchors: list[int], corner: np.ndarray, tol: float, simplified):
     """Straight runs ``(s, e)`` in cyclic indices (``0 ≤ s < n``, ``s < e ≤ s + n``):
-    Douglas–Peucker edges between ``anchors`` that pass the line test of the
-    module doc, merged where they meet at a non-corner point."""
+    Douglas–Peucker edges between ``anchors`` (``simplified``: the kept indices
+    and each edge's largest deviation, from :func:`_simplified`) that pass the
+    line test of the module doc, merged where they meet at a non-corner point."""
     line_tol = 0.5 * tol
     a0 = anchors[0]
     d = p2[a0 : a0 + n + 1]
-    fixed = np.array([a - a0 for a in anchors] + [n])
-    # no edge shorter than this can pass the line test below
-    min_len = math.sqrt(8.0 * LINE_RADIUS * 0.05) * tol
-    k, sag = _douglas_peucker(d, line_tol, fixed, min_arc=min_len)
+    k, sag = simplified
     chord = d[k[1:]] - d[k[:-1]]
     length2 = chord[:, 0] ** 2 + chord[:, 1] ** 2
     straight = (np.diff(k) >= 2) & (length2 >= 8.0 * LINE_RADIUS * tol * np.maximum(sag, 0.05 * tol))
@@ -334,22 +359,32 @@ def _central_tangent(prev: np.ndarray, here: np.ndarray, nxt: np.ndarray) -> np.
 
 def _end_tangent(d: np.ndarray) -> np.ndarray:
     """Unit tangent at ``d[0]`` pointing into the polyline, one-sided: the
-    derivative of the chord-length quadratic through ``d[0..2]``."""
-    t1 = _unit(d[1] - d[0])
-    if len(d) < 3:
-        return t1
-    a = d[1] - d[0]
-    b = d[2] - d[1]
-    h1 = math.hypot(a[0], a[1])
-    h2 = math.hypot(b[0], b[1])
+    derivative of the chord-length quadratic through ``d[0..2]`` (in Python
+    floats: two-vectors are cheaper so than as arrays)."""
+    pts = d[:3].tolist()
+    (x0, y0), (x1, y1) = pts[0], pts[1]
+    ax, ay = x1 - x0, y1 - y0
+    h1 = math.hypot(ax, ay)
+    t1 = (ax / h1, ay / h1) if h1 >= 1e-12 else (0.0, 0.0)
+    if len(pts) < 3:
+        return np.array(t1)
+    x2, y2 = pts[2]
+    bx, by = x2 - x1, y2 - y1
+    h2 = math.hypot(bx, by)
     if h1 < 1e-12 or h2 < 1e-12:
-        return t1
+        return np.array(t1)
     # f'(0) of the quadratic through (0, d0), (h1, d1), (h1+h2, d2)
-    t = a * ((h1 + h2) / (h1 * h2) - h1 / (h2 * (h1 + h2))) - b * (h1 / (h2 * (h1 + h2)))
-    t = _unit(t)
-    if float(t @ t1) < math.cos(math.radians(45.0)):
-        return t1
-    return t
+    ca = (h1 + h2) / (h1 * h2) - h1 / (h2 * (h1 + h2))
+    cb = h1 / (h2 * (h1 + h2))
+    tx, ty = ax * ca - bx * cb, ay * ca - by * cb
+    m = math.hypot(tx, ty)
+    t = (tx / m, ty / m) if m >= 1e-12 else (0.0, 0.0)
+    if t[0] * t1[0] + t[1] * t1[1] < _COS_45:
+        return np.array(t1)
+    return np.array(t)
+
+
+_COS_45 = math.cos(math.radians(45.0))
 
 
 def _angle_between(u: np.ndarray, v: np.ndarray) -> float:
@@ -772,7 +807,10 @@ def fit_contours(contours, tolerance: float = 1.0) -> list[list[tuple]]:
     tol = float(tolerance)
     if not tol > 0:
         raise ValueError(f"tolerance must be positive, not {tolerance!r}")
-    plans = [_plan(points, corners, tol) for points, corners in contours]
+    prepared = [_prepare(points, corners, tol) for points, corners in contours]
+    live = [c for c in prepared if c is not None]
+    simplified = iter(_simplified([_run_candidates(c[1], len(c[0]), c[3]) for c in live], tol))
+    plans = [None if c is None else _plan(*c, tol, next(simplified)) for c in prepared]
     arrays, jobs, offset = [], [], 0
     for plan in plans:
         if plan is None:
@@ -813,29 +851,34 @@ def fit_contours(contours, tolerance: float = 1.0) -> list[list[tuple]]:
     return out
 
 
-def _plan(points: np.ndarray, corners: np.ndarray | None, tol: float):
-    """Everything of one contour's fit but the curves: ``(p2, pieces, start
-    point)``, each piece ``["line", end point]`` or ``["curve", start index,
-    parts, end point]`` (parts as :func:`_piece_parts` gives them, indices into
-    ``p2`` from the start index); None for fewer than 3 distinct points."""
+def _prepare(points: np.ndarray, corners: np.ndarray | None, tol: float):
+    """A contour cleaned, its corners found and the anchors its straight runs
+    are looked for between: ``(p, p2, corner, anchors)``; None for fewer than
+    3 distinct points."""
     p, given = _clean(points, corners, eps=tol * 1e-3)
     n = len(p)
     if n < 3:
         return None
     corner = given | detect_corners(p)
-    p2 = np.concatenate((p, p))
-
-    kinds: dict[int, int] = {}  # break index -> _CORNER / _LINE_END / _SMOOTH
-    tangents: dict[int, np.ndarray] = {}  # for _SMOOTH breaks
-    for i in np.flatnonzero(corner):
-        kinds[int(i)] = _CORNER
-
-    anchors = sorted(kinds)
+    anchors = [int(i) for i in np.flatnonzero(corner)]
     if not anchors:
         a = int(np.argmin(p[:, 0]))
         far = int(np.argmax(np.hypot(*(p - p[a]).T)))
         anchors = sorted({a, far}) if far != a else [a]
-    runs = _straight_runs(p2, n, anchors, corner, tol)
+    return p, np.concatenate((p, p)), corner, anchors
+
+
+def _plan(p: np.ndarray, p2: np.ndarray, corner: np.ndarray, anchors: list[int], tol: float, simplified):
+    """Everything of one contour's fit but the curves: ``(p2, pieces, start
+    point)``, each piece ``["line", end point]`` or ``["curve", start index,
+    parts, end point]`` (parts as :func:`_piece_parts` gives them, indices into
+    ``p2`` from the start index)."""
+    n = len(p)
+    kinds: dict[int, int] = {}  # break index -> _CORNER / _LINE_END / _SMOOTH
+    tangents: dict[int, np.ndarray] = {}  # for _SMOOTH breaks
+    for i in np.flatnonzero(corner):
+        kinds[int(i)] = _CORNER
+    runs = _straight_runs(p2, n, anchors, corner, tol, simplified)
     line_at: dict[int, np.ndarray] = {}  # non-corner line end -> line direction
     run_end: dict[int, int] = {}
     for s, e in runs:

@@ -28,7 +28,6 @@ from fontTools.misc.roundTools import otRound
 from fontTools.pens.areaPen import AreaPen
 from fontTools.pens.basePen import BasePen
 from fontTools.pens.recordingPen import RecordingPen
-from fontTools.pens.transformPen import TransformPen
 
 from fontsession.engine.output.curves import draw_contours, fit_contours
 from fontsession.engine.output.spec import FontSpec, GlyphShape
@@ -189,11 +188,82 @@ def _without_spikes(start, body: list) -> list:
 
 def _tidy(commands: list, min_area: float = MIN_CONTOUR_AREA) -> list:
     """Rounded, cubic-only contours without degenerate segments."""
-    pen = _TidyPen()
-    pen.min_area = max(MIN_CONTOUR_AREA, min_area)
-    draw_contours(commands, pen)
-    pen._flush()  # a last contour the recording left unclosed
-    return pen.value
+    if not all(op in _PLAIN and (op != "curveTo" or len(pts) == 3) for op, pts in commands):
+        pen = _TidyPen()
+        pen.min_area = max(MIN_CONTOUR_AREA, min_area)
+        draw_contours(commands, pen)
+        pen._flush()  # a last contour the recording left unclosed
+        return pen.value
+    return _tidy_plain(commands, max(MIN_CONTOUR_AREA, min_area))
+
+
+#: Pen calls :func:`_tidy_plain` takes as they are (``curveTo`` with one cubic's three
+#: points): what skia-pathops draws of cubic outlines, nearly all the writer sees.
+_PLAIN = frozenset(("moveTo", "lineTo", "curveTo", "closePath", "endPath"))
+
+
+def _tidy_plain(commands: list, min_area: float) -> list:
+    """:class:`_TidyPen` for plain pen calls, without a pen's call per point: the same
+    rounding, the same segments dropped, the same contours kept (areas as AreaPen
+    computes them)."""
+    out: list = []
+    start = cur = None
+    body: list = []
+
+    def flush():
+        if start is None:
+            return
+        while body and body[-1][0] == "lineTo" and body[-1][1][0] == start:
+            body.pop()  # closePath draws the closing line
+        kept = _without_spikes(start, body)
+        if not kept:
+            return
+        # AreaPen's sums, in its order
+        value = 0
+        x0, y0 = start
+        for op, pts in kept:
+            if op == "curveTo":
+                (a1, b1), (a2, b2), (a3, b3) = pts
+                x1, y1, x2, y2, x3, y3 = a1 - x0, b1 - y0, a2 - x0, b2 - y0, a3 - x0, b3 - y0
+                value -= (x1 * (-y2 - y3) + x2 * (y1 - 2 * y3) + x3 * (y1 + 2 * y2)) * 0.15
+            x1, y1 = pts[-1]
+            value -= (x1 - x0) * (y1 + y0) * 0.5
+            x0, y0 = x1, y1
+        x1, y1 = start
+        value -= (x1 - x0) * (y1 + y0) * 0.5
+        if abs(value) >= min_area:
+            out.append(("moveTo", (start,)))
+            out.extend(kept)
+            out.append(("closePath", ()))
+
+    for op, pts in commands:
+        if op == "moveTo":
+            flush()
+            body = []
+            start = cur = (otRound(pts[0][0]), otRound(pts[0][1]))
+        elif op == "lineTo":
+            p = (otRound(pts[0][0]), otRound(pts[0][1]))
+            if p != cur:
+                body.append(("lineTo", (p,)))
+                cur = p
+        elif op == "curveTo":
+            c1, c2, p = ((otRound(q[0]), otRound(q[1])) for q in pts)
+            if c1 == c2 == p == cur:
+                continue
+            xs, ys = (cur[0], c1[0], c2[0], p[0]), (cur[1], c1[1], c2[1], p[1])
+            if (c1 == cur and c2 == p) or (max(xs) - min(xs) <= 1 and max(ys) - min(ys) <= 1):
+                if p != cur:  # a straight or a one-unit curve: a line
+                    body.append(("lineTo", (p,)))
+                    cur = p
+                continue
+            body.append(("curveTo", (c1, c2, p)))
+            cur = p
+        else:
+            flush()
+            start = cur = None
+            body = []
+    flush()  # a last contour the recording left unclosed
+    return out
 
 
 def _outline(shape: GlyphShape, fitted: list | None, speck: float = 0.0) -> list:
@@ -241,17 +311,9 @@ def build_outlines(spec: FontSpec) -> dict[str, list]:
         if g.components is not None:
             rec: list = []
             for char, dx, dy in validated_components(g, simple):
-                draw_contours(simple[char], TransformPen(_Recorder(rec), (1, 0, 0, 1, dx, dy)))
+                rec.extend((op, tuple((x + dx, y + dy) for x, y in pts)) for op, pts in simple[char])
             out[g.char] = rec
     return out
-
-
-class _Recorder(RecordingPen):
-    """A RecordingPen appending to a given list."""
-
-    def __init__(self, value: list):
-        super().__init__()
-        self.value = value
 
 
 def validated_components(shape: GlyphShape, simple) -> list[tuple[str, int, int]]:
