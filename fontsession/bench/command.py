@@ -67,6 +67,11 @@ def add_arguments(p: argparse.ArgumentParser) -> argparse.ArgumentParser:
         metavar="OUT.png",
         help="the sheet's output file (sheet; quality --corpus: the worst glyphs; fidelity: the worst stem ends)",
     )
+    p.add_argument(
+        "--baseline",
+        metavar="DIR",
+        help="session: also run the bench with the code of the checkout DIR, printed beside this code's",
+    )
     p.add_argument("--n", type=int, default=100, metavar="N", help="fuzz: how many inputs (default 100)")
     p.add_argument("--seed", type=int, default=0, metavar="S", help="fuzz: which inputs (default 0)")
     from .examples import add_arguments as examples_arguments  # --corpus, --jobs
@@ -94,7 +99,7 @@ def run(args) -> int:
     if args.which == "session":  # sessions: bench/session.py
         from . import session
 
-        rep = session.run(args.cache)
+        rep = session.run(args.cache, baseline=args.baseline)
         print(json.dumps(rep)) if args.json else session.print_report(rep)
         return 0
     if args.which == "fuzz":  # broken and runaway inputs, each in a process of its own (bench/fuzz.py)

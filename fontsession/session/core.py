@@ -152,15 +152,25 @@ class Session:
     def prepare(self) -> None:
         """Load the templates and derive the rows of the current key characters now.
 
-        Opening reads only the file; the first change needs both.  The
+        Opening reads only the file; the first change needs both, and the
+        facts (kerning, marks, borrowed outlines) of the templates the
+        current revision weights, which a change's snapshot blends: they are
+        decoded here too (the template cache decodes each on first read; 32
+        weighted templates took 0.15 s of the first change's snapshot).  The
         terminal app calls this in a worker right after opening, so that the
         first edit is as quick as every later one.
         """
-        _ = self.templates
+        templates = self.templates
         for vid in self._key_versions().values():
             v = self._version(vid)
             if v.state == OK:
                 self._keys.rows_of(v)
+        if self.current is not None:
+            from ..engine.output.typesetting import WEIGHTED
+
+            for tid, w in self.revision().skin_weights.items():
+                if w > WEIGHTED and tid in templates.facts:
+                    _ = templates.facts[tid]
 
     # -- the snapshots folder ----------------------------------------------------------------------
 
