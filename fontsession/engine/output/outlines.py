@@ -7,7 +7,8 @@
    up to 16 sample points lie inside (even–odd), so overlapping outer shapes
    (an ``X`` of two bars) stay outer shapes and are united.
 2. **Curves.**  Each contour is fitted with :func:`curves.fit_contour` at
-   ``spec.tolerance``, keeping the given corners.
+   ``spec.tolerance``, keeping the given corners (all the font's contours
+   at once, :func:`curves.fit_contours`).
 3. **Overlaps.**  skia-pathops ``simplify(fix_winding=True)`` removes
    overlaps and slight self-intersections under the nonzero rule and leaves
    outer contours counter-clockwise, as fontmake does.
@@ -27,9 +28,8 @@ from fontTools.misc.roundTools import otRound
 from fontTools.pens.areaPen import AreaPen
 from fontTools.pens.basePen import BasePen
 from fontTools.pens.recordingPen import RecordingPen
-from fontTools.pens.transformPen import TransformPen
 
-from fontsession.engine.output.curves import draw_contours, fit_contour
+from fontsession.engine.output.curves import draw_contours, fit_contours
 from fontsession.engine.output.spec import FontSpec, GlyphShape
 from fontsession.errors import FontsessionError, GlyphError
 
@@ -188,21 +188,93 @@ def _without_spikes(start, body: list) -> list:
 
 def _tidy(commands: list, min_area: float = MIN_CONTOUR_AREA) -> list:
     """Rounded, cubic-only contours without degenerate segments."""
-    pen = _TidyPen()
-    pen.min_area = max(MIN_CONTOUR_AREA, min_area)
-    draw_contours(commands, pen)
-    pen._flush()  # a last contour the recording left unclosed
-    return pen.value
+    if not all(op in _PLAIN and (op != "curveTo" or len(pts) == 3) for op, pts in commands):
+        pen = _TidyPen()
+        pen.min_area = max(MIN_CONTOUR_AREA, min_area)
+        draw_contours(commands, pen)
+        pen._flush()  # a last contour the recording left unclosed
+        return pen.value
+    return _tidy_plain(commands, max(MIN_CONTOUR_AREA, min_area))
 
 
-def _outline(shape: GlyphShape, tolerance: float, speck: float = 0.0) -> list:
+#: Pen calls :func:`_tidy_plain` takes as they are (``curveTo`` with one cubic's three
+#: points): what skia-pathops draws of cubic outlines, nearly all the writer sees.
+_PLAIN = frozenset(("moveTo", "lineTo", "curveTo", "closePath", "endPath"))
+
+
+def _tidy_plain(commands: list, min_area: float) -> list:
+    """:class:`_TidyPen` for plain pen calls, without a pen's call per point: the same
+    rounding, the same segments dropped, the same contours kept (areas as AreaPen
+    computes them)."""
+    out: list = []
+    start = cur = None
+    body: list = []
+
+    def flush():
+        if start is None:
+            return
+        while body and body[-1][0] == "lineTo" and body[-1][1][0] == start:
+            body.pop()  # closePath draws the closing line
+        kept = _without_spikes(start, body)
+        if not kept:
+            return
+        # AreaPen's sums, in its order
+        value = 0
+        x0, y0 = start
+        for op, pts in kept:
+            if op == "curveTo":
+                (a1, b1), (a2, b2), (a3, b3) = pts
+                x1, y1, x2, y2, x3, y3 = a1 - x0, b1 - y0, a2 - x0, b2 - y0, a3 - x0, b3 - y0
+                value -= (x1 * (-y2 - y3) + x2 * (y1 - 2 * y3) + x3 * (y1 + 2 * y2)) * 0.15
+            x1, y1 = pts[-1]
+            value -= (x1 - x0) * (y1 + y0) * 0.5
+            x0, y0 = x1, y1
+        x1, y1 = start
+        value -= (x1 - x0) * (y1 + y0) * 0.5
+        if abs(value) >= min_area:
+            out.append(("moveTo", (start,)))
+            out.extend(kept)
+            out.append(("closePath", ()))
+
+    for op, pts in commands:
+        if op == "moveTo":
+            flush()
+            body = []
+            start = cur = (otRound(pts[0][0]), otRound(pts[0][1]))
+        elif op == "lineTo":
+            p = (otRound(pts[0][0]), otRound(pts[0][1]))
+            if p != cur:
+                body.append(("lineTo", (p,)))
+                cur = p
+        elif op == "curveTo":
+            c1, c2, p = ((otRound(q[0]), otRound(q[1])) for q in pts)
+            if c1 == c2 == p == cur:
+                continue
+            xs, ys = (cur[0], c1[0], c2[0], p[0]), (cur[1], c1[1], c2[1], p[1])
+            if (c1 == cur and c2 == p) or (max(xs) - min(xs) <= 1 and max(ys) - min(ys) <= 1):
+                if p != cur:  # a straight or a one-unit curve: a line
+                    body.append(("lineTo", (p,)))
+                    cur = p
+                continue
+            body.append(("curveTo", (c1, c2, p)))
+            cur = p
+        else:
+            flush()
+            start = cur = None
+            body = []
+    flush()  # a last contour the recording left unclosed
+    return out
+
+
+def _outline(shape: GlyphShape, fitted: list | None, speck: float = 0.0) -> list:
+    """The final outline of ``shape``: its given outline, else its ``fitted`` contours."""
     path = pathops.Path()
     pen = path.getPen()
     if shape.outline is not None:
         draw_contours(list(shape.outline), pen)
     else:
-        for poly, mask in _oriented(shape):
-            draw_contours(fit_contour(poly, mask, tolerance), pen)
+        for segments in fitted:
+            draw_contours(segments, pen)
     path.simplify(fix_winding=True, keep_starting_points=True, clockwise=False)
     rec = RecordingPen()
     path.draw(rec)
@@ -226,23 +298,22 @@ def build_outlines(spec: FontSpec) -> dict[str, list]:
     if not spec.tolerance > 0:
         raise FontsessionError(f"curve tolerance must be positive, not {spec.tolerance!r}")
     speck = SPECK * float(spec.cap_height)
-    simple = {g.char: _outline(g, float(spec.tolerance), speck) for g in spec.glyphs if g.components is None}
+    drawn = [g for g in spec.glyphs if g.components is None]
+    # every glyph's contours fitted together: the fitter's rounds are shared by the whole font
+    contours = {g.char: _oriented(g) for g in drawn if g.outline is None}
+    flat = fit_contours([c for cs in contours.values() for c in cs], float(spec.tolerance))
+    fitted, k = {}, 0
+    for char, cs in contours.items():
+        fitted[char], k = flat[k : k + len(cs)], k + len(cs)
+    simple = {g.char: _outline(g, fitted.get(g.char), speck) for g in drawn}
     out = dict(simple)
     for g in spec.glyphs:
         if g.components is not None:
             rec: list = []
             for char, dx, dy in validated_components(g, simple):
-                draw_contours(simple[char], TransformPen(_Recorder(rec), (1, 0, 0, 1, dx, dy)))
+                rec.extend((op, tuple((x + dx, y + dy) for x, y in pts)) for op, pts in simple[char])
             out[g.char] = rec
     return out
-
-
-class _Recorder(RecordingPen):
-    """A RecordingPen appending to a given list."""
-
-    def __init__(self, value: list):
-        super().__init__()
-        self.value = value
 
 
 def validated_components(shape: GlyphShape, simple) -> list[tuple[str, int, int]]:
