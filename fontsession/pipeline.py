@@ -20,7 +20,7 @@ import numpy as np
 from .engine.blending import adjust
 from .engine.blending.adjust import estimate_adjusted
 from .engine.blending.estimate import Estimate, EstimateError, Problem, estimate, example_rows, simplex_lsq_gram
-from .engine.blending.morph import TemplateSet, build_template_set
+from .engine.blending.morph import TemplateSet
 from .engine.blending.structure import structural_mask
 from .engine.blending.synthesis import SynthGlyph, synthesize
 from .engine.conversion.convert import GlyphModel
@@ -44,28 +44,13 @@ class Templates:
 
 def load_templates(templates: Path | None = None, cache=None, progress=None) -> Templates:
     """The template database, its conversions and its stacks' facts from ``cache`` (default:
-    the user's template cache), what it lacks computed and stored there."""
-    from .store.cache import TemplateCache
-    from .store.template_db import load_template_glyphs, prime_stack_facts
+    the user's template cache), what it lacks computed and stored there (the whole set is
+    stored too, and read back in milliseconds: :func:`~.store.template_db.load_template_set`)."""
+    from .store.template_db import load_template_set
 
     t0 = time.perf_counter()
-    own = cache is None
-    cache = TemplateCache() if own else cache
-    try:
-        db = load_template_glyphs(templates, cache, progress=progress)
-        ids = [f.id for f in db.fonts]
-        ts = build_template_set(
-            ids,
-            db.glyphs,
-            db.metrics,
-            {f.id: f.tags for f in db.fonts},
-            {f.id: f.style.lower() == "italic" for f in db.fonts},
-        )
-        prime_stack_facts(ts, cache)
-    finally:
-        if own:
-            cache.close()
-    return Templates(db.fonts, ts, time.perf_counter() - t0, db.computed, db.facts)
+    got = load_template_set(templates, cache, progress)
+    return Templates(got.fonts, got.set, time.perf_counter() - t0, got.computed, got.facts)
 
 
 # -- examples -------------------------------------------------------------------------------

@@ -17,19 +17,22 @@ was found.
 
 from __future__ import annotations
 
+import functools
 import json
 import os
 import sqlite3
-from collections.abc import Iterable, Iterator
+from collections.abc import Iterable, Iterator, Mapping
 from contextlib import contextmanager
 from dataclasses import dataclass
 from datetime import UTC, datetime
 from pathlib import Path
-
-from sqlite_utils import Database, Migrations
+from typing import TYPE_CHECKING
 
 from fontsession.errors import StoreError
 from fontsession.store.sqlite import check_identity, migrate
+
+if TYPE_CHECKING:
+    from sqlite_utils import Database, Migrations
 
 __all__ = ["APPLICATION", "CacheKey", "TemplateCache", "default_cache_path"]
 
@@ -85,16 +88,34 @@ def default_cache_path() -> Path:
 
 # --- schema -----------------------------------------------------------------
 
-MIGRATIONS = Migrations(APPLICATION)
+#: The schema's migrations, in the order they apply.  A file that has exactly these opens with
+#: :mod:`sqlite3` alone; sqlite-utils (a fifth of a second to import) is imported only to
+#: migrate a file, to check one that is not plainly ours, or to write.
+MIGRATION_NAMES = ("m001_meta", "m002_conversions", "m003_template_sets")
 
 
-@MIGRATIONS(name="m001_meta")
+@functools.cache
+def migrations() -> Migrations:
+    """The sqlite-utils :class:`~sqlite_utils.Migrations` of the schema (built on first use)."""
+    from sqlite_utils import Migrations
+
+    out = Migrations(APPLICATION)
+    for name, fn in zip(MIGRATION_NAMES, (_m001_meta, _m002_conversions, _m003_template_sets), strict=True):
+        out(name=name)(fn)
+    return out
+
+
+def __getattr__(name: str):
+    if name == "MIGRATIONS":  # the module's attribute of old, built when first read
+        return migrations()
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
 def _m001_meta(db: Database) -> None:
     db["meta"].create({"key": str, "value": str}, pk="key", not_null={"value"})
     db["meta"].insert({"key": "application", "value": APPLICATION})
 
 
-@MIGRATIONS(name="m002_conversions")
 def _m002_conversions(db: Database) -> None:
     db["conversions"].create(
         {
@@ -108,6 +129,17 @@ def _m002_conversions(db: Database) -> None:
         },
         pk=_KEY_COLUMNS,
         not_null={"payload", "meta", "created"},
+    )
+
+
+def _m003_template_sets(db: Database) -> None:
+    # The template database built from the conversions (stacked, with its stand-ins and
+    # facts), one row per part, under the digest of everything it was built from: a
+    # cache of the cache, read in milliseconds where building it takes a second.
+    db["template_sets"].create(
+        {"digest": str, "part": str, "payload": bytes, "created": str},
+        pk=("digest", "part"),
+        not_null={"payload", "created"},
     )
 
 
@@ -134,12 +166,13 @@ class TemplateCache:
         else:
             self.path = Path(path).expanduser()
             self._where = str(self.path)
+        self._conn: sqlite3.Connection | None = None
         self._db: Database | None = None
-        self._db = self._open()
+        self._open()
 
     # -- opening -------------------------------------------------------------
 
-    def _open(self) -> Database:
+    def _open(self) -> None:
         if self.path is None:
             conn = sqlite3.connect(":memory:")
         else:
@@ -149,13 +182,17 @@ class TemplateCache:
             except (OSError, sqlite3.Error) as exc:
                 raise StoreError(f"cannot open template cache: {exc}", where=self._where) from None
         try:
-            db = Database(conn)
-            # Decide whether the file is ours before anything writes to it, so
-            # a file that is not is left exactly as it was.
-            self._check_identity(db)
-            if self.path is not None:
-                db.enable_wal()  # outside any transaction
-            self._migrate(db)
+            if not self._current(conn):
+                from sqlite_utils import Database
+
+                db = Database(conn)
+                # Decide whether the file is ours before anything writes to it, so
+                # a file that is not is left exactly as it was.
+                self._check_identity(db)
+                if self.path is not None:
+                    db.enable_wal()  # outside any transaction
+                self._migrate(db)
+                self._db = db
         except StoreError:
             conn.close()
             raise
@@ -165,27 +202,59 @@ class TemplateCache:
         except BaseException:
             conn.close()
             raise
-        return db
+        self._conn = conn
+
+    def _current(self, conn: sqlite3.Connection) -> bool:
+        """Whether the file already is a cache of exactly this schema (in WAL mode, for a file):
+        read with sqlite3 alone.  Anything else — new, older, newer, not ours, not SQLite — is
+        for the full check and the migrations to say."""
+        try:
+            tables = {row[0] for row in conn.execute("SELECT name FROM sqlite_master WHERE type = 'table'")}
+            if not {"meta", "_sqlite_migrations"} <= tables:
+                return False
+            row = conn.execute("SELECT value FROM meta WHERE key = 'application'").fetchone()
+            if row is None or row[0] != APPLICATION:
+                return False
+            names = [
+                row[0]
+                for row in conn.execute("SELECT name FROM _sqlite_migrations WHERE migration_set = ?", [APPLICATION])
+            ]
+            if sorted(names) != sorted(MIGRATION_NAMES):
+                return False
+            return self.path is None or conn.execute("PRAGMA journal_mode").fetchone()[0].lower() == "wal"
+        except sqlite3.DatabaseError:
+            return False
 
     def _check_identity(self, db: Database) -> None:
         check_identity(
             db,
             APPLICATION,
-            MIGRATIONS,
+            migrations(),
             "fontsession template cache",
             self._where,
             "; delete it or set FONTSESSION_CACHE elsewhere",
         )
 
     def _migrate(self, db: Database) -> None:
-        migrate(db, MIGRATIONS)
+        migrate(db, migrations())
 
     # -- plumbing --------------------------------------------------------------
 
     @property
-    def db(self) -> Database:
-        if self._db is None:
+    def conn(self) -> sqlite3.Connection:
+        """The open connection (StoreError once closed)."""
+        if self._conn is None:
             raise StoreError("template cache is closed", where=self._where)
+        return self._conn
+
+    @property
+    def db(self) -> Database:
+        """The connection as a sqlite-utils Database (imported on first use)."""
+        conn = self.conn
+        if self._db is None:
+            from sqlite_utils import Database
+
+            self._db = Database(conn)
         return self._db
 
     @contextmanager
@@ -201,7 +270,7 @@ class TemplateCache:
     def get(self, key: CacheKey) -> tuple[bytes, dict] | None:
         """The stored ``(payload, meta)`` for ``key``, or ``None``."""
         with self._errors():
-            row = self.db.execute(
+            row = self.conn.execute(
                 "SELECT payload, meta FROM conversions "
                 "WHERE font_sha256 = ? AND char = ? AND variant = ? AND converter = ?",
                 key.astuple(),
@@ -221,7 +290,7 @@ class TemplateCache:
                 params = [part for key in chunk for part in key.astuple()]
                 # A join against a VALUES list searches the primary key once
                 # per key; a row-value IN (VALUES ...) would scan the table.
-                cursor = self.db.execute(
+                cursor = self.conn.execute(
                     f"WITH k(font_sha256, char, variant, converter) AS (VALUES {values}) "
                     "SELECT c.font_sha256, c.char, c.variant, c.converter, c.payload, c.meta "
                     "FROM k CROSS JOIN conversions AS c "
@@ -236,14 +305,49 @@ class TemplateCache:
                     )
         return found
 
+    def get_set(self, digest: str, parts: Iterable[str] | None = None) -> dict[str, bytes]:
+        """The stored parts of the template set ``digest`` (all of them when ``parts`` is None)."""
+        with self._errors():
+            if parts is None:
+                cursor = self.conn.execute("SELECT part, payload FROM template_sets WHERE digest = ?", [digest])
+                return {part: bytes(payload) for part, payload in cursor}
+            found: dict[str, bytes] = {}
+            wanted = list(dict.fromkeys(parts))
+            for start in range(0, len(wanted), _CHUNK):
+                chunk = wanted[start : start + _CHUNK]
+                marks = ",".join("?" * len(chunk))
+                cursor = self.conn.execute(
+                    f"SELECT part, payload FROM template_sets WHERE digest = ? AND part IN ({marks})", [digest, *chunk]
+                )
+                found.update((part, bytes(payload)) for part, payload in cursor)
+            return found
+
+    def put_set(self, digest: str, parts: Mapping[str, bytes]) -> None:
+        """Store the template set ``digest`` in one transaction, replacing every other one
+        (a set is as big as the conversions it was built from)."""
+        created = datetime.now(UTC).isoformat(timespec="seconds")
+        rows = [(digest, part, _payload(payload), created) for part, payload in parts.items()]
+        with self._errors(), self.db.atomic():
+            self.conn.execute("DELETE FROM template_sets")
+            self.db.conn.executemany(
+                "INSERT INTO template_sets (digest, part, payload, created) VALUES (?, ?, ?, ?)", rows
+            )
+
+    def drop_sets(self, digest: str | None = None) -> int:
+        """Delete the stored template set ``digest`` (default: every one); return how many rows went."""
+        with self._errors(), self.db.atomic():
+            if digest is None:
+                return self.conn.execute("DELETE FROM template_sets").rowcount
+            return self.conn.execute("DELETE FROM template_sets WHERE digest = ?", [digest]).rowcount
+
     def stats(self) -> dict:
         """``rows``, payload ``bytes``, and ``converters`` (version → rows) present."""
         with self._errors():
-            rows, size = self.db.execute(
+            rows, size = self.conn.execute(
                 "SELECT count(*), coalesce(sum(length(payload)), 0) FROM conversions"
             ).fetchone()
             converters = dict(
-                self.db.execute(
+                self.conn.execute(
                     "SELECT converter, count(*) FROM conversions GROUP BY converter ORDER BY converter"
                 ).fetchall()
             )
@@ -286,9 +390,9 @@ class TemplateCache:
 
     def close(self) -> None:
         """Close the file; closing twice is harmless."""
-        if self._db is not None:
-            self._db.close()
-            self._db = None
+        if self._conn is not None:
+            self._conn.close()
+            self._conn = self._db = None
 
     def __enter__(self) -> TemplateCache:
         return self
@@ -297,7 +401,7 @@ class TemplateCache:
         self.close()
 
     def __repr__(self) -> str:
-        state = "closed" if self._db is None else "open"
+        state = "closed" if self._conn is None else "open"
         return f"<TemplateCache {self._where} ({state})>"
 
 

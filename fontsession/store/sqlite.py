@@ -12,10 +12,12 @@ from __future__ import annotations
 import sqlite3
 from collections.abc import Iterator
 from contextlib import contextmanager
-
-from sqlite_utils import Database, Migrations
+from typing import TYPE_CHECKING
 
 from fontsession.errors import StoreError
+
+if TYPE_CHECKING:  # sqlite-utils is imported by the callers that hand one in
+    from sqlite_utils import Database, Migrations
 
 
 def check_identity(
@@ -44,7 +46,7 @@ def check_identity(
             return True
         if row is not None:
             raise StoreError(f"not a {what} (it is a {_kind(row[0])})", where=where)
-    bookkeeping = Migrations.migrations_table
+    bookkeeping = type(migrations).migrations_table
     if not tables:
         return False
     if tables == {bookkeeping} and db.execute(f"SELECT 1 FROM [{bookkeeping}] LIMIT 1").fetchone() is None:

@@ -10,20 +10,27 @@ cached the same way, read by a job of the same pool.
 
 from __future__ import annotations
 
+import hashlib
 import json
 import os
+import sqlite3
 import sys
+import threading
 import time
-from collections.abc import Callable, Mapping
-from concurrent.futures import ProcessPoolExecutor, as_completed
+import weakref
+from collections.abc import Callable, Iterator, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
+
+import numpy as np
 
 from ..engine.conversion.convert import CONVERTER_VERSION, GlyphModel
 from ..engine.conversion.templates import convert_font, font_extras, model_version, modelled_chars, models
 from ..engine.glyphs.catalog import TemplateFont, load_catalog
 from ..engine.glyphs.font_facts import FACTS_VERSION
 from ..engine.glyphs.outline import file_sha256
+from ..errors import StoreError
+from . import packed
 from .cache import CacheKey, TemplateCache
 
 Progress = Callable[[int, int], None]
@@ -155,6 +162,8 @@ def _run(jobs_list, by_id, n_workers: int):
         for job, (fn, *args) in calls:
             yield job, fn(*args)
         return
+    from concurrent.futures import ProcessPoolExecutor, as_completed
+
     with ProcessPoolExecutor(n_workers) as pool:
         futs = {pool.submit(*call): job for job, call in calls}
         for fut in as_completed(futs):
@@ -270,3 +279,287 @@ def prime_stack_facts(ts, cache: TemplateCache) -> int:
         items.append((key, stack_facts.encode(stack_facts.compute(stack, model)), {}))
     cache.put_many(items)
     return len(items)
+
+
+# -- the template set, stored whole ---------------------------------------------------------
+
+#: Bump when what a stored template set holds changes: sets of other formats are never read.
+SET_FORMAT = "template-set-1"
+
+_HEAD = "head"
+
+
+@dataclass
+class LoadedSet:
+    """What :func:`load_template_set` gives: the database as arrays, and where it came from."""
+
+    fonts: list[TemplateFont]
+    set: object  # engine.blending.morph.TemplateSet
+    facts: Mapping[str, dict]
+    computed: int  # conversions computed (0 when the cache held everything)
+    seconds: float
+    stored: bool  # read as a stored set (else built from the conversions, then stored)
+
+
+def set_digest(fonts: list[TemplateFont], shas: dict[str, str]) -> str:
+    """SHA-256 of everything a template set is built from: the fonts (content, tags, style), the
+    skeleton models' file, the characters converted, and the versions and code of the converter,
+    the facts and the stacking (:mod:`~fontsession.engine.blending.morph`,
+    :mod:`~fontsession.engine.blending.stack_facts`).  Any change gives another digest, so a
+    stored set is never read for a database it was not built from."""
+    from ..engine.blending import morph, stack_facts
+    from ..engine.conversion.skeleton_model import default_path
+    from ..engine.conversion.templates import OUTPUT_CHARSET
+
+    h = hashlib.sha256()
+    parts = [SET_FORMAT, CONVERTER_VERSION, FACTS_VERSION, _METRICS_VERSION, stack_facts.VERSION, OUTPUT_CHARSET]
+    parts += [[f.id, shas[f.id], list(f.tags), f.style] for f in fonts]
+    h.update(json.dumps(parts).encode())
+    for path in (default_path(), Path(morph.__file__), Path(stack_facts.__file__)):
+        try:
+            h.update(path.read_bytes())
+        except OSError:
+            h.update(str(path).encode())  # no source to read (a frozen build): its name stands in
+    return h.hexdigest()
+
+
+def _part(char: str, variant: str) -> str:
+    return f"stack\x1f{char}\x1f{variant}"
+
+
+def encode_set(ts) -> dict[str, bytes]:
+    """The parts a template set is stored as: a head (ids, tags, metrics, distances, the stacks'
+    names) and one part per stack (its arrays and facts)."""
+    head_arrays = {"metrics": ts.metrics}
+    if ts.distances is not None:
+        head_arrays["distances"] = ts.distances
+    if ts.italic is not None:
+        head_arrays["italic"] = ts.italic
+    meta = {"ids": ts.ids, "tags": [list(t) for t in ts.tags], "stacks": [list(k) for k in ts.stacks]}
+    parts = {_HEAD: packed.pack(meta, head_arrays)}
+    for (ch, variant), s in ts.stacks.items():
+        arrays = {
+            "members": s.members,
+            "skins": s.skins,
+            "skeletons": s.skeletons,
+            "advances": s.advances,
+            "substitute": s.substitutes(),
+        }
+        fmeta = {}
+        for name, value in s.facts.items():
+            if isinstance(value, np.ndarray):
+                arrays["fact:" + name] = value
+            elif isinstance(value, (int, float, np.floating)):
+                fmeta[name] = float(value)
+        parts[_part(ch, variant)] = packed.pack({"n": int(s.n_templates), "facts": fmeta}, arrays)
+    return parts
+
+
+def _decode_stack(char: str, variant: str, data: bytes):
+    from ..engine.blending.morph import VariantStack
+
+    meta, a = packed.unpack(data)
+    facts = {name[5:]: arr for name, arr in a.items() if name.startswith("fact:")}
+    facts.update(meta["facts"])
+    return VariantStack(
+        char,
+        variant,
+        a["members"],
+        a["skins"],
+        a["skeletons"],
+        a["advances"],
+        int(meta["n"]),
+        a["substitute"],
+        facts,
+    )
+
+
+class LazyStacks(Mapping):
+    """(char, variant) -> VariantStack, each read and decoded from its stored part when first
+    asked for (``fetch(part)`` gives the part's bytes).
+
+    Decoding is a view of the bytes (no copy); what an estimate reads — the example's
+    characters — is read at once, the rest of the alphabet when synthesis reaches it."""
+
+    def __init__(
+        self, keys: list[tuple[str, str]], fetch: Callable[[str], bytes], damaged: Callable[[], None] | None = None
+    ):
+        self._keys = [tuple(k) for k in keys]
+        self._index = set(self._keys)
+        self._fetch = fetch
+        self._damaged = damaged
+        self._done: dict[tuple[str, str], object] = {}
+        self._lock = threading.Lock()
+
+    def __getitem__(self, key):
+        got = self._done.get(key)
+        if got is None:
+            if key not in self._index:
+                raise KeyError(key)
+            with self._lock:
+                got = self._done.get(key)
+                if got is None:
+                    try:
+                        got = _decode_stack(key[0], key[1], self._fetch(_part(*key)))
+                    except (ValueError, KeyError, TypeError):
+                        if self._damaged is not None:
+                            self._damaged()  # so that the next load builds it again
+                        raise StoreError(
+                            f"the template cache's stored set is damaged ({key[0]!r}, {key[1]}): "
+                            "it was dropped; run again to rebuild it"
+                        ) from None
+                    self._done[key] = got
+        return got
+
+    def __iter__(self) -> Iterator[tuple[str, str]]:
+        return iter(self._keys)
+
+    def __len__(self) -> int:
+        return len(self._keys)
+
+    def __contains__(self, key) -> bool:
+        return key in self._index
+
+    @property
+    def read(self) -> int:
+        """How many stacks have been read so far."""
+        return len(self._done)
+
+
+class _SetReader:
+    """The stored parts of one template set, read on demand through a connection of its own.
+
+    Its read transaction opens before the head is read and stays open while the set lives,
+    so the parts read later are those of the snapshot the head came from, whatever another
+    process writes meanwhile (a WAL reader sees one snapshot).  A process forked from this
+    one reads through a connection of its own."""
+
+    def __init__(self, path: Path, digest: str):
+        self.path, self.digest = path, digest
+        self._lock = threading.Lock()
+        self._conn: sqlite3.Connection | None = None
+        self._pid = 0
+
+    def _connection(self) -> sqlite3.Connection:
+        if self._conn is None or self._pid != os.getpid():
+            self._conn = sqlite3.connect(str(self.path), timeout=30.0, isolation_level=None, check_same_thread=False)
+            self._pid = os.getpid()
+            self._conn.execute("BEGIN")
+        return self._conn
+
+    def parts(self) -> dict[str, int]:
+        """part -> payload length, of every stored part of the set."""
+        with self._lock:
+            rows = self._connection().execute(
+                "SELECT part, length(payload) FROM template_sets WHERE digest = ?", [self.digest]
+            )
+            return dict(rows.fetchall())
+
+    def get(self, part: str) -> bytes:
+        with self._lock:
+            try:
+                row = (
+                    self._connection()
+                    .execute("SELECT payload FROM template_sets WHERE digest = ? AND part = ?", [self.digest, part])
+                    .fetchone()
+                )
+            except sqlite3.Error as exc:
+                raise StoreError(f"template cache: {exc}", where=str(self.path)) from None
+        if row is None:
+            raise KeyError(part)
+        return bytes(row[0])
+
+    def close(self) -> None:
+        with self._lock:
+            if self._conn is not None and self._pid == os.getpid():
+                self._conn.close()
+            self._conn = None
+
+    def drop(self) -> None:
+        """Delete the set from the cache (it did not decode); a failure to is ignored (the set
+        is then only read, and refused, again)."""
+        self.close()
+        try:
+            with TemplateCache(self.path) as cache:
+                cache.drop_sets(self.digest)
+        except StoreError:
+            pass
+
+
+def _open_set(cache: TemplateCache, digest: str):
+    """The stored set ``digest`` of ``cache`` with its stacks read on first use, or None when the
+    cache holds no complete, readable one."""
+    from ..engine.blending.morph import TemplateSet
+
+    reader = None
+    if cache.path is None:
+        parts = cache.get_set(digest)
+        names = {k: len(v) for k, v in parts.items()}
+        fetch = parts.pop
+    else:
+        reader = _SetReader(cache.path, digest)
+        try:
+            names = reader.parts()
+        except sqlite3.Error:
+            reader.close()
+            return None
+        fetch = reader.get
+    try:
+        if _HEAD not in names:
+            raise KeyError(_HEAD)
+        meta, a = packed.unpack(fetch(_HEAD))
+        keys = [tuple(k) for k in meta["stacks"]]
+        if any(_part(*k) not in names for k in keys):
+            raise KeyError("a stack is missing")
+        ids = list(meta["ids"])
+        if a["metrics"].shape != (len(ids), 4):
+            raise ValueError("stored template set: metrics do not fit its templates")
+        stacks = LazyStacks(keys, fetch, None if reader is None else reader.drop)
+        tags = [tuple(t) for t in meta["tags"]]
+        ts = TemplateSet(ids, stacks, a["metrics"], tags, a.get("distances"), a.get("italic"))
+    except (ValueError, KeyError, TypeError):
+        if reader is not None:
+            reader.close()
+        return None
+    if reader is not None:
+        weakref.finalize(stacks, reader.close)
+    return ts
+
+
+def load_template_set(
+    templates: Path | None = None, cache: TemplateCache | None = None, progress: Progress | None = None
+) -> LoadedSet:
+    """The template database as a TemplateSet: the stored set when the cache holds one built
+    from exactly these fonts, models and code (:func:`set_digest`), else built from the
+    conversions (:func:`load_template_glyphs`, converting what the cache lacks) and stored.
+
+    A stored set that does not decode is built again and replaced, never used."""
+    t0 = time.perf_counter()
+    own = cache is None
+    cache = TemplateCache() if own else cache
+    try:
+        fonts = load_catalog(templates)
+        shas = {f.id: file_sha256(f.path) for f in fonts}
+        digest = set_digest(fonts, shas)
+        ts = _open_set(cache, digest)  # None: none stored, or unreadable (built again, replaced)
+        if ts is not None and [f.id for f in fonts] == ts.ids:
+            metrics, facts, _ = _cached_extras(fonts, shas, cache)
+            if all(f.id in facts for f in fonts):
+                facts = LazyFacts({f.id: facts.undecoded(f.id) for f in fonts})
+                return LoadedSet(fonts, ts, facts, 0, time.perf_counter() - t0, True)
+        from ..engine.blending.morph import build_template_set
+
+        db = load_template_glyphs(templates, cache, progress=progress)
+        ts = build_template_set(
+            [f.id for f in db.fonts],
+            db.glyphs,
+            db.metrics,
+            {f.id: f.tags for f in db.fonts},
+            {f.id: f.style.lower() == "italic" for f in db.fonts},
+        )
+        prime_stack_facts(ts, cache)
+        cache.put_set(digest, encode_set(ts))
+        return LoadedSet(db.fonts, ts, db.facts, db.computed, time.perf_counter() - t0, False)
+    finally:
+        if own:
+            cache.close()

@@ -80,6 +80,9 @@ def test_an_unreadable_stored_fact_is_computed_again_and_replaced(cache_copy):
             "UPDATE conversions SET payload = x'7b7d0a00' WHERE converter = ? AND char = 'A'", [stack_facts.VERSION]
         ).rowcount
         assert n >= 1
+        # the stored template set holds the facts too: without it, the load builds the set
+        # from the conversions and reads the facts' rows
+        assert c.drop_sets() > 0
     with TemplateCache(path) as c:
         ts = pipeline.load_templates(folder, c).set
         stack = next(s for (ch, _), s in ts.stacks.items() if ch == "A")
