@@ -32,7 +32,6 @@ from dataclasses import dataclass, replace
 from dataclasses import fields as _dc_fields
 
 import numpy as np
-from scipy.optimize import nnls
 
 from fontsession.engine.blending.estimate import (
     SKELETON_PRIOR,
@@ -340,6 +339,8 @@ def _simplex_lsq_free(A, G, b, ridge, cols, gram=None):
     row = np.concatenate([np.ones(c), np.zeros(2 * k)]) * lam
     R = np.vstack([r, row])
     y = np.concatenate([qb, [lam]])
+    from scipy.optimize import nnls  # imported when used (0.3-0.7 s)
+
     sub, _ = nnls(R, y, maxiter=50 * (c + 2 * k))
     w = np.zeros(n)
     w[cols] = sub[:c]

@@ -30,7 +30,6 @@ import time
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.optimize import minimize, nnls
 
 from fontsession.engine.blending.morph import TemplateSet
 from fontsession.engine.conversion.convert import GlyphModel
@@ -372,6 +371,8 @@ def simplex_lsq_gram(gram: Gram, allowed: np.ndarray | None = None, start: np.nd
     y = np.concatenate([qb, [lam]])
     sub = _active_set_guess(R, y, None if start is None else np.asarray(start)[cols])
     if sub is None:
+        from scipy.optimize import nnls  # scipy.optimize: 0.3-0.7 s to import, so only when used
+
         sub, _ = nnls(R, y, maxiter=50 * len(cols))
     w = np.zeros(n)
     w[cols] = sub
@@ -403,6 +404,8 @@ def _active_set_guess(R: np.ndarray, y: np.ndarray, start: np.ndarray | None) ->
 
 def refine(problem: Problem, w0: np.ndarray) -> np.ndarray:
     """Local minimum of J on the simplex near ``w0`` (SLSQP, analytic gradient)."""
+    from scipy.optimize import minimize  # imported when used (0.3-0.7 s)
+
     n = problem.n
     ok = np.zeros(n, dtype=bool)
     ok[problem.allowed_index()] = True

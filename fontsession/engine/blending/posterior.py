@@ -26,7 +26,6 @@ estimate is a function of its example.
 from __future__ import annotations
 
 import numpy as np
-from scipy.special import ndtr, ndtri
 
 from fontsession.engine.blending.estimate import Gram
 
@@ -102,6 +101,8 @@ def _truncated(mu, sd, lo, hi, u):
     flip = a > 0  # the interval lies above the mean: mirror it
     a2 = np.where(flip, -b, a)
     b2 = np.where(flip, -a, b)
+    from scipy.special import ndtr, ndtri  # imported when used (a tenth of a second or more)
+
     pa, pb = ndtr(a2), ndtr(b2)
     z = ndtri(np.clip(pa + u * (pb - pa), 1e-300, 1.0 - 1e-16))
     z = np.where(flip, -z, z)

@@ -29,8 +29,6 @@ from __future__ import annotations
 from functools import lru_cache
 
 import numpy as np
-import scipy.sparse as sp
-from scipy.sparse.linalg import splu
 
 from fontsession.engine.conversion.correspondence import Layout, layout, loop_neighbours
 from fontsession.engine.conversion.skeleton_model import SkeletonModel
@@ -58,6 +56,9 @@ class _Solver:
     """Factorised normal equations of eq. 3 for one layout."""
 
     def __init__(self, lay: Layout):
+        import scipy.sparse as sp  # scipy is imported when first used, not with the package
+        from scipy.sparse.linalg import splu
+
         self.layout = lay
         prev, nxt = loop_neighbours(tuple(lay.face_sizes()))
         n = len(prev)
