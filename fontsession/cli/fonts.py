@@ -190,6 +190,9 @@ def cmd_generate(args) -> int:
         },
         "top_templates": [t for t, _ in gen.top_templates(3)],
         "penalty": gen.estimate.penalty,
+        # J at the solver's optimum: a consensus or a posterior mean moves the weights off it on
+        # purpose, so this, not ``penalty``, is what compares the solvers
+        "optimum_penalty": gen.estimate.optimum_penalty,
         "skeleton_penalty": gen.estimate.skeleton_penalty,
         "seconds": seconds,
         "characters": len({g.char for g in spec.glyphs} | {" ", "\u00a0"}),  # the writer adds both spaces
