@@ -40,6 +40,12 @@ def add_arguments(p: argparse.ArgumentParser) -> argparse.ArgumentParser:
         help="template cache file (default: $FONTSESSION_CACHE or ~/.cache/fontsession/templates.sqlite)",
     )
     p.add_argument("--json", action="store_true", help="print one JSON object")
+    p.add_argument(
+        "--baseline",
+        metavar="DIR",
+        help="speed: a checkout of today's code (e.g. a git worktree of the commit before) to run side by side",
+    )
+    p.add_argument("--repeats", type=int, default=5, metavar="N", help="speed: runs of generate per code (default 5)")
     p.add_argument("--limit", type=int, default=None, metavar="N", help="only the first N templates")
     p.add_argument(
         "--solver",
@@ -143,7 +149,14 @@ def run(args) -> int:
         )
         printer = print_consistency
     elif args.which == "speed":
-        rep = run_speed(bench, limit=args.limit, solvers=solver_list(args.solver, "both"), paper_time=args.paper_time)
+        rep = run_speed(
+            bench,
+            limit=args.limit,
+            solvers=solver_list(args.solver, "both"),
+            paper_time=args.paper_time,
+            baseline=args.baseline,
+            repeats=args.repeats,
+        )
         printer = print_speed
     else:
         solver = solver_list(args.solver, "fast")[0]

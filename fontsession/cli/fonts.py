@@ -165,6 +165,7 @@ def cmd_generate(args) -> int:
         raise SpecError(f"{out}: unknown output format (use .otf, .ttf, .ufo, .png or .svg)")
     _check_output(out)
     examples = [ex for spec in args.example for ex in pipeline.parse_spec(spec)]
+    t_examples = time.perf_counter()
     with open_cache(args) as cache:
         templates = pipeline.load_templates(
             Path(args.templates) if args.templates else None, cache, progress=stderr_progress()
@@ -176,7 +177,7 @@ def cmd_generate(args) -> int:
     pipeline.write_output(gen, out, spec=spec)
     t3 = time.perf_counter()
     ids = templates.set.ids
-    seconds = {"load": round(t1 - t0, 4)}
+    seconds = {"examples": round(t_examples - t0, 4), "load": round(t1 - t_examples, 4)}
     seconds.update({k: round(v, 4) for k, v in gen.seconds.items()})
     seconds["write"] = round(t3 - t2, 4)
     seconds["total"] = round(t3 - t0, 4)
