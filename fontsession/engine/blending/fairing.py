@@ -131,6 +131,14 @@ def member_turns(stack, sizes, members=None) -> np.ndarray:
     return _windows_of(turns, tuple(sizes), REACH * WINDOW)
 
 
+def _members(idx: np.ndarray, n: int) -> np.ndarray:
+    """``np.unique(idx)`` for indices into ``n`` points: sorted, each once (a mask, not a sort:
+    the smoothing loop asks for it a few thousand times per font)."""
+    mask = np.zeros(n, dtype=bool)
+    mask[idx] = True
+    return np.flatnonzero(mask)
+
+
 def fair(skin: np.ndarray, stack, weights: np.ndarray, sizes) -> np.ndarray:
     """``skin`` (the blend of ``stack``'s member skins with member ``weights``), faired."""
     sizes = tuple(sizes)
@@ -144,14 +152,15 @@ def fair(skin: np.ndarray, stack, weights: np.ndarray, sizes) -> np.ndarray:
     if not bad.any():
         return skin
     loop = skin.copy()
+    n = len(loop)
     mv = p = q = np.empty(0, dtype=np.int64)  # the points the last step moved (none yet)
     for step in range(STEPS):
         if step % CHECK == 0:
             if step:
                 # only windows that reach a moved point can have changed: turning changes at
                 # the moved points and their neighbours, windows within WINDOW of those
-                near = np.unique(win[np.unique(np.concatenate([mv, p, q]))])
-                reach = np.unique(win[near])
+                near = _members(win[_members(np.concatenate([mv, p, q]), n)], n)
+                reach = _members(win[near], n)
                 t[reach] = _signed_turns(loop, prev, nxt, reach)
                 total = np.abs(t[win[near]]).sum(axis=1)
                 wiggle = total - np.abs(t[win[near]].sum(axis=1))

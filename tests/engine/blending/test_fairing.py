@@ -143,3 +143,57 @@ def test_window_sums_are_the_sums_over_each_points_window_within_its_face():
                 idx = start + (i + np.arange(-w, w + 1)) % n
                 assert np.allclose(got[:, start + i], a[:, idx].sum(axis=1), atol=1e-12)
             start += n
+
+
+def _reference_fair(skin, stack, weights, sizes):
+    """fair() as it was written first (np.unique for the moved points' neighbourhoods): the
+    faster index sets must give exactly its result."""
+    sizes = tuple(sizes)
+    prev, nxt, win, valid = fairing._neighbours(sizes)
+    used = [int(k) for k in np.flatnonzero(weights > 0)]
+    budget = fairing.EXCESS * np.tensordot(fairing.member_turns(stack, sizes, used), weights[used], axes=([1], [0]))
+    budget += np.array([[fairing.SLACK], [fairing.WIGGLE_SLACK]])
+    t = fairing._signed_turns(skin, prev, nxt)
+    bad = (np.where(valid, fairing._windows_of(t, sizes) - budget, 0.0) > 0).any(axis=0)
+    if not bad.any():
+        return skin
+    loop = skin.copy()
+    mv = p = q = np.empty(0, dtype=np.int64)
+    for step in range(fairing.STEPS):
+        if step % fairing.CHECK == 0:
+            if step:
+                near = np.unique(win[np.unique(np.concatenate([mv, p, q]))])
+                reach = np.unique(win[near])
+                t[reach] = fairing._signed_turns(loop, prev, nxt, reach)
+                total = np.abs(t[win[near]]).sum(axis=1)
+                wiggle = total - np.abs(t[win[near]].sum(axis=1))
+                bad[near] = ((np.stack([total, wiggle]) > budget[:, near]).any(axis=0)) & valid[near]
+                if not bad.any():
+                    break
+            mv = np.flatnonzero(bad[win].any(axis=1))
+            p, q = prev[mv], nxt[mv]
+        loop[mv] += fairing.RATE * (0.5 * (loop[p] + loop[q]) - loop[mv])
+    return loop
+
+
+def test_members_is_np_unique():
+    rng = np.random.default_rng(5)
+    for n in (1, 9, 300):
+        idx = rng.integers(0, n, size=rng.integers(0, 3 * n + 1))
+        assert np.array_equal(fairing._members(idx, n), np.unique(idx))
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_fair_is_exactly_the_reference(seed):
+    rng = np.random.default_rng(seed)
+    base = square()
+    members = [base + rng.normal(scale=0.004, size=base.shape) for _ in range(3)]
+    st = stack_of(*members)
+    w = rng.dirichlet(np.ones(3))
+    skin = np.tensordot(w, st.skins, axes=1)
+    skin[5:9] += rng.normal(scale=0.05, size=(4, 2))  # a lump no template has
+    sizes = (len(base),)
+    want = _reference_fair(skin, st, w, sizes)
+    got = fairing.fair(skin, st, w, sizes)
+    assert not np.array_equal(want, skin)  # the lump was faired: the loop ran
+    assert np.array_equal(got, want)
