@@ -124,41 +124,80 @@ def member_signed_turns(stack, sizes) -> np.ndarray:
 
 def member_turns(stack, sizes, members=None) -> np.ndarray:
     """(2, k, N): :func:`_windows` (over REACH·WINDOW points) of the member skins of ``stack``
-    (``members``: those indices only, default all)."""
+    (``members``: those indices only, default all), computed for every member the first time
+    and kept beside the turning they come from (each member's windows are its own: taking
+    some of them is exactly computing those alone)."""
     turns = member_signed_turns(stack, sizes)
+    kept = stack.facts.get("_turn_windows")
+    if kept is None or kept[0] is not turns:
+        kept = stack.facts["_turn_windows"] = (turns, _windows_of(turns, tuple(sizes), REACH * WINDOW))
+    windows = kept[1]
     if members is not None:
-        turns = turns[np.asarray(list(members), dtype=np.int64)]
-    return _windows_of(turns, tuple(sizes), REACH * WINDOW)
+        windows = windows[:, np.asarray(list(members), dtype=np.int64)]
+    return windows
 
 
 def fair(skin: np.ndarray, stack, weights: np.ndarray, sizes) -> np.ndarray:
     """``skin`` (the blend of ``stack``'s member skins with member ``weights``), faired."""
-    sizes = tuple(sizes)
-    prev, nxt, win, valid = _neighbours(sizes)
+    return fair_many([(skin, stack, weights, sizes)])[0]
+
+
+def _budget(stack, weights: np.ndarray, sizes: tuple[int, ...]) -> np.ndarray:
+    """(2, N): how much each window of a blend of ``stack`` with member ``weights`` may turn and wiggle."""
     used = [int(k) for k in np.flatnonzero(weights > 0)]  # only the blended templates' turning counts
     budget = EXCESS * np.tensordot(member_turns(stack, sizes, used), weights[used], axes=([1], [0]))
     budget += np.array([[SLACK], [WIGGLE_SLACK]])
+    return budget
 
-    t = _signed_turns(skin, prev, nxt)
-    bad = (np.where(valid, _windows_of(t, sizes) - budget, 0.0) > 0).any(axis=0)
-    if not bad.any():
-        return skin
-    loop = skin.copy()
+
+def fair_many(jobs) -> list[np.ndarray]:
+    """:func:`fair` of several blends ``(skin, stack, weights, sizes)`` at once, each faired
+    exactly as alone: their points are independent, so the smoothing steps of all of them run
+    as one (a blend that needs none is returned as it is)."""
+    jobs = [(skin, stack, weights, tuple(sizes)) for skin, stack, weights, sizes in jobs]
+    out = [job[0] for job in jobs]
+    if not jobs:
+        return out
+    # one layout of all the blends, each blend's index arrays moved to its points
+    starts = np.cumsum([0] + [len(job[0]) for job in jobs])
+    parts = [_neighbours(job[3]) for job in jobs]
+    prev, nxt, win = (np.concatenate([part[k] + s for part, s in zip(parts, starts, strict=False)]) for k in (0, 1, 2))
+    valid = np.concatenate([part[3] for part in parts])
+    layout = tuple(n for job in jobs for n in job[3])
+    loop = np.concatenate([job[0] for job in jobs])
+    budget = np.concatenate([_budget(stack, weights, sizes) for _, stack, weights, sizes in jobs], axis=1)
+    t = _signed_turns(loop, prev, nxt)
+    # the first look: every window of each blend, summed within that blend (as alone)
+    windows = np.concatenate(
+        [_windows_of(t[a:b], job[3]) for job, a, b in zip(jobs, starts[:-1], starts[1:], strict=True)], axis=1
+    )
+    bad = (np.where(valid, windows - budget, 0.0) > 0).any(axis=0)
     mv = p = q = np.empty(0, dtype=np.int64)  # the points the last step moved (none yet)
+    moved = False
     for step in range(STEPS):
         if step % CHECK == 0:
             if step:
                 # only windows that reach a moved point can have changed: turning changes at
                 # the moved points and their neighbours, windows within WINDOW of those
-                near = np.unique(win[np.unique(np.concatenate([mv, p, q]))])
-                reach = np.unique(win[near])
+                # (a window holds the points whose windows hold it: each set is a mask's dilation)
+                changed = np.zeros(len(loop), dtype=np.int64)
+                changed[mv] = changed[p] = changed[q] = 1
+                near_mask = _window_sums(changed, layout) > 0
+                near = np.flatnonzero(near_mask)
+                reach = np.flatnonzero(_window_sums(near_mask.astype(np.int64), layout) > 0)
                 t[reach] = _signed_turns(loop, prev, nxt, reach)
                 total = np.abs(t[win[near]]).sum(axis=1)
                 wiggle = total - np.abs(t[win[near]].sum(axis=1))
                 bad[near] = ((np.stack([total, wiggle]) > budget[:, near]).any(axis=0)) & valid[near]
-                if not bad.any():
-                    break
-            mv = np.flatnonzero(bad[win].any(axis=1))  # every point within WINDOW of a flagged one
+            if not bad.any():
+                break
+            # every point within WINDOW of a flagged one
+            mv = np.flatnonzero(_window_sums(bad.astype(np.int64), layout) > 0)
             p, q = prev[mv], nxt[mv]
         loop[mv] += RATE * (0.5 * (loop[p] + loop[q]) - loop[mv])
-    return loop
+        moved = True
+    if moved:
+        for i, (a, b) in enumerate(zip(starts[:-1], starts[1:], strict=True)):
+            if (loop[a:b] != jobs[i][0]).any():
+                out[i] = loop[a:b]
+    return out

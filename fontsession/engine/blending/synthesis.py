@@ -13,7 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from fontsession.engine.blending.estimate import Estimate
-from fontsession.engine.blending.fairing import fair
+from fontsession.engine.blending.fairing import fair_many
 from fontsession.engine.blending.morph import TemplateSet
 from fontsession.engine.blending.transfer import transfer
 from fontsession.engine.conversion.correspondence import layout
@@ -75,51 +75,95 @@ def _blend(stack, model: SkeletonModel, skin_w: np.ndarray, skel_w: np.ndarray, 
     """Contours, advance and skeleton of the glyph blended with member weights ``skin_w`` (skin)
     and ``skel_w`` (skeleton), with the examples' stroke ends (``features``,
     :class:`.features.EndFeatures`) carried onto its own."""
-    skin = np.tensordot(skin_w, stack.skins, axes=1)
+    return _blend_many([(stack, model, skin_w, skel_w)], features)[0]
+
+
+def _blend_many(jobs, features=None) -> list[tuple]:
+    """:func:`_blend` of several ``(stack, model, skin weights, skeleton weights)`` at once, each
+    exactly as alone (their fairing runs as one, :func:`.fairing.fair_many`)."""
+    skins = [np.tensordot(skin_w, stack.skins, axes=1) for stack, _, skin_w, _ in jobs]
     if FAIR:
-        skin = fair(skin, stack, skin_w, layout(model).face_sizes())
-    if features:
-        skin = features.apply(model, skin)
-    own = np.tensordot(skin_w, stack.skeletons, axes=1)
-    target = np.tensordot(skel_w, stack.skeletons, axes=1)
-    moved = transfer(model, skin, own, target)
-    # The outline now sits where the ΩT skeleton puts it; so does the advance.
-    return contours_of(model, moved), float(skel_w @ stack.advances), target
+        skins = fair_many(
+            [
+                (skin, stack, skin_w, layout(model).face_sizes())
+                for skin, (stack, model, skin_w, _) in zip(skins, jobs, strict=True)
+            ]
+        )
+    out = []
+    for skin, (stack, model, skin_w, skel_w) in zip(skins, jobs, strict=True):
+        if features:
+            skin = features.apply(model, skin)
+        own = np.tensordot(skin_w, stack.skeletons, axes=1)
+        target = np.tensordot(skel_w, stack.skeletons, axes=1)
+        moved = transfer(model, skin, own, target)
+        # The outline now sits where the ΩT skeleton puts it; so does the advance.
+        out.append((contours_of(model, moved), float(skel_w @ stack.advances), target))
+    return out
 
 
 def synthesize_char(
     ts: TemplateSet, models: dict[str, tuple[SkeletonModel, ...]], char: str, est: Estimate, features=None
 ) -> SynthGlyph | None:
-    stack = ts.pick_variant(char, est.skin_weights)
-    if stack is None:
-        return None
-    model = next(m for m in models[char] if m.variant == stack.variant)
-    skin_w0 = stack.member_weights(est.skin_weights)
-    skel_w0 = stack.member_weights(est.skeleton_weights)
-    contours, advance, target = _blend(stack, model, skin_w0, skel_w0)
-    skin_w, skel_w = skin_w0, skel_w0
-    if TOWARDS_MAIN:
-        from fontsession.engine.blending.blobs import glyph_turning, member_turning
+    return _synthesize_many(ts, models, [char], est, features)[char]
 
-        used = np.flatnonzero(skin_w0 > 0)
-        turns = member_turning(stack, model, used)
-        main = np.zeros(len(skin_w0))
-        main[int(np.argmax(skin_w0))] = 1.0
-        skin_w = skin_w0
+
+def _synthesize_many(
+    ts: TemplateSet, models: dict[str, tuple[SkeletonModel, ...]], chars, est: Estimate, features=None
+) -> dict[str, SynthGlyph | None]:
+    """Every one of ``chars`` (each with a skeleton model) blended, each exactly as alone: the
+    blends of one round — the plain blend, each step towards the heaviest template, the
+    examples' stroke ends — are made together."""
+    from fontsession.engine.blending.blobs import glyph_turning, member_turning
+
+    out: dict[str, SynthGlyph | None] = {}
+    todo = {}  # char -> [stack, model, skin_w0, skel_w0, skin_w, skel_w, (contours, advance, target)]
+    for char in chars:
+        stack = ts.pick_variant(char, est.skin_weights)
+        if stack is None:
+            out[char] = None
+            continue
+        model = next(m for m in models[char] if m.variant == stack.variant)
+        skin_w0 = stack.member_weights(est.skin_weights)
+        skel_w0 = stack.member_weights(est.skeleton_weights)
+        todo[char] = [stack, model, skin_w0, skel_w0, skin_w0, skel_w0, None]
+
+    def blend(group, with_features=None):
+        done = _blend_many([(g[0], g[1], g[4], g[5]) for g in group], with_features)
+        for g, result in zip(group, done, strict=True):
+            g[6] = result
+
+    blend(list(todo.values()))
+    if TOWARDS_MAIN:
+        going = []
+        for g in todo.values():
+            stack, model, skin_w0 = g[0], g[1], g[2]
+            used = np.flatnonzero(skin_w0 > 0)
+            main = np.zeros(len(skin_w0))
+            main[int(np.argmax(skin_w0))] = 1.0
+            going.append((g, used, member_turning(stack, model, used), main))
         for t in TOWARDS_MAIN:
-            ref = float(skin_w[used] @ turns)
-            if ref <= 1e-9 or glyph_turning(contours) <= TURN_LIMIT * ref:
+            over = []
+            for g, used, turns, main in going:
+                ref = float(g[4][used] @ turns)
+                if ref <= 1e-9 or glyph_turning(g[6][0]) <= TURN_LIMIT * ref:
+                    continue
+                g[4] = (1.0 - t) * g[2] + t * main
+                # the skeleton too: Lora's skin carried onto Roboto Black's skeleton turns more than
+                # either (moving the skin alone leaves 11 of 197 corpus generations over the bound)
+                g[5] = (1.0 - t) * g[3] + t * main
+                over.append((g, used, turns, main))
+            if not over:
                 break
-            skin_w = (1.0 - t) * skin_w0 + t * main
-            # the skeleton too: Lora's skin carried onto Roboto Black's skeleton turns more than
-            # either (moving the skin alone leaves 11 of 197 corpus generations over the bound)
-            skel_w = (1.0 - t) * skel_w0 + t * main
-            contours, advance, target = _blend(stack, model, skin_w, skel_w)
+            blend([g for g, *_ in over])
+            going = over
     if features:
         # the examples' stroke ends go onto the blend the turning limit settled on: they are
         # the example's design, not a blend of shapes that do not mix
-        contours, advance, target = _blend(stack, model, skin_w, skel_w, features)
-    return SynthGlyph(char, stack.variant, contours, advance, False, target)
+        blend(list(todo.values()), features)
+    for char, g in todo.items():
+        contours, advance, target = g[6]
+        out[char] = SynthGlyph(char, g[0].variant, contours, advance, False, target)
+    return out
 
 
 def synthesize(
@@ -131,11 +175,9 @@ def synthesize(
         from fontsession.engine.blending.adjust import apply_glyph
 
         x_height = float(est.skin_weights @ ts.metrics[:, 2])
+    made = _synthesize_many(ts, models, [ch for ch in chars if ch in models], est, features)
     for ch in chars:
-        if ch not in models:
-            failed.append(ch)
-            continue
-        g = synthesize_char(ts, models, ch, est, features)
+        g = made.get(ch)
         if g is None:
             failed.append(ch)
         else:

@@ -143,3 +143,20 @@ def test_window_sums_are_the_sums_over_each_points_window_within_its_face():
                 idx = start + (i + np.arange(-w, w + 1)) % n
                 assert np.allclose(got[:, start + i], a[:, idx].sum(axis=1), atol=1e-12)
             start += n
+
+
+def test_blends_faired_together_come_out_exactly_as_each_alone(bunched):
+    """fair_many runs the smoothing of several blends as one: each comes out bit for bit as
+    fair gives it alone, one needing no fairing as it was given (the same array)."""
+    a, b = bunched
+    t = np.linspace(0, 2 * np.pi, N, endpoint=False)
+    clean = (0.3 * circle(t) + 0.7 * circle(t) * [2.0, 0.5], stack_of(circle(t), circle(t) * [2.0, 0.5]), [0.3, 0.7])
+    deep = (0.5 * (square(0.4) + b), stack_of(square(0.4), b), [0.5, 0.5])
+    shallow = (0.5 * (a + b), stack_of(a, b), [0.5, 0.5])
+    jobs = [(skin, st, np.array(w), [N]) for skin, st, w in (shallow, clean, deep)]
+    alone = [fairing.fair(*job) for job in jobs]
+    together = fairing.fair_many(jobs)
+    assert together[1] is jobs[1][0]
+    assert not np.array_equal(together[0], jobs[0][0]) and not np.array_equal(together[2], jobs[2][0])
+    assert all(np.array_equal(x, y) for x, y in zip(alone, together, strict=True))
+    assert not np.array_equal(together[0], together[2])
