@@ -84,9 +84,26 @@ class _Solver:
                 data.append(va * vb * wl2)
         A = sp.csc_matrix((np.concatenate(data), (np.concatenate(rows_), np.concatenate(cols_))), shape=(n, n))
         self.lu = splu(A)
+        self.Lt = self.L.T.tocsr()  # transposed once, not at every solve
+        # which points are sides (and of which side element, which edge), which corners (of
+        # which vertex): the per-feature transforms of eq. 3 for all elements at once
+        side_el, side_pt, side_edge, corner_pt, corner_vertex = [], [], [], [], []
+        for el, sl in lay.element_slices():
+            pts = np.arange(sl.start, sl.stop)
+            if el.kind == "side":
+                side_pt.append(pts)
+                side_el.append(np.full(len(pts), len(side_edge)))
+                side_edge.append(el.edge)
+            else:
+                corner_pt.append(pts)
+                corner_vertex.append(np.full(len(pts), el.vertex))
+        cat = lambda parts: np.concatenate(parts) if parts else np.zeros(0, dtype=np.int64)  # noqa: E731
+        self.side_pt, self.side_el, self.side_edge = cat(side_pt), cat(side_el), np.asarray(side_edge, dtype=np.int64)
+        self.corner_pt, self.corner_vertex = cat(corner_pt), cat(corner_vertex)
+        self.prev = prev
 
     def solve(self, delta: np.ndarray, targets: np.ndarray) -> np.ndarray:
-        rhs = self.L.T @ (self.WL2 @ delta) + W_POSITION**2 * targets
+        rhs = self.Lt @ (self.WL2 @ delta) + W_POSITION**2 * targets
         return np.stack([self.lu.solve(rhs[:, 0]), self.lu.solve(rhs[:, 1])], axis=1)
 
 
@@ -95,41 +112,45 @@ def _solver(lay: Layout) -> _Solver:
     return _Solver(lay)
 
 
-def _similarity(p0, p1, q0, q1) -> tuple[np.ndarray, np.ndarray]:
-    """2×2 linear part M and translation t with M·p + t mapping p0→q0, p1→q1."""
+def _similarities(p0, p1, q0, q1) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Per row of the (k, 2) arrays: the similarity ``p ↦ M·p + t`` mapping p0→q0 and p1→q1,
+    as ``M = [[a, −b], [b, a]]`` and ``t = (tx, ty)``; a translation where p0 and p1 coincide."""
     dp, dq = p1 - p0, q1 - q0
-    lp = float(dp @ dp)
-    if lp < 1e-12:
-        return np.eye(2), q0 - p0
-    a = float(dp @ dq) / lp
-    b = float(dp[0] * dq[1] - dp[1] * dq[0]) / lp
-    M = np.array([[a, -b], [b, a]])
-    return M, q0 - M @ p0
+    lp = dp[:, 0] * dp[:, 0] + dp[:, 1] * dp[:, 1]
+    still = lp < 1e-12
+    lp = np.where(still, 1.0, lp)
+    a = np.where(still, 1.0, (dp[:, 0] * dq[:, 0] + dp[:, 1] * dq[:, 1]) / lp)
+    b = np.where(still, 0.0, (dp[:, 0] * dq[:, 1] - dp[:, 1] * dq[:, 0]) / lp)
+    tx = q0[:, 0] - (a * p0[:, 0] - b * p0[:, 1])
+    ty = q0[:, 1] - (b * p0[:, 0] + a * p0[:, 1])
+    return a, b, tx, ty
 
 
 def transfer(model: SkeletonModel, skin: np.ndarray, source: np.ndarray, target: np.ndarray) -> np.ndarray:
     """Move ``skin`` (in the layout of ``model``) from skeleton ``source`` to ``target``."""
     lay = layout(model)
-    if np.allclose(source, target):
+    if (np.abs(source - target) <= 1e-8 + 1e-5 * np.abs(target)).all():  # np.allclose, without its overhead
         return skin.copy()
-    targets = np.empty_like(skin)
-    linear = np.empty((len(skin), 2, 2))
-    for el, sl in lay.element_slices():
-        if el.kind == "side":
-            a, b = model.edges[el.edge]
-            M, t = _similarity(source[a], source[b], target[a], target[b])
-            targets[sl] = skin[sl] @ M.T + t
-            linear[sl] = M
-        else:
-            targets[sl] = skin[sl] + (target[el.vertex] - source[el.vertex])
-            linear[sl] = np.eye(2)
     solver = _solver(lay)
+    # every side's edge: its ends on the source skeleton and on the target
+    ends = np.asarray(model.edges, dtype=np.int64).reshape(-1, 2)[solver.side_edge]
+    p0, p1, q0, q1 = source[ends[:, 0]], source[ends[:, 1]], target[ends[:, 0]], target[ends[:, 1]]
+    a, b, tx, ty = (x[solver.side_el] for x in _similarities(p0, p1, q0, q1))  # per side point
+    targets = np.empty_like(skin)
+    sx, sy = skin[solver.side_pt, 0], skin[solver.side_pt, 1]
+    targets[solver.side_pt, 0] = a * sx - b * sy + tx
+    targets[solver.side_pt, 1] = b * sx + a * sy + ty
+    v = solver.corner_vertex
+    targets[solver.corner_pt] = skin[solver.corner_pt] + (target[v] - source[v])
+    # the Laplacian coordinates carried along by each feature's own linear part (corners: none)
     delta = np.asarray(solver.L @ skin)
-    delta = np.einsum("nij,nj->ni", linear, delta)
-    return _keep_coincident(solver.solve(delta, targets), skin, lay.face_sizes())
+    dx, dy = delta[solver.side_pt, 0], delta[solver.side_pt, 1]
+    delta[solver.side_pt, 0] = a * dx - b * dy
+    delta[solver.side_pt, 1] = b * dx + a * dy
+    return _keep_coincident(solver.solve(delta, targets), skin, lay.face_sizes(), solver.prev)
 
 
-def _keep_coincident(moved: np.ndarray, skin: np.ndarray, sizes, eps: float = 1e-9) -> np.ndarray:
+def _keep_coincident(moved: np.ndarray, skin: np.ndarray, sizes, prev=None, eps: float = 1e-9) -> np.ndarray:
     """Points that coincide in ``skin`` (an empty corner: all its samples on one spot) coincide in ``moved``.
 
     The least-squares stitch moves each of them a little differently (its
@@ -139,10 +160,15 @@ def _keep_coincident(moved: np.ndarray, skin: np.ndarray, sizes, eps: float = 1e
     coincident points takes the run's mean.
     """
     out = moved.copy()
+    if prev is None:
+        prev = loop_neighbours(tuple(sizes))[0]
+    # each point the same as the previous one of its face?
+    every_same = np.linalg.norm(skin - skin[prev], axis=1) <= eps
+    if not every_same.any():
+        return out
     start = 0
     for n in sizes:
-        face = skin[start : start + n]
-        same = np.linalg.norm(face - np.roll(face, 1, axis=0), axis=1) <= eps  # same as the previous point
+        same = every_same[start : start + n]
         if same.any() and not same.all():
             first = int(np.argmin(same))  # a run starts here; roll so no run wraps
             order = (np.arange(n) + first) % n

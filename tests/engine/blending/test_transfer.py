@@ -258,3 +258,41 @@ def test_coincident_runs_are_averaged_across_the_start_of_a_face():
     out = tr._keep_coincident(moved, skin, [5])
     assert np.allclose(out[[0, 3, 4]], [0.1, 0.1])
     assert np.allclose(out[1:3], moved[1:3])
+
+
+def _transfer_element_by_element(m, skin, source, target):
+    """Eq. 3 written out one element at a time (the way transfer read before it handled every
+    element at once): the reference the vectorised transfer is checked against."""
+    lay = layout(m)
+    targets = np.empty_like(skin)
+    linear = np.empty((len(skin), 2, 2))
+    for el, sl in lay.element_slices():
+        if el.kind == "side":
+            a, b = m.edges[el.edge]
+            dp, dq = source[b] - source[a], target[b] - target[a]
+            lp = float(dp @ dp)
+            if lp < 1e-12:
+                M, t = np.eye(2), target[a] - source[a]
+            else:
+                c, s = float(dp @ dq) / lp, float(dp[0] * dq[1] - dp[1] * dq[0]) / lp
+                M = np.array([[c, -s], [s, c]])
+                t = target[a] - M @ source[a]
+            targets[sl] = skin[sl] @ M.T + t
+            linear[sl] = M
+        else:
+            targets[sl] = skin[sl] + (target[el.vertex] - source[el.vertex])
+            linear[sl] = np.eye(2)
+    solver = tr._solver(lay)
+    delta = np.einsum("nij,nj->ni", linear, np.asarray(solver.L @ skin))
+    return tr._keep_coincident(solver.solve(delta, targets), skin, lay.face_sizes())
+
+
+@pytest.mark.parametrize("font,ch", CASES + [("roboto", "x")])
+def test_every_element_moved_at_once_is_eq_3_element_by_element(font, ch):
+    g, m = converted(font, ch)
+    rng = np.random.default_rng(11)
+    for target in (CENTRE + 1.1 * (g.skeleton - CENTRE), g.skeleton + rng.normal(scale=0.02, size=g.skeleton.shape)):
+        want = _transfer_element_by_element(m, g.skin, g.skeleton, target)
+        got = tr.transfer(m, g.skin, g.skeleton, target)
+        assert np.abs(got - g.skin).max() > 1e-3
+        assert np.allclose(got, want, rtol=0, atol=1e-12)
