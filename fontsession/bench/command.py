@@ -30,6 +30,7 @@ def add_arguments(p: argparse.ArgumentParser) -> argparse.ArgumentParser:
             "session",
             "tui",
             "fuzz",
+            "cold",
         ),
         help="what to measure",
     )
@@ -72,6 +73,9 @@ def add_arguments(p: argparse.ArgumentParser) -> argparse.ArgumentParser:
     from .examples import add_arguments as examples_arguments  # --corpus, --jobs
 
     examples_arguments(p)
+    from .cold import add_arguments as cold_arguments  # --baseline, --repeats
+
+    cold_arguments(p)
     return p
 
 
@@ -87,6 +91,10 @@ def run(args) -> int:
         from .spacing import run as run_spacing
 
         return run_spacing(args)
+    if args.which == "cold":  # the first run: templates converted with an empty cache (bench/cold.py)
+        from .cold import run as run_cold
+
+        return run_cold(args)
     if args.which == "sheet" and not args.output:
         raise SpecError("bench sheet needs -o OUT.png")
     if args.limit is not None and args.limit < 1:

@@ -15,7 +15,6 @@ import os
 import sys
 import time
 from collections.abc import Callable, Mapping
-from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -91,30 +90,18 @@ def load_template_glyphs(
             for ch in chs:
                 glyphs.pop((fid, ch), None)
         metrics, facts, extra_keys = _cached_extras(fonts, shas, cache)
-        # A font's extras job first, then its chars in chunks of a few
-        # (which keep both cores busy to the end).
-        jobs_list: list[tuple[str, str | None]] = []
-        for f in fonts:
-            if f.id not in metrics or f.id not in facts:
-                jobs_list.append((f.id, None))
-            chs = missing.get(f.id, "")
-            for i in range(0, len(chs), 8):
-                jobs_list.append((f.id, chs[i : i + 8]))
+        n_workers = jobs or _workers()
+        jobs_list = _plan(fonts, {f.id for f in fonts if f.id not in metrics or f.id not in facts}, missing, n_workers)
         computed = 0
         if jobs_list:
             by_id = {f.id: f for f in fonts}
-            total = sum(len(c) for _, c in jobs_list if c is not None)
-            done = 0
             results = []
             new_extras = []
-            for (fid, chs), result in _run(jobs_list, by_id, jobs or _workers()):
+            for (fid, chs), result in _run(jobs_list, by_id, n_workers, progress):
                 if chs is None:
                     new_extras.append((fid, result))
                     continue
                 results.append((fid, result))
-                done += len(chs)
-                if progress:
-                    progress(done, total)
             items = []
             for fid, per_char in results:
                 for ch, gms in per_char:
@@ -143,22 +130,104 @@ def load_template_glyphs(
     return TemplateGlyphs(fonts, glyphs, computed, time.perf_counter() - t0, metrics, facts)
 
 
-def _run(jobs_list, by_id, n_workers: int):
-    """``((font id, chars), result)`` of every job, as they finish: the
-    chars converted by :func:`convert_font`, or (chars None) the font's
-    :func:`font_extras`; in a pool of ``n_workers`` processes, or here when 1."""
-    calls = [
-        ((fid, chs), (font_extras, str(by_id[fid].path)) if chs is None else (convert_font, str(by_id[fid].path), chs))
-        for fid, chs in jobs_list
-    ]
+#: The fonts converted last are split into this many jobs each, so that no
+#: worker waits long for the last font of another (see :func:`_plan`).
+TAIL_SPLIT = 4
+
+
+def _plan(fonts, need_extras: set[str], missing: Mapping[str, str], n_workers: int) -> list[tuple[str, str, bool]]:
+    """The jobs of a load: ``(font id, chars, with the font's extras)``.
+
+    One job per font, so that each font is decoded once (by one worker), not
+    by every worker that gets a batch of its characters — except the last
+    ``2 × n_workers`` fonts, whose characters are split into
+    :data:`TAIL_SPLIT` jobs each: whole fonts (about a second each) go
+    first, smaller jobs last, and every worker stays busy to the end."""
+    todo = [f.id for f in fonts if f.id in need_extras or missing.get(f.id)]
+    tail = set(todo[len(todo) - 2 * n_workers :]) if n_workers > 1 else set()
+    head, rest = [], []
+    for fid in todo:
+        chs = missing.get(fid, "")
+        if fid not in tail or len(chs) < 2 * TAIL_SPLIT:
+            head.append((fid, chs, fid in need_extras))
+            continue
+        step = -(-len(chs) // TAIL_SPLIT)
+        for k, i in enumerate(range(0, len(chs), step)):
+            rest.append((fid, chs[i : i + step], k == 0 and fid in need_extras))
+    return head + rest
+
+
+def _font_job(path: str, chars: str, extras: bool, done=None):
+    """One job (:func:`_plan`) in a worker: ``(extras or None, conversions)``."""
+    got = font_extras(path) if extras else None
+    return got, convert_font(path, chars, done) if chars else []
+
+
+_PROGRESS = None  # a worker's queue of (job, chars done), set by _init_worker
+
+
+def _init_worker(queue) -> None:
+    global _PROGRESS
+    _PROGRESS = queue
+
+
+def _pool_job(index: int, path: str, chars: str, extras: bool):
+    queue = _PROGRESS
+    return _font_job(path, chars, extras, None if queue is None else lambda k: queue.put((index, k)))
+
+
+def _run(jobs_list, by_id, n_workers: int, progress: Progress | None = None):
+    """``((font id, chars), result)`` of every job of ``jobs_list`` (:func:`_plan`), as they
+    finish: the chars converted by :func:`convert_font`, and (chars None) the font's
+    :func:`font_extras` when the job reads them; in a pool of ``n_workers`` processes, or here
+    when 1.  ``progress(done, total)`` counts chars, reported by the workers as they go."""
+    total = sum(len(chs) for _, chs, _ in jobs_list)
+    done_by_job = [0] * len(jobs_list)
+
+    def report(index: int, k: int) -> None:
+        if k > done_by_job[index]:
+            done_by_job[index] = k
+            if progress:
+                progress(sum(done_by_job), total)
+
+    def results(index, got):
+        fid, chs, _ = jobs_list[index]
+        extras, conversions = got
+        if extras is not None:
+            yield (fid, None), extras
+        report(index, len(chs))
+        if chs:
+            yield (fid, chs), conversions
+
     if n_workers == 1:
-        for job, (fn, *args) in calls:
-            yield job, fn(*args)
+        for index, (fid, chs, extras) in enumerate(jobs_list):
+            got = _font_job(str(by_id[fid].path), chs, extras, lambda k, index=index: report(index, k))
+            yield from results(index, got)
         return
-    with ProcessPoolExecutor(n_workers) as pool:
-        futs = {pool.submit(*call): job for job, call in calls}
-        for fut in as_completed(futs):
-            yield futs[fut], fut.result()
+    import multiprocessing
+    import queue as queues
+    from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+
+    q = multiprocessing.Queue()
+    try:
+        with ProcessPoolExecutor(n_workers, initializer=_init_worker, initargs=(q,)) as pool:
+            futs = {
+                pool.submit(_pool_job, index, str(by_id[fid].path), chs, extras): index
+                for index, (fid, chs, extras) in enumerate(jobs_list)
+            }
+            pending = set(futs)
+            while pending:
+                finished, pending = wait(pending, timeout=0.1, return_when=FIRST_COMPLETED)
+                while True:
+                    try:
+                        report(*q.get_nowait())
+                    except queues.Empty:
+                        break
+                for fut in finished:
+                    yield from results(futs[fut], fut.result())
+    finally:
+        q.close()
+        q.join_thread()
 
 
 _METRICS_VERSION = f"metrics-{CONVERTER_VERSION}"

@@ -132,16 +132,20 @@ def _open_font(path: str) -> FontSource:
     return font
 
 
-def convert_font(path: str, chars: str) -> list[tuple[str, list[GlyphModel]]]:
-    """Worker entry point: every variant of every char of one font file."""
+def convert_font(path: str, chars: str, done=None) -> list[tuple[str, list[GlyphModel]]]:
+    """Worker entry point: every variant of every char of one font file.
+
+    ``done(k)``, if given, is called after each char with how many of
+    ``chars`` are done so far (a worker's progress, see the template database)."""
     font = _open_font(path)
     table = models()
     out = []
-    for ch in chars:
+    for k, ch in enumerate(chars, 1):
         variants = table.get(ch, ())
-        if not variants:
-            continue
-        out.append((ch, [c.model for c in convert_char(font, ch, variants)]))
+        if variants:
+            out.append((ch, [c.model for c in convert_char(font, ch, variants)]))
+        if done is not None:
+            done(k)
     return out
 
 
