@@ -205,10 +205,11 @@ def _run(jobs_list, by_id, n_workers: int, progress: Progress | None = None):
             yield from results(index, got)
         return
     import multiprocessing
-    import queue as queues
     from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 
-    q = multiprocessing.Queue()
+    # A SimpleQueue writes each message to its pipe before put() returns, so a job's messages
+    # are all readable by the time its result is: drained first, none is ever late.
+    q = multiprocessing.SimpleQueue()
     try:
         with ProcessPoolExecutor(n_workers, initializer=_init_worker, initargs=(q,)) as pool:
             futs = {
@@ -218,16 +219,12 @@ def _run(jobs_list, by_id, n_workers: int, progress: Progress | None = None):
             pending = set(futs)
             while pending:
                 finished, pending = wait(pending, timeout=0.1, return_when=FIRST_COMPLETED)
-                while True:
-                    try:
-                        report(*q.get_nowait())
-                    except queues.Empty:
-                        break
+                while not q.empty():
+                    report(*q.get())
                 for fut in finished:
                     yield from results(futs[fut], fut.result())
     finally:
         q.close()
-        q.join_thread()
 
 
 _METRICS_VERSION = f"metrics-{CONVERTER_VERSION}"
