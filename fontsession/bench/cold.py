@@ -30,19 +30,6 @@ IDLE_LOAD = 0.5
 DEFAULT_REPEATS = 3
 
 
-def add_arguments(p) -> None:
-    """``--baseline DIR`` and ``--repeats N`` (shared with the other benches that compare code)."""
-    p.add_argument(
-        "--baseline",
-        metavar="DIR",
-        help="speed, session, cold: a checkout of today's code (e.g. a git worktree of the commit "
-        "before) to run side by side with this code",
-    )
-    p.add_argument(
-        "--repeats", type=int, default=None, metavar="N", help=f"cold: runs per code (default {DEFAULT_REPEATS})"
-    )
-
-
 def one_run(code: str | None, jobs: int | None = None) -> dict:
     """One ``templates check`` with an empty cache, in a new process; ``code``: a checkout whose
     ``fontsession`` package is imported instead of this one (``PYTHONPATH``)."""

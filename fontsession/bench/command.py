@@ -44,9 +44,16 @@ def add_arguments(p: argparse.ArgumentParser) -> argparse.ArgumentParser:
     p.add_argument(
         "--baseline",
         metavar="DIR",
-        help="speed: a checkout of today's code (e.g. a git worktree of the commit before) to run side by side",
+        help="speed, session, cold: a checkout of today's code (e.g. a git worktree of the commit "
+        "before), measured in the same run and printed beside this code",
     )
-    p.add_argument("--repeats", type=int, default=5, metavar="N", help="speed: runs of generate per code (default 5)")
+    p.add_argument(
+        "--repeats",
+        type=int,
+        default=None,
+        metavar="N",
+        help="speed: runs of generate per code (default 5); cold: runs per code (default 3)",
+    )
     p.add_argument("--limit", type=int, default=None, metavar="N", help="only the first N templates")
     p.add_argument(
         "--solver",
@@ -74,11 +81,6 @@ def add_arguments(p: argparse.ArgumentParser) -> argparse.ArgumentParser:
         metavar="OUT.png",
         help="the sheet's output file (sheet; quality --corpus: the worst glyphs; fidelity: the worst stem ends)",
     )
-    p.add_argument(
-        "--baseline",
-        metavar="DIR",
-        help="session: also run the bench with the code of the checkout DIR, printed beside this code's",
-    )
     p.add_argument("--n", type=int, default=100, metavar="N", help="fuzz: how many inputs (default 100)")
     p.add_argument("--seed", type=int, default=0, metavar="S", help="fuzz: which inputs (default 0)")
     p.add_argument(
@@ -89,9 +91,6 @@ def add_arguments(p: argparse.ArgumentParser) -> argparse.ArgumentParser:
     from .examples import add_arguments as examples_arguments  # --corpus, --jobs
 
     examples_arguments(p)
-    from .cold import add_arguments as cold_arguments  # --baseline, --repeats
-
-    cold_arguments(p)
     return p
 
 
@@ -173,7 +172,7 @@ def run(args) -> int:
             solvers=solver_list(args.solver, "both"),
             paper_time=args.paper_time,
             baseline=args.baseline,
-            repeats=args.repeats,
+            repeats=args.repeats or 5,
         )
         printer = print_speed
     else:
