@@ -346,7 +346,10 @@ def assemble(
     elif adjusted:
         est = adjust.with_posterior(problems[_mask_key(mask)], est, gms, sms, ts.metrics[:, 2])
     t2 = time.perf_counter()
-    features = end_features_of(ts, gms, sms, est) if END_FEATURES else None
+    features = _chain(
+        end_features_of(ts, gms, sms, est) if END_FEATURES else None,
+        thickness_of(ts, gms, sms, est) if THICKNESS else None,
+    )
     glyphs, failed = synthesize(ts, table, chars, est, features)
     for ex in examples:
         polys = polygons(ex.outline)
@@ -532,6 +535,50 @@ def end_features_of(ts: TemplateSet, gms: list[GlyphModel], sms: list, est: Esti
         have.append((gm, sm))
         blended.append(skin)
     return end_features([g for g, _ in have], [m for _, m in have], blended)
+
+
+#: Carry the examples' stroke thickness by direction onto every glyph (engine.blending.thickness).
+#: Off: on the corpus it brings contrast from A 0.106 -> 0.086 (|log| error, median) and stem
+#: thickness 0.065 -> 0.053, but in leave-one-family-out quality it costs IoU (A 0.699 -> 0.6976,
+#: AKMg 0.7192 -> 0.7168) and turns glyphs lumpy (share of glyphs within the blob bound 1.0 ->
+#: 0.955 from A): a stroke scaled about a centre line read from two sides that do not face
+#: each other exactly wobbles (docs/benchmarks.md).
+THICKNESS = False
+
+
+def thickness_of(ts: TemplateSet, gms: list[GlyphModel], sms: list, est: Estimate):
+    """The examples' stroke thickness against the estimated blend's (:mod:`.engine.blending.thickness`)."""
+    from .engine.blending.thickness import stroke_thickness
+
+    xh = float(est.skin_weights @ ts.metrics[:, 2]) if ts.n else 0.7
+    have, blended = [], []
+    for gm, sm in zip(gms, sms, strict=True):
+        stack = ts.stack(gm.char, gm.variant)
+        if stack is None or gm.skin is None:
+            continue
+        have.append((gm, sm))
+        blended.append(np.tensordot(stack.member_weights(est.skin_weights), stack.skins, axes=1))
+    return stroke_thickness([g for g, _ in have], [m for _, m in have], blended, est.adjustments, xh)
+
+
+class _Chain:
+    """Skin edits applied one after the other (synthesis's ``features``)."""
+
+    def __init__(self, edits):
+        self.edits = edits
+
+    def __bool__(self) -> bool:
+        return bool(self.edits)
+
+    def apply(self, model, skin):
+        for e in self.edits:
+            skin = e.apply(model, skin)
+        return skin
+
+
+def _chain(*edits):
+    got = [e for e in edits if e]
+    return _Chain(got) if got else None
 
 
 #: Blend within the examples' structural class (serifs or none: engine.blending.structure).

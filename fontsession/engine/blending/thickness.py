@@ -1,0 +1,226 @@
+"""The examples' stroke thickness by direction, carried onto every glyph (issue 19's contrast).
+
+A blend of templates fits an example's point positions, not its strokes' thickness: the thin
+strokes of a Didone ``A`` come out 60-75 % too thick in its best blend (Bodoni Moda), a slab's
+even strokes get the stress of the serifs blended with it (Zilla Slab: the right diagonal 23 %
+too thick, the left 11 % too thin), and the contrast of every other glyph follows the
+templates'.  Yet contrast is a property of the whole font — a pen's: how thick a stroke is
+depends on the direction it runs — and one letter shows several directions.
+
+Every stroke of a skeleton model has two sides in the layout (:mod:`.correspondence`): the
+side of the dart along the edge and the side of the dart against it, sampled alike, so point
+``k`` of the one faces point ``N - 1 - k`` of the other.  Their midpoint is on the stroke's
+centre line and their distance is its thickness there.  For each example the ratio of its
+thickness to the blend's is read along the middle half of every stroke (away from junctions
+and stroke ends), in log, with the global adjustments undone (:func:`undo_adjustments`: the
+blend is measured before they are applied, as synthesis applies them after), and fitted as a
+function of the centre line's direction ``u``:
+
+    log(t_example / t_blend) ≈ α + β·(u_y² − u_x²) + γ·2·u_x·u_y
+
+— overall, vertical against horizontal, and the diagonal stress — by least squares with a
+ridge, so that a letter that shows one direction only (``l``) moves the others little.  In
+synthesis every stroke of every blended glyph is scaled about its centre line by the fitted
+factor of its own direction, and the points of its corners (stroke ends, junctions) follow the
+two sides they join, linearly: serifs and joints move with their strokes and keep their shape.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from fontsession.engine.conversion.correspondence import layout
+from fontsession.engine.conversion.skeleton_model import SkeletonModel
+
+#: Ridge on (α, β, γ), against a mean squared log ratio: a coefficient of 0.1 costs as much
+#: as a misfit of 0.1·√RIDGE in log ratio.
+RIDGE = 0.05
+#: The factor stays within these bounds (a stroke at most halved or doubled).
+LIMIT = (0.5, 2.0)
+#: Only strokes at least this thick (cap units) in both the example and the blend are read.
+MIN_THICKNESS = 0.004
+
+
+def _sides(model: SkeletonModel) -> list[tuple[slice, slice]]:
+    """(forward side, backward side) of every edge that has both in the layout."""
+    fwd, back = {}, {}
+    for el, sl in layout(model).element_slices():
+        if el.kind == "side":
+            (fwd if el.forward else back)[el.edge] = sl
+    return [(fwd[e], back[e]) for e in sorted(fwd) if e in back]
+
+
+#: Points (along a side of :data:`~.correspondence.N_SIDE`) over which the centre line is
+#: smoothed before its direction is read, and the displacement along every loop at the end:
+#: the two sides are sampled alike but not exactly opposite, and a direction read point by
+#: point is ragged — on a Didone, where the factor swings with direction, so was the outline.
+SMOOTH_POINTS = 3.0
+#: A half-thickness read more than this many times the side's median is a pairing across a
+#: junction (the two sides part there), not the stroke's: it is held at that bound.
+HALF_BOUND = 1.5
+
+
+def _gauss(n_sigma: float) -> np.ndarray:
+    k = np.arange(-int(3 * n_sigma), int(3 * n_sigma) + 1)
+    g = np.exp(-0.5 * (k / n_sigma) ** 2)
+    return g / g.sum()
+
+
+def _smooth_open(x: np.ndarray, sigma: float = SMOOTH_POINTS) -> np.ndarray:
+    """Gaussian smoothing along an open polyline, its ends padded by repetition."""
+    if sigma <= 0 or len(x) < 3:
+        return x
+    g = _gauss(sigma)
+    pad = len(g) // 2
+    ext = np.concatenate([np.repeat(x[:1], pad, axis=0), x, np.repeat(x[-1:], pad, axis=0)])
+    return np.stack([np.convolve(ext[:, d], g, mode="valid") for d in range(x.shape[1])], axis=1)
+
+
+def _smooth_loop(x: np.ndarray, sigma: float = SMOOTH_POINTS) -> np.ndarray:
+    """Gaussian smoothing along a closed loop."""
+    if sigma <= 0 or len(x) < 3:
+        return x
+    g = _gauss(min(sigma, len(x) / 6.0))
+    pad = len(g) // 2
+    ext = np.concatenate([x[-pad:], x, x[:pad]]) if pad else x
+    return np.stack([np.convolve(ext[:, d], g, mode="valid") for d in range(x.shape[1])], axis=1)
+
+
+def _centre(a: np.ndarray, q: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Centre line, half-thickness vectors and unit tangents (of the smoothed centre line) of
+    a stroke from its two sides (``q`` already reversed to run as ``a`` does)."""
+    c = 0.5 * (a + q)
+    half = 0.5 * (a - q)
+    cs = _smooth_open(c)
+    t = np.gradient(cs, axis=0) if len(cs) > 1 else np.zeros_like(cs)
+    n = np.linalg.norm(t, axis=1, keepdims=True)
+    u = np.divide(t, n, out=np.zeros_like(t), where=n > 1e-12)
+    return c, half, u
+
+
+def basis(u: np.ndarray) -> np.ndarray:
+    """(P, 3) the fit's columns for unit directions ``u``: 1, u_y² − u_x², 2·u_x·u_y."""
+    return np.stack([np.ones(len(u)), u[:, 1] ** 2 - u[:, 0] ** 2, 2.0 * u[:, 0] * u[:, 1]], axis=1)
+
+
+@dataclass(frozen=True)
+class StrokeThickness:
+    """The fitted log ratio (α, β, γ) of the examples' thickness to the blend's, by direction."""
+
+    coef: np.ndarray
+    points: int = 0  # how many stroke samples the fit read
+
+    def __bool__(self) -> bool:
+        return bool(np.any(np.abs(self.coef) > 1e-4))
+
+    def factor(self, u: np.ndarray) -> np.ndarray:
+        """The thickness factor of strokes running along unit directions ``u``."""
+        return np.clip(np.exp(basis(u) @ self.coef), *LIMIT)
+
+    def apply(self, model: SkeletonModel, skin: np.ndarray) -> np.ndarray:
+        """``skin`` (in ``model``'s layout) with every stroke made thicker or thinner about its
+        centre line by the factor of its direction; corners (stroke ends, junctions) follow
+        the two sides they join, and the displacement is smoothed along every loop, so that
+        a serif moves with its stem and keeps its shape."""
+        if not self:
+            return skin
+        lay = layout(model)
+        disp = np.zeros_like(skin)
+        known = np.zeros(len(skin), dtype=bool)
+        for fa, fb in _sides(model):
+            a, q = skin[fa], skin[fb][::-1]
+            _, half, u = _centre(a, q)
+            h = np.linalg.norm(half, axis=1)
+            n = len(h)
+            bound = HALF_BOUND * float(np.median(h[n // 4 : n - n // 4]))
+            half = _smooth_open(half * np.minimum(1.0, bound / np.maximum(h, 1e-12))[:, None])
+            logf = _smooth_open(np.log(self.factor(u))[:, None], 2.0 * SMOOTH_POINTS)[:, 0]
+            d = (np.exp(logf) - 1.0)[:, None] * half
+            disp[fa] = d
+            disp[fb] = -d[::-1]
+            known[fa] = known[fb] = True
+        start = 0
+        for size in lay.face_sizes():
+            loop = slice(start, start + size)
+            _fill_cyclic(disp[loop], known[loop])
+            disp[loop] = _smooth_loop(disp[loop])
+            start += size
+        return skin + disp
+
+
+def _fill_cyclic(disp: np.ndarray, known: np.ndarray) -> None:
+    """Unknown displacements of a closed loop, in place: linear between the known ones on
+    either side (a corner follows the two strokes it joins); all zero when none is known."""
+    n = len(disp)
+    idx = np.flatnonzero(known)
+    if len(idx) == 0 or len(idx) == n:
+        return
+    # unwrap the loop: known positions, and once more a loop later, so every gap has two ends
+    xs = np.concatenate([idx - n, idx, idx + n])
+    for d in range(disp.shape[1]):
+        ys = np.tile(disp[idx, d], 3)
+        disp[~known, d] = np.interp(np.flatnonzero(~known), xs, ys)
+
+
+def undo_adjustments(
+    thickness: np.ndarray, u: np.ndarray, centre: np.ndarray, adj: dict[str, float], lower: bool, x_height: float
+) -> np.ndarray:
+    """The thickness a stroke must have before the global adjustments (as synthesis applies
+    them: the weight as a true offset, then the affine ones) to have ``thickness`` after.
+
+    A strip of thickness t along unit direction d under the linear map J becomes
+    t·|det J| / |J·d| thick; the weight adds 2a.  ``u`` are the directions after the map."""
+    w, s, h = adj.get("width", 0.0), adj.get("slant", 0.0), adj.get("xheight", 0.0)
+    out = np.asarray(thickness, dtype=np.float64).copy()
+    if w or s or h:
+        hh = np.where(lower & (centre[:, 1] >= 0.0) & (centre[:, 1] <= x_height), h, 0.0)
+        # J = [[1 + w, s], [0, 1 + h]] per point; d = J⁻¹·u (normalised) is the direction before
+        det = (1.0 + w) * (1.0 + hh)
+        dx = (u[:, 0] - s * u[:, 1] / (1.0 + hh)) / (1.0 + w)
+        dy = u[:, 1] / (1.0 + hh)
+        nd = np.hypot(dx, dy)
+        nd = np.where(nd > 1e-12, nd, 1.0)
+        dx, dy = dx / nd, dy / nd
+        jd = np.hypot((1.0 + w) * dx + s * dy, (1.0 + hh) * dy)
+        out = out * jd / det
+    return out - 2.0 * adj.get("weight", 0.0)
+
+
+def stroke_thickness(
+    examples, models: list[SkeletonModel], blended: list[np.ndarray], adj: dict[str, float], x_height: float
+) -> StrokeThickness:
+    """Fit the examples' thickness against the blend's by direction.
+
+    ``examples`` are the examples' :class:`~.convert.GlyphModel`; ``blended`` each one's skin
+    as the estimated blend gives it before the global adjustments ``adj``, in the same layout."""
+    rows, targets, weights = [], [], []
+    for ex, model, fit in zip(examples, models, blended, strict=True):
+        if ex.skin is None or len(ex.skin) != len(fit):
+            continue
+        got_r, got_t = [], []
+        for fa, fb in _sides(model):
+            c_ex, h_ex, u_ex = _centre(ex.skin[fa], ex.skin[fb][::-1])
+            _, h_bl, u_bl = _centre(fit[fa], fit[fb][::-1])
+            n = len(c_ex)
+            mid = slice(n // 4, n - n // 4)
+            t_ex = 2.0 * np.linalg.norm(h_ex[mid], axis=1)
+            t_bl = 2.0 * np.linalg.norm(h_bl[mid], axis=1)
+            target = undo_adjustments(t_ex, u_ex[mid], c_ex[mid], adj, model.char.islower(), x_height)
+            ok = (t_bl > MIN_THICKNESS) & (target > MIN_THICKNESS) & (np.linalg.norm(u_bl[mid], axis=1) > 0.5)
+            if ok.any():
+                got_r.append(basis(u_bl[mid][ok]))
+                got_t.append(np.log(target[ok] / t_bl[ok]))
+        if got_r:
+            r, t = np.concatenate(got_r), np.concatenate(got_t)
+            rows.append(r)
+            targets.append(t)
+            weights.append(np.full(len(t), 1.0 / len(t)))  # every example counts alike
+    if not rows:
+        return StrokeThickness(np.zeros(3))
+    X, y, wt = np.concatenate(rows), np.concatenate(targets), np.concatenate(weights)
+    wt = wt / wt.sum()
+    lhs = X.T @ (X * wt[:, None]) + RIDGE * np.eye(3)
+    rhs = X.T @ (y * wt)
+    return StrokeThickness(np.linalg.solve(lhs, rhs), len(y))
