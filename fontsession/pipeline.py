@@ -331,7 +331,7 @@ def assemble(
     elif adjusted:
         est = adjust.with_posterior(problems[_mask_key(mask)], est, gms, sms, ts.metrics[:, 2])
     t2 = time.perf_counter()
-    features = _chain(
+    features = (  # skin edits from the examples (engine.blending.synthesis._edited)
         end_features_of(ts, gms, sms, est) if END_FEATURES else None,
         thickness_of(ts, gms, sms, est) if THICKNESS else None,
     )
@@ -522,13 +522,13 @@ def end_features_of(ts: TemplateSet, gms: list[GlyphModel], sms: list, est: Esti
     return end_features([g for g, _ in have], [m for _, m in have], blended)
 
 
-#: Carry the examples' stroke thickness by direction onto every glyph (engine.blending.thickness).
-#: Off: on the corpus it brings contrast from A 0.106 -> 0.086 (|log| error, median) and stem
-#: thickness 0.065 -> 0.053, but in leave-one-family-out quality it costs IoU (A 0.699 -> 0.6976,
-#: AKMg 0.7192 -> 0.7168) and turns glyphs lumpy (share of glyphs within the blob bound 1.0 ->
-#: 0.955 from A): a stroke scaled about a centre line read from two sides that do not face
-#: each other exactly wobbles (docs/benchmarks.md).
-THICKNESS = False
+#: Carry the examples' stroke thickness by direction onto every glyph (engine.blending.thickness),
+#: in the directions the examples' strokes run in.  On the corpus (bench fidelity, median |log|
+#: error) from A: contrast 0.106 -> 0.089, stems 0.065 -> 0.056, IoU 0.6959 -> 0.6966; from
+#: A K M g: contrast 0.095 -> 0.082, stems 0.060 -> 0.038, thin strokes 0.084 -> 0.064, IoU
+#: 0.7165 -> 0.7158.  Leave one family out: IoU 0.699 -> 0.6991 and 0.7192 -> 0.7169, glyphs
+#: within the blob bound 100% -> 99.6% and 99.8% -> 99.3% (docs/benchmarks.md).
+THICKNESS = True
 
 
 def thickness_of(ts: TemplateSet, gms: list[GlyphModel], sms: list, est: Estimate):
@@ -544,26 +544,6 @@ def thickness_of(ts: TemplateSet, gms: list[GlyphModel], sms: list, est: Estimat
         have.append((gm, sm))
         blended.append(np.tensordot(stack.member_weights(est.skin_weights), stack.skins, axes=1))
     return stroke_thickness([g for g, _ in have], [m for _, m in have], blended, est.adjustments, xh)
-
-
-class _Chain:
-    """Skin edits applied one after the other (synthesis's ``features``)."""
-
-    def __init__(self, edits):
-        self.edits = edits
-
-    def __bool__(self) -> bool:
-        return bool(self.edits)
-
-    def apply(self, model, skin):
-        for e in self.edits:
-            skin = e.apply(model, skin)
-        return skin
-
-
-def _chain(*edits):
-    got = [e for e in edits if e]
-    return _Chain(got) if got else None
 
 
 #: Blend within the examples' structural class (serifs or none: engine.blending.structure).

@@ -71,10 +71,29 @@ TURN_LIMIT = 1.15
 TOWARDS_MAIN = (0.5, 1.0)
 
 
+def _edits(features) -> tuple:
+    """``features`` as a tuple of skin edits: one edit, a sequence of them, or None."""
+    if not features:
+        return ()
+    return tuple(e for e in features if e) if isinstance(features, (tuple, list)) else (features,)
+
+
+def _edited(features, model: SkeletonModel, skin: np.ndarray, faired: bool) -> np.ndarray:
+    """``skin`` with those of the edits ``features`` applied whose ``FAIRED`` is ``faired``: an
+    edit that rescales the blend (:class:`.thickness.StrokeThickness`, ``FAIRED = True``) goes
+    before fairing, which smooths what it leaves uneven; one that carries the examples' own
+    shapes (:class:`.features.EndFeatures`) after it, so that fairing does not smooth them."""
+    for e in _edits(features):
+        if getattr(e, "FAIRED", False) == faired:
+            skin = e.apply(model, skin)
+    return skin
+
+
 def _blend(stack, model: SkeletonModel, skin_w: np.ndarray, skel_w: np.ndarray, features=None):
     """Contours, advance and skeleton of the glyph blended with member weights ``skin_w`` (skin)
-    and ``skel_w`` (skeleton), with the examples' stroke ends (``features``,
-    :class:`.features.EndFeatures`) carried onto its own."""
+    and ``skel_w`` (skeleton), with the skin edits ``features`` (:func:`_edited`: the examples'
+    stroke ends, :class:`.features.EndFeatures`; their stroke thickness,
+    :class:`.thickness.StrokeThickness`) carried onto its own."""
     return _blend_many([(stack, model, skin_w, skel_w)], features)[0]
 
 
@@ -82,6 +101,7 @@ def _blend_many(jobs, features=None) -> list[tuple]:
     """:func:`_blend` of several ``(stack, model, skin weights, skeleton weights)`` at once, each
     exactly as alone (their fairing runs as one, :func:`.fairing.fair_many`)."""
     skins = [np.tensordot(skin_w, stack.skins, axes=1) for stack, _, skin_w, _ in jobs]
+    skins = [_edited(features, model, skin, True) for skin, (_, model, _, _) in zip(skins, jobs, strict=True)]
     if FAIR:
         skins = fair_many(
             [
@@ -91,8 +111,7 @@ def _blend_many(jobs, features=None) -> list[tuple]:
         )
     out = []
     for skin, (stack, model, skin_w, skel_w) in zip(skins, jobs, strict=True):
-        if features:
-            skin = features.apply(model, skin)
+        skin = _edited(features, model, skin, False)
         own = np.tensordot(skin_w, stack.skeletons, axes=1)
         target = np.tensordot(skel_w, stack.skeletons, axes=1)
         moved = transfer(model, skin, own, target)
@@ -156,7 +175,7 @@ def _synthesize_many(
                 break
             blend([g for g, *_ in over])
             going = over
-    if features:
+    if _edits(features):
         # the examples' stroke ends go onto the blend the turning limit settled on: they are
         # the example's design, not a blend of shapes that do not mix
         blend(list(todo.values()), features)

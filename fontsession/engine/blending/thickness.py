@@ -19,10 +19,15 @@ function of the centre line's direction ``u``:
     log(t_example / t_blend) ≈ α + β·(u_y² − u_x²) + γ·2·u_x·u_y
 
 — overall, vertical against horizontal, and the diagonal stress — by least squares with a
-ridge, so that a letter that shows one direction only (``l``) moves the others little.  In
+ridge, so that a letter that shows one direction only (``l``) moves the others little; and
+it is carried only in the directions the examples' strokes run in, fading away from them
+(:func:`coverage`): an ``A`` says how its bar and its diagonals differ from the blend's,
+nothing of the vertical stems it does not have.  In
 synthesis every stroke of every blended glyph is scaled about its centre line by the fitted
 factor of its own direction, and the points of its corners (stroke ends, junctions) follow the
 two sides they join, linearly: serifs and joints move with their strokes and keep their shape.
+Synthesis does this before fairing, so that where the two sides of a stroke do not face each
+other exactly and the scaled outline wobbles, fairing smooths it as it smooths a blend.
 """
 
 from __future__ import annotations
@@ -105,19 +110,51 @@ def basis(u: np.ndarray) -> np.ndarray:
     return np.stack([np.ones(len(u)), u[:, 1] ** 2 - u[:, 0] ** 2, 2.0 * u[:, 0] * u[:, 1]], axis=1)
 
 
+#: Degrees: a direction this far from every direction the examples' strokes run in is taken
+#: from them at exp(-1/2) of its fitted log factor, and less the further it is.  The fit is
+#: a smooth function of direction, but a letter's strokes say nothing about directions it
+#: does not have: from an ``A`` (diagonals at ±70°, a horizontal bar) it would set the
+#: vertical stems by extrapolation — Alfa Slab One's ×2, Bodoni Moda's ×0.9, where the blend
+#: has them right within a few per cent.  Where no example runs, the blend decides.
+COVERAGE_DEGREES = 8.0
+
+
+def angles(u: np.ndarray) -> np.ndarray:
+    """Directions of unit vectors ``u`` in degrees, modulo 180 (a stroke has no sense)."""
+    return np.degrees(np.arctan2(u[:, 1], u[:, 0])) % 180.0
+
+
+def coverage(u: np.ndarray, seen: np.ndarray | None) -> np.ndarray:
+    """How far each direction ``u`` is one the examples show: 1 on one, falling as a Gaussian
+    of :data:`COVERAGE_DEGREES` with the angle to the nearest (``seen`` None: every direction)."""
+    if seen is None:
+        return np.ones(len(u))
+    if len(seen) == 0:
+        return np.zeros(len(u))
+    d = np.abs(angles(u)[:, None] - np.asarray(seen)[None, :]) % 180.0
+    d = np.minimum(d, 180.0 - d).min(axis=1)
+    return np.exp(-0.5 * (d / COVERAGE_DEGREES) ** 2)
+
+
 @dataclass(frozen=True)
 class StrokeThickness:
     """The fitted log ratio (α, β, γ) of the examples' thickness to the blend's, by direction."""
 
     coef: np.ndarray
     points: int = 0  # how many stroke samples the fit read
+    #: the directions (degrees modulo 180, to the degree) the fit read strokes in; None: all
+    seen: np.ndarray | None = None
+
+    #: synthesis applies it to the blend before fairing (engine.blending.synthesis._edited)
+    FAIRED = True
 
     def __bool__(self) -> bool:
         return bool(np.any(np.abs(self.coef) > 1e-4))
 
     def factor(self, u: np.ndarray) -> np.ndarray:
-        """The thickness factor of strokes running along unit directions ``u``."""
-        return np.clip(np.exp(basis(u) @ self.coef), *LIMIT)
+        """The thickness factor of strokes running along unit directions ``u``: the fit's, in
+        the directions the examples show, fading to none away from them (:func:`coverage`)."""
+        return np.clip(np.exp(coverage(u, self.seen) * (basis(u) @ self.coef)), *LIMIT)
 
     def apply(self, model: SkeletonModel, skin: np.ndarray) -> np.ndarray:
         """``skin`` (in ``model``'s layout) with every stroke made thicker or thinner about its
@@ -141,13 +178,86 @@ class StrokeThickness:
             disp[fa] = d
             disp[fb] = -d[::-1]
             known[fa] = known[fb] = True
+        held = _hold_concave_corners(model, skin, disp, known)
+        kept = disp.copy()
         start = 0
         for size in lay.face_sizes():
             loop = slice(start, start + size)
             _fill_cyclic(disp[loop], known[loop])
             disp[loop] = _smooth_loop(disp[loop])
             start += size
+        disp[held] = kept[held]  # smoothing spread a little into them: held is held
         return skin + disp
+
+
+#: Points of a side over which its displacement fades to none at a concave corner (see
+#: below) ...
+TAPER_POINTS = 10
+#: Points back along each side from which its direction into the corner is read.
+CORNER_REACH = 3
+#: ... a corner where the two sides would keep less than this share of the corner's span (1: any
+#: corner whose sides close in; at an acute one a little is already a fold).
+SPAN_KEPT = 1.0
+
+
+def _hold_concave_corners(model: SkeletonModel, skin: np.ndarray, disp: np.ndarray, known: np.ndarray) -> np.ndarray:
+    """In place, and the mask of the points held: where two strokes meet inside the ink — the
+    crotch of a ``W`` or an ``M``, the top of an ``A``'s counter — scaling each about its own
+    centre line pushes their sides through each other (a thickened ``W`` grew loops there).
+    At a concave corner of a junction or a corner vertex whose two sides close in on each
+    other (:data:`SPAN_KEPT`) the corner moves by the two sides' common displacement only
+    (the crotch of a thickened ``V`` rises, its sides do not cross), and each side's own
+    displacement gives way to it over :data:`TAPER_POINTS` points.  A corner is concave when
+    the outline turns there against the sense in which the largest loop (the outside) turns;
+    stroke ends (caps) follow their sides as before."""
+    lay = layout(model)
+    slices = lay.element_slices()
+    sizes = lay.face_sizes()
+    starts = np.cumsum([0, *sizes])
+    areas = [_signed_area(skin[a:b]) for a, b in zip(starts[:-1], starts[1:], strict=True)]
+    sense = np.sign(areas[int(np.argmax(np.abs(areas)))]) or 1.0
+    ramp = 0.5 - 0.5 * np.cos(np.linspace(0.0, np.pi, TAPER_POINTS))  # 0 -> 1, smooth at both ends
+    held = np.zeros(len(skin), dtype=bool)
+    k = 0
+    for face in lay.faces:
+        n = len(face)
+        items = slices[k : k + n]
+        k += n
+        for j, (el, sl) in enumerate(items):
+            if el.kind != "corner" or model.degree(el.vertex) < 2:
+                continue
+            (prev_el, prev_sl), (next_el, next_sl) = items[j - 1], items[(j + 1) % n]
+            if prev_el.kind != "side" or next_el.kind != "side":
+                continue
+            a, c = skin[prev_sl.stop - 1], skin[next_sl.start]
+            # the turn from the one side's last direction to the next side's first (the corner's
+            # own points bunch up in an acute crotch and say little)
+            t1 = a - skin[prev_sl.stop - 1 - CORNER_REACH]
+            t2 = skin[next_sl.start + CORNER_REACH] - c
+            if (t1[0] * t2[1] - t1[1] * t2[0]) * sense >= 0:
+                continue
+            # only where the two sides close in on each other: the corner's span, from the end
+            # of one side to the start of the next, would shrink (a bar thinned between two
+            # diagonals opens its corners and follows its sides)
+            span = c - a
+            moved = (c + disp[next_sl.start]) - (a + disp[prev_sl.stop - 1])
+            if float(moved @ span) >= SPAN_KEPT * float(span @ span):
+                continue
+            common = 0.5 * (disp[prev_sl.stop - 1] + disp[next_sl.start])
+            disp[sl] = common
+            known[sl] = True
+            held[sl] = True
+            m = TAPER_POINTS  # a side has N_SIDE (40) points
+            end = slice(prev_sl.stop - m, prev_sl.stop)
+            start = slice(next_sl.start, next_sl.start + m)
+            disp[end] = ramp[::-1, None] * disp[end] + (1.0 - ramp[::-1, None]) * common
+            disp[start] = ramp[:, None] * disp[start] + (1.0 - ramp[:, None]) * common
+    return held
+
+
+def _signed_area(loop: np.ndarray) -> float:
+    x, y = loop[:, 0], loop[:, 1]
+    return 0.5 * float(np.dot(x, np.roll(y, -1)) - np.dot(y, np.roll(x, -1)))
 
 
 def _fill_cyclic(disp: np.ndarray, known: np.ndarray) -> None:
@@ -195,7 +305,7 @@ def stroke_thickness(
 
     ``examples`` are the examples' :class:`~.convert.GlyphModel`; ``blended`` each one's skin
     as the estimated blend gives it before the global adjustments ``adj``, in the same layout."""
-    rows, targets, weights = [], [], []
+    rows, targets, weights, seen = [], [], [], []
     for ex, model, fit in zip(examples, models, blended, strict=True):
         if ex.skin is None or len(ex.skin) != len(fit):
             continue
@@ -210,6 +320,7 @@ def stroke_thickness(
             target = undo_adjustments(t_ex, u_ex[mid], c_ex[mid], adj, model.char.islower(), x_height)
             ok = (t_bl > MIN_THICKNESS) & (target > MIN_THICKNESS) & (np.linalg.norm(u_bl[mid], axis=1) > 0.5)
             if ok.any():
+                seen.append(np.unique(np.round(angles(u_bl[mid][ok]))) % 180.0)
                 got_r.append(basis(u_bl[mid][ok]))
                 got_t.append(np.log(target[ok] / t_bl[ok]))
         if got_r:
@@ -223,4 +334,4 @@ def stroke_thickness(
     wt = wt / wt.sum()
     lhs = X.T @ (X * wt[:, None]) + RIDGE * np.eye(3)
     rhs = X.T @ (y * wt)
-    return StrokeThickness(np.linalg.solve(lhs, rhs), len(y))
+    return StrokeThickness(np.linalg.solve(lhs, rhs), len(y), np.unique(np.concatenate(seen)))

@@ -2,6 +2,8 @@
 
 * a template's own glyph against its own blend asks for nothing;
 * a known thickness change by direction is read back from one ``o`` (every direction);
+* from an ``A`` it is carried only in the directions an ``A`` has: its diagonals and its bar,
+  not the vertical stems it has none of;
 * the change carried onto an ``H`` thickens its stems and thins its crossbar by the factors of
   their directions, measured on the contours with independent geometry;
 * the global adjustments are undone exactly for strips mapped as synthesis maps them.
@@ -70,6 +72,24 @@ def test_a_known_change_by_direction_is_read_back_from_an_o(monkeypatch):
     assert cos > 0.9
 
 
+def test_from_an_a_the_change_reaches_its_own_directions_and_not_the_vertical():
+    g, m = _glyph("A")
+    true = StrokeThickness(np.array([0.0, 0.4, 0.0]))  # verticals x1.49, horizontals x0.67
+    example = replace(g, skin=true.apply(m, g.skin))
+    fit = stroke_thickness([example], [m], [g.skin], {}, 0.7)
+    seen = fit.seen
+    # the A's strokes: a bar near 0°, two diagonals between 55° and 80° and 100° and 125°
+    assert ((seen <= 10) | (seen >= 170)).any()
+    assert ((seen > 55) & (seen < 80)).any() and ((seen > 100) & (seen < 125)).any()
+    assert not ((seen > 85) & (seen < 95)).any()
+    bar, vertical = fit.factor(np.array([[1.0, 0.0], [0.0, 1.0]]))
+    assert bar < 0.85  # the bar thinned, as it was
+    assert abs(vertical - 1.0) < 0.05  # no vertical stroke in an A: the blend's stems stay
+    d = np.array([[np.cos(np.radians(seen[(seen > 55) & (seen < 80)][0])), 0.0]])
+    d[0, 1] = np.sqrt(1 - d[0, 0] ** 2)
+    assert fit.factor(d)[0] > 1.1  # a diagonal the A has: thickened, as it was
+
+
 def test_the_change_thickens_the_stems_of_h_and_thins_its_bar_by_their_directions():
     g, m = _glyph("H")
     beta = np.log(1.3)
@@ -131,3 +151,39 @@ def test_the_weight_is_undone_as_the_offset_it_is():
 def test_basis_reads_vertical_horizontal_and_diagonal():
     u = np.array([[0.0, 1.0], [1.0, 0.0], [np.sqrt(0.5), np.sqrt(0.5)]])
     np.testing.assert_allclose(basis(u), [[1, 1, 0], [1, -1, 0], [1, 0, 1]], atol=1e-12)
+
+
+def _folded(contours) -> float:
+    """Area (cap units²) of the loops the contours fold into beside their main piece: 0 for a
+    simple contour."""
+    from shapely.geometry import LinearRing
+    from shapely.ops import polygonize, unary_union
+
+    out = 0.0
+    for c in contours:
+        pieces = sorted(p.area for p in polygonize(unary_union(LinearRing(c))))
+        out += sum(pieces[:-1])
+    return out
+
+
+@pytest.mark.parametrize("ch", ["W", "M", "A", "K", "N", "X", "v", "x"])
+def test_thickened_strokes_do_not_fold_where_they_meet_inside_the_ink(ch):
+    """Strokes x1.4 in every direction: at the crotch of a W or an M the two inner sides close
+    in on each other; they are held there, and no contour folds by more than a speck (2e-5 cap
+    units², a 3-unit square at 700 units to the cap; never holding, 1e-4 to 5e-3)."""
+    g, m = _glyph(ch)
+    edit = StrokeThickness(np.array([np.log(1.4), 0.0, 0.0]))
+    before = contours_of(m, g.skin)
+    after = contours_of(m, edit.apply(m, g.skin))
+    assert _folded(before) == 0.0
+    assert _folded(after) < 2e-5
+    # the strokes did thicken: more ink
+    assert sum(abs(shoelace(c)) for c in after[:1]) > 1.15 * sum(abs(shoelace(c)) for c in before[:1])
+
+
+def test_without_holding_the_crotch_a_thickened_w_folds(monkeypatch):
+    """The test above can fail: never holding a corner, the same W folds."""
+    monkeypatch.setattr(thickness, "SPAN_KEPT", -np.inf)
+    g, m = _glyph("W")
+    edit = StrokeThickness(np.array([np.log(1.4), 0.0, 0.0]))
+    assert _folded(contours_of(m, edit.apply(m, g.skin))) > 1e-3
