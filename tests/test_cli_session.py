@@ -143,6 +143,23 @@ def test_show_says_why_a_key_char_is_not_used(fs, tmp_path):
     assert any(line.strip().startswith("R ") and "used as" in line for line in out)
 
 
+def test_show_gives_the_sample_text_the_app_set(fs, tmp_path):
+    s = tmp_path / "s.fontsession"
+    fs("new", s)
+    fs("add", s, f"{PT}:R")
+    rc, out, _ = fs("show", s, "--json")
+    assert rc == 0 and json.loads(out[0])["sample_text"] is None  # the default lines
+    with Session.open(s) as session:
+        session.set_sample_text("minimum HAVANA Typography")
+        assert session.current == 1  # a setting, not a revision
+    rc, out, _ = fs("show", s, "--json")
+    assert json.loads(out[0])["sample_text"] == "minimum HAVANA Typography"
+    rc, out, _ = fs("show", s)
+    assert "  sample text: minimum HAVANA Typography" in out
+    rc, out, _ = fs("log", s)
+    assert len(out) == 1  # still one revision
+
+
 # -- mistakes: one line, exit 1, nothing changed --------------------------------------------------
 
 

@@ -228,11 +228,14 @@ def cmd_show(args) -> int:
                         "skeleton_weights": rev.skeleton_weights,
                         "top_templates": rev.top_templates,
                         "key_chars": [k.to_json() for k in kcs],
+                        "sample_text": s.sample_text,
                     }
                 )
             )
             return 0
         print(_summary(s, rev))
+        if s.sample_text:
+            print(f"  sample text: {s.sample_text}")
         for k in kcs:
             kind = f"{k.drawn_as} ({k.variant}), a capital form" if k.drawn_as else k.variant
             how = f"used as {kind}" if k.state == "ok" else f"not used: needs correction — {k.reason}"

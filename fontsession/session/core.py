@@ -29,6 +29,9 @@ from .snapshots import Snapshots
 
 __all__ = ["Session"]
 
+#: The longest sample text kept (the preview sets it on a few lines).
+MAX_SAMPLE_TEXT = 500
+
 
 class Session:
     """An open session file.  Use :meth:`create` or :meth:`open`."""
@@ -185,6 +188,23 @@ class Session:
 
     def set_snapshots(self, folder) -> None:
         self._snapshots.set_folder(folder)
+
+    # -- settings: how the session is looked at (no revision) ---------------------------------------
+
+    @property
+    def sample_text(self) -> str | None:
+        """The words the app's preview sets (None: its default lines)."""
+        return self.file.setting("sample_text")
+
+    def set_sample_text(self, text: str | None) -> None:
+        """Keep ``text`` as the preview's words ("" or None: back to the default lines).
+
+        A setting, not a change of the font: no revision is made, undo does not see it."""
+        text = None if text is None else str(text)
+        if text is not None and ("\x00" in text or len(text) > MAX_SAMPLE_TEXT):
+            raise SpecError(f"a sample text is one line of at most {MAX_SAMPLE_TEXT} characters")
+        with self.file.write():
+            self.file.set_setting("sample_text", text or None)
 
     # -- reading: the revision graph ---------------------------------------------------------------
 

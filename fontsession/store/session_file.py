@@ -30,6 +30,9 @@ Tables (everything is append-only except the ``current`` pointer):
     child that was current most recently).
 ``exports``
     revision, format, path and time of every export.
+``settings``
+    how the session is looked at, not what it makes (no revision records a
+    change of them): ``sample_text``, the words the app's preview sets.
 """
 
 from __future__ import annotations
@@ -174,6 +177,13 @@ def _m003_font_kind(db: Database) -> None:
     db["key_chars"].add_column("monospaced", int, not_null_default=0)
 
 
+@MIGRATIONS(name="m004_settings")
+def _m004_settings(db: Database) -> None:
+    # Settings (the app's sample text) are not the font: a table of their own, so that
+    # the meta rows stay what identifies and points into the session.
+    db["settings"].create({"key": str, "value": str}, pk="key", not_null={"value"})
+
+
 # --- the file -----------------------------------------------------------------
 
 
@@ -288,6 +298,21 @@ class SessionFile:
                 self.db.execute("DELETE FROM meta WHERE key = ?", [key])
             else:
                 self.db.execute("INSERT OR REPLACE INTO meta (key, value) VALUES (?, ?)", [key, value])
+
+    # -- settings ----------------------------------------------------------------------
+
+    def setting(self, key: str, default: str | None = None) -> str | None:
+        with self._errors():
+            row = self.db.execute("SELECT value FROM settings WHERE key = ?", [key]).fetchone()
+        return default if row is None else row[0]
+
+    def set_setting(self, key: str, value: str | None) -> None:
+        """Set (None: forget) one setting (inside :meth:`write`)."""
+        with self._errors():
+            if value is None:
+                self.db.execute("DELETE FROM settings WHERE key = ?", [key])
+            else:
+                self.db.execute("INSERT OR REPLACE INTO settings (key, value) VALUES (?, ?)", [key, value])
 
     @property
     def current(self) -> int | None:

@@ -158,3 +158,27 @@ def test_the_reflog_remembers_where_the_pointer_was(tmp_path):
         f.move(1, "undo")
     assert f.last_current([2, 3]) == 2
     f.close()
+
+
+def test_a_session_made_before_settings_gains_the_table_and_keeps_its_rows(tmp_path):
+    # a file at m003 (what every session written before the sample text was): m004 adds
+    # the settings table on opening, and the meta rows are untouched
+    path = tmp_path / "old.fontsession"
+    f = SessionFile(path, create=True)
+    with f.write():
+        f.set("solver", "paper")
+        f.db.execute("DROP TABLE settings")
+        f.db.execute("DELETE FROM _sqlite_migrations WHERE name = 'm004_settings'")
+    f.close()
+    again = SessionFile(path)
+    assert "settings" in again.db.table_names()
+    assert again.get("solver") == "paper" and again.setting("sample_text") is None
+    with again.write():
+        again.set_setting("sample_text", "Hamburgefonstiv")
+    again.close()
+    third = SessionFile(path)
+    assert third.setting("sample_text") == "Hamburgefonstiv"
+    with third.write():
+        third.set_setting("sample_text", None)
+    assert third.setting("sample_text", "default") == "default"
+    third.close()
