@@ -6,6 +6,8 @@ from functools import partial
 
 from textual.command import DiscoveryHit, Hit, Hits, Provider
 
+from fontsession.tui.sample import PRESETS
+
 #: (title, help, action on the main screen, key)
 COMMANDS = (
     ("Import key characters", "a font's characters (FONTFILE:CHARS) or a drawing (CHAR=FILE.svg)", "import", "a"),
@@ -21,6 +23,7 @@ COMMANDS = (
     ("Transform key character", "scale, slant, stroke weight", "transform", "t"),
     ("Remove key character", "take the key character on the canvas out of the font", "remove", "delete"),
     ("Preview full screen", "show the generated font large (again: back)", "zoom_preview", "z"),
+    ("Sample text", "type the words the preview sets (↑↓: the presets)", "sample_text", "p"),
     ("Next skeleton vertex", "select the next vertex on the canvas", "focus_canvas_then('cycle(1)')", "tab"),
     ("Next skeleton edge", "choose the next edge on the canvas", "focus_canvas_then('cycle_edge')", "w"),
     (
@@ -28,6 +31,10 @@ COMMANDS = (
         "give the selected stretch of outline to the chosen vertex or edge",
         "focus_canvas_then('assign')",
         "s",
+    ),
+    *(
+        (f"Sample text: {name}", (text or "the alphabet, the figures and a pangram")[:60], f"sample_preset({i})", "p")
+        for i, (name, text) in enumerate(PRESETS)
     ),
     ("Help", "the keys and the mouse", "app.help", "?"),
     ("Quit", "the session is saved as you go", "app.quit", "q"),

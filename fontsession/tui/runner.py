@@ -58,6 +58,7 @@ class SessionView:
     can_undo: bool
     can_redo: bool
     warnings: list = field(default_factory=list)
+    sample_text: str | None = None  # the preview's words (None: the default lines)
 
 
 def read_view(s) -> SessionView:
@@ -73,6 +74,7 @@ def read_view(s) -> SessionView:
         can_undo=bool(s.can_undo),
         can_redo=bool(s.can_redo),
         warnings=list(getattr(s, "warnings", []) or []),
+        sample_text=getattr(s, "sample_text", None),
     )
 
 

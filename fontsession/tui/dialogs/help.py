@@ -23,6 +23,7 @@ Every change is one revision, saved in the session file at once.
 | `t` | transform the key character (scale, slant, weight) |
 | `delete` | remove the key character |
 | `z` | the preview full screen (again: back) |
+| `p` | the preview's sample text: type it (`↑` `↓` presets, `enter` keep, `escape` back) |
 | `ctrl+p` | every command |
 | `?` | this help |
 | `q` | quit (nothing is lost: the session is saved) |

@@ -42,6 +42,7 @@ class MainScreen(Screen):
         Binding("t", "transform", "Transform", id="main.transform", show=False),
         Binding("delete", "remove", "Remove char", id="main.remove", show=False),
         Binding("z", "zoom_preview", "Preview", id="main.zoom", show=False),
+        Binding("p", "sample_text", "Sample text", id="main.sample", show=False),
         # before the canvas's escape (clear the selection): a running job is stopped first
         Binding("escape", "cancel", "Cancel", id="main.cancel", priority=True, show=False),
         Binding("question_mark", "app.help", "Help", id="main.help"),
@@ -96,6 +97,8 @@ class MainScreen(Screen):
 
     def apply(self, view: SessionView) -> None:
         """Show ``view`` (UI thread)."""
+        if self.view is None:  # the session just opened: its sample text (later the screen's own)
+            self.query_one(FontPreview).sample_text = view.sample_text
         self.view = view
         self.title = f"fontsession — {Path(view.path).name}"
         chars = [k.char for k in view.key_chars]
@@ -262,7 +265,12 @@ class MainScreen(Screen):
 
     def action_cancel(self) -> None:
         """Stop the running import, edit or re-estimation (the session stays as it was); with
-        nothing running, Escape clears the canvas's selection as it always has."""
+        nothing running, Escape clears the canvas's selection as it always has.  While the
+        sample text is typed, Escape puts the one before back."""
+        preview = self.query_one(FontPreview)
+        if preview.editing:
+            preview.stop_editing(keep=False)
+            return
         label = self.runner.cancel()
         if label is not None:
             self.sub_title = f"cancelling {label}…"
@@ -309,6 +317,28 @@ class MainScreen(Screen):
         canvas = self.query_one(GlyphCanvas)
         canvas.focus()
         await canvas.run_action(action)
+
+    # -- the sample text ----------------------------------------------------------------
+
+    def action_sample_text(self) -> None:
+        """Edit the preview's words in place (an input over its title line)."""
+        if self.view is None:
+            return
+        self.query_one(FontPreview).edit_text()
+
+    def action_sample_preset(self, index: int) -> None:
+        from fontsession.tui.sample import PRESETS
+
+        self._keep_sample_text(PRESETS[index][1])
+
+    @on(FontPreview.SampleChosen)
+    def _sample_chosen(self, event: FontPreview.SampleChosen) -> None:
+        self._keep_sample_text(event.text)
+
+    def _keep_sample_text(self, text: str | None) -> None:
+        """Show ``text`` and keep it in the session (a setting: no revision)."""
+        self.query_one(FontPreview).set_sample_text(text)
+        self.runner.submit("keep the sample text", lambda s: s.set_sample_text(text), view=False)
 
     def action_zoom_preview(self) -> None:
         if self.maximized is not None:
