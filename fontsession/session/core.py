@@ -252,6 +252,19 @@ class Session:
     def font_metrics(self, revision: int | None = None) -> dict:
         return self._snapshots.font_metrics(revision)
 
+    def glyph_origins(self, revision: int | None = None) -> dict:
+        """char → :class:`~.origins.GlyphOrigin`: how each glyph of the revision's font was made
+        (example, blended, composite, borrowed) and the templates that weigh most in it."""
+        from .origins import glyph_origins
+
+        rev = self.revision(revision)
+        try:
+            spec = self._snapshots.spec(rev.id)
+        except StoreError:
+            return {}
+        examples = {k.char: k.source for k in self.key_chars(rev.id) if k.state == OK}
+        return glyph_origins(spec, rev.skin_weights, examples, self.templates)
+
     # -- changing: the machinery ---------------------------------------------------------------------
 
     def _commit(self, message: str, change, seconds: dict | None = None) -> Revision:

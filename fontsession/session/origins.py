@@ -1,0 +1,118 @@
+"""How each glyph of a revision's font was made, and the templates that weigh most in it.
+
+Read from the revision's snapshot (:mod:`fontsession.store.snapshot`) and
+its weights, the way :func:`fontsession.pipeline.complete_font` made it:
+
+``example``
+    a key character, in the font exactly as given (its outline);
+``blended``
+    generated: the templates of its variant blended with the skin weights
+    (:meth:`~fontsession.engine.blending.morph.TemplateSet.pick_variant`
+    picks the variant, as synthesis does; the glyph's own weights are that
+    variant's member weights);
+``composite``
+    made of other glyphs of the font: an accented letter as its base and
+    mark, repeated pieces (``"`` ``…``), ``ı`` from ``i``, the lowercase of an
+    all-caps font as its capitals;
+``borrowed``
+    a character neither modelled nor composed: the outline of the heaviest
+    template that has it.
+
+The templates of a past revision are today's: after the template database
+changed, a blend's weights are read against the templates there are now.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+__all__ = ["KINDS", "GlyphOrigin", "glyph_origins"]
+
+KINDS = ("example", "blended", "composite", "borrowed")
+
+
+@dataclass(frozen=True)
+class GlyphOrigin:
+    char: str
+    kind: str  # one of KINDS
+    #: what it is made from, in words ("R from roboto-slab-latin-400-normal.woff2", "a + ´")
+    detail: str = ""
+    #: the templates that weigh most in it, heaviest first: (template id, weight in the glyph)
+    templates: tuple[tuple[str, float], ...] = field(default_factory=tuple)
+
+    def to_json(self) -> dict:
+        return {
+            "char": self.char,
+            "kind": self.kind,
+            "detail": self.detail,
+            "templates": [list(t) for t in self.templates],
+        }
+
+
+def glyph_origins(spec, weights: dict[str, float], examples: dict[str, str], templates, top: int = 5) -> dict:
+    """char → :class:`GlyphOrigin` for every glyph of ``spec`` (a FontSpec).
+
+    ``weights``: the revision's skin weights (template id → weight);
+    ``examples``: the usable key characters (char → where it came from);
+    ``templates``: the loaded template database (None: blends without their weights).
+    """
+    from ..engine.conversion.templates import modelled_chars
+
+    by_char = {g.char: g for g in spec.glyphs}
+    modelled = set(modelled_chars())
+    ts = templates.set if templates is not None else None
+    w = np.array([weights.get(t, 0.0) for t in ts.ids]) if ts is not None else np.zeros(0)
+    order = [ts.ids[i] for i in np.argsort(-w) if w[i] > 1e-4] + list(ts.ids) if ts is not None else []
+    facts = templates.facts if templates is not None else {}
+    out: dict[str, GlyphOrigin] = {}
+
+    def blend_of(ch: str) -> tuple[tuple[str, float], ...]:
+        if ts is None:
+            return ()
+        stack = ts.pick_variant(ch, w)
+        if stack is None:
+            return ()
+        mw = stack.member_weights(w)
+        best = np.argsort(-mw)[:top]
+        return tuple((ts.ids[int(stack.members[k])], float(mw[k])) for k in best if mw[k] > 1e-4)
+
+    def lender(ch: str) -> str | None:
+        for tid in order:
+            try:
+                chars = (facts.get(tid) or {}).get("chars", ch)
+            except Exception:  # a template whose facts cannot be read lends nothing
+                continue
+            if ch in chars:
+                return tid
+        return None
+
+    def origin(ch: str, depth: int = 0) -> GlyphOrigin:
+        if ch in out:
+            return out[ch]
+        g = by_char[ch]
+        if g.components:
+            parts = [c for c, _dx, _dy in g.components]
+            base = parts[0]
+            inner = origin(base, depth + 1) if base in by_char and depth < 4 else None
+            return GlyphOrigin(ch, "composite", " + ".join(parts), inner.templates if inner else ())
+        if g.outline is not None:
+            if ch in examples:
+                return GlyphOrigin(ch, "example", f"{ch} from {examples[ch]}")
+            up = ch.upper()
+            if ch.islower() and len(up) == 1 and up in examples:
+                return GlyphOrigin(ch, "composite", f"its capital {up}, scaled")
+            tid = lender(ch)
+            return GlyphOrigin(
+                ch, "borrowed", f"from {tid}" if tid else "from a template", ((tid, 1.0),) if tid else ()
+            )
+        if ch in modelled:
+            return GlyphOrigin(ch, "blended", "", blend_of(ch))
+        if ch == "\u0131" and "i" in by_char:
+            return GlyphOrigin(ch, "composite", "i without its dot", origin("i", depth + 1).templates)
+        return GlyphOrigin(ch, "composite", "pieces of other glyphs")
+
+    for g in spec.glyphs:
+        out[g.char] = origin(g.char)
+    return out
