@@ -262,7 +262,7 @@ class Session:
             spec = self._snapshots.spec(rev.id)
         except StoreError:
             return {}
-        examples = {k.char: k.source for k in self.key_chars(rev.id) if k.state == OK}
+        examples = {k.char: k.source.split(" (sha256")[0] for k in self.key_chars(rev.id) if k.state == OK}
         return glyph_origins(spec, rev.skin_weights, examples, self.templates)
 
     # -- changing: the machinery ---------------------------------------------------------------------

@@ -23,6 +23,12 @@ COMMANDS = (
     ("Transform key character", "scale, slant, stroke weight", "transform", "t"),
     ("Remove key character", "take the key character on the canvas out of the font", "remove", "delete"),
     ("Preview full screen", "show the generated font large (again: back)", "zoom_preview", "z"),
+    (
+        "Glyph overview",
+        "every glyph of the revision: how each was made, its templates; import one as a key character",
+        "glyph_overview",
+        "g",
+    ),
     ("Sample text", "type the words the preview sets (↑↓: the presets)", "sample_text", "p"),
     ("Next skeleton vertex", "select the next vertex on the canvas", "focus_canvas_then('cycle(1)')", "tab"),
     ("Next skeleton edge", "choose the next edge on the canvas", "focus_canvas_then('cycle_edge')", "w"),

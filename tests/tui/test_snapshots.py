@@ -59,3 +59,18 @@ def test_export_dialog(snap_compare, snap_session, tui_env, size):
 @pytest.mark.parametrize("size", SIZES, ids=lambda s: f"{s[0]}x{s[1]}")
 def test_help_screen(snap_compare, snap_session, tui_env, size):
     assert _shot(snap_compare, snap_session, tui_env, size, keys=["question_mark"])
+
+
+@pytest.mark.parametrize("size", SIZES, ids=lambda s: f"{s[0]}x{s[1]}")
+def test_sample_text_being_typed(snap_compare, snap_session, tui_env, size):
+    assert _shot(snap_compare, snap_session, tui_env, size, keys=["p", *"Hamburgefonstiv"])
+
+
+@pytest.mark.parametrize("size", SIZES, ids=lambda s: f"{s[0]}x{s[1]}")
+def test_glyph_overview(snap_compare, snap_session, tui_env, size):
+    assert _shot(snap_compare, snap_session, tui_env, size, keys=["g", "right"])
+
+
+@pytest.mark.parametrize("size", SIZES, ids=lambda s: f"{s[0]}x{s[1]}")
+def test_one_glyph_large(snap_compare, snap_session, tui_env, size):
+    assert _shot(snap_compare, snap_session, tui_env, size, keys=["g", "right", "enter"])

@@ -6,6 +6,11 @@ part completes as it is typed (→ accepts).  ``Browse…`` opens a file picker
 (fonts: TTF/OTF/WOFF/WOFF2/UFO; drawings: SVG); the characters field then
 says which characters to take (for an SVG: the one character it draws).
 The dialog dismisses with the list of SPECs; the session does the rest.
+
+Opened for one character (``a`` in the glyph overview), it says so, the
+characters field holds it, and a file typed alone in the SPEC field means
+that character of it (``font.otf`` → ``font.otf:é``, ``drawing.svg`` →
+``é=drawing.svg``).
 """
 
 from __future__ import annotations
@@ -46,17 +51,24 @@ class ImportDialog(ModalScreen[list[str] | None]):
 
     BINDINGS = [Binding("escape", "cancel", "Cancel")]
 
-    def __init__(self, start: str | Path = "."):
+    def __init__(self, start: str | Path = ".", char: str | None = None):
         super().__init__()
         self.start = Path(start)
         self.picked: Path | None = None
+        self.char = char  # opened for this one character
 
     def compose(self) -> ComposeResult:
+        ch = self.char
         with Vertical(id="dialog"):
-            yield Label("Import key characters", classes="dialog-title")
-            yield Label("SPEC: FONTFILE:CHARS or CHAR=FILE.svg  (→ completes the file name)", classes="hint")
+            yield Label(f"Import {ch} as a key character" if ch else "Import key characters", classes="dialog-title")
+            if ch:
+                yield Label(f"SPEC: a font file (its {ch}) or an SVG drawing of {ch}  (→ completes)", classes="hint")
+            else:
+                yield Label("SPEC: FONTFILE:CHARS or CHAR=FILE.svg  (→ completes the file name)", classes="hint")
             yield Input(
-                placeholder="fonts/MyFont.otf:Rg   or   R=drawing.svg",
+                placeholder=f"fonts/MyFont.otf:{ch}   or   {ch}=drawing.svg"
+                if ch
+                else "fonts/MyFont.otf:Rg   or   R=drawing.svg",
                 id="spec",
                 suggester=SpecSuggester(),
                 compact=True,
@@ -64,7 +76,7 @@ class ImportDialog(ModalScreen[list[str] | None]):
             yield Label("or pick a file and say which characters to take", classes="hint")
             with Horizontal(classes="row"):
                 yield Button("Browse…", id="browse", compact=True)
-                yield Input(placeholder="characters, e.g. Rag", id="chars", compact=True)
+                yield Input(ch or "", placeholder="characters, e.g. Rag", id="chars", compact=True)
             yield Static("", id="picked")
             yield Static("", id="error")
             with Horizontal(classes="buttons"):
@@ -100,15 +112,23 @@ class ImportDialog(ModalScreen[list[str] | None]):
         text = self.query_one("#spec", Input).value.strip()
         if text:
             try:
-                return shlex.split(text)
+                specs = shlex.split(text)
             except ValueError:
-                return [text]
+                specs = [text]
+            return [self._for_char(s) for s in specs]
         chars = self.query_one("#chars", Input).value.strip()
         if self.picked is None or not chars:
             return []
         if self.picked.suffix.lower() == ".svg":
             return [f"{chars[0]}={self.picked}"]
         return [f"{self.picked}:{chars}"]
+
+    def _for_char(self, spec: str) -> str:
+        """A bare file name, in a dialog opened for one character: that character of it."""
+        ch = self.char
+        if not ch or (len(spec) >= 2 and spec[1] == "=") or ":" in spec:
+            return spec
+        return f"{ch}={spec}" if spec.lower().endswith(".svg") else f"{spec}:{ch}"
 
     @on(Input.Submitted)
     @on(Button.Pressed, "#ok")

@@ -43,6 +43,7 @@ class MainScreen(Screen):
         Binding("delete", "remove", "Remove char", id="main.remove", show=False),
         Binding("z", "zoom_preview", "Preview", id="main.zoom", show=False),
         Binding("p", "sample_text", "Sample text", id="main.sample", show=False),
+        Binding("g", "glyph_overview", "Glyphs", id="main.glyphs"),
         # before the canvas's escape (clear the selection): a running job is stopped first
         Binding("escape", "cancel", "Cancel", id="main.cancel", priority=True, show=False),
         Binding("question_mark", "app.help", "Help", id="main.help"),
@@ -206,9 +207,12 @@ class MainScreen(Screen):
 
     # -- actions ------------------------------------------------------------------------
 
+    def import_folder(self) -> Path:
+        """Where the import dialog starts browsing: the session's folder."""
+        return Path(self.view.path).parent if self.view else Path.cwd()
+
     def action_import(self) -> None:
-        start = Path(self.view.path).parent if self.view else Path.cwd()
-        self.app.push_screen(ImportDialog(start), self._imported)
+        self.app.push_screen(ImportDialog(self.import_folder()), self._imported)
 
     def _imported(self, specs: list[str] | None) -> None:
         if not specs:
@@ -317,6 +321,30 @@ class MainScreen(Screen):
         canvas = self.query_one(GlyphCanvas)
         canvas.focus()
         await canvas.run_action(action)
+
+    # -- the glyph overview -------------------------------------------------------------
+
+    def action_glyph_overview(self) -> None:
+        """Every glyph of the current revision (read by the worker: how each was made needs
+        the templates), then the overview screen."""
+        from fontsession.tui.screens.overview import OverviewData, OverviewScreen
+
+        view = self.view
+        if view is None or view.current is None or not view.glyphs:
+            self.notify("Nothing generated yet: import a key character first (a).", severity="warning")
+            return
+        start = self.char
+
+        def read(s):
+            n = s.current
+            origins = s.glyph_origins(n)  # in the font's order
+            return OverviewData(n, s.glyphs(n), s.font_metrics(n), origins, tuple(origins))
+
+        def show(data):
+            if self.app.screen is self:
+                self.app.push_screen(OverviewScreen(data, start))
+
+        self.runner.submit("read every glyph", read, view=False, then=show)
 
     # -- the sample text ----------------------------------------------------------------
 
