@@ -49,6 +49,8 @@ async def test_the_overview_shows_every_glyph_marked_by_how_it_was_made(session_
     assert origins["A"].kind == "example" and "lora-latin-400-normal.woff2" in origins["A"].detail
     assert origins["a"].kind == "blended" and origins["a"].templates
     assert origins["\u00e9"].kind == "composite" and origins["\u00e9"].detail == "e + \u00b4"
+    borrowed = [c for c, o in origins.items() if o.kind == "borrowed"]
+    assert borrowed and all(origins[c].detail == f"from {origins[c].templates[0][0]}" for c in borrowed)
     app = open_app(session_path, tui_env)
     async with app.run_test(size=SIZE) as pilot:
         await settle(pilot)
@@ -71,6 +73,7 @@ async def test_the_overview_shows_every_glyph_marked_by_how_it_was_made(session_
         assert grid.top <= r < grid.top + grid.visible_rows  # the highlight is in view
         line = str(screen.query_one("#overview-line").render())
         assert "\u00e9" in line and "composite: e + \u00b4" in line
+        assert _tile_inks(grid, borrowed[0]) == {KIND_STYLE["borrowed"][0]}
         # a space has nothing to draw; every glyph with an outline lights its tile
         assert all(_tile_inks(grid, ch) for ch in "AaBbxyz019&")
         await pilot.press("escape")
