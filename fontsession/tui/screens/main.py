@@ -42,6 +42,8 @@ class MainScreen(Screen):
         Binding("t", "transform", "Transform", id="main.transform", show=False),
         Binding("delete", "remove", "Remove char", id="main.remove", show=False),
         Binding("z", "zoom_preview", "Preview", id="main.zoom", show=False),
+        Binding("p", "sample_text", "Sample text", id="main.sample", show=False),
+        Binding("g", "glyph_overview", "Glyphs", id="main.glyphs"),
         # before the canvas's escape (clear the selection): a running job is stopped first
         Binding("escape", "cancel", "Cancel", id="main.cancel", priority=True, show=False),
         Binding("question_mark", "app.help", "Help", id="main.help"),
@@ -96,6 +98,8 @@ class MainScreen(Screen):
 
     def apply(self, view: SessionView) -> None:
         """Show ``view`` (UI thread)."""
+        if self.view is None:  # the session just opened: its sample text (later the screen's own)
+            self.query_one(FontPreview).sample_text = view.sample_text
         self.view = view
         self.title = f"fontsession — {Path(view.path).name}"
         chars = [k.char for k in view.key_chars]
@@ -203,9 +207,12 @@ class MainScreen(Screen):
 
     # -- actions ------------------------------------------------------------------------
 
+    def import_folder(self) -> Path:
+        """Where the import dialog starts browsing: the session's folder."""
+        return Path(self.view.path).parent if self.view else Path.cwd()
+
     def action_import(self) -> None:
-        start = Path(self.view.path).parent if self.view else Path.cwd()
-        self.app.push_screen(ImportDialog(start), self._imported)
+        self.app.push_screen(ImportDialog(self.import_folder()), self._imported)
 
     def _imported(self, specs: list[str] | None) -> None:
         if not specs:
@@ -262,7 +269,12 @@ class MainScreen(Screen):
 
     def action_cancel(self) -> None:
         """Stop the running import, edit or re-estimation (the session stays as it was); with
-        nothing running, Escape clears the canvas's selection as it always has."""
+        nothing running, Escape clears the canvas's selection as it always has.  While the
+        sample text is typed, Escape puts the one before back."""
+        preview = self.query_one(FontPreview)
+        if preview.editing:
+            preview.stop_editing(keep=False)
+            return
         label = self.runner.cancel()
         if label is not None:
             self.sub_title = f"cancelling {label}…"
@@ -309,6 +321,52 @@ class MainScreen(Screen):
         canvas = self.query_one(GlyphCanvas)
         canvas.focus()
         await canvas.run_action(action)
+
+    # -- the glyph overview -------------------------------------------------------------
+
+    def action_glyph_overview(self) -> None:
+        """Every glyph of the current revision (read by the worker: how each was made needs
+        the templates), then the overview screen."""
+        from fontsession.tui.screens.overview import OverviewData, OverviewScreen
+
+        view = self.view
+        if view is None or view.current is None or not view.glyphs:
+            self.notify("Nothing generated yet: import a key character first (a).", severity="warning")
+            return
+        start = self.char
+
+        def read(s):
+            n = s.current
+            origins = s.glyph_origins(n)  # in the font's order
+            return OverviewData(n, s.glyphs(n), s.font_metrics(n), origins, tuple(origins))
+
+        def show(data):
+            if self.app.screen is self:
+                self.app.push_screen(OverviewScreen(data, start))
+
+        self.runner.submit("read every glyph", read, view=False, then=show)
+
+    # -- the sample text ----------------------------------------------------------------
+
+    def action_sample_text(self) -> None:
+        """Edit the preview's words in place (an input over its title line)."""
+        if self.view is None:
+            return
+        self.query_one(FontPreview).edit_text()
+
+    def action_sample_preset(self, index: int) -> None:
+        from fontsession.tui.sample import PRESETS
+
+        self._keep_sample_text(PRESETS[index][1])
+
+    @on(FontPreview.SampleChosen)
+    def _sample_chosen(self, event: FontPreview.SampleChosen) -> None:
+        self._keep_sample_text(event.text)
+
+    def _keep_sample_text(self, text: str | None) -> None:
+        """Show ``text`` and keep it in the session (a setting: no revision)."""
+        self.query_one(FontPreview).set_sample_text(text)
+        self.runner.submit("keep the sample text", lambda s: s.set_sample_text(text), view=False)
 
     def action_zoom_preview(self) -> None:
         if self.maximized is not None:
