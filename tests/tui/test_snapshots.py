@@ -6,6 +6,7 @@ Update with ``pytest tests/tui/test_snapshots.py --snapshot-update`` after
 a deliberate change, and look at the new pictures before committing them.
 """
 
+import fcntl
 import shutil
 import tempfile
 from pathlib import Path
@@ -18,17 +19,29 @@ from fontsession.session import Session
 SIZES = [(80, 24), (120, 40)]
 
 
+# One xdist worker runs them all, one after another (.ci/run: --dist loadgroup): they share
+# the fixed folder below.
+pytestmark = pytest.mark.xdist_group("tui-snapshots")
+
+
 @pytest.fixture
 def snap_session(tui_env):
     folder = Path(tempfile.gettempdir()) / "fontsession-snapshots"
-    shutil.rmtree(folder, ignore_errors=True)
-    folder.mkdir()
-    path = folder / "snap.fontsession"
-    with Session.create(path, templates=tui_env["templates"], cache=tui_env["cache"]) as s:
-        s.add([f"{LORA}:A"], message="add A")
-        s.add([f"{ROBOTO}:R"], message="add R")
-    yield path
-    shutil.rmtree(folder, ignore_errors=True)
+    # The folder is fixed, so another run of these tests on the machine (another checkout's
+    # suite, or a worker not grouped as above) would remove it under this one: a lock beside it
+    # holds it for the whole test.
+    with open(Path(tempfile.gettempdir()) / "fontsession-snapshots.lock", "a") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)
+        shutil.rmtree(folder, ignore_errors=True)
+        folder.mkdir()
+        path = folder / "snap.fontsession"
+        with Session.create(path, templates=tui_env["templates"], cache=tui_env["cache"]) as s:
+            s.add([f"{LORA}:A"], message="add A")
+            s.add([f"{ROBOTO}:R"], message="add R")
+        try:
+            yield path
+        finally:
+            shutil.rmtree(folder, ignore_errors=True)
 
 
 def _shot(snap_compare, path, env, size, keys=()):
