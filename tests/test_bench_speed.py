@@ -77,3 +77,32 @@ def test_side_by_side_runs_both_codes_on_a_small_database(small_templates, tmp_p
             assert code[k]["n"] == 1 and code[k]["min"] >= 0.0, (name, k)
         assert code["wall"]["min"] > code["write"]["min"]
     assert len(rep["targets"]) == 5 and all(isinstance(t["met"], bool) for t in rep["targets"])
+
+
+def _marked_checkout(root, marker):
+    """A checkout whose ``fontsession`` only says ``marker`` on stderr and fails."""
+    pkg = root / "fontsession" / "cli"
+    pkg.mkdir(parents=True)
+    (root / "fontsession" / "__init__.py").write_text("")
+    (pkg / "__init__.py").write_text("")
+    (pkg / "__main__.py").write_text(f"import sys\nsys.exit({marker!r})\n")
+    return root
+
+
+def test_the_baseline_runs_its_own_code_wherever_the_bench_is_started(small_templates, tmp_path, monkeypatch):
+    """``python -m`` puts the working folder before PYTHONPATH: started in this checkout, the
+    baseline ran this code (both columns alike). A baseline checkout that can only fail with a
+    marker must fail with it, with the bench started from this checkout's folder."""
+    import shutil
+
+    from fontsession.bench.speed import _code_root, side_by_side
+
+    folder, cache = small_templates
+    mine = tmp_path / "templates.sqlite"
+    shutil.copy(cache, mine)
+    base = _marked_checkout(tmp_path / "base", "baseline code ran")
+    monkeypatch.chdir(_code_root())
+    spec = f"{folder / 'roboto-latin-400-normal.woff2'}:A"
+    rep = side_by_side(str(base), mine, repeats=1, spec=spec, templates=str(folder))
+    assert rep["errors"].get("today") == "baseline code ran"
+    assert "new" not in rep["errors"]

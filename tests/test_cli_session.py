@@ -313,8 +313,10 @@ def _read_until_ready(fd: int, timeout: float) -> str:
     return got.decode()
 
 
-def test_kill_at_random_loses_nothing(small_templates, tmp_path):
-    """SIGKILL a process doing add/edit/undo/export at random moments, 50 times.
+@pytest.mark.parametrize("seed", [7, 8])
+def test_kill_at_random_loses_nothing(small_templates, tmp_path, seed):
+    """SIGKILL a process doing add/edit/undo/export at random moments, 25 times per seed
+    (50 in all: two tests, so that two test workers share them).
 
     The process is forked from this one (already imported: no start-up to
     wait for), works on the session, reports each revision it committed on a
@@ -331,11 +333,11 @@ def test_kill_at_random_loses_nothing(small_templates, tmp_path):
         t0 = time.perf_counter()
         s.add([f"{PT}:R"])
         op = max(time.perf_counter() - t0, 0.05)
-    rng = random.Random(7)
+    rng = random.Random(seed)
     committed: set[int] = set()
     fonts = [str(PT), str(BITTER), str(MONT)]
     exported = 0
-    for kill in range(50):
+    for kill in range(25):
         read, write = os.pipe()
         pid = os.fork()
         if pid == 0:  # the child: work until killed
@@ -365,7 +367,7 @@ def test_kill_at_random_loses_nothing(small_templates, tmp_path):
             rid = max(new) if new else rng.choice(sorted(ids)) if ids else None
             if rid is not None and s.file.snapshot(rid) is not None:
                 _assert_export_matches_snapshot(s, rid, tmp_path / f"check-{kill}.otf")
-    assert len(committed) >= 20 and exported >= 5, "the kills came too early to test anything"
+    assert len(committed) >= 10 and exported >= 2, "the kills came too early to test anything"
 
 
 def _assert_export_matches_snapshot(s: Session, rid: int, out):

@@ -43,7 +43,9 @@ def one_run(code: str | None, jobs: int | None = None) -> dict:
     load0 = os.getloadavg()[0]
     t0 = time.perf_counter()
     try:
-        proc = subprocess.Popen(cmd, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+        # in the code's own folder: ``python -m`` puts the working folder before PYTHONPATH
+        root = Path(code).resolve() if code else Path(__file__).resolve().parents[2]
+        proc = subprocess.Popen(cmd, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, cwd=str(root))
         # wait4 gives the child's resource use, its pool workers included (it waits for them)
         _, status, usage = os.wait4(proc.pid, 0)
         wall = time.perf_counter() - t0

@@ -116,7 +116,9 @@ def _run_generate(root: Path, cache: Path, spec: str, out: Path, templates: str 
     if templates:
         args += ["--templates", templates]
     cpu0, t0 = _cpu_children(), time.perf_counter()
-    proc = subprocess.run(args, capture_output=True, text=True, env=env, timeout=600)
+    # run in the code's own folder: ``python -m`` puts the working folder first on sys.path,
+    # before PYTHONPATH, so run elsewhere (in this checkout) both codes were this one
+    proc = subprocess.run(args, capture_output=True, text=True, env=env, timeout=600, cwd=str(root))
     wall, cpu = time.perf_counter() - t0, _cpu_children() - cpu0
     if proc.returncode:
         return {"error": (proc.stderr.strip().splitlines() or [f"exit {proc.returncode}"])[-1][:300]}
