@@ -130,17 +130,25 @@ def run_baseline(folder, cache=None) -> dict:
     folder = Path(folder).resolve()
     if not (folder / "fontsession" / "__init__.py").is_file():
         raise FontsessionError("not a fontsession checkout (no fontsession/__init__.py)", where=str(folder))
+    from ..store.cache import default_cache_path
+    from .speed import baseline_cache
+
     env = dict(os.environ, PYTHONPATH=str(folder))
-    if cache is not None:
-        env["FONTSESSION_CACHE"] = str(cache)
-    log_line(f"the baseline: bench session with the code of {folder}")
-    out = subprocess.run(
-        [sys.executable, "-m", "fontsession.cli", "bench", "session", "--json"],
-        capture_output=True,
-        text=True,
-        env=env,
-        cwd=str(folder),
-    )
+    cache = Path(cache) if cache is not None else default_cache_path()
+    tmp = Path(tempfile.mkdtemp(prefix="fontsession-session-baseline-"))
+    try:
+        # today's code refuses a cache with a migration newer than its own: a copy without it
+        env["FONTSESSION_CACHE"] = str(baseline_cache(cache, tmp) if cache.exists() else tmp / "templates.sqlite")
+        log_line(f"the baseline: bench session with the code of {folder}")
+        out = subprocess.run(
+            [sys.executable, "-m", "fontsession.cli", "bench", "session", "--json"],
+            capture_output=True,
+            text=True,
+            env=env,
+            cwd=str(folder),
+        )
+    finally:
+        shutil.rmtree(tmp, ignore_errors=True)
     if out.returncode != 0:
         last = (out.stderr.strip().splitlines() or ["no output"])[-1]
         raise FontsessionError(f"the baseline's bench failed: {last}", where=str(folder))
