@@ -29,6 +29,12 @@ COMMANDS = (
         "glyph_overview",
         "g",
     ),
+    (
+        "Compare revisions",
+        "the current revision's preview above the one highlighted in the history; o checks it out",
+        "compare",
+        "c",
+    ),
     ("Sample text", "type the words the preview sets (↑↓: the presets)", "sample_text", "p"),
     ("Next skeleton vertex", "select the next vertex on the canvas", "focus_canvas_then('cycle(1)')", "tab"),
     ("Next skeleton edge", "choose the next edge on the canvas", "focus_canvas_then('cycle_edge')", "w"),

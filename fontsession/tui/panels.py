@@ -91,7 +91,7 @@ class WeightsPanel(Static):
             self.show(rev)
 
 
-def _short_message(msg: str) -> str:
+def short_message(msg: str) -> str:
     """``add A from lora-latin-400-normal.woff2`` → ``add A from lora-latin-400-normal``."""
     for ext in (".woff2", ".woff", ".otf", ".ttf", ".ufo"):
         msg = msg.replace(ext, "")
@@ -114,7 +114,7 @@ class HistoryList(OptionList):
             mark = ("●", "bold green") if rev.id == current else (" ", "")
             head = f"{rev.id:>3} "
             room = width - 1 - len(head) - len(top) - 1
-            msg = _short_message(rev.message or "")
+            msg = short_message(rev.message or "")
             msg = msg if len(msg) <= room else msg[: max(room - 1, 0)] + "…"
             prompt = Text.assemble(mark, (head, "bold"), msg.ljust(max(room, 0)), " ", (top, "dim"))
             self.add_option(Option(prompt, id=f"rev-{rev.id}"))

@@ -54,6 +54,7 @@ class GlyphLines(Canvas):
         self.metrics: dict = {}
         self.choices: tuple = PREVIEW_LINES  # the arrangements of the text to set (raster.best_lines)
         self.lit = 0  # dots set by the last redraw (tests and the benchmark read it)
+        self.mask = None  # the picture of the last redraw, one boolean a dot (tests read it)
 
     def show(self, glyphs: dict, metrics: dict, choices: tuple = PREVIEW_LINES) -> None:
         self.glyphs, self.metrics, self.choices = glyphs or {}, metrics or {}, choices
@@ -67,9 +68,9 @@ class GlyphLines(Canvas):
         if self.glyphs:
             mask = text_mask(self.glyphs, self.metrics, w * dots.sx, h * dots.sy, self.choices)
             dots.fill(mask, INK)
-            self.lit = int(mask.sum())
+            self.lit, self.mask = int(mask.sum()), mask
         else:
-            self.lit = 0
+            self.lit, self.mask = 0, None
         chars, _styles = dots.cells()
         with self.batch_refresh():
             self.reset(size=self.size, refresh=False)
@@ -109,8 +110,9 @@ class FontPreview(Vertical):
 
         text: str | None
 
-    def __init__(self, *, id: str | None = None):
+    def __init__(self, *, id: str | None = None, label: str = "preview"):
         super().__init__(id=id)
+        self.label = label  # the title's first word ("current", "chosen" in the compare view)
         self.revision: int | None = None
         self.glyphs: dict = {}
         self.metrics: dict = {}
@@ -140,7 +142,7 @@ class FontPreview(Vertical):
 
     def _draw(self) -> None:
         revision, glyphs = self.revision, self.glyphs
-        title = "preview" if revision is None else f"preview · revision {revision}"
+        title = self.label if revision is None else f"{self.label} · revision {revision}"
         if self.sample_text:
             title += f" · {describe(self.sample_text)}"
         if self.note:

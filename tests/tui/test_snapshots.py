@@ -1,4 +1,4 @@
-"""Screenshots of the main screen, the import, export and help screens at 80×24 and 120×40.
+"""Screenshots of the main screen, its dialogs and the other screens at 80×24 and 120×40.
 
 The session is made in a fixed folder (so the paths the dialogs show are
 the same on every run) from two key characters of the small template set.
@@ -87,3 +87,8 @@ def test_glyph_overview(snap_compare, snap_session, tui_env, size):
 @pytest.mark.parametrize("size", SIZES, ids=lambda s: f"{s[0]}x{s[1]}")
 def test_one_glyph_large(snap_compare, snap_session, tui_env, size):
     assert _shot(snap_compare, snap_session, tui_env, size, keys=["g", "right", "enter"])
+
+
+@pytest.mark.parametrize("size", SIZES, ids=lambda s: f"{s[0]}x{s[1]}")
+def test_compare_revisions(snap_compare, snap_session, tui_env, size):
+    assert _shot(snap_compare, snap_session, tui_env, size, keys=["c"])

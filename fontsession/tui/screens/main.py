@@ -44,6 +44,7 @@ class MainScreen(Screen):
         Binding("z", "zoom_preview", "Preview", id="main.zoom", show=False),
         Binding("p", "sample_text", "Sample text", id="main.sample", show=False),
         Binding("g", "glyph_overview", "Glyphs", id="main.glyphs"),
+        Binding("c", "compare", "Compare", id="main.compare"),
         # before the canvas's escape (clear the selection): a running job is stopped first
         Binding("escape", "cancel", "Cancel", id="main.cancel", priority=True, show=False),
         Binding("question_mark", "app.help", "Help", id="main.help"),
@@ -345,6 +346,28 @@ class MainScreen(Screen):
                 self.app.push_screen(OverviewScreen(data, start))
 
         self.runner.submit("read every glyph", read, view=False, then=show)
+
+    # -- comparing revisions ------------------------------------------------------------
+
+    def action_compare(self) -> None:
+        """The current revision above, the one highlighted in the history below (or, with the
+        current one highlighted, its parent)."""
+        from fontsession.tui.screens.compare import CompareScreen, Shown
+
+        view = self.view
+        if view is None or view.current is None or len(view.revisions) < 2:
+            self.notify("Nothing to compare yet: it takes two revisions.", severity="warning")
+            return
+        hist = self.query_one(HistoryList)
+        chosen = HistoryList.revision_of(hist.highlighted_option.id) if hist.highlighted_option else None
+        ids = [r.id for r in view.revisions]
+        if chosen is None or chosen == view.current or chosen not in ids:
+            parent = view.revision.parent if view.revision is not None else None
+            others = [i for i in ids if i != view.current]
+            chosen = parent if parent in others else min(others, key=lambda i: abs(i - view.current))
+        messages = {r.id: r.message or "" for r in view.revisions}
+        current = Shown(view.current, messages.get(view.current, ""), view.glyphs, view.metrics)
+        self.app.push_screen(CompareScreen(current, chosen, messages, self.query_one(FontPreview).sample_text))
 
     # -- the sample text ----------------------------------------------------------------
 
