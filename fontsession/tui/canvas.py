@@ -11,6 +11,12 @@ The canvas never changes the session.  It turns the mouse and keys into
 requests — :class:`GlyphCanvas.MoveRequested` (drag released, arrow nudge)
 and :class:`GlyphCanvas.AssignRequested` — that the screen sends to the
 session worker; the new revision comes back through :meth:`show`.
+While a drag is under way (and once dropped, until that revision is back)
+the canvas draws what the edit will make, without committing anything: a
+point's drag redraws the outline through the moved point (the Session's
+own :func:`engine.glyphs.edit.move_point`); a vertex's drag moves the
+vertex, its label and its edges — the Session's edit pins the vertex and
+keeps the outline as drawn, so the outline stays.
 """
 
 from __future__ import annotations
@@ -24,6 +30,7 @@ from textual.binding import Binding
 from textual.message import Message
 from textual_hires_canvas import Canvas, HiResMode
 
+from fontsession.engine.glyphs import edit
 from fontsession.engine.glyphs.outline import flatten_commands
 from fontsession.engine.output.drawing import owner_color
 from fontsession.tui.raster import Dots, View
@@ -113,8 +120,11 @@ class GlyphCanvas(Canvas):
         self.selection: Selection | None = None
         self.stretch: tuple[int, int, int] | None = None  # (contour, start, end)
         self.element: str | None = None  # the skeleton element a stretch is assigned to
-        self._drag_from: np.ndarray | None = None
+        self._drag_from: np.ndarray | None = None  # where the pointer went down (font units)
         self._drag_by = np.zeros(2)
+        #: the vertex or point drawn moved by ``_drag_by``: while it is dragged, and once dropped
+        #: until the revision made on release comes back (:meth:`show`)
+        self._moving: Selection | None = None
         self._view: View | None = None
         self._curve_cache = None
 
@@ -128,7 +138,7 @@ class GlyphCanvas(Canvas):
             self.selection, self.stretch, self.element = None, None, None
         elif self.selection is not None and not self._valid(self.selection):
             self.selection = None
-        self._drag_from, self._drag_by = None, np.zeros(2)
+        self._drag_from, self._drag_by, self._moving = None, np.zeros(2), None
         self.redraw()
         self._announce()
 
@@ -172,15 +182,15 @@ class GlyphCanvas(Canvas):
 
     def _vertex_pos(self, name: str) -> np.ndarray:
         p = np.asarray(self.key_char.vertices[name], float)
-        if self._drag_from is not None and self.selection == Selection("vertex", name):
+        if self._moving == Selection("vertex", name):
             p = p + self._drag_by
         return p
 
     def _contour(self, c: int) -> np.ndarray:
         p = np.asarray(self.key_char.contours[c], float).reshape(-1, 2).copy()
-        sel = self.selection
-        if self._drag_from is not None and sel is not None and sel.kind == "point" and sel.contour == c:
-            p[sel.index] += self._drag_by
+        m = self._moving
+        if m is not None and m.kind == "point" and m.contour == c:
+            p[m.index] += self._drag_by
         return p
 
     # -- drawing ------------------------------------------------------------------------
@@ -210,17 +220,42 @@ class GlyphCanvas(Canvas):
         the control polygon); each sample takes the nearest stored point of
         its contour, so it takes that point's owner.  Plain data without a
         ``draw`` is drawn through its points.
+
+        While an outline point is dragged, the outline is the one its move
+        makes on release (:func:`engine.glyphs.edit.move_point`, the Session's
+        own edit), drawn and not kept; a vertex's move pins the skeleton and
+        leaves the outline as it is.
         """
         kc = self.key_char
+        m = self._moving
+        if m is not None and m.kind == "point" and self._drag_by.any():
+            return self._flatten(self._moved_drawer(m), [self._contour(c) for c in range(len(kc.contours))])
         key = (kc.char, getattr(kc, "version", None), id(kc))
         if self._curve_cache is not None and self._curve_cache[0] == key:
             return self._curve_cache[1]
         stored = [np.asarray(c, float).reshape(-1, 2) for c in kc.contours]
+        out = self._flatten(kc.draw if callable(getattr(kc, "draw", None)) else None, stored)
+        self._curve_cache = (key, out)
+        return out
+
+    def _moved_drawer(self, m: Selection):
+        """``draw(pen)`` of the outline with point ``m`` moved by the drag (None: draw the points)."""
+        outline = getattr(self.key_char, "outline", None)
+        if outline is None:
+            return None
+        dx, dy = (float(v) for v in self._drag_by)
+        try:
+            return edit.move_point(outline, m.contour, m.index, dx, dy).draw
+        except Exception:  # a move the edit would refuse: drawn through the points
+            return None
+
+    def _flatten(self, draw, stored: list[np.ndarray]) -> list[tuple[np.ndarray, np.ndarray]]:
+        kc = self.key_char
         flat = None
-        if callable(getattr(kc, "draw", None)):
+        if draw is not None:
             try:
                 rec = RecordingPen()
-                kc.draw(rec)
+                draw(rec)
                 upm = float(getattr(kc, "units_per_em", 1000.0) or 1000.0)
                 flat = flatten_commands(rec.value, tolerance=0.002 * upm)
             except Exception:
@@ -235,7 +270,6 @@ class GlyphCanvas(Canvas):
                 out.append((poly, np.argmin(d, axis=1)))
         else:
             out = [(pts, np.arange(len(pts))) for pts in stored]
-        self._curve_cache = (key, out)
         return out
 
     def _draw_outline(self, dots: Dots, view: View) -> None:
@@ -353,7 +387,7 @@ class GlyphCanvas(Canvas):
         self.selection = h
         if h.kind in ("vertex", "point"):
             self._drag_from = self._view.from_cell(event.x, event.y)
-            self._drag_by = np.zeros(2)
+            self._drag_by, self._moving = np.zeros(2), h
             self.capture_mouse()
         self.redraw()
         self._announce()
@@ -361,8 +395,10 @@ class GlyphCanvas(Canvas):
     def on_mouse_move(self, event: events.MouseMove) -> None:
         if self._drag_from is None or self._view is None:
             return
-        self._drag_by = self._view.from_cell(event.x, event.y) - self._drag_from
-        self.redraw()
+        by = self._view.from_cell(event.x, event.y) - self._drag_from
+        if not np.array_equal(by, self._drag_by):  # the pointer moved to another cell
+            self._drag_by = by
+            self.redraw()
 
     def on_mouse_up(self, event: events.MouseUp) -> None:
         if self._drag_from is None:
@@ -381,7 +417,7 @@ class GlyphCanvas(Canvas):
             # keep drawing the moved element where it was dropped until the revision is back
             self._drag_from = None
             return
-        self._drag_from, self._drag_by = None, np.zeros(2)
+        self._drag_from, self._drag_by, self._moving = None, np.zeros(2), None
         self.redraw()
 
     # -- keys ---------------------------------------------------------------------------

@@ -35,7 +35,7 @@ Every change is one revision, saved in the session file at once.
 | | |
 |---|---|
 | click | select the nearest outline point, skeleton vertex or edge |
-| drag | move it (one revision when the mouse is released) |
+| drag | move it, the outline (a point) or the skeleton (a vertex) following the pointer; one revision on release |
 | arrows | nudge the selection (1% of the em; with `shift` ×10) |
 | `tab` | next skeleton vertex (`shift+tab`: previous) |
 | `w` | next skeleton edge |
