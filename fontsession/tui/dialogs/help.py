@@ -25,6 +25,7 @@ Every change is one revision, saved in the session file at once.
 | `z` | the preview full screen (again: back) |
 | `p` | the preview's sample text: type it (`↑` `↓` presets, `enter` keep, `escape` back) |
 | `g` | the glyph overview: every glyph, how it was made (● example, blended, + composite, ↓ borrowed); `enter` shows one large with its templates, `a` imports it as a key character |
+| `c` | compare revisions: the current one above, the one highlighted in the history below (`↑` `↓` another, `o` checks it out, `escape` back) |
 | `ctrl+p` | every command |
 | `?` | this help |
 | `q` | quit (nothing is lost: the session is saved) |
@@ -34,7 +35,7 @@ Every change is one revision, saved in the session file at once.
 | | |
 |---|---|
 | click | select the nearest outline point, skeleton vertex or edge |
-| drag | move it (one revision when the mouse is released) |
+| drag | move it, the outline (a point) or the skeleton (a vertex) following the pointer; one revision on release |
 | arrows | nudge the selection (1% of the em; with `shift` ×10) |
 | `tab` | next skeleton vertex (`shift+tab`: previous) |
 | `w` | next skeleton edge |
