@@ -26,7 +26,7 @@ from fontsession.errors import GlyphError
 
 #: Bump when a change to conversion changes its results: cached conversions
 #: of other versions are ignored (and pruned).
-CONVERTER_VERSION = "16"
+CONVERTER_VERSION = "17"
 
 #: What a repaired conversion (see :func:`_rescue`) costs on top of its fit,
 #: per repair: a glyph that fits as drawn is always preferred.
@@ -159,9 +159,10 @@ def convert_polygons(
     for m in variants:
         g = guides.for_model(m) if guides else None
         conv = _convert_variant(tri, base, frame, m, char, advance, lsb, guided=False, guides=g)
-        if g or (conv.model.compatible and conv.model.cost > GUIDED_RETRY_COST):
-            # A fit far from the priors (or one the user guided): try again
-            # with pruning guided by the priors.
+        if g or (conv.model.compatible and (conv.model.cost > GUIDED_RETRY_COST or _far_terminal(conv, frame))):
+            # A fit far from the priors, or one with a stroke end far from its
+            # own (or one the user guided): try again with pruning guided by
+            # the priors.
             again = _convert_variant(tri, base, frame, m, char, advance, lsb, guided=True, guides=g)
             if again.model.compatible and (not conv.model.compatible or again.model.cost < conv.model.cost):
                 conv = again
@@ -178,6 +179,28 @@ def convert_polygons(
     if not any(c.model.compatible for c in out):
         out = _rescue(polys, tri, base, frame, char, variants, out, advance, lsb, guides)
     return out
+
+
+#: A stroke end this far from its prior (squared distance in the fit's frame:
+#: x across the ink box, y in cap heights) makes the fit try guided pruning
+#: too, however low its cost: Roboto Slab's ``4`` pruned the short right end
+#: of its bar and took the right end of its foot slab for it (0.13 from the
+#: prior; cost 0.015, its bonuses outweighing it), and every blend that
+#: weighed it drew a broken ``4``; guided, the bar keeps its end (cost −0.014).
+FAR_TERMINAL = 0.05
+
+
+def _far_terminal(conv: Conversion, frame) -> bool:
+    """Whether a terminal of the fit lies :data:`FAR_TERMINAL` or more from its prior."""
+    sk = conv.model.skeleton
+    if sk is None:
+        return False
+    for v, vert in enumerate(conv.skeleton_model.vertices):
+        if vert.kind == "terminal":
+            d = frame.norm(sk[v]) - np.asarray(vert.prior)
+            if float(d @ d) >= FAR_TERMINAL:
+                return True
+    return False
 
 
 @dataclass(frozen=True)

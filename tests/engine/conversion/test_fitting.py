@@ -267,3 +267,19 @@ def test_pieces_are_matched_to_model_components_by_their_counters_first():
     pos = {v.name: f.positions[i] for i, v in enumerate(m.vertices)}
     assert pos["r_top"][1] > 0.85 and pos["r_bottom"][1] < 0.15
     assert 0.25 < pos["c_left"][0] < 0.75 and 0.4 < pos["c_left"][1] < 0.6
+
+
+def test_a_short_bar_end_is_not_taken_for_a_foot_serif():
+    """Roboto Slab's 4: the right end of its bar is a short stub past the stem, and plain
+    pruning took the right end of its foot slab for it (at a low fit cost). Its stroke end far
+    from its prior sends the fit to guided pruning: the bar's end is where the bar is, beside
+    the stem at the bar's height, and the foot is at the bottom of the stem."""
+    from helpers import template_glyph
+
+    [g] = [m for m in template_glyph("roboto-slab-latin-400-normal", "4") if m.compatible]
+    names = [v.name for v in next(m for m in models()["4"] if m.variant == g.variant).vertices]
+    at = dict(zip(names, g.skeleton, strict=True))
+    assert g.variant == "closed"
+    assert abs(at["bar_r"][1] - at["cross"][1]) < 0.05  # the bar runs level from the stem
+    assert at["bar_r"][0] > at["cross"][0] + 0.05
+    assert at["bar_r"][1] > 0.2 and at["foot"][1] < 0.1

@@ -26,7 +26,9 @@ FONTS = Path(__file__).parents[3] / "templates" / "fonts"
 REFERENCE = json.loads((Path(__file__).parent / "data" / "conversions_8ac9b3a.json").read_text())
 #: CONVERTER_VERSION when the reference was made; a deliberate change of the
 #: models bumps the version and makes a new reference (see the module docstring).
-REFERENCE_VERSION = "16"
+#: 17 (guided pruning also tried for a fit with a stroke end far from its prior) changed six
+#: template conversions, none of these: the reference stands, as the tests below check.
+REFERENCE_VERSION = "17"
 
 _by_glyph: dict[tuple[str, str], list[dict]] = {}
 for _g in REFERENCE["glyphs"]:
