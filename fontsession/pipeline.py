@@ -562,7 +562,7 @@ def font_spec(gen: Generated, revision: int | None = None):
     from fontTools.pens.recordingPen import RecordingPen
     from fontTools.pens.transformPen import TransformPen
 
-    from .engine.output.export import FontSpec, GlyphShape
+    from .engine.output.spec import FontSpec, GlyphShape
 
     scale = gen.cap_height
     given = {ex.char: ex.outline for ex in gen.examples}
@@ -723,7 +723,7 @@ def _template_glyph(ch, order, by_id, opened, cap, facts):
     from fontTools.pens.transformPen import TransformPen
 
     from .engine.glyphs.outline import map_points, open_font
-    from .engine.output.export import GlyphShape
+    from .engine.output.spec import GlyphShape
 
     seen = set()
     for tid in order:  # lazily: each template's facts are decoded when reached

@@ -289,3 +289,40 @@ def test_an_internal_error_is_one_line_and_debug_shows_the_traceback(monkeypatch
     monkeypatch.setenv("FONTSESSION_DEBUG", "1")
     with pytest.raises(ZeroDivisionError):
         cli.main(["generate", "-o", "x.otf", "--example", "a.ttf:A"])
+
+
+def test_help_lists_every_command_and_bench_keeps_its_arguments(capsys):
+    """The parser declares only the given command's arguments; the others' names and help stay."""
+    from fontsession.cli.main import build_parser, commands
+
+    with pytest.raises(SystemExit):
+        build_parser().parse_args(["--help"])
+    shown = capsys.readouterr().out
+    assert all(c.name in shown for c in commands())
+    with pytest.raises(SystemExit):
+        build_parser("bench").parse_args(["bench", "--help"])
+    assert "--baseline" in capsys.readouterr().out
+    with pytest.raises(SystemExit):
+        build_parser("add").parse_args(["add", "--help"])
+    assert "SESSION" in capsys.readouterr().out
+
+
+def test_one_shot_commands_collect_garbage_rarely_and_the_app_as_usual(tmp_path):
+    """``fontsession add`` and the other one-shot commands raise the collector's thresholds;
+    ``tui`` and ``bench`` (whose in-process figures stand for the app's) keep Python's."""
+    code = (
+        "import gc, sys, fontsession.cli.main\nm = sys.modules['fontsession.cli.main']\n"
+        "m._collect_less = lambda: print('rarely')\n"
+        "m.commands = lambda old=m.commands: [c for c in old() if c.name != 'tui'] + [m.Command('tui', '', "
+        "lambda p: None, lambda a: 0)]\n"
+        "m.main(sys.argv[1:])"
+    )
+
+    def run(*args):
+        return subprocess.run([sys.executable, "-c", code, *args], capture_output=True, text=True, timeout=120)
+
+    assert run("log", str(tmp_path / "none.fontsession")).stdout.split() == ["rarely"]
+    assert run("tui").stdout.split() == []
+    probe = "import gc, sys, fontsession.cli.main\nsys.modules['fontsession.cli.main']._collect_less()\nprint(gc.get_threshold())"
+    out = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, timeout=120)
+    assert out.stdout.strip() == "(100000, 50, 100)"

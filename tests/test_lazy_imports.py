@@ -21,3 +21,30 @@ def test_the_check_sees_a_heavy_import():
     code = "import sys, scipy.special\nprint('scipy' in {m.split('.')[0] for m in sys.modules})"
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
     assert out.stdout.strip() == "True"
+
+
+def _imported(code: str) -> set[str]:
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert out.returncode == 0, out.stderr
+    return set(out.stdout.split())
+
+
+def test_a_command_line_declares_only_its_own_arguments():
+    """Parsing ``fontsession add …`` imports no bench module (declaring ``bench``'s
+    arguments imports the bench package: a tenth of a second of every command)."""
+    code = (
+        "import sys, fontsession.cli.main\nm = sys.modules['fontsession.cli.main']\n"
+        "m.build_parser('add').parse_args(['add', 'x.fontsession', 'f.otf:A'])\n"
+        "print(' '.join(n for n in sys.modules if n.startswith('fontsession.bench')) or 'none')"
+    )
+    assert _imported(code) == {"none"}
+
+
+def test_the_snapshot_codec_needs_no_font_writer():
+    """A session's snapshot is encoded without the font writer (fontbuild, curves, kerning):
+    ``fontsession add`` writes no font."""
+    code = (
+        "import sys, fontsession.store.snapshot\n"
+        "print(' '.join(n for n in sys.modules if n.startswith('fontsession.engine.output.')))"
+    )
+    assert _imported(code) == {"fontsession.engine.output.spec"}

@@ -61,7 +61,27 @@ def cmd_tui(args) -> int:
     return run(args.session, templates=args.templates, cache=args.cache)
 
 
-def build_parser() -> argparse.ArgumentParser:
+#: Commands that run long in one process (the terminal app; the benches, whose in-process
+#: figures stand for the app's): they keep Python's usual garbage collection.
+ONGOING = frozenset({"tui", "bench"})
+
+
+def _collect_less() -> None:
+    """A one-shot command collects garbage rarely: it allocates a few million small objects
+    (templates, rows, outlines) and few cycles, and Python's default thresholds
+    (a collection every 700 allocations, a full one every 70 000) spent 0.15–0.2 s of a
+    1.5 s ``fontsession add`` traversing the loaded templates again and again, with the
+    same peak memory.  A collection every 100 000 allocations keeps garbage bounded (mypy
+    sets 200 000 for its runs, for the same reason)."""
+    import gc
+
+    gc.set_threshold(100_000, 50, 100)
+
+
+def build_parser(only: str | None = None) -> argparse.ArgumentParser:
+    """The parser of every command; with ``only`` (a command's name) only that command's
+    arguments are declared, the others' names and help kept for ``--help``: declaring
+    ``bench``'s imports the bench package, a tenth of a second of every ``add``."""
     parser = argparse.ArgumentParser(
         prog="fontsession",
         description="Generate a whole font from a few key characters.",
@@ -69,7 +89,8 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     for cmd in commands():
         p = sub.add_parser(cmd.name, help=cmd.help)
-        cmd.arguments(p)
+        if only is None or cmd.name == only:
+            cmd.arguments(p)
         if cmd.run is not None:
             p.set_defaults(run=cmd.run)
         else:
@@ -85,8 +106,13 @@ def main(argv: list[str] | None = None) -> int:
         # fontTools logs what it repairs while reading a damaged font ("too much 'hmtx' table
         # data", ...) on stderr: the one line of our error says what matters
         logging.getLogger("fontTools").setLevel(logging.CRITICAL)
-    parser = build_parser()
+    argv = sys.argv[1:] if argv is None else list(argv)
+    command = next((a for a in argv if not a.startswith("-")), None)
+    names = {cmd.name for cmd in commands()}
+    parser = build_parser(command if command in names else None)
     args = parser.parse_args(argv)
+    if args.command not in ONGOING:
+        _collect_less()
     run = getattr(args, "run", None)
     try:
         if run is None:

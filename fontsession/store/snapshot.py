@@ -28,7 +28,7 @@ import zlib
 import numpy as np
 from fontTools.misc.roundTools import otRound
 
-from fontsession.engine.output.export import FontSpec, GlyphShape
+from fontsession.engine.output.spec import FontSpec, GlyphShape
 from fontsession.errors import StoreError
 
 __all__ = ["encode", "decode"]

@@ -118,11 +118,21 @@ def _step_lengths(d: np.ndarray) -> np.ndarray:
     return np.sqrt(dx * dx + dy * dy)
 
 
+def _roll(x: np.ndarray, shift: int) -> np.ndarray:
+    """``np.roll(x, shift, axis=0)``, the same values: two slices joined, without
+    its general-axis bookkeeping (ten microseconds a call, thousands of calls a font)."""
+    n = len(x)
+    s = shift % n if n else 0
+    if s == 0:
+        return x.copy()
+    return np.concatenate((x[n - s :], x[: n - s]))
+
+
 def _turn_angles(p: np.ndarray, w: int) -> np.ndarray:
     """Absolute turning angle (radians) at every vertex between the chords
     ``p[i-w] → p[i]`` and ``p[i] → p[i+w]`` (cyclic)."""
-    a = p - np.roll(p, w, axis=0)
-    b = np.roll(p, -w, axis=0) - p
+    a = p - _roll(p, w)
+    b = _roll(p, -w) - p
     cross = a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]
     dot = a[:, 0] * b[:, 0] + a[:, 1] * b[:, 1]
     return np.abs(np.arctan2(cross, dot))
@@ -141,7 +151,7 @@ def _clean(points: np.ndarray, corners: np.ndarray | None, eps: float):
         raise ValueError(f"corners must have shape ({len(p)},), not {c.shape}")
     if len(p) < 2:
         return p, c
-    step = np.hypot(*(np.roll(p, -1, axis=0) - p).T)  # i -> i+1 (cyclic)
+    step = np.hypot(*(_roll(p, -1) - p).T)  # i -> i+1 (cyclic)
     keep = step >= eps
     if not keep.any():
         return p[:1], c[:1]
@@ -173,11 +183,11 @@ def detect_corners(points: np.ndarray, angle: float = CORNER_ANGLE) -> np.ndarra
     # points, and no vertex corner nearby
     soft = a2 > thr
     for k in (1, 2):
-        soft &= a2 > np.roll(a2, k)
-        soft &= a2 >= np.roll(a2, -k)
+        soft &= a2 > _roll(a2, k)
+        soft &= a2 >= _roll(a2, -k)
     near_hard = hard.copy()
     for k in (1, 2):
-        near_hard |= np.roll(hard, k) | np.roll(hard, -k)
+        near_hard |= _roll(hard, k) | _roll(hard, -k)
     return hard | (soft & ~near_hard)
 
 

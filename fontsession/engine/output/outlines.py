@@ -236,18 +236,23 @@ def _tidy_plain(commands: list, min_area: float) -> list:
             out.extend(kept)
             out.append(("closePath", ()))
 
+    floor = math.floor
+
+    def rnd(q):  # fontTools' otRound of both coordinates, inlined (tens of thousands of points a font)
+        return (int(floor(q[0] + 0.5)), int(floor(q[1] + 0.5)))
+
     for op, pts in commands:
         if op == "moveTo":
             flush()
             body = []
-            start = cur = (otRound(pts[0][0]), otRound(pts[0][1]))
+            start = cur = rnd(pts[0])
         elif op == "lineTo":
-            p = (otRound(pts[0][0]), otRound(pts[0][1]))
+            p = rnd(pts[0])
             if p != cur:
                 body.append(("lineTo", (p,)))
                 cur = p
         elif op == "curveTo":
-            c1, c2, p = ((otRound(q[0]), otRound(q[1])) for q in pts)
+            c1, c2, p = rnd(pts[0]), rnd(pts[1]), rnd(pts[2])
             if c1 == c2 == p == cur:
                 continue
             xs, ys = (cur[0], c1[0], c2[0], p[0]), (cur[1], c1[1], c2[1], p[1])

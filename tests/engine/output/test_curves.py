@@ -355,3 +355,15 @@ def test_a_long_flat_side_between_rounded_corners_does_not_bow_out():
     # the curve never stands more than the tolerance above the flat top (it stood 3 above)
     assert hi[1] <= 720.0 + 1.0 + 1e-9, hi
     assert lo[0] >= 100.0 - 1.0 - 1e-9 and hi[0] <= 170.0 + 1.0 + 1e-9
+
+
+def test_roll_is_numpys():
+    """The slices ``_roll`` joins give ``np.roll(x, k, axis=0)`` exactly, for every shift."""
+    from fontsession.engine.output.curves import _roll
+
+    rng = np.random.default_rng(3)
+    for x in (rng.normal(size=(7, 2)), rng.normal(size=5), rng.random(6) > 0.5, np.zeros((1, 2))):
+        for k in range(-9, 10):
+            got = _roll(x, k)
+            assert got.dtype == x.dtype and np.array_equal(got, np.roll(x, k, axis=0))
+            assert got is not x
