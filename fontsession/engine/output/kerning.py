@@ -1,8 +1,10 @@
 """Kerning: the spec's character pairs as glyph pairs, grouped into classes
-(:func:`kern_classes`) and written as class pair adjustments: a GPOS built
-with fontTools' ``otlLib`` builders in OTF and TTF (:func:`build_gpos`), a
-feaLib ``kern`` feature in a UFO's ``features.fea`` (:func:`kern_feature`).
-Both come from the same classes, so every format kerns every pair alike."""
+(:func:`kern_classes`) and written as class pair adjustments: a GPOS in OTF
+and TTF (:func:`build_gpos`: serialised directly, :func:`gpos_data`, the table
+fontTools' ``otlLib`` builders make, :func:`build_gpos_fonttools`, read back
+the same), a feaLib ``kern`` feature in a UFO's ``features.fea``
+(:func:`kern_feature`).  All come from the same classes, so every format kerns
+every pair alike."""
 
 from __future__ import annotations
 
@@ -184,12 +186,146 @@ def subtable_rows(kc: KernClasses) -> list[list[int]]:
 
 
 def build_gpos(kc: KernClasses, glyph_map: dict[str, int]):
-    """A ``GPOS`` table (fontTools ``table_G_P_O_S_``) kerning the classes
-    ``kc``: one ``kern`` feature under the default script and language (as
-    feaLib makes of a feature file without ``languagesystem``), one lookup of
-    class pair adjustments (``PairPos`` format 2, the left glyph's advance:
-    ``ValueFormat1`` XAdvance), its subtables (:func:`subtable_rows`) built
-    with ``fontTools.otlLib.builder``."""
+    """A ``GPOS`` table kerning the classes ``kc``: one ``kern`` feature under
+    the default script and language (as feaLib makes of a feature file without
+    ``languagesystem``), one lookup of class pair adjustments (``PairPos``
+    format 2, the left glyph's advance: ``ValueFormat1`` XAdvance), its
+    subtables (:func:`subtable_rows`).
+
+    The table is serialised by :func:`gpos_data` (a fontTools ``DefaultTable``
+    holding the bytes) — the table fontTools would build and compile, read back
+    the same (tests/engine/output/test_kerning.py), in a fiftieth of the time —
+    and by fontTools (:func:`build_gpos_fonttools`) when it does not fit there
+    (an offset beyond 16 bits, glyph ids beyond 65 535)."""
+    data = gpos_data(kc, glyph_map)
+    if data is None:
+        return build_gpos_fonttools(kc, glyph_map)
+    from fontTools.ttLib.tables.DefaultTable import DefaultTable
+
+    table = DefaultTable("GPOS")
+    table.data = data
+    return table
+
+
+def _class_order(classes: list[list[str]], members) -> list[int]:
+    """``members`` (indices into ``classes``) in the order fontTools' ``ClassDefBuilder``
+    numbers them: more glyphs first, then by the glyph names."""
+    return sorted(members, key=lambda i: (-len(classes[i]), tuple(classes[i])))
+
+
+def _coverage_data(ids: list[int]) -> bytes:
+    """A Coverage table of the sorted glyph ``ids``, in the format fontTools chooses
+    (ranges when fewer than a third as many ranges as glyphs)."""
+    import struct
+
+    runs = []
+    for gid in ids:
+        if runs and gid == runs[-1][1] + 1:
+            runs[-1][1] = gid
+        else:
+            runs.append([gid, gid])
+    if len(runs) * 3 < len(ids):
+        out, index = [struct.pack(">HH", 2, len(runs))], 0
+        for a, b in runs:
+            out.append(struct.pack(">HHH", a, b, index))
+            index += b - a + 1
+        return b"".join(out)
+    return struct.pack(f">HH{len(ids)}H", 1, len(ids), *ids)
+
+
+def _class_def_data(classes: dict[int, int]) -> bytes:
+    """A ClassDef table of glyph id → class (class 0 left out), in the format fontTools
+    chooses (ranges when smaller than the array)."""
+    import struct
+
+    items = sorted((g, c) for g, c in classes.items() if c)
+    runs: list[list[int]] = []  # [class, first, last]
+    for gid, cls in items:
+        if runs and gid == runs[-1][2] + 1 and cls == runs[-1][0]:
+            runs[-1][2] = gid
+        else:
+            runs.append([cls, gid, gid])
+    if not runs:
+        return struct.pack(">HH", 2, 0)
+    first, last = runs[0][1], runs[-1][2]
+    count = last - first + 1
+    if 4 + 6 * len(runs) < 6 + 2 * count:
+        return struct.pack(">HH", 2, len(runs)) + b"".join(struct.pack(">HHH", a, b, c) for c, a, b in runs)
+    values = [0] * count
+    for cls, a, b in runs:
+        values[a - first : b - first + 1] = [cls] * (b - a + 1)
+    return struct.pack(f">HHH{count}H", 1, first, count, *values)
+
+
+def _pair_pos_data(kc: KernClasses, rows: list[int], glyph_map: dict[str, int]) -> bytes | None:
+    """One ``PairPos`` format 2 subtable of the left classes ``rows`` (those with a
+    kerned pair), as fontTools' ``buildPairPosClassesSubtable`` builds it from the
+    same pairs: its coverage, its class numbering (the left class of most glyphs is
+    class 0, the right classes start at 1), a cell for every (left class, right
+    class) pair, 0 where not kerned.  None if an offset does not fit in 16 bits."""
+    import struct
+
+    rows = [i for i in rows if kc.values[i].any()]
+    if not rows:
+        return b""
+    cols = [int(j) for j in np.flatnonzero(kc.values[rows].any(axis=0))]
+    order1 = _class_order(kc.left, rows)
+    order2 = _class_order(kc.right, cols)
+    cells = np.zeros((len(order1), len(order2) + 1), dtype=">i2")
+    cells[:, 1:] = kc.values[np.ix_(order1, order2)]
+    coverage = _coverage_data(sorted(glyph_map[g] for i in rows for g in kc.left[i]))
+    cd1 = _class_def_data({glyph_map[g]: c for c, i in enumerate(order1) for g in kc.left[i]})
+    cd2 = _class_def_data({glyph_map[g]: c + 1 for c, j in enumerate(order2) for g in kc.right[j]})
+    cov_at = 16 + cells.nbytes
+    cd1_at = cov_at + len(coverage)
+    cd2_at = cd1_at + len(cd1)
+    if cd2_at > 0xFFFF:
+        return None
+    head = struct.pack(">8H", 2, cov_at, 4, 0, cd1_at, cd2_at, len(order1), len(order2) + 1)
+    return head + cells.tobytes() + coverage + cd1 + cd2
+
+
+def gpos_data(kc: KernClasses, glyph_map: dict[str, int]) -> bytes | None:
+    """The bytes of the ``GPOS`` table :func:`build_gpos_fonttools` builds (version 1.0;
+    ``DFLT`` script, default language, one ``kern`` feature, one lookup of type 2 whose
+    subtables are those of :func:`subtable_rows`), or None when it does not fit in
+    16-bit offsets and glyph ids (fontTools then builds it, with extension lookups
+    if it must).  Each subtable is followed by its coverage and class definitions;
+    nothing is shared between subtables (no two have the same)."""
+    import struct
+
+    if glyph_map and max(glyph_map.values()) > 0xFFFF:
+        return None
+    subtables = []
+    for rows in subtable_rows(kc):
+        data = _pair_pos_data(kc, rows, glyph_map)
+        if data is None:
+            return None
+        if data:
+            subtables.append(data)
+    if not subtables:
+        return None
+    script_list = struct.pack(">H4sH", 1, b"DFLT", 8) + struct.pack(">HH", 4, 0) + struct.pack(">HHHH", 0, 0xFFFF, 1, 0)
+    feature_list = struct.pack(">H4sH", 1, b"kern", 8) + struct.pack(">HHH", 0, 1, 0)
+    lookup_head = 6 + 2 * len(subtables)
+    offsets, at = [], lookup_head
+    for data in subtables:
+        offsets.append(at)
+        at += len(data)
+    if offsets[-1] > 0xFFFF:
+        return None
+    lookup = struct.pack(f">3H{len(offsets)}H", 2, 0, len(subtables), *offsets) + b"".join(subtables)
+    lookup_list = struct.pack(">HH", 1, 4) + lookup
+    sl = 10
+    fl = sl + len(script_list)
+    ll = fl + len(feature_list)
+    return struct.pack(">HHHHH", 1, 0, sl, fl, ll) + script_list + feature_list + lookup_list
+
+
+def build_gpos_fonttools(kc: KernClasses, glyph_map: dict[str, int]):
+    """The ``GPOS`` table of :func:`build_gpos` (fontTools ``table_G_P_O_S_``) built
+    with ``fontTools.otlLib.builder`` and compiled by fontTools on save: what
+    :func:`gpos_data` serialises, and the way when it cannot."""
     from fontTools.otlLib.builder import buildLookup, buildPairPosClassesSubtable, buildValue
     from fontTools.ttLib import newTable
     from fontTools.ttLib.tables import otTables as ot

@@ -176,3 +176,65 @@ def test_the_ufo_feature_text_names_the_same_classes_and_values(lora_kerning):
                 for b in members[right]:
                     from_text[(a, b)] = int(v.rstrip(";"))
     assert from_text == kc.pairs()
+
+
+def _xml(table, font) -> str:
+    import io
+
+    from fontTools.misc.xmlWriter import XMLWriter
+
+    out = io.StringIO()
+    table.toXML(XMLWriter(out), font)
+    return out.getvalue()
+
+
+@pytest.mark.parametrize("tolerance", [0, KERN_CLASS_TOLERANCE])
+def test_the_gpos_bytes_are_the_table_fonttools_builds(kerned, tolerance):
+    """``gpos_data`` serialises what ``otlLib`` builds from the same classes and pairs:
+    both, decompiled by fontTools, give the same table — subtables, coverages, class
+    numbering, every cell — and about the same size."""
+    from fontTools.ttLib import newTable
+
+    from fontsession.engine.output.kerning import build_gpos_fonttools, gpos_data
+
+    spec, paths = kerned
+    font = TTFont(paths[".otf"])
+    asked = {(glyph_name(a), glyph_name(b)): round(v) for a, b, v in spec.kerning if round(v)}
+    kc = kern_classes(asked, font.getGlyphOrder(), tolerance)
+    glyph_map = font.getReverseGlyphMap()
+    reference = build_gpos_fonttools(kc, glyph_map).compile(font)
+    data = gpos_data(kc, glyph_map)
+    assert data is not None
+    ours, theirs = newTable("GPOS"), newTable("GPOS")
+    ours.decompile(data, font)
+    theirs.decompile(reference, font)
+    assert len(ours.table.LookupList.Lookup[0].SubTable) == len(subtable_rows(kc)) > 1
+    assert _xml(ours, font) == _xml(theirs, font)
+    assert abs(len(data) - len(reference)) <= 0.01 * len(reference)
+
+
+def test_a_gpos_beyond_16_bit_offsets_is_left_to_fonttools(monkeypatch):
+    """A subtable whose cells pass 64 KB cannot be written with 16-bit offsets:
+    ``gpos_data`` declines and ``build_gpos`` gives fontTools' table (which resolves
+    the overflow), kerning the same pairs."""
+    from fontTools.ttLib import newTable
+
+    from fontsession.engine.output import kerning
+
+    names = [".notdef"] + [f"g{i}" for i in range(400)]
+    left = [[f"g{i}"] for i in range(0, 200)]
+    right = [[f"g{i}"] for i in range(200, 400)]
+    values = np.arange(1, 200 * 200 + 1, dtype=np.int64).reshape(200, 200) % 97 + 1
+    kc = KernClasses(left, right, values)
+    monkeypatch.setattr(kerning, "subtable_rows", lambda kc: [list(range(len(kc.left)))])  # one subtable of 80 KB
+    glyph_map = {n: i for i, n in enumerate(names)}
+    assert kerning.gpos_data(kc, glyph_map) is None
+    table = kerning.build_gpos(kc, glyph_map)
+    assert hasattr(table, "table")  # fontTools' own
+    font = TTFont()
+    font.setGlyphOrder(names)
+    back = newTable("GPOS")
+    back.decompile(table.compile(font), font)  # fontTools resolves the overflow
+    lookups = back.table.LookupList.Lookup
+    sub = [st.ExtSubTable if lk.LookupType == 9 else st for lk in lookups for st in lk.SubTable]
+    assert sum(st.Class1Count for st in sub) == 200
