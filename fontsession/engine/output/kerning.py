@@ -160,13 +160,22 @@ def subtable_rows(kc: KernClasses) -> list[list[int]]:
     def cost(r, c, g):
         return _SUBTABLE_BYTES + 2 * r * (c + 1) + 2 * g
 
+    least = np.iinfo(np.int64).min
+    # saving[i, j]: the bytes merging groups i and j saves; after a merge only the merged
+    # group's row and column change (the others' counts and intersections stay), so the
+    # matrix is updated there, not recomputed: the same integers, the same merges
+    own = cost(nrows, ncols, nglyphs)
+    saving = (
+        own[:, None]
+        + own[None, :]
+        - cost(
+            nrows[:, None] + nrows[None, :],
+            ncols[:, None] + ncols[None, :] - inter,
+            nglyphs[:, None] + nglyphs[None, :] - inter_g,
+        )
+    )
+    np.fill_diagonal(saving, least)
     while alive.sum() > 1:
-        r = nrows[:, None] + nrows[None, :]
-        c = ncols[:, None] + ncols[None, :] - inter
-        g = nglyphs[:, None] + nglyphs[None, :] - inter_g
-        saving = cost(nrows, ncols, nglyphs)[:, None] + cost(nrows, ncols, nglyphs)[None, :] - cost(r, c, g)
-        saving[~alive, :] = saving[:, ~alive] = np.iinfo(np.int64).min
-        np.fill_diagonal(saving, np.iinfo(np.int64).min)
         a, b = np.unravel_index(int(np.argmax(saving)), saving.shape)
         if saving[a, b] <= 0:
             break
@@ -182,6 +191,12 @@ def subtable_rows(kc: KernClasses) -> list[list[int]]:
         inter[a] = inter[:, a] = cols @ cols[a]
         inter_g[a] = inter_g[:, a] = cols @ (cols[a] * glyphs)
         inter[b] = inter[:, b] = inter_g[b] = inter_g[:, b] = 0
+        own[a], own[b] = cost(nrows[a], ncols[a], nglyphs[a]), cost(0, 0, 0)
+        row = own[a] + own - cost(nrows[a] + nrows, ncols[a] + ncols - inter[a], nglyphs[a] + nglyphs - inter_g[a])
+        row[~alive] = least
+        row[a] = least
+        saving[a], saving[:, a] = row, row
+        saving[b], saving[:, b] = least, least
     return [sorted(g) for g in groups if g]
 
 

@@ -238,3 +238,68 @@ def test_a_gpos_beyond_16_bit_offsets_is_left_to_fonttools(monkeypatch):
     lookups = back.table.LookupList.Lookup
     sub = [st.ExtSubTable if lk.LookupType == 9 else st for lk in lookups for st in lk.SubTable]
     assert sum(st.Class1Count for st in sub) == 200
+
+
+def _subtable_rows_recomputed(kc: KernClasses) -> list[list[int]]:
+    """subtable_rows as it was first written: every merge's savings recomputed whole."""
+    from fontsession.engine.output.kerning import _SUBTABLE_BYTES
+
+    used = kc.values != 0
+    n = len(used)
+    if n <= 1:
+        return [list(range(n))]
+    glyphs = np.array([len(g) for g in kc.right], dtype=np.int64)
+    cols = used.astype(np.int64)
+    ncols, nglyphs, nrows = cols.sum(axis=1), cols @ glyphs, np.ones(n, dtype=np.int64)
+    inter, inter_g = cols @ cols.T, cols @ (cols * glyphs).T
+    alive, groups = np.ones(n, dtype=bool), [[i] for i in range(n)]
+
+    def cost(r, c, g):
+        return _SUBTABLE_BYTES + 2 * r * (c + 1) + 2 * g
+
+    while alive.sum() > 1:
+        r = nrows[:, None] + nrows[None, :]
+        c = ncols[:, None] + ncols[None, :] - inter
+        g = nglyphs[:, None] + nglyphs[None, :] - inter_g
+        saving = cost(nrows, ncols, nglyphs)[:, None] + cost(nrows, ncols, nglyphs)[None, :] - cost(r, c, g)
+        saving[~alive, :] = saving[:, ~alive] = np.iinfo(np.int64).min
+        np.fill_diagonal(saving, np.iinfo(np.int64).min)
+        a, b = np.unravel_index(int(np.argmax(saving)), saving.shape)
+        if saving[a, b] <= 0:
+            break
+        a, b = min(a, b), max(a, b)
+        groups[a] += groups[b]
+        groups[b] = []
+        alive[b] = False
+        cols[a] |= cols[b]
+        cols[b] = 0
+        nrows[a] += nrows[b]
+        ncols[a], nglyphs[a] = cols[a].sum(), cols[a] @ glyphs
+        nrows[b] = ncols[b] = nglyphs[b] = 0
+        inter[a] = inter[:, a] = cols @ cols[a]
+        inter_g[a] = inter_g[:, a] = cols @ (cols[a] * glyphs)
+        inter[b] = inter[:, b] = inter_g[b] = inter_g[:, b] = 0
+    return [sorted(g) for g in groups if g]
+
+
+def test_subtable_rows_update_the_savings_as_a_recomputation_finds_them(lora_kerning):
+    """The savings matrix updated after each merge (only the merged group's row and column)
+    gives the partition a full recomputation at every merge gives: Lora's classes and 300
+    random ones, ties included."""
+    asked = {(a, b): round(v) for a, b, v in lora_kerning if round(v)}
+    order = sorted({g for pair in asked for g in pair})
+    cases = [kern_classes(asked, order, t) for t in (0, KERN_CLASS_TOLERANCE)]
+    rng = np.random.default_rng(11)
+    for _ in range(300):
+        n, m = int(rng.integers(1, 30)), int(rng.integers(1, 30))
+        values = rng.integers(-3, 3, size=(n, m)) * (rng.random((n, m)) < rng.random())
+        sizes = rng.integers(1, 4, size=n + m)
+        cases.append(
+            KernClasses(
+                [[f"l{i}.{k}" for k in range(sizes[i])] for i in range(n)],
+                [[f"r{j}.{k}" for k in range(sizes[n + j])] for j in range(m)],
+                values,
+            )
+        )
+    for kc in cases:
+        assert subtable_rows(kc) == _subtable_rows_recomputed(kc)
