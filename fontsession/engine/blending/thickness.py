@@ -166,15 +166,8 @@ class StrokeThickness:
         lay = layout(model)
         disp = np.zeros_like(skin)
         known = np.zeros(len(skin), dtype=bool)
-        for fa, fb in _sides(model):
-            a, q = skin[fa], skin[fb][::-1]
-            _, half, u = _centre(a, q)
-            h = np.linalg.norm(half, axis=1)
-            n = len(h)
-            bound = HALF_BOUND * float(np.median(h[n // 4 : n - n // 4]))
-            half = _smooth_open(half * np.minimum(1.0, bound / np.maximum(h, 1e-12))[:, None])
-            logf = _smooth_open(np.log(self.factor(u))[:, None], 2.0 * SMOOTH_POINTS)[:, 0]
-            d = (np.exp(logf) - 1.0)[:, None] * half
+        sides = _sides(model)
+        for (fa, fb), d in zip(sides, self._side_displacements(skin, sides), strict=True):
             disp[fa] = d
             disp[fb] = -d[::-1]
             known[fa] = known[fb] = True
@@ -188,6 +181,65 @@ class StrokeThickness:
             start += size
         disp[held] = kept[held]  # smoothing spread a little into them: held is held
         return skin + disp
+
+    def _side_displacement(self, a: np.ndarray, q: np.ndarray) -> np.ndarray:
+        """The displacement of one stroke's side ``a`` (its other side ``q`` reversed)."""
+        _, half, u = _centre(a, q)
+        h = np.linalg.norm(half, axis=1)
+        n = len(h)
+        bound = HALF_BOUND * float(np.median(h[n // 4 : n - n // 4]))
+        half = _smooth_open(half * np.minimum(1.0, bound / np.maximum(h, 1e-12))[:, None])
+        logf = _smooth_open(np.log(self.factor(u))[:, None], 2.0 * SMOOTH_POINTS)[:, 0]
+        return (np.exp(logf) - 1.0)[:, None] * half
+
+    def _side_displacements(self, skin: np.ndarray, sides) -> list[np.ndarray]:
+        """:meth:`_side_displacement` of every side, those of one length (nearly all: a side
+        has N_SIDE points) computed together: the same operations on stacked arrays, the
+        smoothing one convolution of the sides laid end to end (each output a dot product
+        of the same numbers as one side's own), so the same values as side by side
+        (tests/engine/blending/test_thickness.py)."""
+        out: list[np.ndarray | None] = [None] * len(sides)
+        by_length: dict[int, list[int]] = {}
+        for k, (fa, _) in enumerate(sides):
+            by_length.setdefault(len(skin[fa]), []).append(k)
+        for n, ks in by_length.items():
+            if n < 3:
+                for k in ks:
+                    fa, fb = sides[k]
+                    out[k] = self._side_displacement(skin[fa], skin[fb][::-1])
+                continue
+            a = np.stack([skin[sides[k][0]] for k in ks])
+            q = np.stack([skin[sides[k][1]][::-1] for k in ks])
+            half = 0.5 * (a - q)
+            t = np.gradient(_smooth_open_many(0.5 * (a + q)), axis=1)
+            norm = np.linalg.norm(t, axis=2, keepdims=True)
+            u = np.divide(t, norm, out=np.zeros_like(t), where=norm > 1e-12)
+            h = np.linalg.norm(half, axis=2)
+            bound = HALF_BOUND * np.median(h[:, n // 4 : n - n // 4], axis=1)
+            half = _smooth_open_many(half * np.minimum(1.0, bound[:, None] / np.maximum(h, 1e-12))[:, :, None])
+            factor = np.stack([self.factor(uk) for uk in u])
+            logf = _smooth_open_many(np.log(factor)[:, :, None], 2.0 * SMOOTH_POINTS)[:, :, 0]
+            d = (np.exp(logf) - 1.0)[:, :, None] * half
+            for k, dk in zip(ks, d, strict=True):
+                out[k] = dk
+        return out
+
+
+def _smooth_open_many(x: np.ndarray, sigma: float = SMOOTH_POINTS) -> np.ndarray:
+    """:func:`_smooth_open` of every ``x[s]`` of an (S, n ≥ 3, d) stack, the same values: the
+    padded polylines laid end to end and convolved once per coordinate ('valid': each output
+    is the dot product of the kernel with one window, whatever lies beyond it), the windows
+    that straddle two polylines left out."""
+    if sigma <= 0:
+        return x
+    g = _gauss(sigma)
+    pad = len(g) // 2
+    s, n, dims = x.shape
+    ext = np.concatenate([np.repeat(x[:, :1], pad, axis=1), x, np.repeat(x[:, -1:], pad, axis=1)], axis=1)
+    flat = ext.reshape(s * (n + 2 * pad), dims)
+    at = (np.arange(s)[:, None] * (n + 2 * pad) + np.arange(n)[None, :]).ravel()
+    cols = [np.convolve(flat[:, k], g, mode="valid")[at] for k in range(dims)]
+    return np.stack(cols, axis=1).reshape(s, n, dims)
 
 
 #: Points of a side over which its displacement fades to none at a concave corner (see

@@ -187,3 +187,35 @@ def test_without_holding_the_crotch_a_thickened_w_folds(monkeypatch):
     g, m = _glyph("W")
     edit = StrokeThickness(np.array([np.log(1.4), 0.0, 0.0]))
     assert _folded(contours_of(m, edit.apply(m, g.skin))) > 1e-3
+
+
+def _apply_side_by_side(fit: StrokeThickness, model, skin):
+    """StrokeThickness.apply as first written: every side's displacement on its own."""
+    monkey = thickness.StrokeThickness._side_displacements
+
+    def one_by_one(self, skin, sides):
+        return [self._side_displacement(skin[fa], skin[fb][::-1]) for fa, fb in sides]
+
+    thickness.StrokeThickness._side_displacements = one_by_one
+    try:
+        return fit.apply(model, skin)
+    finally:
+        thickness.StrokeThickness._side_displacements = monkey
+
+
+@pytest.mark.parametrize("seen", [None, np.array([0.0, 45.0, 90.0, 135.0])])
+def test_the_sides_computed_together_give_the_values_side_by_side(seen):
+    """apply computes the sides of one length stacked (one convolution for all): the same
+    numbers, bit for bit, as each side on its own, on every modelled glyph of a template."""
+    fit = StrokeThickness(np.array([0.3, -0.2, 0.1]), 100, seen)
+    done = 0
+    for ch in "AHKMNRSWaeghkmnosxz&3":
+        try:
+            g, m = _glyph(ch)
+        except (StopIteration, KeyError, AssertionError):
+            continue
+        got, want = fit.apply(m, g.skin), _apply_side_by_side(fit, m, g.skin)
+        assert np.array_equal(got, want), ch
+        assert not np.array_equal(got, g.skin)
+        done += 1
+    assert done >= 15
