@@ -176,3 +176,130 @@ def test_the_ufo_feature_text_names_the_same_classes_and_values(lora_kerning):
                 for b in members[right]:
                     from_text[(a, b)] = int(v.rstrip(";"))
     assert from_text == kc.pairs()
+
+
+def _xml(table, font) -> str:
+    import io
+
+    from fontTools.misc.xmlWriter import XMLWriter
+
+    out = io.StringIO()
+    table.toXML(XMLWriter(out), font)
+    return out.getvalue()
+
+
+@pytest.mark.parametrize("tolerance", [0, KERN_CLASS_TOLERANCE])
+def test_the_gpos_bytes_are_the_table_fonttools_builds(kerned, tolerance):
+    """``gpos_data`` serialises what ``otlLib`` builds from the same classes and pairs:
+    both, decompiled by fontTools, give the same table — subtables, coverages, class
+    numbering, every cell — and about the same size."""
+    from fontTools.ttLib import newTable
+
+    from fontsession.engine.output.kerning import build_gpos_fonttools, gpos_data
+
+    spec, paths = kerned
+    font = TTFont(paths[".otf"])
+    asked = {(glyph_name(a), glyph_name(b)): round(v) for a, b, v in spec.kerning if round(v)}
+    kc = kern_classes(asked, font.getGlyphOrder(), tolerance)
+    glyph_map = font.getReverseGlyphMap()
+    reference = build_gpos_fonttools(kc, glyph_map).compile(font)
+    data = gpos_data(kc, glyph_map)
+    assert data is not None
+    ours, theirs = newTable("GPOS"), newTable("GPOS")
+    ours.decompile(data, font)
+    theirs.decompile(reference, font)
+    assert len(ours.table.LookupList.Lookup[0].SubTable) == len(subtable_rows(kc)) > 1
+    assert _xml(ours, font) == _xml(theirs, font)
+    assert abs(len(data) - len(reference)) <= 0.01 * len(reference)
+
+
+def test_a_gpos_beyond_16_bit_offsets_is_left_to_fonttools(monkeypatch):
+    """A subtable whose cells pass 64 KB cannot be written with 16-bit offsets:
+    ``gpos_data`` declines and ``build_gpos`` gives fontTools' table (which resolves
+    the overflow), kerning the same pairs."""
+    from fontTools.ttLib import newTable
+
+    from fontsession.engine.output import kerning
+
+    names = [".notdef"] + [f"g{i}" for i in range(400)]
+    left = [[f"g{i}"] for i in range(0, 200)]
+    right = [[f"g{i}"] for i in range(200, 400)]
+    values = np.arange(1, 200 * 200 + 1, dtype=np.int64).reshape(200, 200) % 97 + 1
+    kc = KernClasses(left, right, values)
+    monkeypatch.setattr(kerning, "subtable_rows", lambda kc: [list(range(len(kc.left)))])  # one subtable of 80 KB
+    glyph_map = {n: i for i, n in enumerate(names)}
+    assert kerning.gpos_data(kc, glyph_map) is None
+    table = kerning.build_gpos(kc, glyph_map)
+    assert hasattr(table, "table")  # fontTools' own
+    font = TTFont()
+    font.setGlyphOrder(names)
+    back = newTable("GPOS")
+    back.decompile(table.compile(font), font)  # fontTools resolves the overflow
+    lookups = back.table.LookupList.Lookup
+    sub = [st.ExtSubTable if lk.LookupType == 9 else st for lk in lookups for st in lk.SubTable]
+    assert sum(st.Class1Count for st in sub) == 200
+
+
+def _subtable_rows_recomputed(kc: KernClasses) -> list[list[int]]:
+    """subtable_rows as it was first written: every merge's savings recomputed whole."""
+    from fontsession.engine.output.kerning import _SUBTABLE_BYTES
+
+    used = kc.values != 0
+    n = len(used)
+    if n <= 1:
+        return [list(range(n))]
+    glyphs = np.array([len(g) for g in kc.right], dtype=np.int64)
+    cols = used.astype(np.int64)
+    ncols, nglyphs, nrows = cols.sum(axis=1), cols @ glyphs, np.ones(n, dtype=np.int64)
+    inter, inter_g = cols @ cols.T, cols @ (cols * glyphs).T
+    alive, groups = np.ones(n, dtype=bool), [[i] for i in range(n)]
+
+    def cost(r, c, g):
+        return _SUBTABLE_BYTES + 2 * r * (c + 1) + 2 * g
+
+    while alive.sum() > 1:
+        r = nrows[:, None] + nrows[None, :]
+        c = ncols[:, None] + ncols[None, :] - inter
+        g = nglyphs[:, None] + nglyphs[None, :] - inter_g
+        saving = cost(nrows, ncols, nglyphs)[:, None] + cost(nrows, ncols, nglyphs)[None, :] - cost(r, c, g)
+        saving[~alive, :] = saving[:, ~alive] = np.iinfo(np.int64).min
+        np.fill_diagonal(saving, np.iinfo(np.int64).min)
+        a, b = np.unravel_index(int(np.argmax(saving)), saving.shape)
+        if saving[a, b] <= 0:
+            break
+        a, b = min(a, b), max(a, b)
+        groups[a] += groups[b]
+        groups[b] = []
+        alive[b] = False
+        cols[a] |= cols[b]
+        cols[b] = 0
+        nrows[a] += nrows[b]
+        ncols[a], nglyphs[a] = cols[a].sum(), cols[a] @ glyphs
+        nrows[b] = ncols[b] = nglyphs[b] = 0
+        inter[a] = inter[:, a] = cols @ cols[a]
+        inter_g[a] = inter_g[:, a] = cols @ (cols[a] * glyphs)
+        inter[b] = inter[:, b] = inter_g[b] = inter_g[:, b] = 0
+    return [sorted(g) for g in groups if g]
+
+
+def test_subtable_rows_update_the_savings_as_a_recomputation_finds_them(lora_kerning):
+    """The savings matrix updated after each merge (only the merged group's row and column)
+    gives the partition a full recomputation at every merge gives: Lora's classes and 300
+    random ones, ties included."""
+    asked = {(a, b): round(v) for a, b, v in lora_kerning if round(v)}
+    order = sorted({g for pair in asked for g in pair})
+    cases = [kern_classes(asked, order, t) for t in (0, KERN_CLASS_TOLERANCE)]
+    rng = np.random.default_rng(11)
+    for _ in range(300):
+        n, m = int(rng.integers(1, 30)), int(rng.integers(1, 30))
+        values = rng.integers(-3, 3, size=(n, m)) * (rng.random((n, m)) < rng.random())
+        sizes = rng.integers(1, 4, size=n + m)
+        cases.append(
+            KernClasses(
+                [[f"l{i}.{k}" for k in range(sizes[i])] for i in range(n)],
+                [[f"r{j}.{k}" for k in range(sizes[n + j])] for j in range(m)],
+                values,
+            )
+        )
+    for kc in cases:
+        assert subtable_rows(kc) == _subtable_rows_recomputed(kc)
