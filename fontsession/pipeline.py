@@ -19,7 +19,15 @@ import numpy as np
 
 from .engine.blending import adjust
 from .engine.blending.adjust import estimate_adjusted
-from .engine.blending.estimate import Estimate, EstimateError, Problem, estimate, example_rows, simplex_lsq_gram
+from .engine.blending.estimate import (
+    Estimate,
+    EstimateError,
+    Problem,
+    estimate,
+    example_rows,
+    neighbours,
+    simplex_lsq_gram,
+)
 from .engine.blending.morph import TemplateSet
 from .engine.blending.structure import structural_mask
 from .engine.blending.synthesis import SynthGlyph, synthesize
@@ -300,10 +308,13 @@ def assemble(
         """Example k's estimate by itself (kept with its rows): the least squares with the
         adjustments, without the angular refinement — as good a consensus (leave one family out,
         `A K M g`: 0.7188 against 0.7180) at a tenth of the time."""
-        key = (_mask_key(mask), which, solver)
+        key = (_mask_key(mask), which, solver, NEIGHBOURS)
         if key not in rows[k].solo:
+            own = Problem.from_rows([rows[k]], mask)
+            if NEIGHBOURS:  # the templates near this letter: a function of it alone, kept with it
+                own = Problem.from_rows([rows[k]], neighbours(own, NEIGHBOURS))
             rows[k].solo[key] = estimate_adjusted(
-                Problem.from_rows([rows[k]], mask),
+                own,
                 [gms[k]],
                 [sms[k]],
                 ts.metrics[:, 2],
@@ -317,10 +328,11 @@ def assemble(
     mask = template_mask(examples, ts)
     if STRUCTURAL:
         mask = structural_mask(ts, list(zip(sms, gms)), mask, fit=lambda m: solve(m).penalty)
-    est = solve(mask)
+    near = neighbours(Problem.from_rows(rows, mask), NEIGHBOURS) if NEIGHBOURS else mask
+    est = solve(near)
     if adjusted and len(examples) > 1:
         est = adjust.with_consensus(
-            problems[_mask_key(mask)],
+            problems[_mask_key(near)],
             est,
             [alone(k, mask) for k in range(len(examples))],
             [r.precision for r in rows],
@@ -329,7 +341,7 @@ def assemble(
             ts.metrics[:, 2],
         )
     elif adjusted:
-        est = adjust.with_posterior(problems[_mask_key(mask)], est, gms, sms, ts.metrics[:, 2])
+        est = adjust.with_posterior(problems[_mask_key(near)], est, gms, sms, ts.metrics[:, 2])
     t2 = time.perf_counter()
     features = (  # skin edits from the examples (engine.blending.synthesis._edited)
         end_features_of(ts, gms, sms, est) if END_FEATURES else None,
@@ -548,6 +560,20 @@ def thickness_of(ts: TemplateSet, gms: list[GlyphModel], sms: list, est: Estimat
 
 #: Blend within the examples' structural class (serifs or none: engine.blending.structure).
 STRUCTURAL = True
+
+
+#: κ: only the templates whose own glyphs fit the examples within κ times the misfit of the
+#: best single one may blend (:func:`~.engine.blending.estimate.neighbours`; 0: all).  Chosen
+#: on leave one family out, where the largest restriction that costs nothing is 4 (``A``
+#: 0.6991 → 0.6993; at 3: 0.6981, at 2: 0.6936, at 6: 0.6991), with each letter's own
+#: estimate for the consensus taken over the templates near that letter (``A K M g`` 0.7170
+#: → 0.7178; over those near all the examples: 0.7168).  Measured afterwards on the unseen
+#: corpus (66 fonts, ``bench fidelity``): from ``A`` IoU 0.6966 → 0.7012, stem ends 0.126 →
+#: 0.115 and terminals 0.476 → 0.430 (the nearest template's: 0.126 and 0.456), slant
+#: 0.125° → 0.005°, the worst regret −0.140 → −0.093 (Noto Sans); contrast 0.089 → 0.097;
+#: from ``A K M g`` IoU 0.7157 → 0.7172.  Grotesque ``A``s no longer blend Patrick Hand, Kalam or
+#: Oswald (tests/engine/blending/test_neighbours.py).
+NEIGHBOURS = 4.0
 
 
 def _family_name(ex: ExampleGlyph) -> str:

@@ -229,8 +229,9 @@ def test_svg_example(env):
 def test_bad_examples(env, example, words):
     res = run(env, "generate", "-o", env["root"] / "bad.otf", "--templates", env["db"], "--example", example)
     assert res.returncode != 0 and "Traceback" not in res.stderr
-    line = res.stderr.strip()
-    assert len(line.splitlines()) == 1 and all(w in line for w in words)
+    # one line says what is wrong (beside the progress of a first run's template conversion)
+    lines = [ln for ln in res.stderr.strip().splitlines() if not ln.startswith("converting templates:")]
+    assert len(lines) == 1 and all(w in lines[0] for w in words)
     assert not (env["root"] / "bad.otf").exists()
 
 

@@ -339,6 +339,28 @@ def _columns(n: int, allowed: np.ndarray | None) -> np.ndarray:
     return np.flatnonzero(allowed) if allowed.dtype == bool else allowed.astype(np.int64)
 
 
+def neighbours(problem: Problem, kappa: float) -> np.ndarray:
+    """The templates ``problem`` allows whose own glyphs fit the examples within ``kappa``
+    times the misfit D of the best single one: those that may blend.
+
+    The least squares on the simplex fits one letter's points with whatever cancels the
+    errors of the others — a grotesque's ``A`` took 0.15 Patrick Hand and 0.11 Oswald — and
+    every other letter then carries those templates' designs: handwriting in a sans, a
+    condensed display face in a text face.  A blend interpolates between designs like the
+    example; a template far from it (D more than κ times the nearest's) is left out.  The
+    best single template always stays, and so does every template when κ ≤ 0.
+    """
+    cols = problem.allowed_index()
+    keep = np.zeros(problem.n, dtype=bool)
+    if kappa <= 0:
+        keep[cols] = True
+        return keep
+    g = problem.skin_gram
+    d = np.array([g.sq(np.eye(problem.n)[c]) for c in cols])  # ‖A e_t − b‖², template t alone
+    keep[cols[d <= kappa * d.min()]] = True
+    return keep
+
+
 def simplex_lsq(
     A: np.ndarray, b: np.ndarray, allowed: np.ndarray | None = None, start: np.ndarray | None = None
 ) -> np.ndarray:
