@@ -571,7 +571,8 @@ STRUCTURAL = True
 #: corpus (66 fonts, ``bench fidelity``): from ``A`` IoU 0.6966 → 0.7012, stem ends 0.126 →
 #: 0.115 and terminals 0.476 → 0.430 (the nearest template's: 0.126 and 0.456), slant
 #: 0.125° → 0.005°, the worst regret −0.140 → −0.093 (Noto Sans); contrast 0.089 → 0.097;
-#: from ``A K M g`` IoU 0.7157 → 0.7172.  Grotesque ``A``s no longer blend Patrick Hand, Kalam or
+#: from ``A K M g`` IoU 0.7157 → 0.7172.  Leaving one template out it costs a little: ``A``
+#: 0.7042 → 0.7040, ``A K M g`` 0.7253 → 0.7245.  Grotesque ``A``s no longer blend Patrick Hand, Kalam or
 #: Oswald (tests/engine/blending/test_neighbours.py).
 NEIGHBOURS = 4.0
 

@@ -9,7 +9,9 @@ anti-aliased picture (:func:`raster.text_image`).
 The sample text is edited in place (``p`` or the palette's "Sample text"):
 an input replaces the title line, the preview follows every key, ``↑``/``↓``
 step through the presets (:mod:`.sample`), Enter keeps the text (a setting
-of the session) and Escape goes back to the one before.
+of the session) and Escape goes back to the one before.  Where the text
+leaves room below it, it is set again in one line at smaller and smaller
+sizes (a waterfall, :func:`raster.waterfall`).
 """
 
 from __future__ import annotations
@@ -53,11 +55,12 @@ class GlyphLines(Canvas):
         self.glyphs: dict = {}
         self.metrics: dict = {}
         self.choices: tuple = PREVIEW_LINES  # the arrangements of the text to set (raster.best_lines)
+        self.flow = False  # a waterfall of the text below it where there is room (raster.waterfall)
         self.lit = 0  # dots set by the last redraw (tests and the benchmark read it)
         self.mask = None  # the picture of the last redraw, one boolean a dot (tests read it)
 
-    def show(self, glyphs: dict, metrics: dict, choices: tuple = PREVIEW_LINES) -> None:
-        self.glyphs, self.metrics, self.choices = glyphs or {}, metrics or {}, choices
+    def show(self, glyphs: dict, metrics: dict, choices: tuple = PREVIEW_LINES, flow: bool = False) -> None:
+        self.glyphs, self.metrics, self.choices, self.flow = glyphs or {}, metrics or {}, choices, flow
         self.redraw()
 
     def redraw(self) -> None:
@@ -66,7 +69,7 @@ class GlyphLines(Canvas):
             return
         dots = Dots(w, h, HiResMode.BRAILLE)
         if self.glyphs:
-            mask = text_mask(self.glyphs, self.metrics, w * dots.sx, h * dots.sy, self.choices)
+            mask = text_mask(self.glyphs, self.metrics, w * dots.sx, h * dots.sy, self.choices, self.flow)
             dots.fill(mask, INK)
             self.lit, self.mask = int(mask.sum()), mask
         else:
@@ -154,13 +157,18 @@ class FontPreview(Vertical):
             if missing:
                 title += " · not in the font: " + "".join(missing[:12]) + ("…" if len(missing) > 12 else "")
         self.query_one("#preview-title", Static).update(title)
-        self.query_one(GlyphLines).show(self.glyphs, self.metrics, self.choices)
+        self.query_one(GlyphLines).show(self.glyphs, self.metrics, self.choices, self.flow)
         self._picture()
         self.shown_at = time.perf_counter()  # when these glyphs were drawn (the benchmark reads it)
 
     @property
     def choices(self) -> tuple:
         return line_choices(self.sample_text)
+
+    @property
+    def flow(self) -> bool:
+        """Your own words (not the default lines) fall in a waterfall of sizes where there is room."""
+        return bool(self.sample_text)
 
     def set_sample_text(self, text: str | None) -> None:
         """Set ``text`` (None or "": the default lines) and redraw."""
@@ -211,7 +219,9 @@ class FontPreview(Vertical):
         w, h = self.size.width, max(self.size.height - 1, 1)
         cell = _cell_size()
         if self.glyphs:
-            img.image = text_image(self.glyphs, self.metrics, w * cell.width, h * cell.height, choices=self.choices)
+            img.image = text_image(
+                self.glyphs, self.metrics, w * cell.width, h * cell.height, choices=self.choices, flow=self.flow
+            )
         else:
             img.image = None
 

@@ -188,29 +188,63 @@ PREVIEW_LINES = (
 
 @dataclass(frozen=True)
 class Layout:
-    """Glyph placements in font units: (char, x, baseline) and the box they need."""
+    """Glyph placements in font units: (char, x, baseline, size) and the box they need; a glyph
+    is drawn at ``size`` times the layout's scale (1 but on a waterfall's smaller lines)."""
 
-    placed: tuple[tuple[str, float, float], ...]
+    placed: tuple[tuple[str, float, float, float], ...]
     width: float
     height: float  # from the top of the first line to the bottom of the last
 
 
-def text_layout(lines, metrics: dict) -> Layout:
-    """Set ``lines`` with the advances of ``metrics`` (missing chars: half an em)."""
+def text_layout(lines, metrics: dict, sizes=None) -> Layout:
+    """Set ``lines`` with the advances of ``metrics`` (missing chars: half an em), line ``i``
+    at ``sizes[i]`` (default: all at 1)."""
     upm = float(metrics.get("units_per_em") or 1000.0)
     asc = float(metrics.get("ascender") or 0.8 * upm)
     desc = float(metrics.get("descender") or -0.2 * upm)
     adv = metrics.get("advances") or {}
     line_h = (asc - desc) * 1.05
-    placed, width = [], 0.0
+    placed, width, top = [], 0.0, 0.0
     for i, line in enumerate(lines):
+        k = 1.0 if sizes is None else float(sizes[i])
         x = 0.0
-        base = -(asc + i * line_h)
+        base = -(top + asc * k)
         for ch in line:
-            placed.append((ch, x, base))
-            x += float(adv.get(ch, upm * (0.3 if ch == " " else 0.5)))
+            placed.append((ch, x, base, k))
+            x += float(adv.get(ch, upm * (0.3 if ch == " " else 0.5))) * k
         width = max(width, x)
-    return Layout(tuple(placed), width, line_h * len(lines))
+        top += line_h * k
+    return Layout(tuple(placed), width, top)
+
+
+#: A waterfall's steps: each line this much smaller than the one above it
+WATERFALL_STEP = 0.7
+#: its smallest line's em in pixels (smaller is not read in dots)
+WATERFALL_MIN_EM = 14.0
+
+
+def waterfall(lines, metrics: dict, width_px: float, height_px: float, s: float):
+    """``lines`` (set at scale ``s``) and below them the text again in one line at smaller and
+    smaller sizes, as many as the room holds: (lines, sizes) or None when there is no room
+    for one."""
+    upm = float(metrics.get("units_per_em") or 1000.0)
+    text = " ".join(lines)
+    base = text_layout(lines, metrics)
+    one = text_layout([text], metrics)
+    out, sizes, used = list(lines), [1.0] * len(lines), base.height * s
+    k = 1.0
+    while True:
+        k *= WATERFALL_STEP
+        if k * s * upm < WATERFALL_MIN_EM:
+            break
+        if one.width * k * s > width_px:
+            continue  # too wide yet at this size: a smaller one may fit
+        if used + one.height * k * s > height_px:
+            break
+        out.append(text)
+        sizes.append(k)
+        used += one.height * k * s
+    return (tuple(out), tuple(sizes)) if len(out) > len(lines) else None
 
 
 SUPERSAMPLE = 3
@@ -235,7 +269,7 @@ def _coverage(
             cov = np.maximum(cov, pen.array(width=width_px, height=height_px))
         pen, points = FreeTypePen(None), 0
 
-    for ch, x, base in layout.placed:
+    for ch, x, base, k in layout.placed:
         for poly in glyphs.get(ch, ()):
             p = np.asarray(poly, dtype=np.float64)
             if len(p) < 3 or not np.isfinite(p).all():
@@ -243,8 +277,8 @@ def _coverage(
             if points + len(p) > _MAX_POINTS:
                 flush()
             # font units → pixels, y up from the bitmap's bottom edge
-            px = (p[:, 0] + x) * s + dx
-            py = height_px - (dy_top - (p[:, 1] + base) * s)
+            px = (p[:, 0] * k + x) * s + dx
+            py = height_px - (dy_top - (p[:, 1] * k + base) * s)
             pen.moveTo((float(px[0]), float(py[0])))
             for u, v in zip(px[1:], py[1:]):
                 pen.lineTo((float(u), float(v)))
@@ -257,13 +291,13 @@ def _coverage(
 def _edges(glyphs: dict, layout: Layout, s: float, dx: float, dy_top: float) -> np.ndarray:
     """Every polygon edge of the laid-out glyphs as (x0, y0, x1, y1) in pixels, y down."""
     parts = []
-    for ch, x, base in layout.placed:
+    for ch, x, base, k in layout.placed:
         for poly in glyphs.get(ch, ()):
             p = np.asarray(poly, dtype=np.float64)
             if len(p) < 3 or not np.isfinite(p).all():
                 continue
-            px = (p[:, 0] + x) * s + dx
-            py = dy_top - (p[:, 1] + base) * s
+            px = (p[:, 0] * k + x) * s + dx
+            py = dy_top - (p[:, 1] * k + base) * s
             q = np.stack([px, py], axis=1)
             parts.append(np.hstack([q, np.roll(q, -1, axis=0)]))
     return np.vstack(parts) if parts else np.zeros((0, 4))
@@ -318,22 +352,29 @@ def fill_nonzero(edges: np.ndarray, width: int, height: int) -> np.ndarray:
     return np.cumsum(diff, axis=1)[:, :width] > 0
 
 
-def best_lines(glyphs: dict, metrics: dict, width_px: float, height_px: float, choices=PREVIEW_LINES):
-    """(lines, layout, scale) of the arrangement that sets the glyphs largest."""
+def best_lines(glyphs: dict, metrics: dict, width_px: float, height_px: float, choices=PREVIEW_LINES, flow=False):
+    """(lines, layout, scale) of the arrangement that sets the glyphs largest; with ``flow``
+    the room left below it holds a :func:`waterfall` of the same text."""
     best = None
     for lines in choices:
         lay = text_layout(lines, metrics)
         s = min(width_px / max(lay.width, 1e-9), height_px / max(lay.height, 1e-9))
         if best is None or s > best[2] * 1.001:
             best = (lines, lay, s)
+    if flow and best is not None:
+        fall = waterfall(best[0], metrics, width_px, height_px, best[2])
+        if fall is not None:
+            best = (fall[0], text_layout(fall[0], metrics, fall[1]), best[2])
     return best
 
 
-def text_mask(glyphs: dict, metrics: dict, width_px: int, height_px: int, choices=PREVIEW_LINES) -> np.ndarray:
+def text_mask(
+    glyphs: dict, metrics: dict, width_px: int, height_px: int, choices=PREVIEW_LINES, flow=False
+) -> np.ndarray:
     """A boolean (height_px, width_px) picture of the preview lines: pixels whose centre is inside (nonzero)."""
     if width_px <= 0 or height_px <= 0:
         return np.zeros((max(height_px, 0), max(width_px, 0)), dtype=bool)
-    _, lay, s = best_lines(glyphs, metrics, width_px, height_px, choices)
+    _, lay, s = best_lines(glyphs, metrics, width_px, height_px, choices, flow)
     dx = (width_px - lay.width * s) / 2
     dy = (height_px - lay.height * s) / 2
     # 3×3 samples per pixel; lit from a third of them on (thin strokes at small sizes survive)
@@ -350,12 +391,13 @@ def text_image(
     ink=(20, 20, 20),
     paper=(250, 250, 247),
     choices=PREVIEW_LINES,
+    flow=False,
 ):
     """The preview lines as an anti-aliased Pillow image (for terminals that show pictures)."""
     from PIL import Image
 
     width_px, height_px = max(int(width_px), 1), max(int(height_px), 1)
-    _, lay, s = best_lines(glyphs, metrics, width_px, height_px, choices)
+    _, lay, s = best_lines(glyphs, metrics, width_px, height_px, choices, flow)
     dx = (width_px - lay.width * s) / 2
     dy = (height_px - lay.height * s) / 2
     cov = _coverage(glyphs, lay, s, dx, dy, width_px, height_px)[..., None]

@@ -2,7 +2,7 @@
 
 import numpy as np
 
-from fontsession.tui.raster import Dots, HiResMode, View, text_layout, text_mask
+from fontsession.tui.raster import WATERFALL_MIN_EM, Dots, HiResMode, View, text_layout, text_mask, waterfall
 
 
 def test_braille_cell_from_dots():
@@ -55,5 +55,50 @@ def test_text_mask_fills_inside_glyphs_only():
 
 def test_layout_uses_advances():
     lay = text_layout(["AB"], {"units_per_em": 1000, "advances": {"A": 600, "B": 400}})
-    assert [(c, x) for c, x, _ in lay.placed] == [("A", 0.0), ("B", 600.0)]
+    assert [(c, x) for c, x, _, _ in lay.placed] == [("A", 0.0), ("B", 600.0)]
     assert lay.width == 1000.0
+
+
+def _bands(mask: np.ndarray) -> list[tuple[int, int]]:
+    """The (first, last) rows of every run of rows with ink."""
+    rows = mask.any(axis=1)
+    out, start = [], None
+    for y, on in enumerate(rows.tolist() + [False]):
+        if on and start is None:
+            start = y
+        elif not on and start is not None:
+            out.append((start, y - 1))
+            start = None
+    return out
+
+
+def test_a_short_text_falls_in_a_waterfall_of_smaller_lines_where_there_is_room():
+    bar = [np.array([[100, 0], [500, 0], [500, 700], [100, 700]], float)]  # one square-ish glyph
+    metrics = {"units_per_em": 1000, "ascender": 800, "descender": -200, "advances": {"I": 600}}
+    glyphs, choices = {"I": bar}, (("II",),)
+    plain = text_mask(glyphs, metrics, 240, 600, choices)
+    fall = text_mask(glyphs, metrics, 240, 600, choices, flow=True)
+    assert len(_bands(plain)) == 1
+    bands = _bands(fall)
+    assert len(bands) == 5  # 210 + 147 + 103 + 72 + 50 px of 600; the next (35) does not fit
+    heights = [b - a + 1 for a, b in bands]
+    # the first line as large as without the waterfall; each next one about 0.7 of the one above
+    assert abs(heights[0] - (_bands(plain)[0][1] - _bands(plain)[0][0] + 1)) <= 1  # (pixel phase)
+    for above, below in zip(heights, heights[1:]):
+        assert 0.6 < below / above < 0.8
+    # every line's ink is narrower than the one above, and all of it inside the picture
+    widths = [np.flatnonzero(fall[a : b + 1].any(axis=0)).size for a, b in bands]
+    assert all(w2 < w1 for w1, w2 in zip(widths, widths[1:]))
+    # no line smaller than the readable em
+    assert heights[-1] >= 0.7 * WATERFALL_MIN_EM - 1  # the glyph is 0.7 em tall
+
+
+def test_no_waterfall_where_the_text_fills_the_room():
+    bar = [np.array([[100, 0], [500, 0], [500, 700], [100, 700]], float)]
+    metrics = {"units_per_em": 1000, "ascender": 800, "descender": -200, "advances": {"I": 600}}
+    glyphs, choices = {"I": bar}, (("IIIIIIII",),)
+    # a wide, short box: the line is set by its height and leaves no room below
+    assert np.array_equal(
+        text_mask(glyphs, metrics, 600, 40, choices), text_mask(glyphs, metrics, 600, 40, choices, flow=True)
+    )
+    assert waterfall(("IIIIIIII",), metrics, 600, 40, 0.04) is None

@@ -27,9 +27,13 @@ def _session_with(path, env, *specs):
             s.add([spec])
 
 
-def _dots_of(lines: GlyphLines, choices) -> int:
+def _mask_of(lines: GlyphLines, choices, flow: bool = False):
     w, h = lines.size.width, lines.size.height
-    return int(text_mask(lines.glyphs, lines.metrics, w * 2, h * 4, choices).sum())
+    return text_mask(lines.glyphs, lines.metrics, w * 2, h * 4, choices, flow)
+
+
+def _dots_of(lines: GlyphLines, choices, flow: bool = False) -> int:
+    return int(_mask_of(lines, choices, flow).sum())
 
 
 async def test_type_a_sample_text_keep_it_and_find_it_after_reopening(session_path, tui_env, capsys):
@@ -49,7 +53,7 @@ async def test_type_a_sample_text_keep_it_and_find_it_after_reopening(session_pa
         await pilot.pause()
         assert app.is_running and app.focused.value == text
         # the preview follows the keys: it sets the words typed, not the default lines
-        assert dots.lit == _dots_of(dots, line_choices(text)) and dots.lit != default
+        assert dots.lit == _dots_of(dots, line_choices(text), flow=True) and dots.lit != default
         await pilot.press("enter")
         await settle(pilot)
         assert not preview.editing
@@ -67,7 +71,7 @@ async def test_type_a_sample_text_keep_it_and_find_it_after_reopening(session_pa
         preview = again.main.query_one(FontPreview)
         dots = again.main.query_one(GlyphLines)
         assert preview.sample_text == text
-        assert dots.lit == _dots_of(dots, line_choices(text))
+        assert dots.lit == _dots_of(dots, line_choices(text), flow=True)
 
 
 async def test_presets_and_escape_puts_the_text_before_back(session_path, tui_env):
@@ -121,3 +125,30 @@ async def test_an_empty_text_is_the_default_lines_again(session_path, tui_env):
         assert dots.lit == _dots_of(dots, PREVIEW_LINES)
     with Session.open(session_path, cache=tui_env["cache"]) as s:
         assert s.sample_text is None
+
+
+def _lines_of_ink(mask) -> int:
+    rows = mask.any(axis=1).astype(int)
+    return int((rows[1:] > rows[:-1]).sum() + rows[0])
+
+
+async def test_your_words_fall_in_a_waterfall_of_sizes_where_there_is_room(session_path, tui_env):
+    """One word leaves room below it in the full-screen preview: it is set again, smaller and
+    smaller; the default lines have none."""
+    _session_with(session_path, tui_env, f"{LORA}:A")
+    app = open_app(session_path, tui_env)
+    async with app.run_test(size=(120, 40)) as pilot:
+        await settle(pilot)
+        await pilot.press("z")
+        await settle(pilot)
+        preview = app.main.query_one(FontPreview)
+        dots = app.main.query_one(GlyphLines)
+        assert not preview.flow and dots.lit == _dots_of(dots, PREVIEW_LINES)
+        preview.set_sample_text("Hamburgefonstiv")
+        await pilot.pause()
+        assert dots.size.height > 30  # the preview full screen, not its share of the main screen
+        word = line_choices("Hamburgefonstiv")
+        one = _mask_of(dots, word)
+        assert preview.flow and dots.lit == _dots_of(dots, word, flow=True)
+        assert _lines_of_ink(dots.mask) >= _lines_of_ink(one) + 2  # two smaller lines at least
+        assert dots.lit > int(one.sum())
