@@ -42,12 +42,12 @@ from dataclasses import dataclass
 from itertools import combinations
 from pathlib import Path
 
+from ..engine.blending.blobs import EXCESS_LIMIT
 from .common import LETTERS, Bench, fmt, iou_masks, log_line, mean_of, raster, rounded
 
 CORPUS_SETS = ("A", "AKMg", "AHMgonse")
 CATEGORIES = ("serif", "sans", "slab", "mono", "display", "hand")
 CONSISTENCY_CHARS = "AMFK"
-EXCESS_LIMIT = 1.15
 WORST = 20
 CORPUS_NAME = "corpus.toml"
 

@@ -50,6 +50,7 @@ class Session:
         self._keys = KeyChars(file, self._graph, lambda: self.templates)
         self._edits = Edits(self._keys, self._commit)
         self._snapshots = Snapshots(file, self._graph, self.warnings)
+        self._origins: dict[int, dict] = {}  # revision id → glyph_origins (a revision's never change)
         self._fingerprint = self._template_fingerprint()
         self._check_templates()
 
@@ -258,12 +259,15 @@ class Session:
         from .origins import glyph_origins
 
         rev = self.revision(revision)
+        if rev.id in self._origins:
+            return self._origins[rev.id]
         try:
             spec = self._snapshots.spec(rev.id)
         except StoreError:
             return {}
         examples = {k.char: k.source.split(" (sha256")[0] for k in self.key_chars(rev.id) if k.state == OK}
-        return glyph_origins(spec, rev.skin_weights, examples, self.templates)
+        self._origins[rev.id] = out = glyph_origins(spec, rev.skin_weights, examples, self.templates)
+        return out
 
     # -- changing: the machinery ---------------------------------------------------------------------
 

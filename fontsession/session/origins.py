@@ -9,7 +9,14 @@ its weights, the way :func:`fontsession.pipeline.complete_font` made it:
     generated: the templates of its variant blended with the skin weights
     (:meth:`~fontsession.engine.blending.morph.TemplateSet.pick_variant`
     picks the variant, as synthesis does; the glyph's own weights are that
-    variant's member weights);
+    variant's member weights), with its excess turning — how many times as
+    much its outline turns as its templates' do, weighted
+    (:func:`~fontsession.engine.blending.blobs.excess_turning`; beyond
+    :data:`~fontsession.engine.blending.blobs.EXCESS_LIMIT` it has a blob).
+    The snapshot's points are on a grid of 1/16 unit, and a dense polygon on
+    a grid turns at every step (an ``I`` 29 radians where its own 18): its
+    outline is measured after Douglas–Peucker at :data:`GRID_TOLERANCE`,
+    within 1–4% of the glyph as generated;
 ``composite``
     made of other glyphs of the font: an accented letter as its base and
     mark, repeated pieces (``"`` ``…``), ``ı`` from ``i``, the lowercase of an
@@ -25,12 +32,17 @@ changed, a blend's weights are read against the templates there are now.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from types import SimpleNamespace
 
 import numpy as np
 
 __all__ = ["KINDS", "GlyphOrigin", "glyph_origins"]
 
 KINDS = ("example", "blended", "composite", "borrowed")
+
+#: Douglas–Peucker tolerance (font units) that takes a snapshot's grid of 1/16 unit out of
+#: an outline before its turning is measured (4 grid steps; invisible at any size)
+GRID_TOLERANCE = 0.25
 
 
 @dataclass(frozen=True)
@@ -41,6 +53,16 @@ class GlyphOrigin:
     detail: str = ""
     #: the templates that weigh most in it, heaviest first: (template id, weight in the glyph)
     templates: tuple[tuple[str, float], ...] = field(default_factory=tuple)
+    #: a blended glyph's turning over its templates' (None: not blended, or not known)
+    turning: float | None = None
+
+    @property
+    def blob(self) -> bool:
+        """Whether it turns more than :data:`~fontsession.engine.blending.blobs.EXCESS_LIMIT`
+        times as much as its templates."""
+        from ..engine.blending.blobs import EXCESS_LIMIT
+
+        return self.turning is not None and self.turning > EXCESS_LIMIT
 
     def to_json(self) -> dict:
         return {
@@ -48,6 +70,7 @@ class GlyphOrigin:
             "kind": self.kind,
             "detail": self.detail,
             "templates": [list(t) for t in self.templates],
+            "turning": self.turning,
         }
 
 
@@ -58,7 +81,9 @@ def glyph_origins(spec, weights: dict[str, float], examples: dict[str, str], tem
     ``examples``: the usable key characters (char → where it came from);
     ``templates``: the loaded template database (None: blends without their weights).
     """
-    from ..engine.conversion.templates import modelled_chars
+    from ..engine.blending.blobs import excess_turning
+    from ..engine.conversion.templates import modelled_chars, models
+    from ..engine.output.curves import simplify_closed
 
     by_char = {g.char: g for g in spec.glyphs}
     modelled = set(modelled_chars())
@@ -68,15 +93,18 @@ def glyph_origins(spec, weights: dict[str, float], examples: dict[str, str], tem
     facts = templates.facts if templates is not None else {}
     out: dict[str, GlyphOrigin] = {}
 
-    def blend_of(ch: str) -> tuple[tuple[str, float], ...]:
+    def blend_of(ch: str) -> GlyphOrigin:
         if ts is None:
-            return ()
+            return GlyphOrigin(ch, "blended")
         stack = ts.pick_variant(ch, w)
         if stack is None:
-            return ()
+            return GlyphOrigin(ch, "blended")
         mw = stack.member_weights(w)
         best = np.argsort(-mw)[:top]
-        return tuple((ts.ids[int(stack.members[k])], float(mw[k])) for k in best if mw[k] > 1e-4)
+        heaviest = tuple((ts.ids[int(stack.members[k])], float(mw[k])) for k in best if mw[k] > 1e-4)
+        contours = tuple(simplify_closed(c, GRID_TOLERANCE) for c in by_char[ch].contours)
+        x = excess_turning(ts, models(), SimpleNamespace(char=ch, variant=stack.variant, contours=contours), w)
+        return GlyphOrigin(ch, "blended", "", heaviest, x if x is not None and np.isfinite(x) else None)
 
     def lender(ch: str) -> str | None:
         for tid in order:
@@ -108,7 +136,7 @@ def glyph_origins(spec, weights: dict[str, float], examples: dict[str, str], tem
                 ch, "borrowed", f"from {tid}" if tid else "from a template", ((tid, 1.0),) if tid else ()
             )
         if ch in modelled:
-            return GlyphOrigin(ch, "blended", "", blend_of(ch))
+            return blend_of(ch)
         if ch == "\u0131" and "i" in by_char:
             return GlyphOrigin(ch, "composite", "i without its dot", origin("i", depth + 1).templates)
         return GlyphOrigin(ch, "composite", "pieces of other glyphs")

@@ -160,3 +160,89 @@ async def test_a_click_opens_a_glyph_and_escape_from_the_dialog_comes_back(sessi
         await pilot.press("escape", "escape")
         await pilot.pause()
         assert isinstance(app.screen, MainScreen) and app.main.view.current == 1
+
+
+def _quantised(c: np.ndarray) -> np.ndarray:
+    return np.round(np.asarray(c, dtype=np.float64) * 16.0) / 16.0  # the snapshot's grid
+
+
+def _with_a_loop(c: np.ndarray) -> np.ndarray:
+    """``c`` with a small loop (two extra turns) tied into it at its first point."""
+    c = np.asarray(c, dtype=np.float64)
+    t = np.linspace(0.0, 4.0 * np.pi, 48, endpoint=False)
+    loop = c[0] + 8.0 * np.stack([np.cos(t) - 1.0, np.sin(t)], axis=1)
+    return np.vstack([c[:1], loop, c])
+
+
+def test_a_blended_glyph_is_measured_against_its_templates_turning_and_a_loop_flags_it(session_path, tui_env):
+    """Every blended glyph carries its excess turning, measured on the snapshot's grid of 1/16
+    unit as on the glyph as generated (within 5%); a loop tied into one makes it a blob."""
+    import dataclasses
+
+    from fontsession import pipeline
+    from fontsession.engine.blending.blobs import EXCESS_LIMIT
+    from fontsession.session.origins import glyph_origins
+
+    _session_with(session_path, tui_env, f"{LORA}:A")
+    with Session.open(session_path, cache=tui_env["cache"]) as s:
+        origins = s.glyph_origins()
+        templates, rev = s.templates, s.revision()
+        gen = pipeline.generate(pipeline.parse_spec(f"{LORA}:A"), templates)
+    blended = {c: o for c, o in origins.items() if o.kind == "blended"}
+    assert len(blended) > 60 and all(o.turning is not None for o in blended.values())
+    assert sum(o.blob for o in blended.values()) <= 0.05 * len(blended)
+    assert all(0.8 < o.turning < 1.5 for o in blended.values())
+    spec = pipeline.font_spec(gen)
+    exact = glyph_origins(spec, rev.skin_weights, {"A": "lora"}, templates)
+    on_grid = dataclasses.replace(
+        spec,
+        glyphs=tuple(
+            dataclasses.replace(g, contours=tuple(_quantised(c) for c in g.contours)) if g.contours else g
+            for g in spec.glyphs
+        ),
+    )
+    grid = glyph_origins(on_grid, rev.skin_weights, {"A": "lora"}, templates)
+    for ch in "BHOaegnos":
+        assert abs(grid[ch].turning / exact[ch].turning - 1.0) < 0.05, ch
+    looped = dataclasses.replace(
+        spec,
+        glyphs=tuple(
+            dataclasses.replace(g, contours=(_with_a_loop(g.contours[0]), *g.contours[1:])) if g.char == "H" else g
+            for g in spec.glyphs
+        ),
+    )
+    h = glyph_origins(looped, rev.skin_weights, {"A": "lora"}, templates)["H"]
+    assert not exact["H"].blob and h.blob and h.turning > EXCESS_LIMIT
+
+
+async def test_a_blob_is_marked_in_the_overview(session_path, tui_env):
+    import dataclasses
+
+    from fontsession.tui.screens.overview import BLOB_INK, BLOB_MARK, OverviewData, legend
+
+    _session_with(session_path, tui_env, f"{LORA}:A")
+    app = open_app(session_path, tui_env)
+    async with app.run_test(size=SIZE) as pilot:
+        await settle(pilot)
+        await pilot.press("g")
+        await settle(pilot)
+        screen = app.screen
+        grid = screen.query_one(GlyphGrid)
+        data = grid.data
+        grid.select_char("n")
+        await pilot.pause()
+        assert "turning " in str(screen.query_one("#overview-line").render())  # × its templates
+        # the same glyphs with the n's turning made a blob's: its tile gets the red mark
+        origins = dict(data.origins)
+        origins["n"] = dataclasses.replace(origins["n"], turning=1.4)
+        grid.data = OverviewData(data.revision, data.glyphs, data.metrics, origins, data.chars)
+        grid._layout()
+        i = data.chars.index("n")
+        r, c = divmod(i, grid.cols)
+        assert grid._chars[r * grid.th][(c + 1) * grid.tw - 1] == BLOB_MARK
+        assert grid._styles[r * grid.th][(c + 1) * grid.tw - 1] == BLOB_INK
+        j = data.chars.index("m")
+        r, c = divmod(j, grid.cols)
+        assert grid._chars[r * grid.th][(c + 1) * grid.tw - 1] != BLOB_MARK
+        assert f"{BLOB_MARK} 1 turning more than their templates" in legend(origins).plain
+        assert BLOB_MARK not in legend(data.origins).plain

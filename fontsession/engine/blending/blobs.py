@@ -15,6 +15,10 @@ import numpy as np
 
 from fontsession.engine.conversion.skeleton_model import SkeletonModel
 
+#: A glyph that turns more than this many times as much as its templates (weighted) has a
+#: blob: the bound the benchmarks count glyphs within, and the glyph overview flags beyond.
+EXCESS_LIMIT = 1.15
+
 
 def total_turning(loop: np.ndarray, eps: float = 1e-9) -> float:
     """Σ |exterior angle| of a closed polygon (radians); repeated points are skipped."""

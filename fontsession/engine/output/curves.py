@@ -56,6 +56,7 @@ __all__ = [
     "fit_contours",
     "draw_contours",
     "detect_corners",
+    "simplify_closed",
 ]
 
 #: Turning angle (degrees) between neighbouring chords above which a point is
@@ -244,6 +245,17 @@ def _douglas_peucker(
         _, first = np.unique(rid[cand], return_index=True)
         keep[cand[first]] = True
         active = split[rid]
+
+
+def simplify_closed(contour: np.ndarray, tol: float) -> np.ndarray:
+    """A closed polygon's vertices that Douglas–Peucker keeps at ``tol`` (its first point
+    among them): the polygon within ``tol`` of every point it drops."""
+    c = np.asarray(contour, dtype=np.float64)
+    if len(c) < 4:
+        return c
+    d = np.vstack([c, c[:1]])
+    keep, _ = _douglas_peucker(d, tol, np.array([0, len(d) - 1]))
+    return d[keep][:-1]
 
 
 def _run_candidates(p2: np.ndarray, n: int, anchors: list[int]) -> tuple[np.ndarray, np.ndarray]:

@@ -5,7 +5,9 @@ one scale (the em's height fills a tile; a glyph too wide for its tile is
 shrunk to fit), coloured and marked by how it was made
 (:mod:`fontsession.session.origins`): an example (green, ``●``), blended
 (plain), composite (blue, ``+``) or borrowed from a template (orange,
-``↓``).  The tiles grow with the room there is; where even the smallest do
+``↓``); a blended glyph that turns more than its templates (the blob
+measure, :attr:`~fontsession.session.origins.GlyphOrigin.blob`) has a red
+``!``.  The tiles grow with the room there is; where even the smallest do
 not fit, the grid scrolls.  A line under the grid names the highlighted
 glyph, how it was made and its heaviest templates.
 
@@ -46,6 +48,8 @@ KIND_STYLE = {
     "borrowed": ("rgb(255,170,70)", "↓", "borrowed"),
 }
 HIGHLIGHT = "rgb(70,70,110)"
+#: a blended glyph that turns more than its templates (a blob): its mark and colour
+BLOB_MARK, BLOB_INK = "!", "rgb(255,90,90)"
 #: tile heights in cells (the width follows: 1.4 × as many cells, and a gap)
 MIN_TILE, MAX_TILE = 4, 8
 SUPERSAMPLE = 2
@@ -77,6 +81,8 @@ def describe(origin, top: int = 3) -> str:
     line = ": ".join(parts)
     if origin.templates and origin.kind != "borrowed":
         line += " · " + ", ".join(f"{short_template(t)} {w:.2f}" for t, w in origin.templates[:top])
+    if origin.turning is not None:
+        line += f" · turning {origin.turning:.2f}×" + (" (a blob?)" if origin.blob else "")  # × its templates'
     return line
 
 
@@ -190,8 +196,11 @@ class GlyphGrid(Widget, can_focus=True):
                     y0, x0 = r * self.th * 4, c * self.tw * 2
                     sel[y0 : y0 + self.th * 4, x0 : x0 + self.tw * 2] = True
             dots.fill(mask & sel, ink)
-        for i, k in enumerate(kinds):
+        for i, (ch, k) in enumerate(zip(self.data.chars, kinds)):
             ink, mark, _ = KIND_STYLE.get(k, KIND_STYLE["blended"])
+            o = self.data.origins.get(ch)
+            if o is not None and o.blob:
+                ink, mark = BLOB_INK, BLOB_MARK
             if mark:
                 r, c = divmod(i, self.cols)
                 dots.write(c * self.tw + self.tw - 1, r * self.th, mark, ink)
@@ -321,6 +330,10 @@ def legend(origins: dict) -> Text:
             t.append("   ")
         t.append(f"{mark or '■'} ", style=ink)
         t.append(f"{counts.get(kind, 0)} {word}", style=ink)
+    blobs = sum(1 for o in origins.values() if o.blob)
+    if blobs:
+        t.append("   ")
+        t.append(f"{BLOB_MARK} {blobs} turning more than their templates", style=BLOB_INK)
     return t
 
 

@@ -120,5 +120,10 @@ def test_generate_blends_one_class_and_solves_each_class_once(ts, monkeypatch):
     assert gen.estimate.skin_weights[~serif].sum() == 0 and gen.estimate.skin_weights[serif].sum() > 0.99
     # the sans class and the serif class, once each: the serif estimate is the one kept
     assert sorted(map(tuple, calls)) == sorted([tuple(np.flatnonzero(serif)), tuple(np.flatnonzero(~serif))])
-    # and each example alone, for the consensus, in the class kept only
+    # and each example alone, for the consensus, in the class kept only (over the templates of
+    # it near that letter: pipeline.NEIGHBOURS)
+    assert len(alone) == 3 and all(a and set(a) <= set(np.flatnonzero(serif).tolist()) for a in alone)
+    monkeypatch.setattr(pipeline, "NEIGHBOURS", 0.0)
+    alone.clear()
+    pipeline.generate(pipeline.parse_spec(f"{CORPUS / 'noto-serif-latin-400-normal.woff2'}:AKM"), templates, chars="")
     assert [tuple(a) for a in alone] == [tuple(np.flatnonzero(serif))] * 3
