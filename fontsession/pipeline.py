@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
@@ -162,8 +162,6 @@ def pick_conversion(ex: ExampleGlyph, ts: TemplateSet, convs: list, scale: float
     char = convs[0].model.char if convs else ex.char
     usable = [c for c in convs if c.model.compatible and ts.stack(char, c.model.variant) is not None]
     if scale != 1.0:
-        from dataclasses import replace
-
         for c in usable:
             c.model = replace(c.model, scale=scale)
     if not usable:
@@ -312,7 +310,7 @@ def assemble(
         if key not in rows[k].solo:
             own = Problem.from_rows([rows[k]], mask)
             if NEIGHBOURS:  # the templates near this letter: a function of it alone, kept with it
-                own = Problem.from_rows([rows[k]], neighbours(own, NEIGHBOURS))
+                own = replace(own, allowed=neighbours(own, NEIGHBOURS))
             rows[k].solo[key] = estimate_adjusted(
                 own,
                 [gms[k]],
@@ -424,7 +422,6 @@ def monospace_cell(examples: list[ExampleGlyph]) -> float | None:
 
 def _on_cell(g: SynthGlyph, cell: float) -> SynthGlyph:
     """``g`` centred on an advance of ``cell``."""
-    from dataclasses import replace
 
     from .engine.output.typesetting import centring_shift
 
@@ -572,8 +569,8 @@ STRUCTURAL = True
 #: 0.115 and terminals 0.476 → 0.430 (the nearest template's: 0.126 and 0.456), slant
 #: 0.125° → 0.005°, the worst regret −0.140 → −0.093 (Noto Sans); contrast 0.089 → 0.097;
 #: from ``A K M g`` IoU 0.7157 → 0.7172.  Leaving one template out it costs a little: ``A``
-#: 0.7042 → 0.7040, ``A K M g`` 0.7253 → 0.7245.  Grotesque ``A``s no longer blend Patrick Hand, Kalam or
-#: Oswald (tests/engine/blending/test_neighbours.py).
+#: 0.7042 → 0.7040, ``A K M g`` 0.7253 → 0.7245.  Grotesque ``A``s no longer blend Patrick
+#: Hand, Kalam or Oswald (tests/engine/blending/test_neighbours.py).
 NEIGHBOURS = 4.0
 
 
@@ -627,7 +624,6 @@ def complete_font(gen: Generated, spec):
     composed, the outline of the weightiest template that has them.
     Without weights or templates (glyphs handed over as they are) only what
     the glyphs themselves give is added: ``ı``, composites, repeated pieces."""
-    from dataclasses import replace
 
     from .engine.output import typesetting as ts_
 
@@ -691,7 +687,6 @@ def complete_font(gen: Generated, spec):
 def _capitals_for_lowercase(shapes: dict, r: float, done: set) -> dict:
     """In an all-caps font, the lowercase letters neither generated (``done``)
     nor composed (``ı æ ø þ ð œ`` …) as their capitals scaled by ``r``."""
-    from dataclasses import replace
 
     from .engine.glyphs.outline import map_points
 

@@ -356,7 +356,7 @@ def neighbours(problem: Problem, kappa: float) -> np.ndarray:
         keep[cols] = True
         return keep
     g = problem.skin_gram
-    d = np.array([g.sq(np.eye(problem.n)[c]) for c in cols])  # ‖A e_t − b‖², template t alone
+    d = np.maximum(np.diag(g.G)[cols] - 2.0 * g.h[cols] + g.c, 0.0)  # ‖A e_t − b‖², t alone
     keep[cols[d <= kappa * d.min()]] = True
     return keep
 
