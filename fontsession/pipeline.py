@@ -284,19 +284,27 @@ def assemble(
         chars = modelled_chars()
     which = adjust.DEFAULT if adjustments is None else tuple(adjustments)
 
-    solved: dict = {}  # the structural class's fit and the final estimate are the same solve
+    solved: dict = {}  # estimates by (mask, angular): the structural class comparison's and the final one
     problems: dict = {}
     adjusted = bool(which) and solver == "fast"
     gms = [ex.model for ex in examples]
     sms = [_model_of(table, ex) for ex in examples]
 
-    def solve(mask):
-        key = _mask_key(mask)
+    def solve(mask, angular=True):
+        key = (_mask_key(mask), angular)
         if key not in solved:
-            problem = problems[key] = Problem.from_rows(rows, mask)
+            problem = problems[key[0]] = Problem.from_rows(rows, mask)
             if adjusted:
                 solved[key] = estimate_adjusted(
-                    problem, gms, sms, ts.metrics[:, 2], solver, which, paper_time_limit=paper_time_limit, ts=ts
+                    problem,
+                    gms,
+                    sms,
+                    ts.metrics[:, 2],
+                    solver,
+                    which,
+                    paper_time_limit=paper_time_limit,
+                    ts=ts,
+                    angular=angular,
                 )
             else:
                 solved[key] = estimate(problem, solver, start=start, paper_time_limit=paper_time_limit)
@@ -325,7 +333,9 @@ def assemble(
 
     mask = template_mask(examples, ts)
     if STRUCTURAL:
-        mask = structural_mask(ts, list(zip(sms, gms)), mask, fit=lambda m: solve(m).penalty)
+        # the two classes compared by their least squares alone (no angular refinement): the
+        # same choice at a fraction of the time of two full estimates
+        mask = structural_mask(ts, list(zip(sms, gms)), mask, fit=lambda m: solve(m, angular=False).penalty)
     near = neighbours(Problem.from_rows(rows, mask), NEIGHBOURS) if NEIGHBOURS else mask
     est = solve(near)
     if adjusted and len(examples) > 1:
