@@ -103,13 +103,11 @@ def test_no_tags_no_classes():
 def test_generate_blends_one_class_and_solves_each_class_once(ts, monkeypatch):
     from fontsession import pipeline
 
-    calls = []
+    full, alone = [], []  # estimates with the angular refinement, and by least squares alone
     real = pipeline.estimate_adjusted
 
-    alone = []
-
     def counted(problem, *args, **kwargs):
-        (alone if kwargs.get("angular") is False else calls).append(problem.allowed_index().tolist())
+        (alone if kwargs.get("angular") is False else full).append(tuple(problem.allowed_index().tolist()))
         return real(problem, *args, **kwargs)
 
     monkeypatch.setattr(pipeline, "estimate_adjusted", counted)
@@ -117,13 +115,17 @@ def test_generate_blends_one_class_and_solves_each_class_once(ts, monkeypatch):
     spec = pipeline.parse_spec(f"{CORPUS / 'noto-serif-latin-400-normal.woff2'}:AKM")
     gen = pipeline.generate(spec, templates, chars="")
     serif = serif_templates(ts)
+    serif_cols = tuple(np.flatnonzero(serif).tolist())
     assert gen.estimate.skin_weights[~serif].sum() == 0 and gen.estimate.skin_weights[serif].sum() > 0.99
-    # the sans class and the serif class, once each: the serif estimate is the one kept
-    assert sorted(map(tuple, calls)) == sorted([tuple(np.flatnonzero(serif)), tuple(np.flatnonzero(~serif))])
+    # first the classes are compared by their least squares: the sans class and the serif class once each
+    assert sorted(alone[:2]) == sorted([serif_cols, tuple(np.flatnonzero(~serif).tolist())])
+    # one full estimate, within the class kept (over the templates of it near the examples)
+    assert len(full) == 1 and full[0] and set(full[0]) <= set(serif_cols)
     # and each example alone, for the consensus, in the class kept only (over the templates of
     # it near that letter: pipeline.NEIGHBOURS)
-    assert len(alone) == 3 and all(a and set(a) <= set(np.flatnonzero(serif).tolist()) for a in alone)
+    rest = alone[2:]
+    assert len(rest) == 3 and all(a and set(a) <= set(serif_cols) for a in rest)
     monkeypatch.setattr(pipeline, "NEIGHBOURS", 0.0)
     alone.clear()
     pipeline.generate(pipeline.parse_spec(f"{CORPUS / 'noto-serif-latin-400-normal.woff2'}:AKM"), templates, chars="")
-    assert [tuple(a) for a in alone] == [tuple(np.flatnonzero(serif))] * 3
+    assert alone[2:] == [serif_cols] * 3  # after the two classes' least squares
