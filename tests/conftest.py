@@ -19,14 +19,14 @@ import pytest  # noqa: E402
 @pytest.fixture(scope="session")
 def small_templates(tmp_path_factory):
     """(template folder, warm template cache) shared by the session tests: converted once."""
-    from helpers import small_template_dir
+    from helpers import small_template_dir, warm_cache
 
     from fontsession import pipeline
     from fontsession.store.cache import TemplateCache
 
     root = tmp_path_factory.mktemp("session-templates")
     folder = small_template_dir(root / "templates")
-    cache = root / "templates.sqlite"
+    cache = warm_cache(root / "templates.sqlite")
     with TemplateCache(cache) as c:
         pipeline.load_templates(folder, c)
     return folder, cache

@@ -238,3 +238,27 @@ def shaped_kerning(path, left, right) -> int:
         return sum(p.x_advance for p in buf.glyph_positions)
 
     return width({"kern": True}) - width({"kern": False})
+
+
+def warm_cache(dest: Path) -> Path:
+    """``dest``: a private copy of the run's template cache (``$FONTSESSION_CACHE``, which
+    ``.ci/run`` converts once before the tests start), where there is one.
+
+    The cache is keyed by the font file's SHA-256, the character, the variant and the converter,
+    so a database of a few bundled fonts reads their conversions from it instead of converting
+    them again in every fixture that builds one (3,484 conversions, 76 s of the suite's CPU).
+    A test that needs a cold cache makes an empty one; without a run cache ``dest`` stays
+    absent and fills on first use, as before.  Copied with SQLite's backup API, so a copy taken
+    while another worker writes to the run cache is still a consistent one.
+    """
+    import os
+    import sqlite3
+
+    src = os.environ.get("FONTSESSION_CACHE")
+    if not src or not Path(src).is_file() or Path(src).resolve() == Path(dest).resolve():
+        return dest
+    with sqlite3.connect(f"file:{src}?mode=ro", uri=True) as a, sqlite3.connect(dest) as b:
+        a.backup(b)
+    a.close()
+    b.close()
+    return dest

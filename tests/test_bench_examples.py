@@ -19,6 +19,7 @@ from pathlib import Path
 import pytest
 from fontTools.fontBuilder import FontBuilder
 from fontTools.pens.ttGlyphPen import TTGlyphPen
+from helpers import warm_cache
 
 from fontsession import pipeline
 from fontsession.bench import examples as bench_examples
@@ -75,7 +76,7 @@ def setup(tmp_path_factory):
         '[[font]]\nid = "disc"\nfamily = "Disc"\ncategory = "display"\nweight = 400\nstyle = "normal"\n'
         'file = "fonts/disc.ttf"\n'
     )
-    cache = root / "cache.sqlite"
+    cache = warm_cache(root / "cache.sqlite")
     report = bench_examples.run_examples(
         corpus=corpus, jobs=1, templates=str(db), cache=str(cache), chars=CHARS, log=lambda msg: None
     )

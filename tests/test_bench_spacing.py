@@ -10,6 +10,7 @@ import sys
 
 import numpy as np
 import pytest
+from helpers import warm_cache
 
 from fontsession.bench.spacing import _errors, _metrics_of_polys, _summary
 from fontsession.engine.glyphs.catalog import templates_dir
@@ -49,7 +50,7 @@ def test_bench_spacing_end_to_end(tmp_path):
     for name in ("lora", "roboto"):
         shutil.copy(FONTS / f"{name}-latin-400-normal.woff2", templates)
     shutil.copy(FONTS / "pt-serif-latin-400-normal.woff2", corpus)  # a font the database lacks
-    env = dict(os.environ, FONTSESSION_CACHE=str(tmp_path / "cache.sqlite"))
+    env = dict(os.environ, FONTSESSION_CACHE=str(warm_cache(tmp_path / "cache.sqlite")))
     res = subprocess.run(
         [
             sys.executable,

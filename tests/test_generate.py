@@ -13,6 +13,7 @@ import ufoLib2
 from fontTools.pens.boundsPen import BoundsPen
 from fontTools.pens.recordingPen import DecomposingRecordingPen
 from fontTools.ttLib import TTFont
+from helpers import warm_cache
 
 from fontsession.engine.glyphs.catalog import templates_dir
 from fontsession.engine.glyphs.outline import open_font
@@ -33,7 +34,7 @@ def env(tmp_path_factory):
     db.mkdir()
     for name in DATABASE:
         shutil.copy(FONTS / f"{name}-latin-400-normal.woff2", db)
-    return {"root": root, "db": db, "cache": root / "cache.sqlite"}
+    return {"root": root, "db": db, "cache": warm_cache(root / "cache.sqlite")}
 
 
 def run(env, *args):

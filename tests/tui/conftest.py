@@ -16,7 +16,7 @@ _HERE = str(Path(__file__).resolve().parent)
 if _HERE not in sys.path:
     sys.path.insert(0, _HERE)
 
-from helpers import FONTS  # noqa: E402
+from helpers import FONTS, warm_cache  # noqa: E402
 
 TEMPLATE_IDS = (
     "roboto-latin-400-normal",
@@ -33,7 +33,7 @@ def tui_env(tmp_path_factory):
     tdir.mkdir()
     for tid in TEMPLATE_IDS:
         shutil.copy(FONTS / f"{tid}.woff2", tdir)
-    cache = root / "templates.sqlite"
+    cache = warm_cache(root / "templates.sqlite")
     # build the cache once (the first Session that loads templates converts them)
     from fontsession.session import Session
 

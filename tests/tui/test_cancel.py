@@ -17,8 +17,8 @@ from fontsession.session import Session
 def _slow(real, seconds=60.0):
     def slow(*args, **kwargs):
         end = time.monotonic() + seconds
-        while time.monotonic() < end:  # Python steps, where the cancel lands
-            pass
+        while time.monotonic() < end:  # Python steps, where the cancel lands ...
+            time.sleep(0.002)  # ... that leave the interpreter to the app's thread between them
         return real(*args, **kwargs)
 
     return slow
