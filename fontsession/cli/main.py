@@ -63,7 +63,7 @@ def cmd_tui(args) -> int:
 
 #: Commands that run long in one process (the terminal app; the benches, whose in-process
 #: figures stand for the app's): they keep Python's usual garbage collection.
-ONGOING = frozenset({"tui", "bench"})
+ONGOING = frozenset({"tui", "bench", "watch"})
 
 
 def _collect_less() -> None:

@@ -211,6 +211,7 @@ def cmd_show(args) -> int:
     with _session(args) as s:
         rev = s.revision(args.revision)
         kcs = s.key_chars(rev.id)
+        files = {src.char: src for src in s.sources(rev.id)}
         if args.json:
             print(
                 json.dumps(
@@ -227,7 +228,9 @@ def cmd_show(args) -> int:
                         "skin_weights": rev.skin_weights,
                         "skeleton_weights": rev.skeleton_weights,
                         "top_templates": rev.top_templates,
-                        "key_chars": [k.to_json() for k in kcs],
+                        "key_chars": [
+                            dict(k.to_json(), file=files[k.char].to_json() if k.char in files else None) for k in kcs
+                        ],
                         "sample_text": s.sample_text,
                     }
                 )
@@ -241,6 +244,83 @@ def cmd_show(args) -> int:
             how = f"used as {kind}" if k.state == "ok" else f"not used: needs correction — {k.reason}"
             print(f"  {k.char}  v{k.version}  {k.source}: {how}")
     return 0
+
+
+def _watch_arguments(p):
+    _session_argument(p)
+    p.add_argument(
+        "--snapshots",
+        metavar="DIR",
+        help="while watching, write every new revision's font here (rev-NNNN.otf, latest.otf)",
+    )
+
+
+def cmd_watch(args) -> int:
+    """Re-import each key character whose file is saved, until Ctrl-C: one line per revision."""
+    import signal
+    import threading
+
+    from ..errors import FontsessionError
+    from ..session.watch import SourceWatcher
+
+    stop = threading.Event()
+
+    def on_signal(signum, frame):
+        if stop.is_set():  # a second Ctrl-C: stop now, even in the middle of a re-import
+            raise KeyboardInterrupt
+        stop.set()  # the first: finish the re-import under way, then stop
+
+    previous = {sig: signal.signal(sig, on_signal) for sig in (signal.SIGINT, signal.SIGTERM)}
+    try:
+        with _session(args) as s:
+            if args.snapshots:
+                s.snapshots = Path(args.snapshots).resolve()  # for this run; the session keeps its own
+                s.write_snapshot()
+            s.prepare()  # the templates now: the first re-import is then as quick as every later one
+            watcher = SourceWatcher(stop=stop)
+            sources = s.sources()
+            watcher.follow(sources, catch_up=True)
+            _say_followed(s, sources)
+            shown = len(s.warnings)
+            for batch in watcher.batches():
+                for saved in batch:
+                    if saved.sha256 is None:
+                        _err(f"{saved.path}: the file is gone (the session keeps {saved.label}); still watching")
+                        continue
+                    try:
+                        rev = s.reimport(saved.path)
+                    except FontsessionError as exc:
+                        _err(f"{exc} — the session is unchanged; still watching")
+                        continue
+                    except Exception as exc:  # a bug of ours: one line, and keep following
+                        _err(f"internal error re-importing {saved.label}: {type(exc).__name__}: {exc}; still watching")
+                        continue
+                    if rev is not None:
+                        print(_summary(s, rev), flush=True)
+                for w in s.warnings[shown:]:
+                    _err(f"warning: {w}")
+                shown = len(s.warnings)
+                if not stop.is_set():
+                    watcher.follow(s.sources())  # what the session holds now (another process may add)
+            _err(f"stopped watching {s.path}")
+    finally:
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)
+    return 0
+
+
+def _err(line: str) -> None:
+    print(f"fontsession: {line}", file=sys.stderr, flush=True)
+
+
+def _say_followed(s, sources) -> None:
+    """One line on stderr: what is followed (and what is not, and why)."""
+    on = [f"{src.char} ({src.name})" for src in sources if src.followed]
+    off = [f"{src.char} ({src.reason})" for src in sources if not src.followed]
+    line = f"watching {s.path}: " + (", ".join(on) if on else "no key character's file yet")
+    if off:
+        line += "; not followed: " + ", ".join(off)
+    _err(line + " — Ctrl-C stops")
 
 
 def _export_arguments(p):
@@ -283,4 +363,5 @@ COMMANDS = [
     Command("log", "every revision ever made, branches included", _log_arguments, cmd_log),
     Command("show", "a revision: weights, key characters and their states", _show_arguments, cmd_show),
     Command("export", "write a revision (or every revision) as a font or specimen", _export_arguments, cmd_export),
+    Command("watch", "re-import each key character whose file is saved, until Ctrl-C", _watch_arguments, cmd_watch),
 ]

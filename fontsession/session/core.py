@@ -26,11 +26,19 @@ from .edits import Edits
 from .keychars import OK, KeyChar, KeyChars, Version, read_specs
 from .revisions import Revision, RevisionGraph
 from .snapshots import Snapshots
+from .sources import Source, sources_of
 
 __all__ = ["Session"]
 
 #: The longest sample text kept (the preview sets it on a few lines).
 MAX_SAMPLE_TEXT = 500
+
+#: How the app follows a saved source file: re-import at once, or when asked (a key).
+WATCH_MODES = ("auto", "key")
+
+
+class _Unchanged(Exception):
+    """Inside a re-import's transaction: every file read is already what the session holds."""
 
 
 class Session:
@@ -190,6 +198,17 @@ class Session:
     def set_snapshots(self, folder) -> None:
         self._snapshots.set_folder(folder)
 
+    def write_snapshot(self) -> None:
+        """Write the current revision's font to the snapshots folder now (``rev-NNNN.otf``,
+        ``latest.otf``), as each new revision is: for a folder set after it was made."""
+        if self.snapshots is None or self.current is None:
+            return
+        try:
+            spec = self._snapshots.spec(self.current)
+        except StoreError:  # a revision with no font
+            return
+        self._snapshots.committed(self.current, spec)
+
     # -- settings: how the session is looked at (no revision) ---------------------------------------
 
     @property
@@ -206,6 +225,20 @@ class Session:
             raise SpecError(f"a sample text is one line of at most {MAX_SAMPLE_TEXT} characters")
         with self.file.write():
             self.file.set_setting("sample_text", text or None)
+
+    @property
+    def watch_mode(self) -> str:
+        """How the app follows a key character's file when it is saved: ``"auto"`` (re-import
+        it at once) or ``"key"`` (say so, and re-import on a key)."""
+        mode = self.file.setting("watch")
+        return mode if mode in WATCH_MODES else "auto"
+
+    def set_watch_mode(self, mode: str) -> None:
+        """A setting, not a change of the font: no revision."""
+        if mode not in WATCH_MODES:
+            raise SpecError(f"unknown watch mode {mode!r} (use {' or '.join(WATCH_MODES)})")
+        with self.file.write():
+            self.file.set_setting("watch", None if mode == "auto" else mode)
 
     # -- reading: the revision graph ---------------------------------------------------------------
 
@@ -240,6 +273,75 @@ class Session:
 
     def key_char(self, char: str, revision: int | None = None) -> KeyChar:
         return self._keys.key_char(char, revision)
+
+    # -- reading: the files the key characters came from ------------------------------------------
+
+    def own_files(self) -> tuple[set[Path], list[Path]]:
+        """What the session writes itself: (files — the session file, its journals, its
+        exports; folders — the snapshots folder).  A change there is never re-imported."""
+        me = self.path.resolve()
+        files = {me, *(Path(f"{me}{x}") for x in ("-wal", "-shm", "-journal"))}
+        files |= {Path(e["path"]) for e in self.file.exports()}
+        return files, ([self.snapshots.resolve()] if self.snapshots else [])
+
+    def sources(self, revision: int | None = None) -> list[Source]:
+        """The file each key character of the revision (default: the current one) was read
+        from, whether a save of it is followed, and why not (:mod:`.sources`)."""
+        versions = [self._version(v) for v in self._key_versions(revision).values()]
+        files, folders = self.own_files()
+        return sources_of(versions, self.path, files, folders)
+
+    def reimport(self, path, message: str | None = None) -> Revision | None:
+        """Read the file ``path`` again for the current key characters that came from it: one
+        revision (None when the file holds what the session already has).
+
+        A file that cannot be read (an SVG with no outline, a truncated font) raises the
+        usual :class:`FontsessionError` and changes nothing.  The new versions are read as
+        ``add`` reads them (edits made in the session to the old drawing are not carried
+        over; undo brings them back), with the old version as their parent."""
+        t0 = time.perf_counter()
+        path = Path(path).resolve()
+        mine = [src for src in self.sources() if src.path == path]
+        if not mine:
+            raise SpecError(f"no key character of the current revision was read from {path}")
+        if not any(src.followed for src in mine):
+            raise SpecError(f"{path.name}: {mine[0].reason}")
+        if mine[0].kind == "svg":
+            specs = [src.spec for src in mine]
+        else:
+            specs = [f"{path}:{''.join(src.char for src in mine)}"]
+        new = read_specs(specs)
+        t_read = time.perf_counter()
+        old = {src.char: src for src in mine}
+        fresh = [(ch, kw) for ch, kw in new if kw["sha256"] != old[ch].sha256]
+        if not fresh:
+            return None
+        converted = [self._keys.new_version(ch, parent=old[ch].version, **kw) for ch, kw in fresh]
+        t_conv = time.perf_counter()
+        chars = [v.char for v in converted]
+        if message is None:
+            message = f"re-import {', '.join(chars)} from {path.name} (saved)"
+
+        def change(keys):
+            stored = 0
+            for v in converted:
+                now = keys.get(v.char)
+                # under the write lock: another process (the app, a second watch) may have
+                # re-imported it already, or removed the key character
+                if now is None or self._version(now).sha256 == v.sha256:
+                    continue
+                keys[v.char] = self._keys.store(v)
+                stored += 1
+            if not stored:
+                raise _Unchanged
+            return keys
+
+        try:
+            rev = self._commit(message, change, {"read": t_read - t0, "convert": t_conv - t_read})
+        except _Unchanged:
+            return None
+        rev.seconds["total"] = time.perf_counter() - t0
+        return rev
 
     # -- reading: the font -------------------------------------------------------------------------
 

@@ -49,6 +49,8 @@ class Edits:
             corrections=corrections,
             edits=old.edits + [entry],
             parent=old.id,
+            path=old.path,
+            kind=old.kind,
         )
 
         def change(keys):

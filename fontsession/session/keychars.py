@@ -106,6 +106,10 @@ class Version:
     owners: list
     capital_form: bool = False  # its font draws the lowercase as capitals
     monospaced: bool = False  # its font sets every letter on one advance
+    #: Where the source file is on disk (absolute), and how it is read: ``"svg"`` (a
+    #: drawing) or ``"font"``.  None in versions stored before the session file kept it.
+    path: str | None = None
+    kind: str | None = None
 
     @property
     def label(self) -> str:
@@ -209,6 +213,8 @@ class KeyChars:
                 unpack(r["owners"]) if r["owners"] is not None else [],
                 bool(r.get("capital_form")),
                 bool(r.get("monospaced")),
+                r.get("source_path"),
+                r.get("source_kind"),
             )
             self.versions[vid] = v
         return v
@@ -289,6 +295,8 @@ class KeyChars:
         corrections: Corrections,
         edits: list,
         parent: int | None,
+        path: str | None = None,
+        kind: str | None = None,
     ) -> Version:
         """A key-character version (not yet stored), converted."""
         v = Version(
@@ -314,6 +322,8 @@ class KeyChars:
             [],
             bool(frame.get("capital_form")),
             bool(frame.get("monospaced")),
+            path,
+            kind,
         )
         ex = v.example()
         outline_in, model_char, scale = pipeline.conversion_input(ex)
@@ -366,6 +376,8 @@ class KeyChars:
                 "converter": CONVERTER_VERSION,
                 "capital_form": int(v.capital_form),
                 "monospaced": int(v.monospaced),
+                "source_path": v.path,
+                "source_kind": v.kind,
             }
         )
         v.id = vid
@@ -378,6 +390,7 @@ def read_specs(specs: list[str]) -> list[tuple[str, dict]]:
     new: list[tuple[str, dict]] = []
     for spec in specs:
         path = _spec_path(spec)
+        kind = "svg" if _is_svg_spec(spec) else "font"
         examples = pipeline.parse_spec(spec)
         sha = file_sha256(path)
         for ex in examples:
@@ -404,6 +417,8 @@ def read_specs(specs: list[str]) -> list[tuple[str, dict]]:
                         frame=frame,
                         corrections=Corrections(),
                         edits=[],
+                        path=str(path.resolve()),
+                        kind=kind,
                     ),
                 )
             )
@@ -417,8 +432,12 @@ def _source_text(v: Version) -> str:
     return "drawn" if v.sha256 == "drawn" else f"{v.source} (sha256 {v.sha256[:12]})"
 
 
+def _is_svg_spec(spec: str) -> bool:
+    return "=" in spec and len(spec.split("=", 1)[0]) == 1
+
+
 def _spec_path(spec: str) -> Path:
-    if "=" in spec and len(spec.split("=", 1)[0]) == 1:
+    if _is_svg_spec(spec):
         return Path(spec.split("=", 1)[1])
     if ":" in spec:
         return Path(spec.rsplit(":", 1)[0])

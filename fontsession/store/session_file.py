@@ -18,7 +18,9 @@ Tables (everything is append-only except the ``current`` pointer):
 ``key_chars``
     one row per *version* of a key character: the outline exactly as given
     (font units, with its font's units per em, cap height and metrics, the
-    source file name and SHA-256, or ``drawn``), the edited outline, the
+    source file name and SHA-256, or ``drawn``; where that file is on disk,
+    ``source_path``, and what it is, ``source_kind`` ``svg`` or ``font``:
+    NULL in rows written before migration ``m005``), the edited outline, the
     corrections and the edit log, and its stored conversion
     (``GlyphModel.to_bytes()``), variant, state and correspondence owners.
 ``revisions``
@@ -182,6 +184,15 @@ def _m004_settings(db: Database) -> None:
     # Settings (the app's sample text) are not the font: a table of their own, so that
     # the meta rows stay what identifies and points into the session.
     db["settings"].create({"key": str, "value": str}, pk="key", not_null={"value"})
+
+
+@MIGRATIONS(name="m005_source_path")
+def _m005_source_path(db: Database) -> None:
+    # Where a key character's file is on disk (absolute) and how it was read (an SVG
+    # drawing or a font), so that a save of it can be followed and read again (issue 21:
+    # `fontsession watch`, the app).  Rows written before keep only the file's name: NULL.
+    db["key_chars"].add_column("source_path", str)
+    db["key_chars"].add_column("source_kind", str)
 
 
 # --- the file -----------------------------------------------------------------
