@@ -19,6 +19,7 @@ from textual.binding import Binding
 from fontsession.tui import recent
 from fontsession.tui.commands import FontsessionCommands
 from fontsession.tui.dialogs.help import HelpScreen
+from fontsession.tui.follow import FileFollower
 from fontsession.tui.runner import SessionRunner, describe_error
 from fontsession.tui.screens.main import MainScreen
 from fontsession.tui.screens.start import StartScreen
@@ -41,6 +42,7 @@ class FontsessionApp(App):
         self.templates = templates
         self.cache = cache
         self.runner = SessionRunner(self)
+        self.follower = FileFollower(self)
         self.main: MainScreen | None = None
 
     def on_mount(self) -> None:
@@ -158,6 +160,18 @@ class FontsessionApp(App):
             self.runner.finished()
             self._show_idle()
 
+    # -- the key characters' files, saved by another application ------------------------------
+
+    def on_file_follower_saved(self, message: FileFollower.Saved) -> None:
+        if self.main is not None and self.main.is_attached:
+            self.main.source_saved(message.saved)
+
+    def on_file_follower_failed(self, message: FileFollower.Failed) -> None:
+        self.notify(message.error, title="saved files are not followed", severity="error", timeout=10)
+
+    def on_unmount(self) -> None:
+        self.follower.stop()
+
     # -- app actions --------------------------------------------------------------------
 
     def action_help(self) -> None:
@@ -168,6 +182,7 @@ class FontsessionApp(App):
         """Let the queued Session calls finish (each is one saved revision), close, exit."""
         if self.runner.busy:
             self.notify("finishing the running change before quitting…")
+        self.follower.stop()
         self.runner.stop()
         worker = self.runner.worker
         if worker is not None:

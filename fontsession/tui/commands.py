@@ -36,6 +36,18 @@ COMMANDS = (
         "c",
     ),
     ("Sample text", "type the words the preview sets (↑↓: the presets)", "sample_text", "p"),
+    (
+        "Re-import saved files",
+        "read again the key characters whose files were saved in another application",
+        "reimport",
+        "r",
+    ),
+    (
+        "Follow saved files: automatically or on r",
+        "whether a key character's file saved elsewhere is re-imported at once or when you press r",
+        "toggle_watch_mode",
+        "R",
+    ),
     ("Next skeleton vertex", "select the next vertex on the canvas", "focus_canvas_then('cycle(1)')", "tab"),
     ("Next skeleton edge", "choose the next edge on the canvas", "focus_canvas_then('cycle_edge')", "w"),
     (

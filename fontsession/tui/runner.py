@@ -59,6 +59,8 @@ class SessionView:
     can_redo: bool
     warnings: list = field(default_factory=list)
     sample_text: str | None = None  # the preview's words (None: the default lines)
+    sources: list = field(default_factory=list)  # the key characters' files (Session.sources)
+    watch_mode: str = "auto"  # a saved file: re-imported at once ("auto") or on r ("key")
 
 
 def read_view(s) -> SessionView:
@@ -75,6 +77,8 @@ def read_view(s) -> SessionView:
         can_redo=bool(s.can_redo),
         warnings=list(getattr(s, "warnings", []) or []),
         sample_text=getattr(s, "sample_text", None),
+        sources=list(s.sources()) if cur is not None and hasattr(s, "sources") else [],
+        watch_mode=getattr(s, "watch_mode", "auto"),
     )
 
 

@@ -45,6 +45,8 @@ class MainScreen(Screen):
         Binding("p", "sample_text", "Sample text", id="main.sample", show=False),
         Binding("g", "glyph_overview", "Glyphs", id="main.glyphs"),
         Binding("c", "compare", "Compare", id="main.compare"),
+        Binding("r", "reimport", "Re-import saved files", id="main.reimport", show=False),
+        Binding("R", "toggle_watch_mode", "Follow saves: auto / on r", id="main.watch_mode", show=False),
         # before the canvas's escape (clear the selection): a running job is stopped first
         Binding("escape", "cancel", "Cancel", id="main.cancel", priority=True, show=False),
         Binding("question_mark", "app.help", "Help", id="main.help"),
@@ -56,6 +58,7 @@ class MainScreen(Screen):
         self.opening = opening
         self.view: SessionView | None = None
         self.char: str | None = None  # the key character on the canvas
+        self.saved: dict = {}  # path → Saved: files saved on disk, waiting for r (watch mode "key")
 
     def compose(self) -> ComposeResult:
         yield Header()
@@ -112,6 +115,11 @@ class MainScreen(Screen):
         self.query_one(FontPreview).show(view.current, view.glyphs, view.metrics)
         self._show_char()
         self.busy(None)
+        follower = getattr(self.app, "follower", None)
+        if follower is not None:
+            follower.follow(view.path, view.sources)
+        followed = {src.path for src in view.sources if src.followed}
+        self.saved = {p: v for p, v in self.saved.items() if p in followed}
 
     def key_char(self):
         if self.view is None or self.char is None:
@@ -322,6 +330,60 @@ class MainScreen(Screen):
         canvas = self.query_one(GlyphCanvas)
         canvas.focus()
         await canvas.run_action(action)
+
+    # -- the key characters' files, saved by another application (issue 21) -------------------
+
+    def source_saved(self, saved) -> None:
+        """A key character's file changed on disk: re-import it (watch mode ``auto``), or say so
+        and wait for ``r`` (``key``)."""
+        if saved.sha256 is None:
+            self.notify(f"{saved.path.name} is gone — the session keeps {', '.join(saved.chars)} as it was", timeout=8)
+            return
+        if self.view is not None and self.view.watch_mode == "key":
+            self.saved[saved.path] = saved
+            self.notify(f"{saved.label} saved — press r to re-import", title="file saved", timeout=10)
+            return
+        self._reimport([saved])
+
+    def _reimport(self, saved: list) -> None:
+        for item in saved:
+            self.saved.pop(item.path, None)
+
+            def said(rev, item=item):
+                if rev is None:
+                    self.notify(f"{item.label}: already what the session holds")
+                else:
+                    self.notify(f"{item.label} re-imported: revision {rev.id}", title="file saved")
+
+            self.runner.submit(f"re-import {item.label}", lambda s, p=item.path: s.reimport(p), then=said)
+
+    def action_reimport(self) -> None:
+        """Re-import the files saved since (watch mode ``key``), and any followed file that is not
+        what its key character was read from."""
+        from fontsession.session.watch import Saved
+
+        pending = dict(self.saved)
+        stale: dict = {}
+        for src in self.view.sources if self.view is not None else []:
+            if src.followed and src.path not in pending and src.stale():
+                stale.setdefault(src.path, []).append(src.char)
+        pending |= {p: Saved(p, tuple(chars), "") for p, chars in stale.items()}
+        if not pending:
+            self.notify("No key character's file has changed since it was read.")
+            return
+        self._reimport(list(pending.values()))
+
+    def action_toggle_watch_mode(self) -> None:
+        """A saved file re-imported at once, or on r (a setting of the session: no revision)."""
+        if self.view is None:
+            return
+        mode = "key" if self.view.watch_mode == "auto" else "auto"
+        said = "on r" if mode == "key" else "automatically"
+        self.runner.submit(
+            "set how saved files are followed",
+            lambda s: s.set_watch_mode(mode),
+            then=lambda _r: self.notify(f"A saved key character's file is re-imported {said}."),
+        )
 
     # -- the glyph overview -------------------------------------------------------------
 
