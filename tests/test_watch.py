@@ -288,12 +288,26 @@ def test_a_file_the_session_writes_is_not_followed(tmp_path):
 
     snaps = tmp_path / "snaps"
     got = sources_of(
-        [V("A", str(snaps / "latest.otf")), V("B", str(tmp_path / "b.otf")), V("C", str(tmp_path / "x.otf"))],
+        [
+            V("A", str(snaps / "latest.otf")),
+            V("B", str(tmp_path / "b.otf")),
+            V("C", str(tmp_path / "x.otf")),
+            V("D", str(snaps / "rev-0003.otf")),
+            V("E", str(snaps / "mine.otf")),  # the designer's own font, kept in the snapshots folder
+            V("F", str(snaps / "deeper" / "latest.otf")),
+        ],
         tmp_path / "s.fontsession",
         {tmp_path / "x.otf"},
         [snaps],
     )
-    assert [(s.char, s.followed) for s in got] == [("A", False), ("B", True), ("C", False)]
+    assert [(s.char, s.followed) for s in got] == [
+        ("A", False),
+        ("B", True),
+        ("C", False),
+        ("D", False),
+        ("E", True),
+        ("F", True),
+    ]
     assert got[0].reason == "the session writes this file itself"
     assert got[1].spec == f"{tmp_path / 'b.otf'}:B"
 
@@ -342,7 +356,9 @@ def test_a_watcher_folds_a_burst_and_ignores_unchanged_saves(session_with_o, sma
 
     def run():
         for batch in w.batches():
-            for saved in batch:
+            if not batch.saved:  # never, with no session given (found by got.empty() below)
+                got.put(batch)
+            for saved in batch.saved:
                 got.put(saved)
 
     t = threading.Thread(target=run, daemon=True)
@@ -361,6 +377,17 @@ def test_a_watcher_folds_a_burst_and_ignores_unchanged_saves(session_with_o, sma
         o.unlink()
         gone = got.get(timeout=10)
         assert gone.sha256 is None
+        o.write_bytes(drawing(ring(44)))  # back again
+        back = got.get(timeout=10)
+        assert back.sha256 == digest(o)
+        # an editor that moves the old file away, then writes the new one: one report, not "gone"
+        os.replace(o, o.with_name("o.svg~"))
+        time.sleep(0.3)
+        save(o, drawing(ring(20)))
+        moved = got.get(timeout=10)
+        assert moved.sha256 == digest(o)
+        save(o, drawing(ring(22)))  # the sentinel: nothing else came in between
+        assert got.get(timeout=10).sha256 == digest(o)
         assert got.empty()
     finally:
         w.stop.set()

@@ -260,7 +260,6 @@ def cmd_watch(args) -> int:
     import signal
     import threading
 
-    from ..errors import FontsessionError
     from ..session.watch import SourceWatcher
 
     stop = threading.Event()
@@ -277,31 +276,20 @@ def cmd_watch(args) -> int:
                 s.snapshots = Path(args.snapshots).resolve()  # for this run; the session keeps its own
                 s.write_snapshot()
             s.prepare()  # the templates now: the first re-import is then as quick as every later one
-            watcher = SourceWatcher(stop=stop)
+            watcher = SourceWatcher(session=s.path, stop=stop)
             sources = s.sources()
             watcher.follow(sources, catch_up=True)
-            _say_followed(s, sources)
-            shown = len(s.warnings)
+            said = _say_followed(s, sources)
+            _say_warnings(s)
             for batch in watcher.batches():
-                for saved in batch:
-                    if saved.sha256 is None:
-                        _err(f"{saved.path}: the file is gone (the session keeps {saved.label}); still watching")
-                        continue
-                    try:
-                        rev = s.reimport(saved.path)
-                    except FontsessionError as exc:
-                        _err(f"{exc} — the session is unchanged; still watching")
-                        continue
-                    except Exception as exc:  # a bug of ours: one line, and keep following
-                        _err(f"internal error re-importing {saved.label}: {type(exc).__name__}: {exc}; still watching")
-                        continue
-                    if rev is not None:
-                        print(_summary(s, rev), flush=True)
-                for w in s.warnings[shown:]:
-                    _err(f"warning: {w}")
-                shown = len(s.warnings)
-                if not stop.is_set():
-                    watcher.follow(s.sources())  # what the session holds now (another process may add)
+                for saved in batch.saved:
+                    _reimport_saved(s, saved)
+                _say_warnings(s)
+                if not stop.is_set():  # what the session holds now (another process may add or remove)
+                    sources = s.sources()
+                    watcher.follow(sources)
+                    if _followed(sources) != said:
+                        said = _say_followed(s, sources)
             _err(f"stopped watching {s.path}")
     finally:
         for sig, handler in previous.items():
@@ -309,18 +297,50 @@ def cmd_watch(args) -> int:
     return 0
 
 
+def _reimport_saved(s, saved) -> None:
+    """Re-import one saved file: the new revision's line on stdout, or one line on stderr."""
+    from ..errors import FontsessionError
+
+    if saved.sha256 is None:
+        _err(f"{saved.path}: the file is gone (moved or deleted); the session keeps {saved.label}; still watching")
+        return
+    try:
+        rev = s.reimport(saved.path)
+    except FontsessionError as exc:
+        _err(f"{exc} — the session is unchanged; still watching")
+        return
+    except Exception as exc:  # a bug of ours: one line, and keep following
+        _err(f"internal error re-importing {saved.label}: {type(exc).__name__}: {exc}; still watching")
+        return
+    if rev is not None:
+        print(_summary(s, rev), flush=True)
+
+
 def _err(line: str) -> None:
     print(f"fontsession: {line}", file=sys.stderr, flush=True)
 
 
-def _say_followed(s, sources) -> None:
+def _say_warnings(s) -> None:
+    """The session's warnings so far, once each (the rest are said when it closes)."""
+    said = list(s.warnings)
+    for w in said:
+        _err(f"warning: {w}")
+    del s.warnings[: len(said)]
+
+
+def _followed(sources) -> set:
+    return {(src.char, src.path, src.followed) for src in sources}
+
+
+def _say_followed(s, sources) -> set:
     """One line on stderr: what is followed (and what is not, and why)."""
-    on = [f"{src.char} ({src.name})" for src in sources if src.followed]
+    on = [f"{src.char} ({src.name}{'' if src.path.is_file() else ', missing now'})" for src in sources if src.followed]
     off = [f"{src.char} ({src.reason})" for src in sources if not src.followed]
     line = f"watching {s.path}: " + (", ".join(on) if on else "no key character's file yet")
     if off:
         line += "; not followed: " + ", ".join(off)
     _err(line + " — Ctrl-C stops")
+    return _followed(sources)
 
 
 def _export_arguments(p):

@@ -10,6 +10,7 @@ folder, every revision is also written there as ``rev-NNNN.otf`` and
 from __future__ import annotations
 
 import os
+import re
 import shutil
 import tempfile
 from concurrent.futures import ThreadPoolExecutor
@@ -23,9 +24,17 @@ from ..store import snapshot as snapshot_codec
 from ..store.session_file import SessionFile
 from .revisions import RevisionGraph
 
-__all__ = ["EXPORT_FORMATS", "Snapshots"]
+__all__ = ["EXPORT_FORMATS", "Snapshots", "is_snapshot_file"]
 
 EXPORT_FORMATS = (".otf", ".ttf", ".ufo", ".png", ".svg")
+
+#: The names a snapshots folder gets from the session (and their temporary files, whose names start with a dot).
+_SNAPSHOT_NAME = re.compile(r"(latest|rev-\d{4,})\.otf|\.(latest|rev-\d{4,})\.otf\..+")
+
+
+def is_snapshot_file(name: str) -> bool:
+    """Whether a file of this name in the snapshots folder is one the session writes itself."""
+    return _SNAPSHOT_NAME.fullmatch(name) is not None
 
 
 class Snapshots:

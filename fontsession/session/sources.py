@@ -2,14 +2,16 @@
 
 Every key-character version stored since migration ``m005`` keeps its file's
 absolute path and how it was read (an SVG drawing or a font).  A version
-stored before that keeps only the file's name: its file is looked for beside
-the session file, and taken only when its SHA-256 is still the one recorded.
+stored before that keeps only the file's name: a file of that name beside the
+session file is taken for it (the one place the session can know of); when
+there is none, the key character is kept and not followed, and says why.
 
 A source is *followed* (``fontsession watch``, the app) unless the session
-writes that file itself — a file in its snapshots folder, an export, the
-session file — which would make every revision re-import itself.  It is
-*stale* when the file on disk is no longer what the key character was read
-from.
+writes that file itself — a snapshot font (``latest.otf``, ``rev-NNNN.otf`` in
+its snapshots folder), an export, the session file — which would make every
+revision re-import itself.  Other files in the snapshots folder are followed
+as any other.  A source is *stale* when the file on disk is no longer what
+the key character was read from.
 """
 
 from __future__ import annotations
@@ -17,6 +19,8 @@ from __future__ import annotations
 import hashlib
 from dataclasses import dataclass
 from pathlib import Path
+
+from .snapshots import is_snapshot_file
 
 __all__ = ["Source", "file_digest", "sources_of"]
 
@@ -80,7 +84,8 @@ def sources_of(versions, session_path: Path, own_files: set[Path], own_folders: 
     """The :class:`Source` of each key-character version read from a file (not ``drawn``).
 
     ``own_files`` and ``own_folders``: what the session writes itself (the
-    session file, its exports; its snapshots folder) — never followed."""
+    session file, its exports; the snapshot fonts in its snapshots folder) —
+    never followed."""
     out = []
     for v in versions:
         if v.sha256 == "drawn":
@@ -88,15 +93,19 @@ def sources_of(versions, session_path: Path, own_files: set[Path], own_folders: 
         kind = v.kind or ("svg" if v.source.lower().endswith(".svg") else "font")
         path, reason = (Path(v.path), "") if v.path else _beside(v, session_path)
         followed = path is not None
-        if path is not None and (path in own_files or any(path.is_relative_to(d) for d in own_folders)):
+        if path is not None and (path in own_files or _a_snapshot(path, own_folders)):
             followed, reason = False, "the session writes this file itself"
         out.append(Source(v.char, v.id, v.source, path, kind, v.sha256, followed, reason))
     return out
 
 
+def _a_snapshot(path: Path, folders: list[Path]) -> bool:
+    return path.parent in folders and is_snapshot_file(path.name)
+
+
 def _beside(v, session_path: Path) -> tuple[Path | None, str]:
-    """A version stored before paths were kept: its file beside the session, if it is still that file."""
+    """A version stored before paths were kept: the file of its name beside the session, if there is one."""
     candidate = session_path.resolve().parent / v.source
-    if file_digest(candidate) == v.sha256:
+    if candidate.is_file():
         return candidate, ""
-    return None, "where its file is was not recorded (a session made before fontsession watch)"
+    return None, "where its file is was not recorded (a session made before watch), and none of its name is beside it"

@@ -11,18 +11,23 @@ polling.  Each followed file's *folder* is watched, not recursively: editors
 often save by writing a new file and renaming it over the old one, which a
 watch on the file itself would lose.  Events on anything else in those
 folders — the session file and its journals, its snapshots, other drawings
-— are dropped by their path before anything is read.
+— are dropped by their path before anything is read.  Given the session
+file, the watcher watches its folder too, and says when the session was
+written (by this process or another), so that the caller reads again what to
+follow only then.
 
 A burst of events on one file (an editor's truncate-write-rename, several
 saves in a row) becomes one report: watchfiles gathers events until none has
 come for ``step_ms`` (at most ``debounce_ms``); the file must then hold still
-(the same size and modification time) for ``settle`` seconds; and it is
-reported only when its SHA-256 differs both from what was last seen on disk
-and from what its key characters were read from.  So a save that leaves the
-content as it was (``touch``, an editor saving an unmodified drawing) is
-nothing, and after a re-import — which records the SHA-256 it read — the
-rest of a burst is nothing too.  Files the session writes itself are never
-given to follow (:mod:`.sources`).
+(the same size and modification time) for ``settle`` seconds — and, when it
+is gone, it is given a second to come back, as it does when an editor moves
+the old file away before writing the new one; and it is reported only when
+its SHA-256 differs both from what was last seen on disk and from what its
+key characters were read from.  So a save that leaves the content as it was
+(``touch``, an editor saving an unmodified drawing) is nothing, and after a
+re-import — which records the SHA-256 it read — the rest of a burst is
+nothing too.  Files the session writes itself are never given to follow
+(:mod:`.sources`).
 """
 
 from __future__ import annotations
@@ -36,7 +41,7 @@ from pathlib import Path
 
 from .sources import Source, file_digest
 
-__all__ = ["Saved", "SourceWatcher"]
+__all__ = ["Batch", "Saved", "SourceWatcher"]
 
 
 @dataclass(frozen=True)
@@ -53,6 +58,15 @@ class Saved:
         return f"{', '.join(self.chars)} ({self.path.name})"
 
 
+@dataclass(frozen=True)
+class Batch:
+    """What :meth:`SourceWatcher.batches` found at once."""
+
+    saved: list[Saved]
+    #: The session file (or its journal) was written: what to follow may have changed.
+    session_changed: bool = False
+
+
 def _stat(path: Path) -> tuple[int, int] | None:
     try:
         st = os.stat(path)
@@ -62,11 +76,14 @@ def _stat(path: Path) -> tuple[int, int] | None:
 
 
 class SourceWatcher:
-    """Follow source files; :meth:`batches` yields what was saved.  ``stop`` ends it (any thread)."""
+    """Follow source files; :meth:`batches` yields what was saved.  ``stop`` ends it (any thread).
+
+    ``session``: the session file, whose writes :meth:`batches` reports (never re-imported)."""
 
     def __init__(
         self,
         *,
+        session: Path | str | None = None,
         stop: threading.Event | None = None,
         step_ms: int = 150,
         debounce_ms: int = 2000,
@@ -75,6 +92,9 @@ class SourceWatcher:
     ):
         self.stop = stop if stop is not None else threading.Event()
         self.step_ms, self.debounce_ms, self.settle, self.tick_ms = step_ms, debounce_ms, settle, tick_ms
+        me = Path(session).resolve() if session is not None else None
+        self._session_folder = me.parent if me is not None else None
+        self._session_files = {me, *(Path(f"{me}{x}") for x in ("-wal", "-journal"))} if me is not None else set()
         self._lock = threading.Lock()
         self._sources: dict[Path, list[Source]] = {}
         self._seen: dict[Path, str | None] = {}  # what each followed file held when last looked at
@@ -92,7 +112,8 @@ class SourceWatcher:
         for src in sources:
             if src.followed and src.path is not None:
                 by_path.setdefault(src.path, []).append(src)
-        fresh = [p for p in by_path if p not in self._seen]
+        with self._lock:
+            fresh = [p for p in by_path if p not in self._seen]
         digests = {p: file_digest(p) for p in fresh}  # outside the lock: it reads files
         with self._lock:
             for p in fresh:
@@ -111,26 +132,32 @@ class SourceWatcher:
 
     @property
     def folders(self) -> list[Path]:
+        """The folders watched: each followed file's, and the session file's."""
         with self._lock:
-            return sorted({p.parent for p in self._sources})
+            folders = {p.parent for p in self._sources}
+        if self._session_folder is not None:
+            folders.add(self._session_folder)
+        return sorted(folders)
 
     # -- watching (one thread) ----------------------------------------------------------------------
 
-    def batches(self) -> Iterator[list[Saved]]:
-        """Until ``stop`` is set: the files saved since the last batch — an empty list at least
-        every ``tick_ms``, so that the caller can :meth:`follow` what the session now holds."""
+    def batches(self) -> Iterator[Batch]:
+        """Until ``stop`` is set: what was saved since the last batch (never an empty batch).
+
+        It blocks in watchfiles between events; every ``tick_ms`` it looks only
+        at whether ``stop`` was set and whether the folders to watch changed
+        (:meth:`follow` from another thread, a folder made or removed)."""
         import watchfiles  # the app and the one-shot commands never pay for it
 
         while not self.stop.is_set():
             ready = self._take_pending()
             if ready:
-                yield ready
-            folders = [f for f in self.folders if f.is_dir()]
-            if not folders:  # nothing to follow yet (or its folder is gone): look again soon
+                yield Batch(ready)
+            folders = self._existing_folders()
+            if not folders:  # every folder is gone (or nothing is followed): look again in a while
                 self.stop.wait(self.tick_ms / 1000)
-                yield []
                 continue
-            stopped, first = True, True
+            restart, first = False, True
             for changes in watchfiles.watch(
                 *folders,
                 watch_filter=None,
@@ -140,19 +167,27 @@ class SourceWatcher:
                 rust_timeout=self.tick_ms,
                 yield_on_timeout=True,
                 recursive=False,
-                raise_interrupt=False,
+                raise_interrupt=True,  # a KeyboardInterrupt the signal handler raises is the caller's
                 ignore_permission_denied=True,
             ):
                 paths = {Path(p) for _, p in changes}
                 if first:  # the watch is on now: a save made before it started is caught here
                     paths |= set(self.files)
                     first = False
-                yield self._take_pending() + self._saved(paths)
-                if [f for f in self.folders if f.is_dir()] != folders:
-                    stopped = False  # other folders to watch: start again with them
+                saved = self._take_pending() + self._saved(paths)
+                session_changed = not paths.isdisjoint(self._session_files)
+                if saved or session_changed:
+                    yield Batch(saved, session_changed)
+                if self.stop.is_set():
+                    return
+                if self._existing_folders() != folders:
+                    restart = True  # other folders to watch: start again with them
                     break
-            if stopped:  # stop was set, or the watch ended on a signal
+            if not restart:  # stop was set
                 return
+
+    def _existing_folders(self) -> list[Path]:
+        return [f for f in self.folders if f.is_dir()]
 
     def _take_pending(self) -> list[Saved]:
         with self._lock:
@@ -183,12 +218,14 @@ class SourceWatcher:
         return out
 
     def _settled(self, path: Path) -> str | None:
-        """The file's SHA-256 once it has held still for ``settle`` seconds (at most 3 s)."""
-        deadline = time.monotonic() + 3.0
+        """The file's SHA-256 once it has held still for ``settle`` seconds (at most 3 s); a file
+        that is gone is given 1 s to come back (an editor that moves the old one away first)."""
+        t0 = time.monotonic()
         last = _stat(path)
         while not self.stop.wait(self.settle):
             now = _stat(path)
-            if now == last or time.monotonic() > deadline:
+            waited = time.monotonic() - t0
+            if waited > 3.0 or (now == last and (now is not None or waited > 1.0)):
                 break
             last = now
         return file_digest(path)

@@ -57,8 +57,16 @@ class FileFollower:
     def _run(self) -> None:
         try:
             for batch in self.watcher.batches():
-                for saved in batch:
-                    self.app.post_message(self.Saved(saved))
+                for saved in batch.saved:
+                    self._post(self.Saved(saved))
         except Exception as exc:  # the app goes on without following; it says so once
+            if self.watcher.stop.is_set():  # the app is closing: nobody to tell
+                return
             self.app.log.error(traceback.format_exc())
-            self.app.post_message(self.Failed(f"{type(exc).__name__}: {exc}"))
+            self._post(self.Failed(f"{type(exc).__name__}: {exc}"))
+
+    def _post(self, message) -> None:
+        try:
+            self.app.post_message(message)
+        except RuntimeError:  # the app's event loop closed under us (it is quitting): drop it
+            self.watcher.stop.set()
