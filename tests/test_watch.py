@@ -157,6 +157,18 @@ def log(session: Path, cache: Path) -> dict:
     return json.loads(out.stdout)
 
 
+def outline(font: Path, char: str) -> list:
+    """The drawing of ``char`` in a font file, as pen calls."""
+    from fontTools.pens.recordingPen import RecordingPen
+    from fontTools.ttLib import TTFont
+
+    with TTFont(font) as f:
+        pen = RecordingPen()
+        f.getGlyphSet()[f.getBestCmap()[ord(char)]].draw(pen)
+    assert pen.value  # a real outline
+    return pen.value
+
+
 def key_sha(session: Path, cache: Path, char: str = "O") -> str:
     with Session.open(session, cache=cache) as s:
         return next(src.sha256 for src in s.sources() if src.char == char)
@@ -178,11 +190,20 @@ def test_a_saved_drawing_becomes_a_revision_and_its_snapshot(session_with_o, sma
     assert got["current"] == 2 and [r["message"] for r in got["revisions"]][-1] == "re-import O from o.svg (saved)"
     assert got["revisions"][1]["key_chars"]["O"] != got["revisions"][0]["key_chars"]["O"]
     assert key_sha(session, cache) == digest(o)
+    # --snapshots: the font of the revision the watch found, then of each one it made — while it
+    # runs, so that an application showing the installed latest.otf follows the save
+    rev2 = snaps / "rev-0002.otf"
+    deadline = time.monotonic() + 20
+    while not (rev2.exists() and (snaps / "latest.otf").read_bytes() == rev2.read_bytes()):
+        assert time.monotonic() < deadline, sorted(p.name for p in snaps.iterdir())
+        time.sleep(0.1)
     assert w.stop() == 0
     assert w.out == [line] and not any("Traceback" in e for e in w.err) and "stopped watching" in w.err[-1]
-    # --snapshots: the font of the revision the watch found, then of each one it made
-    assert (snaps / "rev-0001.otf").exists() and (snaps / "rev-0002.otf").exists()
-    assert (snaps / "latest.otf").read_bytes() == (snaps / "rev-0002.otf").read_bytes()
+    assert sorted(p.name for p in snaps.iterdir()) == ["latest.otf", "rev-0001.otf", "rev-0002.otf"]
+    # the key character is in the font as the designer drew it: the new drawing, not the old one
+    before, after = outline(snaps / "rev-0001.otf", "O"), outline(rev2, "O")
+    assert before != after
+    assert after == outline(snaps / "latest.otf", "O")
     # the run's folder is not the session's: the session keeps its own setting
     with Session.open(session, cache=cache) as s:
         assert s.snapshots is None
@@ -310,6 +331,101 @@ def test_a_file_the_session_writes_is_not_followed(tmp_path):
     ]
     assert got[0].reason == "the session writes this file itself"
     assert got[1].spec == f"{tmp_path / 'b.otf'}:B"
+
+
+# -- (6) a file gone, a key character added elsewhere, not a session ---------------------------------
+
+
+def test_a_file_gone_is_one_line_and_followed_when_it_comes_back(session_with_o, small_templates, watch, tmp_path):
+    cache = small_templates[1]
+    session, o = session_with_o()
+    before = log(session, cache)
+    w = watch(session)
+    kept = o.read_bytes()
+    o.unlink()
+    gone = w.wait_for("err", "gone")
+    assert (
+        gone
+        == f"fontsession: {o.resolve()}: the file is gone (moved or deleted); the session keeps O (o.svg); still watching"
+    )
+    assert log(session, cache) == before
+    o.write_bytes(drawing(ring(36)))  # saved again where it was
+    assert w.wait_for("out", "revision").startswith("revision 2: re-import O from o.svg")
+    assert w.stop() == 0 and len(w.out) == 1 and not any("Traceback" in e for e in w.err)
+    # a watch started while the file is missing says so, and follows it
+    o.unlink()
+    w = watch(session)
+    assert "O (o.svg, missing now)" in w.err[-1]
+    o.write_bytes(kept)
+    assert w.wait_for("out", "revision").startswith("revision 3: re-import O from o.svg")
+    assert w.stop() == 0
+
+
+def test_a_key_character_added_by_another_process_is_followed(session_with_o, small_templates, watch, fs_cli):
+    cache = small_templates[1]
+    session, o = session_with_o()
+    w = watch(session)
+    elsewhere = o.parent.parent / "elsewhere"
+    elsewhere.mkdir()
+    zero = elsewhere / "zero.svg"  # in a folder the watch did not follow yet
+    zero.write_bytes(drawing(ring(30)))
+    assert fs_cli("add", session, f"0={zero}") == 0  # revision 2, written by another process
+    assert "0 (zero.svg)" in w.wait_for("err", "watching")  # said again: what it follows now
+    save(zero, drawing(ring(36)))
+    assert w.wait_for("out", "revision").startswith("revision 3: re-import 0 from zero.svg (saved)")
+    assert w.stop() == 0 and len(w.out) == 1
+    assert key_sha(session, cache, "0") == digest(zero)
+
+
+def test_watch_of_what_is_not_a_session_is_one_line(tmp_path, small_templates):
+    cache = small_templates[1]
+    text = tmp_path / "notes.txt"
+    text.write_text("not a session\n")
+    for target in (text, tmp_path / "missing.fontsession", tmp_path):
+        out = subprocess.run(
+            [*_command(), "watch", str(target), "--cache", str(cache)],
+            capture_output=True,
+            text=True,
+            timeout=60,
+            env=dict(os.environ, FONTSESSION_CACHE=str(cache)),
+        )
+        assert out.returncode == 1 and out.stdout == ""
+        assert out.stderr.count("\n") == 1 and out.stderr.startswith("fontsession: "), out.stderr
+
+
+def test_show_json_gives_each_key_characters_file(session_with_o, small_templates, tmp_path):
+    cache = small_templates[1]
+    font = tmp_path / "work" / "mine.woff2"
+    shutil.copy(FONTS / "roboto-latin-400-normal.woff2", font)
+    session, o = session_with_o(f"{font}:H")
+    out = subprocess.run(
+        [*_command(), "show", str(session), "--json", "--cache", str(cache)],
+        capture_output=True,
+        text=True,
+        timeout=60,
+        env=dict(os.environ, FONTSESSION_CACHE=str(cache)),
+    )
+    assert out.returncode == 0, out.stderr
+    files = {k["char"]: k["file"] for k in json.loads(out.stdout)["key_chars"]}
+    assert files["O"] == {
+        "file": "o.svg",
+        "path": str(o.resolve()),
+        "kind": "svg",
+        "sha256": digest(o),
+        "followed": True,
+        "stale": False,
+        "reason": "",
+    }
+    assert files["H"]["path"] == str(font.resolve()) and files["H"]["kind"] == "font"
+    o.write_bytes(drawing(ring(36)))  # saved while nothing watched: stale
+    out = subprocess.run(
+        [*_command(), "show", str(session), "--json", "--cache", str(cache)],
+        capture_output=True,
+        text=True,
+        timeout=60,
+        env=dict(os.environ, FONTSESSION_CACHE=str(cache)),
+    )
+    assert {k["char"]: k["file"]["stale"] for k in json.loads(out.stdout)["key_chars"]} == {"O": True, "H": False}
 
 
 # -- an older session -------------------------------------------------------------------------------

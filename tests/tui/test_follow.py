@@ -124,3 +124,21 @@ async def test_a_broken_save_is_a_notice_and_changes_nothing(session_path, tui_e
         assert "no filled path" in error and "\n" not in error and "Traceback" not in error
         assert app.main.view.current == 1 and len(app.main.view.revisions) == 1
     assert _revisions(session_path, tui_env) == before
+
+
+async def test_a_file_gone_is_a_notice_and_followed_when_it_comes_back(session_path, tui_env, tmp_path):
+    drawing = _session_with_o(session_path, tui_env, tmp_path)
+    app = open_app(session_path, tui_env)
+    async with app.run_test(size=SIZE) as pilot:
+        notes = _record_notices(app)
+        await settle(pilot)
+        await _followed(pilot, drawing)
+        drawing.unlink()
+        await _until(pilot, lambda: any("o.svg is gone" in m for m, _ in notes))
+        assert app.main.view.current == 1 and len(app.main.view.revisions) == 1
+        _save(drawing, THIN_RING)  # saved again where it was
+        await _until(pilot, lambda: app.main.view.current == 2)
+    assert not app.follower._thread.is_alive()
+    current, messages, sha = _revisions(session_path, tui_env)
+    assert current == 2 and messages == ["add O from o.svg", "re-import O from o.svg (saved)"]
+    assert sha == hashlib.sha256(drawing.read_bytes()).hexdigest()
