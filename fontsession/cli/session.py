@@ -260,6 +260,7 @@ def cmd_watch(args) -> int:
     import signal
     import threading
 
+    from ..errors import FontsessionError
     from ..session.watch import SourceWatcher
 
     stop = threading.Event()
@@ -286,7 +287,11 @@ def cmd_watch(args) -> int:
                     _reimport_saved(s, saved)
                 _say_warnings(s)
                 if not stop.is_set():  # what the session holds now (another process may add or remove)
-                    sources = s.sources()
+                    try:
+                        sources = s.sources()
+                    except FontsessionError as exc:  # the file busy, say: the next write tells again
+                        _err(f"could not read what to follow: {exc}; still watching")
+                        continue
                     watcher.follow(sources)
                     if _followed(sources) != said:
                         said = _say_followed(s, sources)

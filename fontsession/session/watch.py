@@ -39,6 +39,7 @@ from collections.abc import Iterable, Iterator
 from dataclasses import dataclass
 from pathlib import Path
 
+from ..errors import FontsessionError
 from .sources import Source, file_digest
 
 __all__ = ["Batch", "Saved", "SourceWatcher"]
@@ -158,31 +159,36 @@ class SourceWatcher:
                 self.stop.wait(self.tick_ms / 1000)
                 continue
             restart, first = False, True
-            for changes in watchfiles.watch(
-                *folders,
-                watch_filter=None,
-                step=self.step_ms,
-                debounce=self.debounce_ms,
-                stop_event=self.stop,
-                rust_timeout=self.tick_ms,
-                yield_on_timeout=True,
-                recursive=False,
-                raise_interrupt=True,  # a KeyboardInterrupt the signal handler raises is the caller's
-                ignore_permission_denied=True,
-            ):
-                paths = {Path(p) for _, p in changes}
-                if first:  # the watch is on now: a save made before it started is caught here
-                    paths |= set(self.files)
-                    first = False
-                saved = self._take_pending() + self._saved(paths)
-                session_changed = not paths.isdisjoint(self._session_files)
-                if saved or session_changed:
-                    yield Batch(saved, session_changed)
-                if self.stop.is_set():
-                    return
-                if self._existing_folders() != folders:
-                    restart = True  # other folders to watch: start again with them
-                    break
+            try:
+                for changes in watchfiles.watch(
+                    *folders,
+                    watch_filter=None,
+                    step=self.step_ms,
+                    debounce=self.debounce_ms,
+                    stop_event=self.stop,
+                    rust_timeout=self.tick_ms,
+                    yield_on_timeout=True,
+                    recursive=False,
+                    raise_interrupt=True,  # a KeyboardInterrupt the signal handler raises is the caller's
+                    ignore_permission_denied=True,
+                ):
+                    paths = {Path(p) for _, p in changes}
+                    if first:  # the watch is on now: a save made before it started is caught here
+                        paths |= set(self.files)
+                        first = False
+                    saved = self._take_pending() + self._saved(paths)
+                    session_changed = not paths.isdisjoint(self._session_files)
+                    if saved or session_changed:
+                        yield Batch(saved, session_changed)
+                    if self.stop.is_set():
+                        return
+                    if self._existing_folders() != folders:
+                        restart = True  # other folders to watch: start again with them
+                        break
+            except FileNotFoundError:  # a folder went away as the watch started: look again in a while
+                restart = not self.stop.wait(self.tick_ms / 1000)
+            except (OSError, RuntimeError) as exc:  # the system's watches used up, a watcher error
+                raise FontsessionError(f"cannot follow the key characters' files: {exc}") from None
             if not restart:  # stop was set
                 return
 
