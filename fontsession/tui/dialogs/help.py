@@ -26,6 +26,8 @@ Every change is one revision, saved in the session file at once.
 | `p` | the preview's sample text: type it (`↑` `↓` presets, `enter` keep, `escape` back) |
 | `g` | the glyph overview: every glyph, how it was made (● example, blended, + composite, ↓ borrowed); `enter` shows one large with its templates, `a` imports it as a key character |
 | `c` | compare revisions: the current one above, the one highlighted in the history below (`↑` `↓` another, `o` checks it out, `escape` back) |
+| `r` | re-import the key characters whose files were saved in another application (Inkscape, a font editor) |
+| `R` | a saved file: re-imported at once, or only on `r` (kept in the session) |
 | `ctrl+p` | every command |
 | `?` | this help |
 | `q` | quit (nothing is lost: the session is saved) |
