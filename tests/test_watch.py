@@ -426,6 +426,15 @@ def test_show_json_gives_each_key_characters_file(session_with_o, small_template
         env=dict(os.environ, FONTSESSION_CACHE=str(cache)),
     )
     assert {k["char"]: k["file"]["stale"] for k in json.loads(out.stdout)["key_chars"]} == {"O": True, "H": False}
+    text = subprocess.run(
+        [*_command(), "show", str(session), "--cache", str(cache)],
+        capture_output=True,
+        text=True,
+        timeout=60,
+        env=dict(os.environ, FONTSESSION_CACHE=str(cache)),
+    ).stdout.splitlines()
+    assert f"      {o.resolve()} (changed on disk since it was read: fontsession watch re-imports it)" in text
+    assert f"      {font.resolve()}" in text
 
 
 # -- an older session -------------------------------------------------------------------------------

@@ -243,7 +243,20 @@ def cmd_show(args) -> int:
             kind = f"{k.drawn_as} ({k.variant}), a capital form" if k.drawn_as else k.variant
             how = f"used as {kind}" if k.state == "ok" else f"not used: needs correction — {k.reason}"
             print(f"  {k.char}  v{k.version}  {k.source}: {how}")
+            if k.char in files and files[k.char].path is not None:
+                print(f"      {_file_line(files[k.char])}")
     return 0
+
+
+def _file_line(src) -> str:
+    """Where a key character's file is, and whether a save of it is followed."""
+    line = str(src.path)
+    if not src.followed:
+        return f"{line} (not followed: {src.reason})"
+    stale = src.stale()
+    if stale is None:
+        return f"{line} (missing now)"
+    return f"{line} (changed on disk since it was read: fontsession watch re-imports it)" if stale else line
 
 
 def _watch_arguments(p):
