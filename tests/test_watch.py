@@ -74,8 +74,12 @@ class Watch:
         self.out: list[str] = []
         self.err: list[str] = []
         self._lines: queue.Queue = queue.Queue()
-        for stream, name in ((self.proc.stdout, "out"), (self.proc.stderr, "err")):
-            threading.Thread(target=self._read, args=(stream, name), daemon=True).start()
+        self._readers = [
+            threading.Thread(target=self._read, args=(stream, name), daemon=True)
+            for stream, name in ((self.proc.stdout, "out"), (self.proc.stderr, "err"))
+        ]
+        for t in self._readers:
+            t.start()
 
     def _read(self, stream, name):
         for line in stream:
@@ -99,16 +103,26 @@ class Watch:
         """Ctrl-C: its exit status (the rest of its lines are read)."""
         self.proc.send_signal(signal.SIGINT)
         rc = self.proc.wait(timeout=20)
-        time.sleep(0.1)  # the reader threads drain the pipes
+        self._drain()
+        return rc
+
+    def _drain(self) -> None:
+        """After the process ended: the readers reach the end of the pipes; their lines are kept."""
+        for t in self._readers:
+            t.join(timeout=10)
+            assert not t.is_alive()
         while not self._lines.empty():
             which, line = self._lines.get()
             (self.out if which == "out" else self.err).append(line)
-        return rc
+        self.proc.stdout.close()
+        self.proc.stderr.close()
 
     def kill(self) -> None:
         if self.proc.poll() is None:
             self.proc.kill()
             self.proc.wait(timeout=10)
+        if not self.proc.stdout.closed:
+            self._drain()
 
 
 @pytest.fixture
