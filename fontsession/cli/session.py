@@ -211,6 +211,7 @@ def cmd_show(args) -> int:
     with _session(args) as s:
         rev = s.revision(args.revision)
         kcs = s.key_chars(rev.id)
+        files = {src.char: src for src in s.sources(rev.id)}
         if args.json:
             print(
                 json.dumps(
@@ -227,7 +228,9 @@ def cmd_show(args) -> int:
                         "skin_weights": rev.skin_weights,
                         "skeleton_weights": rev.skeleton_weights,
                         "top_templates": rev.top_templates,
-                        "key_chars": [k.to_json() for k in kcs],
+                        "key_chars": [
+                            dict(k.to_json(), file=files[k.char].to_json() if k.char in files else None) for k in kcs
+                        ],
                         "sample_text": s.sample_text,
                     }
                 )
@@ -240,7 +243,122 @@ def cmd_show(args) -> int:
             kind = f"{k.drawn_as} ({k.variant}), a capital form" if k.drawn_as else k.variant
             how = f"used as {kind}" if k.state == "ok" else f"not used: needs correction — {k.reason}"
             print(f"  {k.char}  v{k.version}  {k.source}: {how}")
+            if k.char in files and files[k.char].path is not None:
+                print(f"      {_file_line(files[k.char])}")
     return 0
+
+
+def _file_line(src) -> str:
+    """Where a key character's file is, and whether a save of it is followed."""
+    line = str(src.path)
+    if not src.followed:
+        return f"{line} (not followed: {src.reason})"
+    stale = src.stale()
+    if stale is None:
+        return f"{line} (missing now)"
+    return f"{line} (changed on disk since it was read: fontsession watch re-imports it)" if stale else line
+
+
+def _watch_arguments(p):
+    _session_argument(p)
+    p.add_argument(
+        "--snapshots",
+        metavar="DIR",
+        help="while watching, write every new revision's font here (rev-NNNN.otf, latest.otf)",
+    )
+
+
+def cmd_watch(args) -> int:
+    """Re-import each key character whose file is saved, until Ctrl-C: one line per revision."""
+    import signal
+    import threading
+
+    from ..errors import FontsessionError
+    from ..session.watch import SourceWatcher
+
+    stop = threading.Event()
+
+    def on_signal(signum, frame):
+        if stop.is_set():  # a second Ctrl-C: stop now, even in the middle of a re-import
+            raise KeyboardInterrupt
+        stop.set()  # the first: finish the re-import under way, then stop
+
+    previous = {sig: signal.signal(sig, on_signal) for sig in (signal.SIGINT, signal.SIGTERM)}
+    try:
+        with _session(args) as s:
+            if args.snapshots:
+                s.snapshots = Path(args.snapshots).resolve()  # for this run; the session keeps its own
+                s.write_snapshot()
+            s.prepare()  # the templates now: the first re-import is then as quick as every later one
+            watcher = SourceWatcher(session=s.path, stop=stop)
+            sources = s.sources()
+            watcher.follow(sources, catch_up=True)
+            said = _say_followed(s, sources)
+            _say_warnings(s)
+            for batch in watcher.batches():
+                for saved in batch.saved:
+                    _reimport_saved(s, saved)
+                _say_warnings(s)
+                if not stop.is_set():  # what the session holds now (another process may add or remove)
+                    try:
+                        sources = s.sources()
+                    except FontsessionError as exc:  # the file busy, say: the next write tells again
+                        _err(f"could not read what to follow: {exc}; still watching")
+                        continue
+                    watcher.follow(sources)
+                    if _followed(sources) != said:
+                        said = _say_followed(s, sources)
+            _err(f"stopped watching {s.path}")
+    finally:
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)
+    return 0
+
+
+def _reimport_saved(s, saved) -> None:
+    """Re-import one saved file: the new revision's line on stdout, or one line on stderr."""
+    from ..errors import FontsessionError
+
+    if saved.sha256 is None:
+        _err(f"{saved.path}: the file is gone (moved or deleted); the session keeps {saved.label}; still watching")
+        return
+    try:
+        rev = s.reimport(saved.path)
+    except FontsessionError as exc:
+        _err(f"{exc} — the session is unchanged; still watching")
+        return
+    except Exception as exc:  # a bug of ours: one line, and keep following
+        _err(f"internal error re-importing {saved.label}: {type(exc).__name__}: {exc}; still watching")
+        return
+    if rev is not None:
+        print(_summary(s, rev), flush=True)
+
+
+def _err(line: str) -> None:
+    print(f"fontsession: {line}", file=sys.stderr, flush=True)
+
+
+def _say_warnings(s) -> None:
+    """The session's warnings so far, once each (the rest are said when it closes)."""
+    said = list(s.warnings)
+    for w in said:
+        _err(f"warning: {w}")
+    del s.warnings[: len(said)]
+
+
+def _followed(sources) -> set:
+    return {(src.char, src.path, src.followed) for src in sources}
+
+
+def _say_followed(s, sources) -> set:
+    """One line on stderr: what is followed (and what is not, and why)."""
+    on = [f"{src.char} ({src.name}{'' if src.path.is_file() else ', missing now'})" for src in sources if src.followed]
+    off = [f"{src.char} ({src.reason})" for src in sources if not src.followed]
+    line = f"watching {s.path}: " + (", ".join(on) if on else "no key character's file yet")
+    if off:
+        line += "; not followed: " + ", ".join(off)
+    _err(line + " — Ctrl-C stops")
+    return _followed(sources)
 
 
 def _export_arguments(p):
@@ -283,4 +401,5 @@ COMMANDS = [
     Command("log", "every revision ever made, branches included", _log_arguments, cmd_log),
     Command("show", "a revision: weights, key characters and their states", _show_arguments, cmd_show),
     Command("export", "write a revision (or every revision) as a font or specimen", _export_arguments, cmd_export),
+    Command("watch", "re-import each key character whose file is saved, until Ctrl-C", _watch_arguments, cmd_watch),
 ]
