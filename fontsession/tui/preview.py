@@ -16,33 +16,73 @@ sizes (a waterfall, :func:`raster.waterfall`).
 
 from __future__ import annotations
 
+import random
 import time
 from dataclasses import dataclass
 
+import numpy as np
+from rich.color import Color
+from rich.segment import ControlType, Segment
+from rich.style import Style
 from textual import on
 from textual.app import ComposeResult
 from textual.binding import Binding
 from textual.containers import Horizontal, Vertical
+from textual.dom import NoScreen
 from textual.message import Message
+from textual.strip import Strip
+from textual.widget import Widget
 from textual.widgets import Input, Static
 from textual_hires_canvas import Canvas, HiResMode
 
-from fontsession.tui.raster import PREVIEW_LINES, Dots, text_image, text_mask
+from fontsession.tui.raster import (
+    PREVIEW_LINES,
+    Dots,
+    grey_levels,
+    grey_palette,
+    half_blocks,
+    kitty_cells,
+    kitty_image,
+    sixel,
+    text_coverage,
+    text_mask,
+)
 from fontsession.tui.sample import PRESETS, describe, line_choices, preset_index
 
 try:  # the import asks the terminal what it can show: it must happen before the app starts
+    import textual_image.renderable as _detected
     from textual_image._terminal import get_cell_size as _cell_size
-    from textual_image.renderable import Image as _AutoRenderable
     from textual_image.renderable.sixel import Image as _Sixel
+    from textual_image.renderable.tgp import _NUMBER_TO_DIACRITIC as _KITTY_MARKS
     from textual_image.renderable.tgp import Image as _TGP
-    from textual_image.widget import Image as _ImageWidget
+except Exception:  # no terminal at all (a closed stdout), or no textual-image: text only
+    _detected = None
 
-    GRAPHICS = _AutoRenderable in (_Sixel, _TGP)
-except Exception:  # no terminal at all (a closed stdout): dots only
-    GRAPHICS = False
-    _ImageWidget = None
+INK_RGB = (235, 235, 225)
+INK = "rgb({},{},{})".format(*INK_RGB)
+#: a real picture is printed: dark ink on paper
+PRINT_INK, PRINT_PAPER = (20, 20, 20), (250, 250, 247)
 
-INK = "rgb(235,235,225)"
+
+def graphics_protocol() -> str | None:
+    """ "sixel" or "kitty" where the terminal showed (before the app started) that it draws
+    pictures that way (textual-image asked it), else None."""
+    if _detected is None:
+        return None
+    if _detected.Image is _Sixel:
+        return "sixel"
+    if _detected.Image is _TGP:
+        return "kitty"
+    return None
+
+
+def cell_size() -> tuple[int, int]:
+    """A terminal cell in pixels (width, height), as the terminal told textual-image (or 10 × 20)."""
+    try:
+        c = _cell_size()
+        return max(int(c.width), 1), max(int(c.height), 1)
+    except Exception:
+        return 10, 20
 
 
 class GlyphLines(Canvas):
@@ -86,6 +126,162 @@ class GlyphLines(Canvas):
         self.redraw()
 
 
+#: the cursor moves of a graphics string, to Rich and Textual: none (it takes no cells)
+_NO_CELLS = ((ControlType.CURSOR_FORWARD, 0),)
+
+
+class Picture(Widget):
+    """The preview lines as a grey picture: Sixel, Kitty's graphics protocol, or half blocks.
+
+    Textual composes the screen line by line: it moves the cursor to a line,
+    writes each widget's strip of it one after another, then ``\\n``; the
+    strip of a widget must leave the cursor where its cells end, on its line.
+    So every line of the picture carries its own part of it:
+
+    * Sixel: the line's band of pixels as a picture of its own, written at the
+      cursor between DECSC and DECRC (a terminal may move the cursor after a
+      picture as it likes) and followed by a move right over the line's cells.
+      Textual redraws any line alone (a toast gone, a partial update): the
+      line's picture comes with it.  xterm scrolls the screen when a picture
+      reaches its last row, so a line there is drawn in half blocks.
+    * Kitty: the image is sent once with the first line drawn (same id: it
+      replaces the one before) and every cell is a placeholder character
+      that names the image, its row and its column.
+    * Text: each cell split in two grey half blocks (``▀``), from the same
+      coverage.  Also what a graphics terminal shows where the screen is not
+      the active one (under a dialog, which tints what is behind it).
+
+    Everything goes out in Textual's own frames, in order, so nothing is
+    written to the terminal beside them.
+    """
+
+    ALLOW_MAXIMIZE = True
+
+    def __init__(self, *, id: str | None = None, protocol: str | None = None):
+        super().__init__(id=id)
+        self.protocol = protocol  # "sixel", "kitty" or None: half blocks
+        self.glyphs: dict = {}
+        self.metrics: dict = {}
+        self.choices: tuple = PREVIEW_LINES
+        self.flow = False
+        self.coverage = None  # FreeType's coverage of the lines, cell[1] rows and cell[0] columns a cell
+        self.cell = (1, 2)
+        self.lit = 0  # pixels at least half inked in the last redraw (tests read it)
+        self.resolution: str | None = None  # the protocol the coverage was made for (None: half blocks)
+        self._image_id = random.randrange(1, 1 << 24)  # Kitty: the id of this widget's image (24 bits)
+        self._levels = None
+        self._blocks = None
+        self._strips: dict = {}
+        self._styles: dict = {}
+
+    def show(self, glyphs: dict, metrics: dict, choices: tuple = PREVIEW_LINES, flow: bool = False) -> None:
+        self.glyphs, self.metrics, self.choices, self.flow = glyphs or {}, metrics or {}, choices, flow
+        self.redraw()
+
+    def redraw(self) -> None:
+        cols, rows = self.size.width, self.size.height
+        self.coverage = self._levels = self._blocks = None
+        self._strips.clear()
+        self.lit = 0
+        if cols > 0 and rows > 0 and self.glyphs:
+            self.resolution = self.protocol
+            if self.protocol == "kitty" and max(cols, rows) > len(_KITTY_MARKS):
+                self.resolution = None  # more cells than the placeholders can number
+            cw, ch = self.cell = cell_size() if self.resolution else (1, 2)
+            cov = text_coverage(self.glyphs, self.metrics, cols * cw, rows * ch, self.choices, self.flow)
+            self.coverage = cov
+            self.lit = int((cov >= 0.5).sum())
+        self.refresh()
+
+    def on_resize(self, event) -> None:
+        self.redraw()
+
+    # -- drawing ---------------------------------------------------------------------
+
+    def _graphics(self) -> str | None:
+        """The protocol this redraw speaks (None: half blocks)."""
+        if self.resolution is None or self.coverage is None:
+            return None
+        try:
+            return self.protocol if self.screen.is_active else None
+        except NoScreen:
+            return None
+
+    def _colours(self) -> list[tuple[int, int, int]]:
+        if self.resolution:  # the printed picture's colours, even on a line drawn in text
+            return grey_palette(PRINT_INK, PRINT_PAPER)
+        bg = self.background_colors[1]
+        return grey_palette(INK_RGB, (bg.r, bg.g, bg.b))
+
+    def _style(self, top: int, bottom: int, palette) -> Style:
+        key = (top, bottom, palette[0], palette[-1])
+        style = self._styles.get(key)
+        if style is None:
+            fg, bg = Color.from_rgb(*palette[top]), Color.from_rgb(*palette[bottom])
+            style = self._styles[key] = Style(color=fg, bgcolor=bg)
+        return style
+
+    def _text_line(self, y: int, x0: int, x1: int, palette) -> Strip:
+        if self._blocks is None:
+            rows, cols = self.size.height, self.size.width
+            self._blocks = half_blocks(self.coverage, rows, cols)
+        top, bottom = self._blocks[0][y, x0:x1], self._blocks[1][y, x0:x1]
+        segments = []
+        for x in range(len(top)):
+            t, b = int(top[x]), int(bottom[x])
+            segments.append(Segment("▀" if t != b else " ", self._style(t, b, palette)))
+        return Strip(Segment.simplify(segments), x1 - x0)
+
+    def _sixel_line(self, y: int, x0: int, x1: int, palette) -> Strip:
+        if self._levels is None:
+            self._levels = grey_levels(self.coverage)
+        cw, ch = self.cell
+        band = self._levels[y * ch : (y + 1) * ch, x0 * cw : x1 * cw]
+        data = "\x1b7" + sixel(band, palette) + "\x1b8" + f"\x1b[{x1 - x0}C"
+        return Strip([Segment(data, None, _NO_CELLS)], x1 - x0)
+
+    def _kitty_line(self, y: int, x0: int, x1: int, first: bool, palette) -> Strip:
+        i = self._image_id
+        style = Style(color=f"rgb({i >> 16 & 255},{i >> 8 & 255},{i & 255})")
+        segments = []
+        if first:
+            if self._levels is None:
+                self._levels = grey_levels(self.coverage)
+            rgb = np.asarray(palette, dtype=np.uint8)[self._levels]
+            segments.append(Segment(kitty_image(rgb, i, self.size.width, self.size.height), None, _NO_CELLS))
+        # one segment a cell: Textual cuts lines at cell boundaries, never inside a placeholder
+        segments += [Segment(kitty_cells(y, x, x + 1, _KITTY_MARKS), style) for x in range(x0, x1)]
+        return Strip(segments, x1 - x0)
+
+    def render_lines(self, crop) -> list[Strip]:
+        x0, x1 = crop.x, crop.right
+        if self.coverage is None:
+            blank = Strip.blank(crop.width, self.rich_style)
+            return [blank] * crop.height
+        graphics = self._graphics()
+        palette = self._colours()
+        try:
+            last_row = self.app.size.height - 1 - self.region.y  # the screen's last row, in the picture
+        except Exception:
+            last_row = -1
+        key = (graphics, x0, x1, crop.y, last_row)
+        lines = []
+        for y in range(crop.y, crop.bottom):
+            cached = self._strips.get((y, *key))
+            if cached is None:
+                if graphics == "sixel" and y != last_row:
+                    cached = self._sixel_line(y, x0, x1, palette)
+                elif graphics == "kitty":
+                    cached = self._kitty_line(y, x0, x1, y == crop.y, palette)
+                else:
+                    cached = self._text_line(y, x0, x1, palette)
+                    for line_filter in self.app.get_line_filters():
+                        cached = cached.apply_filter(line_filter, self.background_colors[1])
+                self._strips[(y, *key)] = cached
+            lines.append(cached)
+        return lines
+
+
 class SampleInput(Input):
     """The sample text being typed: ``↑``/``↓`` step through the presets."""
 
@@ -126,7 +322,9 @@ class FontPreview(Vertical):
         self.shown_at = 0.0
 
     def on_mount(self) -> None:
-        self.set_class(GRAPHICS and _ImageWidget is not None, "graphics")
+        protocol = graphics_protocol()
+        self.query_one(Picture).protocol = protocol
+        self.set_class(protocol is not None, "graphics")
 
     def compose(self) -> ComposeResult:
         yield Static("", id="preview-title")
@@ -135,8 +333,7 @@ class FontPreview(Vertical):
                 placeholder="type the words to set (empty: the alphabet)", id="sample-input", compact=True
             )
             yield Static("↑↓ presets · enter keep · esc back", id="sample-hint")
-        if GRAPHICS and _ImageWidget is not None:
-            yield _ImageWidget(id="preview-image")
+        yield Picture(id="preview-image")
         yield GlyphLines(id="preview-dots")
 
     def show(self, revision: int | None, glyphs: dict, metrics: dict, note: str = "") -> None:
@@ -158,7 +355,7 @@ class FontPreview(Vertical):
                 title += " · not in the font: " + "".join(missing[:12]) + ("…" if len(missing) > 12 else "")
         self.query_one("#preview-title", Static).update(title)
         self.query_one(GlyphLines).show(self.glyphs, self.metrics, self.choices, self.flow)
-        self._picture()
+        self.query_one(Picture).show(self.glyphs, self.metrics, self.choices, self.flow)
         self.shown_at = time.perf_counter()  # when these glyphs were drawn (the benchmark reads it)
 
     @property
@@ -211,19 +408,3 @@ class FontPreview(Vertical):
     def _submitted(self, event: Input.Submitted) -> None:
         event.stop()
         self.stop_editing(keep=True)
-
-    def _picture(self) -> None:
-        if not (GRAPHICS and _ImageWidget is not None):
-            return
-        img = self.query_one("#preview-image")
-        w, h = self.size.width, max(self.size.height - 1, 1)
-        cell = _cell_size()
-        if self.glyphs:
-            img.image = text_image(
-                self.glyphs, self.metrics, w * cell.width, h * cell.height, choices=self.choices, flow=self.flow
-            )
-        else:
-            img.image = None
-
-    def on_resize(self, event) -> None:
-        self._picture()

@@ -16,12 +16,26 @@ pixel resolution for a real image.  Nothing here imports Textual widgets.
 
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass
 
 import numpy as np
 from textual_hires_canvas.hires import HiResMode, hires_sizes, pixels
 
-__all__ = ["Dots", "View", "HiResMode", "text_layout", "text_mask", "text_image", "PREVIEW_LINES"]
+__all__ = [
+    "Dots",
+    "View",
+    "HiResMode",
+    "text_layout",
+    "text_mask",
+    "text_coverage",
+    "text_image",
+    "half_blocks",
+    "sixel",
+    "kitty_image",
+    "kitty_cells",
+    "PREVIEW_LINES",
+]
 
 
 def _lookup(mode: HiResMode) -> tuple[np.ndarray, int, int]:
@@ -383,6 +397,17 @@ def text_mask(
     return fine.reshape(height_px, k, width_px, k).sum(axis=(1, 3)) >= COVERAGE * k * k
 
 
+def text_coverage(
+    glyphs: dict, metrics: dict, width_px: int, height_px: int, choices=PREVIEW_LINES, flow=False
+) -> np.ndarray:
+    """The preview lines as FreeType coverage (0..1, anti-aliased): a (height_px, width_px) float array."""
+    width_px, height_px = max(int(width_px), 1), max(int(height_px), 1)
+    _, lay, s = best_lines(glyphs, metrics, width_px, height_px, choices, flow)
+    dx = (width_px - lay.width * s) / 2
+    dy = (height_px - lay.height * s) / 2
+    return _coverage(glyphs, lay, s, dx, dy, width_px, height_px)
+
+
 def text_image(
     glyphs: dict,
     metrics: dict,
@@ -396,10 +421,118 @@ def text_image(
     """The preview lines as an anti-aliased Pillow image (for terminals that show pictures)."""
     from PIL import Image
 
-    width_px, height_px = max(int(width_px), 1), max(int(height_px), 1)
-    _, lay, s = best_lines(glyphs, metrics, width_px, height_px, choices, flow)
-    dx = (width_px - lay.width * s) / 2
-    dy = (height_px - lay.height * s) / 2
-    cov = _coverage(glyphs, lay, s, dx, dy, width_px, height_px)[..., None]
+    cov = text_coverage(glyphs, metrics, width_px, height_px, choices, flow)[..., None]
     rgb = np.asarray(paper, float) * (1 - cov) + np.asarray(ink, float) * cov
     return Image.fromarray(rgb.astype(np.uint8), "RGB")
+
+
+# -- grey pictures for the terminal: levels, half blocks, Sixel, Kitty's graphics protocol --
+
+#: grey levels of a picture sent to the terminal: a VT340 has 16 colour registers
+LEVELS = 16
+
+
+def grey_levels(coverage: np.ndarray, levels: int = LEVELS) -> np.ndarray:
+    """Coverage (0..1) → level indices 0 (paper) … ``levels - 1`` (ink), uint8."""
+    c = np.nan_to_num(np.asarray(coverage, dtype=np.float64), nan=0.0)
+    return np.clip(np.rint(c * (levels - 1)), 0, levels - 1).astype(np.uint8)
+
+
+def grey_palette(ink, paper, levels: int = LEVELS) -> list[tuple[int, int, int]]:
+    """The colour of every level: paper at 0, ink at ``levels - 1``, evenly mixed between."""
+    t = np.linspace(0.0, 1.0, levels)[:, None]
+    mix = np.asarray(paper, float) * (1 - t) + np.asarray(ink, float) * t
+    return [tuple(int(round(v)) for v in row) for row in mix]
+
+
+def block_mean(coverage: np.ndarray, rows: int, cols: int) -> np.ndarray:
+    """``coverage`` averaged over a ``rows`` × ``cols`` grid of (near-)equal blocks."""
+    c = np.asarray(coverage, dtype=np.float64)
+    h, w = c.shape
+    if not (rows and cols and h and w):
+        return np.zeros((rows, cols))
+    ys = np.minimum((np.arange(rows) * h) // rows, h - 1)
+    xs = np.minimum((np.arange(cols) * w) // cols, w - 1)
+    sums = np.add.reduceat(np.add.reduceat(c, ys, axis=0), xs, axis=1)
+    ny = np.diff(np.r_[ys, h])
+    nx = np.diff(np.r_[xs, w])
+    return sums / np.maximum(ny[:, None] * nx[None, :], 1)
+
+
+def half_blocks(coverage: np.ndarray, rows: int, cols: int, levels: int = LEVELS) -> tuple[np.ndarray, np.ndarray]:
+    """(top, bottom) grey levels of ``rows`` × ``cols`` cells, each cell split in an upper and
+    a lower half (drawn as ``▀`` in the top's colour on the bottom's)."""
+    g = grey_levels(block_mean(coverage, rows * 2, cols), levels)
+    return g[0::2], g[1::2]
+
+
+_SIXEL_RUN = re.compile(rb"(.)\1{3,}")
+
+
+def _sixel_rle(data: bytes) -> bytes:
+    return _SIXEL_RUN.sub(lambda m: b"!%d%c" % (len(m[0]), m[0][0]), data)
+
+
+def sixel(levels: np.ndarray, palette) -> str:
+    """A Sixel picture (DCS … ST) of a (height, width) array of palette indices.
+
+    Every pixel is painted (each level that occurs is one pass of a band), and
+    zero bits leave the screen as it is (P2 = 1), so a band cut short by the
+    picture's last row paints nothing below it.  The raster attributes give the
+    exact size; no graphics newline follows the last band.
+    """
+    lv = np.asarray(levels, dtype=np.uint8)
+    h, w = lv.shape if lv.ndim == 2 else (0, 0)
+    out = [b'\x1bP0;1;0q"1;1;%d;%d' % (w, h)]
+    if h and w:
+        used = np.unique(lv)
+        for c in used:
+            r, g, b = (int(round(v * 100 / 255)) for v in palette[int(c)])
+            out.append(b"#%d;2;%d;%d;%d" % (int(c), r, g, b))
+        weights = (1 << np.arange(6, dtype=np.uint8))[:, None]
+        bands = []
+        for top in range(0, h, 6):
+            band = lv[top : top + 6]
+            passes = []
+            for c in np.unique(band):
+                bits = ((band == c) * weights[: len(band)]).sum(axis=0).astype(np.uint8)
+                line = (bits + 63).tobytes().rstrip(b"?")
+                passes.append(b"#%d" % int(c) + _sixel_rle(line))
+            bands.append(b"$".join(passes))
+        out.append(b"-".join(bands))
+    out.append(b"\x1b\\")
+    return b"".join(out).decode("ascii")
+
+
+_KITTY_CHUNK = 4096
+
+
+def kitty_image(rgb: np.ndarray, image_id: int, cols: int, rows: int) -> str:
+    """Kitty's graphics protocol: replace image ``image_id`` by ``rgb`` (a PNG) and place it
+    virtually over ``cols`` × ``rows`` cells (the cells then hold :func:`kitty_cells`).
+    Quiet (q=2): the terminal answers nothing that would reach the app as keys."""
+    import base64
+    import io
+
+    from PIL import Image
+
+    buf = io.BytesIO()
+    Image.fromarray(np.asarray(rgb, dtype=np.uint8), "RGB").save(buf, format="png", compress_level=1)
+    data = base64.b64encode(buf.getvalue()).decode("ascii")
+    parts = [f"\x1b_Ga=d,d=I,i={image_id},q=2\x1b\\"]
+    chunks = [data[i : i + _KITTY_CHUNK] for i in range(0, len(data), _KITTY_CHUNK)] or [""]
+    for k, chunk in enumerate(chunks):
+        more = int(k < len(chunks) - 1)
+        keys = f"a=t,f=100,t=d,i={image_id},q=2,m={more}" if k == 0 else f"m={more},q=2"
+        parts.append(f"\x1b_G{keys};{chunk}\x1b\\")
+    parts.append(f"\x1b_Ga=p,U=1,i={image_id},c={cols},r={rows},q=2\x1b\\")
+    return "".join(parts)
+
+
+def kitty_cells(row: int, col0: int, col1: int, diacritics) -> str:
+    """The placeholder cells of row ``row``, columns ``col0`` … ``col1 - 1`` of a virtual
+    placement (U+10EEEE, then the row's and the column's diacritic); the image's id is the
+    cells' foreground colour."""
+    mark = chr(0x10EEEE)
+    r = chr(diacritics[row])
+    return "".join(mark + r + chr(diacritics[c]) for c in range(col0, col1))
