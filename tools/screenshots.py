@@ -1,4 +1,4 @@
-"""Regenerate the README's screenshot of the terminal app, as the app itself saves it (SVG).
+"""Regenerate the README's screenshots of the terminal app, as the app itself saves them (SVG).
 
     .venv/bin/python tools/screenshots.py [--out docs/images] [--size 120x40]
 
@@ -7,7 +7,10 @@ session walkthrough makes it — ``fontsession new`` and two ``fontsession
 add`` (PT Serif's ``R``, Bitter's ``g``, copied from ``templates/fonts``) —
 then the app opens it headless (``App.run_test``), waits until the session
 worker is idle and the preview shows the current revision, and saves the
-screen with ``App.save_screenshot`` as ``tui.svg``.  The template cache is
+screen with ``App.save_screenshot`` as ``tui.svg``.  Then the same session at
+80×24 twice, the preview drawn as text the two ways a terminal without
+pictures can show it (``FONTSESSION_PREVIEW``): grey half blocks
+(``preview-blocks-80x24.svg``) and braille dots (``preview-braille-80x24.svg``).  The template cache is
 the usual one (``$FONTSESSION_CACHE``); a cold cache is built first, which
 takes a minute or two.  To look at the SVG as a picture:
 ``rsvg-convert -o /tmp/tui.png docs/images/tui.svg``.
@@ -45,10 +48,11 @@ def make_session(folder: Path) -> Path:
     return path
 
 
-async def shoot(path: Path, out: Path, size: tuple[int, int]) -> None:
+async def shoot(path: Path, out: Path, size: tuple[int, int], preview: str = "") -> None:
     from fontsession.tui.app import FontsessionApp
     from fontsession.tui.preview import FontPreview
 
+    os.environ["FONTSESSION_PREVIEW"] = preview  # read when the preview is mounted ("": as detected)
     app = FontsessionApp(path)
     async with app.run_test(size=size) as pilot:
         await app.runner.wait_idle()
@@ -81,11 +85,14 @@ def main(argv: list[str] | None = None) -> int:
         path = make_session(folder)
         here = os.getcwd()
         os.chdir(folder)  # the app shows the session's name, not the temporary folder
+        shots = [("tui.svg", (cols, rows), "")]
+        shots += [(f"preview-{mode}-80x24.svg", (80, 24), mode) for mode in ("blocks", "braille")]
         try:
-            asyncio.run(shoot(Path(path.name), out / "tui.svg", (cols, rows)))
+            for name, size, preview in shots:
+                asyncio.run(shoot(Path(path.name), out / name, size, preview))
+                print(out / name)
         finally:
             os.chdir(here)
-    print(out / "tui.svg")
     return 0
 
 

@@ -16,6 +16,7 @@ sizes (a waterfall, :func:`raster.waterfall`).
 
 from __future__ import annotations
 
+import os
 import random
 import time
 from dataclasses import dataclass
@@ -53,15 +54,24 @@ try:  # the import asks the terminal what it can show: it must happen before the
     import textual_image.renderable as _detected
     from textual_image._terminal import get_cell_size as _cell_size
     from textual_image.renderable.sixel import Image as _Sixel
-    from textual_image.renderable.tgp import _NUMBER_TO_DIACRITIC as _KITTY_MARKS
     from textual_image.renderable.tgp import Image as _TGP
 except Exception:  # no terminal at all (a closed stdout), or no textual-image: text only
     _detected = None
+try:  # Kitty's numbering of rows and columns by combining marks (a table of its protocol)
+    from textual_image.renderable.tgp import _NUMBER_TO_DIACRITIC as _KITTY_MARKS
+except Exception:
+    _KITTY_MARKS = ()
 
 INK_RGB = (235, 235, 225)
 INK = "rgb({},{},{})".format(*INK_RGB)
 #: a real picture is printed: dark ink on paper
 PRINT_INK, PRINT_PAPER = (20, 20, 20), (250, 250, 247)
+
+#: how the preview is drawn: a terminal's pictures (Sixel, Kitty's graphics protocol) or text
+MODES = ("sixel", "kitty", "blocks", "braille")
+#: the text drawing where the terminal shows no pictures (chosen by looking at both at 80×24:
+#: docs/images/preview-blocks-80x24.svg and preview-braille-80x24.svg)
+TEXT_MODE = "braille"
 
 
 def graphics_protocol() -> str | None:
@@ -76,13 +86,27 @@ def graphics_protocol() -> str | None:
     return None
 
 
+def preview_mode() -> str:
+    """One of :data:`MODES`: ``$FONTSESSION_PREVIEW`` where it names one, else the terminal's
+    graphics protocol, else :data:`TEXT_MODE` (anything else in the variable counts as unset)."""
+    asked = os.environ.get("FONTSESSION_PREVIEW", "").strip().lower()
+    if asked in MODES:
+        return asked
+    return graphics_protocol() or TEXT_MODE
+
+
 def cell_size() -> tuple[int, int]:
     """A terminal cell in pixels (width, height), as the terminal told textual-image (or 10 × 20)."""
     try:
         c = _cell_size()
-        return max(int(c.width), 1), max(int(c.height), 1)
+        w, h = int(c.width), int(c.height)
+        return (w, h) if w > 0 and h > 0 else (10, 20)
     except Exception:
         return 10, 20
+
+
+if graphics_protocol():  # ask the cell size now: once the app runs, its input thread owns stdin
+    cell_size()
 
 
 class GlyphLines(Canvas):
@@ -130,23 +154,60 @@ class GlyphLines(Canvas):
 _NO_CELLS = ((ControlType.CURSOR_FORWARD, 0),)
 
 
+class PictureLine(Strip):
+    """Columns ``a`` … ``a + cell_length - 1`` of line ``y`` of a picture, drawn by ``draw(y, a, b)``
+    (segments that take exactly those cells).
+
+    Textual cuts the strips of a line where another widget overlaps it
+    (:meth:`divide`) and where a partial update starts or ends (:meth:`crop`),
+    counting every character of a segment as a cell, so a graphics string cut
+    there would come out truncated: an unterminated DCS or APC that swallows the
+    rest of the frame.  Here every piece is drawn anew as the picture of its own
+    columns.
+    """
+
+    __slots__ = ("_draw", "_y", "_a")
+
+    def __init__(self, draw, y: int, a: int, b: int):
+        self._draw, self._y, self._a = draw, y, a
+        super().__init__(draw(y, a, b), b - a)
+
+    def crop(self, start: int, end: int | None = None) -> Strip:
+        n = self.cell_length
+        start, end = max(0, start), n if end is None else min(end, n)
+        if start == 0 and end == n:
+            return self
+        if end <= start:
+            return Strip([], 0)
+        return PictureLine(self._draw, self._y, self._a + start, self._a + end)
+
+    def divide(self, cuts) -> list[Strip]:
+        pieces, pos = [], 0
+        for cut in (c for c in cuts if c <= self.cell_length):
+            pieces.append(self.crop(pos, cut))
+            pos = cut
+        return pieces
+
+
 class Picture(Widget):
     """The preview lines as a grey picture: Sixel, Kitty's graphics protocol, or half blocks.
 
     Textual composes the screen line by line: it moves the cursor to a line,
     writes each widget's strip of it one after another, then ``\\n``; the
     strip of a widget must leave the cursor where its cells end, on its line.
-    So every line of the picture carries its own part of it:
+    So every line of the picture carries its own part of it (a
+    :class:`PictureLine`, which stays whole where Textual cuts it):
 
     * Sixel: the line's band of pixels as a picture of its own, written at the
       cursor between DECSC and DECRC (a terminal may move the cursor after a
       picture as it likes) and followed by a move right over the line's cells.
       Textual redraws any line alone (a toast gone, a partial update): the
-      line's picture comes with it.  xterm scrolls the screen when a picture
-      reaches its last row, so a line there is drawn in half blocks.
-    * Kitty: the image is sent once with the first line drawn (same id: it
-      replaces the one before) and every cell is a placeholder character
-      that names the image, its row and its column.
+      line's picture comes with it, and text written over it (a toast, a
+      dialog) wipes it where it is written.  xterm scrolls the screen when a
+      picture reaches its last row, so a line there is drawn in half blocks.
+    * Kitty: every line is an image of its own (id: the widget's base id plus
+      the line), sent with the line and placed virtually; its cells are
+      placeholder characters that name the image (their colour) and the column.
     * Text: each cell split in two grey half blocks (``▀``), from the same
       coverage.  Also what a graphics terminal shows where the screen is not
       the active one (under a dialog, which tints what is behind it).
@@ -168,7 +229,9 @@ class Picture(Widget):
         self.cell = (1, 2)
         self.lit = 0  # pixels at least half inked in the last redraw (tests read it)
         self.resolution: str | None = None  # the protocol the coverage was made for (None: half blocks)
-        self._image_id = random.randrange(1, 1 << 24)  # Kitty: the id of this widget's image (24 bits)
+        #: Kitty: the id of line 0's image (line y's is this + y), 24 bits (a colour) with room for the lines
+        self.image_id = random.randrange(1, (1 << 24) - 4096)
+        self.drawn = (0, 0)  # the size (columns, rows) the coverage was made for
         self._levels = None
         self._blocks = None
         self._strips: dict = {}
@@ -179,19 +242,24 @@ class Picture(Widget):
         self.redraw()
 
     def redraw(self) -> None:
+        self._rasterise()
+        self.refresh()
+
+    def _rasterise(self) -> None:
+        """The coverage of the lines at the widget's size (remembered: :attr:`drawn`)."""
         cols, rows = self.size.width, self.size.height
         self.coverage = self._levels = self._blocks = None
         self._strips.clear()
         self.lit = 0
+        self.drawn = (cols, rows)
         if cols > 0 and rows > 0 and self.glyphs:
             self.resolution = self.protocol
-            if self.protocol == "kitty" and max(cols, rows) > len(_KITTY_MARKS):
-                self.resolution = None  # more cells than the placeholders can number
+            if self.protocol == "kitty" and (cols > len(_KITTY_MARKS) or rows > 4096):
+                self.resolution = None  # more columns than the placeholders can number
             cw, ch = self.cell = cell_size() if self.resolution else (1, 2)
             cov = text_coverage(self.glyphs, self.metrics, cols * cw, rows * ch, self.choices, self.flow)
             self.coverage = cov
             self.lit = int((cov >= 0.5).sum())
-        self.refresh()
 
     def on_resize(self, event) -> None:
         self.redraw()
@@ -223,7 +291,7 @@ class Picture(Widget):
 
     def _text_line(self, y: int, x0: int, x1: int, palette) -> Strip:
         if self._blocks is None:
-            rows, cols = self.size.height, self.size.width
+            cols, rows = self.drawn
             self._blocks = half_blocks(self.coverage, rows, cols)
         top, bottom = self._blocks[0][y, x0:x1], self._blocks[1][y, x0:x1]
         segments = []
@@ -232,29 +300,32 @@ class Picture(Widget):
             segments.append(Segment("▀" if t != b else " ", self._style(t, b, palette)))
         return Strip(Segment.simplify(segments), x1 - x0)
 
-    def _sixel_line(self, y: int, x0: int, x1: int, palette) -> Strip:
+    def _grey(self) -> np.ndarray:
         if self._levels is None:
             self._levels = grey_levels(self.coverage)
-        cw, ch = self.cell
-        band = self._levels[y * ch : (y + 1) * ch, x0 * cw : x1 * cw]
-        data = "\x1b7" + sixel(band, palette) + "\x1b8" + f"\x1b[{x1 - x0}C"
-        return Strip([Segment(data, None, _NO_CELLS)], x1 - x0)
+        return self._levels
 
-    def _kitty_line(self, y: int, x0: int, x1: int, first: bool, palette) -> Strip:
-        i = self._image_id
+    def _sixel_cells(self, y: int, a: int, b: int) -> list[Segment]:
+        cw, ch = self.cell
+        band = self._grey()[y * ch : (y + 1) * ch, a * cw : b * cw]
+        data = "\x1b7" + sixel(band, self._colours()) + "\x1b8" + f"\x1b[{b - a}C"
+        return [Segment(data, None, _NO_CELLS)]
+
+    def _kitty_cells(self, y: int, a: int, b: int) -> list[Segment]:
+        cw, ch = self.cell
+        i = self.image_id + y
+        rgb = np.asarray(self._colours(), dtype=np.uint8)[self._grey()[y * ch : (y + 1) * ch]]
         style = Style(color=f"rgb({i >> 16 & 255},{i >> 8 & 255},{i & 255})")
-        segments = []
-        if first:
-            if self._levels is None:
-                self._levels = grey_levels(self.coverage)
-            rgb = np.asarray(palette, dtype=np.uint8)[self._levels]
-            segments.append(Segment(kitty_image(rgb, i, self.size.width, self.size.height), None, _NO_CELLS))
+        # the whole line's image with every piece of it (a piece may be all that is drawn)
+        segments = [Segment(kitty_image(rgb, i, self.drawn[0], 1), None, _NO_CELLS)]
         # one segment a cell: Textual cuts lines at cell boundaries, never inside a placeholder
-        segments += [Segment(kitty_cells(y, x, x + 1, _KITTY_MARKS), style) for x in range(x0, x1)]
-        return Strip(segments, x1 - x0)
+        segments += [Segment(kitty_cells(0, x, x + 1, _KITTY_MARKS), style) for x in range(a, b)]
+        return segments
 
     def render_lines(self, crop) -> list[Strip]:
         x0, x1 = crop.x, crop.right
+        if self.drawn != (self.size.width, self.size.height):  # resized, and not yet told
+            self._rasterise()
         if self.coverage is None:
             blank = Strip.blank(crop.width, self.rich_style)
             return [blank] * crop.height
@@ -264,15 +335,15 @@ class Picture(Widget):
             last_row = self.app.size.height - 1 - self.region.y  # the screen's last row, in the picture
         except Exception:
             last_row = -1
-        key = (graphics, x0, x1, crop.y, last_row)
+        key = (graphics, x0, x1, last_row)
         lines = []
         for y in range(crop.y, crop.bottom):
             cached = self._strips.get((y, *key))
             if cached is None:
                 if graphics == "sixel" and y != last_row:
-                    cached = self._sixel_line(y, x0, x1, palette)
+                    cached = PictureLine(self._sixel_cells, y, x0, x1)
                 elif graphics == "kitty":
-                    cached = self._kitty_line(y, x0, x1, y == crop.y, palette)
+                    cached = PictureLine(self._kitty_cells, y, x0, x1)
                 else:
                     cached = self._text_line(y, x0, x1, palette)
                     for line_filter in self.app.get_line_filters():
@@ -320,11 +391,12 @@ class FontPreview(Vertical):
         self.sample_text: str | None = None
         self._before_edit: str | None = None
         self.shown_at = 0.0
+        self.mode = TEXT_MODE  # one of MODES, set on mount
 
     def on_mount(self) -> None:
-        protocol = graphics_protocol()
-        self.query_one(Picture).protocol = protocol
-        self.set_class(protocol is not None, "graphics")
+        self.mode = preview_mode()
+        self.query_one(Picture).protocol = self.mode if self.mode in ("sixel", "kitty") else None
+        self.set_class(self.mode != "braille", "graphics")  # the Picture shown, not the braille dots
 
     def compose(self) -> ComposeResult:
         yield Static("", id="preview-title")
