@@ -308,19 +308,23 @@ class Picture(Widget):
     def _sixel_cells(self, y: int, a: int, b: int) -> list[Segment]:
         cw, ch = self.cell
         band = self._grey()[y * ch : (y + 1) * ch, a * cw : b * cw]
-        data = "\x1b7" + sixel(band, self._colours()) + "\x1b8" + f"\x1b[{b - a}C"
+        # blank the cells first (ECH: no cursor move), so no text stays under the picture
+        data = f"\x1b[{b - a}X\x1b7" + sixel(band, self._colours()) + "\x1b8" + f"\x1b[{b - a}C"
         return [Segment(data, None, _NO_CELLS)]
 
     def _kitty_cells(self, y: int, a: int, b: int) -> list[Segment]:
         cw, ch = self.cell
         i = self.image_id + y
         rgb = np.asarray(self._colours(), dtype=np.uint8)[self._grey()[y * ch : (y + 1) * ch]]
-        style = Style(color=f"rgb({i >> 16 & 255},{i >> 8 & 255},{i & 255})")
-        # the whole line's image with every piece of it (a piece may be all that is drawn)
-        segments = [Segment(kitty_image(rgb, i, self.drawn[0], 1), None, _NO_CELLS)]
-        # one segment a cell: Textual cuts lines at cell boundaries, never inside a placeholder
-        segments += [Segment(kitty_cells(0, x, x + 1, _KITTY_MARKS), style) for x in range(a, b)]
-        return segments
+        # the whole line's image with every piece of it (a piece may be all that is drawn), then
+        # the cells, their colour the image's id: written as is, for Rich would turn it into the
+        # nearest colour of a smaller palette where it does not know the terminal's
+        colour = f"\x1b[38;2;{i >> 16 & 255};{i >> 8 & 255};{i & 255}m"
+        return [
+            Segment(kitty_image(rgb, i, self.drawn[0], 1) + colour, None, _NO_CELLS),
+            Segment(kitty_cells(0, a, b, _KITTY_MARKS)),
+            Segment("\x1b[39m", None, _NO_CELLS),
+        ]
 
     def render_lines(self, crop) -> list[Strip]:
         x0, x1 = crop.x, crop.right

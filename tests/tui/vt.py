@@ -5,7 +5,8 @@ cursor moves, ``\\r``, ``\\n``, DECSC/DECRC, SGR colours, text, Sixel
 pictures in DCS and Kitty's graphics protocol in APC) onto a grid of
 cells and a picture of pixels, as xterm does:
 
-* text written into a cell wipes the Sixel pixels of that cell;
+* text written into a cell wipes the Sixel pixels of that cell, and so does
+  ECH (``CSI n X``), which blanks cells without moving the cursor;
 * a Sixel picture is placed at the cursor; one that reaches the screen's
   last row scrolls the screen by a line (xterm's VT340 rule), and so does
   ``\\n`` on the last row — :attr:`Terminal.scrolled` counts them;
@@ -172,6 +173,12 @@ class Terminal:
             self.y = max(self.y - ((nums[0] if nums else 1) or 1), 0)
         elif final == "B":
             self.y = min(self.y + ((nums[0] if nums else 1) or 1), self.rows - 1)
+        elif final == "X":  # ECH: blank cells from the cursor on (text and pixels), no move
+            n = min((nums[0] if nums else 1) or 1, self.cols - self.x)
+            for x in range(self.x, self.x + n):
+                self.text[self.y][x], self.fg[self.y][x] = " ", None
+            px, py = self.x * self.cw, self.y * self.ch
+            self.painted[py : py + self.ch, px : px + n * self.cw] = False
         elif final == "m":
             self._sgr(params)
         elif final == "J" and nums[:1] == [2]:

@@ -1,0 +1,236 @@
+"""The preview as a real picture (issue 21): Sixel and Kitty's graphics protocol, forced, in Pilot.
+
+Every frame the app would write to the terminal is recorded (what
+``App._display`` writes, rendered from the same update) and played on the
+small terminal of :mod:`vt`, which decodes the Sixel strings and the Kitty
+images independently of the app.  Then, on that screen:
+
+* the picture decoded is the raster it was made from (the preview's own
+  coverage: same size, grey levels within one step) and it sits exactly on
+  the preview's cells, with no pixel of it anywhere else;
+* nothing scrolled, and every line of text outside the picture is what
+  Textual composed for it (the title bar on the first line, the footer once,
+  on the last line, the panel headings where they belong);
+* a toast over the picture, a dialog over the screen and a resize leave it
+  whole once they are gone.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from rich.control import Control
+from textual._compositor import CompositorUpdate
+from tui_fixtures import LORA, open_app, settle
+from vt import PLACEHOLDER, Terminal
+
+from fontsession.session import Session
+from fontsession.tui import preview as preview_module
+from fontsession.tui.preview import PRINT_INK, PRINT_PAPER, FontPreview, GlyphLines, Picture
+from fontsession.tui.raster import COVERAGE, text_mask
+
+CELL = (7, 15)  # not a multiple of a sixel band (6 rows): the last band of a line is cut short
+SIZE = (80, 24)
+
+
+@pytest.fixture
+def graphics(monkeypatch, session_path, tui_env):
+    """``graphics("sixel" | "kitty")``: the app on a one-revision session, its preview forced to
+    that protocol, and a list that receives every frame it writes."""
+    with Session.create(session_path, templates=tui_env["templates"], cache=tui_env["cache"]) as s:
+        s.add([f"{LORA}:A"], message="add A")
+    monkeypatch.setattr(preview_module, "cell_size", lambda: CELL)
+
+    def make(protocol: str):
+        monkeypatch.setenv("FONTSESSION_PREVIEW", protocol)
+        app = open_app(session_path, tui_env)
+        frames: list[str] = []
+        display = app._display
+
+        def record(screen, renderable):  # what App._display writes to a terminal (not headless)
+            if isinstance(renderable, CompositorUpdate):
+                cursor = screen.outer_size.clamp_offset(app.cursor_position)
+                frames.append(renderable.render_segments(app.console) + Control.move_to(*cursor).segment.text)
+            display(screen, renderable)
+
+        app._display = record
+        return app, frames
+
+    return make
+
+
+def _play(frames: list[str], term: Terminal | None = None) -> Terminal:
+    term = term or Terminal(*SIZE, cell=CELL)
+    for frame in frames:
+        term.feed(frame)
+    frames.clear()
+    return term
+
+
+def _composed_lines(app) -> list[str]:
+    """The text Textual composed for every line (graphics strings left out)."""
+    strips = app.screen._compositor.render_strips()
+    return ["".join(seg.text for seg in strip if not seg.control) for strip in strips]
+
+
+def _decoded(term: Terminal, picture: Picture) -> tuple[np.ndarray, np.ndarray]:
+    """The pixels on the preview's cells as coverage (0 paper … 1 ink), and which of them were painted."""
+    r = picture.region
+    cw, ch = CELL
+    ys, xs = slice(r.y * ch, r.bottom * ch), slice(r.x * cw, r.right * cw)
+    rgb = term.picture()[ys, xs].astype(float)
+    painted = term.painted[ys, xs].copy()
+    if term.kitty_images:  # Kitty's pictures are shown through their cells, not painted
+        painted = rgb.sum(axis=2) > 0
+    cov = (PRINT_PAPER[0] - rgb[..., 0]) / (PRINT_PAPER[0] - PRINT_INK[0])
+    return cov, painted
+
+
+def _assert_picture_is_the_raster(term: Terminal, app) -> None:
+    picture = app.main.query_one(Picture)
+    r = picture.region
+    cw, ch = CELL
+    assert picture.coverage is not None and picture.coverage.shape == (r.height * ch, r.width * cw)
+    cov, painted = _decoded(term, picture)
+    assert painted.all(), f"{(~painted).sum()} pixels of the preview were not drawn"
+    diff = np.abs(cov - picture.coverage)
+    assert diff.max() <= 1 / 15 + 0.01  # 16 grey levels: at most one step off
+    assert diff.mean() < 0.02
+    # and that raster is the glyphs: the braille path's own fill of the same lines at the same
+    # size (a scanline fill, not FreeType) lights the pixels a third covered
+    mask = text_mask(picture.glyphs, picture.metrics, r.width * cw, r.height * ch, picture.choices, picture.flow)
+    ink = cov >= COVERAGE
+    assert mask.sum() > 2000 and ink.sum() > 2000
+
+    assert (ink & mask).sum() / (ink | mask).sum() > 0.9
+    # no pixel of any picture outside the preview's cells
+    outside = term.painted.copy()
+    outside[r.y * ch : r.bottom * ch, r.x * cw : r.right * cw] = False
+    assert not outside.any()
+
+
+def _assert_layout(term: Terminal, app) -> None:
+    """No scroll; every line outside the picture as Textual composed it; the footer once, last."""
+    assert term.scrolled == 0
+    picture = app.main.query_one(Picture).region
+    expected = _composed_lines(app)
+    shown = term.lines()
+    for y in range(SIZE[1]):
+        if picture.y <= y < picture.bottom:
+            row = shown[y][picture.x : picture.right]
+            assert row.strip() == "", f"text over the picture on line {y}: {row!r}"
+        else:
+            assert shown[y] == expected[y], f"line {y}:\n{shown[y]!r}\n{expected[y]!r}"
+    assert "fontsession" in shown[0]
+    assert "key chars" in shown[1] and "weights" in shown[1]
+    assert [y for y, line in enumerate(shown) if "Import" in line and "Export" in line] == [SIZE[1] - 1]
+
+
+async def _open(pilot) -> None:
+    await settle(pilot)
+    app = pilot.app
+    for _ in range(100):
+        if app.main.query_one(Picture).coverage is not None:
+            break
+        await pilot.pause(0.05)
+    await pilot.pause()
+
+
+@pytest.mark.parametrize("protocol", ["sixel", "kitty"])
+async def test_the_picture_sent_is_the_raster_and_the_layout_holds(graphics, protocol):
+    app, frames = graphics(protocol)
+    async with app.run_test(size=SIZE) as pilot:
+        await _open(pilot)
+        preview = app.main.query_one(FontPreview)
+        assert preview.mode == protocol and preview.has_class("graphics")
+        assert not app.main.query_one(GlyphLines).display  # the braille dots are not shown
+        term = _play(frames)
+        if protocol == "sixel":
+            assert term.sixels >= app.main.query_one(Picture).region.height  # a picture a line
+            assert not term.kitty_images
+        else:
+            assert term.sixels == 0 and len(term.kitty_images) == app.main.query_one(Picture).region.height
+            cells = [c for row in term.text for c in row if c.startswith(PLACEHOLDER)]
+            assert len(cells) == app.main.query_one(Picture).region.area
+        _assert_picture_is_the_raster(term, app)
+        _assert_layout(term, app)
+
+
+@pytest.mark.parametrize("protocol", ["sixel", "kitty"])
+async def test_a_toast_over_the_picture_and_gone_again(graphics, protocol):
+    """The toast's region is redrawn alone, cutting the picture's lines where it starts and ends."""
+    app, frames = graphics(protocol)
+    async with app.run_test(size=SIZE, notifications=True) as pilot:
+        await _open(pilot)
+        term = _play(frames)
+        app.notify("a toast over the preview", timeout=30)
+        await pilot.pause(0.3)
+        term = _play(frames, term)
+        picture = app.main.query_one(Picture).region
+        toast_rows = [y for y, line in enumerate(term.lines()) if "a toast over the preview" in line]
+        assert toast_rows and picture.y <= toast_rows[0] < picture.bottom  # the toast is over the picture
+        app.clear_notifications()
+        await pilot.pause(0.3)
+        term = _play(frames, term)
+        assert not any("a toast" in line for line in term.lines())
+        _assert_picture_is_the_raster(term, app)
+        _assert_layout(term, app)
+
+
+async def test_a_dialog_hides_the_picture_and_closing_it_brings_it_back(graphics):
+    app, frames = graphics("sixel")
+    async with app.run_test(size=SIZE) as pilot:
+        await _open(pilot)
+        term = _play(frames)
+        await pilot.press("a")
+        await settle(pilot)
+        term = _play(frames, term)
+        assert any("Import key characters" in line for line in term.lines())
+        assert not term.painted.any()  # the dialog's screen is text: no pixel of the picture through it
+        await pilot.press("escape")
+        await settle(pilot)
+        term = _play(frames, term)
+        _assert_picture_is_the_raster(term, app)
+        _assert_layout(term, app)
+
+
+async def test_the_preview_full_screen_and_back(graphics):
+    """``z`` gives the preview the whole screen: a new picture at the new size, nothing scrolled."""
+    app, frames = graphics("sixel")
+    async with app.run_test(size=SIZE) as pilot:
+        await _open(pilot)
+        term = _play(frames)
+        small = app.main.query_one(Picture).region
+        await pilot.press("z")
+        await settle(pilot)
+        await pilot.pause(0.2)
+        term = _play(frames, term)
+        big = app.main.query_one(Picture).region
+        assert big.height > small.height * 2
+        assert term.scrolled == 0
+        cov, painted = _decoded(term, app.main.query_one(Picture))
+        last = SIZE[1] - 1
+        drawn = painted[: (min(big.bottom, last) - big.y) * CELL[1]]  # the screen's last line is text
+        assert drawn.all()
+        np.testing.assert_allclose(
+            cov[: drawn.shape[0]], app.main.query_one(Picture).coverage[: drawn.shape[0]], atol=1 / 15 + 0.01
+        )
+        await pilot.press("z")
+        await settle(pilot)
+        await pilot.pause(0.2)
+        term = _play(frames, term)
+        _assert_picture_is_the_raster(term, app)
+        _assert_layout(term, app)
+
+
+def test_the_preview_mode_comes_from_the_variable_or_the_terminal(monkeypatch):
+    for asked, mode in [("sixel", "sixel"), (" Kitty ", "kitty"), ("blocks", "blocks"), ("braille", "braille")]:
+        monkeypatch.setenv("FONTSESSION_PREVIEW", asked)
+        assert preview_module.preview_mode() == mode
+    monkeypatch.setattr(preview_module, "graphics_protocol", lambda: None)
+    for junk in ("", "auto", "png", "\x1b[31m"):  # anything else: as detected (here: no pictures)
+        monkeypatch.setenv("FONTSESSION_PREVIEW", junk)
+        assert preview_module.preview_mode() == preview_module.TEXT_MODE == "braille"
+    monkeypatch.setattr(preview_module, "graphics_protocol", lambda: "sixel")
+    monkeypatch.delenv("FONTSESSION_PREVIEW")
+    assert preview_module.preview_mode() == "sixel"
