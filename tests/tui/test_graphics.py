@@ -21,6 +21,9 @@ import numpy as np
 import pytest
 from rich.control import Control
 from textual._compositor import CompositorUpdate
+from textual.app import App
+from textual.geometry import Region
+from textual.widgets._toast import Toast
 from tui_fixtures import LORA, open_app, settle
 from vt import PLACEHOLDER, Terminal
 
@@ -156,9 +159,28 @@ async def test_the_picture_sent_is_the_raster_and_the_layout_holds(graphics, pro
         _assert_layout(term, app)
 
 
+def _assert_toast_over_picture(term: Terminal, app) -> None:
+    """The toast's text exactly where Textual composed it, no picture under it, the picture around it."""
+    toast = app.screen.query_one(Toast)
+    t, picture = toast.region, app.main.query_one(Picture)
+    p = picture.region
+    assert p.y <= t.y < p.bottom and t.bottom <= p.bottom and p.x < t.x < t.right < p.right  # inside the picture
+    lines = term.lines()
+    for k, strip in enumerate(toast.render_lines(Region(0, 0, t.width, t.height))):
+        composed = "".join(seg.text for seg in strip if not seg.control)
+        assert lines[t.y + k][t.x : t.right] == composed
+    cov, painted = _decoded(term, picture)
+    cw, ch = CELL
+    under = np.zeros_like(painted)
+    under[(t.y - p.y) * ch : (t.bottom - p.y) * ch, (t.x - p.x) * cw : (t.right - p.x) * cw] = True
+    assert not painted[under].any() and painted[~under].all()
+    assert np.abs(cov - picture.coverage)[~under].max() <= 1 / 15 + 0.01
+
+
 @pytest.mark.parametrize("protocol", ["sixel", "kitty"])
 async def test_a_toast_over_the_picture_and_gone_again(graphics, protocol):
-    """The toast's region is redrawn alone, cutting the picture's lines where it starts and ends."""
+    """The toast's region is redrawn alone (a partial update cuts the picture's lines where the toast
+    starts and ends), then the whole screen with it (its cells between two pieces of each line)."""
     app, frames = graphics(protocol)
     async with app.run_test(size=SIZE, notifications=True) as pilot:
         await _open(pilot)
@@ -166,9 +188,12 @@ async def test_a_toast_over_the_picture_and_gone_again(graphics, protocol):
         app.notify("a toast over the preview", timeout=30)
         await pilot.pause(0.3)
         term = _play(frames, term)
-        picture = app.main.query_one(Picture).region
-        toast_rows = [y for y, line in enumerate(term.lines()) if "a toast over the preview" in line]
-        assert toast_rows and picture.y <= toast_rows[0] < picture.bottom  # the toast is over the picture
+        _assert_toast_over_picture(term, app)
+        app.screen.refresh()  # the whole screen at once
+        await pilot.pause(0.3)
+        assert frames and frames[-1].startswith("\x1b[1;1H")  # a full update: from the first cell
+        term = _play(frames, term)
+        _assert_toast_over_picture(term, app)
         app.clear_notifications()
         await pilot.pause(0.3)
         term = _play(frames, term)
@@ -207,14 +232,8 @@ async def test_the_preview_full_screen_and_back(graphics):
         term = _play(frames, term)
         big = app.main.query_one(Picture).region
         assert big.height > small.height * 2
-        assert term.scrolled == 0
-        cov, painted = _decoded(term, app.main.query_one(Picture))
-        last = SIZE[1] - 1
-        drawn = painted[: (min(big.bottom, last) - big.y) * CELL[1]]  # the screen's last line is text
-        assert drawn.all()
-        np.testing.assert_allclose(
-            cov[: drawn.shape[0]], app.main.query_one(Picture).coverage[: drawn.shape[0]], atol=1 / 15 + 0.01
-        )
+        _assert_picture_is_the_raster(term, app)
+        assert term.scrolled == 0 and not any("key chars" in line for line in term.lines())
         await pilot.press("z")
         await settle(pilot)
         await pilot.pause(0.2)
@@ -234,3 +253,39 @@ def test_the_preview_mode_comes_from_the_variable_or_the_terminal(monkeypatch):
     monkeypatch.setattr(preview_module, "graphics_protocol", lambda: "sixel")
     monkeypatch.delenv("FONTSESSION_PREVIEW")
     assert preview_module.preview_mode() == "sixel"
+
+
+class PictureAlone(App):
+    """A picture over the whole screen, down to its last line (the app's screens keep a footer there)."""
+
+    def compose(self):
+        yield Picture(id="alone", protocol="sixel")
+
+
+async def test_the_screens_last_line_is_drawn_in_text(monkeypatch):
+    """xterm scrolls the screen when a Sixel picture reaches its last line: that line is half blocks."""
+    monkeypatch.setattr(preview_module, "cell_size", lambda: CELL)
+    square = [np.array([[100, 0], [600, 0], [600, 700], [100, 700]], float)]
+    metrics = {"units_per_em": 1000, "ascender": 800, "descender": -200, "advances": {"I": 700}}
+    app = PictureAlone()
+    frames: list[str] = []
+    display = app._display
+
+    def record(screen, renderable):
+        if isinstance(renderable, CompositorUpdate):
+            frames.append(renderable.render_segments(app.console))
+        display(screen, renderable)
+
+    app._display = record
+    async with app.run_test(size=(20, 6)) as pilot:
+        picture = app.query_one(Picture)
+        picture.styles.height = "1fr"
+        picture.show({"I": square}, metrics, choices=(("I",),))
+        await pilot.pause(0.2)
+        term = _play(frames, Terminal(20, 6, cell=CELL))
+        cw, ch = CELL
+        assert term.scrolled == 0
+        assert term.painted[: 5 * ch].all() and not term.painted[5 * ch :].any()
+        assert "▀" in term.lines()[5] or term.lines()[5].strip() == ""
+        cov = (PRINT_PAPER[0] - term.picture()[: 5 * ch, :, 0].astype(float)) / (PRINT_PAPER[0] - PRINT_INK[0])
+        assert np.abs(cov - picture.coverage[: 5 * ch]).max() <= 1 / 15 + 0.01

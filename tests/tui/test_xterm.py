@@ -77,7 +77,7 @@ def _cells(win: np.ndarray) -> tuple[int, int] | None:
 
 
 def _paper(win: np.ndarray) -> np.ndarray:
-    return (np.abs(win.astype(float) - PAPER).max(axis=2) <= 1)
+    return np.abs(win.astype(float) - PAPER).max(axis=2) <= 1
 
 
 def _wait(display: Display, ready, what: str, deadline: float) -> np.ndarray:

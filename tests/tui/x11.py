@@ -93,7 +93,17 @@ class Display:
     def __enter__(self) -> Display:
         read, write = os.pipe()
         server = subprocess.Popen(
-            ["Xvfb", "-displayfd", str(write), "-screen", "0", f"{self.width}x{self.height}x24", "-nolisten", "tcp", "-wr"],
+            [
+                "Xvfb",
+                "-displayfd",
+                str(write),
+                "-screen",
+                "0",
+                f"{self.width}x{self.height}x24",
+                "-nolisten",
+                "tcp",
+                "-wr",
+            ],
             pass_fds=(write,),
             stdout=subprocess.DEVNULL,
             stderr=subprocess.DEVNULL,
@@ -133,13 +143,17 @@ class Display:
 
     def start(self, argv: list[str], env: dict | None = None) -> subprocess.Popen:
         """A program on this display (stopped with the display)."""
-        proc = subprocess.Popen(argv, env=dict(env or os.environ, DISPLAY=self.name), stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        proc = subprocess.Popen(
+            argv, env=dict(env or os.environ, DISPLAY=self.name), stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL
+        )
         self.procs.insert(1, proc)  # stopped before the server
         return proc
 
     def shot(self) -> np.ndarray:
         """The whole screen, (height, width, 3) uint8: ``xwd -root | xwdtopnm``."""
-        xwd = subprocess.run(["xwd", "-root", "-silent", "-display", self.name], capture_output=True, check=True, timeout=20)
+        xwd = subprocess.run(
+            ["xwd", "-root", "-silent", "-display", self.name], capture_output=True, check=True, timeout=20
+        )
         pnm = subprocess.run(["xwdtopnm"], input=xwd.stdout, capture_output=True, check=True, timeout=20)
         return np.asarray(Image.open(io.BytesIO(pnm.stdout)).convert("RGB"))
 
