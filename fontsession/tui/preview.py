@@ -1,10 +1,13 @@
 """The live preview: the sample text (by default the alphabet, the digits and a pangram) set in the generated glyphs.
 
-Always drawn at sub-cell resolution (braille dots, FreeType's nonzero fill
-of the generated polygons: :func:`raster.text_mask`); where the terminal
-speaks a graphics protocol (Kitty's or Sixel, as ``textual-image`` detects
-it before the app starts) the same lines are also shown as a real,
-anti-aliased picture (:func:`raster.text_image`).
+Where the terminal speaks a graphics protocol (Sixel or Kitty's, as
+``textual-image`` finds out before the app starts) the lines are a real
+grey picture, anti-aliased (FreeType's coverage, :func:`raster.text_coverage`),
+drawn by :class:`Picture` inside Textual's own frames.  Elsewhere they are
+braille dots (:class:`GlyphLines`, :func:`raster.text_mask`): at 80×24 they
+read better than grey half blocks, which have a quarter of the dots
+(``docs/images/preview-braille-80x24.svg`` beside ``preview-blocks-80x24.svg``).
+``FONTSESSION_PREVIEW=sixel|kitty|blocks|braille`` overrides the choice.
 
 The sample text is edited in place (``p`` or the palette's "Sample text"):
 an input replaces the title line, the preview follows every key, ``↑``/``↓``

@@ -24,13 +24,15 @@ from textual._compositor import CompositorUpdate
 from textual.app import App
 from textual.geometry import Region
 from textual.widgets._toast import Toast
-from tui_fixtures import LORA, open_app, settle
+from tui_fixtures import LORA, ROBOTO, open_app, settle
 from vt import PLACEHOLDER, Terminal
 
 from fontsession.session import Session
 from fontsession.tui import preview as preview_module
+from fontsession.tui.panels import HistoryList
 from fontsession.tui.preview import PRINT_INK, PRINT_PAPER, FontPreview, GlyphLines, Picture
 from fontsession.tui.raster import COVERAGE, text_mask
+from fontsession.tui.screens.compare import CompareScreen
 
 CELL = (7, 15)  # not a multiple of a sixel band (6 rows): the last band of a line is cut short
 SIZE = (80, 24)
@@ -112,18 +114,25 @@ def _assert_picture_is_the_raster(term: Terminal, app) -> None:
     assert not outside.any()
 
 
-def _assert_layout(term: Terminal, app) -> None:
-    """No scroll; every line outside the picture as Textual composed it; the footer once, last."""
+def _assert_lines(term: Terminal, app, pictures: list[Picture]) -> None:
+    """No scroll; every line outside the pictures as Textual composed it, the footer's only once."""
     assert term.scrolled == 0
-    picture = app.main.query_one(Picture).region
     expected = _composed_lines(app)
     shown = term.lines()
     for y in range(SIZE[1]):
-        if picture.y <= y < picture.bottom:
-            row = shown[y][picture.x : picture.right]
+        over = [p.region for p in pictures if p.region.y <= y < p.region.bottom]
+        if over:
+            row = shown[y][over[0].x : over[0].right]
             assert row.strip() == "", f"text over the picture on line {y}: {row!r}"
         else:
             assert shown[y] == expected[y], f"line {y}:\n{shown[y]!r}\n{expected[y]!r}"
+    assert all(line != shown[-1] for line in shown[:-1])
+
+
+def _assert_layout(term: Terminal, app) -> None:
+    """The main screen: its lines, the title bar first, the panel headings below it, the footer last."""
+    _assert_lines(term, app, [app.main.query_one(Picture)])
+    shown = term.lines()
     assert "fontsession" in shown[0]
     assert "key chars" in shown[1] and "weights" in shown[1]
     assert [y for y, line in enumerate(shown) if "Import" in line and "Export" in line] == [SIZE[1] - 1]
@@ -289,3 +298,40 @@ async def test_the_screens_last_line_is_drawn_in_text(monkeypatch):
         assert "▀" in term.lines()[5] or term.lines()[5].strip() == ""
         cov = (PRINT_PAPER[0] - term.picture()[: 5 * ch, :, 0].astype(float)) / (PRINT_PAPER[0] - PRINT_INK[0])
         assert np.abs(cov - picture.coverage[: 5 * ch]).max() <= 1 / 15 + 0.01
+
+
+async def test_a_screenshot_of_the_app_holds_no_graphics_string(graphics):
+    """Textual's own screenshot (SVG, the command palette's) while the preview is a Sixel picture:
+    the picture's cells are empty there, and none of its data turns into text."""
+    app, frames = graphics("sixel")
+    async with app.run_test(size=SIZE) as pilot:
+        await _open(pilot)
+        assert any("\x1bP0;1;0q" in frame for frame in frames)  # the terminal got the pictures
+        svg = app.export_screenshot()
+        assert "revision" in svg and "Import" in svg
+        assert "\x1b" not in svg and "0;1;0q" not in svg and "&quot;1;1;" not in svg
+
+
+async def test_compare_shows_two_pictures_each_its_own(graphics, session_path, tui_env):
+    """The compare view: two previews one above the other, two pictures, each its revision's raster."""
+    with Session.open(session_path, cache=tui_env["cache"]) as s:
+        s.add([f"{ROBOTO}:R"], message="add R")
+    app, frames = graphics("sixel")
+    async with app.run_test(size=SIZE) as pilot:
+        await _open(pilot)
+        hist = app.main.query_one(HistoryList)
+        hist.highlighted = [o.id for o in hist.options].index("rev-1")
+        await settle(pilot)
+        await pilot.press("c")
+        await settle(pilot)
+        await pilot.pause(0.3)
+        term = _play(frames)
+        assert isinstance(app.screen, CompareScreen) and term.scrolled == 0
+        pictures = list(app.screen.query(Picture))
+        assert len(pictures) == 2 and pictures[0].region.bottom <= pictures[1].region.y
+        for picture in pictures:
+            cov, painted = _decoded(term, picture)
+            assert painted.all()
+            assert np.abs(cov - picture.coverage).max() <= 1 / 15 + 0.01
+        assert np.abs(pictures[0].coverage - pictures[1].coverage).sum() > 100  # two revisions, two pictures
+        _assert_lines(term, app, pictures)
