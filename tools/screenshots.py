@@ -10,7 +10,12 @@ worker is idle and the preview shows the current revision, and saves the
 screen with ``App.save_screenshot`` as ``tui.svg``.  Then the same session at
 80×24 twice, the preview drawn as text the two ways a terminal without
 pictures can show it (``FONTSESSION_PREVIEW``): grey half blocks
-(``preview-blocks-80x24.svg``) and braille dots (``preview-braille-80x24.svg``).  The template cache is
+(``preview-blocks-80x24.svg``) and braille dots (``preview-braille-80x24.svg``).
+With ``--xterm``, also the same session in a real Sixel terminal: ``xterm -ti
+vt340`` at 80×24 on a virtual display (Xvfb), its window as ``xwd -root |
+xwdtopnm`` shows it, saved as ``preview-sixel-xterm-80x24.png`` (needs
+``xterm``, ``Xvfb``, ``xwd`` and ``xwdtopnm``: Debian's xterm, xvfb, x11-apps,
+netpbm).  The template cache is
 the usual one (``$FONTSESSION_CACHE``); a cold cache is built first, which
 takes a minute or two.  To look at the SVG as a picture:
 ``rsvg-convert -o /tmp/tui.png docs/images/tui.svg``.
@@ -21,6 +26,7 @@ from __future__ import annotations
 import argparse
 import asyncio
 import os
+import shlex
 import shutil
 import subprocess
 import sys
@@ -72,10 +78,57 @@ async def shoot(path: Path, out: Path, size: tuple[int, int], preview: str = "")
         await pilot.press("q")
 
 
+def xterm_shot(path: Path, out: Path, deadline: float = 60.0) -> None:
+    """The session in ``xterm -ti vt340`` (80×24) on Xvfb, once its preview shows a picture."""
+    import io
+    import time
+
+    import numpy as np
+    from PIL import Image
+
+    from fontsession.tui.preview import PRINT_PAPER
+
+    paper = np.array([round(round(v * 100 / 255) * 255 / 100) for v in PRINT_PAPER])
+    read, write = os.pipe()
+    server = subprocess.Popen(
+        ["Xvfb", "-displayfd", str(write), "-screen", "0", "800x500x24", "-nolisten", "tcp", "-wr"],
+        pass_fds=(write,),
+        stderr=subprocess.DEVNULL,
+    )
+    os.close(write)
+    with os.fdopen(read) as pipe:
+        display = ":" + pipe.readline().strip()
+    env = dict(os.environ, DISPLAY=display, FONTSESSION_PREVIEW="")
+    app = f"{shlex.quote(sys.executable)} -m fontsession.cli tui {shlex.quote(str(path))}; sleep 60"
+    argv = ["xterm", "-ti", "vt340", "-geometry", "80x24+0+0", "-bw", "0", "-b", "0", "+sb", "-e", "sh", "-c", app]
+    term = subprocess.Popen(argv, env=env, stderr=subprocess.DEVNULL)
+    try:
+        end, before = time.monotonic() + deadline, None
+        while time.monotonic() < end:
+            xwd = subprocess.run(["xwd", "-root", "-silent", "-display", display], capture_output=True, check=True)
+            pnm = subprocess.run(["xwdtopnm"], input=xwd.stdout, capture_output=True, check=True).stdout
+            shot = np.asarray(Image.open(io.BytesIO(pnm)).convert("RGB"))
+            ys, xs = np.nonzero((shot != 255).any(axis=2))
+            window = shot[: ys.max() + 1, : xs.max() + 1] if len(ys) else shot[:0]
+            ready = window.size and (np.abs(window.astype(int) - paper).max(axis=2) <= 1).mean() > 0.1
+            if ready and before is not None and np.array_equal(window, before):
+                Image.fromarray(window).save(out, optimize=True)
+                return
+            before = window if ready else None
+            time.sleep(0.5)
+        raise SystemExit("xterm never showed the preview's picture")
+    finally:
+        term.terminate()
+        server.terminate()
+        term.wait()
+        server.wait()
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--out", type=Path, default=ROOT / "docs" / "images", help="folder of the pictures")
     ap.add_argument("--size", default="120x40", help="terminal size, COLUMNSxROWS (default 120x40)")
+    ap.add_argument("--xterm", action="store_true", help="also the preview in xterm -ti vt340 on Xvfb (Sixel)")
     args = ap.parse_args(argv)
     cols, rows = (int(n) for n in args.size.lower().split("x"))
     out = args.out.resolve()
@@ -91,6 +144,9 @@ def main(argv: list[str] | None = None) -> int:
             for name, size, preview in shots:
                 asyncio.run(shoot(Path(path.name), out / name, size, preview))
                 print(out / name)
+            if args.xterm:
+                xterm_shot(Path(path.name), out / "preview-sixel-xterm-80x24.png")
+                print(out / "preview-sixel-xterm-80x24.png")
         finally:
             os.chdir(here)
     return 0

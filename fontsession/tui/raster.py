@@ -284,12 +284,12 @@ def _coverage(
         pen, points = FreeTypePen(None), 0
 
     for ch, x, base, k in layout.placed:
-        for poly in glyphs.get(ch, ()):
-            p = np.asarray(poly, dtype=np.float64)
-            if len(p) < 3 or not np.isfinite(p).all():
-                continue
-            if points + len(p) > _MAX_POINTS:
-                flush()
+        polys = [np.asarray(poly, dtype=np.float64) for poly in glyphs.get(ch, ())]
+        polys = [p for p in polys if len(p) >= 3 and np.isfinite(p).all()]
+        # a glyph's contours go through one pen: a counter drawn alone would be filled
+        if points + sum(len(p) for p in polys) > _MAX_POINTS:
+            flush()
+        for p in polys:
             # font units → pixels, y up from the bitmap's bottom edge
             px = (p[:, 0] * k + x) * s + dx
             py = height_px - (dy_top - (p[:, 1] * k + base) * s)

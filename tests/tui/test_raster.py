@@ -2,7 +2,16 @@
 
 import numpy as np
 
-from fontsession.tui.raster import WATERFALL_MIN_EM, Dots, HiResMode, View, text_layout, text_mask, waterfall
+from fontsession.tui.raster import (
+    WATERFALL_MIN_EM,
+    Dots,
+    HiResMode,
+    View,
+    text_coverage,
+    text_layout,
+    text_mask,
+    waterfall,
+)
 
 
 def test_braille_cell_from_dots():
@@ -102,3 +111,37 @@ def test_no_waterfall_where_the_text_fills_the_room():
         text_mask(glyphs, metrics, 600, 40, choices), text_mask(glyphs, metrics, 600, 40, choices, flow=True)
     )
     assert waterfall(("IIIIIIII",), metrics, 600, 40, 0.04) is None
+
+
+def _ring(n: int) -> list[np.ndarray]:
+    """An O: a square outline and its square counter (clockwise), each of ``n`` points a side."""
+    t = np.linspace(0, 1, n, endpoint=False)
+
+    def square(x0, y0, x1, y1):
+        sides = [
+            np.c_[x0 + (x1 - x0) * t, np.full(n, y0)],
+            np.c_[np.full(n, x1), y0 + (y1 - y0) * t],
+            np.c_[x1 - (x1 - x0) * t, np.full(n, y1)],
+            np.c_[np.full(n, x0), y1 - (y1 - y0) * t],
+        ]
+        return np.vstack(sides)
+
+    return [square(100, 0, 600, 700), square(250, 200, 450, 500)[::-1]]
+
+
+def test_the_counters_of_a_long_line_stay_empty():
+    """FreeType takes so many points at once: a line is drawn in several passes, and a glyph is
+    never split across two (its counter, drawn alone, would be filled)."""
+    metrics = {"units_per_em": 1000, "ascender": 800, "descender": -200, "advances": {"O": 700}}
+    glyphs = {"O": _ring(333)}  # 2664 points a glyph: a pass holds seven and a half
+    cov = text_coverage(glyphs, metrics, 1400, 100, choices=(("O" * 20,),))
+    ink = cov > 0.5
+    cols = ink.any(axis=0).astype(int)
+    starts = np.flatnonzero(np.diff(np.r_[0, cols]) == 1)
+    ends = np.flatnonzero(np.diff(np.r_[cols, 0]) == -1) + 1
+    assert len(starts) == 20  # twenty glyphs, apart
+    for a, b in zip(starts, ends):
+        rows = np.flatnonzero(ink[:, (a + b) // 2])
+        top, bottom = rows.min(), rows.max()
+        assert cov[(top + bottom) // 2, (a + b) // 2] < 0.05  # the middle of the counter: no ink
+        assert ink[(top + bottom) // 2, a + 1]  # the stem beside it is ink
