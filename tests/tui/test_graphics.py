@@ -108,6 +108,9 @@ def _assert_picture_is_the_raster(term: Terminal, app) -> None:
     assert mask.sum() > 2000 and ink.sum() > 2000
 
     assert (ink & mask).sum() / (ink | mask).sum() > 0.9
+    # and nowhere much apart (a filled counter is a third of a cell or more)
+    apart = (ink != mask)[: r.height * ch, : r.width * cw].reshape(r.height, ch, r.width, cw).mean(axis=(1, 3))
+    assert apart.max() < 0.3, f"cell {np.unravel_index(apart.argmax(), apart.shape)} {apart.max():.2f} apart"
     # no pixel of any picture outside the preview's cells
     outside = term.painted.copy()
     outside[r.y * ch : r.bottom * ch, r.x * cw : r.right * cw] = False
