@@ -13,8 +13,14 @@ the converted skin, so every glyph is sampled alike) is placed between the
 median turning of the templates of either class that have its variant, on a
 log scale: −½ at the median of the sans, +½ at the median of the serifs.
 The examples' scores, each clipped to ±1 so that one glyph whose variant
-turns unlike its class (a binocular ``g``) cannot outvote the rest, are
-averaged; the blend keeps to one class when the mean is clearly on one side
+turns unlike its class cannot outvote the rest, are averaged, each weighed
+by how far apart its two medians are (in log turning): by how much serifs
+change that letter's turning.  An ``A``, ``K`` or ``M`` gains 0.5–0.8 from
+serifs; a ``g`` or an ``e`` has no stem ends to put them on and its two
+classes lie 0.01–0.05 apart, so its score — the distance from their middle
+in units of that gap — is noise magnified, and with an equal vote one
+``g`` pulled the mean of an ``A K M g`` under the decisive line.  The blend
+keeps to one class when the mean is clearly on one side
 (:data:`DECISIVE`) and the blend of that class fits the examples better
 than the other class's, and may use every template when not (a hand-drawn
 letter, a display face between the two).
@@ -48,12 +54,13 @@ def _turnings(ts: TemplateSet, model: SkeletonModel, char: str, variant: str) ->
 
 
 def serif_score(ts: TemplateSet, examples: list[tuple[SkeletonModel, object]]) -> float | None:
-    """Mean clipped score of the examples (``(model, GlyphModel)`` pairs):
-    > 0 on the serifs' side, < 0 on the sans'; None when no example can be placed."""
+    """Mean clipped score of the examples (``(model, GlyphModel)`` pairs), each weighed by the
+    gap between its classes' median log turning: > 0 on the serifs' side, < 0 on the sans';
+    None when no example can be placed."""
     serif = serif_templates(ts)
     if serif is None:
         return None
-    scores = []
+    scores, gaps = [], []
     for model, gm in examples:
         t = _turnings(ts, model, gm.char, gm.variant)
         stack = ts.stack(gm.char, gm.variant)
@@ -68,7 +75,8 @@ def serif_score(ts: TemplateSet, examples: list[tuple[SkeletonModel, object]]) -
             continue
         x = (np.log(own) - 0.5 * (with_serifs + without)) / (with_serifs - without)
         scores.append(float(np.clip(x, -1.0, 1.0)))
-    return float(np.mean(scores)) if scores else None
+        gaps.append(abs(with_serifs - without))
+    return float(np.average(scores, weights=gaps)) if scores else None
 
 
 def structural_mask(

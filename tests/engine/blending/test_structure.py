@@ -129,3 +129,22 @@ def test_generate_blends_one_class_and_solves_each_class_once(ts, monkeypatch):
     alone.clear()
     pipeline.generate(pipeline.parse_spec(f"{CORPUS / 'noto-serif-latin-400-normal.woff2'}:AKM"), templates, chars="")
     assert alone[2:] == [serif_cols] * 3  # after the two classes' least squares
+
+
+@pytest.fixture(scope="module")
+def ts_e():
+    return template_set(IDS, CHARS + "e", tags={t: ("serif",) if t in SERIFS else ("sans",) for t in IDS})
+
+
+@pytest.mark.parametrize("font, side", [("noto-serif", 1), ("spectral", 1), ("inter", -1), ("fira-sans", -1)])
+def test_a_letter_serifs_do_not_change_has_next_to_no_say(ts_e, font, side):
+    """An ``e`` has no stem end to put a serif on: its templates turn nearly alike with serifs or
+    without, its score is noise magnified by that small gap, clipped to ±1, and with an equal vote
+    it would move the mean of four letters by up to ½.  Weighed by its gap it moves the mean by
+    almost nothing, and the class stays decided."""
+    with_e = examples(font, CHARS + "e")
+    e_alone = serif_score(ts_e, with_e[-1:])
+    assert e_alone is not None and abs(e_alone) <= 1.0
+    score, without = serif_score(ts_e, with_e), serif_score(ts_e, with_e[:-1])
+    assert abs(score - without) < 0.04, (score, without, e_alone)  # an equal vote: up to 0.5
+    assert side * score >= DECISIVE
