@@ -25,6 +25,7 @@ from .engine.blending.estimate import (
     Problem,
     estimate,
     example_rows,
+    nearest_template,
     neighbours,
     simplex_lsq_gram,
 )
@@ -332,6 +333,8 @@ def assemble(
         return rows[k].solo[key]
 
     mask = template_mask(examples, ts)
+    if HAND_APART:
+        mask = called_for(Problem.from_rows(rows, mask), hand_drawn_templates(ts), mask)
     if STRUCTURAL:
         # the two classes compared by their least squares alone (no angular refinement): the
         # same choice at a fraction of the time of two full estimates
@@ -582,6 +585,35 @@ STRUCTURAL = True
 #: 0.7042 → 0.7040, ``A K M g`` 0.7253 → 0.7245.  Grotesque ``A``s no longer blend Patrick
 #: Hand, Kalam or Oswald (tests/engine/blending/test_neighbours.py).
 NEIGHBOURS = 4.0
+
+
+#: Hand-drawn templates (tagged ``hand``) blend only when the examples call for them: when the
+#: template nearest the examples is one (:func:`called_for`).
+HAND_APART = True
+
+
+def called_for(problem: Problem, apart: np.ndarray | None, mask: np.ndarray | None) -> np.ndarray | None:
+    """``mask`` without the templates ``apart`` (a kind that enters only when the examples call for
+    it: hand-drawn designs) unless the template nearest the examples jointly is one of them.
+
+    A hand-drawn ``A`` can fit a grotesque's points within the neighbours' bound (Comic Neue's,
+    Noto Sans's; Patrick Hand's ``M``, Cabin's), and then carries its wobble and its terminals
+    into every other letter of a text face.  One decision for all the examples, so that the
+    consensus of their single estimates does not bring back what the joint one left out."""
+    if apart is None:
+        return mask
+    if apart[nearest_template(problem)]:
+        return mask
+    keep = ~apart if mask is None else (np.asarray(mask, dtype=bool) & ~apart)
+    return keep if keep.any() else mask
+
+
+def hand_drawn_templates(ts: TemplateSet) -> np.ndarray | None:
+    """(n,) bool: the templates tagged ``hand``; None without tags or without any."""
+    if not ts.n or not ts.tags or not any(ts.tags):
+        return None
+    hand = np.array(["hand" in t for t in ts.tags])
+    return hand if hand.any() else None
 
 
 def _family_name(ex: ExampleGlyph) -> str:

@@ -339,6 +339,14 @@ def _columns(n: int, allowed: np.ndarray | None) -> np.ndarray:
     return np.flatnonzero(allowed) if allowed.dtype == bool else allowed.astype(np.int64)
 
 
+def nearest_template(problem: Problem) -> int:
+    """The template ``problem`` allows whose own glyphs fit the examples best (least misfit D)."""
+    cols = problem.allowed_index()
+    g = problem.skin_gram
+    d = np.diag(g.G)[cols] - 2.0 * g.h[cols]  # ‖A e_t − b‖² − c, t alone
+    return int(cols[int(np.argmin(d))])
+
+
 def neighbours(problem: Problem, kappa: float) -> np.ndarray:
     """The templates ``problem`` allows whose own glyphs fit the examples within ``kappa``
     times the misfit D of the best single one: those that may blend.

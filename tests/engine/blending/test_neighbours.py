@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 
 from fontsession import pipeline
-from fontsession.engine.blending.estimate import Gram, Problem, neighbours, simplex_lsq_gram
+from fontsession.engine.blending.estimate import Gram, Problem, nearest_template, neighbours, simplex_lsq_gram
 
 #: Handwriting and condensed display templates: no part of a text grotesque.
 FOREIGN = ("patrick-hand-400-normal", "kalam-400-normal", "oswald-400-normal")
@@ -102,3 +102,50 @@ def test_a_grotesque_a_blends_no_handwriting_and_no_display_face(templates, tid,
     assert got == 0.0
     # still a blend of several sans templates, not one
     assert (gen.estimate.skin_weights > 0.05).sum() >= 3
+
+
+def test_templates_apart_blend_only_when_one_of_them_is_the_nearest():
+    rng = np.random.default_rng(5)
+    b = rng.normal(size=40)
+    A = np.column_stack([b + s * rng.normal(size=40) for s in (0.1, 0.12, 0.14, 0.17)])
+    misfit = ((A - b[:, None]) ** 2).sum(axis=0)
+    nearest = int(np.argmin(misfit))
+    assert nearest_template(_problem(A, b)) == nearest
+    other = next(i for i in np.argsort(misfit) if i != nearest)
+    apart = np.zeros(4, dtype=bool)
+    apart[other] = True
+    # the kind apart is not what the examples call for: left out of the mask
+    assert pipeline.called_for(_problem(A, b), apart, None).tolist() == (~apart).tolist()
+    mask = np.array([True, True, True, False])
+    assert pipeline.called_for(_problem(A, b, mask), apart, mask).tolist() == (mask & ~apart).tolist()
+    # the nearest is of that kind: everything stays
+    apart[nearest] = True
+    assert pipeline.called_for(_problem(A, b), apart, None) is None
+    # nothing would be left: the mask as it was
+    assert pipeline.called_for(_problem(A, b), np.ones(4, dtype=bool), mask) is mask
+
+
+@pytest.mark.parametrize("tid", ["open-sans-400-normal", "roboto-400-normal", "lato-400-normal"])
+def test_a_text_face_takes_no_hand_drawn_template_from_any_set(templates, tid):
+    """A grotesque (its family held out), from ``A`` and from ``A K M g``: the hand-drawn
+    templates (Comic Neue, Patrick Hand, Kalam) get no weight, in the estimate nor in its
+    posterior or consensus."""
+    held = _held_out(templates, tid)
+    hand = pipeline.hand_drawn_templates(held.set)
+    assert hand is not None and hand.sum() == 3
+    path = next(f.path for f in templates.fonts if f.id == tid)
+    for chars in ("A", "AKMg"):
+        gen = pipeline.generate(pipeline.parse_spec(f"{path}:{chars}"), held, chars="")
+        assert gen.estimate.skin_weights[hand].sum() == 0.0, chars
+        assert gen.estimate.skeleton_weights[hand].sum() == 0.0, chars
+
+
+@pytest.mark.parametrize("tid, chars", [("kalam-400-normal", "A"), ("patrick-hand-400-normal", "AKMg")])
+def test_hand_drawn_examples_nearest_a_hand_drawn_template_blend_them(templates, tid, chars):
+    """Kalam's ``A``, Patrick Hand's ``A K M g`` (each family held out) are nearest a hand-drawn
+    template: the hand-drawn templates blend."""
+    held = _held_out(templates, tid)
+    hand = pipeline.hand_drawn_templates(held.set)
+    path = next(f.path for f in templates.fonts if f.id == tid)
+    gen = pipeline.generate(pipeline.parse_spec(f"{path}:{chars}"), held, chars="")
+    assert gen.estimate.skin_weights[hand].sum() > 0.2
