@@ -19,6 +19,12 @@ directory of the checkout, which an installed copy ships as the package
 
 A directory without ``catalog.toml`` is read as a plain folder of fonts, so a
 user can point ``--templates DIR`` at fonts of their own.
+
+An entry with ``companion = true`` is a *family member* of the templates: the
+bold or italic style of a template's family (``lora-700-normal`` beside
+``lora-400-normal``).  Companions never enter the estimate — :func:`load_catalog`
+leaves them out unless asked (``companions=True``) — they serve the family a
+session exports (``fontsession.family``), converted only when one is asked for.
 """
 
 from __future__ import annotations
@@ -66,6 +72,8 @@ class TemplateFont:
     license: str
     license_path: Path | None
     category: str = ""  # one of TAGS; set by the held-out corpus (tests/corpus/corpus.toml)
+    #: a family member that serves the companions only (bold, italic), never the estimate
+    companion: bool = False
 
 
 def templates_dir(override: str | Path | None = None) -> Path:
@@ -91,11 +99,16 @@ def templates_dir(override: str | Path | None = None) -> Path:
     return (Path(__file__).resolve().parents[3] / "templates").resolve()
 
 
-def load_catalog(templates: str | Path | None = None, name: str = CATALOG_NAME) -> list[TemplateFont]:
+def load_catalog(
+    templates: str | Path | None = None, name: str = CATALOG_NAME, *, companions: bool = False
+) -> list[TemplateFont]:
     """Read the template fonts of *templates* (default: :func:`templates_dir`).
 
     *name* is the catalog's file name in that directory (the held-out corpus
-    uses the same format in ``corpus.toml``).
+    uses the same format in ``corpus.toml``).  The entries marked
+    ``companion = true`` are left out unless *companions* (then they follow
+    the templates, in catalog order): the estimate's templates are the same
+    with or without them.
 
     Raises :class:`TemplateError` when the directory is missing, when its
     ``catalog.toml`` is broken, or when it holds neither a catalog nor fonts.
@@ -107,7 +120,9 @@ def load_catalog(templates: str | Path | None = None, name: str = CATALOG_NAME) 
         raise TemplateError("template directory not found", where=str(root))
     catalog = root / name
     if catalog.is_file():
-        return _read_catalog(root, catalog)
+        fonts = _read_catalog(root, catalog)
+        templates_only = [f for f in fonts if not f.companion]
+        return templates_only + [f for f in fonts if f.companion] if companions else templates_only
     fonts = _scan_fonts(root)
     if not fonts:
         raise TemplateError(
@@ -178,6 +193,10 @@ def _entry(root: Path, entry: object, where: str) -> TemplateFont:
     if category and category not in TAGS:
         raise TemplateError(f"category must be one of {sorted(TAGS)}, not {category!r}", where=where)
 
+    companion = entry.get("companion", False)
+    if not isinstance(companion, bool):
+        raise TemplateError("companion must be true or false", where=where)
+
     path = (root / text("file")).resolve()
     if not path.is_file():
         raise TemplateError(f"font file not found: {path}", where=where)
@@ -199,6 +218,7 @@ def _entry(root: Path, entry: object, where: str) -> TemplateFont:
         license=optional("license"),
         license_path=license_path,
         category=category,
+        companion=companion,
     )
 
 
