@@ -219,6 +219,10 @@ class Generated:
     #: The one advance of every glyph, in cap heights, when every example
     #: comes from a monospaced font; else None.
     cell: float | None = None
+    #: The skin edits carried from the examples onto every blended glyph (end features,
+    #: stroke thickness: :func:`~.engine.blending.synthesis.synthesize`), kept for the
+    #: family's companions (:mod:`fontsession.family`), which carry them too.
+    features: tuple = ()
 
     def top_templates(self, k: int = 3) -> list[tuple[str, float]]:
         w = self.estimate.skin_weights
@@ -389,6 +393,7 @@ def assemble(
         family=_family_name(first),
         lowercase_capitals=small_caps,
         cell=cell,
+        features=features,
     )
 
 

@@ -60,6 +60,8 @@ def load_template_glyphs(
     chars: str | None = None,
     progress: Progress | None = None,
     jobs: int | None = None,
+    *,
+    fonts: list[TemplateFont] | None = None,
 ) -> TemplateGlyphs:
     """Load (converting what the cache lacks) every template × char × variant;
     ``chars`` defaults to every character of the output set with a skeleton
@@ -67,9 +69,15 @@ def load_template_glyphs(
 
     Each template's metrics and facts are cached beside its glyphs; what the
     cache lacks of them is read by one more worker job per font
-    (:func:`font_extras`), submitted to the same pool as the conversions."""
+    (:func:`font_extras`), submitted to the same pool as the conversions.
+
+    ``fonts``: these fonts instead of the catalog's templates (a family's
+    companions, converted only when a family is asked for, into the same
+    cache); such a load never prunes the cache, whose other rows (the
+    templates' stack facts) belong to the whole database."""
     t0 = time.perf_counter()
-    fonts = load_catalog(templates)
+    partial = fonts is not None
+    fonts = load_catalog(templates) if fonts is None else list(fonts)
     table = models()
     if chars is None:
         chars = modelled_chars()
@@ -129,7 +137,7 @@ def load_template_glyphs(
             cache.put_many(items)
         metrics = {f.id: metrics[f.id] for f in fonts}
         facts = LazyFacts({f.id: facts.undecoded(f.id) for f in fonts})
-        if missing:
+        if missing and not partial:
             # (stored stack facts go too: the stacks they were computed from have changed)
             cache.prune({k.converter for k in keys.values()} | {_METRICS_VERSION, FACTS_VERSION})
     finally:

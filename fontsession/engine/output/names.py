@@ -69,6 +69,7 @@ class Names:
     weight: int
     bold: bool
     italic: bool
+    typographic: bool = False  # name IDs 16/17 for a style-linked style too
 
     @classmethod
     def of(cls, spec: FontSpec) -> Names:
@@ -104,6 +105,7 @@ class Names:
             weight=weight,
             bold=bold,
             italic=italic,
+            typographic=bool(getattr(spec, "typographic", False)),
         )
 
     def name_strings(self) -> dict:
@@ -119,6 +121,7 @@ class Names:
         if not self.ribbi:
             strings["familyName"] = f"{self.family} {self.style}"
             strings["styleName"] = "Italic" if self.italic else "Regular"
+        if not self.ribbi or self.typographic:
             strings["typographicFamily"] = self.family
             strings["typographicSubfamily"] = self.style
         return strings

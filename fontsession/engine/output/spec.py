@@ -67,3 +67,6 @@ class FontSpec:
     #: Kerning pairs ``(left char, right char, value in font units)``,
     #: written as a GPOS ``kern`` feature (class kerning where rows agree).
     kerning: tuple[tuple[str, str, float], ...] = ()
+    #: Write the typographic family and subfamily (name IDs 16, 17) even for a style-linked
+    #: style: a family's members (:mod:`fontsession.family`) name their family there too.
+    typographic: bool = False
