@@ -26,7 +26,12 @@ def templates_arguments(p: argparse.ArgumentParser) -> None:
 
 
 def generate_arguments(gen: argparse.ArgumentParser) -> None:
-    gen.add_argument("-o", "--output", required=True, metavar="OUT", help="OUT.otf, .ttf, .ufo, .png or .svg")
+    gen.add_argument("-o", "--output", metavar="OUT", help="OUT.otf, .ttf, .ufo, .png or .svg")
+    gen.add_argument(
+        "--family",
+        metavar="DIR",
+        help="also (or only) the family: Regular, Bold, Italic, Bold Italic into DIR as <Family>-<Style>.otf and .ttf",
+    )
     gen.add_argument(
         "--example",
         "-e",
@@ -160,29 +165,45 @@ def cmd_generate(args) -> int:
     from ..store.template_db import stderr_progress
 
     t0 = time.perf_counter()
-    out = Path(args.output)
-    if out.suffix.lower() not in (".otf", ".ttf", ".ufo", ".png", ".svg"):
-        raise SpecError(f"{out}: unknown output format (use .otf, .ttf, .ufo, .png or .svg)")
-    _check_output(out)
+    if not args.output and not args.family:
+        raise SpecError("give -o OUT, --family DIR, or both")
+    out = Path(args.output) if args.output else None
+    if out is not None:
+        if out.suffix.lower() not in (".otf", ".ttf", ".ufo", ".png", ".svg"):
+            raise SpecError(f"{out}: unknown output format (use .otf, .ttf, .ufo, .png or .svg)")
+        _check_output(out)
+    if args.family:
+        from ..family import check_folder
+
+        check_folder(args.family)
     examples = [ex for spec in args.example for ex in pipeline.parse_spec(spec)]
     t_examples = time.perf_counter()
+    tdir = Path(args.templates) if args.templates else None
+    written = []
     with open_cache(args) as cache:
-        templates = pipeline.load_templates(
-            Path(args.templates) if args.templates else None, cache, progress=stderr_progress()
-        )
-    t1 = time.perf_counter()
-    gen = pipeline.generate(examples, templates, args.solver)
-    t2 = time.perf_counter()
-    spec = pipeline.font_spec(gen)
-    pipeline.write_output(gen, out, spec=spec)
-    t3 = time.perf_counter()
+        templates = pipeline.load_templates(tdir, cache, progress=stderr_progress())
+        t1 = time.perf_counter()
+        gen = pipeline.generate(examples, templates, args.solver)
+        t2 = time.perf_counter()
+        spec = pipeline.font_spec(gen)
+        if out is not None:
+            pipeline.write_output(gen, out, spec=spec)
+        t3 = time.perf_counter()
+        if args.family:
+            from .. import family
+
+            fam = family.family_specs(gen, tdir, cache, regular=spec, progress=stderr_progress("converting companions"))
+            written = family.write_family(fam, args.family)
+    t4 = time.perf_counter()
     ids = templates.set.ids
     seconds = {"examples": round(t_examples - t0, 4), "load": round(t1 - t_examples, 4)}
     seconds.update({k: round(v, 4) for k, v in gen.seconds.items()})
     seconds["write"] = round(t3 - t2, 4)
-    seconds["total"] = round(t3 - t0, 4)
+    if args.family:
+        seconds["family"] = round(t4 - t3, 4)
+    seconds["total"] = round(t4 - t0, 4)
     report = {
-        "output": str(out),
+        "output": None if out is None else str(out),
         "solver": args.solver,
         "examples": [ex.source for ex in gen.examples],
         "skin_weights": {ids[i]: round(float(w), 6) for i, w in enumerate(gen.estimate.skin_weights) if w > 1e-6},
@@ -200,13 +221,19 @@ def cmd_generate(args) -> int:
         "generated": "".join(sorted(gen.glyphs, key=_charset_order)),
         "failed": "".join(gen.failed),
     }
+    if args.family:
+        report["family"] = {"name": fam.name, "files": [str(p) for p in written], "members": fam.members}
     if args.json:
         print(json.dumps(report))
     else:
         top = ", ".join(f"{t} {w:.2f}" for t, w in gen.top_templates(3))
-        print(
-            f"{out}: {report['characters']} characters ({len(gen.glyphs)} blended) from {', '.join(report['examples'])}"
-        )
+        if out is not None:
+            print(
+                f"{out}: {report['characters']} characters ({len(gen.glyphs)} blended) "
+                f"from {', '.join(report['examples'])}"
+            )
+        if args.family:
+            print(f"{args.family}: {fam.name} — {', '.join(fam.specs)} ({len(written)} files)")
         print(f"  style: {top}; penalty J = {gen.estimate.penalty:.3f} ({args.solver})")
         if gen.failed:
             print(f"  not generated: {report['failed']}")

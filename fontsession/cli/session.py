@@ -366,6 +366,11 @@ def _export_arguments(p):
     out = p.add_mutually_exclusive_group(required=True)
     out.add_argument("-o", "--output", metavar="OUT", help="OUT.otf, .ttf, .ufo, .png or .svg")
     out.add_argument("--all", metavar="DIR", help="every revision into DIR as rev-0001.otf, ...")
+    out.add_argument(
+        "--family",
+        metavar="DIR",
+        help="the revision's Regular, Bold, Italic and Bold Italic into DIR (<Family>-<Style>.otf and .ttf)",
+    )
     p.add_argument("--revision", type=int, metavar="N", help="the revision to export (default: the current one)")
     p.add_argument(
         "--format",
@@ -377,7 +382,14 @@ def _export_arguments(p):
 
 def cmd_export(args) -> int:
     with _session(args) as s:
-        if args.all:
+        if args.family:
+            rev = s.revision(args.revision)
+            paths = s.export_family(Path(args.family), rev.id)
+            styles = sorted(
+                {p.stem.rsplit("-", 1)[-1] for p in paths}, key=[p.stem.rsplit("-", 1)[-1] for p in paths].index
+            )
+            print(f"{args.family}: revision {rev.id} ({rev.message}) as {', '.join(styles)} ({len(paths)} files)")
+        elif args.all:
             if args.revision is not None:
                 raise SpecError("--all exports every revision; leave out --revision")
             paths = s.export_all(Path(args.all), args.format)

@@ -517,6 +517,47 @@ class Session:
     def export_all(self, folder, fmt: str = "otf") -> list[Path]:
         return self._snapshots.export_all(folder, fmt)
 
+    def family(self, revision: int | None = None):
+        """The revision's family (:func:`fontsession.family.family_specs`): its Regular is the
+        revision's stored font; the companions come from its estimate, made again from its key
+        characters (the same weights: the estimate is deterministic), and refused when the
+        template database changed since (they would not match the Regular)."""
+        from .. import family
+
+        rev = self.revision(revision)
+        regular = self._snapshots.spec(rev.id)  # a revision without a font: one line, from here
+        versions = [self._version(v) for v in self._key_versions(rev.id).values()]
+        usable = [v for v in versions if v.state == OK]
+        rows = [self._keys.rows_of(v) for v in usable]
+        gen = pipeline.assemble([v.example() for v in usable], rows, self.templates, self.solver)
+        ids = self.templates.set.ids
+        now = {ids[i]: float(w) for i, w in enumerate(gen.estimate.skin_weights) if w > 1e-9}
+        if set(now) != set(rev.skin_weights) or any(abs(now[t] - rev.skin_weights[t]) > 1e-4 for t in now):
+            raise FontsessionError(
+                f"revision {rev.id} was estimated from another template database: its companions "
+                "would not match its font (add or edit a key character to make a revision of this one)"
+            )
+        if self._cache is None or isinstance(self._cache, (str, Path)):
+            from ..store.cache import TemplateCache
+
+            with TemplateCache(self._cache) if self._cache else TemplateCache() as cache:
+                return family.family_specs(gen, self.templates_dir, cache, regular=regular, revision=rev.id)
+        return family.family_specs(gen, self.templates_dir, self._cache, regular=regular, revision=rev.id)
+
+    def export_family(self, folder, revision: int | None = None, formats=("otf", "ttf")) -> list[Path]:
+        """The revision's Regular, Bold, Italic and Bold Italic into ``folder``
+        (``<Family>-<Style>.otf`` and ``.ttf``), recorded as exports of the revision."""
+        from .. import family
+
+        family.check_folder(folder)  # before any work
+        rev = self.revision(revision)
+        fam = self.family(rev.id)
+        paths = family.write_family(fam, folder, formats)
+        with self.file.write():
+            for path in paths:
+                self.file.record_export(rev.id, path.suffix[1:], str(path.resolve()))
+        return paths
+
     def flush(self) -> None:
         """Wait for snapshot fonts still being written."""
         self._snapshots.flush()
