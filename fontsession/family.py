@@ -285,15 +285,69 @@ def check_folder(folder) -> Path:
 
 
 def write_family(family: Family, folder, formats: tuple[str, ...] = ("otf", "ttf")) -> list[Path]:
-    """Every style of ``family`` into ``folder`` as ``<Family>-<Style>.otf`` (and ``.ttf``)."""
-    from .engine.output.export import write_fonts
+    """Every style of ``family`` into ``folder`` as ``<Family>-<Style>.otf`` (and ``.ttf``).
+
+    The four share one set of vertical metrics (the widest of theirs: every glyph of every
+    style inside it), so that lines space alike whatever the style, and each has a STAT table
+    naming its place on the ``wght`` and ``ital`` axes (:func:`stat_axes`)."""
+    from .engine.output.fontbuild import build_font, build_ttfont
 
     folder = check_folder(folder)
     try:
         folder.mkdir(exist_ok=True)
     except OSError as exc:
         raise FontsessionError(f"cannot make the folder: {exc.strerror or exc}", where=str(folder)) from None
+    built = {style: build_font(spec) for style, spec in family.specs.items()}  # curves fitted once a style
+    shared_metrics([b.metrics for b in built.values()])
     written = []
-    for style, spec in family.specs.items():  # each style's curves fitted once for every format
-        written += write_fonts(spec, [folder / f"{file_stem(family.name, style)}.{fmt}" for fmt in formats])
+    for style, b in built.items():
+        for fmt in formats:
+            out = folder / f"{file_stem(family.name, style)}.{fmt}"
+            font = build_ttfont(b, ttf=fmt == "ttf")
+            add_stat(font, style)
+            try:
+                font.save(str(out))
+            except OSError as exc:
+                raise FontsessionError(f"cannot write: {exc.strerror or exc}", where=str(out)) from None
+            written.append(out)
     return written
+
+
+#: The line metrics a family's members share (:func:`shared_metrics`).
+LINE_METRICS = ("ascender", "descender", "typo_gap", "win_ascent", "win_descent", "hhea_gap")
+
+
+def shared_metrics(metrics: list[dict]) -> None:
+    """Give every member's metrics (:func:`~.engine.output.metrics.font_metrics`) the same line:
+    the highest ascender and lowest descender of them all, the line gap making up 1.2 em where
+    they allow.  Changes ``metrics`` in place."""
+    if not metrics:
+        return
+    asc = max(m["ascender"] for m in metrics)
+    desc = min(m["descender"] for m in metrics)
+    upm = metrics[0]["upm"]
+    gap = max(0, round(1.2 * upm) - (asc - desc))
+    for m in metrics:
+        m.update(ascender=asc, descender=desc, typo_gap=gap, hhea_gap=gap, win_ascent=asc, win_descent=-desc)
+
+
+def stat_axes(style: str) -> list[dict]:
+    """The STAT axes of one static member (fontTools' ``buildStatTable`` form): where it stands
+    on ``wght`` (400 Regular, elided and linked to 700 Bold) and ``ital`` (0 Roman, elided and
+    linked to 1 Italic)."""
+    bold, italic = fam.STYLES[style]
+    weight = (
+        {"value": 700, "name": "Bold"} if bold else {"value": 400, "name": "Regular", "flags": 0x2, "linkedValue": 700}
+    )
+    slope = {"value": 1, "name": "Italic"} if italic else {"value": 0, "name": "Roman", "flags": 0x2, "linkedValue": 1}
+    return [
+        {"tag": "wght", "name": "Weight", "values": [weight]},
+        {"tag": "ital", "name": "Italic", "values": [slope]},
+    ]
+
+
+def add_stat(font, style: str) -> None:
+    """A STAT table for one static member of the family (Windows names only, as the rest)."""
+    from fontTools.otlLib.builder import buildStatTable
+
+    buildStatTable(font, stat_axes(style), elidedFallbackName=2, macNames=False)

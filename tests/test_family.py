@@ -295,3 +295,31 @@ def test_styled_keeps_a_regular_upright():
     spec = replace(FontSpec(family="X"), italic_angle=-11.0)
     assert _styled(spec, "Fam", "Regular", -11.0).italic_angle == 0.0
     assert _styled(spec, "Fam", "Bold Italic", -11.0).weight_class == 700
+
+
+@pytest.mark.parametrize("ext", ["otf", "ttf"])
+def test_one_line_spacing_and_a_stat_table_for_the_family(family_dir, ext):
+    fonts = _fonts(family_dir, ext)
+    lines = {
+        (
+            f["hhea"].ascent,
+            f["hhea"].descent,
+            f["hhea"].lineGap,
+            f["OS/2"].sTypoAscender,
+            f["OS/2"].sTypoDescender,
+            f["OS/2"].usWinAscent,
+            f["OS/2"].usWinDescent,
+        )
+        for f in fonts.values()
+    }
+    assert len(lines) == 1
+    (asc, desc, *_), win_desc = next(iter(lines)), next(iter(lines))[-1]
+    for f in fonts.values():
+        assert f["head"].yMax <= asc and -f["head"].yMin <= win_desc
+    for key, f in fonts.items():
+        stat = f["STAT"].table
+        assert [a.AxisTag for a in stat.DesignAxisRecord.Axis] == ["wght", "ital"]
+        values = {(v.AxisIndex, v.Value) for v in stat.AxisValueArray.AxisValue}
+        want_wght = 700 if "Bold" in key else 400
+        want_ital = 1 if "Italic" in key else 0
+        assert values == {(0, want_wght), (1, want_ital)}
