@@ -313,7 +313,8 @@ def test_one_line_spacing_and_a_stat_table_for_the_family(family_dir, ext):
         for f in fonts.values()
     }
     assert len(lines) == 1
-    (asc, desc, *_), win_desc = next(iter(lines)), next(iter(lines))[-1]
+    line = next(iter(lines))
+    asc, win_desc = line[0], line[-1]
     for f in fonts.values():
         assert f["head"].yMax <= asc and -f["head"].yMin <= win_desc
     for key, f in fonts.items():
