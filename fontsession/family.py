@@ -46,9 +46,9 @@ MIN_WEIGHT = 0.01
 
 #: Used when no family of the database has a bold (a user's own templates): the median offset
 #: of the bundled families' bolds, in cap heights (measured by :func:`bold_offset`).
-DEFAULT_BOLD_OFFSET = 0.025
-#: ... and when none has an italic: a 12° slope.
-DEFAULT_SLOPE = 0.2126
+DEFAULT_BOLD_OFFSET = 0.026
+#: ... and when none has an italic: the bundled italics' median slope, 11.0°.
+DEFAULT_SLOPE = 0.1944
 
 #: The glyphs a family's bold offset is measured on (stems, bowls, round and straight).
 OFFSET_CHARS = "HIOnoaeldpsv"
