@@ -324,3 +324,27 @@ def test_one_line_spacing_and_a_stat_table_for_the_family(family_dir, ext):
         want_wght = 700 if "Bold" in key else 400
         want_ital = 1 if "Italic" in key else 0
         assert values == {(0, want_wght), (1, want_ital)}
+
+
+def test_a_database_without_members_embolden_and_slants(small_templates, tmp_path):
+    """A folder of fonts (no catalog, no companions): every style is made up — the Bold is the
+    blend emboldened by the default amount, the Italic slanted by the default slope."""
+    from fontsession import family, pipeline
+    from fontsession.store.cache import TemplateCache
+
+    folder, cache_file = small_templates
+    with TemplateCache(cache_file) as cache:
+        templates = pipeline.load_templates(folder, cache)
+        gen = pipeline.generate(pipeline.parse_spec(EXAMPLE), templates)
+        fam_ = family.family_specs(gen, folder, cache)
+    assert fam_.made_up["Bold"] == {"bolder": 1.0, "slant": 0.0}
+    assert fam_.made_up["Italic"] == {"bolder": 0.0, "slant": 1.0}
+    assert all(set(w) <= set(templates.set.ids) for w in fam_.members.values())  # the templates themselves
+    assert fam_.specs["Italic"].italic_angle == pytest.approx(fam.angle(family.DEFAULT_SLOPE), abs=0.05)
+    fonts = _fonts_of(family.write_family(fam_, tmp_path / "fam", ("otf",)))
+    assert _stem(fonts["Bold"], "l") > 1.25 * _stem(fonts["Regular"], "l")
+    assert 0.15 < _lean(fonts["Italic"], "l") < 0.25
+
+
+def _fonts_of(paths) -> dict[str, TTFont]:
+    return {p.stem.rsplit("-", 1)[1]: TTFont(p) for p in paths}
