@@ -19,6 +19,7 @@ to give it as a key character.
 
 from __future__ import annotations
 
+import time
 from dataclasses import dataclass
 
 import numpy as np
@@ -158,6 +159,7 @@ class GlyphGrid(Widget, can_focus=True):
         self._chars: list[list[str]] = []
         self._styles: list[list[str]] = []
         self._style_cache: dict[str, Style] = {}
+        self.drawn_at = 0.0  # when the tiles were last laid out and drawn (the benchmark reads it)
 
     # -- the layout ----------------------------------------------------------------------
 
@@ -207,6 +209,7 @@ class GlyphGrid(Widget, can_focus=True):
         self._chars, self._styles = dots.cells()
         self.top = 0  # from the top, as far down as the highlight needs
         self._scroll_to()
+        self.drawn_at = time.perf_counter()
 
     def _kind(self, ch: str) -> str:
         o = self.data.origins.get(ch)
