@@ -83,10 +83,16 @@ def glyph_origins(spec, weights: dict[str, float], examples: dict[str, str], tem
     """
     from ..engine.blending.blobs import excess_turning
     from ..engine.conversion.templates import modelled_chars, models
-    from ..engine.output.curves import simplify_closed
+    from ..engine.output.curves import simplify_closed_all
 
     by_char = {g.char: g for g in spec.glyphs}
     modelled = set(modelled_chars())
+    # every blended glyph's outline off the snapshot's grid, in one Douglas–Peucker run
+    blended = [g for g in spec.glyphs if not g.components and g.outline is None and g.char in modelled]
+    flat = simplify_closed_all([c for g in blended for c in g.contours], GRID_TOLERANCE)
+    simplified, at = {}, 0
+    for g in blended:
+        simplified[g.char], at = tuple(flat[at : at + len(g.contours)]), at + len(g.contours)
     ts = templates.set if templates is not None else None
     w = np.array([weights.get(t, 0.0) for t in ts.ids]) if ts is not None else np.zeros(0)
     order = [ts.ids[i] for i in np.argsort(-w) if w[i] > 1e-4] + list(ts.ids) if ts is not None else []
@@ -102,8 +108,8 @@ def glyph_origins(spec, weights: dict[str, float], examples: dict[str, str], tem
         mw = stack.member_weights(w)
         best = np.argsort(-mw)[:top]
         heaviest = tuple((ts.ids[int(stack.members[k])], float(mw[k])) for k in best if mw[k] > 1e-4)
-        contours = tuple(simplify_closed(c, GRID_TOLERANCE) for c in by_char[ch].contours)
-        x = excess_turning(ts, models(), SimpleNamespace(char=ch, variant=stack.variant, contours=contours), w)
+        glyph = SimpleNamespace(char=ch, variant=stack.variant, contours=simplified[ch])
+        x = excess_turning(ts, models(), glyph, w)
         return GlyphOrigin(ch, "blended", "", heaviest, x if x is not None and np.isfinite(x) else None)
 
     def lender(ch: str) -> str | None:

@@ -246,3 +246,24 @@ async def test_a_blob_is_marked_in_the_overview(session_path, tui_env):
         assert grid._chars[r * grid.th][(c + 1) * grid.tw - 1] != BLOB_MARK
         assert f"{BLOB_MARK} 1 turning more than their templates" in legend(origins).plain
         assert BLOB_MARK not in legend(data.origins).plain
+
+
+def test_every_tile_is_its_glyph_drawn_alone(session_path, tui_env):
+    """All the tiles are placed in one go: each one must be exactly its glyph drawn on its own
+    (its scale, its centring, its polygons closed on their own first points), wherever it is
+    in the grid, and a glyph that is not drawable leaves its tile empty."""
+    from fontsession.tui.screens.overview import tile_masks
+
+    _session_with(session_path, tui_env, f"{LORA}:A")
+    with Session.open(session_path, cache=tui_env["cache"]) as s:
+        glyphs, metrics = s.glyphs(), s.font_metrics()
+    glyphs = dict(glyphs, **{"\u2603": [np.array([[0.0, 0.0], [np.nan, 1.0], [2.0, 0.0]])], "|": [np.zeros((2, 2))]})
+    chars = ("A", "W", "i", " ", "\u2603", "|", "g", "\u00e9", "m", ".", "Q")
+    for cols, tw, th in ((4, 9, 6), (3, 6, 4), (11, 12, 8)):
+        grid = tile_masks(glyphs, metrics, chars, cols, tw, th)
+        for i, ch in enumerate(chars):
+            r, c = divmod(i, cols)
+            tile = grid[r * th * 4 : (r + 1) * th * 4, c * tw * 2 : (c + 1) * tw * 2]
+            alone = tile_masks(glyphs, metrics, (ch,), 1, tw, th)
+            assert np.array_equal(tile, alone), (ch, cols)
+            assert tile.any() == (ch in "AWigém.Q"), ch

@@ -73,7 +73,9 @@ class TemplateSet:
         return len(self.ids)
 
     def variants(self, char: str) -> list[VariantStack]:
-        return [s for (c, _), s in self.stacks.items() if c == char]
+        # the keys first: a stored set's stacks are read when first asked for (LazyStacks),
+        # so asking for every stack to find one character's would read the whole set
+        return [self.stacks[key] for key in self.stacks if key[0] == char]
 
     def stack(self, char: str, variant: str) -> VariantStack | None:
         return self.stacks.get((char, variant))

@@ -57,6 +57,7 @@ __all__ = [
     "draw_contours",
     "detect_corners",
     "simplify_closed",
+    "simplify_closed_all",
 ]
 
 #: Turning angle (degrees) between neighbouring chords above which a point is
@@ -215,15 +216,11 @@ def _douglas_peucker(
     keep = np.zeros(m, dtype=bool)
     keep[fixed] = True
     keep[0] = keep[m - 1] = True
-    idx = np.arange(m)
     dev = np.zeros(m)
-    active = np.ones(m, dtype=bool)  # points whose range may still split
+    pts = np.arange(m)  # the points whose range may still split (the others' ranges are final)
     while True:
         k = np.flatnonzero(keep)
-        rid = np.searchsorted(k, idx, side="right") - 1  # range of each point
-        rid[-1] = len(k) - 2
-        pts = np.flatnonzero(active)
-        r = rid[pts]
+        r = np.minimum(np.searchsorted(k, pts, side="right") - 1, len(k) - 2)  # range of each point
         a = d[k[r]]
         ab = d[k[r + 1]] - a
         rel = d[pts] - a
@@ -241,10 +238,13 @@ def _douglas_peucker(
         split = (rmax > tol) & (arc[k[1:]] - arc[k[:-1]] >= min_arc)
         if not split.any():
             return k, rmax
-        cand = np.flatnonzero((dev == rmax[rid]) & split[rid])
-        _, first = np.unique(rid[cand], return_index=True)
-        keep[cand[first]] = True
-        active = split[rid]
+        # a range that did not split keeps its points' deviations: it never splits again, so
+        # only the points of the ranges that split are looked at next (the same vertices kept)
+        go = split[r]
+        cand = np.flatnonzero(go & (dev[pts] == rmax[r]))
+        _, first = np.unique(r[cand], return_index=True)
+        keep[pts[cand[first]]] = True
+        pts = pts[go]
 
 
 def simplify_closed(contour: np.ndarray, tol: float) -> np.ndarray:
@@ -256,6 +256,26 @@ def simplify_closed(contour: np.ndarray, tol: float) -> np.ndarray:
     d = np.vstack([c, c[:1]])
     keep, _ = _douglas_peucker(d, tol, np.array([0, len(d) - 1]))
     return d[keep][:-1]
+
+
+def simplify_closed_all(contours, tol: float) -> list[np.ndarray]:
+    """:func:`simplify_closed` of every contour of ``contours``, all in one run of
+    Douglas–Peucker: the closed polygons one after another as one polyline, each one's
+    first and last point fixed, so no range spans two of them and every one keeps exactly
+    the vertices it keeps alone (a font's worth of glyphs at the cost of one)."""
+    cs = [np.asarray(c, dtype=np.float64) for c in contours]
+    todo = [i for i, c in enumerate(cs) if len(c) >= 4]
+    out = list(cs)
+    if not todo:
+        return out
+    pieces = [np.vstack([cs[i], cs[i][:1]]) for i in todo]
+    sizes = np.array([len(d) for d in pieces])
+    offs = np.cumsum(sizes) - sizes
+    keep, _ = _douglas_peucker(np.concatenate(pieces), tol, np.unique(np.concatenate([offs, offs + sizes - 1])))
+    for i, d, o, m in zip(todo, pieces, offs, sizes, strict=True):
+        lo, hi = np.searchsorted(keep, o), np.searchsorted(keep, o + m)
+        out[i] = d[keep[lo:hi] - o][:-1]
+    return out
 
 
 def _run_candidates(p2: np.ndarray, n: int, anchors: list[int]) -> tuple[np.ndarray, np.ndarray]:

@@ -401,6 +401,8 @@ class MainScreen(Screen):
         def read(s):
             n = s.current
             origins = s.glyph_origins(n)  # in the font's order
+            if n == view.current:  # the glyphs on screen are that revision's: not read again
+                return OverviewData(n, view.glyphs, view.metrics, origins, tuple(origins))
             return OverviewData(n, s.glyphs(n), s.font_metrics(n), origins, tuple(origins))
 
         def show(data):

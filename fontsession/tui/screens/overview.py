@@ -92,35 +92,47 @@ def tile_masks(glyphs: dict, metrics: dict, chars, cols: int, tw: int, th: int) 
 
     Tiles are ``tw`` × ``th`` cells (the last column of each is the gap), ``cols``
     a row; one fill of every glyph's edges at once (:func:`raster.fill_nonzero`),
-    ``SUPERSAMPLE``² samples per dot, lit from a third of them on.
+    ``SUPERSAMPLE``² samples per dot, lit from a third of them on.  Every point of
+    every glyph is placed in one go (a font's 200-odd glyphs are some 75,000 points:
+    one numpy step each, not one per polygon).
     """
     k = SUPERSAMPLE
     rows = max((len(chars) + cols - 1) // cols, 1)
+    width, height = cols * tw * 2, rows * th * 4
     dw, dh = (tw - 1) * 2, th * 4  # a glyph's dots (the gap column left empty)
     upm = float(metrics.get("units_per_em") or 1000.0)
     asc = float(metrics.get("ascender") or 0.8 * upm)
     desc = float(metrics.get("descender") or -0.2 * upm)
     em = max(asc - desc, 1e-9)
     s0 = dh * 0.92 / em
-    parts = []
+    polys, tile = [], []  # the drawable polygons, and the tile of each
     for i, ch in enumerate(chars):
-        polys = [np.asarray(p, dtype=np.float64) for p in glyphs.get(ch, ()) if len(p) >= 3]
-        polys = [p for p in polys if np.isfinite(p).all()]
-        if not polys:
-            continue
-        allp = np.vstack(polys)
-        x0, x1 = float(allp[:, 0].min()), float(allp[:, 0].max())
-        s = min(s0, dw * 0.96 / max(x1 - x0, 1e-9))
-        r, c = divmod(i, cols)
-        ox = c * tw * 2 + dw / 2 - (x0 + x1) / 2 * s
-        top = r * dh + (dh - em * s) / 2  # the em box centred in the tile
-        for p in polys:
-            q = np.stack([ox + p[:, 0] * s, top + (asc - p[:, 1]) * s], axis=1) * k
-            parts.append(np.hstack([q, np.roll(q, -1, axis=0)]))
-    width, height = cols * tw * 2, rows * dh
-    if not parts:
+        for p in glyphs.get(ch, ()):
+            p = np.asarray(p, dtype=np.float64)
+            if p.ndim == 2 and p.shape[1] == 2 and len(p) >= 3 and np.isfinite(p).all():
+                polys.append(p)
+                tile.append(i)
+    if not polys:
         return np.zeros((height, width), dtype=bool)
-    fine = fill_nonzero(np.vstack(parts), width * k, height * k)
+    sizes = np.array([len(p) for p in polys])
+    pts = np.concatenate(polys)
+    starts = np.cumsum(sizes) - sizes
+    # each tile's glyph: its horizontal extent, its scale (shrunk where it is too wide), its place
+    tile = np.array(tile)
+    first = np.r_[0, np.flatnonzero(np.diff(tile)) + 1]  # the first polygon of each drawn glyph
+    at = starts[first]
+    x0 = np.minimum.reduceat(pts[:, 0], at)
+    x1 = np.maximum.reduceat(pts[:, 0], at)
+    scale = np.minimum(s0, dw * 0.96 / np.maximum(x1 - x0, 1e-9))
+    r, c = np.divmod(tile[first], cols)
+    ox = c * tw * 2 + dw / 2 - (x0 + x1) / 2 * scale
+    top = r * dh + (dh - em * scale) / 2  # the em box centred in the tile
+    glyph = np.repeat(np.arange(len(first)), np.diff(np.r_[at, len(pts)]))  # each point's glyph
+    s = scale[glyph]
+    q = np.stack([ox[glyph] + pts[:, 0] * s, top[glyph] + (asc - pts[:, 1]) * s], axis=1) * k
+    nxt = np.arange(1, len(pts) + 1)
+    nxt[starts + sizes - 1] = starts  # each polygon closes on its first point
+    fine = fill_nonzero(np.hstack([q, q[nxt]]), width * k, height * k)
     return fine.reshape(height, k, width, k).sum(axis=(1, 3)) * 3 >= k * k
 
 

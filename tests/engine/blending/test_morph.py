@@ -179,6 +179,36 @@ def test_pick_variant_follows_own_weight(ts):
     assert ts.pick_variant("B", onehot(ts.n, 0)) is None
 
 
+def test_variants_read_only_the_stacks_of_their_character(ts):
+    """A stored set's stacks are read when first asked for: looking for one character's
+    variants must not read every stack (it once read the whole set, 0.1 s an overview)."""
+    import dataclasses
+    from collections.abc import Mapping
+
+    class Counting(Mapping):
+        def __init__(self, stacks):
+            self.stacks, self.read = stacks, []
+
+        def __getitem__(self, key):
+            self.read.append(key)
+            return self.stacks[key]
+
+        def __iter__(self):
+            return iter(self.stacks)
+
+        def __len__(self):
+            return len(self.stacks)
+
+    counting = Counting(ts.stacks)
+    lazy = dataclasses.replace(ts, stacks=counting)
+    for ch in "gAB":
+        counting.read.clear()
+        want = [s for (c, _v), s in ts.stacks.items() if c == ch]
+        assert lazy.variants(ch) == want
+        assert counting.read == [key for key in ts.stacks if key[0] == ch]
+    assert len([k for k in ts.stacks if k[0] == "g"]) > 1  # a character of several variants was asked
+
+
 # -- distances ----------------------------------------------------------------------------------
 
 

@@ -367,3 +367,54 @@ def test_roll_is_numpys():
             got = _roll(x, k)
             assert got.dtype == x.dtype and np.array_equal(got, np.roll(x, k, axis=0))
             assert got is not x
+
+
+# -- Douglas–Peucker against the plain recursion ------------------------------------------
+
+
+def _recursive_dp(d: np.ndarray, tol: float, fixed, min_arc: float = 0.0) -> list[int]:
+    """The textbook recursion: split a range at its farthest point (the first of equals)
+    while that is farther than ``tol`` from the chord and the range is at least ``min_arc``
+    long — point-to-segment distance computed as the module does, one range at a time."""
+    arc = np.concatenate(([0.0], np.cumsum(np.hypot(*np.diff(d, axis=0).T))))
+    keep = set(int(i) for i in fixed) | {0, len(d) - 1}
+
+    def split(i: int, j: int) -> None:
+        if j - i < 2 or arc[j] - arc[i] < min_arc:
+            return
+        ab, rel = d[j] - d[i], d[i + 1 : j] - d[i]
+        den = ab[0] ** 2 + ab[1] ** 2
+        t = (rel[:, 0] * ab[0] + rel[:, 1] * ab[1]) / den if den > 1e-24 else np.zeros(len(rel))
+        t = np.clip(t, 0.0, 1.0)
+        dev = np.hypot(rel[:, 0] - t * ab[0], rel[:, 1] - t * ab[1])
+        if dev.max() > tol:
+            m = i + 1 + int(np.argmax(dev))
+            keep.add(m)
+            split(i, m)
+            split(m, j)
+
+    ends = sorted(keep)
+    for i, j in zip(ends, ends[1:]):
+        split(i, j)
+    return sorted(keep)
+
+
+@pytest.mark.parametrize("tol,min_arc", [(0.25, 0.0), (2.0, 0.0), (1.0, 30.0)])
+def test_douglas_peucker_keeps_what_the_recursion_keeps(tol, min_arc):
+    rng = np.random.default_rng(7)
+    lines = [np.cumsum(rng.normal(size=(n, 2)) * 3.0, axis=0) for n in (3, 40, 400)]
+    lines += [np.vstack([c, c[:1]]) for c in (circle(), rounded_rect(), densify(ELL), *_template_contours()[:6])]
+    for d in lines:
+        fixed = np.unique(np.r_[0, len(d) - 1, rng.integers(0, len(d), 2)])
+        kept, _sag = curves._douglas_peucker(d, tol, fixed, min_arc)
+        assert kept.tolist() == _recursive_dp(d, tol, fixed, min_arc)
+
+
+def test_simplifying_many_closed_contours_at_once_is_simplifying_each():
+    contours = [circle(), rounded_rect(), densify(SQUARE), SQUARE[:3], np.zeros((0, 2)), *_template_contours()[:8]]
+    together = curves.simplify_closed_all(contours, 0.25)
+    assert len(together) == len(contours)
+    for c, t in zip(contours, together):
+        assert np.array_equal(t, curves.simplify_closed(c, 0.25))
+    assert len(together[0]) < len(contours[0])  # it does simplify
+    assert curves.simplify_closed_all([], 0.25) == []
