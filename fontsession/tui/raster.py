@@ -16,7 +16,6 @@ pixel resolution for a real image.  Nothing here imports Textual widgets.
 
 from __future__ import annotations
 
-import re
 from dataclasses import dataclass
 
 import numpy as np
@@ -268,36 +267,86 @@ COVERAGE = 0.3  # the share of a pixel's samples inside the glyph that lights it
 _MAX_POINTS = 20000
 
 
+def _ft_fill(points: np.ndarray, ends: np.ndarray, width_px: int, height_px: int) -> np.ndarray:
+    """FreeType's anti-aliased coverage (0..1, nonzero rule) of closed polygons: ``points``
+    (n, 2) in pixels, y up from the bitmap's bottom edge, contour ``i`` ending at point
+    ``ends[i]``.  The outline goes to FreeType as arrays (26.6 fixed point, rounded half up
+    as fontTools' FreeTypePen rounds), not point by point through a pen: the same bitmap
+    at a small fraction of the time (a pen's Python calls were 0.1–0.3 s a preview)."""
+    import ctypes
+
+    import freetype
+    from freetype.ft_enums import FT_PIXEL_MODE_GRAY
+    from freetype.ft_errors import FT_Exception
+    from freetype.ft_structs import FT_Bitmap, FT_Outline, FT_Vector
+    from freetype.raw import FT_Outline_Get_Bitmap
+
+    long = np.dtype(f"i{ctypes.sizeof(ctypes.c_long)}")
+    xy = np.ascontiguousarray(np.floor(np.asarray(points, dtype=np.float64) * 64.0 + 0.5).astype(long))
+    tags = np.ones(len(xy), dtype=np.uint8)  # every point on the curve: straight lines
+    ends = np.ascontiguousarray(ends, dtype=np.int16)
+    outline = FT_Outline(
+        ctypes.c_short(len(ends)),
+        ctypes.c_short(len(xy)),
+        xy.ctypes.data_as(ctypes.POINTER(FT_Vector)),
+        tags.ctypes.data_as(ctypes.POINTER(ctypes.c_ubyte)),
+        ends.ctypes.data_as(ctypes.POINTER(ctypes.c_short)),
+        ctypes.c_int(0),  # nonzero winding
+    )
+    out = np.zeros((height_px, width_px), dtype=np.uint8)
+    bitmap = FT_Bitmap(
+        ctypes.c_int(height_px),
+        ctypes.c_int(width_px),
+        ctypes.c_int(width_px),
+        out.ctypes.data_as(ctypes.POINTER(ctypes.c_ubyte)),
+        ctypes.c_short(256),
+        ctypes.c_ubyte(FT_PIXEL_MODE_GRAY),
+        ctypes.c_char(0),
+        ctypes.c_void_p(None),
+    )
+    err = FT_Outline_Get_Bitmap(freetype.get_handle(), ctypes.byref(outline), ctypes.byref(bitmap))
+    if err:
+        raise FT_Exception(err)
+    return out / 255.0
+
+
 def _coverage(
     glyphs: dict, layout: Layout, s: float, dx: float, dy_top: float, width_px: int, height_px: int
 ) -> np.ndarray:
     """FreeType coverage (0..1, nonzero rule) of the laid-out glyphs on a (height_px, width_px) bitmap."""
-    from fontTools.pens.freetypePen import FreeTypePen
-
     cov = np.zeros((height_px, width_px))
-    pen, points = FreeTypePen(None), 0
+    shapes: dict[str, tuple[np.ndarray, np.ndarray] | None] = {}  # char -> its points, its contours' sizes
+    batch: list[np.ndarray] = []
+    sizes: list[np.ndarray] = []
+    points = 0
 
     def flush():
-        nonlocal pen, points, cov
-        if pen.contours:
-            cov = np.maximum(cov, pen.array(width=width_px, height=height_px))
-        pen, points = FreeTypePen(None), 0
+        nonlocal cov, points
+        if batch:
+            n = np.concatenate(sizes)
+            cov = np.maximum(cov, _ft_fill(np.concatenate(batch), np.cumsum(n) - 1, width_px, height_px))
+        batch.clear()
+        sizes.clear()
+        points = 0
 
     for ch, x, base, k in layout.placed:
-        polys = [np.asarray(poly, dtype=np.float64) for poly in glyphs.get(ch, ())]
-        polys = [p for p in polys if len(p) >= 3 and np.isfinite(p).all()]
-        # a glyph's contours go through one pen: a counter drawn alone would be filled
-        if points + sum(len(p) for p in polys) > _MAX_POINTS:
+        if ch not in shapes:
+            polys = [np.asarray(poly, dtype=np.float64) for poly in glyphs.get(ch, ())]
+            polys = [p for p in polys if p.ndim == 2 and len(p) >= 3 and np.isfinite(p).all()]
+            shapes[ch] = (np.concatenate(polys), np.array([len(p) for p in polys])) if polys else None
+        shape = shapes[ch]
+        if shape is None:
+            continue
+        pts, n = shape
+        # a glyph's contours go to FreeType together: a counter drawn alone would be filled
+        if points + len(pts) > _MAX_POINTS:
             flush()
-        for p in polys:
-            # font units → pixels, y up from the bitmap's bottom edge
-            px = (p[:, 0] * k + x) * s + dx
-            py = height_px - (dy_top - (p[:, 1] * k + base) * s)
-            pen.moveTo((float(px[0]), float(py[0])))
-            for u, v in zip(px[1:], py[1:]):
-                pen.lineTo((float(u), float(v)))
-            pen.closePath()
-            points += len(p)
+        # font units → pixels, y up from the bitmap's bottom edge
+        px = (pts[:, 0] * k + x) * s + dx
+        py = height_px - (dy_top - (pts[:, 1] * k + base) * s)
+        batch.append(np.stack([px, py], axis=1))
+        sizes.append(n)
+        points += len(pts)
     flush()
     return np.clip(cov, 0.0, 1.0)
 
@@ -466,40 +515,51 @@ def half_blocks(coverage: np.ndarray, rows: int, cols: int, levels: int = LEVELS
     return g[0::2], g[1::2]
 
 
-_SIXEL_RUN = re.compile(rb"(.)\1{3,}")
-
-
-def _sixel_rle(data: bytes) -> bytes:
-    return _SIXEL_RUN.sub(lambda m: b"!%d%c" % (len(m[0]), m[0][0]), data)
-
-
 def sixel(levels: np.ndarray, palette) -> str:
     """A Sixel picture (DCS … ST) of a (height, width) array of palette indices.
 
     Every pixel is painted (each level that occurs is one pass of a band), and
     zero bits leave the screen as it is (P2 = 1), so a band cut short by the
     picture's last row paints nothing below it.  The raster attributes give the
-    exact size; no graphics newline follows the last band.
+    exact size; no graphics newline follows the last band.  A pass's trailing
+    empty sixels are left out and a run of four or more of one is ``!N`` and it.
+
+    Every pass of every band is one row of one array, its runs found in one go
+    (a preview's 600-odd passes: a regular expression over each, with a Python
+    call a run, took twice as long).
     """
     lv = np.asarray(levels, dtype=np.uint8)
     h, w = lv.shape if lv.ndim == 2 else (0, 0)
     out = [b'\x1bP0;1;0q"1;1;%d;%d' % (w, h)]
     if h and w:
-        used = np.unique(lv)
-        for c in used:
+        for c in np.unique(lv):
             r, g, b = (int(round(v * 100 / 255)) for v in palette[int(c)])
             out.append(b"#%d;2;%d;%d;%d" % (int(c), r, g, b))
-        weights = (1 << np.arange(6, dtype=np.uint8))[:, None]
-        bands = []
-        for top in range(0, h, 6):
+        weights = 1 << np.arange(6, dtype=np.uint8)
+        rows, colour, band_of = [], [], []  # a pass each: its sixels, its level, its band
+        for i, top in enumerate(range(0, h, 6)):
             band = lv[top : top + 6]
-            passes = []
-            for c in np.unique(band):
-                bits = ((band == c) * weights[: len(band)]).sum(axis=0).astype(np.uint8)
-                line = (bits + 63).tobytes().rstrip(b"?")
-                passes.append(b"#%d" % int(c) + _sixel_rle(line))
-            bands.append(b"$".join(passes))
-        out.append(b"-".join(bands))
+            used = np.unique(band)
+            on = (band[None, :, :] == used[:, None, None]).astype(np.uint8)
+            rows.append(np.einsum("cyx,y->cx", on, weights[: len(band)]).astype(np.uint8) + 63)
+            colour += used.tolist()
+            band_of += [i] * len(used)
+        flat = np.concatenate(rows).ravel()
+        new = np.ones(len(flat), dtype=bool)
+        new[1:] = flat[1:] != flat[:-1]
+        new[::w] = True  # every pass starts a run
+        starts = np.flatnonzero(new)
+        lengths = np.diff(np.r_[starts, len(flat)])
+        value = flat[starts]
+        row = starts // w
+        trailing = np.r_[row[1:] != row[:-1], True] & (value == 63)  # a pass's last run, empty
+        runs: list[list[bytes]] = [[] for _ in colour]
+        for r, v, n in zip(row[~trailing].tolist(), value[~trailing].tolist(), lengths[~trailing].tolist()):
+            runs[r].append(b"!%d%c" % (n, v) if n > 3 else bytes((v,)) * n)
+        bands: list[list[bytes]] = [[] for _ in range(band_of[-1] + 1)]
+        for r, (c, i) in enumerate(zip(colour, band_of)):
+            bands[i].append(b"#%d" % c + b"".join(runs[r]))
+        out.append(b"-".join(b"$".join(passes) for passes in bands))
     out.append(b"\x1b\\")
     return b"".join(out).decode("ascii")
 

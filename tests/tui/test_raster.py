@@ -145,3 +145,58 @@ def test_the_counters_of_a_long_line_stay_empty():
         top, bottom = rows.min(), rows.max()
         assert cov[(top + bottom) // 2, (a + b) // 2] < 0.05  # the middle of the counter: no ink
         assert ink[(top + bottom) // 2, a + 1]  # the stem beside it is ink
+
+
+def test_the_coverage_is_freetypes_own_as_a_pen_draws_it():
+    """The preview's picture goes to FreeType as arrays: it must be the very bitmap fontTools'
+    FreeTypePen makes of the same polygons, point by point (a glyph with a counter, glyphs
+    set in a waterfall at several sizes, one glyph missing)."""
+    from fontTools.pens.freetypePen import FreeTypePen
+
+    from fontsession.tui.raster import best_lines
+
+    metrics = {"units_per_em": 1000, "ascender": 800, "descender": -200, "advances": {"O": 700, "I": 300}}
+    glyphs = {"O": _ring(40), "I": [np.array([[100.0, 0], [200, 0], [200, 700], [100, 700]])]}
+    for size, choices, flow in (((640, 120), (("OIO xOI",),), False), ((300, 200), (("IO",),), True)):
+        width, height = size
+        got = text_coverage(glyphs, metrics, width, height, choices, flow)
+        _lines, lay, s = best_lines(glyphs, metrics, width, height, choices, flow)
+        dx, dy = (width - lay.width * s) / 2, (height - lay.height * s) / 2
+        pen = FreeTypePen(None)
+        for ch, x, base, k in lay.placed:
+            for p in glyphs.get(ch, ()):
+                px = (p[:, 0] * k + x) * s + dx
+                py = height - (dy - (p[:, 1] * k + base) * s)
+                pen.moveTo((float(px[0]), float(py[0])))
+                for u, v in zip(px[1:], py[1:]):
+                    pen.lineTo((float(u), float(v)))
+                pen.closePath()
+        want = pen.array(width=width, height=height)
+        assert got.shape == (height, width) and got.max() > 0.99
+        assert np.array_equal(got, want)
+
+
+def test_a_sixel_picture_decodes_to_its_levels():
+    """Every pixel of a Sixel picture is painted in its own level's colour, whatever its runs:
+    long ones (``!N``), short ones, a pass ending in empty sixels, a last band of fewer than
+    six rows (decoded by the tests' own reader, vt.py)."""
+    from vt import decode_sixel
+
+    from fontsession.tui.raster import grey_palette, sixel
+
+    palette = grey_palette((20, 20, 20), (250, 250, 247))
+    as_sent = np.array([[round(round(v * 100 / 255) * 255 / 100) for v in c] for c in palette])
+    rng = np.random.default_rng(3)
+    pictures = [np.zeros((1, 1), dtype=np.uint8), np.full((6, 9), 15, dtype=np.uint8)]
+    for h, w in ((7, 30), (20, 64), (13, 5), (2, 200)):
+        a = rng.integers(0, 16, size=(h, w)).astype(np.uint8)
+        a[:, w // 3 : w // 2] = 0  # long runs of paper
+        a[h // 2 :, : w // 4] = 9  # and of one grey
+        a[:, -3:] = 15  # every pass but ink's ends early
+        pictures.append(a)
+    for a in pictures:
+        data = sixel(a, palette)
+        assert data.startswith("\x1bP") and data.endswith("\x1b\\")
+        rgb, painted = decode_sixel(data[2:-2])
+        assert rgb.shape[:2] == a.shape and painted.all()
+        assert np.array_equal(rgb, as_sent[a])
