@@ -51,6 +51,42 @@ def _rgb(c: tuple[int, int, int]) -> str:
     return "rgb({},{},{})".format(*c)
 
 
+#: the longest vertex label (longer names end in an ellipsis)
+LABEL_CELLS = 10
+
+
+def place_labels(marks: list[tuple[int, int]], names: list[str], width: int) -> list[tuple[int, str] | None]:
+    """Where each vertex's name goes beside its mark: ``(x, text)`` on the mark's row, or None.
+
+    Right of the mark where that is free, else left of it, else as much of it as fits to the
+    right, ending in an ellipsis (at least two letters and it); free means inside the canvas,
+    on no vertex's mark and on no label placed before — labels are placed in the order given,
+    so the first ones win (two junctions a few cells apart at 80×24 once wrote "stem_jeg_j").
+    """
+    taken = {(x, y) for x, y in marks}
+    out: list[tuple[int, str] | None] = []
+
+    def free(x0: int, x1: int, y: int) -> bool:
+        return x0 >= 0 and x1 <= width and all((x, y) not in taken for x in range(x0, x1))
+
+    for (cx, cy), name in zip(marks, names):
+        label = name if len(name) <= LABEL_CELLS else name[: LABEL_CELLS - 1] + "…"
+        n = len(label)
+        if free(cx + 1, cx + 1 + n, cy):
+            place = (cx + 1, label)
+        elif free(cx - n, cx, cy):
+            place = (cx - n, label)
+        else:
+            room = 0
+            while room < n and free(cx + 1 + room, cx + 2 + room, cy):
+                room += 1
+            place = (cx + 1, label[: room - 1] + "…") if room >= 3 else None
+        if place is not None:
+            taken.update((x, cy) for x in range(place[0], place[0] + len(place[1])))
+        out.append(place)
+    return out
+
+
 @dataclass(frozen=True)
 class Selection:
     """What the canvas has selected: a vertex, an edge or an outline point."""
@@ -312,15 +348,21 @@ class GlyphCanvas(Canvas):
             )
             dots.segments(pa, pb, style)
         index, nv = self._labels()
-        for name in kc.vertices:
+        names = list(kc.vertices)
+        chosen = {n for n in names if (sel is not None and sel.kind == "vertex" and sel.name == n) or self.element == n}
+        cells = []
+        for name in names:
             p = view.to_dots(self._vertex_pos(name))
-            cx, cy = int(p[0] // dots.sx), int(p[1] // dots.sy)
-            chosen = (sel is not None and sel.kind == "vertex" and sel.name == name) or self.element == name
-            color = SELECT if chosen else _rgb(owner_color(index[name], nv))
+            cells.append((int(p[0] // dots.sx), int(p[1] // dots.sy)))
+        # the chosen vertex's label is placed first: where two would collide, it is the one kept
+        order = sorted(range(len(names)), key=lambda i: names[i] not in chosen)
+        places = place_labels([cells[i] for i in order], [names[i] for i in order], dots.width)
+        for i, place in zip(order, places):
+            if place is not None:
+                dots.write(place[0], cells[i][1], place[1], SELECT if names[i] in chosen else LABEL)
+        for name, (cx, cy) in zip(names, cells):  # the marks over everything
+            color = SELECT if name in chosen else _rgb(owner_color(index[name], nv))
             dots.write(cx, cy, VERTEX_MARK, color)
-            label = name if len(name) <= 10 else name[:9] + "…"
-            lx = cx + 1 if cx + 1 + len(label) <= dots.width else cx - len(label)
-            dots.write(lx, cy, label, SELECT if chosen else LABEL)
         if sel is not None and sel.kind == "point" and self._valid(sel):
             p = view.to_dots(self._contour(sel.contour)[sel.index])
             dots.write(int(p[0] // dots.sx), int(p[1] // dots.sy), POINT_MARK, SELECT)

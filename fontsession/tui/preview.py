@@ -387,9 +387,12 @@ class FontPreview(Vertical):
 
         text: str | None
 
-    def __init__(self, *, id: str | None = None, label: str = "preview"):
+    def __init__(self, *, id: str | None = None, label: str = "preview", waterfall: bool = True):
         super().__init__(id=id)
         self.label = label  # the title's first word ("current", "chosen" in the compare view)
+        #: your own words fall in a waterfall of sizes where there is room (not in the compare
+        #: view: two revisions' metrics may leave room for it in one preview and not the other)
+        self.waterfall = waterfall
         self.revision: int | None = None
         self.glyphs: dict = {}
         self.metrics: dict = {}
@@ -444,7 +447,7 @@ class FontPreview(Vertical):
     @property
     def flow(self) -> bool:
         """Your own words (not the default lines) fall in a waterfall of sizes where there is room."""
-        return bool(self.sample_text)
+        return self.waterfall and bool(self.sample_text)
 
     def set_sample_text(self, text: str | None) -> None:
         """Set ``text`` (None or "": the default lines) and redraw."""

@@ -415,17 +415,24 @@ def fill_nonzero(edges: np.ndarray, width: int, height: int) -> np.ndarray:
     return np.cumsum(diff, axis=1)[:, :width] > 0
 
 
+#: the share of the width left empty on either side of the lines (a line that fills the width
+#: would touch the frame)
+SIDE_MARGIN = 0.015
+
+
 def best_lines(glyphs: dict, metrics: dict, width_px: float, height_px: float, choices=PREVIEW_LINES, flow=False):
-    """(lines, layout, scale) of the arrangement that sets the glyphs largest; with ``flow``
-    the room left below it holds a :func:`waterfall` of the same text."""
+    """(lines, layout, scale) of the arrangement that sets the glyphs largest within the width
+    less its :data:`SIDE_MARGIN` and the height; with ``flow`` the room left below it holds a
+    :func:`waterfall` of the same text."""
+    room = width_px * (1 - 2 * SIDE_MARGIN)
     best = None
     for lines in choices:
         lay = text_layout(lines, metrics)
-        s = min(width_px / max(lay.width, 1e-9), height_px / max(lay.height, 1e-9))
+        s = min(room / max(lay.width, 1e-9), height_px / max(lay.height, 1e-9))
         if best is None or s > best[2] * 1.001:
             best = (lines, lay, s)
     if flow and best is not None:
-        fall = waterfall(best[0], metrics, width_px, height_px, best[2])
+        fall = waterfall(best[0], metrics, room, height_px, best[2])
         if fall is not None:
             best = (fall[0], text_layout(fall[0], metrics, fall[1]), best[2])
     return best

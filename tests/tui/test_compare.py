@@ -130,3 +130,30 @@ async def test_compare_needs_two_revisions(session_path, tui_env):
         await pilot.pause()
         assert isinstance(app.screen, MainScreen)
         assert any("two revisions" in n.message for n in app._notifications)
+
+
+async def test_your_words_are_set_alike_in_both_previews_without_a_waterfall(session_path, tui_env):
+    """The sample text goes to the compare view as it is on the main screen, set in one size
+    there (a waterfall fits below one revision's words and not the other's: the two pictures
+    would no longer be set alike), while the main preview keeps its waterfall."""
+    _three_revisions(session_path, tui_env)
+    app = open_app(session_path, tui_env)
+    async with app.run_test(size=(100, 60)) as pilot:  # room below one line of the words
+        await settle(pilot)
+        await pilot.press("p", *"Hamburgefonstiv", "enter")
+        await settle(pilot)
+        main = app.main.query_one(FontPreview)
+        assert main.flow and main.query_one(GlyphLines).mask is not None
+        await pilot.press("c")
+        await settle(pilot)
+        top, below = _pictures(app.screen)
+        assert top.sample_text == below.sample_text == "Hamburgefonstiv"
+        for p in (top, below):
+            lines = p.query_one(GlyphLines)
+            w, h = lines.size.width, lines.size.height
+            with Session.open(session_path, cache=tui_env["cache"]) as s:
+                glyphs, metrics = s.glyphs(p.revision), s.font_metrics(p.revision)
+            one_size = text_mask(glyphs, metrics, w * 2, h * 4, p.choices, False)
+            assert not p.flow and np.array_equal(lines.mask, one_size)
+            # where a waterfall would have fallen below the words: not drawn here
+            assert not np.array_equal(one_size, text_mask(glyphs, metrics, w * 2, h * 4, p.choices, True))

@@ -11,6 +11,7 @@ import dialog for that character, whose import lands on the main screen.
 from __future__ import annotations
 
 import numpy as np
+from rich.style import Style
 from tui_fixtures import LORA, ROBOTO, open_app, settle
 
 from fontsession.session import Session
@@ -267,3 +268,66 @@ def test_every_tile_is_its_glyph_drawn_alone(session_path, tui_env):
             alone = tile_masks(glyphs, metrics, (ch,), 1, tw, th)
             assert np.array_equal(tile, alone), (ch, cols)
             assert tile.any() == (ch in "AWigém.Q"), ch
+
+
+async def test_every_cell_of_the_grid_is_on_its_own_background(session_path, tui_env):
+    """A cell drawn without a background shows the terminal's own (white in a light terminal,
+    under light grey dots): the grid's cells carry the widget's, the highlighted tile its own."""
+    from fontsession.tui.screens.overview import HIGHLIGHT
+
+    _session_with(session_path, tui_env, f"{LORA}:A")
+    app = open_app(session_path, tui_env)
+    async with app.run_test(size=SIZE) as pilot:
+        await settle(pilot)
+        await pilot.press("g")
+        await settle(pilot)
+        grid = app.screen.query_one(GlyphGrid)
+        own = grid.rich_style.bgcolor
+        assert own is not None
+        highlight = Style(bgcolor=HIGHLIGHT).bgcolor
+        seen = set()
+        for y in range(grid.size.height):
+            strip = grid.render_line(y)
+            assert strip.cell_length == grid.size.width
+            for seg in strip:
+                seen.add(seg.style.bgcolor if seg.style else None)
+        assert seen == {own, highlight}
+
+
+async def test_the_large_view_names_every_template_whole(session_path, tui_env):
+    """Beside the bars, each template's name in full where a bar of a few cells still fits
+    ("libre-baskerville 400" was cut to "libre-baskerville …" beside a bar of 7 cells)."""
+    import dataclasses
+
+    from fontsession.tui.screens.overview import MIN_BAR
+
+    _session_with(session_path, tui_env, f"{LORA}:A")
+    for size in ((80, 24), (120, 40)):
+        app = open_app(session_path, tui_env)
+        async with app.run_test(size=size) as pilot:
+            await settle(pilot)
+            await pilot.press("g")
+            await settle(pilot)
+            app.screen.query_one(GlyphGrid).select_char("a")
+            await pilot.press("enter")
+            await settle(pilot)
+            large = app.screen
+            assert isinstance(large, GlyphScreen) and large.char == "a"
+            # the bundled database's longest names (a blend here is of the four test templates)
+            templates = (
+                ("libre-baskerville-latin-400-normal", 0.41),
+                ("roboto-slab-latin-400-normal", 0.33),
+                ("lora-latin-400-normal", 0.26),
+            )
+            origins = dict(large.data.origins)
+            origins["a"] = dataclasses.replace(origins["a"], templates=templates)
+            large.data = dataclasses.replace(large.data, origins=origins)
+            large._show()
+            await pilot.pause()
+            about = str(large.query_one("#glyph-about").render())
+            rows = about.split("templates weighing most in it")[1].strip().splitlines()
+            width = large.query_one("#glyph-info").size.width
+            for (tid, w), row in zip(templates, rows):
+                name = short_template(tid)
+                assert row.startswith(name + " ") and row.endswith(f"{w:.2f}") and len(row) <= width, row
+                assert row[len(name) :].count("…") == 0 and len(row) - len(f"{w:.2f}") - len(name) >= MIN_BAR

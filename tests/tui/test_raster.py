@@ -89,7 +89,9 @@ def test_a_short_text_falls_in_a_waterfall_of_smaller_lines_where_there_is_room(
     fall = text_mask(glyphs, metrics, 240, 600, choices, flow=True)
     assert len(_bands(plain)) == 1
     bands = _bands(fall)
-    assert len(bands) == 5  # 210 + 147 + 103 + 72 + 50 px of 600; the next (35) does not fit
+    # the width less its side margins sets the first line: 204 + 143 + 100 + 70 + 49 + 34 px of
+    # 600, and the next (24) does not fit
+    assert len(bands) == 6
     heights = [b - a + 1 for a, b in bands]
     # the first line as large as without the waterfall; each next one about 0.7 of the one above
     assert abs(heights[0] - (_bands(plain)[0][1] - _bands(plain)[0][0] + 1)) <= 1  # (pixel phase)
@@ -200,3 +202,25 @@ def test_a_sixel_picture_decodes_to_its_levels():
         rgb, painted = decode_sixel(data[2:-2])
         assert rgb.shape[:2] == a.shape and painted.all()
         assert np.array_equal(rgb, as_sent[a])
+
+
+def test_a_line_that_fills_the_width_keeps_off_both_sides():
+    """Set as large as the width allows, a line of glyphs whose ink fills their advances still
+    leaves the side margin on the left and on the right (it touched the frame in the compare
+    view), centred; the height-limited case is not made any smaller."""
+    from fontsession.tui.raster import SIDE_MARGIN
+
+    box = [np.array([[0.0, 0], [500, 0], [500, 700], [0, 700]])]  # ink from edge to edge of its advance
+    metrics = {"units_per_em": 1000, "ascender": 800, "descender": -200, "advances": {"H": 500}}
+    for width in (200, 333, 1000):
+        for cover in (
+            text_mask({"H": box}, metrics, width, 100, (("HHHHHHHHHH",),)) > 0,
+            text_coverage({"H": box}, metrics, width, 100, (("HHHHHHHHHH",),)) > 0.5,
+        ):
+            cols = np.flatnonzero(cover.any(axis=0))
+            left, right = cols.min(), width - 1 - cols.max()
+            assert left >= int(width * SIDE_MARGIN) and right >= int(width * SIDE_MARGIN)
+            assert abs(left - right) <= 1
+    tall = text_mask({"H": box}, metrics, 1000, 60, (("HH",),))  # the height decides: as before
+    rows = np.flatnonzero(tall.any(axis=1))
+    assert rows.max() - rows.min() + 1 >= int(60 * 0.7 / 1.05) - 1

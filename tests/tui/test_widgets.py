@@ -54,6 +54,40 @@ async def test_canvas_colours_outline_by_owner(key_a):
             assert name[:9] in text
 
 
+def test_vertex_labels_never_run_over_a_mark_or_each_other():
+    """Two junctions a few cells apart (R's stem_j and leg_j at 80×24) once read "stem_jeg_j":
+    a name goes right of its mark where that is free, else left, else shortened to what fits."""
+    import random
+
+    from fontsession.tui.canvas import place_labels
+
+    assert place_labels([(10, 5), (16, 5)], ["stem_j", "leg_j"], 40) == [(4, "stem_j"), (17, "leg_j")]
+    assert place_labels([(2, 1), (8, 1)], ["stem_j", "leg_j"], 40) == [(3, "stem…"), (9, "leg_j")]
+    assert place_labels([(38, 0)], ["foot_r"], 40) == [(32, "foot_r")]  # no room right of it
+    assert place_labels([(1, 0), (3, 0)], ["top_l", "sh_t"], 40)[0] is None  # nowhere to put it
+    rng = random.Random(5)
+    for _ in range(300):
+        width = rng.randint(5, 40)
+        marks = [(rng.randrange(width), rng.randrange(4)) for _ in range(rng.randint(1, 8))]
+        names = ["".join(rng.choices("abcdefgh_", k=rng.randint(1, 14))) for _ in marks]
+        places = place_labels(marks, names, width)
+        used: set = set()
+        for (cx, cy), name, place in zip(marks, names, places):
+            if place is None:
+                continue
+            x, text = place
+            cells = {(x + k, cy) for k in range(len(text))}
+            assert x >= 0 and x + len(text) <= width
+            assert x == cx + 1 or x + len(text) == cx  # beside its own mark
+            assert not cells & set(marks) and not cells & used  # over no mark, no other label
+            assert (
+                text == name[:10]
+                or (len(name) > 10 and text == name[:9] + "…")
+                or (text.endswith("…") and name.startswith(text[:-1]) and len(text) >= 3)
+            )
+            used |= cells
+
+
 async def test_drag_a_vertex_requests_a_move(key_a):
     app = CanvasApp()
     async with app.run_test(size=(60, 30)) as pilot:

@@ -2,7 +2,9 @@
 
 Above, the current revision; below, the chosen one (the row highlighted in
 the history when the view opened, else the current one's parent), each
-titled with its number and message and set in the same sample text.
+titled with its number and message and set in the same sample text, at one
+size (no waterfall: it might fit below one revision's words and not below
+the other's, and the two would no longer be set alike).
 ``↑``/``↓`` choose a newer or an older revision below; ``o`` (or Enter)
 checks the chosen one out — it goes on top, and the one that was current
 takes its place below, so pressing it again goes back.  Escape returns.
@@ -57,8 +59,9 @@ class CompareScreen(Screen):
 
     def compose(self) -> ComposeResult:
         yield Header()
-        yield FontPreview(id="compare-current", label="current")
-        yield FontPreview(id="compare-chosen", label="chosen")
+        # set alike, one line size: a waterfall can fit below one revision's words and not the other's
+        yield FontPreview(id="compare-current", label="current", waterfall=False)
+        yield FontPreview(id="compare-chosen", label="chosen", waterfall=False)
         yield Footer()
 
     def on_mount(self) -> None:

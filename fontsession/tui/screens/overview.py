@@ -53,6 +53,8 @@ HIGHLIGHT = "rgb(70,70,110)"
 BLOB_MARK, BLOB_INK = "!", "rgb(255,90,90)"
 #: tile heights in cells (the width follows: 1.4 × as many cells, and a gap)
 MIN_TILE, MAX_TILE = 4, 8
+#: the shortest weight bar beside a template's name in the large view (cells)
+MIN_BAR = 4
 SUPERSAMPLE = 2
 
 
@@ -170,7 +172,7 @@ class GlyphGrid(Widget, can_focus=True):
         self.zoom = 0  # a tile height chosen with + and - (0: the largest that fits)
         self._chars: list[list[str]] = []
         self._styles: list[list[str]] = []
-        self._style_cache: dict[str, Style] = {}
+        self._style_cache: dict[tuple, Style] = {}
         self.drawn_at = 0.0  # when the tiles were last laid out and drawn (the benchmark reads it)
 
     # -- the layout ----------------------------------------------------------------------
@@ -236,11 +238,13 @@ class GlyphGrid(Widget, can_focus=True):
 
     # -- drawing -------------------------------------------------------------------------
 
-    def _style(self, spec: str, highlighted: bool) -> Style:
-        key = f"{spec}|{highlighted}"
+    def _style(self, base: Style, spec: str, highlighted: bool) -> Style:
+        """A cell's style on the widget's own (its background: a cell without one would show
+        the terminal's, white in a light terminal)."""
+        key = (base, spec, highlighted)
         st = self._style_cache.get(key)
         if st is None:
-            st = Style.parse(spec) if spec else Style()
+            st = base + (Style.parse(spec) if spec else Style())
             if highlighted:
                 st = st + Style(bgcolor=HIGHLIGHT)
             self._style_cache[key] = st
@@ -249,15 +253,16 @@ class GlyphGrid(Widget, can_focus=True):
     def render_line(self, y: int) -> Strip:
         row = self.top * self.th + y
         width = self.size.width
+        base = self.rich_style
         if not self._chars or row >= len(self._chars):
-            return Strip.blank(width)
+            return Strip.blank(width, base)
         r, c_sel = divmod(self.index, self.cols)
         in_sel_row = r * self.th <= row < (r + 1) * self.th
         chars, styles = self._chars[row], self._styles[row]
         segs, run, run_style = [], "", None
         for x, ch in enumerate(chars):
             hl = in_sel_row and c_sel * self.tw <= x < (c_sel + 1) * self.tw - 1
-            st = self._style(styles[x], hl)
+            st = self._style(base, styles[x], hl)
             if st is run_style:
                 run += ch
             else:
@@ -266,7 +271,7 @@ class GlyphGrid(Widget, can_focus=True):
                 run, run_style = ch, st
         if run:
             segs.append(Segment(run, run_style))
-        return Strip(segs).adjust_cell_length(width)
+        return Strip(segs).adjust_cell_length(width, base)
 
     # -- moving --------------------------------------------------------------------------
 
@@ -470,14 +475,18 @@ class GlyphScreen(Screen):
         if templates:
             t.append("templates weighing most in it\n", style="bold")
             width = max((self.query_one("#glyph-info").size.width or 36) - 2, 20)
-            name_w = max(min(width - 14, 24), 8)
+            names = [short_template(tid) for tid, _w in templates]
+            # the names whole where a bar of at least MIN_BAR cells is left beside them
+            name_w = max(min(max(len(n) for n in names), width - 7 - MIN_BAR), 8)
             bar_w = max(width - name_w - 7, 3)
-            for tid, w in templates:
-                name = short_template(tid)
+            for name, (_tid, w) in zip(names, templates):
                 name = name if len(name) <= name_w else name[: name_w - 1] + "…"
                 t.append(f"{name:<{name_w}} ")
                 t.append(bar(w, bar_w), style="rgb(120,160,255)")
                 t.append(f" {w:.2f}\n")
+            if o.turning is not None:  # the blob measure, as the overview's line gives it
+                t.append(f"\nturning {o.turning:.2f}× its templates'", style=BLOB_INK if o.blob else "dim")
+                t.append(" (a blob?)\n" if o.blob else "\n", style=BLOB_INK)
         elif o is not None and o.kind == "example":
             t.append("a key character: in the font as given\n", style="dim")
         t.append("\na: import it as a key character", style="dim")
