@@ -14,7 +14,8 @@ an input replaces the title line, the preview follows every key, ``↑``/``↓``
 step through the presets (:mod:`.sample`), Enter keeps the text (a setting
 of the session) and Escape goes back to the one before.  Where the text
 leaves room below it, it is set again in one line at smaller and smaller
-sizes (a waterfall, :func:`raster.waterfall`).
+sizes (a waterfall, :func:`raster.waterfall`; not in the compare view,
+where two revisions are set alike).
 """
 
 from __future__ import annotations

@@ -8,10 +8,13 @@ last; :meth:`Dots.cells` turns it into one character and one style per cell
 layer in it), so an outline coloured by correspondence, a skeleton on top
 and a selection on top of that compose as they would on paper.
 
-:func:`text_layout` and :func:`text_mask` set lines of text in generated
-glyph polygons (font units) and fill them with FreeType (nonzero rule)
-through ``fontTools.pens.freetypePen``; :func:`text_image` does the same at
-pixel resolution for a real image.  Nothing here imports Textual widgets.
+:func:`text_layout` sets lines of text in generated glyph polygons (font
+units); :func:`text_mask` fills them in dots (:func:`fill_nonzero`, a
+vectorised scanline fill, nonzero rule) and :func:`text_coverage` as
+FreeType's anti-aliased coverage (the outline handed to it as arrays,
+:func:`_ft_fill`), which :func:`text_image` turns into a real image and
+:func:`sixel` and :func:`kitty_image` into a terminal's pictures.  Nothing
+here imports Textual widgets.
 """
 
 from __future__ import annotations

@@ -12,7 +12,8 @@ not fit, the grid scrolls.  A line under the grid names the highlighted
 glyph, how it was made and its heaviest templates.
 
 Enter (or a click) opens :class:`GlyphScreen`: the glyph large, what it is
-made of and the templates that weigh most in it, with bars; ``←``/``→`` step
+made of and the templates that weigh most in it, with bars (their names
+whole), and its turning; ``←``/``→`` step
 through the glyphs and ``a`` opens the import dialog for that character,
 to give it as a key character.
 """
