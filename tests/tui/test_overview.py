@@ -11,6 +11,7 @@ import dialog for that character, whose import lands on the main screen.
 from __future__ import annotations
 
 import numpy as np
+from rich.style import Style
 from tui_fixtures import LORA, ROBOTO, open_app, settle
 
 from fontsession.session import Session
@@ -246,3 +247,87 @@ async def test_a_blob_is_marked_in_the_overview(session_path, tui_env):
         assert grid._chars[r * grid.th][(c + 1) * grid.tw - 1] != BLOB_MARK
         assert f"{BLOB_MARK} 1 turning more than their templates" in legend(origins).plain
         assert BLOB_MARK not in legend(data.origins).plain
+
+
+def test_every_tile_is_its_glyph_drawn_alone(session_path, tui_env):
+    """All the tiles are placed in one go: each one must be exactly its glyph drawn on its own
+    (its scale, its centring, its polygons closed on their own first points), wherever it is
+    in the grid, and a glyph that is not drawable leaves its tile empty."""
+    from fontsession.tui.screens.overview import tile_masks
+
+    _session_with(session_path, tui_env, f"{LORA}:A")
+    with Session.open(session_path, cache=tui_env["cache"]) as s:
+        glyphs, metrics = s.glyphs(), s.font_metrics()
+    glyphs = dict(glyphs, **{"\u2603": [np.array([[0.0, 0.0], [np.nan, 1.0], [2.0, 0.0]])], "|": [np.zeros((2, 2))]})
+    chars = ("A", "W", "i", " ", "\u2603", "|", "g", "\u00e9", "m", ".", "Q")
+    for cols, tw, th in ((4, 9, 6), (3, 6, 4), (11, 12, 8)):
+        grid = tile_masks(glyphs, metrics, chars, cols, tw, th)
+        for i, ch in enumerate(chars):
+            r, c = divmod(i, cols)
+            tile = grid[r * th * 4 : (r + 1) * th * 4, c * tw * 2 : (c + 1) * tw * 2]
+            alone = tile_masks(glyphs, metrics, (ch,), 1, tw, th)
+            assert np.array_equal(tile, alone), (ch, cols)
+            assert tile.any() == (ch in "AWigém.Q"), ch
+
+
+async def test_every_cell_of_the_grid_is_on_its_own_background(session_path, tui_env):
+    """A cell drawn without a background shows the terminal's own (white in a light terminal,
+    under light grey dots): the grid's cells carry the widget's, the highlighted tile its own."""
+    from fontsession.tui.screens.overview import HIGHLIGHT
+
+    _session_with(session_path, tui_env, f"{LORA}:A")
+    app = open_app(session_path, tui_env)
+    async with app.run_test(size=SIZE) as pilot:
+        await settle(pilot)
+        await pilot.press("g")
+        await settle(pilot)
+        grid = app.screen.query_one(GlyphGrid)
+        own = grid.rich_style.bgcolor
+        assert own is not None
+        highlight = Style(bgcolor=HIGHLIGHT).bgcolor
+        seen = set()
+        for y in range(grid.size.height):
+            strip = grid.render_line(y)
+            assert strip.cell_length == grid.size.width
+            for seg in strip:
+                seen.add(seg.style.bgcolor if seg.style else None)
+        assert seen == {own, highlight}
+
+
+async def test_the_large_view_names_every_template_whole(session_path, tui_env):
+    """Beside the bars, each template's name in full where a bar of a few cells still fits
+    ("libre-baskerville 400" was cut to "libre-baskerville …" beside a bar of 7 cells)."""
+    import dataclasses
+
+    from fontsession.tui.screens.overview import MIN_BAR
+
+    _session_with(session_path, tui_env, f"{LORA}:A")
+    for size in ((80, 24), (120, 40)):
+        app = open_app(session_path, tui_env)
+        async with app.run_test(size=size) as pilot:
+            await settle(pilot)
+            await pilot.press("g")
+            await settle(pilot)
+            app.screen.query_one(GlyphGrid).select_char("a")
+            await pilot.press("enter")
+            await settle(pilot)
+            large = app.screen
+            assert isinstance(large, GlyphScreen) and large.char == "a"
+            # the bundled database's longest names (a blend here is of the four test templates)
+            templates = (
+                ("libre-baskerville-latin-400-normal", 0.41),
+                ("roboto-slab-latin-400-normal", 0.33),
+                ("lora-latin-400-normal", 0.26),
+            )
+            origins = dict(large.data.origins)
+            origins["a"] = dataclasses.replace(origins["a"], templates=templates)
+            large.data = dataclasses.replace(large.data, origins=origins)
+            large._show()
+            await pilot.pause()
+            about = str(large.query_one("#glyph-about").render())
+            rows = about.split("templates weighing most in it")[1].strip().splitlines()
+            width = large.query_one("#glyph-info").size.width
+            for (tid, w), row in zip(templates, rows):
+                name = short_template(tid)
+                assert row.startswith(name + " ") and row.endswith(f"{w:.2f}") and len(row) <= width, row
+                assert row[len(name) :].count("…") == 0 and len(row) - len(f"{w:.2f}") - len(name) >= MIN_BAR

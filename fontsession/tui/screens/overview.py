@@ -12,13 +12,15 @@ not fit, the grid scrolls.  A line under the grid names the highlighted
 glyph, how it was made and its heaviest templates.
 
 Enter (or a click) opens :class:`GlyphScreen`: the glyph large, what it is
-made of and the templates that weigh most in it, with bars; ``←``/``→`` step
+made of and the templates that weigh most in it, with bars (their names
+whole), and its turning; ``←``/``→`` step
 through the glyphs and ``a`` opens the import dialog for that character,
 to give it as a key character.
 """
 
 from __future__ import annotations
 
+import time
 from dataclasses import dataclass
 
 import numpy as np
@@ -52,6 +54,8 @@ HIGHLIGHT = "rgb(70,70,110)"
 BLOB_MARK, BLOB_INK = "!", "rgb(255,90,90)"
 #: tile heights in cells (the width follows: 1.4 × as many cells, and a gap)
 MIN_TILE, MAX_TILE = 4, 8
+#: the shortest weight bar beside a template's name in the large view (cells)
+MIN_BAR = 4
 SUPERSAMPLE = 2
 
 
@@ -91,35 +95,47 @@ def tile_masks(glyphs: dict, metrics: dict, chars, cols: int, tw: int, th: int) 
 
     Tiles are ``tw`` × ``th`` cells (the last column of each is the gap), ``cols``
     a row; one fill of every glyph's edges at once (:func:`raster.fill_nonzero`),
-    ``SUPERSAMPLE``² samples per dot, lit from a third of them on.
+    ``SUPERSAMPLE``² samples per dot, lit from a third of them on.  Every point of
+    every glyph is placed in one go (a font's 200-odd glyphs are some 75,000 points:
+    one numpy step each, not one per polygon).
     """
     k = SUPERSAMPLE
     rows = max((len(chars) + cols - 1) // cols, 1)
+    width, height = cols * tw * 2, rows * th * 4
     dw, dh = (tw - 1) * 2, th * 4  # a glyph's dots (the gap column left empty)
     upm = float(metrics.get("units_per_em") or 1000.0)
     asc = float(metrics.get("ascender") or 0.8 * upm)
     desc = float(metrics.get("descender") or -0.2 * upm)
     em = max(asc - desc, 1e-9)
     s0 = dh * 0.92 / em
-    parts = []
+    polys, tile = [], []  # the drawable polygons, and the tile of each
     for i, ch in enumerate(chars):
-        polys = [np.asarray(p, dtype=np.float64) for p in glyphs.get(ch, ()) if len(p) >= 3]
-        polys = [p for p in polys if np.isfinite(p).all()]
-        if not polys:
-            continue
-        allp = np.vstack(polys)
-        x0, x1 = float(allp[:, 0].min()), float(allp[:, 0].max())
-        s = min(s0, dw * 0.96 / max(x1 - x0, 1e-9))
-        r, c = divmod(i, cols)
-        ox = c * tw * 2 + dw / 2 - (x0 + x1) / 2 * s
-        top = r * dh + (dh - em * s) / 2  # the em box centred in the tile
-        for p in polys:
-            q = np.stack([ox + p[:, 0] * s, top + (asc - p[:, 1]) * s], axis=1) * k
-            parts.append(np.hstack([q, np.roll(q, -1, axis=0)]))
-    width, height = cols * tw * 2, rows * dh
-    if not parts:
+        for p in glyphs.get(ch, ()):
+            p = np.asarray(p, dtype=np.float64)
+            if p.ndim == 2 and p.shape[1] == 2 and len(p) >= 3 and np.isfinite(p).all():
+                polys.append(p)
+                tile.append(i)
+    if not polys:
         return np.zeros((height, width), dtype=bool)
-    fine = fill_nonzero(np.vstack(parts), width * k, height * k)
+    sizes = np.array([len(p) for p in polys])
+    pts = np.concatenate(polys)
+    starts = np.cumsum(sizes) - sizes
+    # each tile's glyph: its horizontal extent, its scale (shrunk where it is too wide), its place
+    tile = np.array(tile)
+    first = np.r_[0, np.flatnonzero(np.diff(tile)) + 1]  # the first polygon of each drawn glyph
+    at = starts[first]
+    x0 = np.minimum.reduceat(pts[:, 0], at)
+    x1 = np.maximum.reduceat(pts[:, 0], at)
+    scale = np.minimum(s0, dw * 0.96 / np.maximum(x1 - x0, 1e-9))
+    r, c = np.divmod(tile[first], cols)
+    ox = c * tw * 2 + dw / 2 - (x0 + x1) / 2 * scale
+    top = r * dh + (dh - em * scale) / 2  # the em box centred in the tile
+    glyph = np.repeat(np.arange(len(first)), np.diff(np.r_[at, len(pts)]))  # each point's glyph
+    s = scale[glyph]
+    q = np.stack([ox[glyph] + pts[:, 0] * s, top[glyph] + (asc - pts[:, 1]) * s], axis=1) * k
+    nxt = np.arange(1, len(pts) + 1)
+    nxt[starts + sizes - 1] = starts  # each polygon closes on its first point
+    fine = fill_nonzero(np.hstack([q, q[nxt]]), width * k, height * k)
     return fine.reshape(height, k, width, k).sum(axis=(1, 3)) * 3 >= k * k
 
 
@@ -157,7 +173,8 @@ class GlyphGrid(Widget, can_focus=True):
         self.zoom = 0  # a tile height chosen with + and - (0: the largest that fits)
         self._chars: list[list[str]] = []
         self._styles: list[list[str]] = []
-        self._style_cache: dict[str, Style] = {}
+        self._style_cache: dict[tuple, Style] = {}
+        self.drawn_at = 0.0  # when the tiles were last laid out and drawn (the benchmark reads it)
 
     # -- the layout ----------------------------------------------------------------------
 
@@ -207,6 +224,7 @@ class GlyphGrid(Widget, can_focus=True):
         self._chars, self._styles = dots.cells()
         self.top = 0  # from the top, as far down as the highlight needs
         self._scroll_to()
+        self.drawn_at = time.perf_counter()
 
     def _kind(self, ch: str) -> str:
         o = self.data.origins.get(ch)
@@ -221,11 +239,13 @@ class GlyphGrid(Widget, can_focus=True):
 
     # -- drawing -------------------------------------------------------------------------
 
-    def _style(self, spec: str, highlighted: bool) -> Style:
-        key = f"{spec}|{highlighted}"
+    def _style(self, base: Style, spec: str, highlighted: bool) -> Style:
+        """A cell's style on the widget's own (its background: a cell without one would show
+        the terminal's, white in a light terminal)."""
+        key = (base, spec, highlighted)
         st = self._style_cache.get(key)
         if st is None:
-            st = Style.parse(spec) if spec else Style()
+            st = base + (Style.parse(spec) if spec else Style())
             if highlighted:
                 st = st + Style(bgcolor=HIGHLIGHT)
             self._style_cache[key] = st
@@ -234,15 +254,16 @@ class GlyphGrid(Widget, can_focus=True):
     def render_line(self, y: int) -> Strip:
         row = self.top * self.th + y
         width = self.size.width
+        base = self.rich_style
         if not self._chars or row >= len(self._chars):
-            return Strip.blank(width)
+            return Strip.blank(width, base)
         r, c_sel = divmod(self.index, self.cols)
         in_sel_row = r * self.th <= row < (r + 1) * self.th
         chars, styles = self._chars[row], self._styles[row]
         segs, run, run_style = [], "", None
         for x, ch in enumerate(chars):
             hl = in_sel_row and c_sel * self.tw <= x < (c_sel + 1) * self.tw - 1
-            st = self._style(styles[x], hl)
+            st = self._style(base, styles[x], hl)
             if st is run_style:
                 run += ch
             else:
@@ -251,7 +272,7 @@ class GlyphGrid(Widget, can_focus=True):
                 run, run_style = ch, st
         if run:
             segs.append(Segment(run, run_style))
-        return Strip(segs).adjust_cell_length(width)
+        return Strip(segs).adjust_cell_length(width, base)
 
     # -- moving --------------------------------------------------------------------------
 
@@ -455,14 +476,18 @@ class GlyphScreen(Screen):
         if templates:
             t.append("templates weighing most in it\n", style="bold")
             width = max((self.query_one("#glyph-info").size.width or 36) - 2, 20)
-            name_w = max(min(width - 14, 24), 8)
+            names = [short_template(tid) for tid, _w in templates]
+            # the names whole where a bar of at least MIN_BAR cells is left beside them
+            name_w = max(min(max(len(n) for n in names), width - 7 - MIN_BAR), 8)
             bar_w = max(width - name_w - 7, 3)
-            for tid, w in templates:
-                name = short_template(tid)
+            for name, (_tid, w) in zip(names, templates):
                 name = name if len(name) <= name_w else name[: name_w - 1] + "…"
                 t.append(f"{name:<{name_w}} ")
                 t.append(bar(w, bar_w), style="rgb(120,160,255)")
                 t.append(f" {w:.2f}\n")
+            if o.turning is not None:  # the blob measure, as the overview's line gives it
+                t.append(f"\nturning {o.turning:.2f}× its templates'", style=BLOB_INK if o.blob else "dim")
+                t.append(" (a blob?)\n" if o.blob else "\n", style=BLOB_INK)
         elif o is not None and o.kind == "example":
             t.append("a key character: in the font as given\n", style="dim")
         t.append("\na: import it as a key character", style="dim")
