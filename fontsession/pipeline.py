@@ -634,8 +634,13 @@ def complete_font(gen: Generated, spec):
     facts = [all_facts.get(t) if w[i] > ts_.WEIGHTED else None for i, t in enumerate(ids)]
     cap = gen.cap_height
     shapes = {g.char: g for g in spec.glyphs}
-    if "\u0131" not in shapes and "i" in shapes:
-        d = ts_.dotless(shapes["i"])
+    for dotted, char in (("i", "\u0131"), ("j", "\u0237")):  # ı ȷ, the bases of i's and j's accents
+        if char not in shapes and dotted in shapes:
+            d = ts_.dotless(shapes[dotted], char)
+            if d is not None:
+                shapes[d.char] = d
+    if "\u02d9" not in shapes and "i" in shapes:  # ˙: the i's own dot
+        d = ts_.tittle(shapes["i"])
         if d is not None:
             shapes[d.char] = d
     wanted = [c for c in OUTPUT_CHARSET if c not in shapes and c not in " \u00a0"]
@@ -651,11 +656,16 @@ def complete_font(gen: Generated, spec):
                 shapes[ch] = shape
 
     shapes.update(ts_.repeated(shapes, facts, w, cap))  # " “ ” „ « » …
-    borrow([c for c in wanted if c not in shapes and ts_.decompose(c) is None])  # unmodelled symbols
+    built = ts_.BUILT_LETTERS  # composed or barred, or combining marks: made below, borrowed if not
+    borrow([c for c in wanted if c not in shapes and ts_.decompose(c) is None and c not in built])  # symbols
     shapes.update(ts_.math_widths(shapes))  # + < = > ¬ ± × ÷ on one advance
-    shapes.update(ts_.composites(shapes, ts_.blend_marks(facts, w), "".join(wanted), cap))
-    borrow([c for c in wanted if c not in shapes])  # letters that could not be composed
-    pairs = ts_.blend_kerning(facts, w)
+    placements = ts_.blend_marks(facts, w)
+    shapes.update(ts_.barred(shapes, ts_.blend_bars(facts, w), "".join(wanted), cap))  # Ł ł Đ đ Ħ ħ Ŧ ŧ
+    shapes.update(ts_.composites(shapes, placements, "".join(wanted), cap))
+    shapes.update(ts_.pairs(shapes, "".join(wanted)))  # Ĳ ĳ
+    borrow([c for c in wanted if c not in shapes and c not in ts_.COMBINING_MARKS])  # letters not composed
+    shapes.update(ts_.combining(shapes, "".join(wanted)))  # U+0300… on a zero advance
+    pairs = ts_.kerning_by_base(ts_.blend_kerning(facts, w), shapes)  # Ł as L, Ś as S
     if gen.lowercase_capitals is not None:  # all caps: the lowercase kerns as its capitals
         pairs = ts_.kerning_as_capitals(pairs, gen.lowercase_capitals)
     kerning = tuple((a, b, v * cap) for (a, b), v in pairs.items() if a in shapes and b in shapes)
@@ -665,10 +675,13 @@ def complete_font(gen: Generated, spec):
     )
     if gen.lowercase_capitals is not None:
         shapes.update(_capitals_for_lowercase(shapes, gen.lowercase_capitals, set(gen.glyphs)))
-    if gen.cell is not None:  # monospaced: one advance, no kerning
-        examples = {ex.char for ex in gen.examples}
-        shapes.update(ts_.monospaced({c: g for c, g in shapes.items() if c not in examples}, gen.cell * cap, shapes))
+    if gen.cell is not None:  # monospaced: one advance (but the combining marks' zero), no kerning
+        keep = {ex.char for ex in gen.examples} | set(ts_.COMBINING_MARKS)
+        shapes.update(ts_.monospaced({c: g for c, g in shapes.items() if c not in keep}, gen.cell * cap, shapes))
         kerning = ()
+    from .engine.output.marks import anchors
+
+    marks, bases, mark_bases = anchors(shapes, placements, cap, lambda g: ts_.shape_bounds(g, shapes))
     rank = {c: i for i, c in enumerate(OUTPUT_CHARSET)}
     glyphs = tuple(sorted(shapes.values(), key=lambda g: rank.get(g.char, len(rank) + ord(g.char))))
     style = ts_.style_name(weight, italic)
@@ -677,6 +690,9 @@ def complete_font(gen: Generated, spec):
         family=_unique_family(spec.family, gen, style),
         glyphs=glyphs,
         kerning=kerning,
+        marks=marks,
+        bases=bases,
+        mark_bases=mark_bases,
         weight_class=weight,
         width_class=width,
         italic_angle=angle if italic else 0.0,

@@ -165,9 +165,10 @@ def _plan(fonts, need_extras: set[str], missing: Mapping[str, str], n_workers: i
     return head + rest
 
 
-def _font_job(path: str, chars: str, extras: bool, done=None):
-    """One job (:func:`_plan`) in a worker: ``(extras or None, conversions)``."""
-    got = font_extras(path) if extras else None
+def _font_job(path: str, chars: str, extras: bool, done=None, ext: tuple[str, ...] = ()):
+    """One job (:func:`_plan`) in a worker: ``(extras or None, conversions)``; ``ext``: the
+    font's other subsets, read with its extras (the facts of its Latin Extended-A letters)."""
+    got = font_extras(path, ext) if extras else None
     return got, convert_font(path, chars, done) if chars else []
 
 
@@ -179,9 +180,9 @@ def _init_worker(queue) -> None:
     _PROGRESS = queue
 
 
-def _pool_job(index: int, path: str, chars: str, extras: bool):
+def _pool_job(index: int, path: str, chars: str, extras: bool, ext: tuple[str, ...] = ()):
     queue = _PROGRESS
-    return _font_job(path, chars, extras, None if queue is None else lambda k: queue.put((index, k)))
+    return _font_job(path, chars, extras, None if queue is None else lambda k: queue.put((index, k)), ext)
 
 
 def _run(jobs_list, by_id, n_workers: int, progress: Progress | None = None):
@@ -209,7 +210,9 @@ def _run(jobs_list, by_id, n_workers: int, progress: Progress | None = None):
 
     if n_workers == 1:
         for index, (fid, chs, extras) in enumerate(jobs_list):
-            got = _font_job(str(by_id[fid].path), chs, extras, lambda k, index=index: report(index, k))
+            got = _font_job(
+                str(by_id[fid].path), chs, extras, lambda k, index=index: report(index, k), _ext(by_id[fid])
+            )
             yield from results(index, got)
         return
     import multiprocessing
@@ -221,7 +224,7 @@ def _run(jobs_list, by_id, n_workers: int, progress: Progress | None = None):
     try:
         with ProcessPoolExecutor(n_workers, initializer=_init_worker, initargs=(q,)) as pool:
             futs = {
-                pool.submit(_pool_job, index, str(by_id[fid].path), chs, extras): index
+                pool.submit(_pool_job, index, str(by_id[fid].path), chs, extras, _ext(by_id[fid])): index
                 for index, (fid, chs, extras) in enumerate(jobs_list)
             }
             pending = set(futs)
@@ -238,15 +241,30 @@ def _run(jobs_list, by_id, n_workers: int, progress: Progress | None = None):
 _METRICS_VERSION = f"metrics-{CONVERTER_VERSION}"
 
 
+def _ext(font: TemplateFont) -> tuple[str, ...]:
+    return tuple(str(p) for p in font.ext_paths)
+
+
 def _cached_extras(fonts, shas, cache):
     """``(metrics, facts, keys)``: what the cache holds of every template's
     vertical metrics (ascender, descender, x-height, cap height in cap
     units) and facts (:mod:`~fontsession.engine.glyphs.font_facts`), by
-    template id, and the keys both are stored under."""
+    template id, and the keys both are stored under.
+
+    The facts are keyed by the font's file and its other subsets
+    (``ext_paths``: their facts are read with it), the metrics by the file."""
+    facts_shas = {}
+    for f in fonts:
+        facts_shas[f.id] = shas[f.id]
+        if f.ext_paths:
+            h = hashlib.sha256(shas[f.id].encode())
+            for p in f.ext_paths:
+                h.update(file_sha256(p).encode())
+            facts_shas[f.id] = h.hexdigest()
     keys = {
         f.id: (
             CacheKey(shas[f.id], "", "font-metrics", _METRICS_VERSION),
-            CacheKey(shas[f.id], "", "font-facts", FACTS_VERSION),
+            CacheKey(facts_shas[f.id], "", "font-facts", FACTS_VERSION),
         )
         for f in fonts
     }

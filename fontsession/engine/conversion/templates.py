@@ -26,15 +26,31 @@ CHARSET = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789"
 #: (space included), the common typographic ones, Latin-1 (no-break space,
 #: symbols, accented letters; not the soft hyphen, which fonts should not
 #: draw), Œ œ, the dotless i the accented i's are built
-#: on, and the spacing accents the accented letters are built from.
+#: on, and the spacing accents the accented letters are built from; then
+#: Latin Extended-A (:data:`LATIN_EXT_A`: the languages of Central Europe,
+#: Turkish, Maltese, Esperanto, the Baltic ones), the Romanian comma-below
+#: letters ``Ș ș Ț ț``, the dotless ``ȷ``, the spacing marks of those
+#: letters (caron, breve, dot above, ogonek, double acute) and the combining
+#: marks (:data:`COMBINING`) that a ``mark`` feature attaches to any letter.
 #: ``CHARSET`` stays what benchmarks and ``templates check`` report on.
 TYPOGRAPHIC = "\u2013\u2014\u2018\u2019\u201a\u201c\u201d\u201e\u2026\u2022\u00b7\u00ab\u00bb\u2039\u203a\u00a1\u00bf\u20ac\u00a3\u00a9"
+#: U+0100–U+017F but for what Latin-1's part of the set already has (ı Œ œ).
+LATIN_EXT_A = "".join(chr(c) for c in range(0x100, 0x180) if c not in (0x131, 0x152, 0x153))
+#: The combining marks a font holds, each the shape of a spacing mark (or
+#: its own, for the comma-like ones) on a zero advance.
+COMBINING = (
+    "\u0300\u0301\u0302\u0303\u0304\u0306\u0307\u0308\u030a\u030b\u030c\u0312\u0315\u0326\u0327\u0328"
+)
 OUTPUT_CHARSET = (
     CHARSET
     + "".join(chr(c) for c in range(0x20, 0x7F) if chr(c) not in CHARSET)
     + "".join(ch for ch in TYPOGRAPHIC if not 0xA0 <= ord(ch) <= 0xFF)
     + "".join(chr(c) for c in range(0xA0, 0x100) if c != 0xAD)  # no soft hyphen
     + "\u0152\u0153\u0131\u02c6\u02dc\u02da"
+    + LATIN_EXT_A
+    + "\u0218\u0219\u021a\u021b\u0237"
+    + "\u02c7\u02d8\u02d9\u02db\u02dd"
+    + COMBINING
 )
 
 
@@ -149,14 +165,15 @@ def convert_font(path: str, chars: str, done=None) -> list[tuple[str, list[Glyph
     return out
 
 
-def font_extras(path: str) -> tuple[tuple[float, float, float, float], dict]:
+def font_extras(path: str, ext: tuple[str, ...] = ()) -> tuple[tuple[float, float, float, float], dict]:
     """Worker entry point: what the template database keeps of one font file
     besides its conversions.
 
     ``(metrics, facts)``: the vertical metrics (ascender, descender,
     x-height, cap height) in cap-height units, and the font's facts
     (:func:`~fontsession.engine.glyphs.font_facts.read_font_facts` for
-    :data:`OUTPUT_CHARSET` plus the borrowed outlines), ``{}`` when they
+    :data:`OUTPUT_CHARSET` plus the borrowed outlines, with those of its
+    other subsets ``ext``: its latin-ext file), ``{}`` when they
     cannot be read (a template without readable extras still blends its
     glyphs).
 
@@ -169,8 +186,9 @@ def font_extras(path: str) -> tuple[tuple[float, float, float, float], dict]:
     cap = src.cap_height
     metrics = (src.ascender / cap, src.descender / cap, src.x_height / cap, 1.0)
     try:
-        facts = read_font_facts(path, OUTPUT_CHARSET, cap, decoded_sfnt(src))
-        facts["outlines"] = borrowed_outlines(src, borrowed_chars(OUTPUT_CHARSET, models()))
+        borrowed = borrowed_chars(OUTPUT_CHARSET, models())
+        facts = read_font_facts(path, OUTPUT_CHARSET, cap, decoded_sfnt(src), ext, borrowed)
+        facts["outlines"] = {**borrowed_outlines(src, borrowed), **facts.get("outlines", {})}
     except Exception:
         facts = {}
     return metrics, facts

@@ -16,6 +16,12 @@ directory of the checkout, which an installed copy ships as the package
     version = "5.3.0"
     license = "OFL-1.1"
     license_file = "licenses/lora.LICENSE"
+    ext_file = "fonts/lora-latin-ext-400-italic.woff2"
+
+``ext_file`` (optional) is another subset of the same font — the latin-ext
+subset of the same package — whose facts (the placement and outlines of the
+Latin Extended-A letters' marks) are read beside the main file's; only the
+main file is converted.
 
 A directory without ``catalog.toml`` is read as a plain folder of fonts, so a
 user can point ``--templates DIR`` at fonts of their own.
@@ -66,6 +72,8 @@ class TemplateFont:
     license: str
     license_path: Path | None
     category: str = ""  # one of TAGS; set by the held-out corpus (tests/corpus/corpus.toml)
+    #: Other subsets of the same font (the latin-ext subset), read for facts only.
+    ext_paths: tuple[Path, ...] = ()
 
 
 def templates_dir(override: str | Path | None = None) -> Path:
@@ -187,6 +195,13 @@ def _entry(root: Path, entry: object, where: str) -> TemplateFont:
         if not license_path.is_file():
             raise TemplateError(f"license file not found: {license_path}", where=where)
 
+    ext_paths: tuple[Path, ...] = ()
+    if "ext_file" in entry:
+        ext = (root / text("ext_file")).resolve()
+        if not ext.is_file():
+            raise TemplateError(f"font file not found: {ext}", where=where)
+        ext_paths = (ext,)
+
     return TemplateFont(
         id=font_id,
         family=text("family"),
@@ -199,6 +214,7 @@ def _entry(root: Path, entry: object, where: str) -> TemplateFont:
         license=optional("license"),
         license_path=license_path,
         category=category,
+        ext_paths=ext_paths,
     )
 
 

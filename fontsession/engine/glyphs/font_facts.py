@@ -47,7 +47,10 @@ from fontTools.ttLib import TTFont
 
 __all__ = [
     "ACCENT_MARKS",
+    "BARRED",
     "BELOW",
+    "MARK_OVERRIDES",
+    "MARK_SOURCES",
     "PIECES",
     "FACTS_VERSION",
     "borrowed_chars",
@@ -59,7 +62,7 @@ __all__ = [
 ]
 
 #: Bumped whenever what :func:`read_font_facts` returns changes (cache key).
-FACTS_VERSION = "facts-7"
+FACTS_VERSION = "facts-8"
 
 #: Combining mark → the spacing mark the output font draws it with.
 ACCENT_MARKS = {
@@ -72,6 +75,68 @@ ACCENT_MARKS = {
     "\u030a": "\u02da",  # ring
     "\u030c": "\u02c7",  # caron
     "\u0327": "\u00b8",  # cedilla
+    "\u0306": "\u02d8",  # breve
+    "\u0307": "\u02d9",  # dot above
+    "\u030b": "\u02dd",  # double acute
+    "\u0328": "\u02db",  # ogonek
+    # marks without a spacing form: their glyph is the combining mark itself
+    "\u0326": "\u0326",  # comma below (Romanian, Latvian)
+    "\u0312": "\u0312",  # turned comma above (Latvian g)
+    "\u0315": "\u0315",  # comma above right: the vertical caron of d l L t
+}
+
+#: Letters whose mark is not the one their decomposition names, as type
+#: designers draw them (and the templates do): the vertical caron (an
+#: apostrophe-like mark right of the stem) on ``ď ľ Ľ ť``, the comma below
+#: under the Latvian letters Unicode decomposes with a cedilla, a turned
+#: comma over ``ģ``, and the middle dot beside ``l`` in ``ŀ Ŀ``.
+MARK_OVERRIDES = {
+    "\u010f": ("d", "\u0315"),
+    "\u013e": ("l", "\u0315"),
+    "\u013d": ("L", "\u0315"),
+    "\u0165": ("t", "\u0315"),
+    "\u0122": ("G", "\u0326"),
+    "\u0123": ("g", "\u0312"),
+    "\u0136": ("K", "\u0326"),
+    "\u0137": ("k", "\u0326"),
+    "\u013b": ("L", "\u0326"),
+    "\u013c": ("l", "\u0326"),
+    "\u0145": ("N", "\u0326"),
+    "\u0146": ("n", "\u0326"),
+    "\u0156": ("R", "\u0326"),
+    "\u0157": ("r", "\u0326"),
+    "\u013f": ("L", "\u00b7"),
+    "\u0140": ("l", "\u00b7"),
+}
+
+#: Letters made of a base letter crossed by a bar (no decomposition):
+#: char -> (base, where each end of the bar is measured from on the base's
+#: ink box: ``l`` its left edge, ``r`` its right edge, ``c`` its centre).
+BARRED = {
+    "\u0141": ("L", "l", "l"),  # Ł
+    "\u0142": ("l", "c", "c"),  # ł
+    "\u0110": ("D", "l", "l"),  # Đ
+    "\u00d0": ("D", "l", "l"),  # Ð, the same letter as Đ
+    "\u0111": ("d", "r", "r"),  # đ
+    "\u0126": ("H", "l", "r"),  # Ħ
+    "\u0127": ("h", "l", "l"),  # ħ
+    "\u0166": ("T", "c", "c"),  # Ŧ
+    "\u0167": ("t", "c", "c"),  # ŧ
+}
+
+#: Marks whose outline a generated font borrows from a template (they have
+#: no skeleton model): read from the template's cmap, or, where its subset
+#: does not map them (˘ ˙ ˛ and the combining-only ones), from the mark
+#: component of the first of these letters the template builds from one.
+MARK_SOURCES = {
+    "\u02c7": "\u017e\u0161\u010d\u017d",  # caron: ž š č
+    "\u02d8": "\u0103\u011f\u0102",  # breve: ă ğ
+    "\u02d9": "\u017c\u0117\u017b",  # dot above: ż ė
+    "\u02db": "\u0105\u0119\u0104",  # ogonek: ą ę
+    "\u02dd": "\u0151\u0171\u0150",  # double acute: ő ű
+    "\u0326": "\u0219\u021b\u0137\u0218",  # comma below: ș ț ķ
+    "\u0312": "\u0123",  # turned comma: ģ
+    "\u0315": "\u010f\u013e\u0165\u013d",  # vertical caron: ď ľ ť
 }
 
 #: Characters drawn as one piece repeated: char → (piece, count).
@@ -86,14 +151,18 @@ PIECES = {
 }
 
 #: Spacing marks that hang below their base.
-BELOW = frozenset({"\u00b8"})
+BELOW = frozenset({"\u00b8", "\u02db", "\u0326"})
 
 
 def decompose(char: str) -> tuple[str, str] | None:
     """``(base char, spacing mark)`` of a letter with one accent, else None.
 
     ``i`` and ``j`` take their dotless forms under a mark above.
+    :data:`MARK_OVERRIDES` name the marks of letters drawn otherwise than
+    their decomposition says.
     """
+    if char in MARK_OVERRIDES:
+        return MARK_OVERRIDES[char]
     parts = unicodedata.decomposition(char).split()
     if len(parts) != 2 or parts[0].startswith("<"):
         return None
@@ -393,14 +462,43 @@ def decoded_sfnt(source) -> TTFont | None:
     return font
 
 
-def read_font_facts(path, chars: str, cap_height: float, font: TTFont | None = None) -> dict:
+def read_font_facts(
+    path, chars: str, cap_height: float, font: TTFont | None = None, ext=(), borrowed: str = ""
+) -> dict:
     """The facts of the font at ``path`` for the characters ``chars``,
     lengths in units of ``cap_height`` (font units).
 
     ``font``: that file already open (:func:`decoded_sfnt`), read instead of
-    decoding the file again; the facts are the same."""
+    decoding the file again; the facts are the same.  ``ext``: the paths of
+    the font's other subsets (its latin-ext file), whose facts for the
+    characters the file lacks are read too (:mod:`.extended`), ``borrowed``
+    the characters whose outlines are kept from them; a subset that cannot
+    be read adds nothing.  ``bars``: the barred letters' bars
+    (:func:`.extended.bars`), from whichever file maps them."""
+    from fontsession.engine.glyphs import extended
+
     if font is None:
         font = TTFont(str(path), lazy=True)
+    facts = _read_facts(font, chars, cap_height)
+    others = []
+    for other in ext:
+        try:
+            sub = TTFont(str(other), lazy=True)
+            got = extended.ext_facts(sub, font, chars, cap_height, borrowed)
+        except Exception:  # an unreadable subset: the main file's facts stand
+            continue
+        others.append(sub)
+        facts["chars"] += "".join(c for c in got["chars"] if c not in facts["chars"])
+        facts["marks"].update({k: v for k, v in got["marks"].items() if k not in facts["marks"]})
+        facts.setdefault("outlines", {}).update(got["outlines"])
+    try:
+        facts["bars"] = extended.bars([font, *others], font, cap_height, chars)
+    except Exception:
+        facts["bars"] = {}
+    return facts
+
+
+def _read_facts(font: TTFont, chars: str, cap_height: float) -> dict:
     cmap = font.getBestCmap() or {}
     scale = 1.0 / float(cap_height)
     chars_of: dict[str, list[str]] = {}

@@ -101,6 +101,10 @@ def _write_ufo(built: Built, path: Path) -> None:
     font.glyphOrder = built.order
     if built.kerning:
         font.features.text = built.kern_feature()
+    if built.spec is not None and built.spec.marks:
+        from fontsession.engine.output.marks import mark_feature
+
+        font.features.text = (font.features.text or "") + mark_feature(built.spec, built.cmap)
     info.openTypeOS2WidthClass = m["width_class"]
     info.italicAngle = m["italic_angle"]
     if m["fixed_pitch"]:

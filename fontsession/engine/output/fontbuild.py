@@ -61,6 +61,7 @@ class Built:
     metrics: dict[str, int]
     components: dict[str, list[tuple[str, int, int]]]  # glyph name -> (glyph name, dx, dy)
     kerning: dict[tuple[str, str], int]  # (left, right) glyph names -> value
+    spec: FontSpec | None = None  # what it was built from (its mark attachment)
 
     def kern_feature(self) -> str:
         """The ``kern`` feature of :attr:`kerning` (a UFO's features.fea), classes grouped at
@@ -157,7 +158,7 @@ def build_font(spec: FontSpec) -> Built:
     bounds = {name: _bounds(rec) for name, rec in outlines.items()}
     kerning = kerning_pairs(spec.kerning, cmap)
     metrics = font_metrics(spec, bounds, cell is not None)
-    return Built(names, order, cmap, outlines, advances, bounds, metrics, components, kerning)
+    return Built(names, order, cmap, outlines, advances, bounds, metrics, components, kerning, spec)
 
 
 def build_ttfont(built: Built, ttf: bool):
@@ -230,11 +231,25 @@ def build_ttfont(built: Built, ttf: bool):
     )
     if ttf:
         _setup_smart_dropout(fb.font)
-    if built.kerning:  # class pair adjustments built with otlLib, not parsed from feature text
-        fb.font["GPOS"] = build_gpos(built.kern_classes(), fb.font.getReverseGlyphMap())
+    marks = _mark_lookups(built, fb.font)
+    if built.kerning or marks:  # class pair adjustments and marks built with otlLib, not parsed from text
+        fb.font["GPOS"] = build_gpos(built.kern_classes(), fb.font.getReverseGlyphMap(), marks, fb.font)
+    if marks:
+        from fontsession.engine.output.marks import build_gdef
+
+        fb.font["GDEF"] = build_gdef(built.cmap, {built.cmap[ord(m[0])] for m in built.spec.marks})
     if not ttf:
         _set_cff_bounds(fb.font, built, lsb)
     return fb.font
+
+
+def _mark_lookups(built: Built, font) -> list:
+    """The ``mark`` and ``mkmk`` lookups of ``built``'s spec (:mod:`.marks`), or none."""
+    if built.spec is None or not built.spec.marks:
+        return []
+    from fontsession.engine.output.marks import mark_lookups
+
+    return mark_lookups(built.spec, built.cmap, font.getReverseGlyphMap())
 
 
 def _set_cff_bounds(font, built: Built, lsb: dict[str, int]) -> None:

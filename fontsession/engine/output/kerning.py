@@ -200,21 +200,28 @@ def subtable_rows(kc: KernClasses) -> list[list[int]]:
     return [sorted(g) for g in groups if g]
 
 
-def build_gpos(kc: KernClasses, glyph_map: dict[str, int]):
+def build_gpos(kc: KernClasses, glyph_map: dict[str, int], extra=(), font=None):
     """A ``GPOS`` table kerning the classes ``kc``: one ``kern`` feature under
     the default script and language (as feaLib makes of a feature file without
     ``languagesystem``), one lookup of class pair adjustments (``PairPos``
     format 2, the left glyph's advance: ``ValueFormat1`` XAdvance), its
-    subtables (:func:`subtable_rows`).
+    subtables (:func:`subtable_rows`); and the lookups ``extra`` (``(feature
+    tag, otTables.Lookup)``: the ``mark`` and ``mkmk`` lookups,
+    :mod:`.marks`), each under a feature of its tag, before the kerning's.
 
     The table is serialised by :func:`gpos_data` (a fontTools ``DefaultTable``
-    holding the bytes) — the table fontTools would build and compile, read back
-    the same (tests/engine/output/test_kerning.py), in a fiftieth of the time —
-    and by fontTools (:func:`build_gpos_fonttools`) when it does not fit there
-    (an offset beyond 16 bits, glyph ids beyond 65 535)."""
-    data = gpos_data(kc, glyph_map)
+    holding the bytes; ``extra`` compiled one by one against ``font``) — the
+    table fontTools would build and compile, read back the same
+    (tests/engine/output/test_kerning.py), in a fiftieth of the time — and by
+    fontTools (:func:`build_gpos_fonttools`) when it does not fit there (an
+    offset beyond 16 bits, glyph ids beyond 65 535)."""
+    data = None
+    if font is not None or not extra:
+        from fontsession.engine.output.marks import lookup_data
+
+        data = gpos_data(kc, glyph_map, [(tag, lookup_data(lookup, font)) for tag, lookup in extra])
     if data is None:
-        return build_gpos_fonttools(kc, glyph_map)
+        return build_gpos_fonttools(kc, glyph_map, extra)
     from fontTools.ttLib.tables.DefaultTable import DefaultTable
 
     table = DefaultTable("GPOS")
@@ -300,13 +307,14 @@ def _pair_pos_data(kc: KernClasses, rows: list[int], glyph_map: dict[str, int]) 
     return head + cells.tobytes() + coverage + cd1 + cd2
 
 
-def gpos_data(kc: KernClasses, glyph_map: dict[str, int]) -> bytes | None:
+def gpos_data(kc: KernClasses, glyph_map: dict[str, int], extra: list[tuple[str, bytes]] = ()) -> bytes | None:
     """The bytes of the ``GPOS`` table :func:`build_gpos_fonttools` builds (version 1.0;
-    ``DFLT`` script, default language, one ``kern`` feature, one lookup of type 2 whose
-    subtables are those of :func:`subtable_rows`), or None when it does not fit in
+    ``DFLT`` script, default language, one feature per lookup: the compiled lookups ``extra``
+    (``(feature tag, bytes)``, tags in order) first, then the ``kern`` feature's lookup of type 2
+    whose subtables are those of :func:`subtable_rows`), or None when it does not fit in
     16-bit offsets and glyph ids (fontTools then builds it, with extension lookups
-    if it must).  Each subtable is followed by its coverage and class definitions;
-    nothing is shared between subtables (no two have the same)."""
+    if it must), or when there is nothing to put in it.  Each subtable is followed by its
+    coverage and class definitions; nothing is shared between subtables (no two have the same)."""
     import struct
 
     if glyph_map and max(glyph_map.values()) > 0xFFFF:
@@ -318,26 +326,52 @@ def gpos_data(kc: KernClasses, glyph_map: dict[str, int]) -> bytes | None:
             return None
         if data:
             subtables.append(data)
-    if not subtables:
+    lookups = list(extra)
+    if subtables:
+        head = 6 + 2 * len(subtables)
+        offsets, at = [], head
+        for data in subtables:
+            offsets.append(at)
+            at += len(data)
+        if offsets[-1] > 0xFFFF:
+            return None
+        lookups.append(
+            (b"kern", struct.pack(f">3H{len(offsets)}H", 2, 0, len(subtables), *offsets) + b"".join(subtables))
+        )
+    if not lookups:
         return None
-    script_list = struct.pack(">H4sH", 1, b"DFLT", 8) + struct.pack(">HH", 4, 0) + struct.pack(">HHHH", 0, 0xFFFF, 1, 0)
-    feature_list = struct.pack(">H4sH", 1, b"kern", 8) + struct.pack(">HHH", 0, 1, 0)
-    lookup_head = 6 + 2 * len(subtables)
-    offsets, at = [], lookup_head
-    for data in subtables:
+    n = len(lookups)
+    tags = [tag.encode() if isinstance(tag, str) else tag for tag, _ in lookups]
+    # the FeatureList's records sorted by tag, each feature one lookup
+    order = sorted(range(n), key=lambda k: tags[k])
+    script_list = (
+        struct.pack(">H4sH", 1, b"DFLT", 8)
+        + struct.pack(">HH", 4, 0)
+        + struct.pack(f">HHH{n}H", 0, 0xFFFF, n, *range(n))
+    )
+    records, tables = [], []
+    at = 2 + 6 * n
+    for k in order:
+        records.append(struct.pack(">4sH", tags[k], at))
+        tables.append(struct.pack(">HHH", 0, 1, k))
+        at += 6
+    feature_list = struct.pack(">H", n) + b"".join(records) + b"".join(tables)
+    at, offsets = 2 + 2 * n, []
+    for _, data in lookups:
         offsets.append(at)
         at += len(data)
     if offsets[-1] > 0xFFFF:
         return None
-    lookup = struct.pack(f">3H{len(offsets)}H", 2, 0, len(subtables), *offsets) + b"".join(subtables)
-    lookup_list = struct.pack(">HH", 1, 4) + lookup
+    lookup_list = struct.pack(f">H{n}H", n, *offsets) + b"".join(data for _, data in lookups)
     sl = 10
     fl = sl + len(script_list)
     ll = fl + len(feature_list)
+    if ll > 0xFFFF:
+        return None
     return struct.pack(">HHHHH", 1, 0, sl, fl, ll) + script_list + feature_list + lookup_list
 
 
-def build_gpos_fonttools(kc: KernClasses, glyph_map: dict[str, int]):
+def build_gpos_fonttools(kc: KernClasses, glyph_map: dict[str, int], extra=()):
     """The ``GPOS`` table of :func:`build_gpos` (fontTools ``table_G_P_O_S_``) built
     with ``fontTools.otlLib.builder`` and compiled by fontTools on save: what
     :func:`gpos_data` serialises, and the way when it cannot."""
@@ -353,28 +387,34 @@ def build_gpos_fonttools(kc: KernClasses, glyph_map: dict[str, int]):
                 pairs[(tuple(kc.left[i]), tuple(kc.right[j]))] = (buildValue({"XAdvance": int(kc.values[i, j])}), None)
         if pairs:
             subtables.append(buildPairPosClassesSubtable(pairs, glyph_map, valueFormat1=4, valueFormat2=0))
-    lookup = buildLookup(subtables, table="GPOS")
+    lookups = [(tag, lookup) for tag, lookup in extra]
+    if subtables:
+        lookups.append(("kern", buildLookup(subtables, table="GPOS")))
+    n = len(lookups)
 
     gpos = ot.GPOS()
     gpos.Version = 0x00010000
     gpos.LookupList = ot.LookupList()
-    gpos.LookupList.Lookup = [lookup]
-    gpos.LookupList.LookupCount = 1
-    feature = ot.Feature()
-    feature.FeatureParams = None
-    feature.LookupListIndex = [0]
-    feature.LookupCount = 1
-    record = ot.FeatureRecord()
-    record.FeatureTag = "kern"
-    record.Feature = feature
+    gpos.LookupList.Lookup = [lookup for _, lookup in lookups]
+    gpos.LookupList.LookupCount = n
+    records = []
+    for k in sorted(range(n), key=lambda k: lookups[k][0]):
+        feature = ot.Feature()
+        feature.FeatureParams = None
+        feature.LookupListIndex = [k]
+        feature.LookupCount = 1
+        record = ot.FeatureRecord()
+        record.FeatureTag = lookups[k][0]
+        record.Feature = feature
+        records.append(record)
     gpos.FeatureList = ot.FeatureList()
-    gpos.FeatureList.FeatureRecord = [record]
-    gpos.FeatureList.FeatureCount = 1
+    gpos.FeatureList.FeatureRecord = records
+    gpos.FeatureList.FeatureCount = n
     langsys = ot.LangSys()
     langsys.LookupOrder = None
     langsys.ReqFeatureIndex = 0xFFFF
-    langsys.FeatureIndex = [0]
-    langsys.FeatureCount = 1
+    langsys.FeatureIndex = list(range(n))
+    langsys.FeatureCount = n
     script = ot.Script()
     script.DefaultLangSys = langsys
     script.LangSysRecord = []

@@ -67,3 +67,9 @@ class FontSpec:
     #: Kerning pairs ``(left char, right char, value in font units)``,
     #: written as a GPOS ``kern`` feature (class kerning where rows agree).
     kerning: tuple[tuple[str, str, float], ...] = ()
+    #: Mark attachment (:mod:`.marks`), written as GPOS ``mark``/``mkmk`` features:
+    #: ``(combining char, class, x, y)`` per mark, ``(char, class, x, y)`` per base
+    #: letter, and ``(combining char, class, x, y)`` where a mark takes the next one.
+    marks: tuple[tuple[str, str, float, float], ...] = ()
+    bases: tuple[tuple[str, str, float, float], ...] = ()
+    mark_bases: tuple[tuple[str, str, float, float], ...] = ()

@@ -296,6 +296,11 @@ def dotless(i: GlyphShape, char: str = "\u0131") -> GlyphShape | None:
     return GlyphShape(char, tuple(rest), i.advance, corners)
 
 
+#: Marks set beside their base's stem (``ŀ``'s middle dot, ``ď``'s vertical caron): where no
+#: weighted template places one, this gap (cap heights) right of the base's ink.
+_BESIDE = {"\u00b7": 0.06, "\u0315": 0.03}
+
+
 def composites(
     shapes: dict[str, GlyphShape], placements: dict[str, tuple[str, str, float, float]], chars: str, cap_height: float
 ) -> dict[str, GlyphShape]:
@@ -316,11 +321,199 @@ def composites(
             continue
         p = placements.get(ch)
         below = mark in BELOW
-        dx, dy = (p[2], p[3]) if p is not None and (p[0], p[1]) == parts else (0.0, (-1 if below else 1) * DEFAULT_GAP)
+        placed = p is not None and (p[0], p[1]) == parts
+        dx, dy = (p[2], p[3]) if placed else (0.0, (-1 if below else 1) * DEFAULT_GAP)
         tx = 0.5 * (bb[0] + bb[2]) + dx * cap_height - 0.5 * (mb[0] + mb[2])
-        if below:
+        if not placed and mark in _BESIDE:  # no template to follow: beside the stem, as drawn
+            tx = bb[2] + _BESIDE[mark] * cap_height - mb[0]
+            ty = 0.0 if mark == "\u00b7" else bb[3] - mb[3]
+        elif below:
             ty = bb[1] + dy * cap_height - mb[3]
         else:
             ty = bb[3] + dy * cap_height - mb[1]
-        out[ch] = GlyphShape(ch, (), shapes[base].advance, components=((base, 0.0, 0.0), (mark, tx, ty)))
+        advance = shapes[base].advance
+        if mark in _BESIDE:  # a mark right of the stem keeps half the base's right side bearing
+            advance = max(advance, tx + mb[2] + 0.5 * max(advance - bb[2], 0.0))
+        out[ch] = GlyphShape(ch, (), advance, components=((base, 0.0, 0.0), (mark, tx, ty)))
     return out
+
+
+# -- Latin Extended-A: new marks, barred letters, combining marks, kerning by base -------------------
+
+
+def tittle(i: GlyphShape, char: str = "\u02d9") -> GlyphShape | None:
+    """``˙`` (dot above) from a generated ``i``: its dot (the contour lying wholly above all the
+    others), on an advance of the dot's width and the ``i``'s left side bearing either side."""
+    if i.outline is not None or len(i.contours) < 2:
+        return None
+    tops = [float(np.min(np.asarray(c)[:, 1])) for c in i.contours]
+    k = int(np.argmax(tops))
+    rest = [c for j, c in enumerate(i.contours) if j != k]
+    if tops[k] <= max(float(np.max(np.asarray(c)[:, 1])) for c in rest):
+        return None
+    dot = np.asarray(i.contours[k], dtype=np.float64)
+    box = shape_bounds(i)
+    side = max(box[0], 0.0) if box is not None else 0.0
+    dot = dot + np.array([side - float(dot[:, 0].min()), 0.0])
+    corners = None if i.corners is None else (i.corners[k],)
+    return GlyphShape(char, (dot,), float(dot[:, 0].max()) + side, corners)
+
+
+def blend_bars(facts: Sequence[dict | None], weights) -> dict[str, tuple[float, ...]]:
+    """barred char → its bar ``(e0, e1, y0, y1, t)`` (:func:`~fontsession.engine.glyphs.extended.bars`),
+    blended over the weighted templates that have it."""
+    items = _weighted(facts, weights)
+    acc: dict[str, list] = {}
+    for w, f in items:
+        for ch, bar in (f.get("bars") or {}).items():
+            if len(bar) != 5:
+                continue
+            a = acc.setdefault(ch, [np.zeros(5), 0.0])
+            a[0] += w * np.asarray(bar, dtype=np.float64)
+            a[1] += w
+    return {ch: tuple(float(v) for v in a[0] / a[1]) for ch, a in acc.items() if a[1] > 0}
+
+
+def barred(shapes: dict[str, GlyphShape], bars: dict[str, tuple[float, ...]], chars: str, cap_height: float):
+    """The barred letters of ``chars`` (``Ł ł Đ Ð đ Ħ ħ Ŧ ŧ``) as their generated base with a bar
+    placed, long and thick as the weighted templates draw theirs (:func:`blend_bars`); where the
+    bar reaches beyond the base's ink, the side bearing moves out with it."""
+    from fontsession.engine.glyphs.font_facts import BARRED
+
+    out = {}
+    for ch in chars:
+        spec, bar = BARRED.get(ch), bars.get(ch)
+        if spec is None or bar is None or ch in shapes:
+            continue
+        base, ref0, ref1 = spec
+        g = shapes.get(base)
+        if g is None or g.components or g.outline is not None:
+            continue
+        bb = shape_bounds(g)
+        if bb is None or bb[3] <= 0:
+            continue
+        e0, e1, y0, y1, t = bar
+        at = {"l": bb[0], "r": bb[2], "c": 0.5 * (bb[0] + bb[2])}
+        x0, x1 = at[ref0] + e0 * cap_height, at[ref1] + e1 * cap_height
+        if not x1 - x0 > 0.02 * cap_height:
+            continue
+        ya, yb, h = y0 * bb[3], y1 * bb[3], 0.5 * t * cap_height
+        poly = np.array([(x0, ya - h), (x1, yb - h), (x1, yb + h), (x0, ya + h)], dtype=np.float64)
+        shift = max(bb[0] - x0, 0.0)
+        grow = shift + max(x1 - bb[2], 0.0)
+        contours = tuple(np.asarray(c, dtype=np.float64) + np.array([shift, 0.0]) for c in (*g.contours, poly))
+        corners = None
+        if g.corners is not None:
+            corners = (*g.corners, np.ones(4, dtype=bool))
+        out[ch] = GlyphShape(ch, contours, g.advance + grow, corners)
+    return out
+
+
+#: The combining marks a font draws (each from a spacing mark, :func:`combining`).
+COMBINING_MARKS = frozenset(
+    "\u0300\u0301\u0302\u0303\u0304\u0306\u0307\u0308\u030a\u030b\u030c\u0312\u0315\u0326\u0327\u0328"
+)
+
+#: Letters set as two letters side by side: char → (left, right).
+PAIRS = {"\u0132": ("I", "J"), "\u0133": ("i", "j")}
+
+
+def pairs(shapes: dict[str, GlyphShape], chars: str) -> dict[str, GlyphShape]:
+    """``Ĳ ĳ`` as their two letters, one after the other (components)."""
+    out = {}
+    for ch in chars:
+        parts = PAIRS.get(ch)
+        if parts is None or ch in shapes or any(p not in shapes or shapes[p].components for p in parts):
+            continue
+        a, b = (shapes[p] for p in parts)
+        out[ch] = GlyphShape(ch, (), a.advance + b.advance, components=((parts[0], 0.0, 0.0), (parts[1], a.advance, 0.0)))
+    return out
+
+
+def combining(shapes: dict[str, GlyphShape], chars: str) -> dict[str, GlyphShape]:
+    """The combining marks of ``chars``: each the spacing mark it is drawn with
+    (:data:`~fontsession.engine.glyphs.font_facts.ACCENT_MARKS`) as a component, its ink centred
+    on the origin, on a zero advance; a mark that is its own glyph (the comma-like ones,
+    borrowed) keeps its outline on a zero advance."""
+    from dataclasses import replace
+
+    from fontsession.engine.glyphs.font_facts import ACCENT_MARKS
+
+    out = {}
+    for ch in chars:
+        spacing = ACCENT_MARKS.get(ch)
+        if spacing is None:
+            continue
+        if spacing == ch:
+            if ch in shapes and not shapes[ch].components:
+                out[ch] = replace(shapes[ch], advance=0.0)
+            continue
+        if ch in shapes or spacing not in shapes or shapes[spacing].components:
+            continue
+        box = shape_bounds(shapes[spacing])
+        if box is None:
+            continue
+        out[ch] = GlyphShape(ch, (), 0.0, components=((spacing, -0.5 * (box[0] + box[2]), 0.0),))
+    return out
+
+
+def kern_base(char: str) -> str | None:
+    """The letter whose kerning ``char`` takes: an accented letter's base (``Ś`` → ``S``, ``ı``
+    under a mark → ``i``), a barred letter's (``Ł`` → ``L``), ``ŀ`` → ``l``; None for others."""
+    from fontsession.engine.glyphs.font_facts import BARRED
+
+    if char in BARRED:
+        return BARRED[char][0]
+    parts = decompose(char)
+    if parts is None:
+        return None
+    return {"\u0131": "i", "\u0237": "j"}.get(parts[0], parts[0])
+
+
+#: Letters whose mark reaches beyond the base's right side (the vertical caron): they take the
+#: base's kerning on their left side only.
+_RIGHT_MARKED = frozenset("\u010f\u013e\u013d\u0165")
+
+
+def kerning_by_base(pairs_: dict[tuple[str, str], float], chars) -> dict[tuple[str, str], float]:
+    """``pairs_`` with every letter of ``chars`` that the templates' kerning leaves out kerning as
+    its base (:func:`kern_base`): ``Ł`` as ``L``, ``Ś`` as ``S``, on both sides (``ď ľ Ľ ť``, whose
+    caron stands out right, on their left side only); a pair the templates kern stays theirs.
+    The export then groups each letter into its base's kerning class."""
+    chars = [c for c in chars if kern_base(c) is not None]
+    left_of: dict[str, list[tuple[str, float]]] = {}
+    right_of: dict[str, list[tuple[str, float]]] = {}
+    for (a, b), v in pairs_.items():
+        left_of.setdefault(a, []).append((b, v))
+        right_of.setdefault(b, []).append((a, v))
+    kerned_left = set(left_of)
+    kerned_right = set(right_of)
+    out = dict(pairs_)
+    derived = {c: kern_base(c) for c in chars}
+    for c, base in derived.items():
+        if c not in kerned_left and c not in _RIGHT_MARKED:
+            for b, v in left_of.get(base, ()):
+                out.setdefault((c, b), v)
+        if c not in kerned_right:
+            for a, v in right_of.get(base, ()):
+                out.setdefault((a, c), v)
+    # pairs of two derived letters (Ł + Ť as L + T)
+    for c, base in derived.items():
+        if c in kerned_left or c in _RIGHT_MARKED:
+            continue
+        for d, dbase in derived.items():
+            if d not in kerned_right and (base, dbase) in pairs_:
+                out.setdefault((c, d), pairs_[(base, dbase)])
+    return out
+
+
+def _built_letters() -> frozenset:
+    from fontsession.engine.glyphs.font_facts import BARRED
+
+    return frozenset(BARRED) | frozenset(PAIRS) | (COMBINING_MARKS - {"\u0312", "\u0315", "\u0326"})
+
+
+#: What :func:`~fontsession.pipeline.complete_font` makes from other glyphs before it borrows
+#: anything: the barred letters, ``Ĳ ĳ``, and the combining marks drawn with a spacing mark (the
+#: comma-like ones are borrowed: they have no spacing form).
+BUILT_LETTERS = _built_letters()
