@@ -15,7 +15,7 @@ whole font units (as the font is written), all as zigzag varints, zlib — about
 font, where the first format (``FSS1``: first differences as int32 byte planes) took
 82 KB.  Besides the glyphs the header holds everything else of the spec the font is
 written from: the accented letters' components, the kerning pairs' characters, the
-weight and width classes and the italic angle.  ``FSS2`` and ``FSS1`` snapshots (of
+weight and width classes, the italic angle and the mark attachment (anchors).  ``FSS2`` and ``FSS1`` snapshots (of
 sessions written before 2026-12-19) still read; they held none of that, so their
 fonts come out as they always did, without kerning or accented letters.
 """
@@ -84,6 +84,10 @@ def encode(spec: FontSpec) -> bytes:
         "kern_right": "".join(b for _, b, _ in kern),
         "glyphs": glyphs,
     }
+    for name in _ANCHORS:  # mark attachment (engine.output.marks): (char, class, x, y) each
+        rows = getattr(spec, name)
+        if rows:
+            head[name] = [[ch, cls, float(x), float(y)] for ch, cls, x, y in rows]
     if any(not (isinstance(a, str) and len(a) == 1 and isinstance(b, str) and len(b) == 1) for a, b, _ in kern):
         raise StoreError("a kerning pair is not two characters")
     head_z = zlib.compress(json.dumps(head, separators=(",", ":")).encode(), 6)
@@ -157,6 +161,7 @@ def decode(data: bytes) -> FontSpec:
         raise StoreError(f"the revision's snapshot is damaged ({exc})") from None
     try:
         shapes, kerning = _glyphs(head, flat, magic != _MAGIC_V1)
+        anchors = _anchors(head)
     except (ValueError, KeyError, TypeError, IndexError) as exc:
         raise StoreError(f"the revision's snapshot is damaged ({exc})") from None
     return FontSpec(
@@ -174,7 +179,21 @@ def decode(data: bytes) -> FontSpec:
         width_class=head.get("width_class", 5),
         italic_angle=head.get("italic_angle", 0.0),
         kerning=kerning,
+        **anchors,
     )
+
+
+#: The spec's mark attachment fields, stored in the header when not empty.
+_ANCHORS = ("marks", "bases", "mark_bases")
+
+
+def _anchors(head: dict) -> dict:
+    """The mark attachment fields a header holds (none in snapshots older than them)."""
+    out = {}
+    for name in _ANCHORS:
+        rows = head.get(name) or []
+        out[name] = tuple((str(ch), str(cls), float(x), float(y)) for ch, cls, x, y in rows)
+    return out
 
 
 def _glyphs(head: dict, flat: np.ndarray, second: bool):

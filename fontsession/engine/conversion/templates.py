@@ -38,9 +38,7 @@ TYPOGRAPHIC = "\u2013\u2014\u2018\u2019\u201a\u201c\u201d\u201e\u2026\u2022\u00b
 LATIN_EXT_A = "".join(chr(c) for c in range(0x100, 0x180) if c not in (0x131, 0x152, 0x153))
 #: The combining marks a font holds, each the shape of a spacing mark (or
 #: its own, for the comma-like ones) on a zero advance.
-COMBINING = (
-    "\u0300\u0301\u0302\u0303\u0304\u0306\u0307\u0308\u030a\u030b\u030c\u0312\u0315\u0326\u0327\u0328"
-)
+COMBINING = "\u0300\u0301\u0302\u0303\u0304\u0306\u0307\u0308\u030a\u030b\u030c\u0312\u0315\u0326\u0327\u0328"
 OUTPUT_CHARSET = (
     CHARSET
     + "".join(chr(c) for c in range(0x20, 0x7F) if chr(c) not in CHARSET)

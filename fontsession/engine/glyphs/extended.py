@@ -99,7 +99,7 @@ def ext_facts(font, main, chars: str, cap_height: float, borrowed: str) -> dict:
     cmap = font.getBestCmap() or {}
     main_cmap = main.getBestCmap() or {}
     glyph_set, main_set = font.getGlyphSet(), main.getGlyphSet()
-    glyf = font["glyf"] if "glyf" in font else None
+    glyf = font.get("glyf", None)
     memo: dict = {}
     main_memo: dict = {}
     hmtx = font["hmtx"].metrics if "hmtx" in font else {}
@@ -199,8 +199,6 @@ def bars(fonts, main_cmap_font, cap_height: float, chars: str) -> dict:
     :data:`BARRED` names, the height of its centre line at those ends (``y0``
     ``y1``) as shares of the base's ink top, ``t`` its vertical thickness in
     cap heights."""
-    import pathops
-
     scale = 1.0 / float(cap_height)
     main_cmap = main_cmap_font.getBestCmap() or {}
     main_set = main_cmap_font.getGlyphSet()

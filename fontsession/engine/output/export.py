@@ -88,10 +88,19 @@ def _write_ufo(built: Built, path: Path) -> None:
     unicodes: dict[str, list[int]] = {}
     for cp, name in built.cmap.items():
         unicodes.setdefault(name, []).append(cp)
+    anchors, categories = {}, {}
+    if built.spec is not None and built.spec.marks:
+        from fontsession.engine.output.marks import mark_feature, mark_glyphs, ufo_anchors
+
+        anchors = ufo_anchors(built.spec, built.cmap)
+        marks = mark_glyphs(built.spec, built.cmap)
+        categories = {name: "mark" if name in marks else "base" for name in set(built.cmap.values())}
     for name in built.order:
         glyph = font.newGlyph(name)
         glyph.width = built.advances[name]
         glyph.unicodes = sorted(unicodes.get(name, []))
+        for anchor, x, y in anchors.get(name, ()):
+            glyph.appendAnchor({"name": anchor, "x": x, "y": y})
         if name in built.components:
             pen = glyph.getPen()
             for base, dx, dy in built.components[name]:
@@ -101,9 +110,8 @@ def _write_ufo(built: Built, path: Path) -> None:
     font.glyphOrder = built.order
     if built.kerning:
         font.features.text = built.kern_feature()
-    if built.spec is not None and built.spec.marks:
-        from fontsession.engine.output.marks import mark_feature
-
+    if categories:  # what ufo2ft makes GDEF of; the feature text below says it too
+        font.lib["public.openTypeCategories"] = categories
         font.features.text = (font.features.text or "") + mark_feature(built.spec, built.cmap)
     info.openTypeOS2WidthClass = m["width_class"]
     info.italicAngle = m["italic_angle"]

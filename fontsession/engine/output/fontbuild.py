@@ -66,7 +66,8 @@ class Built:
     def kern_feature(self) -> str:
         """The ``kern`` feature of :attr:`kerning` (a UFO's features.fea), classes grouped at
         :data:`~.kerning.KERN_CLASS_TOLERANCE`."""
-        return kern_feature(self.kerning, self.order, kern_tolerance(self.metrics["upm"]))
+        marks = self.spec is not None and bool(self.spec.marks)
+        return kern_feature(self.kerning, self.order, kern_tolerance(self.metrics["upm"]), marks)
 
     def kern_classes(self) -> KernClasses:
         """The classes of :attr:`kerning` the binary fonts' GPOS is built from (the same as
@@ -233,11 +234,15 @@ def build_ttfont(built: Built, ttf: bool):
         _setup_smart_dropout(fb.font)
     marks = _mark_lookups(built, fb.font)
     if built.kerning or marks:  # class pair adjustments and marks built with otlLib, not parsed from text
-        fb.font["GPOS"] = build_gpos(built.kern_classes(), fb.font.getReverseGlyphMap(), marks, fb.font)
+        glyph_map = fb.font.getReverseGlyphMap()
+        flag = 0x0008 if marks else 0  # IgnoreMarks: a mark between two letters keeps their pair
+        fb.font["GPOS"] = build_gpos(built.kern_classes(), glyph_map, marks, fb.font, flag)
     if marks:
-        from fontsession.engine.output.marks import build_gdef
+        from fontsession.engine.output.marks import build_gdef, filtering_sets, mark_glyphs
 
-        fb.font["GDEF"] = build_gdef(built.cmap, {built.cmap[ord(m[0])] for m in built.spec.marks})
+        spec = built.spec
+        sets = filtering_sets(spec, built.cmap)
+        fb.font["GDEF"] = build_gdef(built.cmap, mark_glyphs(spec, built.cmap), sets, fb.font.getReverseGlyphMap())
     if not ttf:
         _set_cff_bounds(fb.font, built, lsb)
     return fb.font
@@ -249,7 +254,7 @@ def _mark_lookups(built: Built, font) -> list:
         return []
     from fontsession.engine.output.marks import mark_lookups
 
-    return mark_lookups(built.spec, built.cmap, font.getReverseGlyphMap())
+    return mark_lookups(built.spec, built.cmap, font)
 
 
 def _set_cff_bounds(font, built: Built, lsb: dict[str, int]) -> None:

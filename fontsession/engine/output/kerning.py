@@ -107,17 +107,22 @@ def kern_classes(kerning: dict[tuple[str, str], int], order: list[str], toleranc
     )
 
 
-def kern_feature(kerning: dict[tuple[str, str], int], order: list[str], tolerance: int = 0) -> str:
+def kern_feature(
+    kerning: dict[tuple[str, str], int], order: list[str], tolerance: int = 0, ignore_marks: bool = False
+) -> str:
     """A feaLib ``kern`` feature for glyph-pair values: the classes of
     :func:`kern_classes`, every non-zero class pair one ``pos @L @R v;``
-    (what a UFO carries in its ``features.fea``)."""
+    (what a UFO carries in its ``features.fea``); ``ignore_marks``: the lookup
+    skips marks (``lookupflag IgnoreMarks``, as the binary fonts' in a font
+    with marks)."""
     kc = kern_classes(kerning, order, tolerance)
     lines = [f"@kR{j} = [{' '.join(members)}];" for j, members in enumerate(kc.right)]
     body = []
     for i, members in enumerate(kc.left):
         lines.append(f"@kL{i} = [{' '.join(members)}];")
         body.extend(f"    pos @kL{i} @kR{j} {int(kc.values[i, j])};" for j in np.flatnonzero(kc.values[i]))
-    return "\n".join(lines + ["feature kern {"] + body + ["} kern;", ""])
+    flag = ["    lookupflag IgnoreMarks;"] if ignore_marks else []
+    return "\n".join(lines + ["feature kern {", *flag] + body + ["} kern;", ""])
 
 
 #: A subtable's fixed cost in :func:`subtable_rows`, in bytes: its header
@@ -200,33 +205,49 @@ def subtable_rows(kc: KernClasses) -> list[list[int]]:
     return [sorted(g) for g in groups if g]
 
 
-def build_gpos(kc: KernClasses, glyph_map: dict[str, int], extra=(), font=None):
+def build_gpos(kc: KernClasses, glyph_map: dict[str, int], extra=(), font=None, kern_flag: int = 0):
     """A ``GPOS`` table kerning the classes ``kc``: one ``kern`` feature under
     the default script and language (as feaLib makes of a feature file without
     ``languagesystem``), one lookup of class pair adjustments (``PairPos``
-    format 2, the left glyph's advance: ``ValueFormat1`` XAdvance), its
-    subtables (:func:`subtable_rows`); and the lookups ``extra`` (``(feature
-    tag, otTables.Lookup)``: the ``mark`` and ``mkmk`` lookups,
-    :mod:`.marks`), each under a feature of its tag, before the kerning's.
+    format 2, the left glyph's advance: ``ValueFormat1`` XAdvance; lookup flag
+    ``kern_flag``: ``IgnoreMarks`` in a font with marks, so that a mark between
+    two letters does not break their pair), its subtables
+    (:func:`subtable_rows`); after it the lookups ``extra`` (``(feature tag,
+    otTables.Lookup)``: the ``mark`` and ``mkmk`` lookups, :mod:`.marks`), in
+    order, one feature per tag.
 
     The table is serialised by :func:`gpos_data` (a fontTools ``DefaultTable``
-    holding the bytes; ``extra`` compiled one by one against ``font``) — the
-    table fontTools would build and compile, read back the same
-    (tests/engine/output/test_kerning.py), in a fiftieth of the time — and by
-    fontTools (:func:`build_gpos_fonttools`) when it does not fit there (an
-    offset beyond 16 bits, glyph ids beyond 65 535)."""
+    holding the bytes; ``extra`` compiled one by one against the TTFont
+    ``font``, :func:`lookup_data`) — the table fontTools would build and
+    compile, read back the same (tests/engine/output/test_kerning.py), in a
+    fiftieth of the time — and by fontTools (:func:`build_gpos_fonttools`)
+    when it does not fit there (an offset beyond 16 bits, glyph ids beyond
+    65 535)."""
     data = None
     if font is not None or not extra:
-        from fontsession.engine.output.marks import lookup_data
-
-        data = gpos_data(kc, glyph_map, [(tag, lookup_data(lookup, font)) for tag, lookup in extra])
+        compiled = [(tag, lookup_data(lookup, font)) for tag, lookup in extra]
+        if all(d is not None for _, d in compiled):
+            data = gpos_data(kc, glyph_map, compiled, kern_flag)
     if data is None:
-        return build_gpos_fonttools(kc, glyph_map, extra)
+        return build_gpos_fonttools(kc, glyph_map, extra, kern_flag)
     from fontTools.ttLib.tables.DefaultTable import DefaultTable
 
     table = DefaultTable("GPOS")
     table.data = data
     return table
+
+
+def lookup_data(lookup, font) -> bytes | None:
+    """An ``otTables.Lookup`` compiled on its own for the TTFont ``font``: its bytes, offsets
+    from its own start (what a ``LookupList`` points at), or None when they overflow."""
+    from fontTools.ttLib.tables.otBase import OTLOffsetOverflowError, OTTableWriter
+
+    writer = OTTableWriter(tableTag="GPOS")
+    try:
+        lookup.compile(writer, font)
+        return writer.getAllData()
+    except OTLOffsetOverflowError:
+        return None
 
 
 def _class_order(classes: list[list[str]], members) -> list[int]:
@@ -307,14 +328,23 @@ def _pair_pos_data(kc: KernClasses, rows: list[int], glyph_map: dict[str, int]) 
     return head + cells.tobytes() + coverage + cd1 + cd2
 
 
-def gpos_data(kc: KernClasses, glyph_map: dict[str, int], extra: list[tuple[str, bytes]] = ()) -> bytes | None:
+def _features(tags: list[str]) -> list[tuple[str, list[int]]]:
+    """``(feature tag, lookup indices)`` of lookups tagged ``tags``, one feature per tag, the
+    features sorted by tag (as a FeatureList must be), each listing its lookups in order."""
+    return [(t, [k for k, u in enumerate(tags) if u == t]) for t in sorted(set(tags))]
+
+
+def gpos_data(
+    kc: KernClasses, glyph_map: dict[str, int], extra: list[tuple[str, bytes]] = (), kern_flag: int = 0
+) -> bytes | None:
     """The bytes of the ``GPOS`` table :func:`build_gpos_fonttools` builds (version 1.0;
-    ``DFLT`` script, default language, one feature per lookup: the compiled lookups ``extra``
-    (``(feature tag, bytes)``, tags in order) first, then the ``kern`` feature's lookup of type 2
-    whose subtables are those of :func:`subtable_rows`), or None when it does not fit in
-    16-bit offsets and glyph ids (fontTools then builds it, with extension lookups
-    if it must), or when there is nothing to put in it.  Each subtable is followed by its
-    coverage and class definitions; nothing is shared between subtables (no two have the same)."""
+    ``DFLT`` script, default language, one feature per tag (:func:`_features`): first the
+    ``kern`` feature's lookup of type 2, flag ``kern_flag``, whose subtables are those of
+    :func:`subtable_rows`, then the compiled lookups ``extra`` (``(feature tag, bytes)``), or
+    None when it does not fit in 16-bit offsets and glyph ids (fontTools then builds it, with
+    extension lookups if it must), or when there is nothing to put in it.  Each subtable is
+    followed by its coverage and class definitions; nothing is shared between subtables (no
+    two have the same)."""
     import struct
 
     if glyph_map and max(glyph_map.values()) > 0xFFFF:
@@ -326,7 +356,7 @@ def gpos_data(kc: KernClasses, glyph_map: dict[str, int], extra: list[tuple[str,
             return None
         if data:
             subtables.append(data)
-    lookups = list(extra)
+    lookups = []
     if subtables:
         head = 6 + 2 * len(subtables)
         offsets, at = [], head
@@ -335,27 +365,26 @@ def gpos_data(kc: KernClasses, glyph_map: dict[str, int], extra: list[tuple[str,
             at += len(data)
         if offsets[-1] > 0xFFFF:
             return None
-        lookups.append(
-            (b"kern", struct.pack(f">3H{len(offsets)}H", 2, 0, len(subtables), *offsets) + b"".join(subtables))
-        )
+        kern = struct.pack(f">3H{len(offsets)}H", 2, kern_flag, len(subtables), *offsets) + b"".join(subtables)
+        lookups.append(("kern", kern))
+    lookups += list(extra)
     if not lookups:
         return None
-    n = len(lookups)
-    tags = [tag.encode() if isinstance(tag, str) else tag for tag, _ in lookups]
-    # the FeatureList's records sorted by tag, each feature one lookup
-    order = sorted(range(n), key=lambda k: tags[k])
+    features = _features([tag for tag, _ in lookups])
+    nf = len(features)
     script_list = (
         struct.pack(">H4sH", 1, b"DFLT", 8)
         + struct.pack(">HH", 4, 0)
-        + struct.pack(f">HHH{n}H", 0, 0xFFFF, n, *range(n))
+        + struct.pack(f">HHH{nf}H", 0, 0xFFFF, nf, *range(nf))
     )
     records, tables = [], []
-    at = 2 + 6 * n
-    for k in order:
-        records.append(struct.pack(">4sH", tags[k], at))
-        tables.append(struct.pack(">HHH", 0, 1, k))
-        at += 6
-    feature_list = struct.pack(">H", n) + b"".join(records) + b"".join(tables)
+    at = 2 + 6 * nf
+    for tag, indices in features:
+        records.append(struct.pack(">4sH", tag.encode("ascii"), at))
+        tables.append(struct.pack(f">HH{len(indices)}H", 0, len(indices), *indices))
+        at += 4 + 2 * len(indices)
+    feature_list = struct.pack(">H", nf) + b"".join(records) + b"".join(tables)
+    n = len(lookups)
     at, offsets = 2 + 2 * n, []
     for _, data in lookups:
         offsets.append(at)
@@ -371,7 +400,7 @@ def gpos_data(kc: KernClasses, glyph_map: dict[str, int], extra: list[tuple[str,
     return struct.pack(">HHHHH", 1, 0, sl, fl, ll) + script_list + feature_list + lookup_list
 
 
-def build_gpos_fonttools(kc: KernClasses, glyph_map: dict[str, int], extra=()):
+def build_gpos_fonttools(kc: KernClasses, glyph_map: dict[str, int], extra=(), kern_flag: int = 0):
     """The ``GPOS`` table of :func:`build_gpos` (fontTools ``table_G_P_O_S_``) built
     with ``fontTools.otlLib.builder`` and compiled by fontTools on save: what
     :func:`gpos_data` serialises, and the way when it cannot."""
@@ -387,34 +416,35 @@ def build_gpos_fonttools(kc: KernClasses, glyph_map: dict[str, int], extra=()):
                 pairs[(tuple(kc.left[i]), tuple(kc.right[j]))] = (buildValue({"XAdvance": int(kc.values[i, j])}), None)
         if pairs:
             subtables.append(buildPairPosClassesSubtable(pairs, glyph_map, valueFormat1=4, valueFormat2=0))
-    lookups = [(tag, lookup) for tag, lookup in extra]
+    lookups = []
     if subtables:
-        lookups.append(("kern", buildLookup(subtables, table="GPOS")))
-    n = len(lookups)
+        lookups.append(("kern", buildLookup(subtables, flags=kern_flag, table="GPOS")))
+    lookups += [(tag, lookup) for tag, lookup in extra]
+    features = _features([tag for tag, _ in lookups])
 
     gpos = ot.GPOS()
     gpos.Version = 0x00010000
     gpos.LookupList = ot.LookupList()
     gpos.LookupList.Lookup = [lookup for _, lookup in lookups]
-    gpos.LookupList.LookupCount = n
+    gpos.LookupList.LookupCount = len(lookups)
     records = []
-    for k in sorted(range(n), key=lambda k: lookups[k][0]):
+    for tag, indices in features:
         feature = ot.Feature()
         feature.FeatureParams = None
-        feature.LookupListIndex = [k]
-        feature.LookupCount = 1
+        feature.LookupListIndex = indices
+        feature.LookupCount = len(indices)
         record = ot.FeatureRecord()
-        record.FeatureTag = lookups[k][0]
+        record.FeatureTag = tag
         record.Feature = feature
         records.append(record)
     gpos.FeatureList = ot.FeatureList()
     gpos.FeatureList.FeatureRecord = records
-    gpos.FeatureList.FeatureCount = n
+    gpos.FeatureList.FeatureCount = len(records)
     langsys = ot.LangSys()
     langsys.LookupOrder = None
     langsys.ReqFeatureIndex = 0xFFFF
-    langsys.FeatureIndex = list(range(n))
-    langsys.FeatureCount = n
+    langsys.FeatureIndex = list(range(len(records)))
+    langsys.FeatureCount = len(records)
     script = ot.Script()
     script.DefaultLangSys = langsys
     script.LangSysRecord = []

@@ -1,39 +1,68 @@
-"""Mark attachment: where combining marks sit on letters (:func:`anchors`) and the ``mark`` and
-``mkmk`` lookups and ``GDEF`` glyph classes that say so (:func:`mark_lookups`, :func:`build_gdef`,
-:func:`mark_feature` for a UFO's ``features.fea``).
+"""Mark attachment: where combining marks sit on letters (:func:`anchors`), and the ``mark`` and
+``mkmk`` lookups (:func:`mark_lookups`), the ``GDEF`` table (:func:`build_gdef`) and the UFO's
+feature text and anchors (:func:`mark_feature`, :func:`ufo_anchors`) that say so.
 
-What the lookups hold follows ufo2ft's mark feature writer (the model; none of its code): each
-combining mark has one anchor per class it belongs to (``_top``: the middle of its ink's
-bottom; ``_bottom``, ``_ogonek``: the middle of its ink's top), each base letter one anchor per
-class, and each mark an anchor for the marks stacked on it (``mkmk``).  The base anchors come
-from the same blend of the templates' placements as the precomposed letters
-(:func:`~.typesetting.blend_marks`): a base's anchor of a class is its ink's top (bottom) centre
-moved by the mean blended offset of the accented letters built on it with marks of that class,
-so that ``a`` + U+0301 sets as ``á`` does.  A base no template builds on takes the mean offset
-of all the letters (capitals or lowercase, as it is) of that class, else is centred
-:data:`~.typesetting.DEFAULT_GAP` above (below).
+What is written follows ufo2ft's mark feature writer (the model; none of its code):
+
+* every combining mark has one attachment anchor, ``_top`` style, in one class
+  (:data:`CLASSES`: ``top``, ``bottom``, ``cedilla``, ``ogonek``, ``topright``): for a mark above
+  the middle of its ink's bottom, for a mark below the middle of its ink's top;
+* every letter has one anchor per class (``top`` …), where that class's marks attach;
+* one ``mark`` lookup (mark-to-base) holds all the classes; one ``mkmk`` lookup (mark-to-mark)
+  per class whose marks stack (``top``, ``bottom``), each with a mark filtering set of that
+  class's marks, so that ``o`` + U+0308 + U+0327 + U+0301 stacks the acute on the diaeresis and
+  the cedilla stays under the ``o``;
+* ``GDEF`` classes the glyphs: combining marks 3, every other glyph with a character 1.
+
+The anchors come from the same blend of the templates' placements as the precomposed letters
+(:func:`~.typesetting.blend_marks`), so ``a`` + U+0301 sets as ``á`` does: a letter's anchor of a
+class is its ink's top (bottom) centre moved by the mean blended offset of the accented letters
+built on it with marks of that class.  A letter no template builds on takes the mean offset of
+the letters of its case (from the ink's centre; from its right edge for the marks that hang
+right, ``ogonek`` and ``topright``), else the :data:`~.typesetting.DEFAULT_GAP` centred.
 
 Pure: no store, no files.
 """
 
 from __future__ import annotations
 
+from collections.abc import Callable, Mapping
+
 import numpy as np
+from fontTools.misc.roundTools import otRound
 
 from fontsession.engine.glyphs.font_facts import ACCENT_MARKS, BELOW
 from fontsession.engine.output.spec import GlyphShape
 
-__all__ = ["CLASSES", "anchors", "build_gdef", "mark_class", "mark_feature", "mark_lookups"]
+__all__ = [
+    "CLASSES",
+    "STACKING",
+    "anchors",
+    "build_gdef",
+    "mark_class",
+    "mark_feature",
+    "mark_lookups",
+    "ufo_anchors",
+]
 
-#: The anchor classes, in lookup order.
-CLASSES = ("top", "bottom", "ogonek", "topright")
+#: The anchor classes, in the order the ``mark`` lookup numbers them.
+CLASSES = ("top", "bottom", "cedilla", "ogonek", "topright")
+#: The classes whose marks stack on one another (``mkmk``).
+STACKING = ("top", "bottom")
+#: Classes placed from the base's right edge rather than its centre (they hang right).
+_FROM_RIGHT = frozenset({"ogonek", "topright"})
+_BELOW_CLASSES = frozenset({"bottom", "cedilla", "ogonek"})
 
+_CEDILLA = "\u00b8"
 _OGONEK = "\u02db"
 _TOPRIGHT = "\u0315"
+_DOTLESS = {"\u0131": "i", "\u0237": "j"}
 
 
 def mark_class(spacing: str) -> str:
     """The anchor class of a mark drawn with the spacing mark ``spacing``."""
+    if spacing == _CEDILLA:
+        return "cedilla"
     if spacing == _OGONEK:
         return "ogonek"
     if spacing == _TOPRIGHT:
@@ -41,12 +70,16 @@ def mark_class(spacing: str) -> str:
     return "bottom" if spacing in BELOW else "top"
 
 
+Box = tuple[float, float, float, float]
+Anchor = tuple[str, str, float, float]
+
+
 def anchors(
-    shapes: dict[str, GlyphShape],
-    placements: dict[str, tuple[str, str, float, float]],
+    shapes: Mapping[str, GlyphShape],
+    placements: Mapping[str, tuple[str, str, float, float]],
     cap_height: float,
-    bounds,
-) -> tuple[tuple, tuple, tuple]:
+    bounds: Callable[[GlyphShape], Box | None],
+) -> tuple[tuple[Anchor, ...], tuple[Anchor, ...], tuple[Anchor, ...]]:
     """``(marks, bases, mark_bases)`` of the font ``shapes`` (its final glyphs, font units):
 
     * ``marks``: ``(combining char, class, x, y)``, every combining mark's attachment point;
@@ -54,11 +87,13 @@ def anchors(
     * ``mark_bases``: ``(combining char, class, x, y)``, the points on a mark the next mark of
       its class attaches to (stacked marks: ``o`` + U+0308 + U+0301).
 
-    ``placements``: :func:`~.typesetting.blend_marks`; ``bounds(shape)``: a glyph's ink box
-    (composites included)."""
+    ``placements``: :func:`~.typesetting.blend_marks` (cap heights); ``bounds(shape)``: a
+    glyph's ink box, composites included.  The combining marks are the glyphs of ``shapes``
+    that :data:`~fontsession.engine.glyphs.font_facts.ACCENT_MARKS` names, the letters every
+    other alphabetic glyph with an advance."""
     from fontsession.engine.output.typesetting import DEFAULT_GAP
 
-    combining = {}
+    combining: dict[str, tuple[str, Box]] = {}
     for ch, spacing in ACCENT_MARKS.items():
         if ch in shapes:
             box = bounds(shapes[ch])
@@ -67,183 +102,214 @@ def anchors(
     if not combining:
         return (), (), ()
     used = {cls for cls, _ in combining.values()}
-    # the blended offsets, by base letter and class, and by class and case
-    by_base: dict[tuple[str, str], list] = {}
-    by_case: dict[tuple[str, bool], list] = {}
-    for _ch, (base, mark, dx, dy) in placements.items():
+    boxes: dict[str, Box | None] = {}
+
+    def box_of(ch: str) -> Box | None:
+        if ch not in boxes:
+            boxes[ch] = bounds(shapes[ch]) if ch in shapes else None
+        return boxes[ch]
+
+    # the blended offsets (cap heights), by base letter and class, and by class and case:
+    # dx from the base's ink centre (from its right edge for the classes that hang right)
+    by_base: dict[tuple[str, str], list[tuple[float, float]]] = {}
+    by_case: dict[tuple[str, bool], list[tuple[float, float]]] = {}
+    for base, mark, dx, dy in placements.values():
         cls = mark_class(mark)
-        key = {"\u0131": "i", "\u0237": "j"}.get(base, base)
-        by_base.setdefault((key, cls), []).append((dx, dy))
-        if base in ("\u0131", "\u0237"):
-            by_base.setdefault((base, cls), []).append((dx, dy))
-        by_case.setdefault((cls, base.isupper()), []).append((dx, dy))
+        if cls in _FROM_RIGHT:
+            bb = box_of(base)
+            if bb is None:
+                continue
+            dx -= 0.5 * (bb[2] - bb[0]) / cap_height
+        offset = (float(dx), float(dy))
+        by_base.setdefault((base, cls), []).append(offset)
+        if base in _DOTLESS:  # í's placement is i's too: over its dot, the same gap above
+            by_base.setdefault((_DOTLESS[base], cls), []).append(offset)
+        by_case.setdefault((cls, base.isupper()), []).append(offset)
+
     marks, bases, mark_bases = [], [], []
     for ch, (cls, box) in combining.items():
         cx = 0.5 * (box[0] + box[2])
-        below = cls in ("bottom", "ogonek")
+        below = cls in _BELOW_CLASSES
         marks.append((ch, cls, cx, box[3] if below else box[1]))
-        if cls in ("top", "bottom"):
-            gaps = [dy for (_b, c), v in by_base.items() if c == cls for _dx, dy in v]
-            gap = abs(float(np.median(gaps))) if gaps else DEFAULT_GAP
-            gap = max(gap, 0.25 * DEFAULT_GAP) * cap_height
+        if cls in STACKING:
+            gaps = [abs(dy) for (_b, c), v in by_base.items() if c == cls for _dx, dy in v]
+            gap = max(float(np.median(gaps)) if gaps else DEFAULT_GAP, 0.25 * DEFAULT_GAP) * cap_height
             mark_bases.append((ch, cls, cx, box[1] - gap if below else box[3] + gap))
+    defaults = {"top": (0.0, DEFAULT_GAP), "bottom": (0.0, -DEFAULT_GAP), "cedilla": (0.0, 0.0)}
+    defaults.update({"ogonek": (-0.5 * DEFAULT_GAP, 0.5 * DEFAULT_GAP), "topright": (DEFAULT_GAP, -DEFAULT_GAP)})
     for ch, g in shapes.items():
         if not ch.isalpha() or ch in combining or g.advance <= 0:
             continue
-        box = bounds(g)
+        box = box_of(ch)
         if box is None:
             continue
-        cx = 0.5 * (box[0] + box[2])
         for cls in CLASSES:
             if cls not in used:
                 continue
-            got = by_base.get((ch, cls))
-            if got is None and cls == "topright":
-                continue  # only the letters the templates give a vertical caron
-            if got is None:
-                got = by_case.get((cls, ch.isupper()))
-            below = cls in ("bottom", "ogonek")
+            got = by_base.get((ch, cls)) or by_case.get((cls, ch.isupper())) or by_case.get((cls, not ch.isupper()))
             if got:
-                dx, dy = (float(np.mean([v[k] for v in got])) for k in (0, 1))
+                dx, dy = float(np.mean([v[0] for v in got])), float(np.mean([v[1] for v in got]))
             else:
-                dx, dy = 0.0, (-1.0 if below else 1.0) * DEFAULT_GAP
-            if cls == "topright":
-                # the vertical caron's placement is its ink centre's: its anchor sits on that
-                # mark's attachment point, the middle of its ink's bottom
-                bases.append((ch, cls, cx + dx * cap_height, box[3] + dy * cap_height))
-                continue
-            y = (box[1] + dy * cap_height) if below else (box[3] + dy * cap_height)
-            bases.append((ch, cls, cx + dx * cap_height, y))
+                dx, dy = defaults[cls]
+            x = (box[2] if cls in _FROM_RIGHT else 0.5 * (box[0] + box[2])) + dx * cap_height
+            y = (box[1] if cls in _BELOW_CLASSES else box[3]) + dy * cap_height
+            bases.append((ch, cls, x, y))
     return tuple(marks), tuple(bases), tuple(mark_bases)
 
 
-def _anchor(x: float, y: float):
-    from fontTools.misc.roundTools import otRound
-    from fontTools.otlLib.builder import buildAnchor
+def _named(entries, cmap: Mapping[int, str]):
+    """``(glyph name, class, x, y)`` of the entries whose character ``cmap`` maps and whose
+    class is one of :data:`CLASSES`."""
+    for ch, cls, x, y in entries:
+        if isinstance(ch, str) and len(ch) == 1 and ord(ch) in cmap and cls in CLASSES:
+            yield cmap[ord(ch)], cls, otRound(float(x)), otRound(float(y))
 
-    return buildAnchor(otRound(x), otRound(y))
+
+def _attachment(spec, cmap: Mapping[int, str]):
+    """``(marks, bases, stacks)`` of the spec by glyph name: ``{mark: (class, (x, y))}``,
+    ``{base: {class: (x, y)}}`` (only classes some mark has), ``{class: {mark: (x, y)}}``
+    (only stacking classes, only marks of that class)."""
+    marks = {name: (cls, (x, y)) for name, cls, x, y in _named(spec.marks, cmap)}
+    present = {cls for cls, _ in marks.values()}
+    bases: dict[str, dict[str, tuple[int, int]]] = {}
+    for name, cls, x, y in _named(spec.bases, cmap):
+        if name not in marks and cls in present:
+            bases.setdefault(name, {})[cls] = (x, y)
+    stacks: dict[str, dict[str, tuple[int, int]]] = {}
+    for name, cls, x, y in _named(spec.mark_bases, cmap):
+        if name in marks and marks[name][0] == cls and cls in STACKING:
+            stacks.setdefault(cls, {})[name] = (x, y)
+    return marks, bases, stacks
 
 
-def mark_lookups(spec, cmap: dict[int, str], glyph_map: dict[str, int]) -> list[tuple[str, object]]:
-    """``[(feature tag, otTables.Lookup), …]``: one ``mark`` lookup (mark-to-base) and one ``mkmk``
-    lookup (mark-to-mark) from the spec's anchors, for the glyphs ``cmap`` names; empty when it
-    has no marks."""
-    from fontTools.otlLib.builder import buildLookup, buildMarkBasePosSubtable
-    from fontTools.ttLib.tables import otTables as ot
+def mark_glyphs(spec, cmap: Mapping[int, str]) -> set[str]:
+    """The names of the spec's combining marks (GDEF class 3)."""
+    return {name for name, _cls, _x, _y in _named(spec.marks, cmap)}
 
-    def name(ch):
-        return cmap.get(ord(ch)) if isinstance(ch, str) and len(ch) == 1 else None
 
-    marks = {}
-    for ch, cls, x, y in spec.marks:
-        if name(ch) is not None and cls in CLASSES:
-            marks[name(ch)] = (CLASSES.index(cls), _anchor(x, y))
-    if not marks:
+def mark_lookups(spec, cmap: Mapping[int, str], font) -> list[tuple[str, object]]:
+    """``[(feature tag, otTables.Lookup), …]``: the ``mark`` lookup (mark-to-base, every class)
+    and one ``mkmk`` lookup (mark-to-mark) per stacking class, filtered to that class's marks
+    (mark filtering set ``k`` for the ``k``-th stacking class present, as :func:`build_gdef`
+    numbers them), built with fontTools' otlLib builders for the TTFont ``font`` (its glyph
+    order); empty when the spec has no marks or no letter to put them on."""
+    from fontTools.otlLib.builder import MarkBasePosBuilder, MarkMarkPosBuilder, buildAnchor
+
+    marks, bases, stacks = _attachment(spec, cmap)
+    if not marks or not bases:
         return []
-    present = {c for c, _ in marks.values()}
-    bases: dict[str, dict] = {}
-    for ch, cls, x, y in spec.bases:
-        n = name(ch)
-        if n is not None and n not in marks and cls in CLASSES and CLASSES.index(cls) in present:
-            bases.setdefault(n, {})[CLASSES.index(cls)] = _anchor(x, y)
-    out = []
-    if bases:
-        # one class numbering for the subtable: the classes its marks use, from 0
-        order = sorted(present)
-        renum = {c: k for k, c in enumerate(order)}
-        sub = buildMarkBasePosSubtable(
-            {m: (renum[c], a) for m, (c, a) in marks.items()},
-            {b: {renum[c]: a for c, a in anchors_.items()} for b, anchors_ in bases.items()},
-            glyph_map,
-        )
-        out.append(("mark", buildLookup([sub], table="GPOS")))
-    stack: dict[str, dict] = {}
-    for ch, cls, x, y in spec.mark_bases:
-        n = name(ch)
-        if n in marks and cls in CLASSES:
-            stack.setdefault(n, {})[CLASSES.index(cls)] = _anchor(x, y)
-    if stack:
-        used = sorted({c for a in stack.values() for c in a})
-        renum = {c: k for k, c in enumerate(used)}
-        mark1 = {m: (renum[c], a) for m, (c, a) in marks.items() if c in renum}
-        base = buildMarkBasePosSubtable(mark1, {m: {renum[c]: a for c, a in v.items()} for m, v in stack.items()}, glyph_map)
-        sub = ot.MarkMarkPos()
-        sub.Format = 1
-        sub.Mark1Coverage = base.MarkCoverage
-        sub.Mark2Coverage = base.BaseCoverage
-        sub.ClassCount = base.ClassCount
-        sub.Mark1Array = base.MarkArray
-        sub.Mark2Array = ot.Mark2Array()
-        records = []
-        for rec in base.BaseArray.BaseRecord:
-            r = ot.Mark2Record()
-            r.Mark2Anchor = rec.BaseAnchor
-            records.append(r)
-        sub.Mark2Array.Mark2Record = records
-        sub.Mark2Array.Mark2Count = len(records)
-        lookup = buildLookup([sub], table="GPOS")
-        out.append(("mkmk", lookup))
+    mark2base = MarkBasePosBuilder(font, None)
+    for name, (cls, (x, y)) in marks.items():
+        mark2base.marks[name] = (cls, buildAnchor(x, y))
+    for name, by_class in bases.items():
+        mark2base.bases[name] = {cls: buildAnchor(x, y) for cls, (x, y) in by_class.items()}
+    out = [("mark", mark2base.build())]
+    for k, cls in enumerate(c for c in STACKING if c in stacks):
+        mkmk = MarkMarkPosBuilder(font, None)
+        for name, (c, (x, y)) in marks.items():
+            if c == cls:
+                mkmk.marks[name] = (cls, buildAnchor(x, y))
+        for name, (x, y) in stacks[cls].items():
+            mkmk.baseMarks[name] = {cls: buildAnchor(x, y)}
+        mkmk.lookupflag = 0x0010  # UseMarkFilteringSet
+        mkmk.markFilterSet = k
+        out.append(("mkmk", mkmk.build()))
     return out
 
 
-def lookup_data(lookup, font) -> bytes:
-    """A lookup compiled on its own: its bytes, offsets relative to its own start (what a
-    ``LookupList`` points at)."""
-    from fontTools.ttLib.tables.otBase import OTTableWriter
+def filtering_sets(spec, cmap: Mapping[int, str]) -> list[list[str]]:
+    """The mark filtering sets of :func:`mark_lookups`' ``mkmk`` lookups: per stacking class
+    present, the names of its marks."""
+    marks, bases, stacks = _attachment(spec, cmap)
+    if not marks or not bases:
+        return []
+    return [sorted(n for n, (c, _) in marks.items() if c == cls) for cls in STACKING if cls in stacks]
 
-    writer = OTTableWriter(tableTag="GPOS")
-    lookup.compile(writer, font)
-    return writer.getAllData()
 
-
-def build_gdef(cmap: dict[int, str], mark_names: set[str]):
-    """A ``GDEF`` table classing every glyph with a character: the combining marks
-    ``mark_names`` as marks (3), every other one as a base (1) — what shapers need to skip and
-    stack marks (and FontBakery checks)."""
-    from fontTools.otlLib.builder import buildClassDef
+def build_gdef(cmap: Mapping[int, str], marks: set[str], sets: list[list[str]], glyph_map: Mapping[str, int]):
+    """A ``GDEF`` table (version 1.2) classing every glyph with a character — the combining
+    marks ``marks`` as marks (3), every other one as a base (1): what shapers need to skip and
+    stack marks, and FontBakery checks — with the mark filtering sets ``sets``."""
+    from fontTools.otlLib.builder import buildMarkGlyphSetsDef
     from fontTools.ttLib import newTable
     from fontTools.ttLib.tables import otTables as ot
 
-    classes = {}
-    for name in set(cmap.values()):
-        classes[name] = 3 if name in mark_names else 1
+    class_def = ot.GlyphClassDef()
+    class_def.classDefs = {name: 3 if name in marks else 1 for name in set(cmap.values())}
     gdef = ot.GDEF()
-    gdef.Version = 0x00010000
-    gdef.GlyphClassDef = buildClassDef(classes)
+    gdef.Version = 0x00010002 if sets else 0x00010000
+    gdef.GlyphClassDef = class_def
     gdef.AttachList = None
     gdef.LigCaretList = None
     gdef.MarkAttachClassDef = None
+    if sets:
+        gdef.MarkGlyphSetsDef = buildMarkGlyphSetsDef(sets, dict(glyph_map))
     table = newTable("GDEF")
     table.table = gdef
     return table
 
 
-def mark_feature(spec, cmap: dict[int, str]) -> str:
-    """The ``mark`` and ``mkmk`` features of the spec's anchors as feaLib text (a UFO's
-    ``features.fea``), the same attachments as :func:`mark_lookups`."""
-    from fontTools.misc.roundTools import otRound
-
-    def name(ch):
-        return cmap.get(ord(ch)) if isinstance(ch, str) and len(ch) == 1 else None
-
-    lines = []
-    marks = {}
-    for ch, cls, x, y in spec.marks:
-        if name(ch) is not None:
-            marks[name(ch)] = cls
-            lines.append(f"markClass {name(ch)} <anchor {otRound(x)} {otRound(y)}> @mark_{cls};")
-    if not marks:
+def mark_feature(spec, cmap: Mapping[int, str]) -> str:
+    """The spec's mark attachment as feaLib text (a UFO's ``features.fea``): mark classes,
+    a ``GDEF`` table block, the ``mark`` feature and the ``mkmk`` feature with a lookup per
+    stacking class — the same attachments, lookups and glyph classes as the binary fonts'
+    (:func:`mark_lookups`, :func:`build_gdef`); empty without marks."""
+    marks, bases, stacks = _attachment(spec, cmap)
+    if not marks or not bases:
         return ""
-    classes = set(marks.values())
-    body = []
-    for ch, cls, x, y in spec.bases:
-        if name(ch) is not None and name(ch) not in marks and cls in classes:
-            body.append(f"    pos base {name(ch)} <anchor {otRound(x)} {otRound(y)}> mark @mark_{cls};")
-    lines += ["feature mark {", *body, "} mark;"]
-    body = []
-    for ch, cls, x, y in spec.mark_bases:
-        if name(ch) in marks and cls in classes:
-            body.append(f"    pos mark {name(ch)} <anchor {otRound(x)} {otRound(y)}> mark @mark_{cls};")
-    if body:
-        lines += ["feature mkmk {", *body, "} mkmk;"]
+    lines = [
+        f"markClass {name} <anchor {x} {y}> @MC_{cls};"
+        for cls in CLASSES
+        for name, (c, (x, y)) in sorted(marks.items())
+        if c == cls
+    ]
+    others = sorted(set(cmap.values()) - set(marks))
+    lines += [
+        f"@GDEF_bases = [{' '.join(others)}];",
+        f"@GDEF_marks = [{' '.join(sorted(marks))}];",
+        "table GDEF {",
+        "    GlyphClassDef @GDEF_bases, , @GDEF_marks, ;",
+        "} GDEF;",
+        "",
+        "feature mark {",
+        "    lookup mark2base {",
+    ]
+    for name, by_class in bases.items():
+        parts = " ".join(f"<anchor {x} {y}> mark @MC_{cls}" for cls, (x, y) in sorted(by_class.items(), key=_rank))
+        lines.append(f"        pos base {name} {parts};")
+    lines += ["    } mark2base;", "} mark;"]
+    if stacks:
+        lines += ["", "feature mkmk {"]
+        for cls in STACKING:
+            if cls not in stacks:
+                continue
+            members = sorted(n for n, (c, _) in marks.items() if c == cls)
+            lines += [
+                f"    lookup mark2mark_{cls} {{",
+                f"        @MFS_mark2mark_{cls} = [{' '.join(members)}];",
+                f"        lookupflag UseMarkFilteringSet @MFS_mark2mark_{cls};",
+            ]
+            for name, (x, y) in sorted(stacks[cls].items()):
+                lines.append(f"        pos mark {name} <anchor {x} {y}> mark @MC_{cls};")
+            lines.append(f"    }} mark2mark_{cls};")
+        lines.append("} mkmk;")
     return "\n".join(lines) + "\n"
+
+
+def _rank(item) -> int:
+    return CLASSES.index(item[0])
+
+
+def ufo_anchors(spec, cmap: Mapping[int, str]) -> dict[str, list[tuple[str, int, int]]]:
+    """glyph name → its anchors as a UFO names them (``top`` on a letter and on a mark the next
+    one stacks on, ``_top`` on a mark), for font editors and ufo2ft."""
+    marks, bases, stacks = _attachment(spec, cmap)
+    out: dict[str, list[tuple[str, int, int]]] = {}
+    for name, by_class in bases.items():
+        out.setdefault(name, []).extend((cls, x, y) for cls, (x, y) in sorted(by_class.items(), key=_rank))
+    for name, (cls, (x, y)) in marks.items():
+        out.setdefault(name, []).append((f"_{cls}", x, y))
+    for cls, members in stacks.items():
+        for name, (x, y) in members.items():
+            out.setdefault(name, []).append((cls, x, y))
+    return out

@@ -426,7 +426,9 @@ def pairs(shapes: dict[str, GlyphShape], chars: str) -> dict[str, GlyphShape]:
         if parts is None or ch in shapes or any(p not in shapes or shapes[p].components for p in parts):
             continue
         a, b = (shapes[p] for p in parts)
-        out[ch] = GlyphShape(ch, (), a.advance + b.advance, components=((parts[0], 0.0, 0.0), (parts[1], a.advance, 0.0)))
+        out[ch] = GlyphShape(
+            ch, (), a.advance + b.advance, components=((parts[0], 0.0, 0.0), (parts[1], a.advance, 0.0))
+        )
     return out
 
 
