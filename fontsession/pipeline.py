@@ -659,6 +659,7 @@ def complete_font(gen: Generated, spec):
     built = ts_.BUILT_LETTERS  # composed or barred, or combining marks: made below, borrowed if not
     borrow([c for c in wanted if c not in shapes and ts_.decompose(c) is None and c not in built])  # symbols
     shapes.update(ts_.math_widths(shapes))  # + < = > ¬ ± × ÷ on one advance
+    shapes.update(ts_.fallback_marks(shapes, "".join(wanted)))  # ˇ ˘ ˛ … that no template has
     placements = ts_.blend_marks(facts, w)
     shapes.update(ts_.barred(shapes, ts_.blend_bars(facts, w), "".join(wanted), cap))  # Ł ł Đ đ Ħ ħ Ŧ ŧ
     shapes.update(ts_.composites(shapes, placements, "".join(wanted), cap))

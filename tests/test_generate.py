@@ -33,6 +33,7 @@ def env(tmp_path_factory):
     db.mkdir()
     for name in DATABASE:
         shutil.copy(FONTS / f"{name}-latin-400-normal.woff2", db)
+        shutil.copy(FONTS / f"{name}-latin-ext-400-normal.woff2", db)  # its other subset (Latin Extended-A)
     return {"root": root, "db": db, "cache": root / "cache.sqlite"}
 
 

@@ -25,7 +25,7 @@ from pathlib import Path
 import numpy as np
 
 from ..engine.conversion.convert import CONVERTER_VERSION, GlyphModel
-from ..engine.conversion.templates import convert_font, font_extras, model_version, modelled_chars, models
+from ..engine.conversion.templates import EXTENDED, convert_font, font_extras, model_version, modelled_chars, models
 from ..engine.glyphs.catalog import TemplateFont, load_catalog
 from ..engine.glyphs.font_facts import FACTS_VERSION
 from ..engine.glyphs.outline import file_sha256
@@ -74,11 +74,14 @@ def load_template_glyphs(
     if chars is None:
         chars = modelled_chars()
     shas = {f.id: file_sha256(f.path) for f in fonts}
+    all_shas = _with_subsets(fonts, shas)
     versions = {(ch, m.variant): model_version(m) for ch in chars for m in table.get(ch, ())}
     keys: dict[tuple[str, str, str], CacheKey] = {}
     for f in fonts:
         for (ch, variant), version in versions.items():
-            keys[(f.id, ch, variant)] = CacheKey(shas[f.id], ch, variant, version)
+            # a char a latin subset lacks comes from the font's other files: keyed by them all
+            sha = all_shas[f.id] if ch in EXTENDED else shas[f.id]
+            keys[(f.id, ch, variant)] = CacheKey(sha, ch, variant, version)
     own_cache = cache is None
     if own_cache:
         cache = TemplateCache()
@@ -97,7 +100,7 @@ def load_template_glyphs(
         for fid, chs in missing.items():
             for ch in chs:
                 glyphs.pop((fid, ch), None)
-        metrics, facts, extra_keys = _cached_extras(fonts, shas, cache)
+        metrics, facts, extra_keys = _cached_extras(fonts, shas, cache, all_shas)
         n_workers = jobs or _workers()
         jobs_list = _plan(fonts, {f.id for f in fonts if f.id not in metrics or f.id not in facts}, missing, n_workers)
         computed = 0
@@ -169,7 +172,7 @@ def _font_job(path: str, chars: str, extras: bool, done=None, ext: tuple[str, ..
     """One job (:func:`_plan`) in a worker: ``(extras or None, conversions)``; ``ext``: the
     font's other subsets, read with its extras (the facts of its Latin Extended-A letters)."""
     got = font_extras(path, ext) if extras else None
-    return got, convert_font(path, chars, done) if chars else []
+    return got, convert_font(path, chars, done, ext) if chars else []
 
 
 _PROGRESS = None  # a worker's queue of (job, chars done), set by _init_worker
@@ -245,22 +248,31 @@ def _ext(font: TemplateFont) -> tuple[str, ...]:
     return tuple(str(p) for p in font.ext_paths)
 
 
-def _cached_extras(fonts, shas, cache):
+def _with_subsets(fonts, shas) -> dict[str, str]:
+    """template id → the hash of its file and its other subsets (``ext_paths``), or of its file
+    alone when it has none: what its facts and its conversions from those subsets are keyed by."""
+    out = {}
+    for f in fonts:
+        out[f.id] = shas[f.id]
+        if f.ext_paths:
+            h = hashlib.sha256(shas[f.id].encode())
+            for p in f.ext_paths:
+                h.update(file_sha256(p).encode())
+            out[f.id] = h.hexdigest()
+    return out
+
+
+def _cached_extras(fonts, shas, cache, facts_shas=None):
     """``(metrics, facts, keys)``: what the cache holds of every template's
     vertical metrics (ascender, descender, x-height, cap height in cap
     units) and facts (:mod:`~fontsession.engine.glyphs.font_facts`), by
     template id, and the keys both are stored under.
 
     The facts are keyed by the font's file and its other subsets
-    (``ext_paths``: their facts are read with it), the metrics by the file."""
-    facts_shas = {}
-    for f in fonts:
-        facts_shas[f.id] = shas[f.id]
-        if f.ext_paths:
-            h = hashlib.sha256(shas[f.id].encode())
-            for p in f.ext_paths:
-                h.update(file_sha256(p).encode())
-            facts_shas[f.id] = h.hexdigest()
+    (``facts_shas``, :func:`_with_subsets`: their facts are read with it), the
+    metrics by the file."""
+    if facts_shas is None:
+        facts_shas = _with_subsets(fonts, shas)
     keys = {
         f.id: (
             CacheKey(shas[f.id], "", "font-metrics", _METRICS_VERSION),
@@ -385,7 +397,8 @@ class LoadedSet:
 
 
 def set_digest(fonts: list[TemplateFont], shas: dict[str, str]) -> str:
-    """SHA-256 of everything a template set is built from: the fonts (content, tags, style), the
+    """SHA-256 of everything a template set is built from: the fonts (content — ``shas``, their
+    files' and other subsets', :func:`_with_subsets` — tags, style), the
     skeleton models' file, the characters converted, and the versions and code of the converter,
     the facts and the stacking (:mod:`~fontsession.engine.blending.morph`,
     :mod:`~fontsession.engine.blending.stack_facts`).  Any change gives another digest, so a
@@ -623,10 +636,11 @@ def load_template_set(
     try:
         fonts = load_catalog(templates)
         shas = {f.id: file_sha256(f.path) for f in fonts}
-        digest = set_digest(fonts, shas)
+        all_shas = _with_subsets(fonts, shas)
+        digest = set_digest(fonts, all_shas)
         ts = _open_set(cache, digest)  # None: none stored, or unreadable (built again, replaced)
         if ts is not None and [f.id for f in fonts] == ts.ids:
-            metrics, facts, _ = _cached_extras(fonts, shas, cache)
+            metrics, facts, _ = _cached_extras(fonts, shas, cache, all_shas)
             if all(f.id in facts for f in fonts):
                 facts = LazyFacts({f.id: facts.undecoded(f.id) for f in fonts})
                 return LoadedSet(fonts, ts, facts, 0, time.perf_counter() - t0, True)

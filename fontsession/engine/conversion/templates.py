@@ -39,6 +39,10 @@ LATIN_EXT_A = "".join(chr(c) for c in range(0x100, 0x180) if c not in (0x131, 0x
 #: The combining marks a font holds, each the shape of a spacing mark (or
 #: its own, for the comma-like ones) on a zero advance.
 COMBINING = "\u0300\u0301\u0302\u0303\u0304\u0306\u0307\u0308\u030a\u030b\u030c\u0312\u0315\u0326\u0327\u0328"
+#: The characters of the output set beyond a Fontsource latin subset's: a
+#: template converts them from its other subsets (its latin-ext file,
+#: :func:`convert_font`), and their conversions are keyed by all its files.
+EXTENDED = frozenset(LATIN_EXT_A + "\u0218\u0219\u021a\u021b\u0237\u02c7\u02d8\u02d9\u02db\u02dd" + COMBINING)
 OUTPUT_CHARSET = (
     CHARSET
     + "".join(chr(c) for c in range(0x20, 0x7F) if chr(c) not in CHARSET)
@@ -146,9 +150,28 @@ def _open_font(path: str) -> FontSource:
     return font
 
 
-def convert_font(path: str, chars: str, done=None) -> list[tuple[str, list[GlyphModel]]]:
+def _subsets(font: FontSource, ext: tuple[str, ...]) -> list:
+    """The font's other subsets ``ext`` (:func:`~fontsession.engine.glyphs.extended.subset_source`),
+    opened once per thread while ``font`` is the same."""
+    from fontsession.engine.glyphs.extended import subset_source
+
+    cache = getattr(_OPENED, "subsets", None)
+    if cache is None:
+        cache = _OPENED.subsets = OrderedDict()
+    key = (font.sha256, *ext)
+    if key not in cache:
+        cache[key] = [s for s in (subset_source(p, font) for p in ext) if s is not None]
+        while len(cache) > _OPEN_FONTS_MAX:
+            cache.popitem(last=False)
+    return cache[key]
+
+
+def convert_font(path: str, chars: str, done=None, ext: tuple[str, ...] = ()) -> list[tuple[str, list[GlyphModel]]]:
     """Worker entry point: every variant of every char of one font file.
 
+    A char the file does not map is converted from the first of its other
+    subsets ``ext`` (the latin-ext file of a Fontsource template) that draws it,
+    in the file's cap-height units: the same design, cut into several files.
     ``done(k)``, if given, is called after each char with how many of
     ``chars`` are done so far (a worker's progress, see the template database)."""
     font = _open_font(path)
@@ -157,7 +180,10 @@ def convert_font(path: str, chars: str, done=None) -> list[tuple[str, list[Glyph
     for k, ch in enumerate(chars, 1):
         variants = table.get(ch, ())
         if variants:
-            out.append((ch, [c.model for c in convert_char(font, ch, variants)]))
+            src = font
+            if ext and not font.has(ch):
+                src = next((s for s in _subsets(font, tuple(ext)) if s.has(ch)), font)
+            out.append((ch, [c.model for c in convert_char(src, ch, variants)]))
         if done is not None:
             done(k)
     return out

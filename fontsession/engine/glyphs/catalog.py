@@ -24,7 +24,9 @@ Latin Extended-A letters' marks) are read beside the main file's; only the
 main file is converted.
 
 A directory without ``catalog.toml`` is read as a plain folder of fonts, so a
-user can point ``--templates DIR`` at fonts of their own.
+user can point ``--templates DIR`` at fonts of their own; a Fontsource
+``<family>-latin-ext-<weight>-<style>`` file beside its
+``<family>-latin-<weight>-<style>`` is read as that font's ``ext_file``.
 """
 
 from __future__ import annotations
@@ -227,10 +229,18 @@ def _scan_fonts(root: Path) -> list[TemplateFont]:
         for p in sorted(folder.iterdir())
         if p.is_file() and p.suffix.lower() in FONT_SUFFIXES
     ]
+    # a Fontsource latin-ext subset beside its latin file is that font's other subset, not a
+    # template of its own (it has no basic Latin to convert)
+    stems = {p.stem: p for p in files}
+    ext_of: dict[str, Path] = {}
+    for path in files:
+        if _EXT in path.stem and path.stem.replace(_EXT, _LATIN, 1) in stems:
+            ext_of.setdefault(path.stem.replace(_EXT, _LATIN, 1), path)
+    subsets = {p.stem for p in ext_of.values()}
     fonts: list[TemplateFont] = []
     seen: set[str] = set()
     for path in files:
-        if path.stem in seen:
+        if path.stem in seen or path.stem in subsets:
             continue
         seen.add(path.stem)
         family, weight, style = _describe(path)
@@ -246,9 +256,15 @@ def _scan_fonts(root: Path) -> list[TemplateFont]:
                 version="",
                 license="",
                 license_path=None,
+                ext_paths=(ext_of[path.stem].resolve(),) if path.stem in ext_of else (),
             )
         )
     return fonts
+
+
+#: How Fontsource names a latin-ext subset and its latin file: ``<family>-latin-ext-<weight>-<style>``
+#: beside ``<family>-latin-<weight>-<style>``.
+_EXT, _LATIN = "-latin-ext-", "-latin-"
 
 
 def _describe(path: Path) -> tuple[str, int, str]:

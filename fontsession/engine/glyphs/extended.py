@@ -91,6 +91,43 @@ def _calls(glyph_set, name: str, scale: float, dx: float = 0.0) -> list | None:
     return [[op, [[round((x + dx) * scale, 5), round(y * scale, 5)] for x, y in pts]] for op, pts in commands]
 
 
+def _base_finder(font, main):
+    """``base_of(char)``: (glyph name in ``font`` or None, ink box in ``font``'s units) of a base
+    letter, from ``font`` where it maps it, else from ``main`` (the same design and units)."""
+    cmap, main_cmap = font.getBestCmap() or {}, main.getBestCmap() or {}
+    glyph_set, main_set = font.getGlyphSet(), main.getGlyphSet()
+    memo: dict = {}
+    main_memo: dict = {}
+
+    def base_of(base: str):
+        if ord(base) in cmap:
+            return cmap[ord(base)], _box(glyph_set, cmap[ord(base)], memo)
+        if ord(base) in main_cmap:
+            return None, _box(main_set, main_cmap[ord(base)], main_memo)
+        return None, None
+
+    return base_of, memo
+
+
+def mark_glyphs(font, main, cap_height: float) -> dict[str, str]:
+    """``{mark: glyph name}`` in ``font`` (a TTFont, another subset of ``main``) of the marks of
+    :data:`~.font_facts.MARK_SOURCES` that ``main`` does not map: the glyph ``font`` maps the mark
+    to, else the mark component of the first letter of the mark's sources that ``font`` builds
+    from a base and one mark."""
+    cmap, main_cmap = font.getBestCmap() or {}, main.getBestCmap() or {}
+    base_of, memo = _base_finder(font, main)
+    wanted = "".join(c for m, cs in MARK_SOURCES.items() if ord(m) not in main_cmap for c in cs)
+    _marks, names = _placements(font, wanted, cap_height, main_cmap, base_of, memo)
+    out = {}
+    for mark, sources in MARK_SOURCES.items():
+        if ord(mark) in main_cmap:
+            continue
+        name = cmap.get(ord(mark)) or next((names[c] for c in sources if c in names), None)
+        if name is not None:
+            out[mark] = name
+    return out
+
+
 def ext_facts(font, main, chars: str, cap_height: float, borrowed: str) -> dict:
     """The facts of ``font`` (a TTFont: another subset of the TTFont ``main``)
     for the characters ``chars`` that ``main`` does not map; ``borrowed``:
@@ -98,22 +135,40 @@ def ext_facts(font, main, chars: str, cap_height: float, borrowed: str) -> dict:
     scale = 1.0 / float(cap_height)
     cmap = font.getBestCmap() or {}
     main_cmap = main.getBestCmap() or {}
-    glyph_set, main_set = font.getGlyphSet(), main.getGlyphSet()
-    glyf = font.get("glyf", None)
-    memo: dict = {}
-    main_memo: dict = {}
+    glyph_set = font.getGlyphSet()
     hmtx = font["hmtx"].metrics if "hmtx" in font else {}
+    base_of, memo = _base_finder(font, main)
+    marks, mark_names = _placements(font, chars, cap_height, main_cmap, base_of, memo)
 
-    def base_of(base: str):
-        """(name in ``font`` or None, ink box in ``font``'s units) of a base char."""
-        if ord(base) in cmap:
-            return cmap[ord(base)], _box(glyph_set, cmap[ord(base)], memo)
-        if ord(base) in main_cmap:
-            return None, _box(main_set, main_cmap[ord(base)], main_memo)
-        return None, None
+    outlines: dict = {}
+    for mark, sources in MARK_SOURCES.items():
+        if ord(mark) in main_cmap or mark not in borrowed:
+            continue
+        name = cmap.get(ord(mark)) or next((mark_names[c] for c in sources if c in mark_names), None)
+        calls = None if name is None else _calls(glyph_set, name, scale)
+        if calls:
+            outlines[mark] = [round(float(hmtx.get(name, (0, 0))[0]) * scale, 5), calls]
+    for ch in borrowed:
+        name = cmap.get(ord(ch))
+        if name is None or ord(ch) in main_cmap or ch in outlines:
+            continue
+        calls = _calls(glyph_set, name, scale)
+        if calls:
+            outlines[ch] = [round(float(hmtx.get(name, (0, 0))[0]) * scale, 5), calls]
+    have = "".join(ch for ch in chars if ord(ch) in cmap and ord(ch) not in main_cmap)
+    have += "".join(m for m in outlines if m not in have)
+    return {"chars": have, "marks": marks, "outlines": outlines}
 
+
+def _placements(font, chars: str, cap_height: float, main_cmap, base_of, memo) -> tuple[dict, dict]:
+    """``(marks, mark_names)``: the placement facts of the accented letters of ``chars`` that
+    ``font`` maps and ``main_cmap`` does not, and the glyph name of each one's mark component."""
+    scale = 1.0 / float(cap_height)
+    cmap = font.getBestCmap() or {}
+    glyph_set = font.getGlyphSet()
+    glyf = font.get("glyf", None)
     marks: dict = {}
-    mark_names: dict[str, str] = {}  # accented char -> its mark component's glyph
+    mark_names: dict[str, str] = {}
     for ch in chars:
         parts = decompose(ch)
         name = cmap.get(ord(ch))
@@ -139,25 +194,7 @@ def ext_facts(font, main, chars: str, cap_height: float, borrowed: str) -> dict:
         dx = 0.5 * (mb[0] + mb[2]) - 0.5 * (bb[0] + bb[2])
         dy = (mb[3] - bb[1]) if mark in BELOW else (mb[1] - bb[3])
         marks[ch] = [base, mark, round(dx * scale, 5), round(dy * scale, 5)]
-
-    outlines: dict = {}
-    for mark, sources in MARK_SOURCES.items():
-        if ord(mark) in main_cmap:
-            continue
-        name = cmap.get(ord(mark)) or next((mark_names[c] for c in sources if c in mark_names), None)
-        calls = None if name is None else _calls(glyph_set, name, scale)
-        if calls:
-            outlines[mark] = [round(float(hmtx.get(name, (0, 0))[0]) * scale, 5), calls]
-    for ch in borrowed:
-        name = cmap.get(ord(ch))
-        if name is None or ord(ch) in main_cmap or ch in outlines:
-            continue
-        calls = _calls(glyph_set, name, scale)
-        if calls:
-            outlines[ch] = [round(float(hmtx.get(name, (0, 0))[0]) * scale, 5), calls]
-    have = "".join(ch for ch in chars if ord(ch) in cmap and ord(ch) not in main_cmap)
-    have += "".join(m for m in outlines if m not in have)
-    return {"chars": have, "marks": marks, "outlines": outlines}
+    return marks, mark_names
 
 
 def _flat(glyph_set, name: str, dx: float = 0.0):
@@ -266,3 +303,59 @@ def _bar(font, name, base_set, base_name, ref0, ref1, scale):
 
     top = bb[3]
     return [offset(x0, ref0), offset(x1, ref1), round(y0 / top, 5), round(y1 / top, 5), round(thick * scale, 5)]
+
+
+def subset_source(path, main):
+    """Another subset of the template ``main`` (an open
+    :class:`~fontsession.engine.glyphs.outline.FontSource`; ``path`` its latin-ext file) as a
+    FontSource in ``main``'s cap-height units, or None when it cannot be read or is not of
+    ``main``'s units per em.
+
+    Besides what the subset maps it draws the marks of :data:`~.font_facts.MARK_SOURCES` that it
+    has only as components (``˘ ˛``, the comma below …, :func:`mark_glyphs`), each moved to sit
+    on an advance of its own — ink width plus the side bearings of ``main``'s acute, or a
+    twentieth of the cap height each side — as a spacing mark does (a combining glyph's advance
+    is zero, its ink anywhere about the origin)."""
+    from dataclasses import replace
+
+    from fontsession.engine.glyphs.outline import Outline, map_points, open_font
+    from fontsession.errors import FontsessionError
+
+    try:
+        src = open_font(path)
+        backend = src._backend()
+        main_font = main._backend().font
+        if src.units_per_em != main.units_per_em or not hasattr(backend, "font"):
+            return None
+        names = mark_glyphs(backend.font, main_font, main.cap_height)
+    except Exception:  # an unreadable subset adds nothing
+        return None
+    sub = replace(src, cap_height=main.cap_height, x_height=main.x_height)
+    sub._cache["backend"] = backend
+    side = 0.05 * main.cap_height
+    if main.has("\u00b4"):
+        try:
+            adv, lsb = main.glyph_metrics("\u00b4")
+            box = main.outline("\u00b4").bounds()
+            if box is not None:
+                side = max(0.5 * (lsb + adv - box[2]), 0.0) * main.cap_height
+        except FontsessionError:
+            pass
+    for mark, name in names.items():
+        if ord(mark) in backend.cmap:
+            continue
+        backend.cmap[ord(mark)] = name
+        box = _box(backend.glyph_set, name, {})
+        adv, _lsb = backend.hmtx(name)
+        if box is None or adv > 0:
+            continue
+        # a combining glyph: onto an advance of its own (the outline cache holds it moved)
+        backend._hmtx[name] = (box[2] - box[0] + 2 * side, side)
+        try:
+            drawn = sub.outline(mark)
+        except FontsessionError:
+            continue
+        dx = (side - box[0]) * sub.scale
+        moved = map_points(drawn.commands, lambda p, dx=dx: (p[0] + dx, p[1]))
+        sub._cache["outlines"][mark] = Outline(commands=moved, advance=sub.glyph_metrics(mark)[0])
+    return sub

@@ -519,3 +519,143 @@ def _built_letters() -> frozenset:
 #: anything: the barred letters, ``Ĳ ĳ``, and the combining marks drawn with a spacing mark (the
 #: comma-like ones are borrowed: they have no spacing form).
 BUILT_LETTERS = _built_letters()
+
+
+# -- marks no template has: drawn from the font's own glyphs -------------------------------------
+
+
+def _mapped(shape: GlyphShape, char: str, f) -> GlyphShape:
+    """``shape`` as ``char`` with every point ``p`` (an (n, 2) array of them) replaced by ``f(p)``."""
+    from dataclasses import replace
+
+    from fontsession.engine.glyphs.outline import map_points
+
+    if shape.outline is not None:
+        outline = map_points(shape.outline, lambda p: tuple(float(v) for v in f(np.asarray([p], float))[0]))
+        return replace(shape, char=char, outline=outline)
+    contours = tuple(f(np.asarray(c, dtype=np.float64)) for c in shape.contours)
+    return replace(shape, char=char, contours=contours)
+
+
+def _flipped(shape: GlyphShape, char: str, box, axis: int) -> GlyphShape:
+    """``shape`` mirrored about its ink box's middle line: ``axis`` 1 upside down, 0 left to right."""
+    mid = box[axis] + box[axis + 2]
+
+    def f(p):
+        q = p.copy()
+        q[:, axis] = mid - q[:, axis]
+        return q
+
+    return _mapped(shape, char, f)
+
+
+def _cup(ring: GlyphShape, char: str, box) -> GlyphShape | None:
+    """The lower half of ``ring``'s ink (a ``˘`` cut from ``˚``), or None."""
+    import pathops
+
+    if ring.outline is not None:
+        return None
+    path = pathops.Path()
+    pen = path.getPen()
+    for c in ring.contours:
+        pts = np.asarray(c, dtype=np.float64)
+        if len(pts) < 3:
+            continue
+        pen.moveTo(tuple(pts[0]))
+        for p in pts[1:]:
+            pen.lineTo(tuple(p))
+        pen.closePath()
+    half = pathops.Path()
+    pen = half.getPen()
+    y = 0.5 * (box[1] + box[3])
+    x0, y0, x1 = box[0] - 1, box[1] - 1, box[2] + 1
+    for p in ((x0, y0), (x1, y0), (x1, y), (x0, y)):
+        (pen.moveTo if p == (x0, y0) else pen.lineTo)(p)
+    pen.closePath()
+    try:
+        cut = pathops.op(path, half, pathops.PathOp.INTERSECTION, fix_winding=True)
+    except pathops.PathOpsError:
+        return None
+    from fontTools.pens.recordingPen import RecordingPen
+
+    rec = RecordingPen()
+    cut.draw(rec)
+    contours, points = [], []
+    for op, pts in rec.value:
+        if op == "moveTo":
+            points = [pts[0]]
+        elif op in ("lineTo", "curveTo", "qCurveTo"):
+            points.append(pts[-1])
+        elif op in ("closePath", "endPath") and len(points) >= 3:
+            contours.append(np.asarray(points, dtype=np.float64))
+    if not contours:
+        return None
+    return GlyphShape(char, tuple(contours), ring.advance)
+
+
+def _doubled(acute: GlyphShape, char: str, box) -> GlyphShape:
+    """Two of ``acute`` side by side (``˝``), overlapping by a quarter of its ink width."""
+    from dataclasses import replace
+
+    step = 0.75 * (box[2] - box[0])
+    if acute.outline is not None:
+        from fontsession.engine.glyphs.outline import map_points
+
+        moved = map_points(acute.outline, lambda p: (p[0] + step, p[1]))
+        return replace(acute, char=char, outline=(*acute.outline, *moved), advance=acute.advance + step)
+    moved = tuple(np.asarray(c, dtype=np.float64) + np.array([step, 0.0]) for c in acute.contours)
+    corners = None if acute.corners is None else (*acute.corners, *acute.corners)
+    return GlyphShape(char, (*acute.contours, *moved), acute.advance + step, corners)
+
+
+#: Marks no weighted template draws, each from a glyph of the font's own (what it is drawn
+#: from, how): the caron a circumflex upside down, the breve the lower half of the ring, the
+#: ogonek a cedilla mirrored, the double acute two acutes, the dot above the full stop, the
+#: comma marks the comma and the quotes.
+FALLBACK_MARKS = {
+    "\u02c7": ("\u02c6", "flip"),
+    "\u02d8": ("\u02da", "cup"),
+    "\u02db": ("\u00b8", "mirror"),
+    "\u02dd": ("\u00b4", "double"),
+    "\u02d9": (".", "copy"),
+    "\u0326": (",", "copy"),
+    "\u0312": ("\u2018", "copy"),
+    "\u0315": ("\u2019", "copy"),
+}
+
+
+def fallback_marks(shapes: dict[str, GlyphShape], chars: str) -> dict[str, GlyphShape]:
+    """The marks of ``chars`` (:data:`FALLBACK_MARKS`) that ``shapes`` lacks, drawn from the
+    font's own glyphs: what a font whose templates have no such mark (a folder of Latin-only
+    fonts) puts on its Central European letters rather than nothing."""
+    from dataclasses import replace
+
+    out = {}
+    for ch in chars:
+        how = FALLBACK_MARKS.get(ch)
+        if how is None or ch in shapes:
+            continue
+        source, kind = how
+        g = shapes.get(source)
+        if g is None or g.components:
+            continue
+        box = shape_bounds(g)
+        if box is None:
+            continue
+        if kind == "flip":
+            out[ch] = _flipped(g, ch, box, 1)
+        elif kind == "mirror":
+            out[ch] = _flipped(g, ch, box, 0)
+        elif kind == "cup":
+            got = _cup(g, ch, box)
+            if got is not None:
+                out[ch] = got
+        elif kind == "double":
+            out[ch] = _doubled(g, ch, box)
+        else:
+            out[ch] = replace(g, char=ch)
+            high = shapes.get("\u00a8")  # the full stop raised to the dieresis' dots
+            hb = shape_bounds(high) if ch == "\u02d9" and high is not None and not high.components else None
+            if hb is not None:
+                out[ch] = _mapped(out[ch], ch, lambda p, dy=hb[1] - box[1]: p + np.array([0.0, dy]))
+    return out
