@@ -665,7 +665,7 @@ def complete_font(gen: Generated, spec):
     shapes.update(ts_.composites(shapes, placements, "".join(wanted), cap))
     shapes.update(ts_.pairs(shapes, "".join(wanted)))  # Ĳ ĳ
     borrow([c for c in wanted if c not in shapes and c not in ts_.COMBINING_MARKS])  # letters not composed
-    shapes.update(ts_.combining(shapes, "".join(wanted)))  # U+0300… on a zero advance
+    shapes.update(ts_.combining(shapes, "".join(sorted(ts_.COMBINING_MARKS))))  # U+0300… on a zero advance
     pairs = ts_.kerning_by_base(ts_.blend_kerning(facts, w), shapes)  # Ł as L, Ś as S
     if gen.lowercase_capitals is not None:  # all caps: the lowercase kerns as its capitals
         pairs = ts_.kerning_as_capitals(pairs, gen.lowercase_capitals)

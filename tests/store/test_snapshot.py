@@ -176,3 +176,30 @@ def test_damage_is_a_store_error(damage):
         bad = bytes(data[: 8 + n]) + b"not zlib at all"
     with pytest.raises(StoreError):
         snapshot.decode(bad)
+
+
+def test_the_mark_attachment_round_trips_and_older_snapshots_have_none():
+    """A snapshot keeps the spec's anchors (engine.output.marks), so a past revision exports
+    with its mark features; one written before them decodes with none."""
+    from dataclasses import replace
+
+    spec = replace(
+        _spec(),
+        marks=(("\u0301", "top", 75.5, 560.0),),
+        bases=(("O", "top", 300.0, 760.25), ("O", "bottom", 300.0, -20.0)),
+        mark_bases=(("\u0301", "top", 75.5, 760.0),),
+    )
+    again = snapshot.decode(snapshot.encode(spec))
+    assert (again.marks, again.bases, again.mark_bases) == (spec.marks, spec.bases, spec.mark_bases)
+    plain = snapshot.decode(snapshot.encode(_spec()))
+    assert plain.marks == plain.bases == plain.mark_bases == ()
+
+
+def test_damaged_anchors_are_a_store_error():
+    data = snapshot.encode(_spec())
+    n = int.from_bytes(data[4:8], "little")
+    head = json.loads(zlib.decompress(data[8 : 8 + n]))
+    head["marks"] = [["\u0301", "top", "nowhere"]]
+    head_z = zlib.compress(json.dumps(head).encode())
+    with pytest.raises(StoreError):
+        snapshot.decode(data[:4] + len(head_z).to_bytes(4, "little") + head_z + data[8 + n :])

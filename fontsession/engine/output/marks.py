@@ -15,11 +15,13 @@ What is written follows ufo2ft's mark feature writer (the model; none of its cod
 * ``GDEF`` classes the glyphs: combining marks 3, every other glyph with a character 1.
 
 The anchors come from the same blend of the templates' placements as the precomposed letters
-(:func:`~.typesetting.blend_marks`), so ``a`` + U+0301 sets as ``á`` does: a letter's anchor of a
-class is its ink's top (bottom) centre moved by the mean blended offset of the accented letters
-built on it with marks of that class.  A letter no template builds on takes the mean offset of
-the letters of its case (from the ink's centre; from its right edge for the marks that hang
-right, ``ogonek`` and ``topright``), else the :data:`~.typesetting.DEFAULT_GAP` centred.
+(:func:`~.typesetting.blend_marks`), so that ``a`` + U+0301 sets as ``á`` does: the placements
+of a class (each the offset of a mark from its base's ink) are split into a term per letter and
+a term per mark (:func:`split_offsets`, least squares); a letter's anchor is its ink's top
+(bottom) centre moved by its term, a mark's anchor the middle of its ink's bottom (top) moved
+back by its own.  A letter no template builds on takes the mean term of the letters of its case
+(from the ink's centre; from its right edge for the marks that hang right, ``ogonek`` and
+``topright``), else the :data:`~.typesetting.DEFAULT_GAP` centred.
 
 Pure: no store, no files.
 """
@@ -42,6 +44,7 @@ __all__ = [
     "mark_class",
     "mark_feature",
     "mark_lookups",
+    "split_offsets",
     "ufo_anchors",
 ]
 
@@ -74,6 +77,39 @@ Box = tuple[float, float, float, float]
 Anchor = tuple[str, str, float, float]
 
 
+def split_offsets(
+    rows: list[tuple[str, str, float, float]],
+) -> tuple[dict[str, tuple[float, float]], dict[str, tuple[float, float]], float]:
+    """``(base terms, mark terms, residual)`` of the offsets ``rows`` — ``(base, mark, dx, dy)``
+    of one anchor class, one per accented letter — written as a base's term plus a mark's,
+    ``(dx, dy) ≈ base[b] + mark[m]``, in the least-squares sense, the marks' terms centred
+    (their mean over the rows is zero); ``residual`` the largest distance of a row from its
+    fit.  An anchor holds one point per base and one per mark: this is the nearest a base with
+    a combining mark comes to its precomposed letter (a grave and an acute over one ``a``
+    differ, and so do they over every other letter)."""
+    bases = sorted({r[0] for r in rows})
+    marks = sorted({r[1] for r in rows})
+    if not rows:
+        return {}, {}, 0.0
+    bi = {b: k for k, b in enumerate(bases)}
+    mi = {m: len(bases) + k for k, m in enumerate(marks)}
+    a = np.zeros((len(rows) + 1, len(bases) + len(marks)))
+    rhs = np.zeros((len(rows) + 1, 2))
+    for k, (b, m, dx, dy) in enumerate(rows):
+        a[k, bi[b]] = a[k, mi[m]] = 1.0
+        rhs[k] = dx, dy
+    for m, col in mi.items():  # the gauge: the marks' terms average zero over the rows
+        a[-1, col] = sum(1.0 for r in rows if r[1] == m) / len(rows)
+    sol, *_ = np.linalg.lstsq(a, rhs, rcond=None)
+    fit = a[:-1] @ sol
+    residual = float(np.max(np.linalg.norm(fit - rhs[:-1], axis=1)))
+    return (
+        {b: (float(sol[k, 0]), float(sol[k, 1])) for b, k in bi.items()},
+        {m: (float(sol[k, 0]), float(sol[k, 1])) for m, k in mi.items()},
+        residual,
+    )
+
+
 def anchors(
     shapes: Mapping[str, GlyphShape],
     placements: Mapping[str, tuple[str, str, float, float]],
@@ -90,18 +126,20 @@ def anchors(
     ``placements``: :func:`~.typesetting.blend_marks` (cap heights); ``bounds(shape)``: a
     glyph's ink box, composites included.  The combining marks are the glyphs of ``shapes``
     that :data:`~fontsession.engine.glyphs.font_facts.ACCENT_MARKS` names, the letters every
-    other alphabetic glyph with an advance."""
+    other alphabetic glyph with an advance.  The placements of each class are split into a
+    term per base and one per mark (:func:`split_offsets`): the base's term moves its anchor
+    from its ink's top (bottom) centre, the mark's moves the mark's anchor the other way."""
     from fontsession.engine.output.typesetting import DEFAULT_GAP
 
-    combining: dict[str, tuple[str, Box]] = {}
+    combining: dict[str, tuple[str, str, Box]] = {}
     for ch, spacing in ACCENT_MARKS.items():
         if ch in shapes:
             box = bounds(shapes[ch])
             if box is not None:
-                combining[ch] = (mark_class(spacing), box)
+                combining[ch] = (mark_class(spacing), spacing, box)
     if not combining:
         return (), (), ()
-    used = {cls for cls, _ in combining.values()}
+    used = {cls for cls, _, _ in combining.values()}
     boxes: dict[str, Box | None] = {}
 
     def box_of(ch: str) -> Box | None:
@@ -109,34 +147,45 @@ def anchors(
             boxes[ch] = bounds(shapes[ch]) if ch in shapes else None
         return boxes[ch]
 
-    # the blended offsets (cap heights), by base letter and class, and by class and case:
-    # dx from the base's ink centre (from its right edge for the classes that hang right)
-    by_base: dict[tuple[str, str], list[tuple[float, float]]] = {}
-    by_case: dict[tuple[str, bool], list[tuple[float, float]]] = {}
+    # the blended offsets (cap heights) by class: dx from the base's ink centre (from its right
+    # edge for the classes that hang right), dy from its top (bottom)
+    rows: dict[str, list[tuple[str, str, float, float]]] = {}
+    spacing_marks = set(ACCENT_MARKS.values())
     for base, mark, dx, dy in placements.values():
+        if mark not in spacing_marks:  # ŀ's middle dot: no combining mark sets like it
+            continue
         cls = mark_class(mark)
         if cls in _FROM_RIGHT:
             bb = box_of(base)
             if bb is None:
                 continue
             dx -= 0.5 * (bb[2] - bb[0]) / cap_height
-        offset = (float(dx), float(dy))
-        by_base.setdefault((base, cls), []).append(offset)
+        rows.setdefault(cls, []).append((base, mark, float(dx), float(dy)))
         if base in _DOTLESS:  # í's placement is i's too: over its dot, the same gap above
-            by_base.setdefault((_DOTLESS[base], cls), []).append(offset)
-        by_case.setdefault((cls, base.isupper()), []).append(offset)
+            rows[cls].append((_DOTLESS[base], mark, float(dx), float(dy)))
+    base_terms, mark_terms = {}, {}
+    for cls, got in rows.items():
+        b, m, _residual = split_offsets(got)
+        base_terms[cls], mark_terms[cls] = b, m
 
     marks, bases, mark_bases = [], [], []
-    for ch, (cls, box) in combining.items():
+    for ch, (cls, spacing, box) in combining.items():
+        mx, my = mark_terms.get(cls, {}).get(spacing, (0.0, 0.0))
         cx = 0.5 * (box[0] + box[2])
         below = cls in _BELOW_CLASSES
-        marks.append((ch, cls, cx, box[3] if below else box[1]))
+        marks.append((ch, cls, cx - mx * cap_height, (box[3] if below else box[1]) - my * cap_height))
         if cls in STACKING:
-            gaps = [abs(dy) for (_b, c), v in by_base.items() if c == cls for _dx, dy in v]
+            gaps = [abs(r[3]) for r in rows.get(cls, ())]
             gap = max(float(np.median(gaps)) if gaps else DEFAULT_GAP, 0.25 * DEFAULT_GAP) * cap_height
             mark_bases.append((ch, cls, cx, box[1] - gap if below else box[3] + gap))
     defaults = {"top": (0.0, DEFAULT_GAP), "bottom": (0.0, -DEFAULT_GAP), "cedilla": (0.0, 0.0)}
     defaults.update({"ogonek": (-0.5 * DEFAULT_GAP, 0.5 * DEFAULT_GAP), "topright": (DEFAULT_GAP, -DEFAULT_GAP)})
+    by_case: dict[tuple[str, bool], tuple[float, float]] = {}
+    for cls, terms in base_terms.items():
+        for upper in (False, True):
+            got = [v for b, v in terms.items() if b.isupper() == upper]
+            if got:
+                by_case[(cls, upper)] = (float(np.mean([v[0] for v in got])), float(np.mean([v[1] for v in got])))
     for ch, g in shapes.items():
         if not ch.isalpha() or ch in combining or g.advance <= 0:
             continue
@@ -146,11 +195,10 @@ def anchors(
         for cls in CLASSES:
             if cls not in used:
                 continue
-            got = by_base.get((ch, cls)) or by_case.get((cls, ch.isupper())) or by_case.get((cls, not ch.isupper()))
-            if got:
-                dx, dy = float(np.mean([v[0] for v in got])), float(np.mean([v[1] for v in got]))
-            else:
-                dx, dy = defaults[cls]
+            got = base_terms.get(cls, {}).get(ch)
+            if got is None:
+                got = by_case.get((cls, ch.isupper())) or by_case.get((cls, not ch.isupper())) or defaults[cls]
+            dx, dy = got
             x = (box[2] if cls in _FROM_RIGHT else 0.5 * (box[0] + box[2])) + dx * cap_height
             y = (box[1] if cls in _BELOW_CLASSES else box[3]) + dy * cap_height
             bases.append((ch, cls, x, y))

@@ -415,11 +415,11 @@ COMBINING_MARKS = frozenset(
 )
 
 #: Letters set as two letters side by side: char → (left, right).
-PAIRS = {"\u0132": ("I", "J"), "\u0133": ("i", "j")}
+PAIRS = {"\u0132": ("I", "J"), "\u0133": ("i", "j"), "\u0149": ("\u2019", "n")}
 
 
 def pairs(shapes: dict[str, GlyphShape], chars: str) -> dict[str, GlyphShape]:
-    """``Ĳ ĳ`` as their two letters, one after the other (components)."""
+    """``Ĳ ĳ ŉ`` as their two glyphs, one after the other (components)."""
     out = {}
     for ch in chars:
         parts = PAIRS.get(ch)
@@ -435,8 +435,8 @@ def pairs(shapes: dict[str, GlyphShape], chars: str) -> dict[str, GlyphShape]:
 def combining(shapes: dict[str, GlyphShape], chars: str) -> dict[str, GlyphShape]:
     """The combining marks of ``chars``: each the spacing mark it is drawn with
     (:data:`~fontsession.engine.glyphs.font_facts.ACCENT_MARKS`) as a component, its ink centred
-    on the origin, on a zero advance; a mark that is its own glyph (the comma-like ones,
-    borrowed) keeps its outline on a zero advance."""
+    on the origin, on a zero advance; a mark that is its own glyph (the comma-like ones, which
+    have no spacing form: generated from their models) keeps its outline on a zero advance."""
     from dataclasses import replace
 
     from fontsession.engine.glyphs.font_facts import ACCENT_MARKS
@@ -516,8 +516,8 @@ def _built_letters() -> frozenset:
 
 
 #: What :func:`~fontsession.pipeline.complete_font` makes from other glyphs before it borrows
-#: anything: the barred letters, ``Ĳ ĳ``, and the combining marks drawn with a spacing mark (the
-#: comma-like ones are borrowed: they have no spacing form).
+#: anything: the barred letters, ``Ĳ ĳ ŉ``, and the combining marks drawn with a spacing mark (the
+#: comma-like ones have no spacing form: they are their own glyphs, generated).
 BUILT_LETTERS = _built_letters()
 
 

@@ -155,3 +155,60 @@ def test_shifting_an_all_off_curve_contour_keeps_its_implied_point():
     moved = shifted(GlyphShape("o", (), 20.0, outline=circle), 5.0, 30.0)
     assert moved.advance == 30.0
     assert moved.outline[0][1] == ((15, 0), (15, 10), (5, 10), (5, 0), None)
+
+
+# -- Latin Extended-A ------------------------------------------------------------------------
+
+
+def _box_glyph(char, x0, y0, x1, y1, advance):
+    return GlyphShape(char, (np.array([[x0, y0], [x1, y0], [x1, y1], [x0, y1]], float),), advance)
+
+
+def test_marks_no_template_has_are_drawn_from_the_fonts_own():
+    from fontsession.engine.output.typesetting import fallback_marks
+
+    t = np.linspace(0, 2 * np.pi, 64, endpoint=False)
+    ring = np.stack([150 + 60 * np.cos(t), 620 + 60 * np.sin(t)], axis=1)
+    shapes = {
+        "\u02c6": GlyphShape("\u02c6", (np.array([[0, 560], [100, 700], [200, 560], [100, 620.0]]),), 260.0),
+        "\u02da": GlyphShape("\u02da", (ring, ring[::-1] * 0.5 + np.array([75, 310])), 300.0),
+        "\u00b8": _box_glyph("\u00b8", 50, -200, 120, 0, 200),
+        "\u00b4": _box_glyph("\u00b4", 60, 560, 140, 700, 200),
+        ".": _box_glyph(".", 40, 0, 120, 80, 160),
+        "\u00a8": _box_glyph("\u00a8", 40, 580, 200, 660, 240),
+        ",": _box_glyph(",", 40, -120, 120, 80, 160),
+        "\u2018": _box_glyph("\u2018", 40, 500, 120, 700, 160),
+        "\u2019": _box_glyph("\u2019", 40, 500, 120, 700, 160),
+    }
+    got = fallback_marks(shapes, "\u02c7\u02d8\u02db\u02dd\u02d9\u0326\u0312\u0315")
+    assert set(got) == set("\u02c7\u02d8\u02db\u02dd\u02d9\u0326\u0312\u0315")
+    caron = np.asarray(got["\u02c7"].contours[0])  # the circumflex upside down: its point at the bottom
+    assert caron[1].tolist() == [100, 560] and shape_bounds(got["\u02c7"]) == shape_bounds(shapes["\u02c6"])
+    breve = shape_bounds(got["\u02d8"])  # the ring's lower half
+    assert breve[1] == pytest.approx(560, abs=0.5) and breve[3] == pytest.approx(620, abs=0.5)
+    assert shape_bounds(got["\u02db"]) == shape_bounds(shapes["\u00b8"])
+    assert len(got["\u02dd"].contours) == 2 and got["\u02dd"].advance == pytest.approx(260)
+    assert shape_bounds(got["\u02d9"])[1] == 580  # the full stop raised to the dieresis
+    assert fallback_marks({**shapes, **got}, "\u02c7") == {}  # a mark the font has stays its own
+
+
+def test_ij_and_n_apostrophe_are_their_two_glyphs():
+    from fontsession.engine.output.typesetting import pairs
+
+    shapes = {c: _box_glyph(c, 20, 0, 80, 500, 100) for c in "IJijn\u2019"}
+    got = pairs(shapes, "\u0132\u0133\u0149")
+    assert got["\u0149"].components == (("\u2019", 0.0, 0.0), ("n", 100.0, 0.0))
+    assert got["\u0132"].advance == 200
+
+
+def test_the_new_letters_kern_as_their_bases():
+    from fontsession.engine.output.typesetting import kerning_by_base
+
+    pairs_ = {("L", "T"): -0.1, ("T", "o"): -0.08, ("A", "T"): -0.05, ("T", "\u0105"): -0.02}
+    chars = "LTAo\u0141\u0164\u00f3\u0105\u013d"
+    got = kerning_by_base(pairs_, chars)
+    assert got[("\u0141", "T")] == -0.1  # Ł as L
+    assert got[("\u0141", "\u0164")] == -0.1  # and with Ť as T
+    assert got[("T", "\u00f3")] == -0.08  # ó as o
+    assert got[("T", "\u0105")] == -0.02  # a pair the templates kern stays theirs
+    assert ("\u013d", "T") not in got  # Ľ's vertical caron stands out right: no L kerning after it
