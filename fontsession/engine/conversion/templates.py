@@ -211,7 +211,10 @@ def font_extras(path: str, ext: tuple[str, ...] = ()) -> tuple[tuple[float, floa
     metrics = (src.ascender / cap, src.descender / cap, src.x_height / cap, 1.0)
     try:
         borrowed = borrowed_chars(OUTPUT_CHARSET, models())
-        facts = read_font_facts(path, OUTPUT_CHARSET, cap, decoded_sfnt(src), ext, borrowed)
+        # the subsets this worker opens to convert the font's Latin Extended-A, opened once
+        subsets = [decoded_sfnt(s) for s in _subsets(src, tuple(ext))] if ext else []
+        subsets = subsets if subsets and all(s is not None for s in subsets) else ext
+        facts = read_font_facts(path, OUTPUT_CHARSET, cap, decoded_sfnt(src), subsets, borrowed)
         facts["outlines"] = {**borrowed_outlines(src, borrowed), **facts.get("outlines", {})}
     except Exception:
         facts = {}

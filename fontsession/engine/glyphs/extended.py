@@ -332,6 +332,8 @@ def subset_source(path, main):
         return None
     sub = replace(src, cap_height=main.cap_height, x_height=main.x_height)
     sub._cache["backend"] = backend
+    # the marks are mapped and moved in copies: the TTFont itself stays as the file has it
+    backend.cmap, backend._hmtx = dict(backend.cmap), dict(backend._hmtx)
     side = 0.05 * main.cap_height
     if main.has("\u00b4"):
         try:

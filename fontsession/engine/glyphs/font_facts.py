@@ -470,7 +470,8 @@ def read_font_facts(
 
     ``font``: that file already open (:func:`decoded_sfnt`), read instead of
     decoding the file again; the facts are the same.  ``ext``: the paths of
-    the font's other subsets (its latin-ext file), whose facts for the
+    the font's other subsets (its latin-ext file; or those already open, as
+    TTFonts), whose facts for the
     characters the file lacks are read too (:mod:`.extended`), ``borrowed``
     the characters whose outlines are kept from them; a subset that cannot
     be read adds nothing.  ``bars``: the barred letters' bars
@@ -483,7 +484,7 @@ def read_font_facts(
     others = []
     for other in ext:
         try:
-            sub = TTFont(str(other), lazy=True)
+            sub = other if isinstance(other, TTFont) else TTFont(str(other), lazy=True)
             got = extended.ext_facts(sub, font, chars, cap_height, borrowed)
         except Exception:  # an unreadable subset: the main file's facts stand
             continue

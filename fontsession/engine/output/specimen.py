@@ -9,7 +9,8 @@ or an SVG (one ``<path>`` per drawn glyph, y flipped) with these lines:
   ``0123456789`` at a size where the cap height is about 60 px;
 * the pangram at a cap height of about 36 px;
 * with ``typeset=True`` (the specimen of a generated font): the punctuation
-  and symbols, the accented letters and a sentence (:data:`TYPESET_LINES`)
+  and symbols, the accented letters, a sentence and the sentences of Central
+  Europe (:data:`TYPESET_LINES`)
   at the pangram's size, and the spacing words ``minimum HAVANA
   Typography`` at the alphabet's, each glyph's advance marked by a grey tick
   under the baseline — kerned, so a loose ``AV`` or a wide ``m`` shows.
@@ -49,6 +50,9 @@ TYPESET_LINES = (
     "\u00c0\u00c1\u00c2\u00c3\u00c4\u00c5\u00c6\u00c7\u00c8\u00c9\u00ca\u00cb\u00cc\u00cd\u00ce\u00cf\u00d0\u00d1\u00d2\u00d3\u00d4\u00d5\u00d6\u00d8\u00d9\u00da\u00db\u00dc\u00dd\u00de\u0152",
     "\u00e0\u00e1\u00e2\u00e3\u00e4\u00e5\u00e6\u00e7\u00e8\u00e9\u00ea\u00eb\u00ec\u00ed\u00ee\u00ef\u00f0\u00f1\u00f2\u00f3\u00f4\u00f5\u00f6\u00f8\u00f9\u00fa\u00fb\u00fc\u00fd\u00fe\u00ff\u00df\u0153",
     "Hello, world! \u00c7a va? \u00d1and\u00fa \u2014 42% \u00abd\u00e9j\u00e0\u00bb",
+    # Latin Extended-A: Polish, Czech, Hungarian, Turkish, Romanian
+    "\u017b\u00f3\u0142\u0107 \u2022 P\u0159\u00edli\u0161 \u017elu\u0165ou\u010dk\u00fd k\u016f\u0148 \u2022 "
+    "\u00c1rv\u00edzt\u0171r\u0151 t\u00fck\u00f6rf\u00far\u00f3g\u00e9p \u2022 \u015eof\u00f6r \u2022 \u021a\u0103r\u0103",
 )
 SPACING_WORDS = "minimum HAVANA Typography"
 TICK_PX = (4, 12)  # the advance ticks run this far below the baseline, px
