@@ -666,10 +666,11 @@ def complete_font(gen: Generated, spec):
     shapes.update(ts_.pairs(shapes, "".join(wanted)))  # Ĳ ĳ
     borrow([c for c in wanted if c not in shapes and c not in ts_.COMBINING_MARKS])  # letters not composed
     shapes.update(ts_.combining(shapes, "".join(sorted(ts_.COMBINING_MARKS))))  # U+0300… on a zero advance
-    pairs = ts_.kerning_by_base(ts_.blend_kerning(facts, w), shapes)  # Ł as L, Ś as S
+    pairs = ts_.blend_kerning(facts, w)
     if gen.lowercase_capitals is not None:  # all caps: the lowercase kerns as its capitals
         pairs = ts_.kerning_as_capitals(pairs, gen.lowercase_capitals)
     kerning = tuple((a, b, v * cap) for (a, b), v in pairs.items() if a in shapes and b in shapes)
+    kern_as = ts_.kerning_bases(pairs, shapes)  # Ł as L, Ś as S: in their bases' classes
     weight, width, angle = ts_.blend_style(facts, w)
     italic = (
         any(ex.italic for ex in gen.examples) if any(ex.italic is not None for ex in gen.examples) else angle < -0.5
@@ -679,7 +680,7 @@ def complete_font(gen: Generated, spec):
     if gen.cell is not None:  # monospaced: one advance (but the combining marks' zero), no kerning
         keep = {ex.char for ex in gen.examples} | set(ts_.COMBINING_MARKS)
         shapes.update(ts_.monospaced({c: g for c, g in shapes.items() if c not in keep}, gen.cell * cap, shapes))
-        kerning = ()
+        kerning = kern_as = ()
     from .engine.output.marks import anchors
 
     marks, bases, mark_bases = anchors(shapes, placements, cap, lambda g: ts_.shape_bounds(g, shapes))
@@ -691,6 +692,7 @@ def complete_font(gen: Generated, spec):
         family=_unique_family(spec.family, gen, style),
         glyphs=glyphs,
         kerning=kerning,
+        kern_as=kern_as,
         marks=marks,
         bases=bases,
         mark_bases=mark_bases,

@@ -177,6 +177,35 @@ def test_the_gpos_has_kern_mark_and_mkmk_features_built_as_ufo2ft_builds_them(fo
     assert features["kern"] < features["mark"] < features["mkmk"]  # kern, then attach
 
 
+def test_the_gpos_written_is_the_table_fonttools_builds_from_the_same_lookups(fonts):
+    """The kerning and the mark lookups serialised by fontsession (engine.output.kerning) read
+    back, table for table, as what fontTools compiles from the same otlLib lookups."""
+    import io
+
+    from fontTools.misc.xmlWriter import XMLWriter
+    from fontTools.ttLib import newTable
+
+    from fontsession.engine.output.fontbuild import build_font
+    from fontsession.engine.output.kerning import build_gpos_fonttools
+    from fontsession.engine.output.marks import mark_lookups
+
+    font = TTFont(fonts[".otf"])
+    built = build_font(fonts["spec"])
+    lookups = mark_lookups(fonts["spec"], built.cmap, font)
+    reference = build_gpos_fonttools(built.kern_classes(), font.getReverseGlyphMap(), lookups, 0x8).compile(font)
+
+    def xml(data):
+        table = newTable("GPOS")
+        table.decompile(data, font)
+        out = io.StringIO()
+        table.toXML(XMLWriter(out), font)
+        return out.getvalue()
+
+    written = font.reader["GPOS"]
+    assert xml(written) == xml(reference)
+    assert abs(len(written) - len(reference)) <= 0.02 * len(reference)
+
+
 @pytest.mark.parametrize("ext", [".otf", ".ttf"])
 def test_harfbuzz_sets_the_sentences_with_every_glyph_and_every_mark_attached(fonts, ext):
     ink, font = Ink(fonts[ext]), hb_font(fonts[ext])
@@ -329,3 +358,22 @@ def test_the_specimen_sentences_render_with_accents_on_their_letters(fonts, tmp_
     # Ż ó ł ć: the Z's dot, the acutes of ó and ć and the ł's ascender, four separate runs
     runs = np.split(cols, np.flatnonzero(np.diff(cols) > 1) + 1)
     assert len(runs) >= 4
+
+
+def test_a_monospaced_font_keeps_its_marks_on_a_zero_advance(fonts, tmp_path):
+    """From Roboto Mono's A: every glyph on one cell but the combining marks, which take no
+    room and still attach; the font is marked fixed pitch and has no kerning."""
+    from fontsession.engine.output.export import write_fonts
+
+    examples = pipeline.parse_spec(f"{FONTS / 'roboto-mono-latin-400-normal.woff2'}:A")
+    spec = pipeline.font_spec(pipeline.generate(examples, fonts["templates"]))
+    (path,) = write_fonts(spec, [tmp_path / "mono.ttf"])
+    font = TTFont(path)
+    cmap, hmtx = font.getBestCmap(), font["hmtx"]
+    widths = {hmtx[name][0] for cp, name in cmap.items() if chr(cp) not in COMBINING}
+    assert len(widths) == 1 and all(hmtx[cmap[ord(m)]][0] == 0 for m in COMBINING)
+    assert font["post"].isFixedPitch and spec.kerning == () and spec.kern_as == ()
+    ink, hbf = Ink(path), hb_font(path)
+    for text in [*SENTENCES, "x\u0308\u0301 q\u0327"]:
+        glyphs = shaped(hbf, text)
+        assert 0 not in [g for g, _, _ in glyphs] and detached(ink, glyphs, spec.cap_height) == [], text

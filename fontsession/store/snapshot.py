@@ -15,7 +15,8 @@ whole font units (as the font is written), all as zigzag varints, zlib — about
 font, where the first format (``FSS1``: first differences as int32 byte planes) took
 82 KB.  Besides the glyphs the header holds everything else of the spec the font is
 written from: the accented letters' components, the kerning pairs' characters, the
-weight and width classes, the italic angle and the mark attachment (anchors).  ``FSS2`` and ``FSS1`` snapshots (of
+weight and width classes, the italic angle, the mark attachment (anchors) and the
+letters kerned as their bases.  ``FSS2`` and ``FSS1`` snapshots (of
 sessions written before 2026-12-19) still read; they held none of that, so their
 fonts come out as they always did, without kerning or accented letters.
 """
@@ -88,6 +89,8 @@ def encode(spec: FontSpec) -> bytes:
         rows = getattr(spec, name)
         if rows:
             head[name] = [[ch, cls, float(x), float(y)] for ch, cls, x, y in rows]
+    if spec.kern_as:  # letters kerned as their bases (Ł as L)
+        head["kern_as"] = [[c, b, bool(left), bool(right)] for c, b, left, right in spec.kern_as]
     if any(not (isinstance(a, str) and len(a) == 1 and isinstance(b, str) and len(b) == 1) for a, b, _ in kern):
         raise StoreError("a kerning pair is not two characters")
     head_z = zlib.compress(json.dumps(head, separators=(",", ":")).encode(), 6)
@@ -188,11 +191,13 @@ _ANCHORS = ("marks", "bases", "mark_bases")
 
 
 def _anchors(head: dict) -> dict:
-    """The mark attachment fields a header holds (none in snapshots older than them)."""
+    """The mark attachment and ``kern_as`` fields a header holds (none in snapshots older than
+    them)."""
     out = {}
     for name in _ANCHORS:
         rows = head.get(name) or []
         out[name] = tuple((str(ch), str(cls), float(x), float(y)) for ch, cls, x, y in rows)
+    out["kern_as"] = tuple((str(c), str(b), bool(left), bool(right)) for c, b, left, right in head.get("kern_as") or [])
     return out
 
 

@@ -179,8 +179,9 @@ def test_damage_is_a_store_error(damage):
 
 
 def test_the_mark_attachment_round_trips_and_older_snapshots_have_none():
-    """A snapshot keeps the spec's anchors (engine.output.marks), so a past revision exports
-    with its mark features; one written before them decodes with none."""
+    """A snapshot keeps the spec's anchors (engine.output.marks) and the letters kerned as their
+    bases, so a past revision exports with its mark features and kerning classes; one written
+    before them decodes with none."""
     from dataclasses import replace
 
     spec = replace(
@@ -188,11 +189,13 @@ def test_the_mark_attachment_round_trips_and_older_snapshots_have_none():
         marks=(("\u0301", "top", 75.5, 560.0),),
         bases=(("O", "top", 300.0, 760.25), ("O", "bottom", 300.0, -20.0)),
         mark_bases=(("\u0301", "top", 75.5, 760.0),),
+        kern_as=(("\u00cd", "I", True, False),),
     )
     again = snapshot.decode(snapshot.encode(spec))
     assert (again.marks, again.bases, again.mark_bases) == (spec.marks, spec.bases, spec.mark_bases)
+    assert again.kern_as == spec.kern_as
     plain = snapshot.decode(snapshot.encode(_spec()))
-    assert plain.marks == plain.bases == plain.mark_bases == ()
+    assert plain.marks == plain.bases == plain.mark_bases == plain.kern_as == ()
 
 
 def test_damaged_anchors_are_a_store_error():

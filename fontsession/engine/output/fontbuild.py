@@ -30,6 +30,7 @@ from fontsession.engine.output.kerning import (
     kern_classes,
     kern_feature,
     kern_tolerance,
+    kerning_bases,
     kerning_pairs,
 )
 from fontsession.engine.output.metrics import caret_slope, font_metrics, os2_values
@@ -62,17 +63,18 @@ class Built:
     components: dict[str, list[tuple[str, int, int]]]  # glyph name -> (glyph name, dx, dy)
     kerning: dict[tuple[str, str], int]  # (left, right) glyph names -> value
     spec: FontSpec | None = None  # what it was built from (its mark attachment)
+    kern_as: tuple[tuple[str, str, bool, bool], ...] = ()  # glyph names: kerned as another (Ł as L)
 
     def kern_feature(self) -> str:
         """The ``kern`` feature of :attr:`kerning` (a UFO's features.fea), classes grouped at
         :data:`~.kerning.KERN_CLASS_TOLERANCE`."""
         marks = self.spec is not None and bool(self.spec.marks)
-        return kern_feature(self.kerning, self.order, kern_tolerance(self.metrics["upm"]), marks)
+        return kern_feature(self.kerning, self.order, kern_tolerance(self.metrics["upm"]), marks, self.kern_as)
 
     def kern_classes(self) -> KernClasses:
         """The classes of :attr:`kerning` the binary fonts' GPOS is built from (the same as
         :meth:`kern_feature`'s)."""
-        return kern_classes(self.kerning, self.order, kern_tolerance(self.metrics["upm"]))
+        return kern_classes(self.kerning, self.order, kern_tolerance(self.metrics["upm"]), self.kern_as)
 
 
 def fixed_pitch(spec: FontSpec) -> int | None:
@@ -158,8 +160,9 @@ def build_font(spec: FontSpec) -> Built:
             components[name] = [(glyph_name(c), dx, dy) for c, dx, dy in validated_components(g, simple)]
     bounds = {name: _bounds(rec) for name, rec in outlines.items()}
     kerning = kerning_pairs(spec.kerning, cmap)
+    kern_as = kerning_bases(spec.kern_as, cmap) if kerning else ()
     metrics = font_metrics(spec, bounds, cell is not None)
-    return Built(names, order, cmap, outlines, advances, bounds, metrics, components, kerning, spec)
+    return Built(names, order, cmap, outlines, advances, bounds, metrics, components, kerning, spec, kern_as)
 
 
 def build_ttfont(built: Built, ttf: bool):

@@ -39,6 +39,21 @@ def kerning_pairs(pairs, cmap: dict[int, str]) -> dict[tuple[str, str], int]:
     return kerning
 
 
+def kerning_bases(kern_as, cmap: dict[int, str]) -> tuple[tuple[str, str, bool, bool], ...]:
+    """The spec's ``kern_as`` (``(char, base char, as left, as right)``) by glyph name, for the
+    characters ``cmap`` maps; a malformed entry is a :class:`FontsessionError`."""
+    out = []
+    for entry in kern_as:
+        try:
+            char, base, as_left, as_right = entry
+        except (TypeError, ValueError):
+            raise FontsessionError(f"kern_as entry {entry!r} is not (char, base, as left, as right)") from None
+        names = [cmap.get(ord(c)) if isinstance(c, str) and len(c) == 1 else None for c in (char, base)]
+        if None not in names:
+            out.append((names[0], names[1], bool(as_left), bool(as_right)))
+    return tuple(out)
+
+
 @dataclass(frozen=True)
 class KernClasses:
     """Glyph-pair kerning factorised into classes: ``left[i]`` and
@@ -61,8 +76,11 @@ class KernClasses:
         return out
 
 
-def kern_classes(kerning: dict[tuple[str, str], int], order: list[str], tolerance: int = 0) -> KernClasses:
+def kern_classes(kerning: dict[tuple[str, str], int], order: list[str], tolerance: int = 0, kern_as=()) -> KernClasses:
     """Class kerning for glyph-pair values.
+
+    ``kern_as``: ``(glyph, base glyph, as left, as right)``, glyphs put into their base's
+    left (right) class where they have no pair of their own on that side (``FontSpec.kern_as``).
 
     Left glyphs whose rows agree (within ``tolerance`` font units against
     every right glyph: ``A`` and its accented forms, usually) share a left
@@ -100,22 +118,31 @@ def kern_classes(kerning: dict[tuple[str, str], int], order: list[str], toleranc
     reduced = m[[g[0] for g in row_groups]]
     col_groups = classes(reduced.T)
     values = reduced[:, [g[0] for g in col_groups]] if col_groups else np.zeros((len(row_groups), 0), np.int64)
-    return KernClasses(
-        [[lefts[k] for k in g] for g in row_groups],
-        [[rights[k] for k in g] for g in col_groups],
-        values,
-    )
+    left = [[lefts[k] for k in g] for g in row_groups]
+    right = [[rights[k] for k in g] for g in col_groups]
+    # the glyphs that kern as another (``kern_as``: Ł as L) join its classes, on the sides where
+    # they have no pair of their own
+    left_of = {name: i for i, g in enumerate(left) for name in g}
+    right_of = {name: j for j, g in enumerate(right) for name in g}
+    for name, base, as_left, as_right in kern_as:
+        if as_left and name not in left_of and base in left_of:
+            left[left_of[base]].append(name)
+            left_of[name] = left_of[base]
+        if as_right and name not in right_of and base in right_of:
+            right[right_of[base]].append(name)
+            right_of[name] = right_of[base]
+    return KernClasses(left, right, values)
 
 
 def kern_feature(
-    kerning: dict[tuple[str, str], int], order: list[str], tolerance: int = 0, ignore_marks: bool = False
+    kerning: dict[tuple[str, str], int], order: list[str], tolerance: int = 0, ignore_marks: bool = False, kern_as=()
 ) -> str:
     """A feaLib ``kern`` feature for glyph-pair values: the classes of
     :func:`kern_classes`, every non-zero class pair one ``pos @L @R v;``
     (what a UFO carries in its ``features.fea``); ``ignore_marks``: the lookup
     skips marks (``lookupflag IgnoreMarks``, as the binary fonts' in a font
     with marks)."""
-    kc = kern_classes(kerning, order, tolerance)
+    kc = kern_classes(kerning, order, tolerance, kern_as)
     lines = [f"@kR{j} = [{' '.join(members)}];" for j, members in enumerate(kc.right)]
     body = []
     for i, members in enumerate(kc.left):
@@ -239,8 +266,16 @@ def build_gpos(kc: KernClasses, glyph_map: dict[str, int], extra=(), font=None, 
 
 def lookup_data(lookup, font) -> bytes | None:
     """An ``otTables.Lookup`` compiled on its own for the TTFont ``font``: its bytes, offsets
-    from its own start (what a ``LookupList`` points at), or None when they overflow."""
+    from its own start (what a ``LookupList`` points at), or None when they overflow.
+
+    A mark-to-base or mark-to-mark lookup (what :mod:`.marks` builds) is serialised here
+    (:func:`_mark_lookup_data`: a fifth of fontTools' time, the same table read back); any
+    other by fontTools."""
     from fontTools.ttLib.tables.otBase import OTLOffsetOverflowError, OTTableWriter
+
+    data = _mark_lookup_data(lookup, font.getReverseGlyphMap())
+    if data is not None:
+        return data
 
     writer = OTTableWriter(tableTag="GPOS")
     try:
@@ -248,6 +283,117 @@ def lookup_data(lookup, font) -> bytes | None:
         return writer.getAllData()
     except OTLOffsetOverflowError:
         return None
+
+
+def _anchor_table(anchor) -> bytes | None:
+    import struct
+
+    if anchor is None or getattr(anchor, "Format", None) != 1:
+        return None
+    return struct.pack(">Hhh", 1, anchor.XCoordinate, anchor.YCoordinate)
+
+
+def _mark_subtable_data(st, glyph_map: dict[str, int]) -> bytes | None:
+    """A ``MarkBasePos`` or ``MarkMarkPos`` subtable (format 1, anchors of format 1) as bytes:
+    header, mark coverage, base coverage, mark array, base array, then the anchors, each
+    distinct anchor of an array once (fontTools shares them alike); None for anything else
+    or for offsets past 16 bits."""
+    import struct
+
+    mark_base = hasattr(st, "MarkCoverage")
+    if getattr(st, "Format", None) != 1:
+        return None
+    if mark_base:
+        mcov, bcov, marray = st.MarkCoverage, st.BaseCoverage, st.MarkArray
+        brecords = [r.BaseAnchor for r in st.BaseArray.BaseRecord]
+    else:
+        mcov, bcov, marray = st.Mark1Coverage, st.Mark2Coverage, st.Mark1Array
+        brecords = [r.Mark2Anchor for r in st.Mark2Array.Mark2Record]
+    try:
+        mids = [glyph_map[g] for g in mcov.glyphs]
+        bids = [glyph_map[g] for g in bcov.glyphs]
+    except KeyError:
+        return None
+    if mids != sorted(mids) or bids != sorted(bids) or max(mids + bids, default=0) > 0xFFFF:
+        return None
+    n_class = st.ClassCount
+
+    def anchors_block(entries):
+        """(anchor bytes in order of first use, offset of each entry from the block's start)."""
+        seen: dict[bytes, int] = {}
+        blobs, where = [], []
+        for data in entries:
+            if data is None:
+                where.append(None)
+                continue
+            if data not in seen:
+                seen[data] = sum(len(b) for b in blobs)
+                blobs.append(data)
+            where.append(seen[data])
+        return b"".join(blobs), where
+
+    marks = []
+    for rec in marray.MarkRecord:
+        data = _anchor_table(rec.MarkAnchor)
+        if data is None:
+            return None
+        marks.append((rec.Class, data))
+    m_anchors, m_at = anchors_block(d for _c, d in marks)
+    m_head = 2 + 4 * len(marks)
+    mark_array = struct.pack(">H", len(marks)) + b"".join(
+        struct.pack(">HH", c, m_head + at) for (c, _d), at in zip(marks, m_at, strict=True)
+    )
+    mark_array += m_anchors
+    cells = []
+    for rec in brecords:
+        if len(rec) != n_class:
+            return None
+        for a in rec:
+            data = _anchor_table(a) if a is not None else None
+            if a is not None and data is None:
+                return None
+            cells.append(data)
+    b_anchors, b_at = anchors_block(cells)
+    b_head = 2 + 2 * len(cells)
+    offsets = [0 if at is None else b_head + at for at in b_at]
+    if max(offsets, default=0) > 0xFFFF or m_head + len(m_anchors) > 0xFFFF:
+        return None
+    base_array = struct.pack(f">H{len(offsets)}H", len(brecords), *offsets) + b_anchors
+    mcov_data, bcov_data = _coverage_data(mids), _coverage_data(bids)
+    at_mcov = 12
+    at_bcov = at_mcov + len(mcov_data)
+    at_marray = at_bcov + len(bcov_data)
+    at_barray = at_marray + len(mark_array)
+    if at_barray > 0xFFFF:
+        return None
+    head = struct.pack(">6H", 1, at_mcov, at_bcov, n_class, at_marray, at_barray)
+    return head + mcov_data + bcov_data + mark_array + base_array
+
+
+def _mark_lookup_data(lookup, glyph_map: dict[str, int]) -> bytes | None:
+    """A lookup of type 4 (mark to base) or 6 (mark to mark) as bytes (:func:`_mark_subtable_data`
+    per subtable, the mark filtering set after the offsets when the flag asks for one), or None
+    when it is another lookup or does not fit."""
+    import struct
+
+    if lookup.LookupType not in (4, 6):
+        return None
+    subtables = [_mark_subtable_data(st, glyph_map) for st in lookup.SubTable]
+    if not subtables or any(d is None for d in subtables):
+        return None
+    flag = lookup.LookupFlag
+    filtered = bool(flag & 0x0010)
+    head = 6 + 2 * len(subtables) + (2 if filtered else 0)
+    offsets, at = [], head
+    for data in subtables:
+        offsets.append(at)
+        at += len(data)
+    if offsets[-1] > 0xFFFF:
+        return None
+    out = struct.pack(f">3H{len(offsets)}H", lookup.LookupType, flag, len(subtables), *offsets)
+    if filtered:
+        out += struct.pack(">H", lookup.MarkFilteringSet)
+    return out + b"".join(subtables)
 
 
 def _class_order(classes: list[list[str]], members) -> list[int]:

@@ -67,6 +67,11 @@ class FontSpec:
     #: Kerning pairs ``(left char, right char, value in font units)``,
     #: written as a GPOS ``kern`` feature (class kerning where rows agree).
     kerning: tuple[tuple[str, str, float], ...] = ()
+    #: Letters kerned as another letter (``Ł`` as ``L``): ``(char, base, as left, as right)``;
+    #: the export puts each into its base's kerning classes — its left class where ``as left``
+    #: (the letter kerns as the left glyph of a pair as its base does), its right class where
+    #: ``as right`` — rather than writing every pair out.
+    kern_as: tuple[tuple[str, str, bool, bool], ...] = ()
     #: Mark attachment (:mod:`.marks`), written as GPOS ``mark``/``mkmk`` features:
     #: ``(combining char, class, x, y)`` per mark, ``(char, class, x, y)`` per base
     #: letter, and ``(combining char, class, x, y)`` where a mark takes the next one.

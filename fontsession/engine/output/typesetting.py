@@ -26,6 +26,7 @@ Pure: no store, no files.
 
 from __future__ import annotations
 
+from collections import OrderedDict
 from collections.abc import Sequence
 
 import numpy as np
@@ -269,23 +270,46 @@ def shape_bounds(
             return None
         a = np.array(boxes)
         return float(a[:, 0].min()), float(a[:, 1].min()), float(a[:, 2].max()), float(a[:, 3].max())
+    got = _BOXES.get(id(shape))
+    if got is not None and got[0] is shape:
+        _BOXES.move_to_end(id(shape))
+        return got[1]
     if shape.outline is not None:
         pen = BoundsPen(None)
         draw_contours(list(shape.outline), pen)
-        return pen.bounds
-    pts = [np.asarray(c, dtype=np.float64) for c in shape.contours if len(c)]
-    if not pts:
-        return None
-    allp = np.vstack(pts)
-    x0, y0 = allp.min(axis=0)
-    x1, y1 = allp.max(axis=0)
-    return float(x0), float(y0), float(x1), float(y1)
+        box = pen.bounds
+    else:
+        pts = [np.asarray(c, dtype=np.float64) for c in shape.contours if len(c)]
+        if pts:
+            allp = np.vstack(pts)
+            x0, y0 = allp.min(axis=0)
+            x1, y1 = allp.max(axis=0)
+            box = float(x0), float(y0), float(x1), float(y1)
+        else:
+            box = None
+    # a font's glyphs are measured again and again (every composite, every anchor): remembered
+    # by identity (a GlyphShape is immutable; the entry holds it, so its id is not reused)
+    _BOXES[id(shape)] = (shape, box)
+    while len(_BOXES) > _BOXES_MAX:
+        _BOXES.popitem(last=False)
+    return box
+
+
+#: The ink boxes :func:`shape_bounds` remembers: the simple glyphs of a few fonts.
+_BOXES_MAX = 1024
+_BOXES: OrderedDict = OrderedDict()
 
 
 def dotless(i: GlyphShape, char: str = "\u0131") -> GlyphShape | None:
     """``ı`` from a generated ``i``: the same contours without the dot (the
-    contour lying wholly above all the others)."""
-    if i.outline is not None or len(i.contours) < 2:
+    contour lying wholly above all the others); from an example's ``i``, its
+    outline without that contour."""
+    if i.outline is not None:
+        got = _outline_dot(i)
+        if got is None:
+            return None
+        return GlyphShape(char, (), i.advance, outline=tuple(call for c in got[1] for call in c))
+    if len(i.contours) < 2:
         return None
     tops = [float(np.min(np.asarray(c)[:, 1])) for c in i.contours]
     k = int(np.argmax(tops))
@@ -341,10 +365,53 @@ def composites(
 # -- Latin Extended-A: new marks, barred letters, combining marks, kerning by base -------------------
 
 
+def _split_outline(outline) -> list[tuple]:
+    """An outline's pen calls, contour by contour."""
+    out, cur = [], []
+    for op, pts in outline:
+        cur.append((op, pts))
+        if op in ("closePath", "endPath"):
+            out.append(tuple(cur))
+            cur = []
+    if cur:
+        out.append(tuple(cur))
+    return out
+
+
+def _outline_dot(shape: GlyphShape) -> tuple[tuple, list[tuple]] | None:
+    """``(dot, rest)`` of an outline glyph (an example's ``i``): the contour lying wholly above all
+    the others, and the others; None when there is no such one."""
+    contours = _split_outline(shape.outline)
+    if len(contours) < 2:
+        return None
+    boxes = []
+    for c in contours:
+        pen = BoundsPen(None)
+        draw_contours(list(c), pen)
+        boxes.append(pen.bounds)
+    if any(b is None for b in boxes):
+        return None
+    k = int(np.argmax([b[1] for b in boxes]))
+    if boxes[k][1] <= max(b[3] for j, b in enumerate(boxes) if j != k):
+        return None
+    return contours[k], [c for j, c in enumerate(contours) if j != k]
+
+
 def tittle(i: GlyphShape, char: str = "\u02d9") -> GlyphShape | None:
     """``˙`` (dot above) from a generated ``i``: its dot (the contour lying wholly above all the
     others), on an advance of the dot's width and the ``i``'s left side bearing either side."""
-    if i.outline is not None or len(i.contours) < 2:
+    if i.outline is not None:
+        from fontsession.engine.glyphs.outline import map_points
+
+        got, box = _outline_dot(i), shape_bounds(i)
+        if got is None or box is None:
+            return None
+        pen = BoundsPen(None)
+        draw_contours(list(got[0]), pen)
+        side, dx = max(box[0], 0.0), max(box[0], 0.0) - pen.bounds[0]
+        dot = map_points(got[0], lambda p: (p[0] + dx, p[1]))
+        return GlyphShape(char, (), pen.bounds[2] - pen.bounds[0] + 2 * side, outline=dot)
+    if len(i.contours) < 2:
         return None
     tops = [float(np.min(np.asarray(c)[:, 1])) for c in i.contours]
     k = int(np.argmax(tops))
@@ -387,7 +454,7 @@ def barred(shapes: dict[str, GlyphShape], bars: dict[str, tuple[float, ...]], ch
             continue
         base, ref0, ref1 = spec
         g = shapes.get(base)
-        if g is None or g.components or g.outline is not None:
+        if g is None or g.components:
             continue
         bb = shape_bounds(g)
         if bb is None or bb[3] <= 0:
@@ -401,6 +468,13 @@ def barred(shapes: dict[str, GlyphShape], bars: dict[str, tuple[float, ...]], ch
         poly = np.array([(x0, ya - h), (x1, yb - h), (x1, yb + h), (x0, ya + h)], dtype=np.float64)
         shift = max(bb[0] - x0, 0.0)
         grow = shift + max(x1 - bb[2], 0.0)
+        if g.outline is not None:  # an example's outline, kept as given, with the bar drawn in
+            from fontsession.engine.glyphs.outline import map_points
+
+            bar_calls = (("moveTo", (tuple(poly[0]),)), *(("lineTo", (tuple(p),)) for p in poly[1:]), ("closePath", ()))
+            outline = map_points((*g.outline, *bar_calls), lambda p, s=shift: (p[0] + s, p[1]))
+            out[ch] = GlyphShape(ch, (), g.advance + grow, outline=outline)
+            continue
         contours = tuple(np.asarray(c, dtype=np.float64) + np.array([shift, 0.0]) for c in (*g.contours, poly))
         corners = None
         if g.corners is not None:
@@ -472,41 +546,32 @@ def kern_base(char: str) -> str | None:
     return {"\u0131": "i", "\u0237": "j"}.get(parts[0], parts[0])
 
 
-#: Letters whose mark reaches beyond the base's right side (the vertical caron): they take the
-#: base's kerning on their left side only.
-_RIGHT_MARKED = frozenset("\u010f\u013e\u013d\u0165")
+#: Letters whose mark reaches beyond the base's right side (the vertical caron, ``ŀ``'s dot): they
+#: take the base's kerning on their left side only.
+_RIGHT_MARKED = frozenset("\u010f\u013e\u013d\u0165\u013f\u0140")
 
 
-def kerning_by_base(pairs_: dict[tuple[str, str], float], chars) -> dict[tuple[str, str], float]:
-    """``pairs_`` with every letter of ``chars`` that the templates' kerning leaves out kerning as
-    its base (:func:`kern_base`): ``Ł`` as ``L``, ``Ś`` as ``S``, on both sides (``ď ľ Ľ ť``, whose
-    caron stands out right, on their left side only); a pair the templates kern stays theirs.
-    The export then groups each letter into its base's kerning class."""
-    chars = [c for c in chars if kern_base(c) is not None]
-    left_of: dict[str, list[tuple[str, float]]] = {}
-    right_of: dict[str, list[tuple[str, float]]] = {}
-    for (a, b), v in pairs_.items():
-        left_of.setdefault(a, []).append((b, v))
-        right_of.setdefault(b, []).append((a, v))
-    kerned_left = set(left_of)
-    kerned_right = set(right_of)
-    out = dict(pairs_)
-    derived = {c: kern_base(c) for c in chars}
-    for c, base in derived.items():
-        if c not in kerned_left and c not in _RIGHT_MARKED:
-            for b, v in left_of.get(base, ()):
-                out.setdefault((c, b), v)
-        if c not in kerned_right:
-            for a, v in right_of.get(base, ()):
-                out.setdefault((a, c), v)
-    # pairs of two derived letters (Ł + Ť as L + T)
-    for c, base in derived.items():
-        if c in kerned_left or c in _RIGHT_MARKED:
+def kerning_bases(pairs_: dict[tuple[str, str], float], chars) -> tuple[tuple[str, str, bool, bool], ...]:
+    """``(letter, base, as left, as right)`` for every letter of ``chars`` that kerns as its base
+    (:func:`kern_base`, a base that is in ``chars`` too): ``Ł`` as ``L``, ``Ś`` as ``S``; ``as
+    left`` when it takes the base's pairs as the left glyph of a pair, ``as right`` as the right
+    one — on each side only where the templates' kerning ``pairs_`` gives the letter no pair of
+    its own, and as the left glyph never for ``ď ľ Ľ ť ŀ Ŀ``, whose mark stands out right.  The
+    export puts each letter into its base's kerning classes (``FontSpec.kern_as``): pairs of two
+    such letters (``Ł`` + ``Ť``) kern as their bases, and no pair is written out."""
+    present = set(chars)
+    lefts = {a for a, _ in pairs_}
+    rights = {b for _, b in pairs_}
+    out = []
+    for c in chars:
+        base = kern_base(c)
+        if base is None or base not in present or base == c:
             continue
-        for d, dbase in derived.items():
-            if d not in kerned_right and (base, dbase) in pairs_:
-                out.setdefault((c, d), pairs_[(base, dbase)])
-    return out
+        as_left = c not in lefts and c not in _RIGHT_MARKED and base in lefts
+        as_right = c not in rights and base in rights
+        if as_left or as_right:
+            out.append((c, base, as_left, as_right))
+    return tuple(out)
 
 
 def _built_letters() -> frozenset:

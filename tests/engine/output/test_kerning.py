@@ -303,3 +303,31 @@ def test_subtable_rows_update_the_savings_as_a_recomputation_finds_them(lora_ker
         )
     for kc in cases:
         assert subtable_rows(kc) == _subtable_rows_recomputed(kc)
+
+
+def test_letters_kerned_as_their_base_join_its_classes_and_kern_as_it(tmp_path):
+    """``FontSpec.kern_as``: Ł put into L's left class, ó into o's right class, in the binary
+    fonts and the UFO's feature text alike, and HarfBuzz kerns ``ŁT`` as ``LT``, ``Tó`` as
+    ``To`` — no pair of theirs written out."""
+    chars = "LTo\u0141\u00f3\u013d"
+    glyphs = tuple(GlyphShape(c, (box(500),), 500) for c in chars)
+    spec = FontSpec(
+        "Kern As",
+        glyphs=glyphs,
+        kerning=(("L", "T", -80.0), ("T", "o", -60.0), ("\u013d", "o", -5.0)),
+        kern_as=(("\u0141", "L", True, False), ("\u00f3", "o", False, True), ("\u013d", "L", True, False)),
+    )
+    from fontsession.engine.output.fontbuild import build_font
+
+    built = build_font(spec)
+    kc = built.kern_classes()
+    pairs = kc.pairs()
+    assert pairs[("Lslash", "T")] == -80 and pairs[("T", "oacute")] == -60
+    assert ("Lcaron", "T") not in pairs  # Ľ has a pair of its own as a left glyph: it keeps its row
+    assert len(built.kerning) == 3
+    text = built.kern_feature()
+    assert "Lslash" in text and "oacute" in text
+    for ext in (".otf", ".ttf"):
+        (path,) = write_fonts(spec, [tmp_path / f"k{ext}"])
+        assert shaped_kerning(path, "\u0141", "T") == shaped_kerning(path, "L", "T") == -80
+        assert shaped_kerning(path, "T", "\u00f3") == -60

@@ -202,13 +202,38 @@ def test_ij_and_n_apostrophe_are_their_two_glyphs():
 
 
 def test_the_new_letters_kern_as_their_bases():
-    from fontsession.engine.output.typesetting import kerning_by_base
+    from fontsession.engine.output.typesetting import kerning_bases
 
     pairs_ = {("L", "T"): -0.1, ("T", "o"): -0.08, ("A", "T"): -0.05, ("T", "\u0105"): -0.02}
-    chars = "LTAo\u0141\u0164\u00f3\u0105\u013d"
-    got = kerning_by_base(pairs_, chars)
-    assert got[("\u0141", "T")] == -0.1  # Ł as L
-    assert got[("\u0141", "\u0164")] == -0.1  # and with Ť as T
-    assert got[("T", "\u00f3")] == -0.08  # ó as o
-    assert got[("T", "\u0105")] == -0.02  # a pair the templates kern stays theirs
-    assert ("\u013d", "T") not in got  # Ľ's vertical caron stands out right: no L kerning after it
+    got = {c: (b, left, right) for c, b, left, right in kerning_bases(pairs_, "LTAoa\u0141\u0164\u00f3\u0105\u013d")}
+    assert got["\u0141"] == ("L", True, False)  # Ł as L where L is the left glyph (L kerns as no right glyph)
+    assert got["\u0164"] == ("T", True, True)  # Ť as T on both sides
+    assert got["\u00f3"] == ("o", False, True)  # ó as o
+    assert "\u0105" not in got  # ą: the templates kern it themselves (and a kerns with nothing)
+    assert "\u013d" not in got  # Ľ: its caron stands out right (and L kerns as no right glyph)
+
+
+def _calls(*rects):
+    out = []
+    for x0, y0, x1, y1 in rects:  # counter-clockwise, as FontSource gives an example's outline
+        out += [("moveTo", ((x0, y0),)), ("lineTo", ((x1, y0),)), ("lineTo", ((x1, y1),)), ("lineTo", ((x0, y1),))]
+        out.append(("closePath", ()))
+    return tuple(out)
+
+
+def test_an_examples_l_and_i_give_their_barred_dotless_and_dot_forms_too():
+    """The example characters are kept as given (outlines, not contours): Ł from an example's
+    L is that outline with the bar drawn in, ı and ˙ that i's outline without and with only
+    its dot — not a template's glyphs."""
+    from fontsession.engine.output.typesetting import barred, tittle
+
+    ell = GlyphShape("L", (), 500.0, outline=_calls((60, 0, 140, 700), (60, 0, 450, 80)))
+    got = barred({"L": ell}, {"\u0141": (-0.03, 0.25, 0.45, 0.6, 0.07)}, "\u0141", 700.0)["\u0141"]
+    assert got.outline is not None and len(got.outline) == 15  # the L's two rectangles and the bar
+    # the bar starts 0.03 cap left of the stem: the whole letter moves right by that, its advance grows
+    x0, y0, x1, y1 = shape_bounds(got)
+    assert (x0, x1) == pytest.approx((60, 450 + 21)) and got.advance == pytest.approx(500 + 21)
+    i = GlyphShape("i", (), 200.0, outline=_calls((50, 0, 130, 500), (55, 600, 125, 680)))
+    assert shape_bounds(dotless(i)) == (50, 0, 130, 500) and dotless(i).advance == 200
+    dot = tittle(i)
+    assert shape_bounds(dot) == (50, 600, 120, 680) and dot.advance == pytest.approx(170)
