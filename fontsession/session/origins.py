@@ -125,6 +125,9 @@ def glyph_origins(spec, weights: dict[str, float], examples: dict[str, str], tem
             base = parts[0]
             inner = origin(base, depth + 1) if base in by_char and depth < 4 else None
             return GlyphOrigin(ch, "composite", " + ".join(parts), inner.templates if inner else ())
+        made = _made_from(ch)
+        if made is not None and made[0] in by_char and (g.outline is None or made[0] in examples):
+            return GlyphOrigin(ch, "composite", made[1], origin(made[0], depth + 1).templates if depth < 4 else ())
         if g.outline is not None:
             if ch in examples:
                 return GlyphOrigin(ch, "example", f"{ch} from {examples[ch]}")
@@ -137,10 +140,22 @@ def glyph_origins(spec, weights: dict[str, float], examples: dict[str, str], tem
             )
         if ch in modelled:
             return blend_of(ch)
-        if ch == "\u0131" and "i" in by_char:
-            return GlyphOrigin(ch, "composite", "i without its dot", origin("i", depth + 1).templates)
         return GlyphOrigin(ch, "composite", "pieces of other glyphs")
 
     for g in spec.glyphs:
         out[g.char] = origin(g.char)
     return out
+
+
+def _made_from(ch: str) -> tuple[str, str] | None:
+    """``(glyph, how)`` for a glyph the font draws from one other of its own: ``ı ȷ`` without
+    their dot, ``˙`` the i's dot, ``Ł Đ Ħ Ŧ …`` their base with a bar."""
+    from ..engine.glyphs.font_facts import BARRED
+
+    if ch in BARRED:
+        return BARRED[ch][0], f"{BARRED[ch][0]} with a bar"
+    return {
+        "\u0131": ("i", "i without its dot"),
+        "\u0237": ("j", "j without its dot"),
+        "\u02d9": ("i", "the dot of i"),
+    }.get(ch)

@@ -158,7 +158,16 @@ def build_font(spec: FontSpec) -> Built:
         if g.components is not None:
             simple = {c for c in by_char if by_shape[c].components is None}
             components[name] = [(glyph_name(c), dx, dy) for c, dx, dy in validated_components(g, simple)]
-    bounds = {name: _bounds(rec) for name, rec in outlines.items()}
+    bounds = {name: _bounds(rec) for name, rec in outlines.items() if name not in components}
+    for name, comps in components.items():  # a composite's box: its components', moved
+        moved = [
+            (b[0] + dx, b[1] + dy, b[2] + dx, b[3] + dy) for c, dx, dy in comps if (b := bounds.get(c)) is not None
+        ]
+        bounds[name] = (
+            (min(b[0] for b in moved), min(b[1] for b in moved), max(b[2] for b in moved), max(b[3] for b in moved))
+            if moved
+            else None
+        )
     kerning = kerning_pairs(spec.kerning, cmap)
     kern_as = kerning_bases(spec.kern_as, cmap) if kerning else ()
     metrics = font_metrics(spec, bounds, cell is not None)
