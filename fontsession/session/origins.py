@@ -84,6 +84,7 @@ def glyph_origins(spec, weights: dict[str, float], examples: dict[str, str], tem
     from ..engine.blending.blobs import excess_turning
     from ..engine.conversion.templates import modelled_chars, models
     from ..engine.output.curves import simplify_closed
+    from ..engine.output.typesetting import FALLBACK_MARKS
 
     by_char = {g.char: g for g in spec.glyphs}
     modelled = set(modelled_chars())
@@ -138,8 +139,12 @@ def glyph_origins(spec, weights: dict[str, float], examples: dict[str, str], tem
             return GlyphOrigin(
                 ch, "borrowed", f"from {tid}" if tid else "from a template", ((tid, 1.0),) if tid else ()
             )
-        if ch in modelled:
+        fallback = FALLBACK_MARKS.get(ch)
+        if ch in modelled and not (fallback and ts is not None and ts.pick_variant(ch, w) is None):
             return blend_of(ch)
+        if fallback is not None:  # a mark no template has, drawn from one of the font's own
+            how = {"flip": "upside down", "mirror": "mirrored", "cup": "its lower half", "double": "twice"}
+            return GlyphOrigin(ch, "composite", f"{fallback[0]} {how.get(fallback[1], 'as it is')}".strip())
         return GlyphOrigin(ch, "composite", "pieces of other glyphs")
 
     for g in spec.glyphs:
