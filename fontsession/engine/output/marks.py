@@ -129,7 +129,7 @@ def anchors(
     other alphabetic glyph with an advance.  The placements of each class are split into a
     term per base and one per mark (:func:`split_offsets`): the base's term moves its anchor
     from its ink's top (bottom) centre, the mark's moves the mark's anchor the other way."""
-    from fontsession.engine.output.typesetting import DEFAULT_GAP
+    from fontsession.engine.output.typesetting import DEFAULT_GAP, OGONEK_PLACEMENT
 
     combining: dict[str, tuple[str, str, Box]] = {}
     for ch, spacing in ACCENT_MARKS.items():
@@ -179,7 +179,7 @@ def anchors(
             gap = max(float(np.median(gaps)) if gaps else DEFAULT_GAP, 0.25 * DEFAULT_GAP) * cap_height
             mark_bases.append((ch, cls, cx, box[1] - gap if below else box[3] + gap))
     defaults = {"top": (0.0, DEFAULT_GAP), "bottom": (0.0, -DEFAULT_GAP), "cedilla": (0.0, 0.0)}
-    defaults.update({"ogonek": (-0.5 * DEFAULT_GAP, 0.5 * DEFAULT_GAP), "topright": (DEFAULT_GAP, -DEFAULT_GAP)})
+    defaults.update({"ogonek": OGONEK_PLACEMENT, "topright": (DEFAULT_GAP, -DEFAULT_GAP)})
     by_case: dict[tuple[str, bool], tuple[float, float]] = {}
     for cls, terms in base_terms.items():
         for upper in (False, True):

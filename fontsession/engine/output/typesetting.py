@@ -320,6 +320,11 @@ def dotless(i: GlyphShape, char: str = "\u0131") -> GlyphShape | None:
     return GlyphShape(char, tuple(rest), i.advance, corners)
 
 
+#: Where an ogonek goes when no weighted template places one: its ink centre this far (cap
+#: heights) from the base's right edge, its top this far above the base's bottom — the median of
+#: the 104 ogonek letters of the bundled templates (2026-12-22).
+OGONEK_PLACEMENT = (-0.164, 0.037)
+
 #: Marks set beside their base's stem (``ŀ``'s middle dot, ``ď``'s vertical caron): where no
 #: weighted template places one, this gap (cap heights) right of the base's ink.
 _BESIDE = {"\u00b7": 0.06, "\u0315": 0.03}
@@ -351,6 +356,10 @@ def composites(
         if not placed and mark in _BESIDE:  # no template to follow: beside the stem, as drawn
             tx = bb[2] + _BESIDE[mark] * cap_height - mb[0]
             ty = 0.0 if mark == "\u00b7" else bb[3] - mb[3]
+        elif not placed and mark == "\u02db":  # under the right of the base, into it, as usual
+            ox, oy = OGONEK_PLACEMENT
+            tx = bb[2] + ox * cap_height - 0.5 * (mb[0] + mb[2])
+            ty = bb[1] + oy * cap_height - mb[3]
         elif below:
             ty = bb[1] + dy * cap_height - mb[3]
         else:
@@ -441,6 +450,23 @@ def blend_bars(facts: Sequence[dict | None], weights) -> dict[str, tuple[float, 
     return {ch: tuple(float(v) for v in a[0] / a[1]) for ch, a in acc.items() if a[1] > 0}
 
 
+#: Bars where no weighted template draws one (a folder of Latin-only fonts): the median over the
+#: bundled templates that have each letter (2026-12-22), ``(e0, e1, y0, y1, t)`` as
+#: :func:`blend_bars` gives them; the thickness is the font's hyphen's when it has one (the
+#: templates' bars are as thick as their hyphens, median ratio 0.99).
+DEFAULT_BARS = {
+    "\u00d0": (-0.098, 0.43, 0.508, 0.506, 0.086),
+    "\u0110": (-0.098, 0.43, 0.508, 0.506, 0.086),
+    "\u0111": (-0.403, 0.073, 0.853, 0.801, 0.102),
+    "\u0126": (0.005, 0.009, 0.782, 0.772, 0.09),
+    "\u0127": (-0.071, 0.403, 0.818, 0.818, 0.081),
+    "\u0141": (-0.108, 0.414, 0.396, 0.649, 0.103),
+    "\u0142": (-0.209, 0.183, 0.414, 0.592, 0.096),
+    "\u0166": (-0.26, 0.26, 0.505, 0.505, 0.086),
+    "\u0167": (-0.225, 0.186, 0.445, 0.445, 0.077),
+}
+
+
 def barred(shapes: dict[str, GlyphShape], bars: dict[str, tuple[float, ...]], chars: str, cap_height: float):
     """The barred letters of ``chars`` (``Ł ł Đ Ð đ Ħ ħ Ŧ ŧ``) as their generated base with a bar
     placed, long and thick as the weighted templates draw theirs (:func:`blend_bars`); where the
@@ -448,8 +474,16 @@ def barred(shapes: dict[str, GlyphShape], bars: dict[str, tuple[float, ...]], ch
     from fontsession.engine.glyphs.font_facts import BARRED
 
     out = {}
+    hyphen = shapes.get("-")
+    hb = shape_bounds(hyphen) if hyphen is not None and not hyphen.components else None
     for ch in chars:
         spec, bar = BARRED.get(ch), bars.get(ch)
+        if bar is None and ch == "\u0110":  # Đ is drawn as Ð
+            bar = bars.get("\u00d0")
+        if bar is None and ch in DEFAULT_BARS:  # no weighted template has it: the usual bar,
+            bar = DEFAULT_BARS[ch]  # as thick as the font's hyphen where it has one
+            if hb is not None and hb[3] > hb[1]:
+                bar = (*bar[:4], (hb[3] - hb[1]) / cap_height)
         if spec is None or bar is None or ch in shapes:
             continue
         base, ref0, ref1 = spec

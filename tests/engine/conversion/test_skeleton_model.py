@@ -24,10 +24,13 @@ CHARS = string.ascii_uppercase + string.ascii_lowercase + string.digits
 PUNCTUATION = ".,:;!\u00a1?'-\u2013\u2014_\u00af|/\\()[]+<>\u2039\u203a^\u02c6`\u00b4\u00a8\u02dc~\u02da\u00b8\u2018\u2019\u201a\u00b7\u2022"
 #: Symbols of several strokes or pieces.
 SYMBOLS = "={}#%\u00bf\u00a9"
+#: Latin Extended-A's new letters and marks: ŋ ĸ ſ, ˇ ˘ ˛ ˝, the comma below, the turned comma,
+#: the caron's vertical form.
+LATIN_EXT = "\u014b\u0138\u017f\u02c7\u02d8\u02db\u02dd\u0326\u0312\u0315"
 
 #: Counters of every (character, variant) as a reader of the glyph counts them.
 HOLES = {
-    **{c: 0 for c in CHARS + PUNCTUATION + SYMBOLS},
+    **{c: 0 for c in CHARS + PUNCTUATION + SYMBOLS + LATIN_EXT},
     "#": 1,
     "%": 2,
     "\u00a9": 1,
@@ -85,8 +88,8 @@ def test_default_path_is_the_templates_file(models):
 
 
 def test_every_character_has_a_model(models):
-    assert sorted(models) == sorted(CHARS + PUNCTUATION + SYMBOLS)
-    for c in CHARS + PUNCTUATION:
+    assert sorted(models) == sorted(CHARS + PUNCTUATION + SYMBOLS + LATIN_EXT)
+    for c in CHARS + PUNCTUATION + LATIN_EXT:
         assert len(models[c]) >= 1
         assert all(m.char == c for m in models[c])
 
@@ -136,6 +139,7 @@ def test_other_characters_are_one_piece_except_a_detached_tail(models):
             "?": 2,
             "\u00bf": 2,
             "\u00a8": 2,
+            "\u02dd": 2,  # the double acute
             "=": 2,
             "%": 3,
             "\u00a9": 2,
@@ -443,7 +447,7 @@ def test_default_path_falls_back_to_the_bundled_models(tmp_path, monkeypatch):
     (tmp_path / "fonts").mkdir()
     monkeypatch.setenv("FONTSESSION_TEMPLATES", str(tmp_path))
     got = load_models()
-    assert sorted(got) == sorted(CHARS + PUNCTUATION + SYMBOLS)
+    assert sorted(got) == sorted(CHARS + PUNCTUATION + SYMBOLS + LATIN_EXT)
 
 
 def test_default_path_prefers_the_template_directory(tmp_path, monkeypatch):

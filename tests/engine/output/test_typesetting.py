@@ -237,3 +237,22 @@ def test_an_examples_l_and_i_give_their_barred_dotless_and_dot_forms_too():
     assert shape_bounds(dotless(i)) == (50, 0, 130, 500) and dotless(i).advance == 200
     dot = tittle(i)
     assert shape_bounds(dot) == (50, 600, 120, 680) and dot.advance == pytest.approx(170)
+
+
+def test_without_templates_for_them_the_barred_letters_take_the_usual_bar_and_the_ogonek_hangs_right():
+    """A folder of Latin-only fonts has no Ł or ą to measure: Ł is the base with the bundled
+    templates' median bar, as thick as the font's hyphen, and an ogonek sits under the right
+    of its base, into it, as the templates' median puts it."""
+    from fontsession.engine.output.typesetting import OGONEK_PLACEMENT, barred
+
+    ell = _box_glyph("L", 60, 0, 140, 700, 500)
+    hyphen = _box_glyph("-", 40, 250, 260, 320, 300)
+    got = barred({"L": ell, "-": hyphen}, {}, "\u0141", 700.0)["\u0141"]
+    bar = np.asarray(got.contours[-1])
+    assert bar[:, 1].max() - bar[:, 1].min() == pytest.approx(70 + abs(0.649 - 0.396) * 700, abs=1)
+    a = _box_glyph("a", 40, 0, 440, 500, 480)
+    ogonek = _box_glyph("\u02db", 10, -200, 110, 20, 140)
+    made = composites({"a": a, "\u02db": ogonek}, {}, "\u0105", 700.0)["\u0105"]
+    (_, _, _), (_, tx, ty) = made.components
+    assert 60 + tx == pytest.approx(440 + OGONEK_PLACEMENT[0] * 700)  # its centre from a's right edge
+    assert 20 + ty == pytest.approx(OGONEK_PLACEMENT[1] * 700)  # its top into a's bottom
