@@ -56,11 +56,14 @@ def test_a_monospaced_example_blends_monospaced_templates_on_its_own_advance(tem
     otf, ttf = write_fonts(pipeline.font_spec(gen), [tmp_path / "m.otf", tmp_path / "m.ttf"])
     for path in (otf, ttf):
         with TTFont(path) as font:
-            widths = {font["hmtx"][g][0] for g in font.getGlyphOrder()}
+            marks = {name for name, cls in font["GDEF"].table.GlyphClassDef.classDefs.items() if cls == 3}
+            widths = {font["hmtx"][g][0] for g in font.getGlyphOrder() if g not in marks}
             assert widths == {round(ex.outline.advance * ex.cap_height)}
+            assert marks and {font["hmtx"][g][0] for g in marks} == {0}  # combining marks take no room
             assert font["post"].isFixedPitch == 1
             assert (font["OS/2"].panose.bFamilyType, font["OS/2"].panose.bProportion) == (2, 9)
-            assert "GPOS" not in font
+            # no kerning: the GPOS holds the mark attachment only
+            assert {r.FeatureTag for r in font["GPOS"].table.FeatureList.FeatureRecord} == {"mark", "mkmk"}
             # composites and borrowed glyphs stay inside their cell too
             gs, cmap = font.getGlyphSet(), font.getBestCmap()
             cell = font["hmtx"][cmap[ord("A")]][0]
@@ -103,7 +106,7 @@ def test_a_session_of_monospaced_key_chars_stays_monospaced_when_reopened(small_
     with Session.create(path, templates=folder, cache=cache) as s:
         s.add([f"{COURIER}:Ag"])
         adv = set(s.font_metrics()["advances"].values())
-    assert len(adv) == 1
+    assert len(adv) == 2 and 0.0 in adv  # one cell, and the combining marks' zero
     with Session.open(path, cache=cache) as s:
         assert all(s._version(v).monospaced for v in s._key_versions().values())
         assert set(s.font_metrics()["advances"].values()) == adv

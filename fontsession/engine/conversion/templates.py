@@ -15,7 +15,8 @@ from pathlib import Path
 
 from fontsession.engine.conversion.convert import CONVERTER_VERSION, GlyphModel, convert_polygons
 from fontsession.engine.conversion.skeleton_model import SkeletonModel, load_models
-from fontsession.engine.glyphs.font_facts import borrowed_chars, borrowed_outlines, decoded_sfnt, read_font_facts
+from fontsession.engine.glyphs.extended import template_facts
+from fontsession.engine.glyphs.font_facts import borrowed_chars, borrowed_outlines, decoded_sfnt
 from fontsession.engine.glyphs.outline import FontSource, file_sha256, open_font, polygons
 from fontsession.errors import FontsessionError
 
@@ -195,7 +196,7 @@ def font_extras(path: str, ext: tuple[str, ...] = ()) -> tuple[tuple[float, floa
 
     ``(metrics, facts)``: the vertical metrics (ascender, descender,
     x-height, cap height) in cap-height units, and the font's facts
-    (:func:`~fontsession.engine.glyphs.font_facts.read_font_facts` for
+    (:func:`~fontsession.engine.glyphs.extended.template_facts` for
     :data:`OUTPUT_CHARSET` plus the borrowed outlines, with those of its
     other subsets ``ext``: its latin-ext file), ``{}`` when they
     cannot be read (a template without readable extras still blends its
@@ -214,7 +215,7 @@ def font_extras(path: str, ext: tuple[str, ...] = ()) -> tuple[tuple[float, floa
         # the subsets this worker opens to convert the font's Latin Extended-A, opened once
         subsets = [decoded_sfnt(s) for s in _subsets(src, tuple(ext))] if ext else []
         subsets = subsets if subsets and all(s is not None for s in subsets) else ext
-        facts = read_font_facts(path, OUTPUT_CHARSET, cap, decoded_sfnt(src), subsets, borrowed)
+        facts = template_facts(path, OUTPUT_CHARSET, cap, decoded_sfnt(src), subsets, borrowed)
         facts["outlines"] = {**borrowed_outlines(src, borrowed), **facts.get("outlines", {})}
     except Exception:
         facts = {}

@@ -31,9 +31,16 @@ from __future__ import annotations
 from fontTools.pens.boundsPen import BoundsPen
 from fontTools.pens.recordingPen import DecomposingRecordingPen
 
-from fontsession.engine.glyphs.font_facts import BARRED, BELOW, MARK_SOURCES, _mark_contours_bounds, decompose
+from fontsession.engine.glyphs.font_facts import (
+    BARRED,
+    BELOW,
+    MARK_SOURCES,
+    _mark_contours_bounds,
+    decompose,
+    read_font_facts,
+)
 
-__all__ = ["bars", "ext_facts"]
+__all__ = ["bars", "ext_facts", "mark_glyphs", "subset_source", "template_facts"]
 
 #: Ink boxes within this many font units are the same glyph's.
 SAME_BOX = 1.5
@@ -89,6 +96,36 @@ def _calls(glyph_set, name: str, scale: float, dx: float = 0.0) -> list | None:
     if not commands:
         return None
     return [[op, [[round((x + dx) * scale, 5), round(y * scale, 5)] for x, y in pts]] for op, pts in commands]
+
+
+def template_facts(path, chars: str, cap_height: float, font=None, ext=(), borrowed: str = "") -> dict:
+    """A template's facts (:func:`~.font_facts.read_font_facts` of its file at ``path``, ``font``
+    that file already open) with those of its other subsets ``ext`` (their paths, or those
+    already open as TTFonts): their facts (:func:`ext_facts`) for the characters the file lacks,
+    ``borrowed`` the characters whose outlines are kept from them — a subset that cannot be read
+    adds nothing — and ``bars``, the barred letters' bars (:func:`bars`) from whichever file maps
+    them."""
+    from fontTools.ttLib import TTFont
+
+    if font is None:
+        font = TTFont(str(path), lazy=True)
+    facts = read_font_facts(path, chars, cap_height, font)
+    others = []
+    for other in ext:
+        try:
+            sub = other if isinstance(other, TTFont) else TTFont(str(other), lazy=True)
+            got = ext_facts(sub, font, chars, cap_height, borrowed)
+        except Exception:  # an unreadable subset: the main file's facts stand
+            continue
+        others.append(sub)
+        facts["chars"] += "".join(c for c in got["chars"] if c not in facts["chars"])
+        facts["marks"].update({k: v for k, v in got["marks"].items() if k not in facts["marks"]})
+        facts.setdefault("outlines", {}).update(got["outlines"])
+    try:
+        facts["bars"] = bars([font, *others], font, cap_height, chars)
+    except Exception:
+        facts["bars"] = {}
+    return facts
 
 
 def _base_finder(font, main):

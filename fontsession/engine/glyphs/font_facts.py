@@ -62,7 +62,7 @@ __all__ = [
 ]
 
 #: Bumped whenever what :func:`read_font_facts` returns changes (cache key).
-FACTS_VERSION = "facts-8"
+FACTS_VERSION = "facts-9"
 
 #: Combining mark → the spacing mark the output font draws it with.
 ACCENT_MARKS = {
@@ -462,41 +462,16 @@ def decoded_sfnt(source) -> TTFont | None:
     return font
 
 
-def read_font_facts(
-    path, chars: str, cap_height: float, font: TTFont | None = None, ext=(), borrowed: str = ""
-) -> dict:
+def read_font_facts(path, chars: str, cap_height: float, font: TTFont | None = None) -> dict:
     """The facts of the font at ``path`` for the characters ``chars``,
     lengths in units of ``cap_height`` (font units).
 
     ``font``: that file already open (:func:`decoded_sfnt`), read instead of
-    decoding the file again; the facts are the same.  ``ext``: the paths of
-    the font's other subsets (its latin-ext file; or those already open, as
-    TTFonts), whose facts for the
-    characters the file lacks are read too (:mod:`.extended`), ``borrowed``
-    the characters whose outlines are kept from them; a subset that cannot
-    be read adds nothing.  ``bars``: the barred letters' bars
-    (:func:`.extended.bars`), from whichever file maps them."""
-    from fontsession.engine.glyphs import extended
-
+    decoding the file again; the facts are the same.  A template's facts with
+    those of its other subsets: :func:`.extended.template_facts`."""
     if font is None:
         font = TTFont(str(path), lazy=True)
-    facts = _read_facts(font, chars, cap_height)
-    others = []
-    for other in ext:
-        try:
-            sub = other if isinstance(other, TTFont) else TTFont(str(other), lazy=True)
-            got = extended.ext_facts(sub, font, chars, cap_height, borrowed)
-        except Exception:  # an unreadable subset: the main file's facts stand
-            continue
-        others.append(sub)
-        facts["chars"] += "".join(c for c in got["chars"] if c not in facts["chars"])
-        facts["marks"].update({k: v for k, v in got["marks"].items() if k not in facts["marks"]})
-        facts.setdefault("outlines", {}).update(got["outlines"])
-    try:
-        facts["bars"] = extended.bars([font, *others], font, cap_height, chars)
-    except Exception:
-        facts["bars"] = {}
-    return facts
+    return _read_facts(font, chars, cap_height)
 
 
 def _read_facts(font: TTFont, chars: str, cap_height: float) -> dict:

@@ -201,11 +201,12 @@ def test_editing_one_model_invalidates_only_that_character(template_dir, tmp_pat
 def direct_extras(path):
     """A template's metrics and facts read straight from the file (no pool, no worker's font)."""
     from fontsession.engine.conversion.templates import OUTPUT_CHARSET
-    from fontsession.engine.glyphs.font_facts import borrowed_chars, borrowed_outlines, read_font_facts
+    from fontsession.engine.glyphs.extended import template_facts
+    from fontsession.engine.glyphs.font_facts import borrowed_chars, borrowed_outlines
 
     src = open_font(path)
     cap = src.cap_height
-    facts = read_font_facts(path, OUTPUT_CHARSET, cap)
+    facts = template_facts(path, OUTPUT_CHARSET, cap)
     facts["outlines"] = borrowed_outlines(src, borrowed_chars(OUTPUT_CHARSET, models()))
     return (src.ascender / cap, src.descender / cap, src.x_height / cap, 1.0), facts
 

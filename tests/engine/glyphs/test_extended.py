@@ -11,8 +11,8 @@ from fontTools.ttLib import TTFont
 
 from fontsession.engine.conversion.templates import OUTPUT_CHARSET, convert_font
 from fontsession.engine.glyphs.catalog import load_catalog, templates_dir
-from fontsession.engine.glyphs.extended import mark_glyphs, subset_source
-from fontsession.engine.glyphs.font_facts import MARK_SOURCES, read_font_facts
+from fontsession.engine.glyphs.extended import mark_glyphs, subset_source, template_facts
+from fontsession.engine.glyphs.font_facts import MARK_SOURCES
 from fontsession.engine.glyphs.outline import open_font
 
 FONTS = templates_dir() / "fonts"
@@ -75,7 +75,7 @@ def test_an_unreadable_subset_adds_nothing(tmp_path):
     assert subset_source(bad, open_font(ROBOTO)) is None
     got = convert_font(str(ROBOTO), "\u014b", None, (str(bad),))
     assert [gm.compatible for _ch, gms in got for gm in gms] == [False]  # Roboto's latin file has no ŋ
-    facts = read_font_facts(ROBOTO, OUTPUT_CHARSET, open_font(ROBOTO).cap_height, None, (str(bad),))
+    facts = template_facts(ROBOTO, OUTPUT_CHARSET, open_font(ROBOTO).cap_height, None, (str(bad),))
     assert facts["marks"] and "\u0141" not in facts["chars"]
 
 
@@ -91,7 +91,7 @@ def test_the_facts_of_the_latin_ext_letters_come_from_the_subset():
     """Roboto's latin-ext file builds ž š ő ș ď from components: their placements are read
     (ď's vertical caron right of the stem, ș's comma below), and the bars of Ł Đ Ħ Ŧ."""
     cap = open_font(ROBOTO).cap_height
-    facts = read_font_facts(ROBOTO, OUTPUT_CHARSET, cap, None, (str(ROBOTO_EXT),))
+    facts = template_facts(ROBOTO, OUTPUT_CHARSET, cap, None, (str(ROBOTO_EXT),))
     marks = facts["marks"]
     for ch in "\u017e\u0161\u0151\u0219\u010f\u0123":
         assert ch in marks, ch

@@ -668,8 +668,8 @@ _TEMPLATE_SCRIPT = textwrap.dedent(
     chars = sys.argv[3]
     n = 0
     for path in sorted(glob.glob(sys.argv[2] + "/*")):
-        if not path.endswith((".ttf", ".otf", ".woff", ".woff2")):
-            continue
+        if not path.endswith((".ttf", ".otf", ".woff", ".woff2")) or "-latin-ext-" in path:
+            continue  # (a latin-ext subset has no basic Latin: tests/engine/glyphs/test_extended.py)
         f = open_font(path)
         assert abs(f.outline("H").bounds()[3] - 1.0) < 1e-9, path
         for ch in chars:
@@ -690,7 +690,11 @@ _TEMPLATE_SCRIPT = textwrap.dedent(
 
 @pytest.mark.slow
 def test_every_template_glyph_triangulates():
-    fonts = [p for p in TEMPLATE_DIR.glob("*") if p.suffix in (".ttf", ".otf", ".woff", ".woff2")]
+    fonts = [
+        p
+        for p in TEMPLATE_DIR.glob("*")
+        if p.suffix in (".ttf", ".otf", ".woff", ".woff2") and "-latin-ext-" not in p.name
+    ]
     if not fonts:
         pytest.skip("no template fonts bundled yet")
     # in a subprocess, so that a segfault in triangle is a failure, not a crash
