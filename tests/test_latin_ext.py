@@ -377,3 +377,22 @@ def test_a_monospaced_font_keeps_its_marks_on_a_zero_advance(fonts, tmp_path):
     for text in [*SENTENCES, "x\u0308\u0301 q\u0327"]:
         glyphs = shaped(hbf, text)
         assert 0 not in [g for g, _, _ in glyphs] and detached(ink, glyphs, spec.cap_height) == [], text
+
+
+def test_every_composite_of_the_otf_draws_its_components(fonts):
+    """The OTF's accented letters and combining marks are their components' charstrings joined
+    (CFF has no components): each draws, point for point, its components drawn out."""
+    from fontTools.pens.recordingPen import RecordingPen
+    from fontTools.pens.transformPen import TransformPen
+
+    from fontsession.engine.output.fontbuild import build_font
+
+    built = build_font(fonts["spec"])
+    gs = TTFont(fonts[".otf"]).getGlyphSet()
+    assert len(built.components) > 150
+    for name, comps in built.components.items():
+        got, want = RecordingPen(), RecordingPen()
+        gs[name].draw(got)
+        for base, dx, dy in comps:  # each component as the font draws it alone, moved
+            gs[base].draw(TransformPen(want, (1, 0, 0, 1, dx, dy)))
+        assert got.value == want.value, name

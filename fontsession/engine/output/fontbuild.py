@@ -179,7 +179,6 @@ def build_ttfont(built: Built, ttf: bool):
     ``ttf``, else CFF."""
     from fontTools.fontBuilder import FontBuilder
     from fontTools.pens.cu2quPen import Cu2QuPen
-    from fontTools.pens.t2CharStringPen import T2CharStringPen
     from fontTools.pens.ttGlyphPen import TTGlyphPen
 
     m, n = built.metrics, built.names
@@ -204,11 +203,7 @@ def build_ttfont(built: Built, ttf: bool):
         glyf = fb.font["glyf"]
         lsb = {name: getattr(glyf[name], "xMin", 0) for name in built.order}
     else:
-        char_strings = {}
-        for name in built.order:
-            cs_pen = T2CharStringPen(built.advances[name], None)
-            draw_contours(built.outlines[name], cs_pen)
-            char_strings[name] = cs_pen.getCharString()
+        char_strings = _charstrings(built)
         font_info = {
             "FullName": n.full,
             "FamilyName": n.family,
@@ -258,6 +253,91 @@ def build_ttfont(built: Built, ttf: bool):
     if not ttf:
         _set_cff_bounds(fb.font, built, lsb)
     return fb.font
+
+
+def _charstrings(built: Built) -> dict:
+    """The CFF charstrings of ``built``'s glyphs: each simple glyph drawn (fontTools'
+    ``T2CharStringPen``, specialised), each composite its components' programs one after the
+    other, the first move of each from where the one before ended (:func:`_joined`) — the same
+    outline as drawing the composite out, without specialising and compiling it again."""
+    from fontTools.misc.psCharStrings import T2CharString
+    from fontTools.pens.t2CharStringPen import T2CharStringPen
+
+    out, ends = {}, {}
+    for name in built.order:
+        if name in built.components:
+            continue
+        pen = T2CharStringPen(built.advances[name], None)
+        draw_contours(built.outlines[name], pen)
+        cs = pen.getCharString()
+        cs.compile()
+        out[name] = cs
+        ends[name] = _ends(built.outlines[name])
+    for name, comps in built.components.items():
+        data = _joined(built.advances[name], comps, out, ends)
+        if data is not None:
+            out[name] = T2CharString(bytecode=data)
+            continue
+        pen = T2CharStringPen(built.advances[name], None)
+        draw_contours(built.outlines[name], pen)
+        out[name] = pen.getCharString()
+    return out
+
+
+def _ends(calls) -> tuple | None:
+    """``(first point, last point)`` of an outline's pen calls (where a charstring of it starts
+    and leaves the current point), integers, or None for an empty outline or any other point."""
+    points = [p for _op, pts in calls for p in pts if p is not None]
+    if not points or any(not float(v).is_integer() for p in (points[0], points[-1]) for v in p):
+        return None
+    return (int(points[0][0]), int(points[0][1])), (int(points[-1][0]), int(points[-1][1]))
+
+
+def _number_end(data: bytes, i: int) -> int | None:
+    """Where the Type 2 number at ``data[i]`` ends, or None when an operator is there."""
+    b = data[i]
+    if 32 <= b <= 246:
+        return i + 1
+    if 247 <= b <= 254:
+        return i + 2
+    if b == 28:
+        return i + 3
+    if b == 255:
+        return i + 5
+    return None
+
+
+def _body(data: bytes) -> bytes | None:
+    """A compiled charstring ``width dx dy rmoveto … endchar`` (or its ``hmoveto``/``vmoveto``
+    form) less its width, its first move and its ``endchar``; None for any other shape."""
+    i = _number_end(data, 0) if data else None  # the width
+    while i is not None and i < len(data) and _number_end(data, i) is not None:
+        i = _number_end(data, i)
+    if i is None or i >= len(data) or data[i] not in (4, 21, 22) or data[-1] != 14:
+        return None
+    return data[i + 1 : -1]
+
+
+def _joined(width: int, comps, charstrings: dict, ends: dict) -> bytes | None:
+    """A composite's charstring as bytes: the width, then each component's program after its
+    first move, that move made from where the previous component ended; None when a component
+    is not a simple glyph of integer points drawn by a charstring of the usual shape."""
+    from fontTools.misc.psCharStrings import encodeIntT2
+
+    out = [encodeIntT2(int(width))]
+    at = (0, 0)
+    for base, dx, dy in comps:
+        cs, end = charstrings.get(base), ends.get(base)
+        if cs is None or end is None or cs.bytecode is None or not (float(dx).is_integer() and float(dy).is_integer()):
+            return None
+        body = _body(cs.bytecode)
+        if body is None:
+            return None
+        (x0, y0), (x1, y1) = end
+        out += [encodeIntT2(int(x0 + dx - at[0])), encodeIntT2(int(y0 + dy - at[1])), bytes([21]), body]
+        at = (int(x1 + dx), int(y1 + dy))
+    out.append(bytes([14]))
+    return b"".join(out)
 
 
 def _mark_lookups(built: Built, font) -> list:

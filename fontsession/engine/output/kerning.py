@@ -321,14 +321,15 @@ def _mark_subtable_data(st, glyph_map: dict[str, int]) -> bytes | None:
     def anchors_block(entries):
         """(anchor bytes in order of first use, offset of each entry from the block's start)."""
         seen: dict[bytes, int] = {}
-        blobs, where = [], []
+        blobs, where, size = [], [], 0
         for data in entries:
             if data is None:
                 where.append(None)
                 continue
             if data not in seen:
-                seen[data] = sum(len(b) for b in blobs)
+                seen[data] = size
                 blobs.append(data)
+                size += len(data)
             where.append(seen[data])
         return b"".join(blobs), where
 

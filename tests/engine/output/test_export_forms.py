@@ -225,3 +225,47 @@ def test_write_fonts_writes_what_write_font_writes(tmp_path):
         alone = write_font(spec, tmp_path / f"alone{path.suffix}")
         for ch in "OD":
             assert read_back(path, ch) == read_back(alone, ch)
+
+
+def test_a_composites_cff_charstring_draws_its_components_drawn_out(tmp_path):
+    """CFF has no components: a composite's charstring is its components' programs joined
+    (engine.output.fontbuild), and it draws, point for point, what drawing the components out
+    gives (here, where no two segments in a row run along one line: the specialiser merges
+    those, in a simple glyph's charstring as in a composite's)."""
+    import numpy as np
+    from fontTools.pens.recordingPen import RecordingPen
+    from fontTools.ttLib import TTFont
+
+    from fontsession.engine.output.curves import draw_contours
+    from fontsession.engine.output.export import FontSpec, GlyphShape, glyph_name, write_fonts
+    from fontsession.engine.output.fontbuild import build_font
+
+    t = np.linspace(0, 2 * np.pi, 80, endpoint=False)
+    o = (
+        np.stack([250 + 200 * np.cos(t), 250 + 250 * np.sin(t)], 1),
+        np.stack([250 + 120 * np.cos(t), 250 + 170 * np.sin(t)], 1)[::-1],
+    )
+    acute = np.array([[100.0, 560], [160, 560], [260, 700], [190, 700]])
+    glyphs = (
+        GlyphShape("o", o, 500.0),
+        GlyphShape("\u00b4", (acute,), 300.0),
+        GlyphShape("\u00f3", (), 500.0, components=(("o", 0.0, 0.0), ("\u00b4", 95.0, -20.0))),
+        GlyphShape("\u0301", (), 0.0, components=(("\u00b4", -180.0, 0.0),)),
+    )
+    spec = FontSpec("Joined", glyphs=glyphs)
+    (path,) = write_fonts(spec, [tmp_path / "j.otf"])
+    built = build_font(spec)
+    font = TTFont(path)
+    gs = font.getGlyphSet()
+    for name in (glyph_name("\u00f3"), glyph_name("\u0301")):
+        rec = RecordingPen()
+        gs[name].draw(rec)
+        want = RecordingPen()
+        draw_contours(built.outlines[name], want)
+        pts = [p for _op, ps in rec.value for p in ps]
+        assert pts == [tuple(map(float, p)) for _op, ps in want.value for p in ps], name
+        assert [op for op, _ in rec.value] == [op for op, _ in want.value]
+        assert font["hmtx"][name][0] == built.advances[name]
+    cs = font["CFF "].cff.topDictIndex[0].CharStrings[glyph_name("\u00f3")]
+    cs.decompile()
+    assert cs.program[0] == 500  # the composite's own width
