@@ -215,7 +215,7 @@ def font_extras(path: str, ext: tuple[str, ...] = ()) -> tuple[tuple[float, floa
         # the subsets this worker opens to convert the font's Latin Extended-A, opened once
         subsets = [decoded_sfnt(s) for s in _subsets(src, tuple(ext))] if ext else []
         subsets = subsets if subsets and all(s is not None for s in subsets) else ext
-        facts = template_facts(path, OUTPUT_CHARSET, cap, decoded_sfnt(src), subsets, borrowed)
+        facts = template_facts(path, OUTPUT_CHARSET, cap, decoded_sfnt(src), subsets, borrowed, src.x_height / cap)
         facts["outlines"] = {**borrowed_outlines(src, borrowed), **facts.get("outlines", {})}
     except Exception:
         facts = {}

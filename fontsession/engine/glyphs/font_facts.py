@@ -62,7 +62,7 @@ __all__ = [
 ]
 
 #: Bumped whenever what :func:`read_font_facts` returns changes (cache key).
-FACTS_VERSION = "facts-9"
+FACTS_VERSION = "facts-10"
 
 #: Combining mark → the spacing mark the output font draws it with.
 ACCENT_MARKS = {

@@ -451,19 +451,20 @@ def blend_bars(facts: Sequence[dict | None], weights) -> dict[str, tuple[float, 
 
 
 #: Bars where no weighted template draws one (a folder of Latin-only fonts): the median over the
-#: bundled templates that have each letter (2026-12-22), ``(e0, e1, y0, y1, t)`` as
-#: :func:`blend_bars` gives them; the thickness is the font's hyphen's when it has one (the
-#: templates' bars are as thick as their hyphens, median ratio 0.99).
+#: bundled templates whose bar :func:`~fontsession.engine.glyphs.extended.bars` measures
+#: (2026-12-22, 20–36 of them a letter), ``(e0, e1, y0, y1, t)`` as :func:`blend_bars` gives
+#: them; the thickness is the font's hyphen's when it has one (the templates' bars are about as
+#: thick as their hyphens).
 DEFAULT_BARS = {
-    "\u00d0": (-0.098, 0.43, 0.508, 0.506, 0.086),
-    "\u0110": (-0.098, 0.43, 0.508, 0.506, 0.086),
-    "\u0111": (-0.403, 0.073, 0.853, 0.801, 0.102),
-    "\u0126": (0.005, 0.009, 0.782, 0.772, 0.09),
-    "\u0127": (-0.071, 0.403, 0.818, 0.818, 0.081),
-    "\u0141": (-0.108, 0.414, 0.396, 0.649, 0.103),
-    "\u0142": (-0.209, 0.183, 0.414, 0.592, 0.096),
-    "\u0166": (-0.26, 0.26, 0.505, 0.505, 0.086),
-    "\u0167": (-0.225, 0.186, 0.445, 0.445, 0.077),
+    "\u00d0": (-0.102, 0.401, 0.508, 0.508, 0.088),
+    "\u0110": (-0.102, 0.401, 0.508, 0.508, 0.088),
+    "\u0111": (-0.402, 0.073, 0.82, 0.82, 0.074),
+    "\u0126": (-0.068, 0.065, 0.762, 0.762, 0.075),
+    "\u0127": (-0.062, 0.401, 0.812, 0.812, 0.073),
+    "\u0141": (-0.019, 0.438, 0.383, 0.646, 0.096),
+    "\u0142": (-0.209, 0.199, 0.418, 0.604, 0.094),
+    "\u0166": (-0.268, 0.263, 0.507, 0.507, 0.086),
+    "\u0167": (-0.234, 0.196, 0.443, 0.443, 0.072),
 }
 
 
@@ -534,9 +535,11 @@ def pairs(shapes: dict[str, GlyphShape], chars: str) -> dict[str, GlyphShape]:
         if parts is None or ch in shapes or any(p not in shapes or shapes[p].components for p in parts):
             continue
         a, b = (shapes[p] for p in parts)
-        out[ch] = GlyphShape(
-            ch, (), a.advance + b.advance, components=((parts[0], 0.0, 0.0), (parts[1], a.advance, 0.0))
-        )
+        step = a.advance
+        box = shape_bounds(a)
+        if ch == "\u0149" and box is not None and box[2] < step:  # ’n: the apostrophe set close
+            step = box[2] + 0.5 * (step - box[2])
+        out[ch] = GlyphShape(ch, (), step + b.advance, components=((parts[0], 0.0, 0.0), (parts[1], step, 0.0)))
     return out
 
 

@@ -99,3 +99,36 @@ def test_the_facts_of_the_latin_ext_letters_come_from_the_subset():
     assert marks["\u0219"][1] == "\u0326" and marks["\u0219"][3] < 0  # below s
     assert set(facts["bars"]) >= {"\u0141", "\u0142", "\u0110", "\u0111", "\u0126", "\u0127"}
     assert set(MARK_SOURCES) >= {"\u02c7", "\u02d8", "\u02db", "\u02dd", "\u0326"}
+
+
+@pytest.mark.parametrize(
+    "font, char",
+    [
+        ("roboto-latin-400-normal", "\u0126"),  # Ħ drawn wider than its H
+        ("nunito-latin-400-normal", "\u0111"),  # đ drawn wider than its d
+        ("lora-latin-400-normal", "\u0141"),  # a steep bar, narrower than the stem it crosses
+        ("lora-latin-400-italic", "\u0142"),  # an italic's slanted stem
+        ("roboto-slab-latin-400-normal", "\u0167"),  # below a crossbar, over a hooked foot
+    ],
+)
+def test_the_bar_of_a_barred_letter_is_measured_on_the_glyph_itself(font, char):
+    """The bar runs through its letter's stem, beyond it on the sides the letter has it, as
+    thick as a stroke (a tenth of the cap height, give or take), at its letter's usual height —
+    also where the barred glyph is not its base with a bar added."""
+    from fontsession.engine.glyphs.extended import bars
+
+    path = FONTS / f"{font}.woff2"
+    src = open_font(path)
+    files = [TTFont(path), TTFont(str(path).replace("-latin-", "-latin-ext-"))]
+    got = bars(files, files[0], src.cap_height, char, src.x_height / src.cap_height)
+    e0, e1, y0, y1, t = got[char]
+    assert all(type(v) is float for v in got[char])  # plain floats: the facts are JSON
+    assert 0.05 <= t <= 0.15
+    if char == "\u0126":
+        assert e0 < 0 < e1 and 0.7 < y0 < 0.85 and y1 == pytest.approx(y0)  # past both stems, over the crossbar
+    elif char == "\u0111":
+        assert e0 < -0.25 and e1 > 0 and 0.75 < y0 < 0.9  # across the ascender, left of it mostly
+    elif char in "\u0141\u0142":
+        assert e0 < 0.02 and e1 > 0.1 and y1 > y0 + 0.1  # rising to the right across the stem
+    else:
+        assert e0 < -0.15 and e1 > 0.1 and 0.3 < y0 < 0.6

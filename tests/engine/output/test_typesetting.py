@@ -197,7 +197,7 @@ def test_ij_and_n_apostrophe_are_their_two_glyphs():
 
     shapes = {c: _box_glyph(c, 20, 0, 80, 500, 100) for c in "IJijn\u2019"}
     got = pairs(shapes, "\u0132\u0133\u0149")
-    assert got["\u0149"].components == (("\u2019", 0.0, 0.0), ("n", 100.0, 0.0))
+    assert got["\u0149"].components == (("\u2019", 0.0, 0.0), ("n", 90.0, 0.0))  # ’ closer: half its right side
     assert got["\u0132"].advance == 200
 
 
