@@ -84,6 +84,7 @@ def glyph_origins(spec, weights: dict[str, float], examples: dict[str, str], tem
     from ..engine.blending.blobs import excess_turning
     from ..engine.conversion.templates import modelled_chars, models
     from ..engine.output.curves import simplify_closed_all
+    from ..engine.output.typesetting import FALLBACK_MARKS
 
     by_char = {g.char: g for g in spec.glyphs}
     modelled = set(modelled_chars())
@@ -131,6 +132,9 @@ def glyph_origins(spec, weights: dict[str, float], examples: dict[str, str], tem
             base = parts[0]
             inner = origin(base, depth + 1) if base in by_char and depth < 4 else None
             return GlyphOrigin(ch, "composite", " + ".join(parts), inner.templates if inner else ())
+        made = _made_from(ch)
+        if made is not None and made[0] in by_char and (g.outline is None or made[0] in examples):
+            return GlyphOrigin(ch, "composite", made[1], origin(made[0], depth + 1).templates if depth < 4 else ())
         if g.outline is not None:
             if ch in examples:
                 return GlyphOrigin(ch, "example", f"{ch} from {examples[ch]}")
@@ -141,12 +145,28 @@ def glyph_origins(spec, weights: dict[str, float], examples: dict[str, str], tem
             return GlyphOrigin(
                 ch, "borrowed", f"from {tid}" if tid else "from a template", ((tid, 1.0),) if tid else ()
             )
-        if ch in modelled:
+        fallback = FALLBACK_MARKS.get(ch)
+        if ch in modelled and not (fallback and ts is not None and ts.pick_variant(ch, w) is None):
             return blend_of(ch)
-        if ch == "\u0131" and "i" in by_char:
-            return GlyphOrigin(ch, "composite", "i without its dot", origin("i", depth + 1).templates)
+        if fallback is not None:  # a mark no template has, drawn from one of the font's own
+            how = {"flip": "upside down", "mirror": "mirrored", "cup": "its lower half", "double": "twice"}
+            return GlyphOrigin(ch, "composite", f"{fallback[0]} {how.get(fallback[1], 'as it is')}".strip())
         return GlyphOrigin(ch, "composite", "pieces of other glyphs")
 
     for g in spec.glyphs:
         out[g.char] = origin(g.char)
     return out
+
+
+def _made_from(ch: str) -> tuple[str, str] | None:
+    """``(glyph, how)`` for a glyph the font draws from one other of its own: ``ı ȷ`` without
+    their dot, ``˙`` the i's dot, ``Ł Đ Ħ Ŧ …`` their base with a bar."""
+    from ..engine.glyphs.font_facts import BARRED
+
+    if ch in BARRED:
+        return BARRED[ch][0], f"{BARRED[ch][0]} with a bar"
+    return {
+        "\u0131": ("i", "i without its dot"),
+        "\u0237": ("j", "j without its dot"),
+        "\u02d9": ("i", "the dot of i"),
+    }.get(ch)

@@ -15,7 +15,8 @@ from pathlib import Path
 
 from fontsession.engine.conversion.convert import CONVERTER_VERSION, GlyphModel, convert_polygons
 from fontsession.engine.conversion.skeleton_model import SkeletonModel, load_models
-from fontsession.engine.glyphs.font_facts import borrowed_chars, borrowed_outlines, decoded_sfnt, read_font_facts
+from fontsession.engine.glyphs.extended import template_facts
+from fontsession.engine.glyphs.font_facts import borrowed_chars, borrowed_outlines, decoded_sfnt
 from fontsession.engine.glyphs.outline import FontSource, file_sha256, open_font, polygons
 from fontsession.errors import FontsessionError
 
@@ -26,15 +27,33 @@ CHARSET = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789"
 #: (space included), the common typographic ones, Latin-1 (no-break space,
 #: symbols, accented letters; not the soft hyphen, which fonts should not
 #: draw), Œ œ, the dotless i the accented i's are built
-#: on, and the spacing accents the accented letters are built from.
+#: on, and the spacing accents the accented letters are built from; then
+#: Latin Extended-A (:data:`LATIN_EXT_A`: the languages of Central Europe,
+#: Turkish, Maltese, Esperanto, the Baltic ones), the Romanian comma-below
+#: letters ``Ș ș Ț ț``, the dotless ``ȷ``, the spacing marks of those
+#: letters (caron, breve, dot above, ogonek, double acute) and the combining
+#: marks (:data:`COMBINING`) that a ``mark`` feature attaches to any letter.
 #: ``CHARSET`` stays what benchmarks and ``templates check`` report on.
 TYPOGRAPHIC = "\u2013\u2014\u2018\u2019\u201a\u201c\u201d\u201e\u2026\u2022\u00b7\u00ab\u00bb\u2039\u203a\u00a1\u00bf\u20ac\u00a3\u00a9"
+#: U+0100–U+017F but for what Latin-1's part of the set already has (ı Œ œ).
+LATIN_EXT_A = "".join(chr(c) for c in range(0x100, 0x180) if c not in (0x131, 0x152, 0x153))
+#: The combining marks a font holds, each the shape of a spacing mark (or
+#: its own, for the comma-like ones) on a zero advance.
+COMBINING = "\u0300\u0301\u0302\u0303\u0304\u0306\u0307\u0308\u030a\u030b\u030c\u0312\u0315\u0326\u0327\u0328"
+#: The characters of the output set beyond a Fontsource latin subset's: a
+#: template converts them from its other subsets (its latin-ext file,
+#: :func:`convert_font`), and their conversions are keyed by all its files.
+EXTENDED = frozenset(LATIN_EXT_A + "\u0218\u0219\u021a\u021b\u0237\u02c7\u02d8\u02d9\u02db\u02dd" + COMBINING)
 OUTPUT_CHARSET = (
     CHARSET
     + "".join(chr(c) for c in range(0x20, 0x7F) if chr(c) not in CHARSET)
     + "".join(ch for ch in TYPOGRAPHIC if not 0xA0 <= ord(ch) <= 0xFF)
     + "".join(chr(c) for c in range(0xA0, 0x100) if c != 0xAD)  # no soft hyphen
     + "\u0152\u0153\u0131\u02c6\u02dc\u02da"
+    + LATIN_EXT_A
+    + "\u0218\u0219\u021a\u021b\u0237"
+    + "\u02c7\u02d8\u02d9\u02db\u02dd"
+    + COMBINING
 )
 
 
@@ -132,9 +151,28 @@ def _open_font(path: str) -> FontSource:
     return font
 
 
-def convert_font(path: str, chars: str, done=None) -> list[tuple[str, list[GlyphModel]]]:
+def _subsets(font: FontSource, ext: tuple[str, ...]) -> list:
+    """The font's other subsets ``ext`` (:func:`~fontsession.engine.glyphs.extended.subset_source`),
+    opened once per thread while ``font`` is the same."""
+    from fontsession.engine.glyphs.extended import subset_source
+
+    cache = getattr(_OPENED, "subsets", None)
+    if cache is None:
+        cache = _OPENED.subsets = OrderedDict()
+    key = (font.sha256, *ext)
+    if key not in cache:
+        cache[key] = [s for s in (subset_source(p, font) for p in ext) if s is not None]
+        while len(cache) > _OPEN_FONTS_MAX:
+            cache.popitem(last=False)
+    return cache[key]
+
+
+def convert_font(path: str, chars: str, done=None, ext: tuple[str, ...] = ()) -> list[tuple[str, list[GlyphModel]]]:
     """Worker entry point: every variant of every char of one font file.
 
+    A char the file does not map is converted from the first of its other
+    subsets ``ext`` (the latin-ext file of a Fontsource template) that draws it,
+    in the file's cap-height units: the same design, cut into several files.
     ``done(k)``, if given, is called after each char with how many of
     ``chars`` are done so far (a worker's progress, see the template database)."""
     font = _open_font(path)
@@ -143,20 +181,24 @@ def convert_font(path: str, chars: str, done=None) -> list[tuple[str, list[Glyph
     for k, ch in enumerate(chars, 1):
         variants = table.get(ch, ())
         if variants:
-            out.append((ch, [c.model for c in convert_char(font, ch, variants)]))
+            src = font
+            if ext and not font.has(ch):
+                src = next((s for s in _subsets(font, tuple(ext)) if s.has(ch)), font)
+            out.append((ch, [c.model for c in convert_char(src, ch, variants)]))
         if done is not None:
             done(k)
     return out
 
 
-def font_extras(path: str) -> tuple[tuple[float, float, float, float], dict]:
+def font_extras(path: str, ext: tuple[str, ...] = ()) -> tuple[tuple[float, float, float, float], dict]:
     """Worker entry point: what the template database keeps of one font file
     besides its conversions.
 
     ``(metrics, facts)``: the vertical metrics (ascender, descender,
     x-height, cap height) in cap-height units, and the font's facts
-    (:func:`~fontsession.engine.glyphs.font_facts.read_font_facts` for
-    :data:`OUTPUT_CHARSET` plus the borrowed outlines), ``{}`` when they
+    (:func:`~fontsession.engine.glyphs.extended.template_facts` for
+    :data:`OUTPUT_CHARSET` plus the borrowed outlines, with those of its
+    other subsets ``ext``: its latin-ext file), ``{}`` when they
     cannot be read (a template without readable extras still blends its
     glyphs).
 
@@ -169,8 +211,12 @@ def font_extras(path: str) -> tuple[tuple[float, float, float, float], dict]:
     cap = src.cap_height
     metrics = (src.ascender / cap, src.descender / cap, src.x_height / cap, 1.0)
     try:
-        facts = read_font_facts(path, OUTPUT_CHARSET, cap, decoded_sfnt(src))
-        facts["outlines"] = borrowed_outlines(src, borrowed_chars(OUTPUT_CHARSET, models()))
+        borrowed = borrowed_chars(OUTPUT_CHARSET, models())
+        # the subsets this worker opens to convert the font's Latin Extended-A, opened once
+        subsets = [decoded_sfnt(s) for s in _subsets(src, tuple(ext))] if ext else []
+        subsets = subsets if subsets and all(s is not None for s in subsets) else ext
+        facts = template_facts(path, OUTPUT_CHARSET, cap, decoded_sfnt(src), subsets, borrowed, src.x_height / cap)
+        facts["outlines"] = {**borrowed_outlines(src, borrowed), **facts.get("outlines", {})}
     except Exception:
         facts = {}
     return metrics, facts

@@ -16,9 +16,17 @@ directory of the checkout, which an installed copy ships as the package
     version = "5.3.0"
     license = "OFL-1.1"
     license_file = "licenses/lora.LICENSE"
+    ext_file = "fonts/lora-latin-ext-400-italic.woff2"
+
+``ext_file`` (optional) is another subset of the same font — the latin-ext
+subset of the same package — whose facts (the placement and outlines of the
+Latin Extended-A letters' marks) are read beside the main file's; only the
+main file is converted.
 
 A directory without ``catalog.toml`` is read as a plain folder of fonts, so a
-user can point ``--templates DIR`` at fonts of their own.
+user can point ``--templates DIR`` at fonts of their own; a Fontsource
+``<family>-latin-ext-<weight>-<style>`` file beside its
+``<family>-latin-<weight>-<style>`` is read as that font's ``ext_file``.
 
 An entry with ``companion = true`` is a *family member* of the templates: the
 bold or italic style of a template's family (``lora-700-normal`` beside
@@ -74,6 +82,8 @@ class TemplateFont:
     category: str = ""  # one of TAGS; set by the held-out corpus (tests/corpus/corpus.toml)
     #: a family member that serves the companions only (bold, italic), never the estimate
     companion: bool = False
+    #: Other subsets of the same font (the latin-ext subset), read for facts only.
+    ext_paths: tuple[Path, ...] = ()
 
 
 def templates_dir(override: str | Path | None = None) -> Path:
@@ -206,6 +216,13 @@ def _entry(root: Path, entry: object, where: str) -> TemplateFont:
         if not license_path.is_file():
             raise TemplateError(f"license file not found: {license_path}", where=where)
 
+    ext_paths: tuple[Path, ...] = ()
+    if "ext_file" in entry:
+        ext = (root / text("ext_file")).resolve()
+        if not ext.is_file():
+            raise TemplateError(f"font file not found: {ext}", where=where)
+        ext_paths = (ext,)
+
     return TemplateFont(
         id=font_id,
         family=text("family"),
@@ -219,6 +236,7 @@ def _entry(root: Path, entry: object, where: str) -> TemplateFont:
         license_path=license_path,
         category=category,
         companion=companion,
+        ext_paths=ext_paths,
     )
 
 
@@ -231,10 +249,18 @@ def _scan_fonts(root: Path) -> list[TemplateFont]:
         for p in sorted(folder.iterdir())
         if p.is_file() and p.suffix.lower() in FONT_SUFFIXES
     ]
+    # a Fontsource latin-ext subset beside its latin file is that font's other subset, not a
+    # template of its own (it has no basic Latin to convert)
+    stems = {p.stem: p for p in files}
+    ext_of: dict[str, Path] = {}
+    for path in files:
+        if _EXT in path.stem and path.stem.replace(_EXT, _LATIN, 1) in stems:
+            ext_of.setdefault(path.stem.replace(_EXT, _LATIN, 1), path)
+    subsets = {p.stem for p in ext_of.values()}
     fonts: list[TemplateFont] = []
     seen: set[str] = set()
     for path in files:
-        if path.stem in seen:
+        if path.stem in seen or path.stem in subsets:
             continue
         seen.add(path.stem)
         family, weight, style = _describe(path)
@@ -250,9 +276,15 @@ def _scan_fonts(root: Path) -> list[TemplateFont]:
                 version="",
                 license="",
                 license_path=None,
+                ext_paths=(ext_of[path.stem].resolve(),) if path.stem in ext_of else (),
             )
         )
     return fonts
+
+
+#: How Fontsource names a latin-ext subset and its latin file: ``<family>-latin-ext-<weight>-<style>``
+#: beside ``<family>-latin-<weight>-<style>``.
+_EXT, _LATIN = "-latin-ext-", "-latin-"
 
 
 def _describe(path: Path) -> tuple[str, int, str]:

@@ -30,6 +30,7 @@ from fontsession.engine.output.kerning import (
     kern_classes,
     kern_feature,
     kern_tolerance,
+    kerning_bases,
     kerning_pairs,
 )
 from fontsession.engine.output.metrics import caret_slope, font_metrics, os2_values
@@ -61,16 +62,19 @@ class Built:
     metrics: dict[str, int]
     components: dict[str, list[tuple[str, int, int]]]  # glyph name -> (glyph name, dx, dy)
     kerning: dict[tuple[str, str], int]  # (left, right) glyph names -> value
+    spec: FontSpec | None = None  # what it was built from (its mark attachment)
+    kern_as: tuple[tuple[str, str, bool, bool], ...] = ()  # glyph names: kerned as another (Ł as L)
 
     def kern_feature(self) -> str:
         """The ``kern`` feature of :attr:`kerning` (a UFO's features.fea), classes grouped at
         :data:`~.kerning.KERN_CLASS_TOLERANCE`."""
-        return kern_feature(self.kerning, self.order, kern_tolerance(self.metrics["upm"]))
+        marks = self.spec is not None and bool(self.spec.marks)
+        return kern_feature(self.kerning, self.order, kern_tolerance(self.metrics["upm"]), marks, self.kern_as)
 
     def kern_classes(self) -> KernClasses:
         """The classes of :attr:`kerning` the binary fonts' GPOS is built from (the same as
         :meth:`kern_feature`'s)."""
-        return kern_classes(self.kerning, self.order, kern_tolerance(self.metrics["upm"]))
+        return kern_classes(self.kerning, self.order, kern_tolerance(self.metrics["upm"]), self.kern_as)
 
 
 def fixed_pitch(spec: FontSpec) -> int | None:
@@ -154,10 +158,20 @@ def build_font(spec: FontSpec) -> Built:
         if g.components is not None:
             simple = {c for c in by_char if by_shape[c].components is None}
             components[name] = [(glyph_name(c), dx, dy) for c, dx, dy in validated_components(g, simple)]
-    bounds = {name: _bounds(rec) for name, rec in outlines.items()}
+    bounds = {name: _bounds(rec) for name, rec in outlines.items() if name not in components}
+    for name, comps in components.items():  # a composite's box: its components', moved
+        moved = [
+            (b[0] + dx, b[1] + dy, b[2] + dx, b[3] + dy) for c, dx, dy in comps if (b := bounds.get(c)) is not None
+        ]
+        bounds[name] = (
+            (min(b[0] for b in moved), min(b[1] for b in moved), max(b[2] for b in moved), max(b[3] for b in moved))
+            if moved
+            else None
+        )
     kerning = kerning_pairs(spec.kerning, cmap)
+    kern_as = kerning_bases(spec.kern_as, cmap) if kerning else ()
     metrics = font_metrics(spec, bounds, cell is not None)
-    return Built(names, order, cmap, outlines, advances, bounds, metrics, components, kerning)
+    return Built(names, order, cmap, outlines, advances, bounds, metrics, components, kerning, spec, kern_as)
 
 
 def build_ttfont(built: Built, ttf: bool):
@@ -165,7 +179,6 @@ def build_ttfont(built: Built, ttf: bool):
     ``ttf``, else CFF."""
     from fontTools.fontBuilder import FontBuilder
     from fontTools.pens.cu2quPen import Cu2QuPen
-    from fontTools.pens.t2CharStringPen import T2CharStringPen
     from fontTools.pens.ttGlyphPen import TTGlyphPen
 
     m, n = built.metrics, built.names
@@ -190,11 +203,7 @@ def build_ttfont(built: Built, ttf: bool):
         glyf = fb.font["glyf"]
         lsb = {name: getattr(glyf[name], "xMin", 0) for name in built.order}
     else:
-        char_strings = {}
-        for name in built.order:
-            cs_pen = T2CharStringPen(built.advances[name], None)
-            draw_contours(built.outlines[name], cs_pen)
-            char_strings[name] = cs_pen.getCharString()
+        char_strings = _charstrings(built)
         font_info = {
             "FullName": n.full,
             "FamilyName": n.family,
@@ -230,11 +239,114 @@ def build_ttfont(built: Built, ttf: bool):
     )
     if ttf:
         _setup_smart_dropout(fb.font)
-    if built.kerning:  # class pair adjustments built with otlLib, not parsed from feature text
-        fb.font["GPOS"] = build_gpos(built.kern_classes(), fb.font.getReverseGlyphMap())
+    marks = _mark_lookups(built, fb.font)
+    if built.kerning or marks:  # class pair adjustments and marks built with otlLib, not parsed from text
+        glyph_map = fb.font.getReverseGlyphMap()
+        flag = 0x0008 if marks else 0  # IgnoreMarks: a mark between two letters keeps their pair
+        fb.font["GPOS"] = build_gpos(built.kern_classes(), glyph_map, marks, fb.font, flag)
+    if marks:
+        from fontsession.engine.output.marks import build_gdef, filtering_sets, mark_glyphs
+
+        spec = built.spec
+        sets = filtering_sets(spec, built.cmap)
+        fb.font["GDEF"] = build_gdef(built.cmap, mark_glyphs(spec, built.cmap), sets, fb.font.getReverseGlyphMap())
     if not ttf:
         _set_cff_bounds(fb.font, built, lsb)
     return fb.font
+
+
+def _charstrings(built: Built) -> dict:
+    """The CFF charstrings of ``built``'s glyphs: each simple glyph drawn (fontTools'
+    ``T2CharStringPen``, specialised), each composite its components' programs one after the
+    other, the first move of each from where the one before ended (:func:`_joined`) — the same
+    outline as drawing the composite out, without specialising and compiling it again."""
+    from fontTools.misc.psCharStrings import T2CharString
+    from fontTools.pens.t2CharStringPen import T2CharStringPen
+
+    out, ends = {}, {}
+    for name in built.order:
+        if name in built.components:
+            continue
+        pen = T2CharStringPen(built.advances[name], None)
+        draw_contours(built.outlines[name], pen)
+        cs = pen.getCharString()
+        cs.compile()
+        out[name] = cs
+        ends[name] = _ends(built.outlines[name])
+    for name, comps in built.components.items():
+        data = _joined(built.advances[name], comps, out, ends)
+        if data is not None:
+            out[name] = T2CharString(bytecode=data)
+            continue
+        pen = T2CharStringPen(built.advances[name], None)
+        draw_contours(built.outlines[name], pen)
+        out[name] = pen.getCharString()
+    return out
+
+
+def _ends(calls) -> tuple | None:
+    """``(first point, last point)`` of an outline's pen calls (where a charstring of it starts
+    and leaves the current point), integers, or None for an empty outline or any other point."""
+    points = [p for _op, pts in calls for p in pts if p is not None]
+    if not points or any(not float(v).is_integer() for p in (points[0], points[-1]) for v in p):
+        return None
+    return (int(points[0][0]), int(points[0][1])), (int(points[-1][0]), int(points[-1][1]))
+
+
+def _number_end(data: bytes, i: int) -> int | None:
+    """Where the Type 2 number at ``data[i]`` ends, or None when an operator is there."""
+    b = data[i]
+    if 32 <= b <= 246:
+        return i + 1
+    if 247 <= b <= 254:
+        return i + 2
+    if b == 28:
+        return i + 3
+    if b == 255:
+        return i + 5
+    return None
+
+
+def _body(data: bytes) -> bytes | None:
+    """A compiled charstring ``width dx dy rmoveto … endchar`` (or its ``hmoveto``/``vmoveto``
+    form) less its width, its first move and its ``endchar``; None for any other shape."""
+    i = _number_end(data, 0) if data else None  # the width
+    while i is not None and i < len(data) and _number_end(data, i) is not None:
+        i = _number_end(data, i)
+    if i is None or i >= len(data) or data[i] not in (4, 21, 22) or data[-1] != 14:
+        return None
+    return data[i + 1 : -1]
+
+
+def _joined(width: int, comps, charstrings: dict, ends: dict) -> bytes | None:
+    """A composite's charstring as bytes: the width, then each component's program after its
+    first move, that move made from where the previous component ended; None when a component
+    is not a simple glyph of integer points drawn by a charstring of the usual shape."""
+    from fontTools.misc.psCharStrings import encodeIntT2
+
+    out = [encodeIntT2(int(width))]
+    at = (0, 0)
+    for base, dx, dy in comps:
+        cs, end = charstrings.get(base), ends.get(base)
+        if cs is None or end is None or cs.bytecode is None or not (float(dx).is_integer() and float(dy).is_integer()):
+            return None
+        body = _body(cs.bytecode)
+        if body is None:
+            return None
+        (x0, y0), (x1, y1) = end
+        out += [encodeIntT2(int(x0 + dx - at[0])), encodeIntT2(int(y0 + dy - at[1])), bytes([21]), body]
+        at = (int(x1 + dx), int(y1 + dy))
+    out.append(bytes([14]))
+    return b"".join(out)
+
+
+def _mark_lookups(built: Built, font) -> list:
+    """The ``mark`` and ``mkmk`` lookups of ``built``'s spec (:mod:`.marks`), or none."""
+    if built.spec is None or not built.spec.marks:
+        return []
+    from fontsession.engine.output.marks import mark_lookups
+
+    return mark_lookups(built.spec, built.cmap, font)
 
 
 def _set_cff_bounds(font, built: Built, lsb: dict[str, int]) -> None:

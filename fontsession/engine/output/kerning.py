@@ -39,6 +39,21 @@ def kerning_pairs(pairs, cmap: dict[int, str]) -> dict[tuple[str, str], int]:
     return kerning
 
 
+def kerning_bases(kern_as, cmap: dict[int, str]) -> tuple[tuple[str, str, bool, bool], ...]:
+    """The spec's ``kern_as`` (``(char, base char, as left, as right)``) by glyph name, for the
+    characters ``cmap`` maps; a malformed entry is a :class:`FontsessionError`."""
+    out = []
+    for entry in kern_as:
+        try:
+            char, base, as_left, as_right = entry
+        except (TypeError, ValueError):
+            raise FontsessionError(f"kern_as entry {entry!r} is not (char, base, as left, as right)") from None
+        names = [cmap.get(ord(c)) if isinstance(c, str) and len(c) == 1 else None for c in (char, base)]
+        if None not in names:
+            out.append((names[0], names[1], bool(as_left), bool(as_right)))
+    return tuple(out)
+
+
 @dataclass(frozen=True)
 class KernClasses:
     """Glyph-pair kerning factorised into classes: ``left[i]`` and
@@ -61,8 +76,11 @@ class KernClasses:
         return out
 
 
-def kern_classes(kerning: dict[tuple[str, str], int], order: list[str], tolerance: int = 0) -> KernClasses:
+def kern_classes(kerning: dict[tuple[str, str], int], order: list[str], tolerance: int = 0, kern_as=()) -> KernClasses:
     """Class kerning for glyph-pair values.
+
+    ``kern_as``: ``(glyph, base glyph, as left, as right)``, glyphs put into their base's
+    left (right) class where they have no pair of their own on that side (``FontSpec.kern_as``).
 
     Left glyphs whose rows agree (within ``tolerance`` font units against
     every right glyph: ``A`` and its accented forms, usually) share a left
@@ -100,24 +118,38 @@ def kern_classes(kerning: dict[tuple[str, str], int], order: list[str], toleranc
     reduced = m[[g[0] for g in row_groups]]
     col_groups = classes(reduced.T)
     values = reduced[:, [g[0] for g in col_groups]] if col_groups else np.zeros((len(row_groups), 0), np.int64)
-    return KernClasses(
-        [[lefts[k] for k in g] for g in row_groups],
-        [[rights[k] for k in g] for g in col_groups],
-        values,
-    )
+    left = [[lefts[k] for k in g] for g in row_groups]
+    right = [[rights[k] for k in g] for g in col_groups]
+    # the glyphs that kern as another (``kern_as``: Ł as L) join its classes, on the sides where
+    # they have no pair of their own
+    left_of = {name: i for i, g in enumerate(left) for name in g}
+    right_of = {name: j for j, g in enumerate(right) for name in g}
+    for name, base, as_left, as_right in kern_as:
+        if as_left and name not in left_of and base in left_of:
+            left[left_of[base]].append(name)
+            left_of[name] = left_of[base]
+        if as_right and name not in right_of and base in right_of:
+            right[right_of[base]].append(name)
+            right_of[name] = right_of[base]
+    return KernClasses(left, right, values)
 
 
-def kern_feature(kerning: dict[tuple[str, str], int], order: list[str], tolerance: int = 0) -> str:
+def kern_feature(
+    kerning: dict[tuple[str, str], int], order: list[str], tolerance: int = 0, ignore_marks: bool = False, kern_as=()
+) -> str:
     """A feaLib ``kern`` feature for glyph-pair values: the classes of
     :func:`kern_classes`, every non-zero class pair one ``pos @L @R v;``
-    (what a UFO carries in its ``features.fea``)."""
-    kc = kern_classes(kerning, order, tolerance)
+    (what a UFO carries in its ``features.fea``); ``ignore_marks``: the lookup
+    skips marks (``lookupflag IgnoreMarks``, as the binary fonts' in a font
+    with marks)."""
+    kc = kern_classes(kerning, order, tolerance, kern_as)
     lines = [f"@kR{j} = [{' '.join(members)}];" for j, members in enumerate(kc.right)]
     body = []
     for i, members in enumerate(kc.left):
         lines.append(f"@kL{i} = [{' '.join(members)}];")
         body.extend(f"    pos @kL{i} @kR{j} {int(kc.values[i, j])};" for j in np.flatnonzero(kc.values[i]))
-    return "\n".join(lines + ["feature kern {"] + body + ["} kern;", ""])
+    flag = ["    lookupflag IgnoreMarks;"] if ignore_marks else []
+    return "\n".join(lines + ["feature kern {", *flag] + body + ["} kern;", ""])
 
 
 #: A subtable's fixed cost in :func:`subtable_rows`, in bytes: its header
@@ -200,26 +232,169 @@ def subtable_rows(kc: KernClasses) -> list[list[int]]:
     return [sorted(g) for g in groups if g]
 
 
-def build_gpos(kc: KernClasses, glyph_map: dict[str, int]):
+def build_gpos(kc: KernClasses, glyph_map: dict[str, int], extra=(), font=None, kern_flag: int = 0):
     """A ``GPOS`` table kerning the classes ``kc``: one ``kern`` feature under
     the default script and language (as feaLib makes of a feature file without
     ``languagesystem``), one lookup of class pair adjustments (``PairPos``
-    format 2, the left glyph's advance: ``ValueFormat1`` XAdvance), its
-    subtables (:func:`subtable_rows`).
+    format 2, the left glyph's advance: ``ValueFormat1`` XAdvance; lookup flag
+    ``kern_flag``: ``IgnoreMarks`` in a font with marks, so that a mark between
+    two letters does not break their pair), its subtables
+    (:func:`subtable_rows`); after it the lookups ``extra`` (``(feature tag,
+    otTables.Lookup)``: the ``mark`` and ``mkmk`` lookups, :mod:`.marks`), in
+    order, one feature per tag.
 
     The table is serialised by :func:`gpos_data` (a fontTools ``DefaultTable``
-    holding the bytes) — the table fontTools would build and compile, read back
-    the same (tests/engine/output/test_kerning.py), in a fiftieth of the time —
-    and by fontTools (:func:`build_gpos_fonttools`) when it does not fit there
-    (an offset beyond 16 bits, glyph ids beyond 65 535)."""
-    data = gpos_data(kc, glyph_map)
+    holding the bytes; ``extra`` compiled one by one against the TTFont
+    ``font``, :func:`lookup_data`) — the table fontTools would build and
+    compile, read back the same (tests/engine/output/test_kerning.py), in a
+    fiftieth of the time — and by fontTools (:func:`build_gpos_fonttools`)
+    when it does not fit there (an offset beyond 16 bits, glyph ids beyond
+    65 535)."""
+    data = None
+    if font is not None or not extra:
+        compiled = [(tag, lookup_data(lookup, font)) for tag, lookup in extra]
+        if all(d is not None for _, d in compiled):
+            data = gpos_data(kc, glyph_map, compiled, kern_flag)
     if data is None:
-        return build_gpos_fonttools(kc, glyph_map)
+        return build_gpos_fonttools(kc, glyph_map, extra, kern_flag)
     from fontTools.ttLib.tables.DefaultTable import DefaultTable
 
     table = DefaultTable("GPOS")
     table.data = data
     return table
+
+
+def lookup_data(lookup, font) -> bytes | None:
+    """An ``otTables.Lookup`` compiled on its own for the TTFont ``font``: its bytes, offsets
+    from its own start (what a ``LookupList`` points at), or None when they overflow.
+
+    A mark-to-base or mark-to-mark lookup (what :mod:`.marks` builds) is serialised here
+    (:func:`_mark_lookup_data`: a fifth of fontTools' time, the same table read back); any
+    other by fontTools."""
+    from fontTools.ttLib.tables.otBase import OTLOffsetOverflowError, OTTableWriter
+
+    data = _mark_lookup_data(lookup, font.getReverseGlyphMap())
+    if data is not None:
+        return data
+
+    writer = OTTableWriter(tableTag="GPOS")
+    try:
+        lookup.compile(writer, font)
+        return writer.getAllData()
+    except OTLOffsetOverflowError:
+        return None
+
+
+def _anchor_table(anchor) -> bytes | None:
+    import struct
+
+    if anchor is None or getattr(anchor, "Format", None) != 1:
+        return None
+    return struct.pack(">Hhh", 1, anchor.XCoordinate, anchor.YCoordinate)
+
+
+def _mark_subtable_data(st, glyph_map: dict[str, int]) -> bytes | None:
+    """A ``MarkBasePos`` or ``MarkMarkPos`` subtable (format 1, anchors of format 1) as bytes:
+    header, mark coverage, base coverage, mark array, base array, then the anchors, each
+    distinct anchor of an array once (fontTools shares them alike); None for anything else
+    or for offsets past 16 bits."""
+    import struct
+
+    mark_base = hasattr(st, "MarkCoverage")
+    if getattr(st, "Format", None) != 1:
+        return None
+    if mark_base:
+        mcov, bcov, marray = st.MarkCoverage, st.BaseCoverage, st.MarkArray
+        brecords = [r.BaseAnchor for r in st.BaseArray.BaseRecord]
+    else:
+        mcov, bcov, marray = st.Mark1Coverage, st.Mark2Coverage, st.Mark1Array
+        brecords = [r.Mark2Anchor for r in st.Mark2Array.Mark2Record]
+    try:
+        mids = [glyph_map[g] for g in mcov.glyphs]
+        bids = [glyph_map[g] for g in bcov.glyphs]
+    except KeyError:
+        return None
+    if mids != sorted(mids) or bids != sorted(bids) or max(mids + bids, default=0) > 0xFFFF:
+        return None
+    n_class = st.ClassCount
+
+    def anchors_block(entries):
+        """(anchor bytes in order of first use, offset of each entry from the block's start)."""
+        seen: dict[bytes, int] = {}
+        blobs, where, size = [], [], 0
+        for data in entries:
+            if data is None:
+                where.append(None)
+                continue
+            if data not in seen:
+                seen[data] = size
+                blobs.append(data)
+                size += len(data)
+            where.append(seen[data])
+        return b"".join(blobs), where
+
+    marks = []
+    for rec in marray.MarkRecord:
+        data = _anchor_table(rec.MarkAnchor)
+        if data is None:
+            return None
+        marks.append((rec.Class, data))
+    m_anchors, m_at = anchors_block(d for _c, d in marks)
+    m_head = 2 + 4 * len(marks)
+    mark_array = struct.pack(">H", len(marks)) + b"".join(
+        struct.pack(">HH", c, m_head + at) for (c, _d), at in zip(marks, m_at, strict=True)
+    )
+    mark_array += m_anchors
+    cells = []
+    for rec in brecords:
+        if len(rec) != n_class:
+            return None
+        for a in rec:
+            data = _anchor_table(a) if a is not None else None
+            if a is not None and data is None:
+                return None
+            cells.append(data)
+    b_anchors, b_at = anchors_block(cells)
+    b_head = 2 + 2 * len(cells)
+    offsets = [0 if at is None else b_head + at for at in b_at]
+    if max(offsets, default=0) > 0xFFFF or m_head + len(m_anchors) > 0xFFFF:
+        return None
+    base_array = struct.pack(f">H{len(offsets)}H", len(brecords), *offsets) + b_anchors
+    mcov_data, bcov_data = _coverage_data(mids), _coverage_data(bids)
+    at_mcov = 12
+    at_bcov = at_mcov + len(mcov_data)
+    at_marray = at_bcov + len(bcov_data)
+    at_barray = at_marray + len(mark_array)
+    if at_barray > 0xFFFF:
+        return None
+    head = struct.pack(">6H", 1, at_mcov, at_bcov, n_class, at_marray, at_barray)
+    return head + mcov_data + bcov_data + mark_array + base_array
+
+
+def _mark_lookup_data(lookup, glyph_map: dict[str, int]) -> bytes | None:
+    """A lookup of type 4 (mark to base) or 6 (mark to mark) as bytes (:func:`_mark_subtable_data`
+    per subtable, the mark filtering set after the offsets when the flag asks for one), or None
+    when it is another lookup or does not fit."""
+    import struct
+
+    if lookup.LookupType not in (4, 6):
+        return None
+    subtables = [_mark_subtable_data(st, glyph_map) for st in lookup.SubTable]
+    if not subtables or any(d is None for d in subtables):
+        return None
+    flag = lookup.LookupFlag
+    filtered = bool(flag & 0x0010)
+    head = 6 + 2 * len(subtables) + (2 if filtered else 0)
+    offsets, at = [], head
+    for data in subtables:
+        offsets.append(at)
+        at += len(data)
+    if offsets[-1] > 0xFFFF:
+        return None
+    out = struct.pack(f">3H{len(offsets)}H", lookup.LookupType, flag, len(subtables), *offsets)
+    if filtered:
+        out += struct.pack(">H", lookup.MarkFilteringSet)
+    return out + b"".join(subtables)
 
 
 def _class_order(classes: list[list[str]], members) -> list[int]:
@@ -300,13 +475,23 @@ def _pair_pos_data(kc: KernClasses, rows: list[int], glyph_map: dict[str, int]) 
     return head + cells.tobytes() + coverage + cd1 + cd2
 
 
-def gpos_data(kc: KernClasses, glyph_map: dict[str, int]) -> bytes | None:
+def _features(tags: list[str]) -> list[tuple[str, list[int]]]:
+    """``(feature tag, lookup indices)`` of lookups tagged ``tags``, one feature per tag, the
+    features sorted by tag (as a FeatureList must be), each listing its lookups in order."""
+    return [(t, [k for k, u in enumerate(tags) if u == t]) for t in sorted(set(tags))]
+
+
+def gpos_data(
+    kc: KernClasses, glyph_map: dict[str, int], extra: list[tuple[str, bytes]] = (), kern_flag: int = 0
+) -> bytes | None:
     """The bytes of the ``GPOS`` table :func:`build_gpos_fonttools` builds (version 1.0;
-    ``DFLT`` script, default language, one ``kern`` feature, one lookup of type 2 whose
-    subtables are those of :func:`subtable_rows`), or None when it does not fit in
-    16-bit offsets and glyph ids (fontTools then builds it, with extension lookups
-    if it must).  Each subtable is followed by its coverage and class definitions;
-    nothing is shared between subtables (no two have the same)."""
+    ``DFLT`` script, default language, one feature per tag (:func:`_features`): first the
+    ``kern`` feature's lookup of type 2, flag ``kern_flag``, whose subtables are those of
+    :func:`subtable_rows`, then the compiled lookups ``extra`` (``(feature tag, bytes)``), or
+    None when it does not fit in 16-bit offsets and glyph ids (fontTools then builds it, with
+    extension lookups if it must), or when there is nothing to put in it.  Each subtable is
+    followed by its coverage and class definitions; nothing is shared between subtables (no
+    two have the same)."""
     import struct
 
     if glyph_map and max(glyph_map.values()) > 0xFFFF:
@@ -318,26 +503,51 @@ def gpos_data(kc: KernClasses, glyph_map: dict[str, int]) -> bytes | None:
             return None
         if data:
             subtables.append(data)
-    if not subtables:
+    lookups = []
+    if subtables:
+        head = 6 + 2 * len(subtables)
+        offsets, at = [], head
+        for data in subtables:
+            offsets.append(at)
+            at += len(data)
+        if offsets[-1] > 0xFFFF:
+            return None
+        kern = struct.pack(f">3H{len(offsets)}H", 2, kern_flag, len(subtables), *offsets) + b"".join(subtables)
+        lookups.append(("kern", kern))
+    lookups += list(extra)
+    if not lookups:
         return None
-    script_list = struct.pack(">H4sH", 1, b"DFLT", 8) + struct.pack(">HH", 4, 0) + struct.pack(">HHHH", 0, 0xFFFF, 1, 0)
-    feature_list = struct.pack(">H4sH", 1, b"kern", 8) + struct.pack(">HHH", 0, 1, 0)
-    lookup_head = 6 + 2 * len(subtables)
-    offsets, at = [], lookup_head
-    for data in subtables:
+    features = _features([tag for tag, _ in lookups])
+    nf = len(features)
+    script_list = (
+        struct.pack(">H4sH", 1, b"DFLT", 8)
+        + struct.pack(">HH", 4, 0)
+        + struct.pack(f">HHH{nf}H", 0, 0xFFFF, nf, *range(nf))
+    )
+    records, tables = [], []
+    at = 2 + 6 * nf
+    for tag, indices in features:
+        records.append(struct.pack(">4sH", tag.encode("ascii"), at))
+        tables.append(struct.pack(f">HH{len(indices)}H", 0, len(indices), *indices))
+        at += 4 + 2 * len(indices)
+    feature_list = struct.pack(">H", nf) + b"".join(records) + b"".join(tables)
+    n = len(lookups)
+    at, offsets = 2 + 2 * n, []
+    for _, data in lookups:
         offsets.append(at)
         at += len(data)
     if offsets[-1] > 0xFFFF:
         return None
-    lookup = struct.pack(f">3H{len(offsets)}H", 2, 0, len(subtables), *offsets) + b"".join(subtables)
-    lookup_list = struct.pack(">HH", 1, 4) + lookup
+    lookup_list = struct.pack(f">H{n}H", n, *offsets) + b"".join(data for _, data in lookups)
     sl = 10
     fl = sl + len(script_list)
     ll = fl + len(feature_list)
+    if ll > 0xFFFF:
+        return None
     return struct.pack(">HHHHH", 1, 0, sl, fl, ll) + script_list + feature_list + lookup_list
 
 
-def build_gpos_fonttools(kc: KernClasses, glyph_map: dict[str, int]):
+def build_gpos_fonttools(kc: KernClasses, glyph_map: dict[str, int], extra=(), kern_flag: int = 0):
     """The ``GPOS`` table of :func:`build_gpos` (fontTools ``table_G_P_O_S_``) built
     with ``fontTools.otlLib.builder`` and compiled by fontTools on save: what
     :func:`gpos_data` serialises, and the way when it cannot."""
@@ -353,28 +563,35 @@ def build_gpos_fonttools(kc: KernClasses, glyph_map: dict[str, int]):
                 pairs[(tuple(kc.left[i]), tuple(kc.right[j]))] = (buildValue({"XAdvance": int(kc.values[i, j])}), None)
         if pairs:
             subtables.append(buildPairPosClassesSubtable(pairs, glyph_map, valueFormat1=4, valueFormat2=0))
-    lookup = buildLookup(subtables, table="GPOS")
+    lookups = []
+    if subtables:
+        lookups.append(("kern", buildLookup(subtables, flags=kern_flag, table="GPOS")))
+    lookups += [(tag, lookup) for tag, lookup in extra]
+    features = _features([tag for tag, _ in lookups])
 
     gpos = ot.GPOS()
     gpos.Version = 0x00010000
     gpos.LookupList = ot.LookupList()
-    gpos.LookupList.Lookup = [lookup]
-    gpos.LookupList.LookupCount = 1
-    feature = ot.Feature()
-    feature.FeatureParams = None
-    feature.LookupListIndex = [0]
-    feature.LookupCount = 1
-    record = ot.FeatureRecord()
-    record.FeatureTag = "kern"
-    record.Feature = feature
+    gpos.LookupList.Lookup = [lookup for _, lookup in lookups]
+    gpos.LookupList.LookupCount = len(lookups)
+    records = []
+    for tag, indices in features:
+        feature = ot.Feature()
+        feature.FeatureParams = None
+        feature.LookupListIndex = indices
+        feature.LookupCount = len(indices)
+        record = ot.FeatureRecord()
+        record.FeatureTag = tag
+        record.Feature = feature
+        records.append(record)
     gpos.FeatureList = ot.FeatureList()
-    gpos.FeatureList.FeatureRecord = [record]
-    gpos.FeatureList.FeatureCount = 1
+    gpos.FeatureList.FeatureRecord = records
+    gpos.FeatureList.FeatureCount = len(records)
     langsys = ot.LangSys()
     langsys.LookupOrder = None
     langsys.ReqFeatureIndex = 0xFFFF
-    langsys.FeatureIndex = [0]
-    langsys.FeatureCount = 1
+    langsys.FeatureIndex = list(range(len(records)))
+    langsys.FeatureCount = len(records)
     script = ot.Script()
     script.DefaultLangSys = langsys
     script.LangSysRecord = []

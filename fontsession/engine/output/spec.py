@@ -70,3 +70,14 @@ class FontSpec:
     #: Write the typographic family and subfamily (name IDs 16, 17) even for a style-linked
     #: style: a family's members (:mod:`fontsession.family`) name their family there too.
     typographic: bool = False
+    #: Letters kerned as another letter (``Ł`` as ``L``): ``(char, base, as left, as right)``;
+    #: the export puts each into its base's kerning classes — its left class where ``as left``
+    #: (the letter kerns as the left glyph of a pair as its base does), its right class where
+    #: ``as right`` — rather than writing every pair out.
+    kern_as: tuple[tuple[str, str, bool, bool], ...] = ()
+    #: Mark attachment (:mod:`.marks`), written as GPOS ``mark``/``mkmk`` features:
+    #: ``(combining char, class, x, y)`` per mark, ``(char, class, x, y)`` per base
+    #: letter, and ``(combining char, class, x, y)`` where a mark takes the next one.
+    marks: tuple[tuple[str, str, float, float], ...] = ()
+    bases: tuple[tuple[str, str, float, float], ...] = ()
+    mark_bases: tuple[tuple[str, str, float, float], ...] = ()

@@ -26,6 +26,7 @@ Pure: no store, no files.
 
 from __future__ import annotations
 
+from collections import OrderedDict
 from collections.abc import Sequence
 
 import numpy as np
@@ -269,23 +270,46 @@ def shape_bounds(
             return None
         a = np.array(boxes)
         return float(a[:, 0].min()), float(a[:, 1].min()), float(a[:, 2].max()), float(a[:, 3].max())
+    got = _BOXES.get(id(shape))
+    if got is not None and got[0] is shape:
+        _BOXES.move_to_end(id(shape))
+        return got[1]
     if shape.outline is not None:
         pen = BoundsPen(None)
         draw_contours(list(shape.outline), pen)
-        return pen.bounds
-    pts = [np.asarray(c, dtype=np.float64) for c in shape.contours if len(c)]
-    if not pts:
-        return None
-    allp = np.vstack(pts)
-    x0, y0 = allp.min(axis=0)
-    x1, y1 = allp.max(axis=0)
-    return float(x0), float(y0), float(x1), float(y1)
+        box = pen.bounds
+    else:
+        pts = [np.asarray(c, dtype=np.float64) for c in shape.contours if len(c)]
+        if pts:
+            allp = np.vstack(pts)
+            x0, y0 = allp.min(axis=0)
+            x1, y1 = allp.max(axis=0)
+            box = float(x0), float(y0), float(x1), float(y1)
+        else:
+            box = None
+    # a font's glyphs are measured again and again (every composite, every anchor): remembered
+    # by identity (a GlyphShape is immutable; the entry holds it, so its id is not reused)
+    _BOXES[id(shape)] = (shape, box)
+    while len(_BOXES) > _BOXES_MAX:
+        _BOXES.popitem(last=False)
+    return box
+
+
+#: The ink boxes :func:`shape_bounds` remembers: the simple glyphs of a few fonts.
+_BOXES_MAX = 1024
+_BOXES: OrderedDict = OrderedDict()
 
 
 def dotless(i: GlyphShape, char: str = "\u0131") -> GlyphShape | None:
     """``ı`` from a generated ``i``: the same contours without the dot (the
-    contour lying wholly above all the others)."""
-    if i.outline is not None or len(i.contours) < 2:
+    contour lying wholly above all the others); from an example's ``i``, its
+    outline without that contour."""
+    if i.outline is not None:
+        got = _outline_dot(i)
+        if got is None:
+            return None
+        return GlyphShape(char, (), i.advance, outline=tuple(call for c in got[1] for call in c))
+    if len(i.contours) < 2:
         return None
     tops = [float(np.min(np.asarray(c)[:, 1])) for c in i.contours]
     k = int(np.argmax(tops))
@@ -294,6 +318,16 @@ def dotless(i: GlyphShape, char: str = "\u0131") -> GlyphShape | None:
         return None
     corners = None if i.corners is None else tuple(m for j, m in enumerate(i.corners) if j != k)
     return GlyphShape(char, tuple(rest), i.advance, corners)
+
+
+#: Where an ogonek goes when no weighted template places one: its ink centre this far (cap
+#: heights) from the base's right edge, its top this far above the base's bottom — the median of
+#: the 104 ogonek letters of the bundled templates (2026-12-22).
+OGONEK_PLACEMENT = (-0.164, 0.037)
+
+#: Marks set beside their base's stem (``ŀ``'s middle dot, ``ď``'s vertical caron): where no
+#: weighted template places one, this gap (cap heights) right of the base's ink.
+_BESIDE = {"\u00b7": 0.06, "\u0315": 0.03}
 
 
 def composites(
@@ -316,11 +350,414 @@ def composites(
             continue
         p = placements.get(ch)
         below = mark in BELOW
-        dx, dy = (p[2], p[3]) if p is not None and (p[0], p[1]) == parts else (0.0, (-1 if below else 1) * DEFAULT_GAP)
+        placed = p is not None and (p[0], p[1]) == parts
+        dx, dy = (p[2], p[3]) if placed else (0.0, (-1 if below else 1) * DEFAULT_GAP)
         tx = 0.5 * (bb[0] + bb[2]) + dx * cap_height - 0.5 * (mb[0] + mb[2])
-        if below:
+        if not placed and mark in _BESIDE:  # no template to follow: beside the stem, as drawn
+            tx = bb[2] + _BESIDE[mark] * cap_height - mb[0]
+            ty = 0.0 if mark == "\u00b7" else bb[3] - mb[3]
+        elif not placed and mark == "\u02db":  # under the right of the base, into it, as usual
+            ox, oy = OGONEK_PLACEMENT
+            tx = bb[2] + ox * cap_height - 0.5 * (mb[0] + mb[2])
+            ty = bb[1] + oy * cap_height - mb[3]
+        elif below:
             ty = bb[1] + dy * cap_height - mb[3]
         else:
             ty = bb[3] + dy * cap_height - mb[1]
-        out[ch] = GlyphShape(ch, (), shapes[base].advance, components=((base, 0.0, 0.0), (mark, tx, ty)))
+        advance = shapes[base].advance
+        if mark in _BESIDE:  # a mark right of the stem keeps half the base's right side bearing
+            advance = max(advance, tx + mb[2] + 0.5 * max(advance - bb[2], 0.0))
+        out[ch] = GlyphShape(ch, (), advance, components=((base, 0.0, 0.0), (mark, tx, ty)))
+    return out
+
+
+# -- Latin Extended-A: new marks, barred letters, combining marks, kerning by base -------------------
+
+
+def _split_outline(outline) -> list[tuple]:
+    """An outline's pen calls, contour by contour."""
+    out, cur = [], []
+    for op, pts in outline:
+        cur.append((op, pts))
+        if op in ("closePath", "endPath"):
+            out.append(tuple(cur))
+            cur = []
+    if cur:
+        out.append(tuple(cur))
+    return out
+
+
+def _outline_dot(shape: GlyphShape) -> tuple[tuple, list[tuple]] | None:
+    """``(dot, rest)`` of an outline glyph (an example's ``i``): the contour lying wholly above all
+    the others, and the others; None when there is no such one."""
+    contours = _split_outline(shape.outline)
+    if len(contours) < 2:
+        return None
+    boxes = []
+    for c in contours:
+        pen = BoundsPen(None)
+        draw_contours(list(c), pen)
+        boxes.append(pen.bounds)
+    if any(b is None for b in boxes):
+        return None
+    k = int(np.argmax([b[1] for b in boxes]))
+    if boxes[k][1] <= max(b[3] for j, b in enumerate(boxes) if j != k):
+        return None
+    return contours[k], [c for j, c in enumerate(contours) if j != k]
+
+
+def tittle(i: GlyphShape, char: str = "\u02d9") -> GlyphShape | None:
+    """``˙`` (dot above) from a generated ``i``: its dot (the contour lying wholly above all the
+    others), on an advance of the dot's width and the ``i``'s left side bearing either side."""
+    if i.outline is not None:
+        from fontsession.engine.glyphs.outline import map_points
+
+        got, box = _outline_dot(i), shape_bounds(i)
+        if got is None or box is None:
+            return None
+        pen = BoundsPen(None)
+        draw_contours(list(got[0]), pen)
+        side, dx = max(box[0], 0.0), max(box[0], 0.0) - pen.bounds[0]
+        dot = map_points(got[0], lambda p: (p[0] + dx, p[1]))
+        return GlyphShape(char, (), pen.bounds[2] - pen.bounds[0] + 2 * side, outline=dot)
+    if len(i.contours) < 2:
+        return None
+    tops = [float(np.min(np.asarray(c)[:, 1])) for c in i.contours]
+    k = int(np.argmax(tops))
+    rest = [c for j, c in enumerate(i.contours) if j != k]
+    if tops[k] <= max(float(np.max(np.asarray(c)[:, 1])) for c in rest):
+        return None
+    dot = np.asarray(i.contours[k], dtype=np.float64)
+    box = shape_bounds(i)
+    side = max(box[0], 0.0) if box is not None else 0.0
+    dot = dot + np.array([side - float(dot[:, 0].min()), 0.0])
+    corners = None if i.corners is None else (i.corners[k],)
+    return GlyphShape(char, (dot,), float(dot[:, 0].max()) + side, corners)
+
+
+def blend_bars(facts: Sequence[dict | None], weights) -> dict[str, tuple[float, ...]]:
+    """barred char → its bar ``(e0, e1, y0, y1, t)`` (:func:`~fontsession.engine.glyphs.extended.bars`),
+    blended over the weighted templates that have it."""
+    items = _weighted(facts, weights)
+    acc: dict[str, list] = {}
+    for w, f in items:
+        for ch, bar in (f.get("bars") or {}).items():
+            if len(bar) != 5:
+                continue
+            a = acc.setdefault(ch, [np.zeros(5), 0.0])
+            a[0] += w * np.asarray(bar, dtype=np.float64)
+            a[1] += w
+    return {ch: tuple(float(v) for v in a[0] / a[1]) for ch, a in acc.items() if a[1] > 0}
+
+
+#: Bars where no weighted template draws one (a folder of Latin-only fonts): the median over the
+#: bundled templates whose bar :func:`~fontsession.engine.glyphs.extended.bars` measures
+#: (2026-12-22, 20–36 of them a letter), ``(e0, e1, y0, y1, t)`` as :func:`blend_bars` gives
+#: them; the thickness is the font's hyphen's when it has one (the templates' bars are about as
+#: thick as their hyphens).
+DEFAULT_BARS = {
+    "\u00d0": (-0.102, 0.401, 0.508, 0.508, 0.088),
+    "\u0110": (-0.102, 0.401, 0.508, 0.508, 0.088),
+    "\u0111": (-0.402, 0.073, 0.82, 0.82, 0.074),
+    "\u0126": (-0.068, 0.065, 0.762, 0.762, 0.075),
+    "\u0127": (-0.062, 0.401, 0.812, 0.812, 0.073),
+    "\u0141": (-0.019, 0.438, 0.383, 0.646, 0.096),
+    "\u0142": (-0.209, 0.199, 0.418, 0.604, 0.094),
+    "\u0166": (-0.268, 0.263, 0.507, 0.507, 0.086),
+    "\u0167": (-0.234, 0.196, 0.443, 0.443, 0.072),
+}
+
+
+def barred(shapes: dict[str, GlyphShape], bars: dict[str, tuple[float, ...]], chars: str, cap_height: float):
+    """The barred letters of ``chars`` (``Ł ł Đ Ð đ Ħ ħ Ŧ ŧ``) as their generated base with a bar
+    placed, long and thick as the weighted templates draw theirs (:func:`blend_bars`); where the
+    bar reaches beyond the base's ink, the side bearing moves out with it."""
+    from fontsession.engine.glyphs.font_facts import BARRED
+
+    out = {}
+    hyphen = shapes.get("-")
+    hb = shape_bounds(hyphen) if hyphen is not None and not hyphen.components else None
+    for ch in chars:
+        spec, bar = BARRED.get(ch), bars.get(ch)
+        if bar is None and ch == "\u0110":  # Đ is drawn as Ð
+            bar = bars.get("\u00d0")
+        if bar is None and ch in DEFAULT_BARS:  # no weighted template has it: the usual bar,
+            bar = DEFAULT_BARS[ch]  # as thick as the font's hyphen where it has one
+            if hb is not None and hb[3] > hb[1]:
+                bar = (*bar[:4], (hb[3] - hb[1]) / cap_height)
+        if spec is None or bar is None or ch in shapes:
+            continue
+        base, ref0, ref1 = spec
+        g = shapes.get(base)
+        if g is None or g.components:
+            continue
+        bb = shape_bounds(g)
+        if bb is None or bb[3] <= 0:
+            continue
+        e0, e1, y0, y1, t = bar
+        at = {"l": bb[0], "r": bb[2], "c": 0.5 * (bb[0] + bb[2])}
+        x0, x1 = at[ref0] + e0 * cap_height, at[ref1] + e1 * cap_height
+        if not x1 - x0 > 0.02 * cap_height:
+            continue
+        ya, yb, h = y0 * bb[3], y1 * bb[3], 0.5 * t * cap_height
+        poly = np.array([(x0, ya - h), (x1, yb - h), (x1, yb + h), (x0, ya + h)], dtype=np.float64)
+        shift = max(bb[0] - x0, 0.0)
+        grow = shift + max(x1 - bb[2], 0.0)
+        if g.outline is not None:  # an example's outline, kept as given, with the bar drawn in
+            from fontsession.engine.glyphs.outline import map_points
+
+            bar_calls = (("moveTo", (tuple(poly[0]),)), *(("lineTo", (tuple(p),)) for p in poly[1:]), ("closePath", ()))
+            outline = map_points((*g.outline, *bar_calls), lambda p, s=shift: (p[0] + s, p[1]))
+            out[ch] = GlyphShape(ch, (), g.advance + grow, outline=outline)
+            continue
+        contours = tuple(np.asarray(c, dtype=np.float64) + np.array([shift, 0.0]) for c in (*g.contours, poly))
+        corners = None
+        if g.corners is not None:
+            corners = (*g.corners, np.ones(4, dtype=bool))
+        out[ch] = GlyphShape(ch, contours, g.advance + grow, corners)
+    return out
+
+
+#: The combining marks a font draws (each from a spacing mark, :func:`combining`).
+COMBINING_MARKS = frozenset(
+    "\u0300\u0301\u0302\u0303\u0304\u0306\u0307\u0308\u030a\u030b\u030c\u0312\u0315\u0326\u0327\u0328"
+)
+
+#: Letters set as two letters side by side: char → (left, right).
+PAIRS = {"\u0132": ("I", "J"), "\u0133": ("i", "j"), "\u0149": ("\u2019", "n")}
+
+
+def pairs(shapes: dict[str, GlyphShape], chars: str) -> dict[str, GlyphShape]:
+    """``Ĳ ĳ ŉ`` as their two glyphs, one after the other (components)."""
+    out = {}
+    for ch in chars:
+        parts = PAIRS.get(ch)
+        if parts is None or ch in shapes or any(p not in shapes or shapes[p].components for p in parts):
+            continue
+        a, b = (shapes[p] for p in parts)
+        step = a.advance
+        box = shape_bounds(a)
+        if ch == "\u0149" and box is not None and box[2] < step:  # ’n: the apostrophe set close
+            step = box[2] + 0.5 * (step - box[2])
+        out[ch] = GlyphShape(ch, (), step + b.advance, components=((parts[0], 0.0, 0.0), (parts[1], step, 0.0)))
+    return out
+
+
+def combining(shapes: dict[str, GlyphShape], chars: str) -> dict[str, GlyphShape]:
+    """The combining marks of ``chars``: each the spacing mark it is drawn with
+    (:data:`~fontsession.engine.glyphs.font_facts.ACCENT_MARKS`) as a component, its ink centred
+    on the origin, on a zero advance; a mark that is its own glyph (the comma-like ones, which
+    have no spacing form: generated from their models) keeps its outline on a zero advance."""
+    from dataclasses import replace
+
+    from fontsession.engine.glyphs.font_facts import ACCENT_MARKS
+
+    out = {}
+    for ch in chars:
+        spacing = ACCENT_MARKS.get(ch)
+        if spacing is None:
+            continue
+        if spacing == ch:
+            if ch in shapes and not shapes[ch].components:
+                out[ch] = replace(shapes[ch], advance=0.0)
+            continue
+        if ch in shapes or spacing not in shapes or shapes[spacing].components:
+            continue
+        box = shape_bounds(shapes[spacing])
+        if box is None:
+            continue
+        out[ch] = GlyphShape(ch, (), 0.0, components=((spacing, -0.5 * (box[0] + box[2]), 0.0),))
+    return out
+
+
+def kern_base(char: str) -> str | None:
+    """The letter whose kerning ``char`` takes: an accented letter's base (``Ś`` → ``S``, ``ı``
+    under a mark → ``i``), a barred letter's (``Ł`` → ``L``), ``ŀ`` → ``l``; None for others."""
+    from fontsession.engine.glyphs.font_facts import BARRED
+
+    if char in BARRED:
+        return BARRED[char][0]
+    parts = decompose(char)
+    if parts is None:
+        return None
+    return {"\u0131": "i", "\u0237": "j"}.get(parts[0], parts[0])
+
+
+#: Letters whose mark reaches beyond the base's right side (the vertical caron, ``ŀ``'s dot): they
+#: take the base's kerning on their left side only.
+_RIGHT_MARKED = frozenset("\u010f\u013e\u013d\u0165\u013f\u0140")
+
+
+def kerning_bases(pairs_: dict[tuple[str, str], float], chars) -> tuple[tuple[str, str, bool, bool], ...]:
+    """``(letter, base, as left, as right)`` for every letter of ``chars`` that kerns as its base
+    (:func:`kern_base`, a base that is in ``chars`` too): ``Ł`` as ``L``, ``Ś`` as ``S``; ``as
+    left`` when it takes the base's pairs as the left glyph of a pair, ``as right`` as the right
+    one — on each side only where the templates' kerning ``pairs_`` gives the letter no pair of
+    its own, and as the left glyph never for ``ď ľ Ľ ť ŀ Ŀ``, whose mark stands out right.  The
+    export puts each letter into its base's kerning classes (``FontSpec.kern_as``): pairs of two
+    such letters (``Ł`` + ``Ť``) kern as their bases, and no pair is written out."""
+    present = set(chars)
+    lefts = {a for a, _ in pairs_}
+    rights = {b for _, b in pairs_}
+    out = []
+    for c in chars:
+        base = kern_base(c)
+        if base is None or base not in present or base == c:
+            continue
+        as_left = c not in lefts and c not in _RIGHT_MARKED and base in lefts
+        as_right = c not in rights and base in rights
+        if as_left or as_right:
+            out.append((c, base, as_left, as_right))
+    return tuple(out)
+
+
+def _built_letters() -> frozenset:
+    from fontsession.engine.glyphs.font_facts import BARRED
+
+    return frozenset(BARRED) | frozenset(PAIRS) | (COMBINING_MARKS - {"\u0312", "\u0315", "\u0326"})
+
+
+#: What :func:`~fontsession.pipeline.complete_font` makes from other glyphs before it borrows
+#: anything: the barred letters, ``Ĳ ĳ ŉ``, and the combining marks drawn with a spacing mark (the
+#: comma-like ones have no spacing form: they are their own glyphs, generated).
+BUILT_LETTERS = _built_letters()
+
+
+# -- marks no template has: drawn from the font's own glyphs -------------------------------------
+
+
+def _mapped(shape: GlyphShape, char: str, f) -> GlyphShape:
+    """``shape`` as ``char`` with every point ``p`` (an (n, 2) array of them) replaced by ``f(p)``."""
+    from dataclasses import replace
+
+    from fontsession.engine.glyphs.outline import map_points
+
+    if shape.outline is not None:
+        outline = map_points(shape.outline, lambda p: tuple(float(v) for v in f(np.asarray([p], float))[0]))
+        return replace(shape, char=char, outline=outline)
+    contours = tuple(f(np.asarray(c, dtype=np.float64)) for c in shape.contours)
+    return replace(shape, char=char, contours=contours)
+
+
+def _flipped(shape: GlyphShape, char: str, box, axis: int) -> GlyphShape:
+    """``shape`` mirrored about its ink box's middle line: ``axis`` 1 upside down, 0 left to right."""
+    mid = box[axis] + box[axis + 2]
+
+    def f(p):
+        q = p.copy()
+        q[:, axis] = mid - q[:, axis]
+        return q
+
+    return _mapped(shape, char, f)
+
+
+def _cup(ring: GlyphShape, char: str, box) -> GlyphShape | None:
+    """The lower half of ``ring``'s ink (a ``˘`` cut from ``˚``), or None."""
+    import pathops
+
+    if ring.outline is not None:
+        return None
+    path = pathops.Path()
+    pen = path.getPen()
+    for c in ring.contours:
+        pts = np.asarray(c, dtype=np.float64)
+        if len(pts) < 3:
+            continue
+        pen.moveTo(tuple(pts[0]))
+        for p in pts[1:]:
+            pen.lineTo(tuple(p))
+        pen.closePath()
+    half = pathops.Path()
+    pen = half.getPen()
+    y = 0.5 * (box[1] + box[3])
+    x0, y0, x1 = box[0] - 1, box[1] - 1, box[2] + 1
+    for p in ((x0, y0), (x1, y0), (x1, y), (x0, y)):
+        (pen.moveTo if p == (x0, y0) else pen.lineTo)(p)
+    pen.closePath()
+    try:
+        cut = pathops.op(path, half, pathops.PathOp.INTERSECTION, fix_winding=True)
+    except pathops.PathOpsError:
+        return None
+    from fontTools.pens.recordingPen import RecordingPen
+
+    rec = RecordingPen()
+    cut.draw(rec)
+    contours, points = [], []
+    for op, pts in rec.value:
+        if op == "moveTo":
+            points = [pts[0]]
+        elif op in ("lineTo", "curveTo", "qCurveTo"):
+            points.append(pts[-1])
+        elif op in ("closePath", "endPath") and len(points) >= 3:
+            contours.append(np.asarray(points, dtype=np.float64))
+    if not contours:
+        return None
+    return GlyphShape(char, tuple(contours), ring.advance)
+
+
+def _doubled(acute: GlyphShape, char: str, box) -> GlyphShape:
+    """Two of ``acute`` side by side (``˝``), overlapping by a quarter of its ink width."""
+    from dataclasses import replace
+
+    step = 0.75 * (box[2] - box[0])
+    if acute.outline is not None:
+        from fontsession.engine.glyphs.outline import map_points
+
+        moved = map_points(acute.outline, lambda p: (p[0] + step, p[1]))
+        return replace(acute, char=char, outline=(*acute.outline, *moved), advance=acute.advance + step)
+    moved = tuple(np.asarray(c, dtype=np.float64) + np.array([step, 0.0]) for c in acute.contours)
+    corners = None if acute.corners is None else (*acute.corners, *acute.corners)
+    return GlyphShape(char, (*acute.contours, *moved), acute.advance + step, corners)
+
+
+#: Marks no weighted template draws, each from a glyph of the font's own (what it is drawn
+#: from, how): the caron a circumflex upside down, the breve the lower half of the ring, the
+#: ogonek a cedilla mirrored, the double acute two acutes, the dot above the full stop, the
+#: comma marks the comma and the quotes.
+FALLBACK_MARKS = {
+    "\u02c7": ("\u02c6", "flip"),
+    "\u02d8": ("\u02da", "cup"),
+    "\u02db": ("\u00b8", "mirror"),
+    "\u02dd": ("\u00b4", "double"),
+    "\u02d9": (".", "copy"),
+    "\u0326": (",", "copy"),
+    "\u0312": ("\u2018", "copy"),
+    "\u0315": ("\u2019", "copy"),
+}
+
+
+def fallback_marks(shapes: dict[str, GlyphShape], chars: str) -> dict[str, GlyphShape]:
+    """The marks of ``chars`` (:data:`FALLBACK_MARKS`) that ``shapes`` lacks, drawn from the
+    font's own glyphs: what a font whose templates have no such mark (a folder of Latin-only
+    fonts) puts on its Central European letters rather than nothing."""
+    from dataclasses import replace
+
+    out = {}
+    for ch in chars:
+        how = FALLBACK_MARKS.get(ch)
+        if how is None or ch in shapes:
+            continue
+        source, kind = how
+        g = shapes.get(source)
+        if g is None or g.components:
+            continue
+        box = shape_bounds(g)
+        if box is None:
+            continue
+        if kind == "flip":
+            out[ch] = _flipped(g, ch, box, 1)
+        elif kind == "mirror":
+            out[ch] = _flipped(g, ch, box, 0)
+        elif kind == "cup":
+            got = _cup(g, ch, box)
+            if got is not None:
+                out[ch] = got
+        elif kind == "double":
+            out[ch] = _doubled(g, ch, box)
+        else:
+            out[ch] = replace(g, char=ch)
+            high = shapes.get("\u00a8")  # the full stop raised to the dieresis' dots
+            hb = shape_bounds(high) if ch == "\u02d9" and high is not None and not high.components else None
+            if hb is not None:
+                out[ch] = _mapped(out[ch], ch, lambda p, dy=hb[1] - box[1]: p + np.array([0.0, dy]))
     return out

@@ -155,3 +155,104 @@ def test_shifting_an_all_off_curve_contour_keeps_its_implied_point():
     moved = shifted(GlyphShape("o", (), 20.0, outline=circle), 5.0, 30.0)
     assert moved.advance == 30.0
     assert moved.outline[0][1] == ((15, 0), (15, 10), (5, 10), (5, 0), None)
+
+
+# -- Latin Extended-A ------------------------------------------------------------------------
+
+
+def _box_glyph(char, x0, y0, x1, y1, advance):
+    return GlyphShape(char, (np.array([[x0, y0], [x1, y0], [x1, y1], [x0, y1]], float),), advance)
+
+
+def test_marks_no_template_has_are_drawn_from_the_fonts_own():
+    from fontsession.engine.output.typesetting import fallback_marks
+
+    t = np.linspace(0, 2 * np.pi, 64, endpoint=False)
+    ring = np.stack([150 + 60 * np.cos(t), 620 + 60 * np.sin(t)], axis=1)
+    shapes = {
+        "\u02c6": GlyphShape("\u02c6", (np.array([[0, 560], [100, 700], [200, 560], [100, 620.0]]),), 260.0),
+        "\u02da": GlyphShape("\u02da", (ring, ring[::-1] * 0.5 + np.array([75, 310])), 300.0),
+        "\u00b8": _box_glyph("\u00b8", 50, -200, 120, 0, 200),
+        "\u00b4": _box_glyph("\u00b4", 60, 560, 140, 700, 200),
+        ".": _box_glyph(".", 40, 0, 120, 80, 160),
+        "\u00a8": _box_glyph("\u00a8", 40, 580, 200, 660, 240),
+        ",": _box_glyph(",", 40, -120, 120, 80, 160),
+        "\u2018": _box_glyph("\u2018", 40, 500, 120, 700, 160),
+        "\u2019": _box_glyph("\u2019", 40, 500, 120, 700, 160),
+    }
+    got = fallback_marks(shapes, "\u02c7\u02d8\u02db\u02dd\u02d9\u0326\u0312\u0315")
+    assert set(got) == set("\u02c7\u02d8\u02db\u02dd\u02d9\u0326\u0312\u0315")
+    caron = np.asarray(got["\u02c7"].contours[0])  # the circumflex upside down: its point at the bottom
+    assert caron[1].tolist() == [100, 560] and shape_bounds(got["\u02c7"]) == shape_bounds(shapes["\u02c6"])
+    breve = shape_bounds(got["\u02d8"])  # the ring's lower half
+    assert breve[1] == pytest.approx(560, abs=0.5) and breve[3] == pytest.approx(620, abs=0.5)
+    assert shape_bounds(got["\u02db"]) == shape_bounds(shapes["\u00b8"])
+    assert len(got["\u02dd"].contours) == 2 and got["\u02dd"].advance == pytest.approx(260)
+    assert shape_bounds(got["\u02d9"])[1] == 580  # the full stop raised to the dieresis
+    assert fallback_marks({**shapes, **got}, "\u02c7") == {}  # a mark the font has stays its own
+
+
+def test_ij_and_n_apostrophe_are_their_two_glyphs():
+    from fontsession.engine.output.typesetting import pairs
+
+    shapes = {c: _box_glyph(c, 20, 0, 80, 500, 100) for c in "IJijn\u2019"}
+    got = pairs(shapes, "\u0132\u0133\u0149")
+    assert got["\u0149"].components == (("\u2019", 0.0, 0.0), ("n", 90.0, 0.0))  # ’ closer: half its right side
+    assert got["\u0132"].advance == 200
+
+
+def test_the_new_letters_kern_as_their_bases():
+    from fontsession.engine.output.typesetting import kerning_bases
+
+    pairs_ = {("L", "T"): -0.1, ("T", "o"): -0.08, ("A", "T"): -0.05, ("T", "\u0105"): -0.02}
+    got = {c: (b, left, right) for c, b, left, right in kerning_bases(pairs_, "LTAoa\u0141\u0164\u00f3\u0105\u013d")}
+    assert got["\u0141"] == ("L", True, False)  # Ł as L where L is the left glyph (L kerns as no right glyph)
+    assert got["\u0164"] == ("T", True, True)  # Ť as T on both sides
+    assert got["\u00f3"] == ("o", False, True)  # ó as o
+    assert "\u0105" not in got  # ą: the templates kern it themselves (and a kerns with nothing)
+    assert "\u013d" not in got  # Ľ: its caron stands out right (and L kerns as no right glyph)
+
+
+def _calls(*rects):
+    out = []
+    for x0, y0, x1, y1 in rects:  # counter-clockwise, as FontSource gives an example's outline
+        out += [("moveTo", ((x0, y0),)), ("lineTo", ((x1, y0),)), ("lineTo", ((x1, y1),)), ("lineTo", ((x0, y1),))]
+        out.append(("closePath", ()))
+    return tuple(out)
+
+
+def test_an_examples_l_and_i_give_their_barred_dotless_and_dot_forms_too():
+    """The example characters are kept as given (outlines, not contours): Ł from an example's
+    L is that outline with the bar drawn in, ı and ˙ that i's outline without and with only
+    its dot — not a template's glyphs."""
+    from fontsession.engine.output.typesetting import barred, tittle
+
+    ell = GlyphShape("L", (), 500.0, outline=_calls((60, 0, 140, 700), (60, 0, 450, 80)))
+    got = barred({"L": ell}, {"\u0141": (-0.03, 0.25, 0.45, 0.6, 0.07)}, "\u0141", 700.0)["\u0141"]
+    assert got.outline is not None and len(got.outline) == 15  # the L's two rectangles and the bar
+    # the bar starts 0.03 cap left of the stem: the whole letter moves right by that, its advance grows
+    x0, y0, x1, y1 = shape_bounds(got)
+    assert (x0, x1) == pytest.approx((60, 450 + 21)) and got.advance == pytest.approx(500 + 21)
+    i = GlyphShape("i", (), 200.0, outline=_calls((50, 0, 130, 500), (55, 600, 125, 680)))
+    assert shape_bounds(dotless(i)) == (50, 0, 130, 500) and dotless(i).advance == 200
+    dot = tittle(i)
+    assert shape_bounds(dot) == (50, 600, 120, 680) and dot.advance == pytest.approx(170)
+
+
+def test_without_templates_for_them_the_barred_letters_take_the_usual_bar_and_the_ogonek_hangs_right():
+    """A folder of Latin-only fonts has no Ł or ą to measure: Ł is the base with the bundled
+    templates' median bar, as thick as the font's hyphen, and an ogonek sits under the right
+    of its base, into it, as the templates' median puts it."""
+    from fontsession.engine.output.typesetting import OGONEK_PLACEMENT, barred
+
+    ell = _box_glyph("L", 60, 0, 140, 700, 500)
+    hyphen = _box_glyph("-", 40, 250, 260, 320, 300)
+    got = barred({"L": ell, "-": hyphen}, {}, "\u0141", 700.0)["\u0141"]
+    bar = np.asarray(got.contours[-1])
+    assert bar[:, 1].max() - bar[:, 1].min() == pytest.approx(70 + abs(0.649 - 0.396) * 700, abs=1)
+    a = _box_glyph("a", 40, 0, 440, 500, 480)
+    ogonek = _box_glyph("\u02db", 10, -200, 110, 20, 140)
+    made = composites({"a": a, "\u02db": ogonek}, {}, "\u0105", 700.0)["\u0105"]
+    (_, _, _), (_, tx, ty) = made.components
+    assert 60 + tx == pytest.approx(440 + OGONEK_PLACEMENT[0] * 700)  # its centre from a's right edge
+    assert 20 + ty == pytest.approx(OGONEK_PLACEMENT[1] * 700)  # its top into a's bottom
