@@ -15,8 +15,9 @@ whole font units (as the font is written), all as zigzag varints, zlib — about
 font, where the first format (``FSS1``: first differences as int32 byte planes) took
 82 KB.  Besides the glyphs the header holds everything else of the spec the font is
 written from: the accented letters' components, the kerning pairs' characters, the
-weight and width classes, the italic angle, the mark attachment (anchors) and the
-letters kerned as their bases.  ``FSS2`` and ``FSS1`` snapshots (of
+weight and width classes, the italic angle, the mark attachment (the anchors' characters
+and classes; their positions in whole font units after the kerning values) and the letters
+kerned as their bases.  ``FSS2`` and ``FSS1`` snapshots (of
 sessions written before 2026-12-19) still read; they held none of that, so their
 fonts come out as they always did, without kerning or accented letters.
 """
@@ -85,10 +86,14 @@ def encode(spec: FontSpec) -> bytes:
         "kern_right": "".join(b for _, b, _ in kern),
         "glyphs": glyphs,
     }
-    for name in _ANCHORS:  # mark attachment (engine.output.marks): (char, class, x, y) each
+    anchor_xy = []
+    for name in _ANCHORS:  # mark attachment (engine.output.marks): chars and classes here, x y below
         rows = getattr(spec, name)
         if rows:
-            head[name] = [[ch, cls, float(x), float(y)] for ch, cls, x, y in rows]
+            if any(not (isinstance(ch, str) and len(ch) == 1) or cls not in _CLASS_CODE for ch, cls, _x, _y in rows):
+                raise StoreError("an anchor is not (char, class, x, y)")
+            head[name] = {"chars": "".join(r[0] for r in rows), "classes": "".join(_CLASS_CODE[r[1]] for r in rows)}
+            anchor_xy += [v for _ch, _cls, x, y in rows for v in (x, y)]
     if spec.kern_as:  # letters kerned as their bases (Ł as L)
         head["kern_as"] = [[c, b, bool(left), bool(right)] for c, b, left, right in spec.kern_as]
     if any(not (isinstance(a, str) and len(a) == 1 and isinstance(b, str) and len(b) == 1) for a, b, _ in kern):
@@ -99,6 +104,10 @@ def encode(spec: FontSpec) -> bytes:
     except (TypeError, ValueError, OverflowError):
         raise StoreError("a kerning value is not a number") from None
     coords.append(np.array(values, dtype=np.int64))
+    try:  # the anchors in whole font units too, as the font is written
+        coords.append(np.array([otRound(float(v)) for v in anchor_xy], dtype=np.int64))
+    except (TypeError, ValueError, OverflowError):
+        raise StoreError("an anchor's position is not a number") from None
     flat = np.concatenate(coords)
     if flat.size and np.abs(flat).max() >= 2**31:
         raise StoreError("a generated glyph is too large to store")
@@ -158,13 +167,14 @@ def decode(data: bytes) -> FontSpec:
         n_kern = len(head.get("kern_left", ""))
         if len(head.get("kern_right", "")) != n_kern:
             raise ValueError("its kerning pairs do not match")
-        if len(flat) != 2 * sum(sum(g["sizes"]) for g in head["glyphs"]) + n_kern:
+        n_anchors = sum(len(_anchor_head(head, name)["chars"]) for name in _ANCHORS)
+        if len(flat) != 2 * sum(sum(g["sizes"]) for g in head["glyphs"]) + n_kern + 2 * n_anchors:
             raise ValueError("its coordinates do not match its glyphs")
     except (zlib.error, ValueError, KeyError, TypeError) as exc:
         raise StoreError(f"the revision's snapshot is damaged ({exc})") from None
     try:
-        shapes, kerning = _glyphs(head, flat, magic != _MAGIC_V1)
-        anchors = _anchors(head)
+        shapes, kerning, pos = _glyphs(head, flat, magic != _MAGIC_V1)
+        anchors = _anchors(head, flat[pos:])
     except (ValueError, KeyError, TypeError, IndexError) as exc:
         raise StoreError(f"the revision's snapshot is damaged ({exc})") from None
     return FontSpec(
@@ -190,13 +200,33 @@ def decode(data: bytes) -> FontSpec:
 _ANCHORS = ("marks", "bases", "mark_bases")
 
 
-def _anchors(head: dict) -> dict:
-    """The mark attachment and ``kern_as`` fields a header holds (none in snapshots older than
-    them)."""
-    out = {}
+#: An anchor class (engine.output.marks) as one letter of a header's string.
+_CLASS_CODE = {"top": "t", "bottom": "b", "cedilla": "c", "ogonek": "o", "topright": "r"}
+_CODE_CLASS = {v: k for k, v in _CLASS_CODE.items()}
+
+
+def _anchor_head(head: dict, name: str) -> dict:
+    """The ``{"chars", "classes"}`` of one anchor field of a header (empty when it has none)."""
+    got = head.get(name) or {"chars": "", "classes": ""}
+    if not isinstance(got, dict) or not isinstance(got.get("chars"), str) or not isinstance(got.get("classes"), str):
+        raise ValueError(f"its {name} are not characters and classes")
+    return got
+
+
+def _anchors(head: dict, xy: np.ndarray) -> dict:
+    """The mark attachment (``xy``: the numbers after the kerning, x y per anchor) and ``kern_as``
+    fields a header holds (none in snapshots older than them)."""
+    out, at = {}, 0
     for name in _ANCHORS:
-        rows = head.get(name) or []
-        out[name] = tuple((str(ch), str(cls), float(x), float(y)) for ch, cls, x, y in rows)
+        got = _anchor_head(head, name)
+        chars, classes = got["chars"], got["classes"]
+        if len(chars) != len(classes):
+            raise ValueError(f"its {name} do not match their classes")
+        rows = []
+        for ch, code in zip(chars, classes, strict=True):
+            rows.append((ch, _CODE_CLASS[code], float(xy[at]), float(xy[at + 1])))
+            at += 2
+        out[name] = tuple(rows)
     out["kern_as"] = tuple((str(c), str(b), bool(left), bool(right)) for c, b, left, right in head.get("kern_as") or [])
     return out
 
@@ -231,5 +261,8 @@ def _glyphs(head: dict, flat: np.ndarray, second: bool):
                 g["char"], tuple(contours), g["advance"], corners=corners, outline=outline, components=components
             )
         )
-    kerning = tuple(zip(head.get("kern_left", ""), head.get("kern_right", ""), flat[pos:].tolist(), strict=True))
-    return tuple(shapes), kerning
+    n_kern = len(head.get("kern_left", ""))
+    kerning = tuple(
+        zip(head.get("kern_left", ""), head.get("kern_right", ""), flat[pos : pos + n_kern].tolist(), strict=True)
+    )
+    return tuple(shapes), kerning, pos + n_kern

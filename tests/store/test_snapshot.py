@@ -192,8 +192,12 @@ def test_the_mark_attachment_round_trips_and_older_snapshots_have_none():
         kern_as=(("\u00cd", "I", True, False),),
     )
     again = snapshot.decode(snapshot.encode(spec))
-    assert (again.marks, again.bases, again.mark_bases) == (spec.marks, spec.bases, spec.mark_bases)
+    # in whole font units, as the font is written (its anchors are rounded)
+    assert again.marks == (("\u0301", "top", 76.0, 560.0),)
+    assert again.bases == (("O", "top", 300.0, 760.0), ("O", "bottom", 300.0, -20.0))
+    assert again.mark_bases == (("\u0301", "top", 76.0, 760.0),)
     assert again.kern_as == spec.kern_as
+    assert snapshot.encode(again) == snapshot.encode(spec)
     plain = snapshot.decode(snapshot.encode(_spec()))
     assert plain.marks == plain.bases == plain.mark_bases == plain.kern_as == ()
 
@@ -202,7 +206,16 @@ def test_damaged_anchors_are_a_store_error():
     data = snapshot.encode(_spec())
     n = int.from_bytes(data[4:8], "little")
     head = json.loads(zlib.decompress(data[8 : 8 + n]))
-    head["marks"] = [["\u0301", "top", "nowhere"]]
-    head_z = zlib.compress(json.dumps(head).encode())
-    with pytest.raises(StoreError):
-        snapshot.decode(data[:4] + len(head_z).to_bytes(4, "little") + head_z + data[8 + n :])
+    for bad in (
+        [["\u0301", "top", "nowhere"]],
+        {"chars": "\u0301", "classes": "tt"},
+        {"chars": "\u0301", "classes": "?"},
+    ):
+        head["marks"] = bad
+        head_z = zlib.compress(json.dumps(head).encode())
+        with pytest.raises(StoreError):
+            snapshot.decode(data[:4] + len(head_z).to_bytes(4, "little") + head_z + data[8 + n :])
+    with pytest.raises(StoreError):  # and a spec whose anchor is not one
+        from dataclasses import replace
+
+        snapshot.encode(replace(_spec(), marks=(("\u0301", "sideways", 0.0, 0.0),)))

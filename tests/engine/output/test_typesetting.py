@@ -243,13 +243,14 @@ def test_without_templates_for_them_the_barred_letters_take_the_usual_bar_and_th
     """A folder of Latin-only fonts has no Ł or ą to measure: Ł is the base with the bundled
     templates' median bar, as thick as the font's hyphen, and an ogonek sits under the right
     of its base, into it, as the templates' median puts it."""
-    from fontsession.engine.output.typesetting import OGONEK_PLACEMENT, barred
+    from fontsession.engine.output.typesetting import DEFAULT_BARS, OGONEK_PLACEMENT, barred
 
     ell = _box_glyph("L", 60, 0, 140, 700, 500)
     hyphen = _box_glyph("-", 40, 250, 260, 320, 300)
     got = barred({"L": ell, "-": hyphen}, {}, "\u0141", 700.0)["\u0141"]
     bar = np.asarray(got.contours[-1])
-    assert bar[:, 1].max() - bar[:, 1].min() == pytest.approx(70 + abs(0.649 - 0.396) * 700, abs=1)
+    _e0, _e1, y0, y1, _t = DEFAULT_BARS["\u0141"]
+    assert bar[:, 1].max() - bar[:, 1].min() == pytest.approx(70 + abs(y1 - y0) * 700, abs=1)  # the hyphen's 70
     a = _box_glyph("a", 40, 0, 440, 500, 480)
     ogonek = _box_glyph("\u02db", 10, -200, 110, 20, 140)
     made = composites({"a": a, "\u02db": ogonek}, {}, "\u0105", 700.0)["\u0105"]
