@@ -375,25 +375,31 @@ def _mark_lookup_data(lookup, glyph_map: dict[str, int]) -> bytes | None:
     """A lookup of type 4 (mark to base) or 6 (mark to mark) as bytes (:func:`_mark_subtable_data`
     per subtable, the mark filtering set after the offsets when the flag asks for one), or None
     when it is another lookup or does not fit."""
-    import struct
 
     if lookup.LookupType not in (4, 6):
         return None
     subtables = [_mark_subtable_data(st, glyph_map) for st in lookup.SubTable]
     if not subtables or any(d is None for d in subtables):
         return None
-    flag = lookup.LookupFlag
-    filtered = bool(flag & 0x0010)
-    head = 6 + 2 * len(subtables) + (2 if filtered else 0)
+    filtering = lookup.MarkFilteringSet if lookup.LookupFlag & 0x0010 else None
+    return _lookup_data(lookup.LookupType, lookup.LookupFlag, subtables, filtering)
+
+
+def _lookup_data(kind: int, flag: int, subtables: list[bytes], filtering: int | None = None) -> bytes | None:
+    """A lookup table as bytes: its header, the offsets of ``subtables`` (already compiled), the
+    mark filtering set where there is one, the subtables; None when an offset does not fit."""
+    import struct
+
+    head = 6 + 2 * len(subtables) + (2 if filtering is not None else 0)
     offsets, at = [], head
     for data in subtables:
         offsets.append(at)
         at += len(data)
     if offsets[-1] > 0xFFFF:
         return None
-    out = struct.pack(f">3H{len(offsets)}H", lookup.LookupType, flag, len(subtables), *offsets)
-    if filtered:
-        out += struct.pack(">H", lookup.MarkFilteringSet)
+    out = struct.pack(f">3H{len(offsets)}H", kind, flag, len(subtables), *offsets)
+    if filtering is not None:
+        out += struct.pack(">H", filtering)
     return out + b"".join(subtables)
 
 
@@ -505,14 +511,9 @@ def gpos_data(
             subtables.append(data)
     lookups = []
     if subtables:
-        head = 6 + 2 * len(subtables)
-        offsets, at = [], head
-        for data in subtables:
-            offsets.append(at)
-            at += len(data)
-        if offsets[-1] > 0xFFFF:
+        kern = _lookup_data(2, kern_flag, subtables)
+        if kern is None:
             return None
-        kern = struct.pack(f">3H{len(offsets)}H", 2, kern_flag, len(subtables), *offsets) + b"".join(subtables)
         lookups.append(("kern", kern))
     lookups += list(extra)
     if not lookups:

@@ -300,6 +300,16 @@ _BOXES_MAX = 1024
 _BOXES: OrderedDict = OrderedDict()
 
 
+def _dot_index(contours) -> int | None:
+    """The contour of an ``i`` or ``j`` that lies wholly above all the others (its dot), or None."""
+    if len(contours) < 2:
+        return None
+    tops = [float(np.min(np.asarray(c)[:, 1])) for c in contours]
+    k = int(np.argmax(tops))
+    rest = [c for j, c in enumerate(contours) if j != k]
+    return k if tops[k] > max(float(np.max(np.asarray(c)[:, 1])) for c in rest) else None
+
+
 def dotless(i: GlyphShape, char: str = "\u0131") -> GlyphShape | None:
     """``ı`` from a generated ``i``: the same contours without the dot (the
     contour lying wholly above all the others); from an example's ``i``, its
@@ -309,13 +319,10 @@ def dotless(i: GlyphShape, char: str = "\u0131") -> GlyphShape | None:
         if got is None:
             return None
         return GlyphShape(char, (), i.advance, outline=tuple(call for c in got[1] for call in c))
-    if len(i.contours) < 2:
+    k = _dot_index(i.contours)
+    if k is None:
         return None
-    tops = [float(np.min(np.asarray(c)[:, 1])) for c in i.contours]
-    k = int(np.argmax(tops))
     rest = [c for j, c in enumerate(i.contours) if j != k]
-    if tops[k] <= max(float(np.max(np.asarray(c)[:, 1])) for c in rest):
-        return None
     corners = None if i.corners is None else tuple(m for j, m in enumerate(i.corners) if j != k)
     return GlyphShape(char, tuple(rest), i.advance, corners)
 
@@ -420,12 +427,8 @@ def tittle(i: GlyphShape, char: str = "\u02d9") -> GlyphShape | None:
         side, dx = max(box[0], 0.0), max(box[0], 0.0) - pen.bounds[0]
         dot = map_points(got[0], lambda p: (p[0] + dx, p[1]))
         return GlyphShape(char, (), pen.bounds[2] - pen.bounds[0] + 2 * side, outline=dot)
-    if len(i.contours) < 2:
-        return None
-    tops = [float(np.min(np.asarray(c)[:, 1])) for c in i.contours]
-    k = int(np.argmax(tops))
-    rest = [c for j, c in enumerate(i.contours) if j != k]
-    if tops[k] <= max(float(np.max(np.asarray(c)[:, 1])) for c in rest):
+    k = _dot_index(i.contours)
+    if k is None:
         return None
     dot = np.asarray(i.contours[k], dtype=np.float64)
     box = shape_bounds(i)
