@@ -36,6 +36,7 @@ from fontsession.engine.glyphs.font_facts import (
     BELOW,
     MARK_SOURCES,
     _mark_contours_bounds,
+    _placement,
     decompose,
     read_font_facts,
 )
@@ -227,9 +228,7 @@ def _placements(font, chars: str, cap_height: float, main_cmap, base_of, memo) -
             mb = _mark_contours_bounds(glyph_set, name, bb, mark in BELOW, 0.02 / scale)
         if bb is None or mb is None:
             continue
-        dx = 0.5 * (mb[0] + mb[2]) - 0.5 * (bb[0] + bb[2])
-        dy = (mb[3] - bb[1]) if mark in BELOW else (mb[1] - bb[3])
-        marks[ch] = [base, mark, round(dx * scale, 5), round(dy * scale, 5)]
+        marks[ch] = [base, mark, *_placement(bb, mb, mark in BELOW, scale)]
     return marks, mark_names
 
 

@@ -359,10 +359,17 @@ def _marks(font: TTFont, cmap: dict[int, str], chars: str, scale: float) -> dict
             mb = _mark_contours_bounds(glyph_set, name, bb, mark in BELOW, 0.02 / scale)
         if bb is None or mb is None:
             continue
-        dx = 0.5 * (mb[0] + mb[2]) - 0.5 * (bb[0] + bb[2])
-        dy = (mb[3] - bb[1]) if mark in BELOW else (mb[1] - bb[3])
-        out[ch] = [base, mark, round(dx * scale, 5), round(dy * scale, 5)]
+        out[ch] = [base, mark, *_placement(bb, mb, mark in BELOW, scale)]
     return out
+
+
+def _placement(bb, mb, below: bool, scale: float) -> tuple[float, float]:
+    """A mark's placement on its base from their boxes, in cap units: the offset of its centre
+    from the base's, across; up, its bottom over the base's top (below: its top under the
+    base's bottom)."""
+    dx = 0.5 * (mb[0] + mb[2]) - 0.5 * (bb[0] + bb[2])
+    dy = (mb[3] - bb[1]) if below else (mb[1] - bb[3])
+    return round(dx * scale, 5), round(dy * scale, 5)
 
 
 class _BoxesPen(BasePen):
