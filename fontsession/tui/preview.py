@@ -1,7 +1,7 @@
 """The live preview: the sample text (by default the alphabet, the digits and a pangram) set in the generated glyphs.
 
 Where the terminal speaks a graphics protocol (Sixel or Kitty's, as
-``textual-image`` finds out before the app starts) the lines are a real
+:mod:`.terminal` asks it before the app starts) the lines are a real
 grey picture, anti-aliased (FreeType's coverage, :func:`raster.text_coverage`),
 drawn by :class:`Picture` inside Textual's own frames.  Elsewhere they are
 braille dots (:class:`GlyphLines`, :func:`raster.text_mask`): at 80×24 they
@@ -53,18 +53,23 @@ from fontsession.tui.raster import (
     text_mask,
 )
 from fontsession.tui.sample import PRESETS, describe, line_choices, preset_index
+from fontsession.tui.terminal import abilities
 
-try:  # the import asks the terminal what it can show: it must happen before the app starts
-    import textual_image.renderable as _detected
-    from textual_image._terminal import get_cell_size as _cell_size
-    from textual_image.renderable.sixel import Image as _Sixel
-    from textual_image.renderable.tgp import Image as _TGP
-except Exception:  # no terminal at all (a closed stdout), or no textual-image: text only
-    _detected = None
-try:  # Kitty's numbering of rows and columns by combining marks (a table of its protocol)
-    from textual_image.renderable.tgp import _NUMBER_TO_DIACRITIC as _KITTY_MARKS
-except Exception:
-    _KITTY_MARKS = ()
+_KITTY_MARKS: list[int] | None = None
+
+
+def kitty_marks() -> list[int]:
+    """Kitty's numbering of rows and columns by combining marks (a table of its protocol, as
+    textual-image has it); () without textual-image."""
+    global _KITTY_MARKS
+    if _KITTY_MARKS is None:
+        try:  # importing textual_image.renderable asks the terminal again: only before the app runs
+            from textual_image.renderable.tgp import _NUMBER_TO_DIACRITIC
+        except Exception:
+            _NUMBER_TO_DIACRITIC = []
+        _KITTY_MARKS = list(_NUMBER_TO_DIACRITIC)
+    return _KITTY_MARKS
+
 
 INK_RGB = (235, 235, 225)
 INK = "rgb({},{},{})".format(*INK_RGB)
@@ -79,15 +84,9 @@ TEXT_MODE = "braille"
 
 
 def graphics_protocol() -> str | None:
-    """ "sixel" or "kitty" where the terminal showed (before the app started) that it draws
-    pictures that way (textual-image asked it), else None."""
-    if _detected is None:
-        return None
-    if _detected.Image is _Sixel:
-        return "sixel"
-    if _detected.Image is _TGP:
-        return "kitty"
-    return None
+    """ "sixel" or "kitty" where the terminal said (before the app started) that it draws pictures
+    that way (:mod:`.terminal`), else None."""
+    return abilities().protocol
 
 
 def preview_mode() -> str:
@@ -100,17 +99,12 @@ def preview_mode() -> str:
 
 
 def cell_size() -> tuple[int, int]:
-    """A terminal cell in pixels (width, height), as the terminal told textual-image (or 10 × 20)."""
-    try:
-        c = _cell_size()
-        w, h = int(c.width), int(c.height)
-        return (w, h) if w > 0 and h > 0 else (10, 20)
-    except Exception:
-        return 10, 20
+    """A terminal cell in pixels (width, height), as the terminal told (or 10 × 20, a VT340's)."""
+    return abilities().cell or (10, 20)
 
 
-if graphics_protocol():  # ask the cell size now: once the app runs, its input thread owns stdin
-    cell_size()
+if preview_mode() == "kitty":  # the table now: once the app runs, its input thread owns stdin
+    kitty_marks()
 
 
 class GlyphLines(Canvas):
@@ -258,7 +252,7 @@ class Picture(Widget):
         self.drawn = (cols, rows)
         if cols > 0 and rows > 0 and self.glyphs:
             self.resolution = self.protocol
-            if self.protocol == "kitty" and (cols > len(_KITTY_MARKS) or rows > 4096):
+            if self.protocol == "kitty" and (cols > len(kitty_marks()) or rows > 4096):
                 self.resolution = None  # more columns than the placeholders can number
             cw, ch = self.cell = cell_size() if self.resolution else (1, 2)
             cov = text_coverage(self.glyphs, self.metrics, cols * cw, rows * ch, self.choices, self.flow)
@@ -326,7 +320,7 @@ class Picture(Widget):
         colour = f"\x1b[38;2;{i >> 16 & 255};{i >> 8 & 255};{i & 255}m"
         return [
             Segment(kitty_image(rgb, i, self.drawn[0], 1) + colour, None, _NO_CELLS),
-            Segment(kitty_cells(0, a, b, _KITTY_MARKS)),
+            Segment(kitty_cells(0, a, b, kitty_marks())),
             Segment("\x1b[39m", None, _NO_CELLS),
         ]
 

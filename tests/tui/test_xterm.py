@@ -80,16 +80,32 @@ def _paper(win: np.ndarray) -> np.ndarray:
     return np.abs(win.astype(float) - PAPER).max(axis=2) <= 1
 
 
-def _wait(display: Display, ready, what: str, deadline: float) -> np.ndarray:
-    """Screenshots until ``ready(shot)`` holds on two alike in a row (the screen has settled)."""
-    before = None
+def _wait(display: Display, ready, what: str, deadline: float, why=None) -> np.ndarray:
+    """Screenshots until ``ready(shot)`` holds on two alike in a row (the screen has settled);
+    else an error that says what the screen showed (``why(shot)``), the last shot saved."""
+    before = shot = None
     while time.monotonic() < deadline:
         shot = display.shot()
         if ready(shot) and before is not None and np.array_equal(shot, before):
             return shot
         before = shot if ready(shot) else None
         time.sleep(0.3)
-    raise AssertionError(f"the screen never showed {what}")
+    raise AssertionError(f"the screen never showed {what}: {why(shot) if why and shot is not None else ''}")
+
+
+def _what_it_shows(shot: np.ndarray, folder: Path, procs) -> str:
+    """For a failure: the windows, how much of the top one is the picture's paper, whether it is
+    the braille layout (the app found no Sixel), how the programs ended and what they wrote."""
+    Image.fromarray(shot).save(folder / "xterm-failed.png")
+    sixel, plain = _window(shot, TOP), _window(shot, BELOW)
+    said = [f"windows {sixel.shape[:2]} and {plain.shape[:2]}, cells {_cells(sixel)}"]
+    if sixel.size:
+        said.append(f"paper {_paper(sixel).mean():.3f} of the top one")
+        said.append("the same as the braille one" if np.array_equal(sixel, plain) else "unlike the braille one")
+    said.append("exit codes " + ", ".join(str(p.poll()) for p in procs))
+    for log in sorted(folder.glob("app-*.txt")):
+        said.append(f"{log.name}: {log.read_text(errors='replace').strip()[-600:]!r}")
+    return "; ".join(said)
 
 
 async def _layout(session: Path, env: dict, cell: tuple[int, int], monkeypatch):
@@ -141,26 +157,32 @@ async def test_the_preview_in_xterm_as_a_vt340(tmp_path, tui_env, x_tools, monke
     env = dict(XDG_STATE_HOME=str(tmp_path / "state"))
     app = f"{FONTSESSION} tui {session} --templates {tui_env['templates']} --cache {tui_env['cache']}"
     with Display(width=600, height=2 * BELOW) as display:
+        procs = []
         for top, preview in ((TOP, ""), (BELOW, "braille")):
-            cmd = f"FONTSESSION_PREVIEW={preview} {app}; sleep 60"
+            name = preview or "sixel"
+            # the app's exit status, where it ends (its output is the terminal's: Textual draws on stderr)
+            status = shlex.quote(str(tmp_path / f"app-{name}-exit.txt"))
+            cmd = f"FONTSESSION_PREVIEW={preview} {app}; echo $? > {status}; sleep 60"
             argv = ["xterm", "-ti", "vt340", "-geometry", f"{COLS}x{ROWS}+0+{top}", "-bw", "0", "-b", "0", "+sb"]
-            display.start([*argv, "-e", "sh", "-c", cmd], env=dict(display.env, **env))
-        deadline = time.monotonic() + 60
+            xterm_log = tmp_path / f"app-{name}-xterm-stderr.txt"
+            procs.append(display.start([*argv, "-e", "sh", "-c", cmd], env=dict(display.env, **env), log=xterm_log))
+        deadline = time.monotonic() + 90
+        why = lambda shot: _what_it_shows(shot, tmp_path, procs)  # noqa: E731
 
         def started(shot):
             sixel, plain = _window(shot, TOP), _window(shot, BELOW)
             return _cells(sixel) is not None and sixel.shape == plain.shape and _paper(sixel).mean() > 0.1
 
-        shot = _wait(display, started, "the preview's picture", deadline)
+        shot = _wait(display, started, "the preview's picture", deadline, why)
         cell = _cells(_window(shot, TOP))
         region, cov = await _layout(session, tui_env, cell, monkeypatch)
         _check(shot, region, cov, cell, "start", tmp_path)
 
         display.point(COLS * cell[0] // 2, cell[1] // 2)  # the keys go to the window under the pointer
         display.keys("a")
-        shot = _wait(display, lambda s: not _paper(_window(s, TOP)).any(), "the import dialog", deadline)
+        shot = _wait(display, lambda s: not _paper(_window(s, TOP)).any(), "the import dialog", deadline, why)
         Image.fromarray(shot).save(tmp_path / "xterm-dialog.png")
         display.keys("Escape")
-        shot = _wait(display, lambda s: _paper(_window(s, TOP)).mean() > 0.1, "the picture again", deadline)
+        shot = _wait(display, lambda s: _paper(_window(s, TOP)).mean() > 0.1, "the picture again", deadline, why)
         _check(shot, region, cov, cell, "after-dialog", tmp_path)
     print(f"screenshots: {shlex.quote(str(tmp_path))}/xterm-*.png")

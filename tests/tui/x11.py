@@ -25,12 +25,18 @@ import numpy as np
 from PIL import Image
 
 TOOLS = ("Xvfb", "xterm", "xwd", "xwdtopnm")
-#: the Debian packages of those tools (and of the XTest library the keys go through)
-PACKAGES = ("xvfb", "xterm", "x11-apps", "netpbm", "libxtst6")
+#: the Debian packages of those tools, of the XTest library the keys go through and of xterm's
+#: "fixed" font (only recommended by xvfb: not there where apt installs no recommendations)
+PACKAGES = ("xvfb", "xterm", "x11-apps", "netpbm", "libxtst6", "xfonts-base")
+
+
+#: where xfonts-base puts the alias of the "fixed" font
+FIXED_FONT = "/usr/share/fonts/X11/misc/fonts.alias"
 
 
 def _missing() -> list[str]:
-    return [t for t in TOOLS if shutil.which(t) is None]
+    missing = [t for t in TOOLS if shutil.which(t) is None]
+    return missing + ([] if os.path.exists(FIXED_FONT) else ["the fixed font"])
 
 
 def _xtest_loads() -> bool:
@@ -141,11 +147,10 @@ class Display:
     def env(self) -> dict:
         return dict(os.environ, DISPLAY=self.name)
 
-    def start(self, argv: list[str], env: dict | None = None) -> subprocess.Popen:
-        """A program on this display (stopped with the display)."""
-        proc = subprocess.Popen(
-            argv, env=dict(env or os.environ, DISPLAY=self.name), stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL
-        )
+    def start(self, argv: list[str], env: dict | None = None, log=None) -> subprocess.Popen:
+        """A program on this display (stopped with the display); its output to the file ``log``."""
+        with open(log or os.devnull, "wb") as out:
+            proc = subprocess.Popen(argv, env=dict(env or os.environ, DISPLAY=self.name), stdout=out, stderr=out)
         self.procs.insert(1, proc)  # stopped before the server
         return proc
 
