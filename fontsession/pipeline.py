@@ -673,6 +673,7 @@ def complete_font(gen: Generated, spec):
     the glyphs themselves give is added: ``ı``, composites, repeated pieces."""
 
     from .engine.output import typesetting as ts_
+    from .engine.output.constructed import constructed
 
     known = gen.estimate is not None and gen.templates is not None
     w = gen.estimate.skin_weights if known else np.zeros(0)
@@ -704,6 +705,7 @@ def complete_font(gen: Generated, spec):
 
     shapes.update(ts_.repeated(shapes, facts, w, cap))  # " “ ” „ « » …
     built = ts_.BUILT_LETTERS  # composed or barred, or combining marks: made below, borrowed if not
+    shapes.update(constructed(shapes, facts, w, "".join(wanted), cap))  # ¹ ² ³ ¼ ½ ¾ ° ¦ from the font's own
     borrow([c for c in wanted if c not in shapes and ts_.decompose(c) is None and c not in built])  # symbols
     shapes.update(ts_.math_widths(shapes))  # + < = > ¬ ± × ÷ on one advance
     shapes.update(ts_.fallback_marks(shapes, "".join(wanted)))  # ˇ ˘ ˛ … that no template has

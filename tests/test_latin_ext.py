@@ -396,3 +396,56 @@ def test_every_composite_of_the_otf_draws_its_components(fonts):
         for base, dx, dy in comps:  # each component as the font draws it alone, moved
             gs[base].draw(TransformPen(want, (1, 0, 0, 1, dx, dy)))
         assert got.value == want.value, name
+
+
+def _ink_raster(path: Path, ch: str, px_per_cap: float = 80.0) -> np.ndarray | None:
+    """The glyph of ``ch`` in the font at ``path`` as a boolean raster, its ink box's bottom-left
+    corner at the origin, at ``px_per_cap`` pixels to the cap height."""
+    from fontTools.pens.recordingPen import DecomposingRecordingPen
+    from PIL import Image, ImageDraw
+
+    from fontsession.engine.glyphs.outline import flatten_commands
+
+    font = TTFont(path)
+    name = font.getBestCmap().get(ord(ch))
+    if name is None:
+        return None
+    gs = font.getGlyphSet()
+    cap = getattr(font["OS/2"], "sCapHeight", 0) or 0.7 * font["head"].unitsPerEm
+    pen = DecomposingRecordingPen(gs)
+    gs[name].draw(pen)
+    polys = flatten_commands(pen.value, 0.5) if pen.value else []
+    if not polys:
+        return None
+    s = px_per_cap / cap
+    lo = np.vstack(polys).min(axis=0)
+    img = Image.new("1", (int(2 * px_per_cap), int(2 * px_per_cap)), 0)
+    draw = ImageDraw.Draw(img)
+    for p in polys:  # even–odd by xor, as a font's holes are
+        layer = Image.new("1", img.size, 0)
+        ImageDraw.Draw(layer).polygon([(float(x), float(img.size[1] - y)) for x, y in (p - lo) * s], fill=1)
+        img = Image.fromarray(np.asarray(img) ^ np.asarray(layer))
+    del draw
+    return np.asarray(img)
+
+
+def test_superiors_fractions_degree_and_broken_bar_are_the_fonts_own_not_a_templates(fonts):
+    """``¹ ² ³ ¼ ½ ¾ ° ¦`` are built from the generated font's glyphs: none is a copy of a template's
+    (the issue's measure: IoU ≥ 0.95 in a frame normalised by cap height), and each sits where
+    superiors sit — above the x-height, its top near the cap height."""
+    otf = fonts[".otf"]
+    spec = {g.char: g for g in fonts["spec"].glyphs}
+    for ch in "\u00b9\u00b2\u00b3\u00bc\u00bd\u00be\u00b0\u00a6":
+        assert ch in spec and spec[ch].outline is None and spec[ch].components is None, ch
+        mine = _ink_raster(otf, ch)
+        assert mine is not None and mine.sum() > 50, ch
+        for name in DATABASE:
+            theirs = _ink_raster(FONTS / f"{name}-latin-400-normal.woff2", ch)
+            if theirs is None:
+                continue
+            iou = (mine & theirs).sum() / (mine | theirs).sum()
+            assert iou < 0.95, f"{ch} is {name}'s (IoU {iou:.3f})"
+    cap = fonts["cap"]
+    for ch in "\u00b9\u00b2\u00b3\u00b0":
+        ys = np.vstack(spec[ch].contours)[:, 1]
+        assert 0.9 * cap < ys.max() < 1.2 * cap and ys.min() > 0.4 * cap, ch

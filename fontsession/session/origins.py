@@ -160,11 +160,15 @@ def glyph_origins(spec, weights: dict[str, float], examples: dict[str, str], tem
 
 def _made_from(ch: str) -> tuple[str, str] | None:
     """``(glyph, how)`` for a glyph the font draws from one other of its own: ``ı ȷ`` without
-    their dot, ``˙`` the i's dot, ``Ł Đ Ħ Ŧ …`` their base with a bar."""
+    their dot, ``˙`` the i's dot, ``Ł Đ Ħ Ŧ …`` their base with a bar, ``¹ ² ³ ¼ ½ ¾ ° ¦``
+    (:mod:`~fontsession.engine.output.constructed`)."""
     from ..engine.glyphs.font_facts import BARRED
+    from ..engine.output.constructed import CONSTRUCTED
 
     if ch in BARRED:
         return BARRED[ch][0], f"{BARRED[ch][0]} with a bar"
+    if ch in CONSTRUCTED:
+        return CONSTRUCTED[ch]
     return {
         "\u0131": ("i", "i without its dot"),
         "\u0237": ("j", "j without its dot"),

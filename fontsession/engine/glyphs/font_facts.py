@@ -62,7 +62,7 @@ __all__ = [
 ]
 
 #: Bumped whenever what :func:`read_font_facts` returns changes (cache key).
-FACTS_VERSION = "facts-10"
+FACTS_VERSION = "facts-11"
 
 #: Combining mark → the spacing mark the output font draws it with.
 ACCENT_MARKS = {
@@ -427,6 +427,40 @@ def _pieces(font: TTFont, cmap: dict[int, str], scale: float) -> dict:
     return out
 
 
+#: Superior figure → its figure: what :func:`_superiors` compares.
+SUPERIORS = {"\u00b9": "1", "\u00b2": "2", "\u00b3": "3"}
+
+
+def _superiors(font: TTFont, cmap: dict[int, str], scale: float) -> list[float] | None:
+    """``[height, top, ink, advance]`` of the font's superior figures, the median over ``¹ ² ³``:
+    the ink height over the figure's, the top of the ink (cap heights), the ink area over the
+    figure's, the advance over the figure's; None where it draws none of them."""
+    from fontTools.pens.areaPen import AreaPen
+
+    glyph_set = font.getGlyphSet()
+    rows = []
+    for sup, fig in SUPERIORS.items():
+        names = cmap.get(ord(sup)), cmap.get(ord(fig))
+        if None in names:
+            continue
+        got = []
+        try:
+            for name in names:
+                box, area = BoundsPen(glyph_set), AreaPen(glyph_set)
+                glyph_set[name].draw(box)
+                glyph_set[name].draw(area)
+                got.append((box.bounds, abs(area.value), glyph_set[name].width))
+        except Exception:  # a broken glyph: no measure from it
+            continue
+        (bs, a_sup, w_sup), (bf, a_fig, w_fig) = got
+        if bs is None or bf is None or bf[3] <= bf[1] or a_fig <= 0 or w_fig <= 0:
+            continue
+        rows.append(((bs[3] - bs[1]) / (bf[3] - bf[1]), bs[3] * scale, a_sup / a_fig, w_sup / w_fig))
+    if not rows:
+        return None
+    return [round(sorted(col)[len(col) // 2], 5) for col in zip(*rows, strict=True)]
+
+
 def borrowed_chars(charset: str, modelled) -> str:
     """The characters of ``charset`` that are neither modelled, nor accented
     letters, nor repeated pieces, nor blank: the ones a font borrows."""
@@ -496,6 +530,7 @@ def _read_facts(font: TTFont, chars: str, cap_height: float) -> dict:
         "kerning": _kerning(font, chars_of, scale),
         "marks": _marks(font, cmap, chars, scale),
         "pieces": _pieces(font, cmap, scale),
+        "superiors": _superiors(font, cmap, scale),
         "weight_class": int(os2.usWeightClass) if os2 is not None else 400,
         "width_class": int(os2.usWidthClass) if os2 is not None else 5,
         "italic_angle": float(post.italicAngle) if post is not None else 0.0,

@@ -1,0 +1,384 @@
+"""Glyphs built from the font's own, where a template's would be a stranger: superior figures,
+fractions, the degree sign and the broken bar (issue 24).
+
+Each is made of glyphs the font already has — generated, or the user's own — and sized and placed
+the way the weighted templates size and place theirs (the same blend of their measurements as
+for accents, bars and kerning), so that it is in the font's style whatever the style is:
+
+* ``¹ ² ³`` (:func:`superiors`): the figure, scaled to the height the templates' superiors have
+  over their figures, its top where theirs is, and made heavier (or lighter) than a plain scaling
+  leaves it until its ink is the share of the figure's that the templates' is — a superior
+  scaled to 60% keeps 36% of the ink, the templates' keep about half: their strokes are drawn
+  heavier to match the text beside them. The offset is found by bisection on the ink area of the
+  outline grown or shrunk by a mitred stroke (skia-pathops);
+* ``¼ ½ ¾`` (:func:`fractions`): the numerator a superior figure, the denominator the same figure
+  size standing on the baseline, and between them the font's ``/`` scaled to reach from the
+  baseline to the superiors' top and weighted like them, each figure's box clear of the slash
+  (the numerator left of it at the numerator's foot, the denominator right of it at its head);
+* ``°`` (:func:`degree`): the ring accent ``˚``, scaled to the height of the templates' degree
+  sign, its top where theirs is;
+* ``¦`` (:func:`broken_bar`): the ``|`` with the templates' gap cut out of it.
+
+Measured on the templates' files (:func:`~fontsession.engine.glyphs.font_facts.read_font_facts`:
+``superiors``) or on the outlines they lend (``outlines``: the degree sign and the broken bar).
+Where no weighted template has a measure, the bundled templates' median stands in.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+
+from fontsession.engine.output.spec import GlyphShape
+
+__all__ = [
+    "CONSTRUCTED",
+    "blend_superiors",
+    "broken_bar",
+    "constructed",
+    "degree",
+    "fractions",
+    "superiors",
+]
+
+#: Superior figure → its figure.
+SUPERIOR_OF = {"\u00b9": "1", "\u00b2": "2", "\u00b3": "3"}
+#: Fraction → (numerator figure, denominator figure).
+FRACTION_OF = {"\u00bc": ("1", "4"), "\u00bd": ("1", "2"), "\u00be": ("3", "4")}
+DEGREE, RING = "\u00b0", "\u02da"
+BROKEN_BAR = "\u00a6"
+#: Every character built here, and what it is built from (for the glyph's origin).
+CONSTRUCTED = {
+    **{c: (f, f"{f} as a superior") for c, f in SUPERIOR_OF.items()},
+    **{c: (n, f"{n}/{d} from the figures and /") for c, (n, d) in FRACTION_OF.items()},
+    DEGREE: (RING, f"{RING} as the degree sign"),
+    BROKEN_BAR: ("|", "| with a gap"),
+}
+
+#: ``[height, top, ink, advance]`` of a superior where no weighted template draws one: the median
+#: over the 41 bundled templates (2026-12-22): its ink height over its figure's, the top of its
+#: ink in cap heights, its ink area over its figure's, its advance over its figure's.
+DEFAULT_SUPERIOR = (0.593, 1.06, 0.456, 0.702)
+#: ``[height, top]`` of the degree sign (cap heights) where no weighted template has one (the
+#: median of the 31 that draw it as an outline of their own).
+DEFAULT_DEGREE = (0.403, 1.014)
+#: ``[bottom, top]`` of the broken bar's gap, cap heights (the median of the 41).
+DEFAULT_GAP = (0.317, 0.52)
+#: The gap kept between a fraction's figures and its slash, in cap heights.
+FRACTION_GAP = 0.04
+#: The weight offset is searched within this share of the cap height either way.
+MAX_OFFSET = 0.06
+
+
+def _weighted(facts: Sequence[dict | None], weights) -> list[tuple[float, dict]]:
+    return [(float(weights[i]), f) for i, f in enumerate(facts) if f and weights[i] > 0]
+
+
+def _mean(rows: list[tuple[float, Sequence[float]]], default: Sequence[float]) -> tuple[float, ...]:
+    total = sum(w for w, _ in rows)
+    if total <= 0:
+        return tuple(float(v) for v in default)
+    return tuple(float(v) for v in sum(w * np.asarray(r, dtype=np.float64) for w, r in rows) / total)
+
+
+def blend_superiors(facts: Sequence[dict | None], weights) -> tuple[float, ...]:
+    """``(height, top, ink, advance)`` of a superior figure (see :data:`DEFAULT_SUPERIOR`), blended
+    over the weighted templates that draw superiors."""
+    rows = [(w, f["superiors"]) for w, f in _weighted(facts, weights) if len(f.get("superiors") or ()) == 4]
+    return _mean(rows, DEFAULT_SUPERIOR)
+
+
+def _outline_boxes(facts: Sequence[dict | None], weights, ch: str) -> list[tuple[float, list]]:
+    """(weight, the ink boxes of each contour in cap heights) of the weighted templates' ``ch``."""
+    from fontsession.engine.glyphs.outline import flatten_commands
+
+    out = []
+    for w, f in _weighted(facts, weights):
+        got = (f.get("outlines") or {}).get(ch)
+        if not got:
+            continue
+        try:
+            polys = flatten_commands([(op, [tuple(p) for p in pts]) for op, pts in got[1]], 0.002)
+        except Exception:  # a lent outline that cannot be read: no measure from it
+            continue
+        boxes = [(*p.min(axis=0), *p.max(axis=0)) for p in polys if len(p) >= 3]
+        if boxes:
+            out.append((w, boxes))
+    return out
+
+
+def blend_degree(facts: Sequence[dict | None], weights) -> tuple[float, float]:
+    """``(height, top)`` of the degree sign's ink, cap heights, as the weighted templates draw it."""
+    rows = []
+    for w, boxes in _outline_boxes(facts, weights, DEGREE):
+        b = np.asarray(boxes)
+        rows.append((w, (b[:, 3].max() - b[:, 1].min(), b[:, 3].max())))
+    return _mean(rows, DEFAULT_DEGREE)
+
+
+def blend_gap(facts: Sequence[dict | None], weights) -> tuple[float, float]:
+    """``(bottom, top)`` of the broken bar's gap, cap heights: between its two pieces."""
+    rows = []
+    for w, boxes in _outline_boxes(facts, weights, BROKEN_BAR):
+        if len(boxes) != 2:
+            continue
+        low, high = sorted(boxes, key=lambda b: b[1])
+        if high[1] > low[3]:
+            rows.append((w, (low[3], high[1])))
+    return _mean(rows, DEFAULT_GAP)
+
+
+# -- outlines as polygons, through skia-pathops ----------------------------------------------
+
+
+#: Douglas–Peucker tolerance (font units) of the polygons built on: the dense polygons of a
+#: generated glyph hold a point every unit or so, and skia-pathops' time goes with the points.
+SIMPLIFY = 0.5
+
+
+def _polygons(shape: GlyphShape) -> list[np.ndarray]:
+    """The glyph's ink as polygons, outer ones counter-clockwise and holes clockwise."""
+    from fontsession.engine.glyphs.outline import flatten_commands
+    from fontsession.engine.output.curves import simplify_closed
+    from fontsession.engine.output.outlines import _oriented
+
+    if shape.outline is not None:  # an example, as given: flattened finely
+        contours = tuple(flatten_commands(list(shape.outline), 0.25))
+        shape = GlyphShape(shape.char, contours, shape.advance)
+    return [simplify_closed(p, SIMPLIFY) for p, _ in _oriented(shape)]
+
+
+def _path(polys: Sequence[np.ndarray]):
+    import pathops
+
+    path = pathops.Path()
+    for p in polys:
+        path.moveTo(*map(float, p[0]))
+        for q in p[1:]:
+            path.lineTo(*map(float, q))
+        path.close()
+    return path
+
+
+def _from_path(path) -> list[np.ndarray]:
+    from fontTools.pens.recordingPen import RecordingPen
+
+    from fontsession.engine.glyphs.outline import flatten_commands
+
+    rec = RecordingPen()
+    path.draw(rec)
+    return flatten_commands(rec.value, 0.25) if rec.value else []  # lines only: no curve is made
+
+
+def _area(path) -> float:
+    return abs(float(path.area))
+
+
+def _offset(polys: Sequence[np.ndarray], d: float):
+    """The ink grown by ``d`` font units all round (``d`` < 0: shrunk), mitred corners."""
+    import pathops
+
+    path = _path(polys)
+    clean = pathops.simplify(path, fix_winding=True)
+    if abs(d) < 1e-6:
+        return clean
+    ring = pathops.Path()
+    clean.draw(ring.getPen())
+    ring.stroke(2.0 * abs(d), pathops.LineCap.BUTT_CAP, pathops.LineJoin.MITER_JOIN, 4.0)
+    op = pathops.PathOp.UNION if d > 0 else pathops.PathOp.DIFFERENCE
+    return pathops.op(clean, ring, op, fix_winding=True)
+
+
+def _perimeter(polys: Sequence[np.ndarray]) -> float:
+    return float(sum(np.linalg.norm(np.roll(p, -1, axis=0) - p, axis=1).sum() for p in polys))
+
+
+def _weighted_to(polys: Sequence[np.ndarray], ink: float, cap: float) -> tuple[list[np.ndarray], float]:
+    """``polys`` grown or shrunk until their ink area is ``ink`` (font units²): the polygons and
+    the offset. The area grows by about the perimeter times the offset: a first step from that,
+    then the secant, within :data:`MAX_OFFSET` cap heights, to 0.2% of the ink."""
+    bound = MAX_OFFSET * cap
+    a0 = _area(_offset(polys, 0.0))
+    d0, f0 = 0.0, a0 - ink
+    d1 = float(np.clip(-f0 / max(_perimeter(polys), 1e-9), -bound, bound))
+    path = _offset(polys, d1)
+    for _ in range(6):
+        f1 = _area(path) - ink
+        if abs(f1) <= 0.002 * ink or f1 == f0:
+            break
+        d0, d1, f0 = d1, float(np.clip(d1 - f1 * (d1 - d0) / (f1 - f0), -bound, bound)), f1
+        path = _offset(polys, d1)
+    return _from_path(path), d1
+
+
+def _box(polys: Sequence[np.ndarray]) -> tuple[float, float, float, float]:
+    a = np.vstack(polys)
+    return float(a[:, 0].min()), float(a[:, 1].min()), float(a[:, 0].max()), float(a[:, 1].max())
+
+
+def _moved(polys: Sequence[np.ndarray], dx: float, dy: float, s: float = 1.0) -> list[np.ndarray]:
+    return [np.asarray(p, dtype=np.float64) * s + np.array([dx, dy]) for p in polys]
+
+
+def _small_figure(fig: GlyphShape, sup: Sequence[float], cap: float):
+    """The figure as a superior standing on the baseline: (polygons, weight offset, side bearings
+    (left, right) in font units), or None where the figure has no ink."""
+    polys = _polygons(fig)
+    if not polys:
+        return None
+    x0, y0, x1, y1 = _box(polys)
+    if y1 <= y0:
+        return None
+    height, _top, ink, advance = sup
+    area = _area(_offset(polys, 0.0))
+    # scaled so that, grown by d all round, its ink is the templates' height: d found at one
+    # scale, the scale corrected for it, d found again (it hardly moves)
+    s, d = height, 0.0
+    for _ in range(2):
+        s = max(height - 2.0 * d / (y1 - y0), 0.1)
+        small, d = _weighted_to(_moved(polys, -x0 * s, -y0 * s, s), ink * area, cap)
+    if not small:
+        return None
+    bx0, by0, bx1, _ = _box(small)
+    small = _moved(small, -bx0, -by0)
+    # side bearings: the figure's, in proportion, to the advance the templates give a superior
+    room = max(advance * fig.advance - (bx1 - bx0), 0.0)
+    left, right = max(x0, 0.0), max(fig.advance - x1, 0.0)
+    share = left / (left + right) if left + right > 0 else 0.5
+    return small, d, (room * share, room * (1.0 - share))
+
+
+def _small_figures(shapes: dict[str, GlyphShape], sup: Sequence[float], cap: float):
+    """``figure → _small_figure`` of the font's figures, each made once, on first use."""
+    made: dict[str, object] = {}
+
+    def get(figure: str):
+        if figure not in made:
+            fig = shapes.get(figure)
+            made[figure] = None if fig is None or fig.components else _small_figure(fig, sup, cap)
+        return made[figure]
+
+    return get
+
+
+def superiors(shapes: dict[str, GlyphShape], sup: Sequence[float], chars: str, cap: float, small=None):
+    """``¹ ² ³`` of ``chars`` from the font's ``1 2 3`` (see the module)."""
+    small = small or _small_figures(shapes, sup, cap)
+    out = {}
+    for ch, figure in SUPERIOR_OF.items():
+        if ch not in chars or ch in shapes:
+            continue
+        got = small(figure)
+        if got is None:
+            continue
+        polys, _d, (left, right) = got
+        _, _, w, h = _box(polys)
+        contours = tuple(_moved(polys, left, sup[1] * cap - h))
+        out[ch] = GlyphShape(ch, contours, left + w + right)
+    return out
+
+
+def _slash_edges(polys: Sequence[np.ndarray], y: float) -> tuple[float, float] | None:
+    """The left and right ends of the slash's ink across the line at height ``y``."""
+    xs = []
+    for p in polys:
+        q = np.roll(p, -1, axis=0)
+        cross = (p[:, 1] - y) * (q[:, 1] - y) <= 0
+        for a, b in zip(p[cross], q[cross], strict=True):
+            if a[1] != b[1]:
+                xs.append(a[0] + (y - a[1]) * (b[0] - a[0]) / (b[1] - a[1]))
+    return (min(xs), max(xs)) if xs else None
+
+
+def fractions(shapes: dict[str, GlyphShape], sup: Sequence[float], chars: str, cap: float, small=None):
+    """``¼ ½ ¾`` of ``chars`` (see the module)."""
+    small = small or _small_figures(shapes, sup, cap)
+    out = {}
+    slash = shapes.get("/")
+    if slash is None or slash.components:
+        return out
+    sp = _polygons(slash)
+    if not sp:
+        return out
+    top = sup[1] * cap
+    for ch, (num, den) in FRACTION_OF.items():
+        if ch not in chars or ch in shapes:
+            continue
+        n, d = small(num), small(den)
+        if n is None or d is None:
+            continue
+        x0, y0, _x1, y1 = _box(sp)
+        # the slash weighted like the figures (its ink grown by the numerator's offset) and, so
+        # grown, reaching from the baseline to the superiors' top
+        grow = n[1]
+        k = (top - 2.0 * grow) / (y1 - y0)
+        bar = _from_path(_offset(_moved(sp, -x0 * k, -y0 * k + grow, k), grow))
+        if not bar:
+            continue
+        (npolys, _, (nl, _nr)), (dpolys, _, (_dl, dr)) = n, d
+        nw, nh = _box(npolys)[2:]
+        dw, dh = _box(dpolys)[2:]
+        gap = FRACTION_GAP * cap
+        upper = _slash_edges(bar, top - nh)  # the slash leans: clear of it at the figure's near corner
+        lower = _slash_edges(bar, dh)
+        if upper is None or lower is None:
+            continue
+        numerator = _moved(npolys, upper[0] - gap - nw, top - nh)
+        denominator = _moved(dpolys, lower[1] + gap, 0.0)
+        parts = [*numerator, *bar, *denominator]
+        bx0, _, bx1, _ = _box(parts)
+        shift = nl - bx0
+        out[ch] = GlyphShape(ch, tuple(_moved(parts, shift, 0.0)), bx1 - bx0 + nl + dr)
+    return out
+
+
+def degree(shapes: dict[str, GlyphShape], size: Sequence[float], chars: str, cap: float) -> dict[str, GlyphShape]:
+    """``°`` from the ring accent: scaled to the templates' height, its top where theirs is,
+    centred on an advance as much wider than its ink as the ring's."""
+    ring = shapes.get(RING)
+    if DEGREE not in chars or DEGREE in shapes or ring is None or ring.components:
+        return {}
+    polys = _polygons(ring)
+    if not polys:
+        return {}
+    x0, y0, x1, y1 = _box(polys)
+    if y1 <= y0:
+        return {}
+    height, top = size
+    s = height * cap / (y1 - y0)
+    small = _moved(polys, -x0 * s, -y1 * s + top * cap, s)
+    side = max(0.5 * (ring.advance - (x1 - x0)), 0.05 * cap)
+    return {DEGREE: GlyphShape(DEGREE, tuple(_moved(small, side, 0.0)), (x1 - x0) * s + 2 * side)}
+
+
+def broken_bar(shapes: dict[str, GlyphShape], gap: Sequence[float], chars: str, cap: float) -> dict[str, GlyphShape]:
+    """``¦`` from ``|``: the templates' gap cut out of it."""
+    import pathops
+
+    bar = shapes.get("|")
+    if BROKEN_BAR not in chars or BROKEN_BAR in shapes or bar is None or bar.components:
+        return {}
+    polys = _polygons(bar)
+    if not polys:
+        return {}
+    x0, y0, x1, y1 = _box(polys)
+    g0, g1 = gap[0] * cap, gap[1] * cap
+    if not y0 < g0 < g1 < y1:
+        return {}
+    cut = _path([np.array([(x0 - 1, g0), (x1 + 1, g0), (x1 + 1, g1), (x0 - 1, g1)])])
+    pieces = _from_path(pathops.op(_path(polys), cut, pathops.PathOp.DIFFERENCE, fix_winding=True))
+    if len(pieces) < 2:
+        return {}
+    return {BROKEN_BAR: GlyphShape(BROKEN_BAR, tuple(pieces), bar.advance)}
+
+
+def constructed(shapes: dict[str, GlyphShape], facts: Sequence[dict | None], weights, chars: str, cap: float):
+    """Every glyph of this module that ``chars`` asks for and the font can build."""
+    sup = blend_superiors(facts, weights)
+    small = _small_figures(shapes, sup, cap)
+    out = superiors(shapes, sup, chars, cap, small)
+    out.update(fractions(shapes, sup, chars, cap, small))
+    out.update(degree(shapes, blend_degree(facts, weights), chars, cap))
+    out.update(broken_bar(shapes, blend_gap(facts, weights), chars, cap))
+    return out

@@ -1,0 +1,165 @@
+"""Superior figures, fractions, the degree sign and the broken bar built from the font's own glyphs
+(engine.output.constructed), on glyphs of known geometry: their heights, tops, ink areas,
+advances and the clearance between a fraction's parts, measured on the polygons they give."""
+
+from __future__ import annotations
+
+import numpy as np
+import pathops
+import pytest
+from fontTools.fontBuilder import FontBuilder
+from fontTools.pens.ttGlyphPen import TTGlyphPen
+from helpers import rect, shoelace
+
+from fontsession.engine.glyphs.font_facts import _superiors
+from fontsession.engine.output import constructed as C
+from fontsession.engine.output.spec import GlyphShape
+
+CAP = 700.0
+
+
+def ring(x0, y0, x1, y1, t) -> list[np.ndarray]:
+    """A square ring: its outer contour and its hole (stroke ``t``)."""
+    return [rect(x0, y0, x1, y1), rect(x0 + t, y0 + t, x1 - t, y1 - t)[::-1]]
+
+
+def dense(p: np.ndarray, n: int = 40) -> np.ndarray:
+    """The polygon with ``n`` points on every side, as a generated glyph's are dense."""
+    q = np.roll(p, -1, axis=0)
+    return np.vstack([a + (b - a) * t for a, b in zip(p, q, strict=True) for t in np.linspace(0, 1, n, endpoint=False)])
+
+
+def glyph(ch, polys, advance) -> GlyphShape:
+    return GlyphShape(ch, tuple(dense(np.asarray(p, float)) for p in polys), float(advance))
+
+
+def shapes() -> dict[str, GlyphShape]:
+    out = {f: glyph(f, ring(50, 0, 450, 700, 100), 500) for f in "1234"}
+    slash = np.array([(0, -100), (100, -100), (400, 800), (300, 800)], float)
+    out["/"] = glyph("/", [slash], 400)
+    out["\u02da"] = glyph("\u02da", ring(100, 560, 300, 760, 50), 400)
+    out["|"] = glyph("|", [rect(100, -200, 180, 900)], 280)
+    return out
+
+
+def box(polys):
+    a = np.vstack(polys)
+    return (*a.min(axis=0), *a.max(axis=0))
+
+
+def ink(polys) -> float:
+    """The union's area (pathops), whatever the contours' orientation."""
+    path = pathops.Path()
+    for p in polys:
+        path.moveTo(*p[0])
+        for q in p[1:]:
+            path.lineTo(*q)
+        path.close()
+    return abs(pathops.simplify(path, fix_winding=True).area)
+
+
+FIGURE_INK = 400 * 700 - 200 * 500  # a ring 400 × 700, its stroke 100
+
+
+@pytest.mark.parametrize("share", [0.45, 0.30])
+def test_a_superior_has_the_templates_height_top_ink_and_advance(share):
+    sup = (0.6, 1.05, share, 0.7)
+    got = C.superiors(shapes(), sup, "\u00b2", CAP)["\u00b2"]
+    x0, y0, x1, y1 = box(got.contours)
+    assert y1 - y0 == pytest.approx(0.6 * 700, rel=0.02)  # the figure's 700 units high
+    assert y1 == pytest.approx(1.05 * CAP, abs=1.0)
+    assert ink(got.contours) == pytest.approx(share * FIGURE_INK, rel=0.01)
+    assert got.advance == pytest.approx(0.7 * 500, abs=1.0)
+    assert x0 == pytest.approx(got.advance - x1, abs=1.0)  # the figure's equal side bearings
+    # heavier than the figure scaled to 60% (36% of its ink) where the templates' are, lighter where not
+    scaled = 0.36 * FIGURE_INK
+    assert (ink(got.contours) > scaled) == (share > 0.36)
+    # still a ring: the hole kept, one outer contour and one inner
+    assert len(got.contours) == 2
+
+
+def test_the_fraction_stands_on_the_baseline_its_parts_clear_of_each_other():
+    sup = (0.6, 1.0, 0.45, 0.7)
+    got = C.fractions(shapes(), sup, "\u00bd", CAP)["\u00bd"]
+    x0, y0, x1, y1 = box(got.contours)
+    assert y0 == pytest.approx(0.0, abs=1.0) and y1 == pytest.approx(CAP, abs=1.0)
+    # the parts do not touch: the contours' signed areas (holes negative) add up to the union's
+    # ink, which an overlap would count twice
+    assert abs(sum(shoelace(p) for p in got.contours)) == pytest.approx(ink(got.contours), rel=0.005)
+    # numerator up and left, denominator down and right, the slash between
+    outer = np.sign(max((shoelace(p) for p in got.contours), key=abs))
+    big = [p for p in got.contours if np.sign(shoelace(p)) == outer]  # the holes aside
+    centres = sorted((p[:, 0].mean(), p[:, 1].mean()) for p in big)
+    assert len(big) == 3 and centres[0][1] > centres[1][1] > centres[2][1]
+    assert got.advance > x1 - x0
+
+
+def test_the_degree_sign_is_the_ring_at_the_templates_size():
+    got = C.degree(shapes(), (0.4, 1.0), "\u00b0", CAP)["\u00b0"]
+    x0, y0, x1, y1 = box(got.contours)
+    assert y1 - y0 == pytest.approx(0.4 * CAP, abs=1.0) and y1 == pytest.approx(CAP, abs=1.0)
+    assert x1 - x0 == pytest.approx(0.4 * CAP, abs=1.0)  # the ring is square: so is the sign
+    assert len(got.contours) == 2
+
+
+def test_the_broken_bar_is_the_bar_with_the_templates_gap():
+    got = C.broken_bar(shapes(), (0.3, 0.5), "\u00a6", CAP)["\u00a6"]
+    low, high = sorted(got.contours, key=lambda p: p[:, 1].min())
+    assert low[:, 1].min() == pytest.approx(-200, abs=0.5) and low[:, 1].max() == pytest.approx(0.3 * CAP, abs=0.5)
+    assert high[:, 1].min() == pytest.approx(0.5 * CAP, abs=0.5) and high[:, 1].max() == pytest.approx(900, abs=0.5)
+    assert box(got.contours)[0] == pytest.approx(100, abs=0.5) and got.advance == 280
+
+
+def test_nothing_is_built_without_its_source_or_where_the_font_has_the_glyph():
+    s = shapes()
+    del s["/"]
+    assert C.fractions(s, C.DEFAULT_SUPERIOR, "\u00bc\u00bd\u00be", CAP) == {}
+    s = shapes()
+    s["\u00b2"] = glyph("\u00b2", [rect(0, 0, 10, 10)], 20)  # an example the user gave
+    assert "\u00b2" not in C.superiors(s, C.DEFAULT_SUPERIOR, "\u00b2", CAP)
+    assert C.broken_bar(shapes(), (0.3, 2.0), "\u00a6", CAP) == {}  # a gap beyond the bar
+
+
+def test_the_blend_weighs_the_templates_that_draw_superiors_and_falls_back_to_the_median():
+    facts = [{"superiors": [0.5, 1.0, 0.4, 0.6]}, {"superiors": [0.7, 1.2, 0.6, 0.8]}, {}]
+    assert C.blend_superiors(facts, [0.25, 0.75, 0.0]) == pytest.approx((0.65, 1.15, 0.55, 0.75))
+    assert C.blend_superiors([{}, None], [1.0, 1.0]) == C.DEFAULT_SUPERIOR
+
+
+def _font_with(glyphs: dict[str, tuple[int, list]]) -> object:
+    """A TTFont with the named glyphs, each ``(advance, rectangles)``."""
+    fb = FontBuilder(1000, isTTF=True)
+    order = [".notdef", *glyphs]
+    fb.setupGlyphOrder(order)
+    fb.setupCharacterMap({ord(c): c for c in glyphs})
+    drawn = {".notdef": TTGlyphPen(None).glyph()}
+    for name, (_adv, rects) in glyphs.items():
+        pen = TTGlyphPen(None)
+        for x0, y0, x1, y1 in rects:
+            pen.moveTo((x0, y0))
+            for p in ((x0, y1), (x1, y1), (x1, y0)):
+                pen.lineTo(p)
+            pen.closePath()
+        drawn[name] = pen.glyph()
+    fb.setupGlyf(drawn)
+    fb.setupHorizontalMetrics({n: (glyphs[n][0] if n in glyphs else 500, 0) for n in order})
+    fb.setupHorizontalHeader()
+    return fb.font
+
+
+def test_a_templates_superiors_are_measured_on_its_file():
+    """``¹`` 60 × 420 units at 300–720 over a ``1`` 100 × 700: 0.6 of its height, top 720/700 cap,
+    0.36 of its ink, advance 300/500; ``²`` a square twice ``2``'s ink share: the median of them."""
+    font = _font_with(
+        {
+            "1": (500, [(200, 0, 300, 700)]),
+            "\u00b9": (300, [(120, 300, 180, 720)]),
+            "2": (500, [(0, 0, 400, 700)]),
+            "\u00b2": (400, [(0, 300, 240, 720)]),
+        }
+    )
+    cmap = font.getBestCmap()
+    got = _superiors(font, cmap, 1 / CAP)
+    # ¹: [0.6, 720/700, 0.36, 0.6]; ²: [0.6, 720/700, 0.36, 0.8] → the median of two takes the upper
+    assert got == pytest.approx([0.6, 720 / 700, 0.36, 0.8], abs=1e-4)
+    assert _superiors(_font_with({"1": (500, [(0, 0, 10, 10)])}), {49: "1"}, 1 / CAP) is None
