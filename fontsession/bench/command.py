@@ -22,6 +22,7 @@ def add_arguments(p: argparse.ArgumentParser) -> argparse.ArgumentParser:
         choices=(
             "quality",
             "fidelity",
+            "copies",
             "consistency",
             "speed",
             "sheet",
@@ -86,7 +87,7 @@ def add_arguments(p: argparse.ArgumentParser) -> argparse.ArgumentParser:
     p.add_argument(
         "--sets",
         metavar="SETS",
-        help="fidelity: example sets, comma-separated (default: A,AKMg,AHMgonse,H,n,o,g)",
+        help="fidelity, copies: example sets, comma-separated (default: A,AKMg,AHMgonse,H,n,o,g; copies: AKMg)",
     )
     from .examples import add_arguments as examples_arguments  # --corpus, --jobs
 
@@ -141,14 +142,18 @@ def run(args) -> int:
         from .corpus import load_corpus
         from .corpus import run as run_corpus
 
-        if args.which not in ("quality", "fidelity"):
-            raise SpecError("--corpus goes with bench quality and bench fidelity")
+        if args.which not in ("quality", "fidelity", "copies"):
+            raise SpecError("--corpus goes with bench quality, bench fidelity and bench copies")
         load_corpus(args.corpus)  # a bad corpus fails before the templates load
     bench = Bench(args.templates, args.cache)
     if args.which == "fidelity":  # bench/fidelity.py: typographic parameters on unseen fonts
         from .fidelity import run as run_fidelity
 
         rep, printer = run_fidelity(args, bench)
+    elif args.which == "copies":  # bench/copies.py: glyphs that are one template's own
+        from .copies import run as run_copies
+
+        rep, printer = run_copies(args, bench)
     elif args.which == "quality" and getattr(args, "corpus", None):
         rep, printer = run_corpus(args, bench)
     elif args.which == "quality":
