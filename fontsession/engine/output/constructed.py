@@ -17,7 +17,12 @@ for accents, bars and kerning), so that it is in the font's style whatever the s
   (the numerator left of it at the numerator's foot, the denominator right of it at its head);
 * ``°`` (:func:`degree`): the ring accent ``˚``, scaled to the height of the templates' degree
   sign, its top where theirs is;
-* ``¦`` (:func:`broken_bar`): the ``|`` with the templates' gap cut out of it.
+* ``¦`` (:func:`broken_bar`): the ``|`` with the templates' gap cut out of it;
+* ``÷ ± × ¬`` (:func:`math_signs`): pieces of the font's ``+`` — its horizontal bar (the plus
+  cut by the band its left arm spans) and the plus itself, scaled with its strokes kept as thick
+  — and its period: ``÷`` the bar with two periods at the templates' size and distance, ``±`` the
+  plus at the templates' size and height over the bar, ``×`` the plus turned 45° at the size of
+  the templates' ``×``, ``¬`` the bar as wide as theirs with a drop of the plus's stem width.
 
 Measured on the templates' files (:func:`~fontsession.engine.glyphs.font_facts.read_font_facts`:
 ``superiors``) or on the outlines they lend (``outlines``: the degree sign and the broken bar).
@@ -39,6 +44,7 @@ __all__ = [
     "constructed",
     "degree",
     "fractions",
+    "math_signs",
     "superiors",
 ]
 
@@ -48,12 +54,17 @@ SUPERIOR_OF = {"\u00b9": "1", "\u00b2": "2", "\u00b3": "3"}
 FRACTION_OF = {"\u00bc": ("1", "4"), "\u00bd": ("1", "2"), "\u00be": ("3", "4")}
 DEGREE, RING = "\u00b0", "\u02da"
 BROKEN_BAR = "\u00a6"
+DIVIDE, PLUS_MINUS, TIMES, NOT = "\u00f7", "\u00b1", "\u00d7", "\u00ac"
 #: Every character built here, and what it is built from (for the glyph's origin).
 CONSTRUCTED = {
     **{c: (f, f"{f} as a superior") for c, f in SUPERIOR_OF.items()},
     **{c: (n, f"{n}/{d} from the figures and /") for c, (n, d) in FRACTION_OF.items()},
     DEGREE: (RING, f"{RING} as the degree sign"),
     BROKEN_BAR: ("|", "| with a gap"),
+    DIVIDE: ("+", "the bar of + and two ."),
+    PLUS_MINUS: ("+", "+ over its bar"),
+    TIMES: ("+", "+ turned 45°"),
+    NOT: ("+", "the bar of + with a drop"),
 }
 
 #: ``[height, top, ink, advance]`` of a superior where no weighted template draws one: the median
@@ -65,6 +76,13 @@ DEFAULT_SUPERIOR = (0.593, 1.06, 0.456, 0.702)
 DEFAULT_DEGREE = (0.403, 1.014)
 #: ``[bottom, top]`` of the broken bar's gap, cap heights (the median of the 41).
 DEFAULT_GAP = (0.317, 0.52)
+#: The math signs where no weighted template draws one (medians of the 41, cap heights):
+#: ``÷`` (dot height, dot centre over the bar's), ``±`` (plus height, plus top, bar centre),
+#: ``×`` (ink height, ink centre), ``¬`` (ink width, ink height, top).
+DEFAULT_DIVIDE = (0.159, 0.252)
+DEFAULT_PLUS_MINUS = (0.642, 0.856, 0.053)
+DEFAULT_TIMES = (0.591, 0.464)
+DEFAULT_NOT = (0.637, 0.331, 0.543)
 #: The gap kept between a fraction's figures and its slash, in cap heights.
 FRACTION_GAP = 0.04
 #: The weight offset is searched within this share of the cap height either way.
@@ -99,7 +117,9 @@ def _outline_boxes(facts: Sequence[dict | None], weights, ch: str) -> list[tuple
         if not got:
             continue
         try:
-            polys = flatten_commands([(op, [tuple(p) for p in pts]) for op, pts in got[1]], 0.002)
+            polys = flatten_commands(
+                [(op, [None if p is None else tuple(p) for p in pts or ()]) for op, pts in got[1]], 0.002
+            )
         except Exception:  # a lent outline that cannot be read: no measure from it
             continue
         boxes = [(*p.min(axis=0), *p.max(axis=0)) for p in polys if len(p) >= 3]
@@ -127,6 +147,37 @@ def blend_gap(facts: Sequence[dict | None], weights) -> tuple[float, float]:
         if high[1] > low[3]:
             rows.append((w, (low[3], high[1])))
     return _mean(rows, DEFAULT_GAP)
+
+
+def _lent_boxes(facts, weights, ch: str, count: int) -> list[tuple[float, list]]:
+    """The weighted templates' ``ch`` drawn in ``count`` contours: (weight, their boxes, lowest first)."""
+    return [(w, sorted(b, key=lambda x: x[1])) for w, b in _outline_boxes(facts, weights, ch) if len(b) == count]
+
+
+def blend_divide(facts, weights) -> tuple[float, ...]:
+    rows = []
+    for w, b in _lent_boxes(facts, weights, DIVIDE, 3):
+        low, bar, high = b
+        mid = 0.5 * (bar[1] + bar[3])
+        rows.append((w, (0.5 * ((low[3] - low[1]) + (high[3] - high[1])), 0.5 * (high[1] + high[3]) - mid)))
+    return _mean(rows, DEFAULT_DIVIDE)
+
+
+def blend_plus_minus(facts, weights) -> tuple[float, ...]:
+    rows = [
+        (w, (hi[3] - hi[1], hi[3], 0.5 * (lo[1] + lo[3]))) for w, (lo, hi) in _lent_boxes(facts, weights, PLUS_MINUS, 2)
+    ]
+    return _mean(rows, DEFAULT_PLUS_MINUS)
+
+
+def blend_times(facts, weights) -> tuple[float, ...]:
+    rows = [(w, (b[0][3] - b[0][1], 0.5 * (b[0][1] + b[0][3]))) for w, b in _lent_boxes(facts, weights, TIMES, 1)]
+    return _mean(rows, DEFAULT_TIMES)
+
+
+def blend_not(facts, weights) -> tuple[float, ...]:
+    rows = [(w, (b[0][2] - b[0][0], b[0][3] - b[0][1], b[0][3])) for w, b in _lent_boxes(facts, weights, NOT, 1)]
+    return _mean(rows, DEFAULT_NOT)
 
 
 # -- outlines as polygons, through skia-pathops ----------------------------------------------
@@ -373,6 +424,125 @@ def broken_bar(shapes: dict[str, GlyphShape], gap: Sequence[float], chars: str, 
     return {BROKEN_BAR: GlyphShape(BROKEN_BAR, tuple(pieces), bar.advance)}
 
 
+def _crossings(polys: Sequence[np.ndarray], at: float, axis: int) -> list[float]:
+    """Where the polygons' edges cross the line ``axis`` = ``at`` (x = at for axis 0), along the other axis."""
+    other = 1 - axis
+    out = []
+    for p in polys:
+        q = np.roll(p, -1, axis=0)
+        hit = (p[:, axis] - at) * (q[:, axis] - at) <= 0
+        for a, b in zip(p[hit], q[hit], strict=True):
+            if a[axis] != b[axis]:
+                out.append(a[other] + (at - a[axis]) * (b[other] - a[other]) / (b[axis] - a[axis]))
+    return sorted(out)
+
+
+def _rotated(polys: Sequence[np.ndarray], centre, degrees: float) -> list[np.ndarray]:
+    c, s = np.cos(np.radians(degrees)), np.sin(np.radians(degrees))
+    m = np.array([[c, s], [-s, c]])
+    return [(np.asarray(p) - centre) @ m + centre for p in polys]
+
+
+class _Plus:
+    """The font's ``+`` in pieces: its polygons, box, centre, its bar's band and polygons, its
+    bar's thickness and its stem's width."""
+
+    def __init__(self, plus: GlyphShape):
+        import pathops
+
+        self.polys = _polygons(plus)
+        x0, y0, x1, y1 = self.box = _box(self.polys)
+        self.centre = np.array([0.5 * (x0 + x1), 0.5 * (y0 + y1)])
+        arm = _crossings(self.polys, x0 + 0.05 * (x1 - x0), 0)  # across the left arm
+        stem = _crossings(self.polys, y1 - 0.05 * (y1 - y0), 1)  # across the top arm
+        if len(arm) != 2 or len(stem) != 2:
+            raise ValueError("not a plus of two strokes")
+        self.band, self.stem = (arm[0], arm[1]), stem[1] - stem[0]
+        self.thick = arm[1] - arm[0]
+        if not (self.thick < 0.5 * (y1 - y0) and self.stem < 0.5 * (x1 - x0)):
+            raise ValueError("not a plus of two strokes")  # a box or a ring: its arms as wide as it
+        band = _path([np.array([(x0 - 1, arm[0]), (x1 + 1, arm[0]), (x1 + 1, arm[1]), (x0 - 1, arm[1])])])
+        self.bar = _from_path(pathops.op(_path(self.polys), band, pathops.PathOp.INTERSECTION, fix_winding=True))
+
+    def scaled(self, polys, height: float, cap: float, thick: float) -> list[np.ndarray]:
+        """``polys`` scaled about their centre to an ink ``height`` with strokes ``thick`` thick
+        as before (grown back by what the scale took off), centred where they were. The growth
+        adds to the height — 2d on a level stroke end, more on a slanted one — so the scale is
+        corrected by the height it gave, three times."""
+        x0, y0, x1, y1 = _box(polys)
+        c = np.array([0.5 * (x0 + x1), 0.5 * (y0 + y1)])
+        k, out = height / (y1 - y0), []
+        for _ in range(3):
+            d = 0.5 * thick * (1.0 - k)
+            out = _from_path(_offset([(np.asarray(p) - c) * k + c for p in polys], d))
+            if not out:
+                return []
+            got = _box(out)
+            k *= height / (got[3] - got[1])
+        return out
+
+
+def math_signs(shapes: dict[str, GlyphShape], facts, weights, chars: str, cap: float) -> dict[str, GlyphShape]:
+    """``÷ ± × ¬`` of ``chars`` from the font's ``+`` and ``.`` (see the module), on the plus's
+    advance (:func:`~.typesetting.math_widths` centres them with the other signs)."""
+    plus = shapes.get("+")
+    want = [c for c in (DIVIDE, PLUS_MINUS, TIMES, NOT) if c in chars and c not in shapes]
+    if not want or plus is None or plus.components:
+        return {}
+    try:
+        p = _Plus(plus)
+    except ValueError:  # a plus the pieces cannot be found in
+        return {}
+    if not p.bar:
+        return {}
+    out = {}
+    cx, cy = p.centre
+    adv = plus.advance
+    if DIVIDE in want and (dot := shapes.get(".")) is not None and not dot.components:
+        size, gap = blend_divide(facts, weights)
+        dp = _polygons(dot)
+        if dp:
+            x0, y0, x1, y1 = _box(dp)
+            k = size * cap / (y1 - y0)
+            mid = np.array([0.5 * (x0 + x1), 0.5 * (y0 + y1)])
+            up = [(q - mid) * k + (cx, cy + gap * cap) for q in dp]
+            down = [(q - mid) * k + (cx, cy - gap * cap) for q in dp]
+            out[DIVIDE] = GlyphShape(DIVIDE, (*p.bar, *up, *down), adv)
+    if PLUS_MINUS in want:
+        height, top, bar_y = blend_plus_minus(facts, weights)
+        small = p.scaled(p.polys, height * cap, cap, p.thick)
+        if small:
+            sx0, _, sx1, sy1 = _box(small)
+            small = _moved(small, 0.0, top * cap - sy1)
+            bx0, _, bx1, _ = _box(p.bar)
+            k = (sx1 - sx0) / (bx1 - bx0)  # the bar as wide as the small plus, as thick as the plus's
+            bar = [np.column_stack([(q[:, 0] - cx) * k + cx, q[:, 1] - cy + bar_y * cap]) for q in p.bar]
+            out[PLUS_MINUS] = GlyphShape(PLUS_MINUS, (*small, *bar), adv)
+    if TIMES in want:
+        height, centre = blend_times(facts, weights)
+        turned = p.scaled(_rotated(p.polys, p.centre, 45.0), height * cap, cap, p.thick)
+        if turned:
+            out[TIMES] = GlyphShape(TIMES, tuple(_moved(turned, 0.0, centre * cap - cy)), adv)
+    if NOT in want:
+        width, height, top = blend_not(facts, weights)
+        x0 = cx - 0.5 * width * cap
+        x1, y1 = x0 + width * cap, top * cap
+        t = p.thick
+        outline = np.array(
+            [
+                (x0, y1 - t),
+                (x0, y1),
+                (x1, y1),
+                (x1, y1 - height * cap),
+                (x1 - p.stem, y1 - height * cap),
+                (x1 - p.stem, y1 - t),
+            ]
+        )
+        if width * cap > 2 * p.stem and height * cap > 1.5 * t:
+            out[NOT] = GlyphShape(NOT, (outline,), adv)
+    return out
+
+
 def constructed(shapes: dict[str, GlyphShape], facts: Sequence[dict | None], weights, chars: str, cap: float):
     """Every glyph of this module that ``chars`` asks for and the font can build."""
     sup = blend_superiors(facts, weights)
@@ -381,4 +551,5 @@ def constructed(shapes: dict[str, GlyphShape], facts: Sequence[dict | None], wei
     out.update(fractions(shapes, sup, chars, cap, small))
     out.update(degree(shapes, blend_degree(facts, weights), chars, cap))
     out.update(broken_bar(shapes, blend_gap(facts, weights), chars, cap))
+    out.update(math_signs(shapes, facts, weights, chars, cap))
     return out

@@ -163,3 +163,103 @@ def test_a_templates_superiors_are_measured_on_its_file():
     # ¹: [0.6, 720/700, 0.36, 0.6]; ²: [0.6, 720/700, 0.36, 0.8] → the median of two takes the upper
     assert got == pytest.approx([0.6, 720 / 700, 0.36, 0.8], abs=1e-4)
     assert _superiors(_font_with({"1": (500, [(0, 0, 10, 10)])}), {49: "1"}, 1 / CAP) is None
+
+
+def plus_shapes() -> dict[str, GlyphShape]:
+    """A plus of two strokes 80 thick (bar 0–500 at 300–380, stem 210–290 from 90 to 590) and a
+    square period 100 wide."""
+    cross = np.array(
+        [
+            (0, 300),
+            (210, 300),
+            (210, 90),
+            (290, 90),
+            (290, 300),
+            (500, 300),
+            (500, 380),
+            (290, 380),
+            (290, 590),
+            (210, 590),
+            (210, 380),
+            (0, 380),
+        ],
+        float,
+    )
+    return {"+": glyph("+", [cross], 600), ".": glyph(".", [rect(0, 0, 100, 100)], 250)}
+
+
+def _rects(rs) -> list:
+    """Pen calls of rectangles (cap units), as the templates' lent outlines are kept."""
+    calls = []
+    for x0, y0, x1, y1 in rs:
+        calls += [
+            ["moveTo", [[x0, y0]]],
+            ["lineTo", [[x1, y0]]],
+            ["lineTo", [[x1, y1]]],
+            ["lineTo", [[x0, y1]]],
+            ["closePath", []],
+        ]
+    return calls
+
+
+FACTS = [
+    {
+        "outlines": {
+            # ÷: a bar at 0.5 cap, dots 0.14 cap high 0.3 cap above and below; ±: a plus 0.6 high
+            # with its top at 0.8, a bar centred at 0.05; ×: 0.5 high about 0.45; ¬: 0.6 × 0.3, top 0.55
+            "\u00f7": [1, _rects([(0, 0.13, 0.14, 0.27), (0, 0.46, 0.6, 0.54), (0, 0.73, 0.14, 0.87)])],
+            "\u00b1": [1, _rects([(0, 0.01, 0.6, 0.09), (0, 0.2, 0.6, 0.8)])],
+            "\u00d7": [1, _rects([(0, 0.2, 0.5, 0.7)])],
+            "\u00ac": [1, _rects([(0, 0.25, 0.6, 0.55)])],
+        }
+    }
+]
+
+
+def _thickness_at(polys, x: float) -> float:
+    ys = C._crossings(polys, x, 0)
+    return ys[-1] - ys[0]
+
+
+def test_the_math_signs_are_pieces_of_the_plus_where_the_templates_put_theirs():
+    got = C.math_signs(plus_shapes(), FACTS, [1.0], "\u00f7\u00b1\u00d7\u00ac", CAP)
+    assert set(got) == set("\u00f7\u00b1\u00d7\u00ac")
+    # ÷: the plus's bar, two periods 0.14 cap high centred 0.3 cap above and below it
+    div = sorted(got["\u00f7"].contours, key=lambda p: p[:, 1].mean())
+    assert len(div) == 3
+    bar = box([div[1]])
+    assert bar == pytest.approx((0, 300, 500, 380), abs=0.6)
+    for dot, side in ((div[0], -1), (div[2], 1)):
+        x0, y0, x1, y1 = box([dot])
+        assert y1 - y0 == pytest.approx(0.14 * CAP, abs=0.6)
+        assert 0.5 * (y0 + y1) == pytest.approx(340 + side * 0.3 * CAP, abs=0.6)
+        assert 0.5 * (x0 + x1) == pytest.approx(250, abs=0.6)
+    # ±: the plus 0.6 cap high, its top at 0.8, its strokes still 80 thick; the bar under it
+    pm = got["\u00b1"].contours
+    small = [p for p in pm if p[:, 1].max() > 0.3 * CAP]
+    low = [p for p in pm if p[:, 1].max() <= 0.3 * CAP]
+    sx0, sy0, sx1, sy1 = box(small)
+    assert sy1 - sy0 == pytest.approx(0.6 * CAP, rel=0.01) and sy1 == pytest.approx(0.8 * CAP, abs=1)
+    assert _thickness_at(small, sx0 + 5) == pytest.approx(80, abs=2)
+    bx0, by0, bx1, by1 = box(low)
+    assert 0.5 * (by0 + by1) == pytest.approx(0.05 * CAP, abs=0.6) and by1 - by0 == pytest.approx(80, abs=0.6)
+    assert (bx0, bx1) == pytest.approx((sx0, sx1), abs=1)
+    # ×: the plus turned 45°, as high as the templates' and as wide, its strokes 80 thick across
+    tx0, ty0, tx1, ty1 = box(got["\u00d7"].contours)
+    assert ty1 - ty0 == pytest.approx(0.5 * CAP, rel=0.01) and tx1 - tx0 == pytest.approx(ty1 - ty0, rel=0.01)
+    assert 0.5 * (ty0 + ty1) == pytest.approx(0.45 * CAP, abs=1)
+    ys = C._crossings(got["\u00d7"].contours, tx0 + 0.3 * (tx1 - tx0), 0)  # down through two arms
+    assert len(ys) == 4 and ys[1] - ys[0] == pytest.approx(80 * np.sqrt(2), rel=0.03)  # 80 across: 80·√2 upright
+    # ¬: 0.6 × 0.3 cap, its top at 0.55, the bar as thick as the plus's and the drop as its stem
+    (neg,) = got["\u00ac"].contours
+    nx0, ny0, nx1, ny1 = box([neg])
+    assert (nx1 - nx0, ny1 - ny0, ny1) == pytest.approx((0.6 * CAP, 0.3 * CAP, 0.55 * CAP), abs=0.6)
+    assert _thickness_at([neg], nx0 + 5) == pytest.approx(80, abs=0.6)
+    assert C._crossings([neg], ny0 + 5, 1)[-1] - C._crossings([neg], ny0 + 5, 1)[0] == pytest.approx(80, abs=0.6)
+
+
+def test_no_math_signs_from_a_plus_that_is_not_two_strokes():
+    s = plus_shapes()
+    s["+"] = glyph("+", ring(0, 0, 400, 400, 80), 500)  # a ring: its left side is one stroke, its top two
+    assert C.math_signs(s, FACTS, [1.0], "\u00f7\u00b1\u00d7\u00ac", CAP) == {}
+    assert C.blend_times([{}], [1.0]) == C.DEFAULT_TIMES  # no template draws one: the median
