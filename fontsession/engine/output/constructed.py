@@ -45,6 +45,7 @@ __all__ = [
     "degree",
     "fractions",
     "math_signs",
+    "stroked",
     "superiors",
 ]
 
@@ -55,6 +56,8 @@ FRACTION_OF = {"\u00bc": ("1", "4"), "\u00bd": ("1", "2"), "\u00be": ("3", "4")}
 DEGREE, RING = "\u00b0", "\u02da"
 BROKEN_BAR = "\u00a6"
 DIVIDE, PLUS_MINUS, TIMES, NOT = "\u00f7", "\u00b1", "\u00d7", "\u00ac"
+#: Letters with a vertical stroke through them: sign → its letter.
+STROKED = {"$": "S", "\u00a2": "c"}
 #: Every character built here, and what it is built from (for the glyph's origin).
 CONSTRUCTED = {
     **{c: (f, f"{f} as a superior") for c, f in SUPERIOR_OF.items()},
@@ -65,6 +68,7 @@ CONSTRUCTED = {
     PLUS_MINUS: ("+", "+ over its bar"),
     TIMES: ("+", "+ turned 45°"),
     NOT: ("+", "the bar of + with a drop"),
+    **{c: (b, f"{b} with a vertical stroke") for c, b in STROKED.items()},
 }
 
 #: ``[height, top, ink, advance]`` of a superior where no weighted template draws one: the median
@@ -83,6 +87,14 @@ DEFAULT_DIVIDE = (0.159, 0.252)
 DEFAULT_PLUS_MINUS = (0.642, 0.856, 0.053)
 DEFAULT_TIMES = (0.591, 0.464)
 DEFAULT_NOT = (0.637, 0.331, 0.543)
+#: ``$ ¢`` where no weighted template draws one (medians of the 37 and 41 of the 41 whose sign is
+#: one stroke through the letter, cap heights): the ink's
+#: bottom and top, the letter's bottom and top inside it, the stroke's width over the letter's
+#: left side (:func:`_left_side`) and its centre's offset from the letter's.
+DEFAULT_STROKED = {
+    "$": (-0.143, 1.142, 0.011, 0.985, 0.601, 0.013),
+    "\u00a2": (-0.165, 0.905, 0.008, 0.733, 0.631, 0.015),
+}
 #: The gap kept between a fraction's figures and its slash, in cap heights.
 FRACTION_GAP = 0.04
 #: The weight offset is searched within this share of the cap height either way.
@@ -178,6 +190,60 @@ def blend_times(facts, weights) -> tuple[float, ...]:
 def blend_not(facts, weights) -> tuple[float, ...]:
     rows = [(w, (b[0][2] - b[0][0], b[0][3] - b[0][1], b[0][3])) for w, b in _lent_boxes(facts, weights, NOT, 1)]
     return _mean(rows, DEFAULT_NOT)
+
+
+def _stroked_measure(polys: Sequence[np.ndarray]) -> tuple[float, ...] | None:
+    """``(bottom, top, body bottom, body top, stroke width over the letter's side, stroke offset)`` of a letter with a
+    vertical stroke (cap units), scanned in rows: the rows whose ink is under a third of the
+    glyph's width are the stroke alone (above and below the letter), the others the letter."""
+    x0, y0, x1, y1 = _box(polys)
+    rows = np.linspace(y0, y1, 82)[1:-1]
+    spans = []
+    for y in rows:
+        xs = _crossings(polys, float(y), 1)
+        pairs = list(zip(xs[0::2], xs[1::2], strict=False))
+        spans.append((sum(b - a for a, b in pairs), pairs))
+    body = [y for y, (ink, _) in zip(rows, spans, strict=True) if ink > (x1 - x0) / 3]
+    stub = [p for (ink, p) in spans if 0 < ink <= (x1 - x0) / 3 and len(p) == 1]
+    if not body or len(stub) < 4:
+        return None
+    b0, b1 = min(body), max(body)
+    # the stroke's width over the letter's left side (the median of its leftmost run of ink in the
+    # letter's rows): a heavy letter has a heavy stroke, a light one a light one
+    width = float(np.median([b - a for ((a, b),) in stub])) / max(_left_side(polys, b0, b1), 1e-9)
+    centre = float(np.median([0.5 * (a + b) for ((a, b),) in stub]))
+    mid = [p for y, (ink, p) in zip(rows, spans, strict=True) if ink > (x1 - x0) / 3]
+    letter = 0.5 * (min(a for p in mid for a, _ in p) + max(b for p in mid for _, b in p))
+    return y0, y1, float(b0), float(b1), width, centre - letter
+
+
+def _left_side(polys: Sequence[np.ndarray], y0: float, y1: float) -> float:
+    """The median width of the leftmost run of ink along rows between ``y0`` and ``y1``."""
+    runs = []
+    for y in np.linspace(y0, y1, 42)[1:-1]:
+        xs = _crossings(polys, float(y), 1)
+        if len(xs) >= 2:
+            runs.append(xs[1] - xs[0])
+    return float(np.median(runs)) if runs else 0.0
+
+
+def blend_stroked(facts, weights, ch: str) -> tuple[float, ...]:
+    """``$``'s or ``¢``'s measures (:func:`_stroked_measure`), blended over the weighted templates."""
+    from fontsession.engine.glyphs.outline import flatten_commands
+
+    rows = []
+    for w, f in _weighted(facts, weights):
+        got = (f.get("outlines") or {}).get(ch)
+        if not got:
+            continue
+        try:
+            calls = [(op, [None if p is None else tuple(p) for p in pts or ()]) for op, pts in got[1]]
+            m = _stroked_measure([p for p in flatten_commands(calls, 0.002) if len(p) >= 3])
+        except Exception:  # a lent outline that cannot be read: no measure from it
+            continue
+        if m is not None:
+            rows.append((w, m))
+    return _mean(rows, DEFAULT_STROKED[ch])
 
 
 # -- outlines as polygons, through skia-pathops ----------------------------------------------
@@ -543,6 +609,51 @@ def math_signs(shapes: dict[str, GlyphShape], facts, weights, chars: str, cap: f
     return out
 
 
+def stroked(shapes: dict[str, GlyphShape], facts, weights, chars: str, cap: float) -> dict[str, GlyphShape]:
+    """``$ ¢`` of ``chars``: the font's ``S`` (``c``) scaled to the letter's height inside the
+    templates' sign, its strokes kept as thick, with a vertical stroke through it as wide, as far
+    up and down and as far off its centre as theirs — as wide, that is, against the letter's
+    left side as theirs is against their letter's."""
+    import pathops
+
+    out = {}
+    for ch, base in STROKED.items():
+        g = shapes.get(base)
+        if ch not in chars or ch in shapes or g is None or g.components:
+            continue
+        polys = _polygons(g)
+        if not polys:
+            continue
+        bottom, top, b0, b1, width, offset = blend_stroked(facts, weights, ch)
+        x0, y0, x1, y1 = _box(polys)
+        if not (top > b1 > b0 > bottom and width > 0 and y1 > y0):
+            continue
+        across = _crossings(polys, 0.5 * (y0 + y1), 1)
+        thick = across[1] - across[0] if len(across) >= 2 else 0.0  # its left stroke, mid-height
+        k = (b1 - b0) * cap / (y1 - y0)
+        c = np.array([0.5 * (x0 + x1), 0.5 * (y0 + y1)])
+        body = [(np.asarray(p) - c) * k + c for p in polys]
+        body = _from_path(_offset(body, 0.5 * thick * (1.0 - k)))
+        if not body:
+            continue
+        bx0, by0, bx1, by1 = _box(body)
+        body = _moved(body, 0.0, b0 * cap - by0)
+        mid = 0.5 * (bx0 + bx1) + offset * cap
+        width = width * _left_side(body, b0 * cap, b1 * cap) / cap  # the share of its letter's side
+        bar = np.array(
+            [
+                (mid - 0.5 * width * cap, bottom * cap),
+                (mid + 0.5 * width * cap, bottom * cap),
+                (mid + 0.5 * width * cap, top * cap),
+                (mid - 0.5 * width * cap, top * cap),
+            ]
+        )
+        joined = _from_path(pathops.op(_path(body), _path([bar]), pathops.PathOp.UNION, fix_winding=True))
+        if joined:
+            out[ch] = GlyphShape(ch, tuple(joined), g.advance)
+    return out
+
+
 def constructed(shapes: dict[str, GlyphShape], facts: Sequence[dict | None], weights, chars: str, cap: float):
     """Every glyph of this module that ``chars`` asks for and the font can build."""
     sup = blend_superiors(facts, weights)
@@ -552,4 +663,5 @@ def constructed(shapes: dict[str, GlyphShape], facts: Sequence[dict | None], wei
     out.update(degree(shapes, blend_degree(facts, weights), chars, cap))
     out.update(broken_bar(shapes, blend_gap(facts, weights), chars, cap))
     out.update(math_signs(shapes, facts, weights, chars, cap))
+    out.update(stroked(shapes, facts, weights, chars, cap))
     return out

@@ -263,3 +263,32 @@ def test_no_math_signs_from_a_plus_that_is_not_two_strokes():
     s["+"] = glyph("+", ring(0, 0, 400, 400, 80), 500)  # a ring: its left side is one stroke, its top two
     assert C.math_signs(s, FACTS, [1.0], "\u00f7\u00b1\u00d7\u00ac", CAP) == {}
     assert C.blend_times([{}], [1.0]) == C.DEFAULT_TIMES  # no template draws one: the median
+
+
+def test_a_letter_with_a_stroke_through_it_as_the_templates_draw_theirs():
+    """The lent ``$``: a ring 0.6 wide, 0–1 cap, sides 0.1 thick, and a stroke 0.06 wide from
+    −0.15 to 1.15 through it, 0.02 right of its centre: measured as such, and the font's ``S``
+    (here a ring 400 × 700, sides 100) built into one of the same proportions."""
+    ring_cap = ring(0.0, 0.0, 0.6, 1.0, 0.1)
+    stub = rect(0.29, -0.15, 0.35, 1.15)
+    import pathops
+
+    lent = C._from_path(pathops.op(C._path(ring_cap), C._path([stub]), pathops.PathOp.UNION, fix_winding=True))
+    m = C._stroked_measure(lent)
+    assert m is not None
+    bottom, top, b0, b1, width, offset = m
+    assert (bottom, top) == pytest.approx((-0.15, 1.15), abs=0.001)
+    assert (b0, b1) == pytest.approx((0.0, 1.0), abs=0.02)  # within a row of the scan
+    assert width == pytest.approx(0.06 / 0.1, rel=0.02) and offset == pytest.approx(0.02, abs=0.002)
+    calls = []
+    for p in lent:
+        calls += [["moveTo", [list(p[0])]], *(["lineTo", [list(q)]] for q in p[1:]), ["closePath", []]]
+    s = {"S": glyph("S", ring(50, 0, 450, 700, 100), 500)}
+    got = C.stroked(s, [{"outlines": {"$": [0.7, calls]}}], [1.0], "$", CAP)["$"]
+    x0, y0, x1, y1 = box(got.contours)
+    assert (y0, y1) == pytest.approx((-0.15 * CAP, 1.15 * CAP), abs=0.5)
+    # the stroke above the letter: 0.6 of the letter's side (100) wide, 0.02 cap right of its centre
+    xs = C._crossings(got.contours, 1.1 * CAP, 1)
+    assert len(xs) == 2 and xs[1] - xs[0] == pytest.approx(60, rel=0.03)
+    assert 0.5 * (xs[0] + xs[1]) == pytest.approx(250 + 0.02 * CAP, abs=1)
+    assert got.advance == 500
