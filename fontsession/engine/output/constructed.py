@@ -57,7 +57,7 @@ DEGREE, RING = "\u00b0", "\u02da"
 BROKEN_BAR = "\u00a6"
 DIVIDE, PLUS_MINUS, TIMES, NOT = "\u00f7", "\u00b1", "\u00d7", "\u00ac"
 #: Letters with a vertical stroke through them: sign → its letter.
-STROKED = {"$": "S", "\u00a2": "c"}
+STROKED = {"$": "S", "\u00a2": "c", "\u00d8": "O", "\u00f8": "o"}
 #: Every character built here, and what it is built from (for the glyph's origin).
 CONSTRUCTED = {
     **{c: (f, f"{f} as a superior") for c, f in SUPERIOR_OF.items()},
@@ -87,13 +87,15 @@ DEFAULT_DIVIDE = (0.159, 0.252)
 DEFAULT_PLUS_MINUS = (0.642, 0.856, 0.053)
 DEFAULT_TIMES = (0.591, 0.464)
 DEFAULT_NOT = (0.637, 0.331, 0.543)
-#: ``$ ¢`` where no weighted template draws one (medians of the 37 and 41 of the 41 whose sign is
-#: one stroke through the letter, cap heights): the ink's
+#: ``$ ¢ Ø ø`` where no weighted template draws one (medians of the 37, 41, 28 and 32 of the 41
+#: whose sign is a stroke through the letter showing at both ends, cap heights): the ink's
 #: bottom and top, the letter's bottom and top inside it, the stroke's width over the letter's
-#: left side (:func:`_left_side`) and its centre's offset from the letter's.
+#: left side (:func:`_left_side`), its centre's offset from the letter's and its slope (dx/dy).
 DEFAULT_STROKED = {
-    "$": (-0.143, 1.142, 0.011, 0.985, 0.601, 0.013),
-    "\u00a2": (-0.165, 0.905, 0.008, 0.733, 0.631, 0.015),
+    "$": (-0.143, 1.142, 0.011, 0.985, 0.601, 0.014, 0.0),
+    "\u00a2": (-0.165, 0.905, 0.008, 0.733, 0.631, 0.003, 0.004),
+    "\u00d8": (-0.077, 1.064, 0.004, 1.0, 0.595, 0.0, 0.592),
+    "\u00f8": (-0.093, 0.805, -0.001, 0.734, 0.549, 0.001, 0.585),
 }
 #: The gap kept between a fraction's figures and its slash, in cap heights.
 FRACTION_GAP = 0.04
@@ -193,9 +195,12 @@ def blend_not(facts, weights) -> tuple[float, ...]:
 
 
 def _stroked_measure(polys: Sequence[np.ndarray]) -> tuple[float, ...] | None:
-    """``(bottom, top, body bottom, body top, stroke width over the letter's side, stroke offset)`` of a letter with a
-    vertical stroke (cap units), scanned in rows: the rows whose ink is under a third of the
-    glyph's width are the stroke alone (above and below the letter), the others the letter."""
+    """``(bottom, top, body bottom, body top, stroke width over the letter's side, stroke offset,
+    stroke slope)`` of a letter with a stroke through it (cap units), scanned in rows: the rows
+    whose ink is one run under a third of the glyph's width are the stroke alone (above and below
+    the letter), the others the letter. The stroke's centre line is fitted to those rows' centres
+    (x against y; slope 0 for ``$``, leaning for ``Ø``), its offset taken at the letter's middle;
+    its width is across the rows (horizontal)."""
     x0, y0, x1, y1 = _box(polys)
     rows = np.linspace(y0, y1, 82)[1:-1]
     spans = []
@@ -204,17 +209,22 @@ def _stroked_measure(polys: Sequence[np.ndarray]) -> tuple[float, ...] | None:
         pairs = list(zip(xs[0::2], xs[1::2], strict=False))
         spans.append((sum(b - a for a, b in pairs), pairs))
     body = [y for y, (ink, _) in zip(rows, spans, strict=True) if ink > (x1 - x0) / 3]
-    stub = [p for (ink, p) in spans if 0 < ink <= (x1 - x0) / 3 and len(p) == 1]
-    if not body or len(stub) < 4:
+    stub = [(y, p[0]) for y, (ink, p) in zip(rows, spans, strict=True) if 0 < ink <= (x1 - x0) / 3 and len(p) == 1]
+    if not body:
         return None
     b0, b1 = min(body), max(body)
+    below, above = [r for r in stub if r[0] < b0], [r for r in stub if r[0] > b1]
+    if len(below) < 2 or len(above) < 2:  # the stroke must show at both ends to be a line
+        return None
+    ys = np.array([y for y, _ in stub])
+    cs = np.array([0.5 * (a + b) for _, (a, b) in stub])
+    slope, at = np.polyfit(ys - 0.5 * (b0 + b1), cs, 1)
     # the stroke's width over the letter's left side (the median of its leftmost run of ink in the
     # letter's rows): a heavy letter has a heavy stroke, a light one a light one
-    width = float(np.median([b - a for ((a, b),) in stub])) / max(_left_side(polys, b0, b1), 1e-9)
-    centre = float(np.median([0.5 * (a + b) for ((a, b),) in stub]))
-    mid = [p for y, (ink, p) in zip(rows, spans, strict=True) if ink > (x1 - x0) / 3]
+    width = float(np.median([b - a for _, (a, b) in stub])) / max(_left_side(polys, b0, b1), 1e-9)
+    mid = [p for ink, p in spans if ink > (x1 - x0) / 3]
     letter = 0.5 * (min(a for p in mid for a, _ in p) + max(b for p in mid for _, b in p))
-    return y0, y1, float(b0), float(b1), width, centre - letter
+    return y0, y1, float(b0), float(b1), width, float(at) - letter, float(slope)
 
 
 def _left_side(polys: Sequence[np.ndarray], y0: float, y1: float) -> float:
@@ -228,7 +238,7 @@ def _left_side(polys: Sequence[np.ndarray], y0: float, y1: float) -> float:
 
 
 def blend_stroked(facts, weights, ch: str) -> tuple[float, ...]:
-    """``$``'s or ``¢``'s measures (:func:`_stroked_measure`), blended over the weighted templates."""
+    """``$ ¢ Ø ø``'s measures (:func:`_stroked_measure`), blended over the weighted templates."""
     from fontsession.engine.glyphs.outline import flatten_commands
 
     rows = []
@@ -610,9 +620,9 @@ def math_signs(shapes: dict[str, GlyphShape], facts, weights, chars: str, cap: f
 
 
 def stroked(shapes: dict[str, GlyphShape], facts, weights, chars: str, cap: float) -> dict[str, GlyphShape]:
-    """``$ ¢`` of ``chars``: the font's ``S`` (``c``) scaled to the letter's height inside the
-    templates' sign, its strokes kept as thick, with a vertical stroke through it as wide, as far
-    up and down and as far off its centre as theirs — as wide, that is, against the letter's
+    """``$ ¢ Ø ø`` of ``chars``: the font's ``S`` (``c O o``) scaled to the letter's height inside
+    the templates' sign, its strokes kept as thick, with a stroke through it as wide, as far up and
+    down, as far off its centre and leaning as theirs — as wide, that is, against the letter's
     left side as theirs is against their letter's."""
     import pathops
 
@@ -624,7 +634,7 @@ def stroked(shapes: dict[str, GlyphShape], facts, weights, chars: str, cap: floa
         polys = _polygons(g)
         if not polys:
             continue
-        bottom, top, b0, b1, width, offset = blend_stroked(facts, weights, ch)
+        bottom, top, b0, b1, width, offset, slope = blend_stroked(facts, weights, ch)
         x0, y0, x1, y1 = _box(polys)
         if not (top > b1 > b0 > bottom and width > 0 and y1 > y0):
             continue
@@ -640,12 +650,14 @@ def stroked(shapes: dict[str, GlyphShape], facts, weights, chars: str, cap: floa
         body = _moved(body, 0.0, b0 * cap - by0)
         mid = 0.5 * (bx0 + bx1) + offset * cap
         width = width * _left_side(body, b0 * cap, b1 * cap) / cap  # the share of its letter's side
+        half, level = 0.5 * width * cap, 0.5 * (b0 + b1) * cap
+        foot, head = mid + slope * (bottom * cap - level), mid + slope * (top * cap - level)
         bar = np.array(
             [
-                (mid - 0.5 * width * cap, bottom * cap),
-                (mid + 0.5 * width * cap, bottom * cap),
-                (mid + 0.5 * width * cap, top * cap),
-                (mid - 0.5 * width * cap, top * cap),
+                (foot - half, bottom * cap),
+                (foot + half, bottom * cap),
+                (head + half, top * cap),
+                (head - half, top * cap),
             ]
         )
         joined = _from_path(pathops.op(_path(body), _path([bar]), pathops.PathOp.UNION, fix_winding=True))

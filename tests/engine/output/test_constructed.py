@@ -276,8 +276,8 @@ def test_a_letter_with_a_stroke_through_it_as_the_templates_draw_theirs():
     lent = C._from_path(pathops.op(C._path(ring_cap), C._path([stub]), pathops.PathOp.UNION, fix_winding=True))
     m = C._stroked_measure(lent)
     assert m is not None
-    bottom, top, b0, b1, width, offset = m
-    assert (bottom, top) == pytest.approx((-0.15, 1.15), abs=0.001)
+    bottom, top, b0, b1, width, offset, slope = m
+    assert (bottom, top) == pytest.approx((-0.15, 1.15), abs=0.001) and slope == pytest.approx(0.0, abs=1e-6)
     assert (b0, b1) == pytest.approx((0.0, 1.0), abs=0.02)  # within a row of the scan
     assert width == pytest.approx(0.06 / 0.1, rel=0.02) and offset == pytest.approx(0.02, abs=0.002)
     calls = []
@@ -292,3 +292,18 @@ def test_a_letter_with_a_stroke_through_it_as_the_templates_draw_theirs():
     assert len(xs) == 2 and xs[1] - xs[0] == pytest.approx(60, rel=0.03)
     assert 0.5 * (xs[0] + xs[1]) == pytest.approx(250 + 0.02 * CAP, abs=1)
     assert got.advance == 500
+
+
+def test_a_leaning_stroke_through_a_letter_is_measured_along_its_line():
+    """The lent ``Ø``: the ring with a stroke 0.06 wide (across rows) from (0.0, −0.1) to (0.6, 1.1):
+    its slope is 0.5 (dx/dy), its centre at the letter's middle row the letter's centre."""
+    import pathops
+
+    lean = np.array([(-0.03, -0.1), (0.03, -0.1), (0.63, 1.1), (0.57, 1.1)])
+    lent = C._from_path(
+        pathops.op(C._path(ring(0.0, 0.0, 0.6, 1.0, 0.1)), C._path([lean]), pathops.PathOp.UNION, fix_winding=True)
+    )
+    bottom, top, b0, b1, width, offset, slope = C._stroked_measure(lent)
+    assert (bottom, top) == pytest.approx((-0.1, 1.1), abs=0.001)
+    assert slope == pytest.approx(0.5, abs=0.01) and offset == pytest.approx(0.0, abs=0.005)
+    assert width == pytest.approx(0.06 / 0.1, rel=0.03)
