@@ -45,6 +45,7 @@ __all__ = [
     "degree",
     "fractions",
     "math_signs",
+    "ordinals",
     "stroked",
     "superiors",
 ]
@@ -56,6 +57,8 @@ FRACTION_OF = {"\u00bc": ("1", "4"), "\u00bd": ("1", "2"), "\u00be": ("3", "4")}
 DEGREE, RING = "\u00b0", "\u02da"
 BROKEN_BAR = "\u00a6"
 DIVIDE, PLUS_MINUS, TIMES, NOT = "\u00f7", "\u00b1", "\u00d7", "\u00ac"
+#: Ordinal indicators → their letter.
+ORDINAL_OF = {"\u00aa": "a", "\u00ba": "o"}
 #: Letters with a vertical stroke through them: sign → its letter.
 STROKED = {"$": "S", "\u00a2": "c", "\u00d8": "O", "\u00f8": "o"}
 #: Every character built here, and what it is built from (for the glyph's origin).
@@ -69,6 +72,7 @@ CONSTRUCTED = {
     TIMES: ("+", "+ turned 45°"),
     NOT: ("+", "the bar of + with a drop"),
     **{c: (b, f"{b} with a vertical stroke") for c, b in STROKED.items()},
+    **{c: (b, f"{b} as a superior") for c, b in ORDINAL_OF.items()},
 }
 
 #: ``[height, top, ink, advance]`` of a superior where no weighted template draws one: the median
@@ -97,6 +101,10 @@ DEFAULT_STROKED = {
     "\u00d8": (-0.077, 1.064, 0.004, 1.0, 0.595, 0.0, 0.592),
     "\u00f8": (-0.093, 0.805, -0.001, 0.734, 0.549, 0.001, 0.585),
 }
+#: ``ª º`` where no weighted template draws one (medians of the 41, cap heights): the letter's
+#: height and top, the advance, the share of templates that underline it (4 of 41), the bar's
+#: thickness and its gap under the letter.
+DEFAULT_ORDINAL = (0.486, 1.014, 0.611, 0.0, 0.068, 0.102)
 #: The gap kept between a fraction's figures and its slash, in cap heights.
 FRACTION_GAP = 0.04
 #: The weight offset is searched within this share of the cap height either way.
@@ -619,6 +627,65 @@ def math_signs(shapes: dict[str, GlyphShape], facts, weights, chars: str, cap: f
     return out
 
 
+def blend_ordinal(facts, weights, ch: str) -> tuple[float, ...]:
+    """``ª``'s or ``º``'s measures (:data:`DEFAULT_ORDINAL`), blended over the weighted templates;
+    a lowest contour flat and wide (under a fifth of the height, over half the width) is a bar."""
+    rows, bars = [], []
+    for w, boxes in _outline_boxes(facts, weights, ch):
+        b = sorted(boxes, key=lambda x: x[1])
+        x0, x1 = min(x[0] for x in b), max(x[2] for x in b)
+        y0, y1 = b[0][1], max(x[3] for x in b)
+        low = b[0]
+        bar = len(b) > 1 and low[3] - low[1] < 0.2 * (y1 - y0) and low[2] - low[0] > 0.5 * (x1 - x0)
+        rest = b[1:] if bar else b
+        ly0, ly1 = min(x[1] for x in rest), max(x[3] for x in rest)
+        rows.append((w, (ly1 - ly0, ly1, 0.0, float(bar))))
+        if bar:
+            bars.append((w, (low[3] - low[1], ly0 - low[3])))
+    advs = []
+    for w, f in _weighted(facts, weights):
+        got = (f.get("outlines") or {}).get(ch)
+        if got:
+            advs.append((w, (float(got[0]),)))
+    h, top, _, share = _mean([(w, r) for w, r in rows], (*DEFAULT_ORDINAL[:2], 0.0, DEFAULT_ORDINAL[3]))
+    (adv,) = _mean(advs, DEFAULT_ORDINAL[2:3])
+    t, gap = _mean(bars, DEFAULT_ORDINAL[4:])
+    return h, top, adv, share, t, gap
+
+
+def ordinals(shapes: dict[str, GlyphShape], sup: Sequence[float], facts, weights, chars: str, cap: float):
+    """``ª º`` of ``chars``: the font's ``a`` and ``o`` as superiors — at the height and top of the
+    templates' ordinals, as much heavier than a plain scaling as the superior figures are (their
+    ink share follows the same power of the scale) — underlined where most of the weighted
+    templates underline theirs."""
+    out = {}
+    s_fig, _, ink_fig, _ = sup
+    power = np.log(ink_fig) / np.log(s_fig) if 0 < s_fig < 1 and 0 < ink_fig < 1 else 1.5
+    for ch, base in ORDINAL_OF.items():
+        g = shapes.get(base)
+        if ch not in chars or ch in shapes or g is None or g.components:
+            continue
+        polys = _polygons(g)
+        if not polys:
+            continue
+        h, top, adv, share, t, gap = blend_ordinal(facts, weights, ch)
+        x0, y0, x1, y1 = _box(polys)
+        s = h * cap / (y1 - y0)
+        if not 0 < s < 1:
+            continue
+        got = _small_figure(g, (s, top, s**power, adv * cap / g.advance), cap)
+        if got is None:
+            continue
+        small, _d, (left, right) = got
+        _, _, w, hh = _box(small)
+        contours = _moved(small, left, top * cap - hh)
+        if share > 0.5:  # underlined: a bar as wide as the letter, under it
+            ly = top * cap - hh - gap * cap
+            contours.append(np.array([(left, ly - t * cap), (left + w, ly - t * cap), (left + w, ly), (left, ly)]))
+        out[ch] = GlyphShape(ch, tuple(contours), left + w + right)
+    return out
+
+
 def stroked(shapes: dict[str, GlyphShape], facts, weights, chars: str, cap: float) -> dict[str, GlyphShape]:
     """``$ ¢ Ø ø`` of ``chars``: the font's ``S`` (``c O o``) scaled to the letter's height inside
     the templates' sign, its strokes kept as thick, with a stroke through it as wide, as far up and
@@ -672,6 +739,7 @@ def constructed(shapes: dict[str, GlyphShape], facts: Sequence[dict | None], wei
     small = _small_figures(shapes, sup, cap)
     out = superiors(shapes, sup, chars, cap, small)
     out.update(fractions(shapes, sup, chars, cap, small))
+    out.update(ordinals(shapes, sup, facts, weights, chars, cap))
     out.update(degree(shapes, blend_degree(facts, weights), chars, cap))
     out.update(broken_bar(shapes, blend_gap(facts, weights), chars, cap))
     out.update(math_signs(shapes, facts, weights, chars, cap))

@@ -307,3 +307,28 @@ def test_a_leaning_stroke_through_a_letter_is_measured_along_its_line():
     assert (bottom, top) == pytest.approx((-0.1, 1.1), abs=0.001)
     assert slope == pytest.approx(0.5, abs=0.01) and offset == pytest.approx(0.0, abs=0.005)
     assert width == pytest.approx(0.06 / 0.1, rel=0.03)
+
+
+@pytest.mark.parametrize("underlined", [False, True])
+def test_an_ordinal_is_its_letter_as_a_superior_underlined_where_the_templates_underline(underlined):
+    """The lent ``º``: a ring 0.5 cap high with its top at 1.0 (and, underlined, a bar 0.07 thick
+    0.1 under it): the font's ``o`` (a ring 400 × 500, sides 100) made into one of that height
+    and top, heavier than scaled as the superiors are, with the bar where the templates have it."""
+    rs = [(0.0, 0.5, 0.4, 1.0)] + ([(0.0, 0.33, 0.4, 0.4)] if underlined else [])
+    facts = [{"outlines": {"\u00ba": [0.6, _rects(rs)]}}]
+    s = {"o": glyph("o", ring(50, 0, 450, 500, 100), 500)}
+    sup = (0.6, 1.0, 0.46, 0.7)  # the superiors' ink share: the scale to the power 1.52
+    got = C.ordinals(s, sup, facts, [1.0], "\u00ba", CAP)["\u00ba"]
+    letter = [p for p in got.contours if p[:, 1].max() > 0.45 * CAP]
+    x0, y0, x1, y1 = box(letter)
+    assert y1 - y0 == pytest.approx(0.5 * CAP, rel=0.02) and y1 == pytest.approx(CAP, abs=1)
+    scale = 0.5 * CAP / 500
+    power = np.log(0.46) / np.log(0.6)
+    assert ink(letter) == pytest.approx(scale**power * FIGURE_INK * (400 * 500 - 200 * 300) / FIGURE_INK, rel=0.02)
+    bars = [p for p in got.contours if p[:, 1].max() <= 0.45 * CAP]
+    assert len(bars) == (1 if underlined else 0)
+    if underlined:
+        bx0, by0, bx1, by1 = box(bars)
+        assert by1 - by0 == pytest.approx(0.07 * CAP, abs=0.5) and by1 == pytest.approx(y0 - 0.1 * CAP, abs=0.5)
+        assert (bx0, bx1) == pytest.approx((x0, x1), abs=0.5)
+    assert got.advance == pytest.approx(0.6 * CAP, abs=1)
