@@ -430,12 +430,14 @@ def _ink_raster(path: Path, ch: str, px_per_cap: float = 80.0) -> np.ndarray | N
 
 
 def test_superiors_fractions_degree_and_broken_bar_are_the_fonts_own_not_a_templates(fonts):
-    """``¹ ² ³ ¼ ½ ¾ ° ¦ ÷ ± × ¬ $ ¢ Ø ø ª º`` are built from the generated font's glyphs: none is a copy of a template's
+    """``¹ ² ³ ¼ ½ ¾ ° ¦ ÷ ± × ¬ $ ¢ Ø ø ª º µ`` are built from the generated font's glyphs: none is a copy of a template's
     (the issue's measure: IoU ≥ 0.95 in a frame normalised by cap height), and each sits where
     superiors sit — above the x-height, its top near the cap height."""
     otf = fonts[".otf"]
     spec = {g.char: g for g in fonts["spec"].glyphs}
-    for ch in "\u00b9\u00b2\u00b3\u00bc\u00bd\u00be\u00b0\u00a6\u00f7\u00b1\u00d7\u00ac$\u00a2\u00d8\u00f8\u00aa\u00ba":
+    for ch in (
+        "\u00b9\u00b2\u00b3\u00bc\u00bd\u00be\u00b0\u00a6\u00f7\u00b1\u00d7\u00ac$\u00a2\u00d8\u00f8\u00aa\u00ba\u00b5"
+    ):
         assert ch in spec and spec[ch].outline is None and spec[ch].components is None, ch
         mine = _ink_raster(otf, ch)
         assert mine is not None and mine.sum() > 50, ch

@@ -45,6 +45,7 @@ __all__ = [
     "degree",
     "fractions",
     "math_signs",
+    "micro",
     "ordinals",
     "stroked",
     "superiors",
@@ -57,6 +58,7 @@ FRACTION_OF = {"\u00bc": ("1", "4"), "\u00bd": ("1", "2"), "\u00be": ("3", "4")}
 DEGREE, RING = "\u00b0", "\u02da"
 BROKEN_BAR = "\u00a6"
 DIVIDE, PLUS_MINUS, TIMES, NOT = "\u00f7", "\u00b1", "\u00d7", "\u00ac"
+MICRO = "\u00b5"
 #: Ordinal indicators → their letter.
 ORDINAL_OF = {"\u00aa": "a", "\u00ba": "o"}
 #: Letters with a vertical stroke through them: sign → its letter.
@@ -73,6 +75,7 @@ CONSTRUCTED = {
     NOT: ("+", "the bar of + with a drop"),
     **{c: (b, f"{b} with a vertical stroke") for c, b in STROKED.items()},
     **{c: (b, f"{b} as a superior") for c, b in ORDINAL_OF.items()},
+    MICRO: ("u", "u with a descender"),
 }
 
 #: ``[height, top, ink, advance]`` of a superior where no weighted template draws one: the median
@@ -105,6 +108,9 @@ DEFAULT_STROKED = {
 #: height and top, the advance, the share of templates that underline it (4 of 41), the bar's
 #: thickness and its gap under the letter.
 DEFAULT_ORDINAL = (0.486, 1.014, 0.611, 0.0, 0.068, 0.102)
+#: ``µ``'s descender bottom where no weighted template draws one (cap heights; median of the 38 of
+#: 41 whose µ has one run of ink below the baseline, at its left).
+DEFAULT_MICRO = (-0.286,)
 #: The gap kept between a fraction's figures and its slash, in cap heights.
 FRACTION_GAP = 0.04
 #: The weight offset is searched within this share of the cap height either way.
@@ -653,6 +659,33 @@ def blend_ordinal(facts, weights, ch: str) -> tuple[float, ...]:
     return h, top, adv, share, t, gap
 
 
+def blend_micro(facts, weights) -> tuple[float, ...]:
+    """The bottom of ``µ``'s descender (cap heights), as the weighted templates draw it."""
+    rows = [(w, (min(b[1] for b in boxes),)) for w, boxes in _outline_boxes(facts, weights, MICRO)]
+    return _mean([r for r in rows if r[1][0] < -0.05], DEFAULT_MICRO)
+
+
+def micro(shapes: dict[str, GlyphShape], facts, weights, chars: str, cap: float) -> dict[str, GlyphShape]:
+    """``µ`` of ``chars``: the font's ``u`` with its left stem carried down to the templates'
+    descender, as wide as the stem is at the ``u``'s middle."""
+    import pathops
+
+    u = shapes.get("u")
+    if MICRO not in chars or MICRO in shapes or u is None or u.components:
+        return {}
+    polys = _polygons(u)
+    if not polys:
+        return {}
+    x0, y0, x1, y1 = _box(polys)
+    xs = _crossings(polys, 0.5 * (y0 + y1), 1)
+    if len(xs) < 4:  # not two stems across the middle
+        return {}
+    (bottom,) = blend_micro(facts, weights)
+    stem = np.array([(xs[0], bottom * cap), (xs[1], bottom * cap), (xs[1], 0.5 * (y0 + y1)), (xs[0], 0.5 * (y0 + y1))])
+    joined = _from_path(pathops.op(_path(polys), _path([stem]), pathops.PathOp.UNION, fix_winding=True))
+    return {MICRO: GlyphShape(MICRO, tuple(joined), u.advance)} if joined else {}
+
+
 def ordinals(shapes: dict[str, GlyphShape], sup: Sequence[float], facts, weights, chars: str, cap: float):
     """``ª º`` of ``chars``: the font's ``a`` and ``o`` as superiors — at the height and top of the
     templates' ordinals, as much heavier than a plain scaling as the superior figures are (their
@@ -744,4 +777,5 @@ def constructed(shapes: dict[str, GlyphShape], facts: Sequence[dict | None], wei
     out.update(broken_bar(shapes, blend_gap(facts, weights), chars, cap))
     out.update(math_signs(shapes, facts, weights, chars, cap))
     out.update(stroked(shapes, facts, weights, chars, cap))
+    out.update(micro(shapes, facts, weights, chars, cap))
     return out

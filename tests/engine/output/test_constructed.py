@@ -332,3 +332,18 @@ def test_an_ordinal_is_its_letter_as_a_superior_underlined_where_the_templates_u
         assert by1 - by0 == pytest.approx(0.07 * CAP, abs=0.5) and by1 == pytest.approx(y0 - 0.1 * CAP, abs=0.5)
         assert (bx0, bx1) == pytest.approx((x0, x1), abs=0.5)
     assert got.advance == pytest.approx(0.6 * CAP, abs=1)
+
+
+def test_micro_is_the_u_with_its_left_stem_carried_down_to_the_templates_descender():
+    u = np.array([(50, 500), (50, 0), (450, 0), (450, 500), (350, 500), (350, 100), (150, 100), (150, 500)], float)
+    s = {"u": glyph("u", [u], 500)}
+    facts = [{"outlines": {"\u00b5": [0.7, _rects([(0.0, -0.3, 0.1, 0.7), (0.1, 0.0, 0.6, 0.1)])]}}]
+    got = C.micro(s, facts, [1.0], "\u00b5", CAP)["\u00b5"]
+    x0, y0, x1, y1 = box(got.contours)
+    assert y0 == pytest.approx(-0.3 * CAP, abs=0.5) and (x0, x1, y1) == pytest.approx((50, 450, 500), abs=0.5)
+    below = C._crossings(got.contours, -0.1 * CAP, 1)  # one run under the baseline, the left stem's
+    assert below == pytest.approx([50, 150], abs=0.5)
+    assert ink(got.contours) == pytest.approx(ink([u]) + 100 * 0.3 * CAP, rel=0.005)
+    assert C.micro(s, [{}], [1.0], "\u00b5", CAP)["\u00b5"].contours[0][:, 1].min() == pytest.approx(
+        C.DEFAULT_MICRO[0] * CAP, abs=0.5
+    )
