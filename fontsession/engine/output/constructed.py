@@ -49,6 +49,7 @@ __all__ = [
     "ordinals",
     "stroked",
     "superiors",
+    "yen",
 ]
 
 #: Superior figure → its figure.
@@ -59,6 +60,7 @@ DEGREE, RING = "\u00b0", "\u02da"
 BROKEN_BAR = "\u00a6"
 DIVIDE, PLUS_MINUS, TIMES, NOT = "\u00f7", "\u00b1", "\u00d7", "\u00ac"
 MICRO = "\u00b5"
+YEN = "\u00a5"
 #: Ordinal indicators → their letter.
 ORDINAL_OF = {"\u00aa": "a", "\u00ba": "o"}
 #: Letters with a vertical stroke through them: sign → its letter.
@@ -76,6 +78,7 @@ CONSTRUCTED = {
     **{c: (b, f"{b} with a vertical stroke") for c, b in STROKED.items()},
     **{c: (b, f"{b} as a superior") for c, b in ORDINAL_OF.items()},
     MICRO: ("u", "u with a descender"),
+    YEN: ("Y", "Y with bars across its stem"),
 }
 
 #: ``[height, top, ink, advance]`` of a superior where no weighted template draws one: the median
@@ -111,6 +114,10 @@ DEFAULT_ORDINAL = (0.486, 1.014, 0.611, 0.0, 0.068, 0.102)
 #: ``µ``'s descender bottom where no weighted template draws one (cap heights; median of the 38 of
 #: 41 whose µ has one run of ink below the baseline, at its left).
 DEFAULT_MICRO = (-0.286,)
+#: ``¥``'s bars where no weighted template draws one: two, each (bottom, top, width) in cap
+#: heights (medians of the 24 of 41 that draw two; 10 draw one, :func:`_yen_bars` finds none
+#: in 7, whose bars touch the fork or the foot).
+DEFAULT_YEN = ((0.222, 0.298, 0.602), (0.392, 0.47, 0.602))
 #: The gap kept between a fraction's figures and its slash, in cap heights.
 FRACTION_GAP = 0.04
 #: The weight offset is searched within this share of the cap height either way.
@@ -686,6 +693,90 @@ def micro(shapes: dict[str, GlyphShape], facts, weights, chars: str, cap: float)
     return {MICRO: GlyphShape(MICRO, tuple(joined), u.advance)} if joined else {}
 
 
+def _yen_bars(polys: Sequence[np.ndarray]) -> list[tuple[float, float, float]]:
+    """The bars across a ``¥``'s stem (cap units), bottom up: scanned in rows up to 0.6 of its
+    height, a row of one run of ink at least 1.8 times as wide as the stem (the narrowest such
+    run) is a bar's; consecutive ones are one bar, (bottom, top, width) — where plain stem rows
+    lie on both sides of it (a foot serif has none below, the fork of the arms none above)."""
+    x0, y0, x1, y1 = _box(polys)
+    rows = np.linspace(y0, y0 + 0.6 * (y1 - y0), 121)[1:-1]
+    runs = []
+    for y in rows:
+        xs = _crossings(polys, float(y), 1)
+        runs.append(xs[1] - xs[0] if len(xs) == 2 else None)
+    single = [r for r in runs if r is not None]
+    if not single:
+        return []
+    stem = min(single)
+    kind = ["bar" if r is not None and r > 1.8 * stem else "stem" if r is not None else "other" for r in runs]
+    bars, k = [], 0
+    while k < len(rows):
+        if kind[k] != "bar":
+            k += 1
+            continue
+        j = k
+        while j + 1 < len(rows) and kind[j + 1] == "bar":
+            j += 1
+        if k > 0 and j + 1 < len(rows) and kind[k - 1] == kind[j + 1] == "stem" and j > k:
+            bars.append((float(rows[k]), float(rows[j]), float(np.median([runs[i] for i in range(k, j + 1)]))))
+        k = j + 1
+    return bars
+
+
+def blend_yen(facts, weights) -> tuple[tuple[float, float, float], ...]:
+    """``¥``'s bars as most of the weighted templates draw them (one or two), each averaged."""
+    from fontsession.engine.glyphs.outline import flatten_commands
+
+    by_count: dict[int, list] = {}
+    for w, f in _weighted(facts, weights):
+        got = (f.get("outlines") or {}).get(YEN)
+        if not got:
+            continue
+        try:
+            calls = [(op, [None if p is None else tuple(p) for p in pts or ()]) for op, pts in got[1]]
+            bars = _yen_bars([p for p in flatten_commands(calls, 0.002) if len(p) >= 3])
+        except Exception:  # a lent outline that cannot be read: no measure from it
+            continue
+        if 1 <= len(bars) <= 2:
+            by_count.setdefault(len(bars), []).append((w, np.asarray(bars).ravel()))
+    if not by_count:
+        return DEFAULT_YEN
+    count = max(by_count, key=lambda n: sum(w for w, _ in by_count[n]))
+    flat = _mean(by_count[count], np.ravel(DEFAULT_YEN[:count]))
+    return tuple(tuple(flat[3 * i : 3 * i + 3]) for i in range(count))
+
+
+def yen(shapes: dict[str, GlyphShape], facts, weights, chars: str, cap: float) -> dict[str, GlyphShape]:
+    """``¥`` of ``chars``: the font's ``Y`` with the templates' bars across its stem, centred on it."""
+    import pathops
+
+    y = shapes.get("Y")
+    if YEN not in chars or YEN in shapes or y is None or y.components:
+        return {}
+    polys = _polygons(y)
+    if not polys:
+        return {}
+    x0, y0, x1, y1 = _box(polys)
+    xs = _crossings(polys, y0 + 0.1 * (y1 - y0), 1)
+    if len(xs) != 2:  # not one stem at its foot
+        return {}
+    mid = 0.5 * (xs[0] + xs[1])
+    bars = [
+        np.array(
+            [
+                (mid - 0.5 * w * cap, b * cap),
+                (mid + 0.5 * w * cap, b * cap),
+                (mid + 0.5 * w * cap, t * cap),
+                (mid - 0.5 * w * cap, t * cap),
+            ]
+        )
+        for b, t, w in blend_yen(facts, weights)
+        if t > b and w > 0
+    ]
+    joined = _from_path(pathops.op(_path(polys), _path(bars), pathops.PathOp.UNION, fix_winding=True))
+    return {YEN: GlyphShape(YEN, tuple(joined), y.advance)} if joined else {}
+
+
 def ordinals(shapes: dict[str, GlyphShape], sup: Sequence[float], facts, weights, chars: str, cap: float):
     """``ª º`` of ``chars``: the font's ``a`` and ``o`` as superiors — at the height and top of the
     templates' ordinals, as much heavier than a plain scaling as the superior figures are (their
@@ -778,4 +869,5 @@ def constructed(shapes: dict[str, GlyphShape], facts: Sequence[dict | None], wei
     out.update(math_signs(shapes, facts, weights, chars, cap))
     out.update(stroked(shapes, facts, weights, chars, cap))
     out.update(micro(shapes, facts, weights, chars, cap))
+    out.update(yen(shapes, facts, weights, chars, cap))
     return out

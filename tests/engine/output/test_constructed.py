@@ -347,3 +347,34 @@ def test_micro_is_the_u_with_its_left_stem_carried_down_to_the_templates_descend
     assert C.micro(s, [{}], [1.0], "\u00b5", CAP)["\u00b5"].contours[0][:, 1].min() == pytest.approx(
         C.DEFAULT_MICRO[0] * CAP, abs=0.5
     )
+
+
+def _union(rs) -> list[np.ndarray]:
+    import pathops
+
+    return C._from_path(pathops.simplify(C._path([rect(*r) for r in rs]), fix_winding=True))
+
+
+def test_the_yen_bars_are_found_between_stem_rows_and_put_across_the_fonts_y():
+    # a ¥ in cap units: a stem 0.06 wide on a foot serif, two bars 0.6 wide, a wide top (its arms)
+    lent = _union(
+        [
+            (0.27, 0.0, 0.33, 0.7),
+            (0.15, 0.0, 0.45, 0.03),
+            (0.0, 0.2, 0.6, 0.27),
+            (0.0, 0.38, 0.6, 0.45),
+            (0.0, 0.7, 0.6, 1.0),
+        ]
+    )
+    bars = C._yen_bars(lent)
+    assert len(bars) == 2  # not the foot serif (no stem below it), not the arms (none above)
+    for got, want in zip(bars, [(0.2, 0.27, 0.6), (0.38, 0.45, 0.6)], strict=True):
+        assert got == pytest.approx(want, abs=0.006)
+    calls = []
+    for p in lent:
+        calls += [["moveTo", [list(p[0])]], *(["lineTo", [list(q)]] for q in p[1:]), ["closePath", []]]
+    s = {"Y": glyph("Y", [np.array([(210, 0), (290, 0), (290, 400), (500, 700), (0, 700), (210, 400)], float)], 500)}
+    got = C.yen(s, [{"outlines": {"\u00a5": [0.6, calls]}}], [1.0], "\u00a5", CAP)["\u00a5"]
+    across = C._crossings(got.contours, 0.235 * CAP, 1)  # through the lower bar: 0.6 cap, on the stem's centre
+    assert across == pytest.approx([250 - 0.3 * CAP, 250 + 0.3 * CAP], abs=0.5)
+    assert C._crossings(got.contours, 0.33 * CAP, 1) == pytest.approx([210, 290], abs=0.5)  # the stem between
