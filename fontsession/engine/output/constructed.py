@@ -43,6 +43,7 @@ __all__ = [
     "broken_bar",
     "constructed",
     "degree",
+    "euro",
     "fractions",
     "math_signs",
     "micro",
@@ -61,6 +62,7 @@ BROKEN_BAR = "\u00a6"
 DIVIDE, PLUS_MINUS, TIMES, NOT = "\u00f7", "\u00b1", "\u00d7", "\u00ac"
 MICRO = "\u00b5"
 YEN = "\u00a5"
+EURO = "\u20ac"
 #: Ordinal indicators → their letter.
 ORDINAL_OF = {"\u00aa": "a", "\u00ba": "o"}
 #: Letters with a vertical stroke through them: sign → its letter.
@@ -79,6 +81,7 @@ CONSTRUCTED = {
     **{c: (b, f"{b} as a superior") for c, b in ORDINAL_OF.items()},
     MICRO: ("u", "u with a descender"),
     YEN: ("Y", "Y with bars across its stem"),
+    EURO: ("C", "C with two bars"),
 }
 
 #: ``[height, top, ink, advance]`` of a superior where no weighted template draws one: the median
@@ -118,6 +121,11 @@ DEFAULT_MICRO = (-0.286,)
 #: heights (medians of the 24 of 41 that draw two; 10 draw one, :func:`_yen_bars` finds none
 #: in 7, whose bars touch the fork or the foot).
 DEFAULT_YEN = ((0.222, 0.298, 0.602), (0.392, 0.47, 0.602))
+#: ``€``'s bars where no weighted template draws one: each (bottom, top, reach left of the C,
+#: span right of its left side)
+#: in cap heights (see :func:`_euro_bars`; the medians of the 38 of 40 bundled templates' whose
+#: two it finds).
+DEFAULT_EURO = ((0.371, 0.435, 0.104, 0.464), (0.558, 0.629, 0.103, 0.485))
 #: The gap kept between a fraction's figures and its slash, in cap heights.
 FRACTION_GAP = 0.04
 #: The weight offset is searched within this share of the cap height either way.
@@ -777,6 +785,89 @@ def yen(shapes: dict[str, GlyphShape], facts, weights, chars: str, cap: float) -
     return {YEN: GlyphShape(YEN, tuple(joined), y.advance)} if joined else {}
 
 
+def _euro_bars(polys: Sequence[np.ndarray]) -> list[tuple[float, float, float, float]]:
+    """The bars of a ``€`` (cap units), bottom up, as (bottom, top, reach, span): scanned in rows, a
+    row whose ink starts at least 0.03 cap left of where the bowl alone would (the running median
+    of the rows' leftmost ink) is a bar's; consecutive ones are one bar, its reach how far left
+    of the bowl it starts, its span how far right of the bowl's left side its ink (the bar and
+    the stroke it crosses, one run) ends."""
+    x0, y0, x1, y1 = _box(polys)
+    rows = np.linspace(y0, y1, 161)[1:-1]
+    cross = [_crossings(polys, float(y), 1) for y in rows]
+    left = np.array([xs[0] if xs else np.nan for xs in cross])
+    ends = np.array([xs[1] if len(xs) >= 2 else np.nan for xs in cross])
+    ok = np.isfinite(left)
+    if ok.sum() < 10:
+        return []
+    # the bowl's left side without the bars: the running median of the leftmost ink over a
+    # window of rows more than twice a bar's thickness (a bar is a short plateau in it)
+    from scipy.ndimage import median_filter
+
+    filled = np.where(ok, left, np.nanmax(left))
+    bowl = median_filter(filled, size=41, mode="nearest")
+    bar = ok & (left < bowl - 0.03)
+    out, k = [], 0
+    while k < len(rows):
+        if not bar[k]:
+            k += 1
+            continue
+        j = k
+        while j + 1 < len(rows) and bar[j + 1]:
+            j += 1
+        if j > k:
+            reach = float(np.median(bowl[k : j + 1] - left[k : j + 1]))
+            span = float(np.nanmedian(ends[k : j + 1] - bowl[k : j + 1]))
+            out.append((float(rows[k]), float(rows[j]), reach, span))
+        k = j + 1
+    return out
+
+
+def blend_euro(facts, weights) -> tuple[tuple[float, ...], ...]:
+    """``€``'s two bars as the weighted templates draw them (those whose two are found)."""
+    from fontsession.engine.glyphs.outline import flatten_commands
+
+    rows = []
+    for w, f in _weighted(facts, weights):
+        got = (f.get("outlines") or {}).get(EURO)
+        if not got:
+            continue
+        try:
+            calls = [(op, [None if p is None else tuple(p) for p in pts or ()]) for op, pts in got[1]]
+            bars = _euro_bars([p for p in flatten_commands(calls, 0.002) if len(p) >= 3])
+        except Exception:  # a lent outline that cannot be read: no measure from it
+            continue
+        if len(bars) == 2:
+            rows.append((w, np.ravel(bars)))
+    flat = _mean(rows, np.ravel(DEFAULT_EURO))
+    return tuple(tuple(flat[4 * i : 4 * i + 4]) for i in range(2))
+
+
+def euro(shapes: dict[str, GlyphShape], facts, weights, chars: str, cap: float) -> dict[str, GlyphShape]:
+    """``€`` of ``chars``: the font's ``C`` with two bars reaching left of its bowl and right into
+    its counter as far as the templates' do, as thick as theirs; the advance grows by the reach."""
+    import pathops
+
+    c = shapes.get("C")
+    if EURO not in chars or EURO in shapes or c is None or c.components:
+        return {}
+    polys = _polygons(c)
+    if not polys:
+        return {}
+    x0, y0, x1, y1 = _box(polys)
+    bars = []
+    for b, t, reach, span in blend_euro(facts, weights):
+        xs = _crossings(polys, 0.5 * (b + t) * cap, 1)
+        if len(xs) < 2 or t <= b:
+            return {}
+        a, z = xs[0] - reach * cap, max(xs[0] + span * cap, xs[1])  # at least into the stroke
+        bars.append(np.array([(a, b * cap), (z, b * cap), (z, t * cap), (a, t * cap)]))
+    joined = _from_path(pathops.op(_path(polys), _path(bars), pathops.PathOp.UNION, fix_winding=True))
+    if not joined:
+        return {}
+    shift = max(x0 - _box(joined)[0], 0.0)  # the bars reach past the C's side bearing: moved right
+    return {EURO: GlyphShape(EURO, tuple(_moved(joined, shift, 0.0)), c.advance + shift)}
+
+
 def ordinals(shapes: dict[str, GlyphShape], sup: Sequence[float], facts, weights, chars: str, cap: float):
     """``ª º`` of ``chars``: the font's ``a`` and ``o`` as superiors — at the height and top of the
     templates' ordinals, as much heavier than a plain scaling as the superior figures are (their
@@ -870,4 +961,5 @@ def constructed(shapes: dict[str, GlyphShape], facts: Sequence[dict | None], wei
     out.update(stroked(shapes, facts, weights, chars, cap))
     out.update(micro(shapes, facts, weights, chars, cap))
     out.update(yen(shapes, facts, weights, chars, cap))
+    out.update(euro(shapes, facts, weights, chars, cap))
     return out

@@ -378,3 +378,27 @@ def test_the_yen_bars_are_found_between_stem_rows_and_put_across_the_fonts_y():
     across = C._crossings(got.contours, 0.235 * CAP, 1)  # through the lower bar: 0.6 cap, on the stem's centre
     assert across == pytest.approx([250 - 0.3 * CAP, 250 + 0.3 * CAP], abs=0.5)
     assert C._crossings(got.contours, 0.33 * CAP, 1) == pytest.approx([210, 290], abs=0.5)  # the stem between
+
+
+def test_the_euro_is_the_c_with_the_templates_two_bars():
+    # a € in cap units: a C (a ring 0.7 wide, sides 0.1, open at the right) and two bars from
+    # 0.1 left of it to 0.45 right of its side, 0.06 thick at 0.37 and 0.57
+    c_cap = [(0.0, 0.0, 0.1, 1.0), (0.0, 0.0, 0.7, 0.1), (0.0, 0.9, 0.7, 1.0)]
+    bars_cap = [(-0.1, 0.37, 0.45, 0.43), (-0.1, 0.57, 0.45, 0.63)]
+    lent = _union(c_cap + bars_cap)
+    found = C._euro_bars(lent)
+    assert len(found) == 2
+    for got, (_x0, y0, _x1, y1) in zip(found, bars_cap, strict=True):
+        bottom, top, reach, span = got
+        assert (bottom, top) == pytest.approx((y0, y1), abs=0.01)
+        assert reach == pytest.approx(0.1, abs=0.005) and span == pytest.approx(0.45, abs=0.005)
+    calls = []
+    for p in lent:
+        calls += [["moveTo", [list(p[0])]], *(["lineTo", [list(q)]] for q in p[1:]), ["closePath", []]]
+    c = glyph("C", _union([(50, 0, 150, 700), (50, 0, 550, 70), (50, 630, 550, 700)]), 600)
+    got = C.euro({"C": c}, [{"outlines": {"\u20ac": [0.8, calls]}}], [1.0], "\u20ac", CAP)["\u20ac"]
+    x0 = box(got.contours)[0]
+    assert x0 == pytest.approx(50, abs=0.5)  # moved right by what the bars reach past the C's bearing
+    assert got.advance == pytest.approx(600 + 0.1 * CAP, abs=0.5)
+    across = C._crossings(got.contours, 0.40 * CAP, 1)  # through the lower bar: one run
+    assert across == pytest.approx([50, 50 + 0.1 * CAP + 0.45 * CAP], abs=1)
