@@ -1,0 +1,636 @@
+"""A variable TrueType font of two weights (issue 23): :func:`compatible_glyph` makes one glyph's
+Regular and Bold outlines compatible by construction, :func:`build_variable` puts them into a
+``wght`` 400–700 font with fontTools' ``varLib``.
+
+A glyph's masters are compatible when they have the same contours, the same points, in the same
+order and direction.  Fitting each master on its own gives neither, so here the two polygonal
+outlines are first put into correspondence and then fitted *once*, together:
+
+1. **Contours.**  Each master's polygons (the synthesizer's, or a kept outline flattened) are
+   united with skia-pathops (overlaps and self-crossings gone, specks dropped), outer contours
+   clockwise as TrueType wants.  Both masters must then have as many contours, paired by
+   centre and size (``scipy``'s assignment), each pair turning the same way; otherwise the
+   raw contours are tried, overlaps kept (the glyph's ``OVERLAP_SIMPLE`` flag set, as variable
+   fonts do).
+2. **Points.**  The corners of the two contours are matched (mutual nearest in the contour's
+   own box, kept in cyclic order); a contour without shared corners is anchored at its
+   extreme points.  Between consecutive anchors both masters are resampled by arc length to
+   the same number of points, so point ``i`` of the Regular corresponds to point ``i`` of the
+   Bold.
+3. **Curves.**  Every piece between anchors is fitted in both masters at once: a line when
+   both are straight, else Schneider's least-squares cubic per master, split where *either*
+   master's error exceeds the tolerance, so both get the same segments.  The cubics go to
+   quadratics with ``fontTools.cu2qu.curves_to_quadratic`` over both masters together (same
+   number of off-curve points).
+4. **Checks.**  The halfway outline must keep every contour's turning and at least half of
+   the smaller master's area, else the correspondence is wrong and the glyph gets no
+   variation (the Regular in both masters) — counted, never silent.
+
+The module imports neither the store nor the TUI.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from fontsession.engine.output.curves import _end_tangent, detect_corners
+
+#: Distance (font units) between a fitted cubic and its polygon, both masters.
+FIT_TOLERANCE = 1.5
+#: Distance between a cubic and its TrueType quadratics.
+QUAD_TOLERANCE = 1.0
+#: Contours of the united outline below (SPECK × cap height)² are dropped.
+SPECK = 0.015
+#: Corners further apart than this (fraction of the contour's box) are not one corner.
+CORNER_MATCH = 0.2
+
+
+def _area(p: np.ndarray) -> float:
+    x, y = p[:, 0], p[:, 1]
+    return 0.5 * float(np.dot(x, np.roll(y, -1)) - np.dot(np.roll(x, -1), y))
+
+
+class _FlattenPen:
+    """Pen calls to polygons (curves sampled every few units), closed contours only."""
+
+    def __init__(self):
+        self.polys: list[np.ndarray] = []
+        self._pts: list = []
+
+    def moveTo(self, p):
+        self._close()
+        self._pts = [tuple(p)]
+
+    def lineTo(self, p):
+        self._pts.append(tuple(p))
+
+    def curveTo(self, *pts):
+        from fontTools.pens.basePen import decomposeSuperBezierSegment
+
+        for c1, c2, p in decomposeSuperBezierSegment(pts) if len(pts) > 3 else [pts]:
+            self._cubic(c1, c2, p)
+
+    def _cubic(self, c1, c2, p):
+        p0 = np.array(self._pts[-1], float)
+        c = np.array([p0, c1, c2, p], float)
+        length = float(np.hypot(*np.diff(c, axis=0).T).sum())
+        n = int(min(64, max(4, length / 6)))
+        t = np.linspace(0, 1, n + 1)[1:, None]
+        b = (1 - t) ** 3 * c[0] + 3 * (1 - t) ** 2 * t * c[1] + 3 * (1 - t) * t**2 * c[2] + t**3 * c[3]
+        self._pts.extend(map(tuple, b))
+
+    def qCurveTo(self, *pts):
+        from fontTools.pens.basePen import decomposeQuadraticSegment
+
+        if pts[-1] is None:
+            return  # an all-off-curve contour: not in what the writer gives
+        for q, p in decomposeQuadraticSegment(pts):
+            p0 = np.array(self._pts[-1], float)
+            q = np.array(q, float)
+            self._cubic(p0 + 2 / 3 * (q - p0), np.array(p, float) + 2 / 3 * (q - np.array(p, float)), p)
+
+    def closePath(self):
+        self._close()
+
+    endPath = closePath
+
+    def _close(self):
+        if len(self._pts) >= 3:
+            p = np.array(self._pts, float)
+            if np.allclose(p[0], p[-1]):
+                p = p[:-1]
+            if len(p) >= 3:
+                self.polys.append(p)
+        self._pts = []
+
+
+def polygons(shape) -> list[np.ndarray]:
+    """The polygons of one simple glyph (a :class:`~.spec.GlyphShape`): its contours, or its kept
+    outline flattened."""
+    if shape.outline is None:
+        return [np.asarray(c, float) for c in shape.contours if len(c) >= 3]
+    from fontsession.engine.output.curves import draw_contours
+
+    pen = _FlattenPen()
+    draw_contours(list(shape.outline), pen)
+    pen._close()
+    return pen.polys
+
+
+def united(polys: list[np.ndarray], speck: float) -> list[np.ndarray]:
+    """``polys`` united under the nonzero rule (skia-pathops), outer contours counter-clockwise,
+    contours below ``speck``² dropped."""
+    import pathops
+    from fontTools.pens.recordingPen import RecordingPen
+
+    path = pathops.Path()
+    pen = path.getPen()
+    for p in polys:
+        pen.moveTo(tuple(p[0]))
+        for q in p[1:]:
+            pen.lineTo(tuple(q))
+        pen.closePath()
+    path.simplify(fix_winding=True, clockwise=False)
+    rec = RecordingPen()
+    path.draw(rec)
+    flat = _FlattenPen()
+    for op, pts in rec.value:
+        getattr(flat, op)(*pts)
+    flat._close()
+    return [p for p in flat.polys if abs(_area(p)) >= max(1.0, speck * speck)]
+
+
+def _oriented(polys: list[np.ndarray]) -> list[np.ndarray]:
+    """Raw polygons, outer counter-clockwise and holes clockwise by nesting (as the writer does)."""
+    from fontsession.engine.output.outlines import _oriented as orient
+    from fontsession.engine.output.spec import GlyphShape
+
+    return [p for p, _ in orient(GlyphShape("x", tuple(polys), 0.0))]
+
+
+# -- correspondence -------------------------------------------------------------------------------
+
+
+def _pair_contours(a: list[np.ndarray], b: list[np.ndarray]) -> list[int] | None:
+    """For each contour of ``a`` the index of its contour in ``b``, or None."""
+    if len(a) != len(b) or not a:
+        return None
+    if len(a) == 1:
+        order = [0]
+    else:
+        from scipy.optimize import linear_sum_assignment
+
+        def desc(p):
+            lo, hi = p.min(axis=0), p.max(axis=0)
+            return np.concatenate(((lo + hi) / 2, hi - lo))
+
+        size = max(float(np.ptp(np.concatenate(a), axis=0).max()), 1.0)
+        da, db = np.array([desc(p) for p in a]) / size, np.array([desc(p) for p in b]) / size
+        cost = np.abs(da[:, None, :] - db[None, :, :]).sum(axis=2)
+        rows, cols = linear_sum_assignment(cost)
+        order = [int(c) for _, c in sorted(zip(rows, cols, strict=True))]
+    for i, j in enumerate(order):
+        if (_area(a[i]) > 0) != (_area(b[j]) > 0):
+            return None
+    return order
+
+
+def _normalised(p: np.ndarray) -> np.ndarray:
+    lo, hi = p.min(axis=0), p.max(axis=0)
+    return (p - (lo + hi) / 2) / max(float((hi - lo).max()), 1e-9)
+
+
+def _cyclic_increasing(pairs: list[tuple[int, int]], nb: int) -> list[tuple[int, int]]:
+    """The longest run of ``pairs`` (sorted by their first index) whose second indices also
+    increase cyclically."""
+    if len(pairs) <= 1:
+        return pairs
+    best: list[tuple[int, int]] = []
+    for s in range(len(pairs)):
+        rot = pairs[s:] + pairs[:s]
+        base = rot[0][1]
+        keys = [(j - base) % nb for _, j in rot]
+        # longest increasing subsequence (quadratic: a contour has a few dozen corners)
+        n = len(keys)
+        length, prev = [1] * n, [-1] * n
+        for i in range(n):
+            for k in range(i):
+                if keys[k] < keys[i] and length[k] + 1 > length[i]:
+                    length[i], prev[i] = length[k] + 1, k
+        i = int(np.argmax(length))
+        seq = []
+        while i >= 0:
+            seq.append(rot[i])
+            i = prev[i]
+        if len(seq) > len(best):
+            best = seq[::-1]
+        if len(best) == len(pairs):
+            break
+    return sorted(best)
+
+
+def _anchors(a: np.ndarray, b: np.ndarray):
+    """Corresponding anchor indices of contours ``a`` and ``b``: ``(ia, ib, corner_a, corner_b)``."""
+    ca, cb = detect_corners(a), detect_corners(b)
+    na, nb = _normalised(a), _normalised(b)
+    ia, ib = np.flatnonzero(ca), np.flatnonzero(cb)
+    pairs: list[tuple[int, int]] = []
+    if len(ia) and len(ib):
+        d = np.hypot(*(na[ia][:, None, :] - nb[ib][None, :, :]).transpose(2, 0, 1))
+        near_b, near_a = d.argmin(axis=1), d.argmin(axis=0)
+        for k, j in enumerate(near_b):
+            if near_a[j] == k and d[k, j] <= CORNER_MATCH:
+                pairs.append((int(ia[k]), int(ib[j])))
+    pairs = _cyclic_increasing(sorted(pairs), len(b))
+    if len(pairs) < 2:  # a round contour: its extreme points (as many as agree)
+        extreme = []
+        for f in (lambda p: p[:, 0], lambda p: p[:, 1], lambda p: -p[:, 0], lambda p: -p[:, 1]):
+            i, j = int(np.argmin(f(a))), int(np.argmin(f(b)))
+            if all(i != p for p, _ in pairs) and all(j != q for _, q in pairs + extreme):
+                extreme.append((i, j))
+        pairs = _cyclic_increasing(sorted(pairs + extreme), len(b))
+    return (
+        [i for i, _ in pairs],
+        [j for _, j in pairs],
+        [bool(ca[i]) for i, _ in pairs],
+        [bool(cb[j]) for _, j in pairs],
+    )
+
+
+def _resample(p: np.ndarray, s: int, e: int, n: int) -> np.ndarray:
+    """``n`` points at even arc length along closed polygon ``p`` from index ``s`` to ``e``
+    (cyclic, ``e == s`` meaning all the way round), both ends included."""
+    m = len(p)
+    span = (e - s) % m or m
+    idx = (s + np.arange(span + 1)) % m
+    seg = p[idx]
+    cum = np.concatenate(([0.0], np.cumsum(np.hypot(*np.diff(seg, axis=0).T))))
+    if cum[-1] <= 0:
+        return np.repeat(seg[:1], n, axis=0)
+    t = np.linspace(0.0, cum[-1], n)
+    return np.column_stack((np.interp(t, cum, seg[:, 0]), np.interp(t, cum, seg[:, 1])))
+
+
+def corresponding(a: np.ndarray, b: np.ndarray):
+    """Contours ``a`` and ``b`` (the same turning) resampled point for point: ``(pa, pb, breaks,
+    corner_a, corner_b)`` — ``pa``/``pb`` open polylines from the first anchor round to it again
+    (last point = first), ``breaks`` the anchors' indices (0 and the last included)."""
+    ia, ib, ka, kb = _anchors(a, b)
+    if not ia:
+        return None
+    pieces_a, pieces_b, breaks = [], [], [0]
+    for k in range(len(ia)):
+        s_a, e_a = ia[k], ia[(k + 1) % len(ia)]
+        s_b, e_b = ib[k], ib[(k + 1) % len(ib)]
+        span = max((e_a - s_a) % len(a) or len(a), (e_b - s_b) % len(b) or len(b))
+        n = max(2, min(span + 1, 400))
+        ra, rb = _resample(a, s_a, e_a, n), _resample(b, s_b, e_b, n)
+        pieces_a.append(ra if k == 0 else ra[1:])
+        pieces_b.append(rb if k == 0 else rb[1:])
+        breaks.append(breaks[-1] + n - 1)
+    pa, pb = np.concatenate(pieces_a), np.concatenate(pieces_b)
+    pa[-1], pb[-1] = pa[0], pb[0]
+    return pa, pb, breaks, ka + ka[:1], kb + kb[:1]
+
+
+# -- fitting both masters at once -------------------------------------------------------------------
+
+
+def _unit(v: np.ndarray) -> np.ndarray:
+    n = float(np.hypot(v[0], v[1]))
+    return v / n if n > 1e-12 else v
+
+
+def _straight(d: np.ndarray, tol: float) -> bool:
+    a, b = d[0], d[-1]
+    ab = b - a
+    n = float(np.hypot(*ab))
+    if n < 1e-9:
+        return float(np.hypot(*(d - a).T).max()) <= tol
+    dist = np.abs((d[:, 0] - a[0]) * ab[1] - (d[:, 1] - a[1]) * ab[0]) / n
+    return float(dist.max()) <= tol
+
+
+def _tangent(p: np.ndarray, i: int, corner: bool, forward: bool) -> np.ndarray:
+    """Tangent at ``p[i]`` of a closed polyline (last point = first) pointing into the piece
+    that starts (``forward``) or ends there: one-sided at a corner, central elsewhere."""
+    n = len(p)
+    if not corner:
+        prev = p[i - 1] if i > 0 else p[n - 2]
+        nxt = p[i + 1] if i < n - 1 else p[1]
+        t = _unit(nxt - prev)
+        return t if forward else -t
+    if forward:
+        return _end_tangent(p[i : i + 3])
+    return _end_tangent(p[max(0, i - 2) : i + 1][::-1])
+
+
+def _fit_jobs(points: list[np.ndarray], jobs: list, tol: float) -> list[list]:
+    """Cubics for each job ``(a, b, [t1 per master], [t2 per master])`` over the masters'
+    ``points`` (the same layout), all jobs fitted together round by round (the fitter's
+    ranges, :class:`~.curves._Ranges`, one per master); a range is split, in every master at
+    once, where the master with the larger error errs most.  Per job, a list of cubics, each
+    a list of ``(4, 2)`` control points per master."""
+    from fontsession.engine.output.curves import _central_tangents, _Ranges
+
+    if not jobs:
+        return []
+    masters = len(points)
+    a = np.array([j[0] for j in jobs], dtype=np.int64)
+    b = np.array([j[1] for j in jobs], dtype=np.int64)
+    t1 = [np.array([j[2][m] for j in jobs], dtype=np.float64).reshape(-1, 2) for m in range(masters)]
+    t2 = [np.array([j[3][m] for j in jobs], dtype=np.float64).reshape(-1, 2) for m in range(masters)]
+    node = np.arange(len(jobs))
+    leaf: dict[int, list] = {}
+    kids: dict[int, tuple[int, int]] = {}
+    count = len(jobs)
+    rounds = 0
+    while len(node):
+        rounds += 1
+        n = b - a + 1
+        two = n == 2
+        for k in np.flatnonzero(two):  # a straight cubic: handles a third along the chord
+            leaf[int(node[k])] = [
+                np.array([P[a[k]], P[a[k]] + (P[b[k]] - P[a[k]]) / 3, P[b[k]] - (P[b[k]] - P[a[k]]) / 3, P[b[k]]])
+                for P in points
+            ]
+        rest = ~two
+        if not rest.any():
+            break
+        ids, ar, nr = node[rest], a[rest], n[rest]
+        fits, errs, splits = [], [], []
+        for m, P in enumerate(points):
+            r = _Ranges(P, ar, nr, t1[m][rest], t2[m][rest])
+            u = r.chord_params()
+            bez, q, err, split = r.fit_once(u)
+            u2 = r.reparameterize(bez, u, q)  # one Newton step, kept where it helps
+            bez2, _, err2, split2 = r.fit_once(u2)
+            better = err2 < err
+            bez[better], err[better], split[better] = bez2[better], err2[better], split2[better]
+            fits.append(bez)
+            errs.append(err)
+            splits.append(split)
+        worst = np.maximum.reduce(errs)
+        which = np.argmax(np.stack(errs), axis=0)
+        split = np.choose(which, splits)
+        done = (worst <= tol) | (nr < 5) | (rounds > 14)
+        for k in np.flatnonzero(done):
+            leaf[int(ids[k])] = [fits[m][k] for m in range(masters)]
+        todo = ~done
+        if not todo.any():
+            break
+        s = np.clip(split[todo], 1, nr[todo] - 2)
+        g = ar[todo] + s
+        tcs = [_central_tangents(P[g - 1], P[g], P[g + 1]) for P in points]
+        parent = ids[todo]
+        left = np.arange(count, count + len(parent))
+        right = left + len(parent)
+        count += 2 * len(parent)
+        for p, lk, rk in zip(parent.tolist(), left.tolist(), right.tolist(), strict=True):
+            kids[p] = (lk, rk)
+        end = ar[todo] + nr[todo] - 1
+        a, b = np.concatenate((ar[todo], g)), np.concatenate((g, end))
+        t1 = [np.concatenate((t1[m][rest][todo], tcs[m])) for m in range(masters)]
+        t2 = [np.concatenate((-tcs[m], t2[m][rest][todo])) for m in range(masters)]
+        node = np.concatenate((left, right))
+
+    def walk(k: int, out: list) -> list:
+        while k in kids:
+            lk, k = kids[k]
+            walk(lk, out)
+        out.append(leaf[k])
+        return out
+
+    return [walk(k, []) for k in range(len(jobs))]
+
+
+# -- a glyph ------------------------------------------------------------------------------------------
+
+
+@dataclass
+class Prepared:
+    """One glyph's masters put into correspondence, ready to be fitted."""
+
+    contours: list  # (pa, pb, breaks, corners_a, corners_b) per contour
+    overlap: bool  # contours overlap: OVERLAP_SIMPLE is set
+    how: str  # "united" or "overlapping"
+
+
+def _halfway_ok(pairs) -> bool:
+    """Every contour's halfway polygon turns as its masters do and keeps half their area."""
+    for pa, pb in pairs:
+        aa, ab, am = _area(pa), _area(pb), _area((pa + pb) / 2)
+        if (am > 0) != (aa > 0) or abs(am) < 0.5 * min(abs(aa), abs(ab)):
+            return False
+    return True
+
+
+def prepare_glyph(polys_a, polys_b, speck: float) -> Prepared | None:
+    """One glyph's two masters (polygons in font units) as corresponding contours, or None."""
+    for how in ("united", "overlapping"):
+        if how == "united":
+            a, b = united(polys_a, speck), united(polys_b, speck)
+        else:
+            a, b = _oriented(polys_a), _oriented(polys_b)
+        order = _pair_contours(a, b)
+        if order is None:
+            continue
+        done = []
+        for i, j in enumerate(order):
+            c = corresponding(a[i][::-1].copy(), b[j][::-1].copy())  # TrueType: outer clockwise
+            if c is None:
+                break
+            done.append(c)
+        else:
+            if _halfway_ok([(c[0], c[1]) for c in done]):
+                return Prepared(done, how == "overlapping" and len(a) > 1, how)
+    return None
+
+
+def fit_glyphs(prepared: dict, tol: float = FIT_TOLERANCE) -> dict:
+    """Name -> ``[Regular glyph, Bold glyph]`` (fontTools glyf glyphs, compatible) for each
+    :class:`Prepared` of ``prepared``, all fitted together; a glyph whose TrueType masters came
+    out different is left out."""
+    from fontTools.ttLib.tables._g_l_y_f import flagOverlapSimple
+
+    arrays: list[list[np.ndarray]] = [[], []]
+    jobs: list = []
+    plans: dict = {}
+    offset = 0
+    for name, prep in prepared.items():
+        contours = []
+        for pa, pb, breaks, ka, kb in prep.contours:
+            masters = [pa, pb]
+            pieces = []
+            for k in range(len(breaks) - 1):
+                s, e = breaks[k], breaks[k + 1]
+                if _straight(pa[s : e + 1], tol) and _straight(pb[s : e + 1], tol):
+                    pieces.append(("line", [tuple(p[e]) for p in masters]))
+                    continue
+                t1 = [_tangent(p, s, kind[k], True) for p, kind in zip(masters, (ka, kb), strict=True)]
+                t2 = [_tangent(p, e, kind[k + 1], False) for p, kind in zip(masters, (ka, kb), strict=True)]
+                pieces.append(("curve", len(jobs)))
+                jobs.append((offset + s, offset + e, t1, t2))
+            contours.append(([tuple(pa[0]), tuple(pb[0])], pieces))
+            arrays[0].append(pa)
+            arrays[1].append(pb)
+            offset += len(pa)
+        plans[name] = contours
+    fitted = _fit_jobs([np.concatenate(x) for x in arrays], jobs, tol) if jobs else []
+    out = {}
+    for name, contours in plans.items():
+        segs = []
+        for starts, pieces in contours:
+            body = []
+            for kind, what in pieces:
+                if kind == "line":
+                    body.append(("line", what))
+                else:
+                    for cubic in fitted[what]:
+                        body.append(("curve", [(tuple(c[1]), tuple(c[2]), tuple(c[3])) for c in cubic]))
+            segs.append((starts, body))
+        glyphs = _glyphs(segs, 2)
+        if glyphs is None:
+            continue
+        if prepared[name].overlap:
+            for g in glyphs:
+                g.flags[0] |= flagOverlapSimple
+        out[name] = glyphs
+    return out
+
+
+def _glyphs(contours: list, masters: int):
+    """The TrueType glyphs of each master from :func:`fit_together`'s contours, cubics made
+    quadratic over all masters at once; None if they came out different."""
+    from fontTools.cu2qu import curves_to_quadratic
+    from fontTools.pens.ttGlyphPen import TTGlyphPen
+
+    pens = [TTGlyphPen(None) for _ in range(masters)]
+    for starts, segments in contours:
+        if not segments:
+            continue
+        for m in range(masters):
+            pens[m].moveTo(_r(starts[m]))
+        cur = list(starts)
+        for kind, per in segments:
+            if kind == "line":
+                for m in range(masters):
+                    pens[m].lineTo(_r(per[m]))
+                    cur[m] = per[m]
+                continue
+            curves = [[cur[m], per[m][0], per[m][1], per[m][2]] for m in range(masters)]
+            quads = curves_to_quadratic(curves, [QUAD_TOLERANCE] * masters)
+            for m in range(masters):
+                pens[m].qCurveTo(*(_r(p) for p in quads[m][1:]))
+                cur[m] = per[m][2]
+        for pen in pens:
+            pen.closePath()
+    glyphs = [pen.glyph() for pen in pens]
+    ref = glyphs[0]
+    for g in glyphs[1:]:
+        if g.numberOfContours != ref.numberOfContours:
+            return None
+        if ref.numberOfContours > 0 and (
+            list(g.endPtsOfContours) != list(ref.endPtsOfContours)
+            or [f & 1 for f in g.flags] != [f & 1 for f in ref.flags]
+        ):
+            return None
+    return glyphs
+
+
+def _r(p):
+    return (float(p[0]), float(p[1]))
+
+
+# -- the font ------------------------------------------------------------------------------------------
+
+
+#: The weights of the masters and the named instances: ``wght`` 400 (default) to 700.
+MASTERS = {"Regular": 400, "Bold": 700}
+
+
+@dataclass
+class Variation:
+    """What varies in a variable font and what does not."""
+
+    glyphs: int = 0  # glyphs of the font (.notdef and the spaces included)
+    outlines: int = 0  # simple glyphs drawn in both masters
+    compatible: int = 0  # ... of which vary (the rest keep the Regular in both)
+    overlapping: int = 0  # compatible only with their overlaps kept (OVERLAP_SIMPLE)
+    composites: int = 0  # composites whose component offsets vary
+    fixed: list = field(default_factory=list)  # characters that do not vary: Regular in both
+
+    def as_json(self) -> dict:
+        return {
+            "glyphs": self.glyphs,
+            "outlines": self.outlines,
+            "compatible": self.compatible,
+            "overlapping": self.overlapping,
+            "composites": self.composites,
+            "not_varied": "".join(self.fixed),
+        }
+
+
+def build_variable(regular, bold):
+    """A variable TrueType font, ``wght`` 400–700, from the format-neutral fonts ``regular`` and
+    ``bold`` (:class:`~.fontbuild.Built`, their specs' polygons refitted here compatibly): the
+    Regular's names, metrics, kerning and marks, both masters' outlines and advances.  Returns
+    ``(TTFont, Variation)``."""
+    import copy
+
+    from fontTools.designspaceLib import AxisDescriptor, DesignSpaceDocument, InstanceDescriptor, SourceDescriptor
+    from fontTools.otlLib.builder import buildStatTable
+    from fontTools.varLib import build as varlib_build
+
+    from fontsession.engine.output.fontbuild import build_ttfont, glyph_name
+
+    reg_tt = build_ttfont(regular, ttf=True)
+    bold_tt = copy.deepcopy(reg_tt)
+    rs = {glyph_name(g.char): g for g in regular.spec.glyphs}
+    bs = {glyph_name(g.char): g for g in bold.spec.glyphs}
+    speck = SPECK * float(regular.spec.cap_height)
+    info = Variation(glyphs=len(regular.order))
+    prepared = {}
+    for name, g in rs.items():
+        if g.components is not None:
+            continue
+        info.outlines += 1
+        h = bs.get(name)
+        if h is None or h.components is not None:
+            continue
+        prep = prepare_glyph(polygons(g), polygons(h), speck)
+        if prep is not None:
+            prepared[name] = prep
+    fitted = fit_glyphs(prepared)
+    for name, g in rs.items():
+        if g.components is None and name not in fitted:
+            info.fixed.append(g.char)
+    info.compatible = len(fitted)
+    info.overlapping = sum(1 for n in fitted if prepared[n].overlap)
+    rg, bg = reg_tt["glyf"], bold_tt["glyf"]
+    for name, (a, b) in fitted.items():
+        rg[name], bg[name] = a, b
+    for name, comps in regular.components.items():
+        other = bold.components.get(name)
+        if other is not None and [c[0] for c in other] == [c[0] for c in comps]:
+            for comp, (_, dx, dy) in zip(bg[name].components, other, strict=True):
+                comp.x, comp.y = dx, dy
+            info.composites += 1
+    fixed_names = {glyph_name(c) for c in info.fixed}
+    for tt, built in ((reg_tt, regular), (bold_tt, bold)):
+        glyf, hmtx = tt["glyf"], tt["hmtx"]
+        for name in regular.order:
+            glyph = glyf[name]
+            glyph.recalcBounds(glyf)
+            width = hmtx[name][0]
+            if built is bold and name in bold.advances and name not in fixed_names:
+                width = bold.advances[name]
+            hmtx[name] = (width, getattr(glyph, "xMin", 0) if glyph.numberOfContours else 0)
+
+    doc = DesignSpaceDocument()
+    axis = AxisDescriptor()
+    axis.tag, axis.name = "wght", "Weight"
+    axis.minimum, axis.default, axis.maximum = MASTERS["Regular"], MASTERS["Regular"], MASTERS["Bold"]
+    doc.addAxis(axis)
+    family = regular.names.family
+    for style, tt in (("Regular", reg_tt), ("Bold", bold_tt)):
+        src = SourceDescriptor()
+        src.font, src.name = tt, style
+        src.familyName, src.styleName = family, style
+        src.location = {"Weight": MASTERS[style]}
+        doc.addSource(src)
+    for style, value in MASTERS.items():
+        inst = InstanceDescriptor()
+        inst.familyName, inst.styleName = family, style
+        inst.postScriptFontName = f"{regular.names.ps.split('-')[0]}-{style}"
+        inst.location = {"Weight": value}
+        doc.addInstance(inst)
+    vf, _, _ = varlib_build(doc, exclude=["STAT"])
+    weight = [
+        {"value": 400, "name": "Regular", "flags": 0x2, "linkedValue": 700},
+        {"value": 700, "name": "Bold"},
+    ]
+    buildStatTable(vf, [{"tag": "wght", "name": "Weight", "values": weight}], elidedFallbackName=2, macNames=False)
+    return vf, info
