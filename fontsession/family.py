@@ -66,6 +66,10 @@ class Family:
     members: dict[str, dict[str, float]] = field(default_factory=dict)  # style -> member id -> weight
     made_up: dict[str, dict[str, float]] = field(default_factory=dict)  # style -> {"bolder", "slant"}
     seconds: dict[str, float] = field(default_factory=dict)
+    #: What the variable font written last (``write_family(..., variable=True)``) varies:
+    #: a :class:`~.engine.output.variable.Variation`, and its file.
+    variation: object | None = None
+    variable_file: Path | None = None
 
 
 def _cache_key(fonts: list[TemplateFont]):
@@ -274,6 +278,11 @@ def file_stem(family: str, style: str) -> str:
     return (re.sub(r"[^A-Za-z0-9]", "", family) or "Fontsession") + "-" + FILE_STYLES[style]
 
 
+def variable_stem(family: str) -> str:
+    """``<Family>-VF``: the variable font's file name (``.ttf``) beside the static members."""
+    return file_stem(family, "Regular").rsplit("-", 1)[0] + "-VF"
+
+
 def check_folder(folder) -> Path:
     """``folder`` as a folder to write a family into (made if missing); one line if it cannot be."""
     folder = Path(folder)
@@ -284,8 +293,12 @@ def check_folder(folder) -> Path:
     return folder
 
 
-def write_family(family: Family, folder, formats: tuple[str, ...] = ("otf", "ttf")) -> list[Path]:
-    """Every style of ``family`` into ``folder`` as ``<Family>-<Style>.otf`` (and ``.ttf``).
+def write_family(
+    family: Family, folder, formats: tuple[str, ...] = ("otf", "ttf"), variable: bool = False
+) -> list[Path]:
+    """Every style of ``family`` into ``folder`` as ``<Family>-<Style>.otf`` (and ``.ttf``), and
+    with ``variable`` the Regular and Bold as one variable font, ``<Family>-VF.ttf``
+    (:mod:`.engine.output.variable`; what varies is left in ``family.variation``).
 
     The four share one set of vertical metrics (the widest of theirs: every glyph of every
     style inside it), so that lines space alike whatever the style, and each has a STAT table
@@ -310,6 +323,19 @@ def write_family(family: Family, folder, formats: tuple[str, ...] = ("otf", "ttf
             except OSError as exc:
                 raise FontsessionError(f"cannot write: {exc.strerror or exc}", where=str(out)) from None
             written.append(out)
+    if variable:
+        from .engine.output.variable import build_variable
+
+        if "Regular" not in built or "Bold" not in built:
+            raise FontsessionError("a variable font needs the family's Regular and Bold")
+        font, family.variation = build_variable(built["Regular"], built["Bold"])
+        out = folder / f"{variable_stem(family.name)}.ttf"
+        try:
+            font.save(str(out))
+        except OSError as exc:
+            raise FontsessionError(f"cannot write: {exc.strerror or exc}", where=str(out)) from None
+        family.variable_file = out
+        written.append(out)
     return written
 
 

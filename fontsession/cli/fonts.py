@@ -33,6 +33,11 @@ def generate_arguments(gen: argparse.ArgumentParser) -> None:
         help="also (or only) the family: Regular, Bold, Italic, Bold Italic into DIR as <Family>-<Style>.otf and .ttf",
     )
     gen.add_argument(
+        "--variable",
+        action="store_true",
+        help="with --family: also <Family>-VF.ttf, a variable font from the Regular to the Bold (wght 400-700)",
+    )
+    gen.add_argument(
         "--example",
         "-e",
         action="append",
@@ -165,6 +170,8 @@ def cmd_generate(args) -> int:
     from ..store.template_db import stderr_progress
 
     t0 = time.perf_counter()
+    if args.variable and not args.family:
+        raise SpecError("--variable writes a family's variable font: give --family DIR too")
     if not args.output and not args.family:
         raise SpecError("give -o OUT, --family DIR, or both")
     out = Path(args.output) if args.output else None
@@ -193,7 +200,7 @@ def cmd_generate(args) -> int:
             from .. import family
 
             fam = family.family_specs(gen, tdir, cache, regular=spec, progress=stderr_progress("converting companions"))
-            written = family.write_family(fam, args.family)
+            written = family.write_family(fam, args.family, variable=args.variable)
     t4 = time.perf_counter()
     ids = templates.set.ids
     seconds = {"examples": round(t_examples - t0, 4), "load": round(t1 - t_examples, 4)}
@@ -223,6 +230,8 @@ def cmd_generate(args) -> int:
     }
     if args.family:
         report["family"] = {"name": fam.name, "files": [str(p) for p in written], "members": fam.members}
+        if fam.variation is not None:
+            report["family"]["variable"] = {"file": str(fam.variable_file), **fam.variation.as_json()}
     if args.json:
         print(json.dumps(report))
     else:
@@ -234,11 +243,22 @@ def cmd_generate(args) -> int:
             )
         if args.family:
             print(f"{args.family}: {fam.name} — {', '.join(fam.specs)} ({len(written)} files)")
+            if fam.variation is not None:
+                print(f"  {variable_line(fam)}")
         print(f"  style: {top}; penalty J = {gen.estimate.penalty:.3f} ({args.solver})")
         if gen.failed:
             print(f"  not generated: {report['failed']}")
         print("  seconds: " + ", ".join(f"{k} {v:.2f}" for k, v in seconds.items()))
     return 0
+
+
+def variable_line(fam) -> str:
+    """What a family's variable font varies, one line: never a silent glyph without variation."""
+    v = fam.variation
+    line = f"variable: {fam.variable_file.name}, wght 400-700; {v.compatible} of {v.outlines} outlines vary"
+    if v.fixed:
+        line += f", {len(v.fixed)} keep the Regular in both masters ({''.join(v.fixed)})"
+    return line
 
 
 def _charset_order(c: str) -> int:

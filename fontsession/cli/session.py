@@ -371,6 +371,11 @@ def _export_arguments(p):
         metavar="DIR",
         help="the revision's Regular, Bold, Italic and Bold Italic into DIR (<Family>-<Style>.otf and .ttf)",
     )
+    p.add_argument(
+        "--variable",
+        action="store_true",
+        help="with --family: also <Family>-VF.ttf, a variable font from the Regular to the Bold (wght 400-700)",
+    )
     p.add_argument("--revision", type=int, metavar="N", help="the revision to export (default: the current one)")
     p.add_argument(
         "--format",
@@ -381,14 +386,25 @@ def _export_arguments(p):
 
 
 def cmd_export(args) -> int:
+    if args.variable and not args.family:
+        raise SpecError("--variable writes a family's variable font: give --family DIR instead of -o or --all")
     with _session(args) as s:
         if args.family:
             rev = s.revision(args.revision)
-            paths = s.export_family(Path(args.family), rev.id)
+            if args.variable:
+                from ..family import check_folder
+
+                check_folder(args.family)  # before any work
+            fam = s.family(rev.id) if args.variable else None
+            paths = s.export_family(Path(args.family), rev.id, variable=args.variable, family=fam)
             styles = sorted(
                 {p.stem.rsplit("-", 1)[-1] for p in paths}, key=[p.stem.rsplit("-", 1)[-1] for p in paths].index
             )
             print(f"{args.family}: revision {rev.id} ({rev.message}) as {', '.join(styles)} ({len(paths)} files)")
+            if fam is not None:
+                from .fonts import variable_line
+
+                print(f"  {variable_line(fam)}")
         elif args.all:
             if args.revision is not None:
                 raise SpecError("--all exports every revision; leave out --revision")

@@ -544,15 +544,19 @@ class Session:
                 return family.family_specs(gen, self.templates_dir, cache, regular=regular, revision=rev.id)
         return family.family_specs(gen, self.templates_dir, self._cache, regular=regular, revision=rev.id)
 
-    def export_family(self, folder, revision: int | None = None, formats=("otf", "ttf")) -> list[Path]:
+    def export_family(
+        self, folder, revision: int | None = None, formats=("otf", "ttf"), variable: bool = False, family=None
+    ) -> list[Path]:
         """The revision's Regular, Bold, Italic and Bold Italic into ``folder``
-        (``<Family>-<Style>.otf`` and ``.ttf``), recorded as exports of the revision."""
-        from .. import family
+        (``<Family>-<Style>.otf`` and ``.ttf``), with ``variable`` its variable font too
+        (``<Family>-VF.ttf``), recorded as exports of the revision.  ``family``: the
+        revision's :meth:`family`, if the caller has it already (it wants its ``variation``)."""
+        from .. import family as family_
 
-        family.check_folder(folder)  # before any work
+        family_.check_folder(folder)  # before any work
         rev = self.revision(revision)
-        fam = self.family(rev.id)
-        paths = family.write_family(fam, folder, formats)
+        fam = self.family(rev.id) if family is None else family
+        paths = family_.write_family(fam, folder, formats, variable=variable)
         with self.file.write():
             for path in paths:
                 self.file.record_export(rev.id, path.suffix[1:], str(path.resolve()))

@@ -211,9 +211,19 @@ def _cyclic_increasing(pairs: list[tuple[int, int]], nb: int) -> list[tuple[int,
     return sorted(best)
 
 
-def _anchors(a: np.ndarray, b: np.ndarray):
-    """Corresponding anchor indices of contours ``a`` and ``b``: ``(ia, ib, corner_a, corner_b)``."""
-    ca, cb = detect_corners(a), detect_corners(b)
+def _extremes(a: np.ndarray, b: np.ndarray, pairs: list) -> list:
+    """``pairs`` with the contours' extreme points added (left, bottom, right, top), each
+    paired with the other's, in cyclic order."""
+    extreme = []
+    for f in (lambda p: p[:, 0], lambda p: p[:, 1], lambda p: -p[:, 0], lambda p: -p[:, 1]):
+        i, j = int(np.argmin(f(a))), int(np.argmin(f(b)))
+        if all(i != p for p, _ in pairs + extreme) and all(j != q for _, q in pairs + extreme):
+            extreme.append((i, j))
+    return _cyclic_increasing(sorted(pairs + extreme), len(b))
+
+
+def _corner_pairs(a: np.ndarray, b: np.ndarray, ca: np.ndarray, cb: np.ndarray) -> list:
+    """Corners of ``a`` and ``b`` that are mutual nearest in the contours' own boxes."""
     na, nb = _normalised(a), _normalised(b)
     ia, ib = np.flatnonzero(ca), np.flatnonzero(cb)
     pairs: list[tuple[int, int]] = []
@@ -223,14 +233,63 @@ def _anchors(a: np.ndarray, b: np.ndarray):
         for k, j in enumerate(near_b):
             if near_a[j] == k and d[k, j] <= CORNER_MATCH:
                 pairs.append((int(ia[k]), int(ib[j])))
-    pairs = _cyclic_increasing(sorted(pairs), len(b))
+    return _cyclic_increasing(sorted(pairs), len(b))
+
+
+#: Points each contour is resampled to when the best cyclic shift between the masters is sought.
+SHIFT_SAMPLES = 128
+
+
+def _shift_pairs(a: np.ndarray, b: np.ndarray, ca: np.ndarray, cb: np.ndarray, snap: float = 0.03) -> list:
+    """Every corner of ``a`` paired with the point of ``b`` at the same place along the contour,
+    once ``b`` is turned to its best start (the cyclic shift nearest ``a`` in the contours'
+    boxes), moved onto a corner of ``b`` within ``snap`` of the way round."""
+    k = SHIFT_SAMPLES
+    ra, rb = _normalised(_resample(a, 0, 0, k + 1)[:-1]), _normalised(_resample(b, 0, 0, k + 1)[:-1])
+    shift = int(np.argmin(_shift_costs(ra, rb)))
+    fa, fb = _fractions(a), _fractions(b)
+    ib = np.flatnonzero(cb)
+    pairs = []
+    for i in np.flatnonzero(ca):
+        want = (fa[i] + shift / k) % 1.0
+        j = int(np.argmin(np.abs((fb - want + 0.5) % 1.0 - 0.5)))
+        if len(ib):
+            gap = np.abs((fb[ib] - want + 0.5) % 1.0 - 0.5)
+            if gap.min() <= snap:
+                j = int(ib[np.argmin(gap)])
+        pairs.append((int(i), j))
+    if not pairs:
+        j = int(np.argmin(np.abs((fb - shift / k + 0.5) % 1.0 - 0.5)))
+        pairs = [(0, j)]
+    return _cyclic_increasing(sorted(set(pairs)), len(b))
+
+
+def _shift_costs(na: np.ndarray, nb: np.ndarray) -> np.ndarray:
+    """``cost[s]`` = the summed squared distance between ``na`` and ``nb`` turned by ``s``
+    points (``np.roll(nb, -s)``), every ``s`` at once by FFT correlation."""
+    fa, fb = np.fft.rfft(na, axis=0), np.fft.rfft(nb, axis=0)
+    corr = np.fft.irfft(np.conj(fa) * fb, n=len(na), axis=0).sum(axis=1)
+    return (na * na).sum() + (nb * nb).sum() - 2.0 * corr
+
+
+def _fractions(p: np.ndarray) -> np.ndarray:
+    """Each point's place along closed polygon ``p``, 0 at point 0, as a fraction of the way round."""
+    step = np.hypot(*(np.roll(p, -1, axis=0) - p).T)
+    cum = np.concatenate(([0.0], np.cumsum(step)[:-1]))
+    return cum / max(float(step.sum()), 1e-12)
+
+
+def _anchors(a: np.ndarray, b: np.ndarray, how: str = "corners"):
+    """Corresponding anchor indices of contours ``a`` and ``b``: ``(ia, ib, corner_a, corner_b)``
+    — their corners matched (``how="corners"``) or placed by the best shift (``"shift"``, moved
+    onto nearby corners of ``b``; ``"slide"``, not)."""
+    ca, cb = detect_corners(a), detect_corners(b)
+    if how == "corners":
+        pairs = _corner_pairs(a, b, ca, cb)
+    else:  # "shift", or "slide": the shift's places as they are, not moved onto corners
+        pairs = _shift_pairs(a, b, ca, cb, 0.03 if how == "shift" else 0.0)
     if len(pairs) < 2:  # a round contour: its extreme points (as many as agree)
-        extreme = []
-        for f in (lambda p: p[:, 0], lambda p: p[:, 1], lambda p: -p[:, 0], lambda p: -p[:, 1]):
-            i, j = int(np.argmin(f(a))), int(np.argmin(f(b)))
-            if all(i != p for p, _ in pairs) and all(j != q for _, q in pairs + extreme):
-                extreme.append((i, j))
-        pairs = _cyclic_increasing(sorted(pairs + extreme), len(b))
+        pairs = _extremes(a, b, pairs)
     return (
         [i for i, _ in pairs],
         [j for _, j in pairs],
@@ -253,11 +312,11 @@ def _resample(p: np.ndarray, s: int, e: int, n: int) -> np.ndarray:
     return np.column_stack((np.interp(t, cum, seg[:, 0]), np.interp(t, cum, seg[:, 1])))
 
 
-def corresponding(a: np.ndarray, b: np.ndarray):
+def corresponding(a: np.ndarray, b: np.ndarray, how: str = "corners"):
     """Contours ``a`` and ``b`` (the same turning) resampled point for point: ``(pa, pb, breaks,
     corner_a, corner_b)`` — ``pa``/``pb`` open polylines from the first anchor round to it again
     (last point = first), ``breaks`` the anchors' indices (0 and the last included)."""
-    ia, ib, ka, kb = _anchors(a, b)
+    ia, ib, ka, kb = _anchors(a, b, how)
     if not ia:
         return None
     pieces_a, pieces_b, breaks = [], [], [0]
@@ -398,13 +457,43 @@ class Prepared:
     how: str  # "united" or "overlapping"
 
 
-def _halfway_ok(pairs) -> bool:
-    """Every contour's halfway polygon turns as its masters do and keeps half their area."""
-    for pa, pb in pairs:
-        aa, ab, am = _area(pa), _area(pb), _area((pa + pb) / 2)
-        if (am > 0) != (aa > 0) or abs(am) < 0.5 * min(abs(aa), abs(ab)):
-            return False
-    return True
+def _crosses_itself(p: np.ndarray) -> bool:
+    """Polygon ``p`` loops over itself: its area under the nonzero rule (skia-pathops) is not
+    its signed area (beyond a unit or a thousandth)."""
+    import pathops
+
+    path = pathops.Path()
+    pen = path.getPen()
+    pen.moveTo(tuple(p[0]))
+    for q in p[1:]:
+        pen.lineTo(tuple(q))
+    pen.closePath()
+    path.simplify(fix_winding=True, clockwise=False)
+    return abs(path.area - abs(_area(p))) > max(4.0, 1e-3 * abs(_area(p)))
+
+
+def _between_ok(pa: np.ndarray, pb: np.ndarray) -> bool:
+    """The outline halfway between two corresponding contours turns as they do, keeps half
+    their area and does not loop over itself (a wrong correspondence folds it)."""
+    aa, ab = _area(pa), _area(pb)
+    mid = (pa + pb) / 2
+    am = _area(mid)
+    if (am > 0) != (aa > 0) or abs(am) < 0.5 * min(abs(aa), abs(ab)):
+        return False
+    return not _crosses_itself(mid)
+
+
+def _unturned(pa: np.ndarray, pb: np.ndarray) -> bool:
+    """No cyclic shift of ``pb``'s points (sampled) lies nearer ``pa``'s than no shift, in the
+    contours' own boxes: the correspondence starts where it should (what ``interpolatable``
+    calls a wrong start point otherwise)."""
+    n = len(pa) - 1
+    idx = np.linspace(0, n, min(n, SHIFT_SAMPLES), endpoint=False).astype(int)
+    na, nb = _normalised(pa[idx]), _normalised(pb[idx])
+    cost = _shift_costs(na, nb)
+    best = int(np.argmin(cost))
+    near = min(best, len(idx) - best) <= max(1, len(idx) // 32)  # a few samples: the shapes differ
+    return near or cost[0] <= 1.05 * cost[best] + 1e-9
 
 
 def prepare_glyph(polys_a, polys_b, speck: float) -> Prepared | None:
@@ -419,13 +508,16 @@ def prepare_glyph(polys_a, polys_b, speck: float) -> Prepared | None:
             continue
         done = []
         for i, j in enumerate(order):
-            c = corresponding(a[i][::-1].copy(), b[j][::-1].copy())  # TrueType: outer clockwise
-            if c is None:
+            ra, rb = a[i][::-1].copy(), b[j][::-1].copy()  # TrueType: outer clockwise
+            for anchors in ("corners", "shift", "slide"):
+                c = corresponding(ra, rb, anchors)
+                if c is not None and _unturned(c[0], c[1]) and _between_ok(c[0], c[1]):
+                    done.append(c)
+                    break
+            else:
                 break
-            done.append(c)
         else:
-            if _halfway_ok([(c[0], c[1]) for c in done]):
-                return Prepared(done, how == "overlapping" and len(a) > 1, how)
+            return Prepared(done, how == "overlapping" and len(a) > 1, how)
     return None
 
 
