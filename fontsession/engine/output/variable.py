@@ -38,9 +38,9 @@ import numpy as np
 from fontsession.engine.output.curves import _end_tangent, detect_corners
 
 #: Distance (font units) between a fitted cubic and its polygon, both masters.
-FIT_TOLERANCE = 1.5
+FIT_TOLERANCE = 0.75
 #: Distance between a cubic and its TrueType quadratics.
-QUAD_TOLERANCE = 1.0
+QUAD_TOLERANCE = 0.5
 #: Contours of the united outline below (SPECK × cap height)² are dropped.
 SPECK = 0.015
 #: Corners further apart than this (fraction of the contour's box) are not one corner.
@@ -312,23 +312,74 @@ def _resample(p: np.ndarray, s: int, e: int, n: int) -> np.ndarray:
     return np.column_stack((np.interp(t, cum, seg[:, 0]), np.interp(t, cum, seg[:, 1])))
 
 
+def _arc(p: np.ndarray) -> tuple[np.ndarray, float]:
+    """Arc length from point 0 to each point of closed polygon ``p``, and the whole length."""
+    step = np.hypot(*(np.roll(p, -1, axis=0) - p).T)
+    return np.concatenate(([0.0], np.cumsum(step)[:-1])), float(step.sum())
+
+
+def _at(p: np.ndarray, cum: np.ndarray, length: float, t: np.ndarray) -> np.ndarray:
+    """The points of closed polygon ``p`` at arc lengths ``t`` (any, taken round the contour)."""
+    t = np.mod(t, length)
+    x = np.concatenate((cum, [length]))
+    q = np.vstack((p, p[:1]))
+    return np.column_stack((np.interp(t, x, q[:, 0]), np.interp(t, x, q[:, 1])))
+
+
 def corresponding(a: np.ndarray, b: np.ndarray, how: str = "corners"):
     """Contours ``a`` and ``b`` (the same turning) resampled point for point: ``(pa, pb, breaks,
     corner_a, corner_b)`` — ``pa``/``pb`` open polylines from the first anchor round to it again
-    (last point = first), ``breaks`` the anchors' indices (0 and the last included)."""
-    ia, ib, ka, kb = _anchors(a, b, how)
+    (last point = first), ``breaks`` the indices of the anchors and of every other corner of
+    either contour (0 and the last included), ``corner_a``/``corner_b`` whether each break is a
+    corner of that contour.  A corner of one contour without a partner in the other stays a
+    corner there, its place in the other found by arc length between the anchors around it."""
+    ia, ib, _, _ = _anchors(a, b, how)
     if not ia:
         return None
-    pieces_a, pieces_b, breaks = [], [], [0]
-    for k in range(len(ia)):
-        s_a, e_a = ia[k], ia[(k + 1) % len(ia)]
-        s_b, e_b = ib[k], ib[(k + 1) % len(ib)]
-        span = max((e_a - s_a) % len(a) or len(a), (e_b - s_b) % len(b) or len(b))
-        n = max(2, min(span + 1, 400))
-        ra, rb = _resample(a, s_a, e_a, n), _resample(b, s_b, e_b, n)
-        pieces_a.append(ra if k == 0 else ra[1:])
-        pieces_b.append(rb if k == 0 else rb[1:])
-        breaks.append(breaks[-1] + n - 1)
+    ca, cb = detect_corners(a), detect_corners(b)
+    cum_a, len_a = _arc(a)
+    cum_b, len_b = _arc(b)
+    if len_a <= 0 or len_b <= 0:
+        return None
+    spacing = max(1.0, min(len_a / len(a), len_b / len(b)))
+    corners_a, corners_b = np.flatnonzero(ca), np.flatnonzero(cb)
+    pieces_a, pieces_b, breaks, ka, kb = [], [], [0], [], []
+    m = len(ia)
+    for k in range(m):
+        sa, sb = cum_a[ia[k]], cum_b[ib[k]]
+        ea = cum_a[ia[(k + 1) % m]] if m > 1 else sa + len_a
+        eb = cum_b[ib[(k + 1) % m]] if m > 1 else sb + len_b
+        ea += len_a if ea <= sa else 0.0
+        eb += len_b if eb <= sb else 0.0
+        # the fractions along this piece of every corner of either contour inside it
+        cuts = {0.0: (bool(ca[ia[k]]), bool(cb[ib[k]]))}
+        for corners, cum, length, s0, e0, mine in (
+            (corners_a, cum_a, len_a, sa, ea, 0),
+            (corners_b, cum_b, len_b, sb, eb, 1),
+        ):
+            for i in corners:
+                f = ((cum[i] - s0) % length) / (e0 - s0)
+                if 1e-6 < f < 1 - 1e-6:
+                    near = [g for g in cuts if abs(g - f) < 0.01]
+                    if near:
+                        flags = list(cuts[near[0]])
+                        flags[mine] = True
+                        cuts[near[0]] = tuple(flags)
+                    else:
+                        cuts[f] = (True, False) if mine == 0 else (False, True)
+        fs = sorted(cuts)
+        for j, f in enumerate(fs):
+            g = fs[j + 1] if j + 1 < len(fs) else 1.0
+            span = max((ea - sa) * (g - f), (eb - sb) * (g - f))
+            n = int(min(400, max(2, round(span / spacing) + 1)))
+            u = np.linspace(f, g, n)
+            ra = _at(a, cum_a, len_a, sa + (ea - sa) * u)
+            rb = _at(b, cum_b, len_b, sb + (eb - sb) * u)
+            pieces_a.append(ra if not pieces_a else ra[1:])
+            pieces_b.append(rb if not pieces_b else rb[1:])
+            breaks.append(breaks[-1] + n - 1)
+            ka.append(cuts[f][0])
+            kb.append(cuts[f][1])
     pa, pb = np.concatenate(pieces_a), np.concatenate(pieces_b)
     pa[-1], pb[-1] = pa[0], pb[0]
     return pa, pb, breaks, ka + ka[:1], kb + kb[:1]
