@@ -313,10 +313,15 @@ def write_family(
     built = {style: build_font(spec) for style, spec in family.specs.items()}  # curves fitted once a style
     shared_metrics([b.metrics for b in built.values()])
     written = []
+    regular_ttf = None  # the variable font's default master: the Regular's TTF, before its STAT
     for style, b in built.items():
         for fmt in formats:
             out = folder / f"{file_stem(family.name, style)}.{fmt}"
             font = build_ttfont(b, ttf=fmt == "ttf")
+            if variable and style == "Regular" and fmt == "ttf":
+                import copy
+
+                regular_ttf = copy.deepcopy(font)
             add_stat(font, style)
             try:
                 font.save(str(out))
@@ -328,7 +333,7 @@ def write_family(
 
         if "Regular" not in built or "Bold" not in built:
             raise FontsessionError("a variable font needs the family's Regular and Bold")
-        font, family.variation = build_variable(built["Regular"], built["Bold"])
+        font, family.variation = build_variable(built["Regular"], built["Bold"], regular_ttf)
         out = folder / f"{variable_stem(family.name)}.ttf"
         try:
             font.save(str(out))

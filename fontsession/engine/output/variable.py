@@ -119,27 +119,48 @@ def polygons(shape) -> list[np.ndarray]:
     return pen.polys
 
 
+def _path(polys) -> object:
+    """A skia-pathops path of closed polygons (its own calls: a pen's cost four times as much)."""
+    import pathops
+
+    path = pathops.Path()
+    for p in polys:
+        pts = p.tolist()
+        path.moveTo(*pts[0])
+        line = path.lineTo
+        for x, y in pts[1:]:
+            line(x, y)
+        path.close()
+    return path
+
+
 def united(polys: list[np.ndarray], speck: float) -> list[np.ndarray]:
     """``polys`` united under the nonzero rule (skia-pathops), outer contours counter-clockwise,
     contours below ``speck``² dropped."""
     import pathops
-    from fontTools.pens.recordingPen import RecordingPen
 
-    path = pathops.Path()
-    pen = path.getPen()
-    for p in polys:
-        pen.moveTo(tuple(p[0]))
-        for q in p[1:]:
-            pen.lineTo(tuple(q))
-        pen.closePath()
+    path = _path(polys)
     path.simplify(fix_winding=True, clockwise=False)
-    rec = RecordingPen()
-    path.draw(rec)
-    flat = _FlattenPen()
-    for op, pts in rec.value:
-        getattr(flat, op)(*pts)
-    flat._close()
-    return [p for p in flat.polys if abs(_area(p)) >= max(1.0, speck * speck)]
+    verbs = np.array([int(v) for v in path.verbs])
+    pts = np.array(path.points, dtype=np.float64).reshape(-1, 2)
+    if not len(pts) or np.any(
+        (verbs != int(pathops.PathVerb.MOVE))
+        & (verbs != int(pathops.PathVerb.LINE))
+        & (verbs != int(pathops.PathVerb.CLOSE))
+    ):
+        return []  # lines in, lines out: anything else is not a polygon
+    # each verb but CLOSE takes one point; a contour runs from one MOVE to the next
+    takes = verbs != int(pathops.PathVerb.CLOSE)
+    starts = np.flatnonzero(verbs[takes] == int(pathops.PathVerb.MOVE))
+    out = []
+    for k, s0 in enumerate(starts):
+        e0 = starts[k + 1] if k + 1 < len(starts) else len(pts)
+        p = pts[s0:e0]
+        if len(p) > 1 and np.array_equal(p[0], p[-1]):
+            p = p[:-1]
+        if len(p) >= 3 and abs(_area(p)) >= max(1.0, speck * speck):
+            out.append(p)
+    return out
 
 
 def _oriented(polys: list[np.ndarray]) -> list[np.ndarray]:
@@ -511,14 +532,7 @@ class Prepared:
 def _crosses_itself(p: np.ndarray) -> bool:
     """Polygon ``p`` loops over itself: its area under the nonzero rule (skia-pathops) is not
     its signed area (beyond a unit or a thousandth)."""
-    import pathops
-
-    path = pathops.Path()
-    pen = path.getPen()
-    pen.moveTo(tuple(p[0]))
-    for q in p[1:]:
-        pen.lineTo(tuple(q))
-    pen.closePath()
+    path = _path([p])
     path.simplify(fix_winding=True, clockwise=False)
     return abs(path.area - abs(_area(p))) > max(4.0, 1e-3 * abs(_area(p)))
 
@@ -696,11 +710,12 @@ class Variation:
         }
 
 
-def build_variable(regular, bold):
+def build_variable(regular, bold, regular_ttf=None):
     """A variable TrueType font, ``wght`` 400–700, from the format-neutral fonts ``regular`` and
     ``bold`` (:class:`~.fontbuild.Built`, their specs' polygons refitted here compatibly): the
     Regular's names, metrics, kerning and marks, both masters' outlines and advances.  Returns
-    ``(TTFont, Variation)``."""
+    ``(TTFont, Variation)``.  ``regular_ttf``: the Regular's TrueType font if the caller has
+    built it already (it is changed)."""
     import copy
 
     from fontTools.designspaceLib import AxisDescriptor, DesignSpaceDocument, InstanceDescriptor, SourceDescriptor
@@ -709,7 +724,7 @@ def build_variable(regular, bold):
 
     from fontsession.engine.output.fontbuild import build_ttfont, glyph_name
 
-    reg_tt = build_ttfont(regular, ttf=True)
+    reg_tt = build_ttfont(regular, ttf=True) if regular_ttf is None else regular_ttf
     bold_tt = copy.deepcopy(reg_tt)
     rs = {glyph_name(g.char): g for g in regular.spec.glyphs}
     bs = {glyph_name(g.char): g for g in bold.spec.glyphs}
