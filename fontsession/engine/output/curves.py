@@ -657,17 +657,27 @@ def _fit_ranges(P: np.ndarray, jobs: list[tuple[int, int, np.ndarray, np.ndarray
         s = np.clip(split[todo], 1, r.n[todo] - 2)
         g = r.a[todo] + s
         tc = _central_tangents(P[g - 1], P[g], P[g + 1])
-        parent = ids[todo]
-        left = np.arange(count, count + len(parent))
-        right = left + len(parent)
-        count += 2 * len(parent)
-        for p, lk, rk in zip(parent.tolist(), left.tolist(), right.tolist(), strict=True):
-            kids[p] = (lk, rk)
+        left, right, count = _split_nodes(kids, ids[todo], count)
         a = np.concatenate((r.a[todo], g))
         b = np.concatenate((g, r.a[todo] + r.n[todo] - 1))
         t1 = np.concatenate((r.t1[todo], tc))
         t2 = np.concatenate((-tc, r.t2[todo]))
         node = np.concatenate((left, right))
+    return _leaves_in_order(kids, leaf, len(jobs))
+
+
+def _split_nodes(kids: dict, parent: np.ndarray, count: int) -> tuple[np.ndarray, np.ndarray, int]:
+    """Two new node ids for each ``parent`` split (the ids from ``count`` on), recorded in
+    ``kids``: ``(left ids, right ids, the next free id)``."""
+    left = np.arange(count, count + len(parent))
+    right = left + len(parent)
+    for p, lk, rk in zip(parent.tolist(), left.tolist(), right.tolist(), strict=True):
+        kids[p] = (lk, rk)
+    return left, right, count + 2 * len(parent)
+
+
+def _leaves_in_order(kids: dict, leaf: dict, jobs: int) -> list[list]:
+    """For each of the first ``jobs`` nodes, its leaves' values in order along the range."""
 
     def walk(k: int, out: list) -> list:
         while k in kids:
@@ -676,7 +686,7 @@ def _fit_ranges(P: np.ndarray, jobs: list[tuple[int, int, np.ndarray, np.ndarray
         out.append(leaf[k])
         return out
 
-    return [walk(k, []) for k in range(len(jobs))]
+    return [walk(k, []) for k in range(jobs)]
 
 
 def _decide(r: _Ranges, tol: float, ids: np.ndarray, leaf: dict) -> np.ndarray:

@@ -444,7 +444,7 @@ def _fit_jobs(points: list[np.ndarray], jobs: list, tol: float) -> list[list]:
     ranges, :class:`~.curves._Ranges`, one per master); a range is split, in every master at
     once, where the master with the larger error errs most.  Per job, a list of cubics, each
     a list of ``(4, 2)`` control points per master."""
-    from fontsession.engine.output.curves import _central_tangents, _Ranges
+    from fontsession.engine.output.curves import _central_tangents, _leaves_in_order, _Ranges, _split_nodes
 
     if not jobs:
         return []
@@ -495,26 +495,13 @@ def _fit_jobs(points: list[np.ndarray], jobs: list, tol: float) -> list[list]:
         s = np.clip(split[todo], 1, nr[todo] - 2)
         g = ar[todo] + s
         tcs = [_central_tangents(P[g - 1], P[g], P[g + 1]) for P in points]
-        parent = ids[todo]
-        left = np.arange(count, count + len(parent))
-        right = left + len(parent)
-        count += 2 * len(parent)
-        for p, lk, rk in zip(parent.tolist(), left.tolist(), right.tolist(), strict=True):
-            kids[p] = (lk, rk)
+        left, right, count = _split_nodes(kids, ids[todo], count)
         end = ar[todo] + nr[todo] - 1
         a, b = np.concatenate((ar[todo], g)), np.concatenate((g, end))
         t1 = [np.concatenate((t1[m][rest][todo], tcs[m])) for m in range(masters)]
         t2 = [np.concatenate((-tcs[m], t2[m][rest][todo])) for m in range(masters)]
         node = np.concatenate((left, right))
-
-    def walk(k: int, out: list) -> list:
-        while k in kids:
-            lk, k = kids[k]
-            walk(lk, out)
-        out.append(leaf[k])
-        return out
-
-    return [walk(k, []) for k in range(len(jobs))]
+    return _leaves_in_order(kids, leaf, len(jobs))
 
 
 # -- a glyph ------------------------------------------------------------------------------------------
