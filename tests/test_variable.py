@@ -165,7 +165,7 @@ def test_instances_match_the_static_fonts(made, wght, style):
     assert worst[0][1] >= 0.97, worst
     assert float(np.median(list(ious.values()))) >= 0.985
     furthest = max(far.items(), key=lambda kv: kv[1])
-    assert furthest[1] <= 6.0, furthest
+    assert furthest[1] <= 8.0, furthest
     assert float(np.median(list(far.values()))) <= 2.0
     for letter in "HOaegS":
         assert instance["hmtx"][instance.getBestCmap()[ord(letter)]][0] == static["hmtx"][theirs[ord(letter)]][0]

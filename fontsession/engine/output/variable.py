@@ -243,13 +243,38 @@ def _extremes(a: np.ndarray, b: np.ndarray, pairs: list) -> list:
     return _cyclic_increasing(sorted(pairs + extreme), len(b))
 
 
+def _corner_directions(p: np.ndarray, idx: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Unit directions into and out of the corners ``idx`` of closed polygon ``p``, over 2 %
+    of its length each side (a corner's own geometry, beside where it is)."""
+    cum, length = _arc(p)
+    reach = 0.02 * length
+    here = p[idx]
+    before = _at(p, cum, length, cum[idx] - reach)
+    after = _at(p, cum, length, cum[idx] + reach)
+
+    def unit(v):
+        n = np.hypot(v[:, 0], v[:, 1])[:, None]
+        return np.divide(v, n, out=np.zeros_like(v), where=n > 1e-12)
+
+    return unit(here - before), unit(after - here)
+
+
+#: Corners are one corner only if their directions in and out agree within this (cosine, 60°).
+CORNER_TURN_MATCH = 0.5
+
+
 def _corner_pairs(a: np.ndarray, b: np.ndarray, ca: np.ndarray, cb: np.ndarray) -> list:
-    """Corners of ``a`` and ``b`` that are mutual nearest in the contours' own boxes."""
+    """Corners of ``a`` and ``b`` that are mutual nearest in the contours' own boxes, among those
+    that turn alike (their directions in and out within 60°)."""
     na, nb = _normalised(a), _normalised(b)
     ia, ib = np.flatnonzero(ca), np.flatnonzero(cb)
     pairs: list[tuple[int, int]] = []
     if len(ia) and len(ib):
         d = np.hypot(*(na[ia][:, None, :] - nb[ib][None, :, :]).transpose(2, 0, 1))
+        in_a, out_a = _corner_directions(a, ia)
+        in_b, out_b = _corner_directions(b, ib)
+        alike = (in_a @ in_b.T >= CORNER_TURN_MATCH) & (out_a @ out_b.T >= CORNER_TURN_MATCH)
+        d = np.where(alike, d, np.inf)
         near_b, near_a = d.argmin(axis=1), d.argmin(axis=0)
         for k, j in enumerate(near_b):
             if near_a[j] == k and d[k, j] <= CORNER_MATCH:
@@ -347,13 +372,74 @@ def _at(p: np.ndarray, cum: np.ndarray, length: float, t: np.ndarray) -> np.ndar
     return np.column_stack((np.interp(t, x, q[:, 0]), np.interp(t, x, q[:, 1])))
 
 
-def corresponding(a: np.ndarray, b: np.ndarray, how: str = "corners"):
+#: Samples a piece between anchors is warped at (:func:`_warps`).
+WARP_SAMPLES = 32
+
+
+def _warps(a, cum_a, len_a, b, cum_b, len_b, spans, frame_a, frame_b) -> list:
+    """Per piece ``(sa, ea, sb, eb)`` of ``spans`` (arc lengths along ``a`` and ``b``), ``(U,
+    V)``: where along the piece of ``b`` (fractions ``V``) each place along the piece of ``a``
+    (fractions ``U``) corresponds — dynamic time warping of the two pieces in their contours'
+    own boxes (``frame``: centre and size), position and direction both counted, so that a
+    bowl meets the bowl and a terminal the terminal even where one master's stretch of it is
+    longer than the other's.  Monotone, 0 to 0 and 1 to 1; all pieces warped at once."""
+    if not spans:
+        return []
+    k = WARP_SAMPLES
+    u = np.linspace(0.0, 1.0, k)
+    sp = np.array(spans, dtype=np.float64)  # (P, 4)
+    pa = (_at(a, cum_a, len_a, (sp[:, :1] + (sp[:, 1:2] - sp[:, :1]) * u).ravel()) - frame_a[0]) / frame_a[1]
+    pb = (_at(b, cum_b, len_b, (sp[:, 2:3] + (sp[:, 3:4] - sp[:, 2:3]) * u).ravel()) - frame_b[0]) / frame_b[1]
+    pa, pb = pa.reshape(len(sp), k, 2), pb.reshape(len(sp), k, 2)
+
+    def tangents(p):
+        t = np.gradient(p, axis=1)
+        n = np.hypot(t[..., 0], t[..., 1])[..., None]
+        return np.divide(t, n, out=np.zeros_like(t), where=n > 1e-12)
+
+    ta, tb = tangents(pa), tangents(pb)
+    d = pa[:, :, None, :] - pb[:, None, :, :]
+    cost = np.hypot(d[..., 0], d[..., 1])  # (P, k, k)
+    d = ta[:, :, None, :] - tb[:, None, :, :]
+    cost += 0.25 * np.hypot(d[..., 0], d[..., 1])
+    acc = np.empty_like(cost)
+    acc[:, 0] = np.cumsum(cost[:, 0], axis=1)
+    inf = np.full((len(sp), 1), np.inf)
+    zero = np.zeros((len(sp), 1))
+    for i in range(1, k):
+        prev = acc[:, i - 1]
+        m = cost[:, i] + np.minimum(prev, np.concatenate((inf, prev[:, :-1]), axis=1))
+        pre = np.concatenate((zero, np.cumsum(cost[:, i], axis=1)[:, :-1]), axis=1)  # row i before j
+        acc[:, i] = pre + np.minimum.accumulate(m - pre, axis=1)
+    out = []
+    ramp = np.linspace(0.0, 1e-9, k)
+    for table in acc.tolist():  # the way back, in Python floats: a few dozen steps a piece
+        i, j = k - 1, k - 1
+        total, count = [0.0] * k, [0] * k
+        total[i], count[i] = float(j), 1
+        while i or j:
+            best = None
+            for di, dj in ((1, 1), (1, 0), (0, 1)):
+                pi, pj = i - di, j - dj
+                if pi >= 0 and pj >= 0 and (best is None or table[pi][pj] < table[best[0]][best[1]]):
+                    best = (pi, pj)
+            i, j = best
+            total[i] += j
+            count[i] += 1
+        v = np.maximum.accumulate(np.array(total) / np.array(count) / (k - 1))
+        v[0], v[-1] = 0.0, 1.0
+        out.append((u, v + ramp))  # strictly increasing, for np.interp both ways
+    return out
+
+
+def corresponding(a: np.ndarray, b: np.ndarray, how: str = "corners", warp: bool = True):
     """Contours ``a`` and ``b`` (the same turning) resampled point for point: ``(pa, pb, breaks,
     corner_a, corner_b)`` — ``pa``/``pb`` open polylines from the first anchor round to it again
     (last point = first), ``breaks`` the indices of the anchors and of every other corner of
     either contour (0 and the last included), ``corner_a``/``corner_b`` whether each break is a
     corner of that contour.  A corner of one contour without a partner in the other stays a
-    corner there, its place in the other found by arc length between the anchors around it."""
+    corner there, its place in the other found by :func:`_warps` (``warp``) or by arc length
+    between the anchors around it."""
     ia, ib, _, _ = _anchors(a, b, how)
     if not ia:
         return None
@@ -364,43 +450,65 @@ def corresponding(a: np.ndarray, b: np.ndarray, how: str = "corners"):
         return None
     spacing = max(1.0, min(len_a / len(a), len_b / len(b)))
     corners_a, corners_b = np.flatnonzero(ca), np.flatnonzero(cb)
+
+    def frame(p):
+        lo, hi = p.min(axis=0), p.max(axis=0)
+        return (lo + hi) / 2, max(float((hi - lo).max()), 1e-9)
+
+    frame_a, frame_b = frame(a), frame(b)
     pieces_a, pieces_b, breaks, ka, kb = [], [], [0], [], []
     m = len(ia)
+    spans = []
     for k in range(m):
         sa, sb = cum_a[ia[k]], cum_b[ib[k]]
         ea = cum_a[ia[(k + 1) % m]] if m > 1 else sa + len_a
         eb = cum_b[ib[(k + 1) % m]] if m > 1 else sb + len_b
         ea += len_a if ea <= sa else 0.0
         eb += len_b if eb <= sb else 0.0
-        # the fractions along this piece of every corner of either contour inside it
-        cuts = {0.0: (bool(ca[ia[k]]), bool(cb[ib[k]]))}
+        spans.append((sa, ea, sb, eb))
+    long = [k for k, (sa, ea, sb, eb) in enumerate(spans) if warp and max(ea - sa, eb - sb) > 8 * spacing]
+    warped = dict(zip(long, _warps(a, cum_a, len_a, b, cum_b, len_b, [spans[k] for k in long], frame_a, frame_b)))
+    straight = (np.array([0.0, 1.0]), np.array([0.0, 1.0]))
+    for k, (sa, ea, sb, eb) in enumerate(spans):
+        wu, wv = warped.get(k, straight)  # the warp: fractions along a's piece, along b's
+        # every corner of either contour inside the piece: [corner in a, corner in b, fraction
+        # along a's piece, along b's] — a corner's own fraction exact, the other's by the warp
+        cuts = [[bool(ca[ia[k]]), bool(cb[ib[k]]), 0.0, 0.0]]
         for corners, cum, length, s0, e0, mine in (
             (corners_a, cum_a, len_a, sa, ea, 0),
             (corners_b, cum_b, len_b, sb, eb, 1),
         ):
             for i in corners:
                 f = ((cum[i] - s0) % length) / (e0 - s0)
-                if 1e-6 < f < 1 - 1e-6:
-                    near = [g for g in cuts if abs(g - f) < 0.01]
-                    if near:
-                        flags = list(cuts[near[0]])
-                        flags[mine] = True
-                        cuts[near[0]] = tuple(flags)
-                    else:
-                        cuts[f] = (True, False) if mine == 0 else (False, True)
-        fs = sorted(cuts)
-        for j, f in enumerate(fs):
-            g = fs[j + 1] if j + 1 < len(fs) else 1.0
-            span = max((ea - sa) * (g - f), (eb - sb) * (g - f))
+                fa = f if mine == 0 else float(np.interp(f, wv, wu))
+                if not 1e-6 < fa < 1 - 1e-6:
+                    continue
+                near = [c for c in cuts if abs(c[2] - fa) < 0.01 and not c[mine]]
+                if near:  # the other's corner there: one break, each on its own corner
+                    near[0][mine] = True
+                    near[0][2 + mine] = f
+                else:
+                    cut = [mine == 0, mine == 1, fa, f if mine == 1 else float(np.interp(f, wu, wv))]
+                    cuts.append(cut)
+        cuts.sort(key=lambda c: c[2])
+        if any(q[3] <= p[3] for p, q in zip(cuts, cuts[1:], strict=False)):
+            return None  # corners in another order in the two: not this way
+        for j, (cka, ckb, f, fb) in enumerate(cuts):
+            g, gb = (cuts[j + 1][2], cuts[j + 1][3]) if j + 1 < len(cuts) else (1.0, 1.0)
+            span = max((ea - sa) * (g - f), (eb - sb) * (gb - fb))
             n = int(min(400, max(2, round(span / spacing) + 1)))
             u = np.linspace(f, g, n)
+            # the warp, pinned to both ends' own fractions
+            t = np.linspace(0.0, 1.0, n)
+            v = np.interp(u, wu, wv)
+            v += (fb - v[0]) * (1 - t) + (gb - v[-1]) * t
             ra = _at(a, cum_a, len_a, sa + (ea - sa) * u)
-            rb = _at(b, cum_b, len_b, sb + (eb - sb) * u)
+            rb = _at(b, cum_b, len_b, sb + (eb - sb) * v)
             pieces_a.append(ra if not pieces_a else ra[1:])
             pieces_b.append(rb if not pieces_b else rb[1:])
             breaks.append(breaks[-1] + n - 1)
-            ka.append(cuts[f][0])
-            kb.append(cuts[f][1])
+            ka.append(cka)
+            kb.append(ckb)
     pa, pb = np.concatenate(pieces_a), np.concatenate(pieces_b)
     pa[-1], pb[-1] = pa[0], pb[0]
     return pa, pb, breaks, ka + ka[:1], kb + kb[:1]
@@ -524,13 +632,35 @@ def _crosses_itself(p: np.ndarray) -> bool:
     return abs(path.area - abs(_area(p))) > max(4.0, 1e-3 * abs(_area(p)))
 
 
+#: Points a contour is resampled to for its total turning (:func:`_turning`).
+TURNING_SAMPLES = 200
+#: The halfway contour may turn this much (degrees, summed) more than the more turning master.
+EXTRA_TURNING = 90.0
+
+
+def _turning(p: np.ndarray) -> float:
+    """Total absolute turning (degrees) of the closed polyline ``p`` (last point = first),
+    resampled evenly: 360 for a convex contour, more for every bend back; a fold adds ~360."""
+    cum, length = _arc(p[:-1])
+    if length <= 0:
+        return 0.0
+    q = _at(p[:-1], cum, length, np.linspace(0.0, length, TURNING_SAMPLES, endpoint=False))
+    d = np.roll(q, -1, axis=0) - q
+    ang = np.arctan2(d[:, 1], d[:, 0])
+    turn = (np.diff(np.concatenate((ang, ang[:1]))) + np.pi) % (2 * np.pi) - np.pi
+    return float(np.degrees(np.abs(turn).sum()))
+
+
 def _between_ok(pa: np.ndarray, pb: np.ndarray) -> bool:
     """The outline halfway between two corresponding contours turns as they do, keeps half
-    their area and does not loop over itself (a wrong correspondence folds it)."""
+    their area, does not loop over itself and bends no more than they do (a wrong
+    correspondence folds it)."""
     aa, ab = _area(pa), _area(pb)
     mid = (pa + pb) / 2
     am = _area(mid)
     if (am > 0) != (aa > 0) or abs(am) < 0.5 * min(abs(aa), abs(ab)):
+        return False
+    if _turning(mid) > max(_turning(pa), _turning(pb)) + EXTRA_TURNING:
         return False
     return not _crosses_itself(mid)
 
@@ -548,6 +678,19 @@ def _unturned(pa: np.ndarray, pb: np.ndarray) -> bool:
     return near or cost[0] <= 1.05 * cost[best] + 1e-9
 
 
+#: The ways a contour pair is put into correspondence, tried in turn: anchors (matched
+#: corners, the best shift moved onto corners, the best shift as it is) and whether the pieces
+#: between them are warped (:func:`_warps`) or matched by arc length.
+ANCHORINGS = (
+    ("corners", True),
+    ("corners", False),
+    ("shift", True),
+    ("shift", False),
+    ("slide", True),
+    ("slide", False),
+)
+
+
 def prepare_glyph(polys_a, polys_b, speck: float) -> Prepared | None:
     """One glyph's two masters (polygons in font units) as corresponding contours, or None."""
     for how in ("united", "overlapping"):
@@ -561,8 +704,8 @@ def prepare_glyph(polys_a, polys_b, speck: float) -> Prepared | None:
         done = []
         for i, j in enumerate(order):
             ra, rb = a[i][::-1].copy(), b[j][::-1].copy()  # TrueType: outer clockwise
-            for anchors in ("corners", "shift", "slide"):
-                c = corresponding(ra, rb, anchors)
+            for anchors, warp in ANCHORINGS:
+                c = corresponding(ra, rb, anchors, warp)
                 if c is not None and _unturned(c[0], c[1]) and _between_ok(c[0], c[1]):
                     done.append(c)
                     break
