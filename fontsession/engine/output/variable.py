@@ -136,26 +136,12 @@ def _path(polys) -> object:
 
 def united(polys: list[np.ndarray], speck: float) -> list[np.ndarray]:
     """``polys`` united under the nonzero rule (skia-pathops), outer contours counter-clockwise,
-    contours below ``speck``² dropped."""
-    import pathops
-
+    contours below ``speck``² dropped.  Lines in, lines out: each contour is its points."""
     path = _path(polys)
     path.simplify(fix_winding=True, clockwise=False)
-    verbs = np.array([int(v) for v in path.verbs])
-    pts = np.array(path.points, dtype=np.float64).reshape(-1, 2)
-    if not len(pts) or np.any(
-        (verbs != int(pathops.PathVerb.MOVE))
-        & (verbs != int(pathops.PathVerb.LINE))
-        & (verbs != int(pathops.PathVerb.CLOSE))
-    ):
-        return []  # lines in, lines out: anything else is not a polygon
-    # each verb but CLOSE takes one point; a contour runs from one MOVE to the next
-    takes = verbs != int(pathops.PathVerb.CLOSE)
-    starts = np.flatnonzero(verbs[takes] == int(pathops.PathVerb.MOVE))
     out = []
-    for k, s0 in enumerate(starts):
-        e0 = starts[k + 1] if k + 1 < len(starts) else len(pts)
-        p = pts[s0:e0]
+    for contour in path.contours:
+        p = np.array(contour.points, dtype=np.float64).reshape(-1, 2)
         if len(p) > 1 and np.array_equal(p[0], p[-1]):
             p = p[:-1]
         if len(p) >= 3 and abs(_area(p)) >= max(1.0, speck * speck):
