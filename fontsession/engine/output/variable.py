@@ -41,6 +41,8 @@ from fontsession.engine.output.curves import _end_tangent, detect_corners
 FIT_TOLERANCE = 0.75
 #: Distance between a cubic and its TrueType quadratics.
 QUAD_TOLERANCE = 0.5
+#: The longest step (font units) between the points two masters are sampled at.
+MAX_SPACING = 2.0
 #: Contours of the united outline below (SPECK × cap height)² are dropped.
 SPECK = 0.015
 #: Corners further apart than this (fraction of the contour's box) are not one corner.
@@ -434,7 +436,10 @@ def corresponding(a: np.ndarray, b: np.ndarray, how: str = "corners", warp: bool
     cum_b, len_b = _arc(b)
     if len_a <= 0 or len_b <= 0:
         return None
-    spacing = max(1.0, min(len_a / len(a), len_b / len(b)))
+    # samples as dense as the denser contour's points, and at least every MAX_SPACING units: a
+    # polygon sparse where it is straight (a built glyph's, simplified) keeps its small round
+    # ends, which a spacing from its mean point distance would cut to a chord
+    spacing = min(max(1.0, min(len_a / len(a), len_b / len(b))), MAX_SPACING)
     corners_a, corners_b = np.flatnonzero(ca), np.flatnonzero(cb)
 
     def frame(p):
