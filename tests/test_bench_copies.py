@@ -3,6 +3,8 @@ for real — a borrowed glyph is a copy of its lender, a built superior is not."
 
 from __future__ import annotations
 
+from pathlib import Path
+
 from fontsession.bench.copies import COPY_IOU, HALF, summarise
 
 
@@ -38,9 +40,8 @@ def test_one_font_for_real_borrowed_glyphs_are_copies_and_built_ones_are_not(tmp
     from fontsession.bench.common import Bench
     from fontsession.bench.copies import run_copies
     from fontsession.bench.corpus import load_corpus
-    from fontsession.bench.examples import DEFAULT_CORPUS
 
-    corpus = [f for f in load_corpus(DEFAULT_CORPUS) if f.id.startswith("inter-")]
+    corpus = [f for f in load_corpus(Path(__file__).parent / "corpus") if f.id.startswith("inter-")]
     bench = Bench(None, str(warm_cache(tmp_path / "templates.sqlite")))
     rep = run_copies(bench, corpus, jobs=1, sets=("A",))
     (row,) = rep["rows"]

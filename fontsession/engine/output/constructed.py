@@ -150,8 +150,9 @@ def blend_superiors(facts: Sequence[dict | None], weights) -> tuple[float, ...]:
     return _mean(rows, DEFAULT_SUPERIOR)
 
 
-def _outline_boxes(facts: Sequence[dict | None], weights, ch: str) -> list[tuple[float, list]]:
-    """(weight, the ink boxes of each contour in cap heights) of the weighted templates' ``ch``."""
+def _lent(facts: Sequence[dict | None], weights, ch: str, measure) -> list[tuple[float, object]]:
+    """(weight, ``measure(polygons)``) of the weighted templates whose lent outline of ``ch`` reads
+    (polygons in cap heights) and gives a measure (not None)."""
     from fontsession.engine.glyphs.outline import flatten_commands
 
     out = []
@@ -160,15 +161,18 @@ def _outline_boxes(facts: Sequence[dict | None], weights, ch: str) -> list[tuple
         if not got:
             continue
         try:
-            polys = flatten_commands(
-                [(op, [None if p is None else tuple(p) for p in pts or ()]) for op, pts in got[1]], 0.002
-            )
+            calls = [(op, [None if p is None else tuple(p) for p in pts or ()]) for op, pts in got[1]]
+            m = measure([p for p in flatten_commands(calls, 0.002) if len(p) >= 3])
         except Exception:  # a lent outline that cannot be read: no measure from it
             continue
-        boxes = [(*p.min(axis=0), *p.max(axis=0)) for p in polys if len(p) >= 3]
-        if boxes:
-            out.append((w, boxes))
+        if m is not None:
+            out.append((w, m))
     return out
+
+
+def _outline_boxes(facts: Sequence[dict | None], weights, ch: str) -> list[tuple[float, list]]:
+    """(weight, the ink boxes of each contour in cap heights) of the weighted templates' ``ch``."""
+    return _lent(facts, weights, ch, lambda polys: [(*p.min(axis=0), *p.max(axis=0)) for p in polys] or None)
 
 
 def blend_degree(facts: Sequence[dict | None], weights) -> tuple[float, float]:
@@ -268,21 +272,7 @@ def _left_side(polys: Sequence[np.ndarray], y0: float, y1: float) -> float:
 
 def blend_stroked(facts, weights, ch: str) -> tuple[float, ...]:
     """``$ ¢ Ø ø``'s measures (:func:`_stroked_measure`), blended over the weighted templates."""
-    from fontsession.engine.glyphs.outline import flatten_commands
-
-    rows = []
-    for w, f in _weighted(facts, weights):
-        got = (f.get("outlines") or {}).get(ch)
-        if not got:
-            continue
-        try:
-            calls = [(op, [None if p is None else tuple(p) for p in pts or ()]) for op, pts in got[1]]
-            m = _stroked_measure([p for p in flatten_commands(calls, 0.002) if len(p) >= 3])
-        except Exception:  # a lent outline that cannot be read: no measure from it
-            continue
-        if m is not None:
-            rows.append((w, m))
-    return _mean(rows, DEFAULT_STROKED[ch])
+    return _mean(_lent(facts, weights, ch, _stroked_measure), DEFAULT_STROKED[ch])
 
 
 # -- outlines as polygons, through skia-pathops ----------------------------------------------
@@ -366,6 +356,16 @@ def _weighted_to(polys: Sequence[np.ndarray], ink: float, cap: float) -> tuple[l
         d0, d1, f0 = d1, float(np.clip(d1 - f1 * (d1 - d0) / (f1 - f0), -bound, bound)), f1
         path = _offset(polys, d1)
     return _from_path(path), d1
+
+
+def _source(shapes: dict[str, GlyphShape], ch: str, base: str, chars: str):
+    """``(base glyph, its polygons)`` where ``ch`` is asked for, not yet drawn, and its ``base``
+    is a glyph of the font's own with ink; else None."""
+    g = shapes.get(base)
+    if ch not in chars or ch in shapes or g is None or g.components:
+        return None
+    polys = _polygons(g)
+    return (g, polys) if polys else None
 
 
 def _box(polys: Sequence[np.ndarray]) -> tuple[float, float, float, float]:
@@ -492,12 +492,10 @@ def fractions(shapes: dict[str, GlyphShape], sup: Sequence[float], chars: str, c
 def degree(shapes: dict[str, GlyphShape], size: Sequence[float], chars: str, cap: float) -> dict[str, GlyphShape]:
     """``°`` from the ring accent: scaled to the templates' height, its top where theirs is,
     centred on an advance as much wider than its ink as the ring's."""
-    ring = shapes.get(RING)
-    if DEGREE not in chars or DEGREE in shapes or ring is None or ring.components:
+    got = _source(shapes, DEGREE, RING, chars)
+    if got is None:
         return {}
-    polys = _polygons(ring)
-    if not polys:
-        return {}
+    ring, polys = got
     x0, y0, x1, y1 = _box(polys)
     if y1 <= y0:
         return {}
@@ -512,12 +510,10 @@ def broken_bar(shapes: dict[str, GlyphShape], gap: Sequence[float], chars: str, 
     """``¦`` from ``|``: the templates' gap cut out of it."""
     import pathops
 
-    bar = shapes.get("|")
-    if BROKEN_BAR not in chars or BROKEN_BAR in shapes or bar is None or bar.components:
+    got = _source(shapes, BROKEN_BAR, "|", chars)
+    if got is None:
         return {}
-    polys = _polygons(bar)
-    if not polys:
-        return {}
+    bar, polys = got
     x0, y0, x1, y1 = _box(polys)
     g0, g1 = gap[0] * cap, gap[1] * cap
     if not y0 < g0 < g1 < y1:
@@ -685,12 +681,10 @@ def micro(shapes: dict[str, GlyphShape], facts, weights, chars: str, cap: float)
     descender, as wide as the stem is at the ``u``'s middle."""
     import pathops
 
-    u = shapes.get("u")
-    if MICRO not in chars or MICRO in shapes or u is None or u.components:
+    got = _source(shapes, MICRO, "u", chars)
+    if got is None:
         return {}
-    polys = _polygons(u)
-    if not polys:
-        return {}
+    u, polys = got
     x0, y0, x1, y1 = _box(polys)
     xs = _crossings(polys, 0.5 * (y0 + y1), 1)
     if len(xs) < 4:  # not two stems across the middle
@@ -733,18 +727,8 @@ def _yen_bars(polys: Sequence[np.ndarray]) -> list[tuple[float, float, float]]:
 
 def blend_yen(facts, weights) -> tuple[tuple[float, float, float], ...]:
     """``¥``'s bars as most of the weighted templates draw them (one or two), each averaged."""
-    from fontsession.engine.glyphs.outline import flatten_commands
-
     by_count: dict[int, list] = {}
-    for w, f in _weighted(facts, weights):
-        got = (f.get("outlines") or {}).get(YEN)
-        if not got:
-            continue
-        try:
-            calls = [(op, [None if p is None else tuple(p) for p in pts or ()]) for op, pts in got[1]]
-            bars = _yen_bars([p for p in flatten_commands(calls, 0.002) if len(p) >= 3])
-        except Exception:  # a lent outline that cannot be read: no measure from it
-            continue
+    for w, bars in _lent(facts, weights, YEN, _yen_bars):
         if 1 <= len(bars) <= 2:
             by_count.setdefault(len(bars), []).append((w, np.asarray(bars).ravel()))
     if not by_count:
@@ -758,12 +742,10 @@ def yen(shapes: dict[str, GlyphShape], facts, weights, chars: str, cap: float) -
     """``¥`` of ``chars``: the font's ``Y`` with the templates' bars across its stem, centred on it."""
     import pathops
 
-    y = shapes.get("Y")
-    if YEN not in chars or YEN in shapes or y is None or y.components:
+    got = _source(shapes, YEN, "Y", chars)
+    if got is None:
         return {}
-    polys = _polygons(y)
-    if not polys:
-        return {}
+    y, polys = got
     x0, y0, x1, y1 = _box(polys)
     xs = _crossings(polys, y0 + 0.1 * (y1 - y0), 1)
     if len(xs) != 2:  # not one stem at its foot
@@ -824,20 +806,7 @@ def _euro_bars(polys: Sequence[np.ndarray]) -> list[tuple[float, float, float, f
 
 def blend_euro(facts, weights) -> tuple[tuple[float, ...], ...]:
     """``€``'s two bars as the weighted templates draw them (those whose two are found)."""
-    from fontsession.engine.glyphs.outline import flatten_commands
-
-    rows = []
-    for w, f in _weighted(facts, weights):
-        got = (f.get("outlines") or {}).get(EURO)
-        if not got:
-            continue
-        try:
-            calls = [(op, [None if p is None else tuple(p) for p in pts or ()]) for op, pts in got[1]]
-            bars = _euro_bars([p for p in flatten_commands(calls, 0.002) if len(p) >= 3])
-        except Exception:  # a lent outline that cannot be read: no measure from it
-            continue
-        if len(bars) == 2:
-            rows.append((w, np.ravel(bars)))
+    rows = [(w, np.ravel(bars)) for w, bars in _lent(facts, weights, EURO, _euro_bars) if len(bars) == 2]
     flat = _mean(rows, np.ravel(DEFAULT_EURO))
     return tuple(tuple(flat[4 * i : 4 * i + 4]) for i in range(2))
 
@@ -847,12 +816,10 @@ def euro(shapes: dict[str, GlyphShape], facts, weights, chars: str, cap: float) 
     its counter as far as the templates' do, as thick as theirs; the advance grows by the reach."""
     import pathops
 
-    c = shapes.get("C")
-    if EURO not in chars or EURO in shapes or c is None or c.components:
+    got = _source(shapes, EURO, "C", chars)
+    if got is None:
         return {}
-    polys = _polygons(c)
-    if not polys:
-        return {}
+    c, polys = got
     x0, y0, x1, y1 = _box(polys)
     bars = []
     for b, t, reach, span in blend_euro(facts, weights):
@@ -877,12 +844,10 @@ def ordinals(shapes: dict[str, GlyphShape], sup: Sequence[float], facts, weights
     s_fig, _, ink_fig, _ = sup
     power = np.log(ink_fig) / np.log(s_fig) if 0 < s_fig < 1 and 0 < ink_fig < 1 else 1.5
     for ch, base in ORDINAL_OF.items():
-        g = shapes.get(base)
-        if ch not in chars or ch in shapes or g is None or g.components:
+        got = _source(shapes, ch, base, chars)
+        if got is None:
             continue
-        polys = _polygons(g)
-        if not polys:
-            continue
+        g, polys = got
         h, top, adv, share, t, gap = blend_ordinal(facts, weights, ch)
         x0, y0, x1, y1 = _box(polys)
         s = h * cap / (y1 - y0)
@@ -910,12 +875,10 @@ def stroked(shapes: dict[str, GlyphShape], facts, weights, chars: str, cap: floa
 
     out = {}
     for ch, base in STROKED.items():
-        g = shapes.get(base)
-        if ch not in chars or ch in shapes or g is None or g.components:
+        got = _source(shapes, ch, base, chars)
+        if got is None:
             continue
-        polys = _polygons(g)
-        if not polys:
-            continue
+        g, polys = got
         bottom, top, b0, b1, width, offset, slope = blend_stroked(facts, weights, ch)
         x0, y0, x1, y1 = _box(polys)
         if not (top > b1 > b0 > bottom and width > 0 and y1 > y0):
