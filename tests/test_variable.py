@@ -162,11 +162,13 @@ def test_instances_match_the_static_fonts(made, wght, style):
     for cp, name in instance.getBestCmap().items():
         if wght == 700 and cp in fixed:
             continue  # the Regular in both masters: reported
-        mine, ttf = _raster(instance, name), _raster(static, theirs[cp])
-        ious[chr(cp)] = _iou(mine, ttf)
-        far[chr(cp)] = _distance(_outline_points(instance, name), _outline_points(static, theirs[cp]))
-        bound_iou[chr(cp)] = min(0.97, _iou(ttf, _raster(otf, cff[cp])))
-        bound_far[chr(cp)] = max(8.0, _distance(_outline_points(static, theirs[cp]), _outline_points(otf, cff[cp])))
+        ch, ttf = chr(cp), _raster(static, theirs[cp])
+        ious[ch] = _iou(_raster(instance, name), ttf)
+        far[ch] = _distance(_outline_points(instance, name), _outline_points(static, theirs[cp]))
+        bound_iou[ch], bound_far[ch] = 0.97, 8.0
+        if ious[ch] < 0.97 or far[ch] > 8.0:  # past the plain bound: the TTF-vs-OTF gap, if wider
+            bound_iou[ch] = min(0.97, _iou(ttf, _raster(otf, cff[cp])))
+            bound_far[ch] = max(8.0, _distance(_outline_points(static, theirs[cp]), _outline_points(otf, cff[cp])))
     assert len(ious) > 300
     worse = [(c, round(v, 3), round(bound_iou[c], 3)) for c, v in ious.items() if v < bound_iou[c]]
     assert not worse, worse
