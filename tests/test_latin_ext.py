@@ -430,7 +430,7 @@ def _ink_raster(path: Path, ch: str, px_per_cap: float = 80.0) -> np.ndarray | N
 
 
 def test_superiors_fractions_degree_and_broken_bar_are_the_fonts_own_not_a_templates(fonts):
-    """``¹ ² ³ ¼ ½ ¾ ° ¦ ÷ ± × ¬ $ ¢ Ø ø ª º µ ¥ €`` are built from the generated font's glyphs: none is a copy of a template's
+    """``¹ ² ³ ¼ ½ ¾ ° ¦ ÷ ± × ¬ $ ¢ Ø ø ª º µ ¥ € ®`` are built from the generated font's glyphs: none is a copy of a template's
     (the issue's measure: IoU ≥ 0.95 in a frame normalised by cap height), and each sits where
     superiors sit — above the x-height, its top near the cap height."""
     otf = fonts[".otf"]

@@ -48,6 +48,7 @@ __all__ = [
     "math_signs",
     "micro",
     "ordinals",
+    "registered",
     "stroked",
     "superiors",
     "yen",
@@ -63,6 +64,7 @@ DIVIDE, PLUS_MINUS, TIMES, NOT = "\u00f7", "\u00b1", "\u00d7", "\u00ac"
 MICRO = "\u00b5"
 YEN = "\u00a5"
 EURO = "\u20ac"
+REGISTERED, COPYRIGHT = "\u00ae", "\u00a9"
 #: Ordinal indicators → their letter.
 ORDINAL_OF = {"\u00aa": "a", "\u00ba": "o"}
 #: Letters with a vertical stroke through them: sign → its letter.
@@ -82,6 +84,7 @@ CONSTRUCTED = {
     MICRO: ("u", "u with a descender"),
     YEN: ("Y", "Y with bars across its stem"),
     EURO: ("C", "C with two bars"),
+    REGISTERED: (COPYRIGHT, "the ring of © round a small R"),
 }
 
 #: ``[height, top, ink, advance]`` of a superior where no weighted template draws one: the median
@@ -368,6 +371,11 @@ def _source(shapes: dict[str, GlyphShape], ch: str, base: str, chars: str):
     return (g, polys) if polys else None
 
 
+def _signed_area(p: np.ndarray) -> float:
+    q = np.roll(p, -1, axis=0)
+    return 0.5 * float(np.sum(p[:, 0] * q[:, 1] - q[:, 0] * p[:, 1]))
+
+
 def _box(polys: Sequence[np.ndarray]) -> tuple[float, float, float, float]:
     a = np.vstack(polys)
     return float(a[:, 0].min()), float(a[:, 1].min()), float(a[:, 0].max()), float(a[:, 1].max())
@@ -389,9 +397,9 @@ def _small_figure(fig: GlyphShape, sup: Sequence[float], cap: float):
     height, _top, ink, advance = sup
     area = _area(_offset(polys, 0.0))
     # scaled so that, grown by d all round, its ink is the templates' height: d found at one
-    # scale, the scale corrected for it, d found again (it hardly moves)
+    # scale, the scale corrected for it, d found again (a smaller scale needs a little more)
     s, d = height, 0.0
-    for _ in range(2):
+    for _ in range(4):
         s = max(height - 2.0 * d / (y1 - y0), 0.1)
         small, d = _weighted_to(_moved(polys, -x0 * s, -y0 * s, s), ink * area, cap)
     if not small:
@@ -835,6 +843,41 @@ def euro(shapes: dict[str, GlyphShape], facts, weights, chars: str, cap: float) 
     return {EURO: GlyphShape(EURO, tuple(_moved(joined, shift, 0.0)), c.advance + shift)}
 
 
+def registered(shapes: dict[str, GlyphShape], sup: Sequence[float], chars: str, cap: float) -> dict[str, GlyphShape]:
+    """``®`` of ``chars``: the ring of the font's ``©`` (its outermost contour and the one just
+    inside it) round the font's ``R``, scaled into the box of the ``©``'s ``C`` and centred where
+    it is, as much heavier than a plain scaling as the superior figures are."""
+    got = _source(shapes, REGISTERED, COPYRIGHT, chars)
+    r = shapes.get("R")
+    if got is None or r is None or r.components:
+        return {}
+    c, polys = got
+    areas = [abs(_signed_area(p)) for p in polys]
+    order = np.argsort(areas)[::-1]
+    if len(polys) < 3:
+        return {}
+    ring = [polys[order[0]], polys[order[1]]]
+    inner = [polys[k] for k in order[2:]]
+    ix0, iy0, ix1, iy1 = _box(inner)
+    rp = _polygons(r)
+    if not rp:
+        return {}
+    rx0, ry0, rx1, ry1 = _box(rp)
+    s = min((iy1 - iy0) / (ry1 - ry0), (ix1 - ix0) / (rx1 - rx0))  # in the C's box, both ways
+    s_fig, _, ink_fig, _ = sup
+    power = np.log(ink_fig) / np.log(s_fig) if 0 < s_fig < 1 and 0 < ink_fig < 1 else 1.5
+    if not 0 < s < 1:
+        return {}
+    small = _small_figure(r, (s, 1.0, s**power, 1.0), cap)
+    if small is None:
+        return {}
+    letter, _d, _ = small
+    _, _, w, h = _box(letter)
+    cx, cy = 0.5 * (ix0 + ix1), 0.5 * (iy0 + iy1)
+    placed = _moved(letter, cx - 0.5 * w, cy - 0.5 * h)
+    return {REGISTERED: GlyphShape(REGISTERED, (*ring, *placed), c.advance)}
+
+
 def ordinals(shapes: dict[str, GlyphShape], sup: Sequence[float], facts, weights, chars: str, cap: float):
     """``ª º`` of ``chars``: the font's ``a`` and ``o`` as superiors — at the height and top of the
     templates' ordinals, as much heavier than a plain scaling as the superior figures are (their
@@ -925,4 +968,5 @@ def constructed(shapes: dict[str, GlyphShape], facts: Sequence[dict | None], wei
     out.update(micro(shapes, facts, weights, chars, cap))
     out.update(yen(shapes, facts, weights, chars, cap))
     out.update(euro(shapes, facts, weights, chars, cap))
+    out.update(registered(shapes, sup, chars, cap))
     return out

@@ -402,3 +402,17 @@ def test_the_euro_is_the_c_with_the_templates_two_bars():
     assert got.advance == pytest.approx(600 + 0.1 * CAP, abs=0.5)
     across = C._crossings(got.contours, 0.40 * CAP, 1)  # through the lower bar: one run
     assert across == pytest.approx([50, 50 + 0.1 * CAP + 0.45 * CAP], abs=1)
+
+
+def test_registered_is_the_copyright_ring_round_a_small_r_where_its_c_was():
+    c_inner = _union([(250, 200, 300, 500), (250, 200, 450, 240), (250, 460, 450, 500)])  # a C 300 high
+    copyright_ = glyph("\u00a9", [*ring(100, 50, 600, 650, 60), *c_inner], 700)
+    r = glyph("R", ring(50, 0, 450, 700, 100), 500)  # a "R": a ring 400 × 700
+    got = C.registered({"\u00a9": copyright_, "R": r}, (0.6, 1.0, 0.46, 0.7), "\u00ae", CAP)["\u00ae"]
+    outer = box(got.contours)
+    assert outer == pytest.approx((100, 50, 600, 650), abs=0.5)  # the ring, as it was
+    letter = [p for p in got.contours if p[:, 0].min() > 170]
+    lx0, ly0, lx1, ly1 = box(letter)
+    assert ly1 - ly0 == pytest.approx(300, rel=0.02)  # the C's height (its width, 200, allows 171)
+    assert 0.5 * (lx0 + lx1) == pytest.approx(350, abs=1) and 0.5 * (ly0 + ly1) == pytest.approx(350, abs=1)
+    assert got.advance == 700 and len(got.contours) == 4  # the ring's two contours and the R's
