@@ -185,8 +185,8 @@ def print_copies(rep: dict) -> None:
     for chars, s in rep["summary"].items():
         print(
             f"  from {chars}: {s['mixed_fonts']} of {s['fonts']} fonts give no template more than {rep['half']:.0%} "
-            f"of the weight; there {s['copies']} copies in {s['checked']} glyphs, in {s['fonts_with_copies']} fonts "
-            f"(target 0 but where said why); over all {s['fonts']} fonts {s['all_fonts_copies']}"
+            f"of the weight; there {s['copies']} copies in {s['checked']} glyphs, in {s['fonts_with_copies']} fonts; "
+            f"over all {s['fonts']} fonts {s['all_fonts_copies']}"
             + (f"; {s['failed']} fonts failed" if s["failed"] else "")
         )
         if s["borrowed_chars"]:
@@ -196,9 +196,10 @@ def print_copies(rep: dict) -> None:
         if s["generated_chars"]:
             print(f"    generated yet a copy, no why: {' '.join(s['generated_chars'])}")
         kinds = s["by_kind"]
+        unexplained = kinds.get("generated", 0)
         print(
             f"    copies by why: borrowed {kinds.get('borrowed', 0)}, templates alike {kinds.get('alike', 0)}, "
-            f"none {kinds.get('generated', 0)}"
+            f"none {unexplained}; target (no copy, but where said why): {'met' if not unexplained else 'not met'}"
         )
         if s["by_char"]:
             print("    most often: " + ", ".join(f"{c} {n}" for c, n in list(s["by_char"].items())[:12]))

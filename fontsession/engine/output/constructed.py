@@ -35,7 +35,9 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from fontsession.engine.glyphs.outline import signed_area
 from fontsession.engine.output.spec import GlyphShape
+from fontsession.engine.output.typesetting import _weighted
 
 __all__ = [
     "CONSTRUCTED",
@@ -133,10 +135,6 @@ DEFAULT_EURO = ((0.371, 0.435, 0.104, 0.464), (0.558, 0.629, 0.103, 0.485))
 FRACTION_GAP = 0.04
 #: The weight offset is searched within this share of the cap height either way.
 MAX_OFFSET = 0.06
-
-
-def _weighted(facts: Sequence[dict | None], weights) -> list[tuple[float, dict]]:
-    return [(float(weights[i]), f) for i, f in enumerate(facts) if f and weights[i] > 0]
 
 
 def _mean(rows: list[tuple[float, Sequence[float]]], default: Sequence[float]) -> tuple[float, ...]:
@@ -369,11 +367,6 @@ def _source(shapes: dict[str, GlyphShape], ch: str, base: str, chars: str):
         return None
     polys = _polygons(g)
     return (g, polys) if polys else None
-
-
-def _signed_area(p: np.ndarray) -> float:
-    q = np.roll(p, -1, axis=0)
-    return 0.5 * float(np.sum(p[:, 0] * q[:, 1] - q[:, 0] * p[:, 1]))
 
 
 def _box(polys: Sequence[np.ndarray]) -> tuple[float, float, float, float]:
@@ -852,7 +845,7 @@ def registered(shapes: dict[str, GlyphShape], sup: Sequence[float], chars: str, 
     if got is None or r is None or r.components:
         return {}
     c, polys = got
-    areas = [abs(_signed_area(p)) for p in polys]
+    areas = [abs(signed_area(p)) for p in polys]
     order = np.argsort(areas)[::-1]
     if len(polys) < 3:
         return {}
